@@ -1,0 +1,37 @@
+# One build for everything native: the embeddable controller core, the
+# simulator, the shared library the Python package loads, and the C tests.
+# scikit-build-core drives this file for `pip install .`; `make test` drives
+# it directly for ctest.
+cmake_minimum_required(VERSION 3.24)
+project(osampc LANGUAGES C)
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(OSA_SINGLE "Build the controller core in single precision" OFF)
+option(OSA_BUILD_TESTS "Build the C tests" ON)
+
+add_compile_options(-Wall -Wextra -Werror)
+
+add_subdirectory(core)
+add_subdirectory(sim)
+
+# The library the Python package loads with ctypes (plain C ABI).
+add_library(osampc_c SHARED sim/src/python_abi.c)
+# Whole archives: every public osa_* symbol of the core and simulator is exported.
+target_link_libraries(osampc_c PRIVATE
+  "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_sim>"
+  "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_core>" m)
+if(SKBUILD)
+  install(TARGETS osampc_c LIBRARY DESTINATION osampc)
+endif()
+
+if(OSA_BUILD_TESTS AND NOT SKBUILD)
+  enable_testing()
+  add_subdirectory(tests/c)
+endif()

@@ -1,0 +1,14 @@
+# The embeddable controller core: C99, no malloc, no globals, no I/O.
+add_library(osampc_core STATIC
+  src/vehicle.c
+  src/mixer.c
+  src/ref_filter.c
+  src/box_qp4.c
+  src/osa.c
+)
+target_include_directories(osampc_core PUBLIC include)
+if(OSA_SINGLE)
+  target_compile_definitions(osampc_core PUBLIC OSA_SINGLE)
+  target_compile_options(osampc_core PRIVATE -Wdouble-promotion)
+endif()
+target_link_libraries(osampc_core PUBLIC m)

@@ -1,0 +1,10 @@
+# The simulator: plants, disturbances, noise, the N-vehicle loop (double precision).
+add_library(osampc_sim STATIC
+  src/rng.c
+  src/wind.c
+  src/plant_paper.c
+  src/plant_rigid.c
+  src/sim.c
+)
+target_include_directories(osampc_sim PUBLIC include)
+target_link_libraries(osampc_sim PUBLIC osampc_core m)

@@ -1,0 +1,21 @@
+# Every tests/c/test_*.c is one ctest test. test_core_* run in both
+# precisions (they only need the controller core); the others need the
+# simulator and run in the double build only.
+file(GLOB core_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_*.c)
+file(GLOB all_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+if(OSA_SINGLE)
+  set(selected ${core_tests})
+else()
+  set(selected ${all_tests})
+endif()
+foreach(src ${selected})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(name MATCHES "^test_core_")
+    target_link_libraries(${name} PRIVATE osampc_core m)
+  else()
+    target_link_libraries(${name} PRIVATE osampc_sim osampc_core m)
+  endif()
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
