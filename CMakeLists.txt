@@ -27,6 +27,8 @@ add_library(osampc_c SHARED sim/src/python_abi.c)
 target_link_libraries(osampc_c PRIVATE
   "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_sim>"
   "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_core>" m)
+# osampc_sim also links osampc_core (PUBLIC): make every occurrence whole-archive.
+set_target_properties(osampc_c PROPERTIES LINK_LIBRARY_OVERRIDE_osampc_core WHOLE_ARCHIVE)
 if(SKBUILD)
   install(TARGETS osampc_c LIBRARY DESTINATION osampc)
 endif()

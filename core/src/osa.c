@@ -148,11 +148,11 @@ int osa_params_check(const osa_params *p)
         return 1;
     for (i = 0; i < 4; i++)
         if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return 2;
-    if (!symmetric_psd_diag(&p->Qbar[0][0], 5, 0)) return 3;
-    if (!symmetric_psd_diag(&p->R[0][0], 4, 1) || !cholesky(4, p->R, L)) return 4;
+    if (!symmetric_psd_diag((const osa_real *)(const void *)p->Qbar, 5, 0)) return 3;
+    if (!symmetric_psd_diag((const osa_real *)(const void *)p->R, 4, 1) || !cholesky(4, p->R, L)) return 4;
     if (!(p->integral_limit > 0) || !osa_isfinite(p->integral_limit)) return 5;
-    if (!(p->h_pos > 0) || !osa_isfinite(p->h_pos) || !symmetric_psd_diag(&p->Q_pos[0][0], 2, 0) ||
-        !symmetric_psd_diag(&p->R_pos[0][0], 2, 1) ||
+    if (!(p->h_pos > 0) || !osa_isfinite(p->h_pos) || !symmetric_psd_diag((const osa_real *)(const void *)p->Q_pos, 2, 0) ||
+        !symmetric_psd_diag((const osa_real *)(const void *)p->R_pos, 2, 1) ||
         !(p->R_pos[0][0] * p->R_pos[1][1] > p->R_pos[0][1] * p->R_pos[1][0]))
         return 6;
     if (!(p->max_tilt > 0 && p->max_tilt < OSA_PI / 2)) return 7;

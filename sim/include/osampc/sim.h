@@ -90,9 +90,21 @@ typedef struct {
     uint64_t *rng;               /* [4 * n]: one xoshiro256** stream per vehicle */
 } osa_sim;
 
+/* Negative return codes of osa_sim_init / osa_sim_run. */
+#define OSA_SIM_E_NULL      (-1)  /* a required pointer is NULL */
+#define OSA_SIM_E_N         (-2)  /* n < 1 */
+#define OSA_SIM_E_DT        (-3)  /* dt_plant not > 0 or not finite */
+#define OSA_SIM_E_STEPS     (-4)  /* plant_steps_per_tick < 1 */
+#define OSA_SIM_E_SETPOINTS (-5)  /* n_setpoints < 1, NULL arrays, non-finite, or times not sorted */
+#define OSA_SIM_E_VEHICLE   (-6)  /* a vehicle has a non-positive mass/inertia/alpha/beta/l, bad limits, ... */
+#define OSA_SIM_E_CONFIG    (-7)  /* unknown plant or wind kind, negative or non-finite noise_sigma */
+#define OSA_SIM_E_TICKS     (-8)  /* osa_sim_run: n_ticks < 0 */
+
 /* Wires the caller's arrays in, puts every vehicle at rest at its initial
  * position, resets its controller there, seeds vehicle i's noise stream
- * from (seed, i). Returns 0, or a negative code for invalid arguments. */
+ * (rng[4 i .. 4 i + 3]) from (seed, i). Returns 0, or a negative code for
+ * invalid arguments. A vehicle starting on the ground (ground on, z <= 0)
+ * has its rotors stopped; one starting in the air has them at hover speed. */
 int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
                  const osa_sim_vehicle *veh, osa_controller *ctrl,
                  double *state, double *u_hold, uint64_t *rng, uint64_t seed);

@@ -1,0 +1,74 @@
+/* ns per OSA cascade step (osa_update), against a named reference measured
+ * in the same run: the floor every controller pays to turn U into rotor
+ * speeds (inverse mixer and four square roots). Built and run by
+ * bench/bench_controller.py; prints "name ns_per_call" lines. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "osampc/osa.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+#define N_INPUTS 1024
+
+int main(int argc, char **argv)
+{
+    long n = argc > 1 ? atol(argv[1]) : 2000000, k;
+    static osa_measurement meas[N_INPUTS];
+    osa_params p;
+    osa_controller c;
+    osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
+    osa_output out;
+    osa_real sink = 0;
+    double t0, t_osa, t_ref;
+    int i, mode;
+
+    /* A stream of plausible flight states (slow sinusoids with wobble). */
+    for (i = 0; i < N_INPUTS; i++) {
+        double t = 0.01 * i;
+        meas[i].pos[0] = (osa_real)(-1.0 + 0.3 * sin(0.7 * t));
+        meas[i].pos[1] = (osa_real)(-1.0 + 0.3 * cos(0.5 * t));
+        meas[i].pos[2] = (osa_real)(4.0 + 0.1 * sin(1.3 * t));
+        meas[i].vel[0] = (osa_real)(0.2 * cos(0.7 * t));
+        meas[i].vel[1] = (osa_real)(-0.15 * sin(0.5 * t));
+        meas[i].vel[2] = (osa_real)(0.13 * cos(1.3 * t));
+        meas[i].euler[0] = (osa_real)(0.05 * sin(3.1 * t));
+        meas[i].euler[1] = (osa_real)(0.04 * cos(2.9 * t));
+        meas[i].euler[2] = (osa_real)(0.02 * sin(0.9 * t));
+        meas[i].euler_rate[0] = (osa_real)(0.155 * cos(3.1 * t));
+        meas[i].euler_rate[1] = (osa_real)(-0.116 * sin(2.9 * t));
+        meas[i].euler_rate[2] = (osa_real)(0.018 * cos(0.9 * t));
+    }
+    for (mode = 0; mode < 2; mode++) {
+        osa_params_default(&p);
+        p.U_max[0] = OSA_R(15.0);
+        p.constraints = mode ? OSA_CONSTRAINTS_ROTOR : OSA_CONSTRAINTS_BOX;
+        p.omega_max = OSA_R(346.2);
+        osa_init(&c, &p);
+        t0 = now();
+        for (k = 0; k < n; k++) {
+            osa_update(&c, &meas[k & (N_INPUTS - 1)], &sp, OSA_R(0.01), &out);
+            sink += out.U[1];
+        }
+        t_osa = now() - t0;
+        printf("%s %.2f\n", mode ? "osa_update_rotor" : "osa_update_box", 1e9 * t_osa / (double)n);
+    }
+    {
+        osa_real U[4] = { OSA_R(12.0), OSA_R(0.1), OSA_R(-0.1), OSA_R(0.01) }, w[4];
+        t0 = now();
+        for (k = 0; k < n; k++) {
+            U[1] = meas[k & (N_INPUTS - 1)].euler[0];
+            osa_mixer_inverse(&c.mixer, U, w);
+            for (i = 0; i < 4; i++) sink += osa_sqrt(w[i] > 0 ? w[i] : 0);
+        }
+        t_ref = now() - t0;
+        printf("reference_mixer_inverse_sqrt %.2f\n", 1e9 * t_ref / (double)n);
+    }
+    fprintf(stderr, "(checksum %g)\n", (double)sink);
+    return 0;
+}

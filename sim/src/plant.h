@@ -1,0 +1,57 @@
+/* Internal interface of the simulator: noise streams, the two plants and
+ * their RK4 steps (SPEC §1a-1c). Exposed so that tests can drive a plant
+ * without the controller. All double precision, no allocation. */
+#ifndef OSAMPC_SIM_PLANT_H
+#define OSAMPC_SIM_PLANT_H
+
+#include <stdint.h>
+#include "osampc/sim.h"
+
+/* --- rng.c: xoshiro256** per vehicle, seeded through splitmix64 --- */
+void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index);
+uint64_t osa_sim_rng_next(uint64_t st[4]);
+/* Uniform in (0, 1], 53 bits. */
+double osa_sim_rng_uniform(uint64_t st[4]);
+/* Two independent standard normals (Box-Muller, both branches: no cache). */
+void osa_sim_rng_normal2(uint64_t st[4], double z[2]);
+
+/* --- shared plant helpers (plant_paper.c) --- */
+/* Inverse mixer of SPEC §1 in double: w_sq = (w1^2..w4^2) for U (may be < 0). */
+void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]);
+/* Weight carried at time t [N]: payload (WEIGHT) or payload * g (MASS), 0 after release. */
+double osa_sim_payload_weight(const osa_sim_vehicle *v, double t);
+/* Rotation body->world of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi), row-major. */
+void osa_sim_euler_to_R(double phi, double theta, double psi, double R[3][3]);
+
+/* --- plant "paper", SPEC §1a (plant_paper.c) --- */
+/* Free-flight derivative (no ground), U applied directly. Fills dx[OSA_SIM_NSTATE];
+ * the rotor slots' derivative is 0 (they hold the command's speeds). */
+void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
+                           const double U[4], const double x[OSA_SIM_NSTATE],
+                           double dx[OSA_SIM_NSTATE]);
+/* One RK4 step of dt from time t with U held, with the ground rule if ground != 0. */
+void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
+                          double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+
+/* --- plant "rigid", SPEC §1b (plant_rigid.c) --- */
+/* Free-flight derivative at time t (payload attached iff t < release time),
+ * rotor speeds taken from x; their lag toward the command of U (tau_m > 0). */
+void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
+                           const double U[4], const double x[OSA_SIM_NSTATE],
+                           double dx[OSA_SIM_NSTATE]);
+void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
+                          double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+/* Commanded rotor speeds of U: inverse mixer, w^2 < 0 -> 0, clamped to [omega_min, omega_max]. */
+void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]);
+
+/* --- dispatch (sim.c) --- */
+void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind,
+                    int ground, double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+/* Euler angles (phi, theta, psi) and their rates from a plant state. */
+void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE],
+                     double euler[3], double euler_rate[3]);
+/* Vehicle at rest at initial_pos, level, yaw initial_yaw; rotors and U_hold as in sim.c. */
+void osa_plant_init_state(osa_plant_kind kind, const osa_sim_vehicle *v, int ground,
+                          double x[OSA_SIM_NSTATE], double U_hold[4]);
+
+#endif

@@ -1,0 +1,122 @@
+/* Plant "paper", SPEC §1a: the Euler-angle model of the paper's simulations,
+ * U applied directly, plus the payload weight L(t), wind (§1c) and ground.
+ * Also the helpers both plants share (inverse mixer, payload, Euler R). */
+#include <math.h>
+#include "plant.h"
+
+void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]) {
+    /* Inverts U1 = a(w1+w2+w3+w4), U2 = a(w4-w2), U3 = a(w3-w1),
+     * U4 = b(-w1+w2-w3+w4) (SPEC §1): w1+w3 = (S-D)/2, w2+w4 = (S+D)/2. */
+    double S = U[0] / v->thrust_factor, D = U[3] / v->drag_factor;
+    double s13 = 0.5 * (S - D), s24 = 0.5 * (S + D);
+    double d31 = U[2] / v->thrust_factor, d42 = U[1] / v->thrust_factor;
+    w_sq[0] = 0.5 * (s13 - d31);
+    w_sq[2] = 0.5 * (s13 + d31);
+    w_sq[1] = 0.5 * (s24 - d42);
+    w_sq[3] = 0.5 * (s24 + d42);
+}
+
+double osa_sim_payload_weight(const osa_sim_vehicle *v, double t) {
+    if (!(t < v->payload_release_time)) return 0.0;
+    return v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload;
+}
+
+void osa_sim_euler_to_R(double phi, double theta, double psi, double R[3][3]) {
+    double cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta);
+    double cp = cos(psi), sp = sin(psi);
+    R[0][0] = cp * ct; R[0][1] = cp * st * sf - sp * cf; R[0][2] = cp * st * cf + sp * sf;
+    R[1][0] = sp * ct; R[1][1] = sp * st * sf + cp * cf; R[1][2] = sp * st * cf - cp * sf;
+    R[2][0] = -st;     R[2][1] = ct * sf;                R[2][2] = ct * cf;
+}
+
+/* Rotor speeds of the held command: inverse mixer, w^2 < 0 -> 0 (§1a has no limits). */
+static void paper_rotors(const osa_sim_vehicle *v, const double U[4], double om[4]) {
+    double w[4];
+    int i;
+    osa_sim_mixer_inverse(v, U, w);
+    for (i = 0; i < 4; i++) om[i] = w[i] > 0.0 ? sqrt(w[i]) : 0.0;
+}
+
+/* §1a right-hand side; wind at t_wind, payload weight L held by the caller. */
+static void paper_rhs(const osa_sim_vehicle *v, osa_wind_kind wind, double t_wind, double L,
+                      const double U[4], double Omega_r, const double x[OSA_SIM_NSTATE],
+                      double dx[OSA_SIM_NSTATE]) {
+    const double M = v->mass, Ix = v->inertia[0], Iy = v->inertia[1], Iz = v->inertia[2];
+    const double Jr = v->rotor_inertia, l = v->arm_length;
+    double phi = x[OSA_S_A0], th = x[OSA_S_A1], psi = x[OSA_S_A2];
+    double dphi = x[OSA_S_R0], dth = x[OSA_S_R1], dpsi = x[OSA_S_R2];
+    double cf = cos(phi), sf = sin(phi), ct = cos(th), st = sin(th), cp = cos(psi), sp = sin(psi);
+    double F[3], R[3][3], Fb[3], tau[3];
+    int k;
+
+    osa_sim_wind(wind, t_wind, F);
+    for (k = 0; k < 3; k++) F[k] *= v->wind_scale;
+    /* tau = rho_F x (R^T F), rho_F = (0, 0, -eps) */
+    osa_sim_euler_to_R(phi, th, psi, R);
+    for (k = 0; k < 3; k++) Fb[k] = R[0][k] * F[0] + R[1][k] * F[1] + R[2][k] * F[2];
+    tau[0] = v->wind_arm * Fb[1];
+    tau[1] = -v->wind_arm * Fb[0];
+    tau[2] = 0.0;
+
+    for (k = 0; k < OSA_SIM_NSTATE; k++) dx[k] = 0.0;
+    dx[OSA_S_X] = x[OSA_S_VX];
+    dx[OSA_S_Y] = x[OSA_S_VY];
+    dx[OSA_S_Z] = x[OSA_S_VZ];
+    dx[OSA_S_VX] = (cf * st * cp + sf * sp) * U[0] / M + F[0] / M;
+    dx[OSA_S_VY] = (cf * st * sp - sf * cp) * U[0] / M + F[1] / M;
+    dx[OSA_S_VZ] = cf * ct * U[0] / M - v->gravity - L / M + F[2] / M;
+    dx[OSA_S_A0] = dphi;
+    dx[OSA_S_A1] = dth;
+    dx[OSA_S_A2] = dpsi;
+    dx[OSA_S_R0] = dth * dpsi * (Iy - Iz) / Ix - (Jr / Ix) * dth * Omega_r + (l / Ix) * U[1] + tau[0] / Ix;
+    dx[OSA_S_R1] = dphi * dpsi * (Iz - Ix) / Iy + (Jr / Iy) * dphi * Omega_r + (l / Iy) * U[2] + tau[1] / Iy;
+    dx[OSA_S_R2] = dphi * dth * (Ix - Iy) / Iz + U[3] / Iz + tau[2] / Iz;
+}
+
+void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
+                           const double U[4], const double x[OSA_SIM_NSTATE],
+                           double dx[OSA_SIM_NSTATE]) {
+    double om[4];
+    paper_rotors(v, U, om);
+    paper_rhs(v, wind, t, osa_sim_payload_weight(v, t), U, om[0] - om[1] + om[2] - om[3], x, dx);
+}
+
+/* Ground rule (both plants, §1b), decided once per step from the state at
+ * its start so RK4 never sees a switching right-hand side:
+ *  - contact if z <= 0, vz <= 0 and the free vertical acceleration <= 0:
+ *    the ground supplies the normal force and friction holds the vehicle, so
+ *    z = 0, velocity and rates are zeroed and the step leaves position,
+ *    attitude and rates unchanged (rotor states still evolve);
+ *  - otherwise a free RK4 step; if it ends below z = 0 the landing is
+ *    inelastic: z = 0, vz = 0 (the next step then decides contact). */
+void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
+                          double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+    double om[4], Omega_r, L, k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE], k3[OSA_SIM_NSTATE],
+        k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE];
+    int k;
+
+    paper_rotors(v, U, om);
+    for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om[k];
+    Omega_r = om[0] - om[1] + om[2] - om[3];
+    L = osa_sim_payload_weight(v, t); /* held over the step: a release is a step boundary */
+
+    paper_rhs(v, wind, t, L, U, Omega_r, x, k1);
+    if (ground && x[OSA_S_Z] <= 0.0 && x[OSA_S_VZ] <= 0.0 && k1[OSA_S_VZ] <= 0.0) {
+        x[OSA_S_Z] = 0.0;
+        x[OSA_S_VX] = x[OSA_S_VY] = x[OSA_S_VZ] = 0.0;
+        x[OSA_S_R0] = x[OSA_S_R1] = x[OSA_S_R2] = 0.0;
+        return;
+    }
+    for (k = 0; k < OSA_SIM_NSTATE; k++) xs[k] = x[k] + 0.5 * dt * k1[k];
+    paper_rhs(v, wind, t + 0.5 * dt, L, U, Omega_r, xs, k2);
+    for (k = 0; k < OSA_SIM_NSTATE; k++) xs[k] = x[k] + 0.5 * dt * k2[k];
+    paper_rhs(v, wind, t + 0.5 * dt, L, U, Omega_r, xs, k3);
+    for (k = 0; k < OSA_SIM_NSTATE; k++) xs[k] = x[k] + dt * k3[k];
+    paper_rhs(v, wind, t + dt, L, U, Omega_r, xs, k4);
+    for (k = 0; k < OSA_SIM_NSTATE; k++)
+        x[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
+    if (ground && x[OSA_S_Z] < 0.0) {
+        x[OSA_S_Z] = 0.0;
+        if (x[OSA_S_VZ] < 0.0) x[OSA_S_VZ] = 0.0;
+    }
+}

@@ -1,0 +1,221 @@
+/* The N-vehicle loop (SPEC §1-§1c): per controller tick, noisy measurement
+ * -> osa_update -> log row (true state) -> zero-order hold of U over
+ * plant_steps_per_tick RK4 steps. */
+#include <math.h>
+#include "plant.h"
+
+void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind,
+                    int ground, double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+    if (kind == OSA_PLANT_RIGID)
+        osa_plant_rigid_step(v, wind, ground, t, dt, U, x);
+    else
+        osa_plant_paper_step(v, wind, ground, t, dt, U, x);
+}
+
+void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE],
+                     double e[3], double er[3]) {
+    if (kind == OSA_PLANT_RIGID) {
+        /* ZYX angles of R = Rz(psi) Ry(theta) Rx(phi); rates from body rates. */
+        double w = x[OSA_S_A0], qx = x[OSA_S_A1], qy = x[OSA_S_A2], qz = x[OSA_S_A3];
+        double p = x[OSA_S_R0], q = x[OSA_S_R1], r = x[OSA_S_R2];
+        double s = 2.0 * (w * qy - qz * qx), cf, sf, ct;
+        if (s > 1.0) s = 1.0;
+        if (s < -1.0) s = -1.0;
+        e[0] = atan2(2.0 * (w * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy));
+        e[1] = asin(s);
+        e[2] = atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
+        cf = cos(e[0]); sf = sin(e[0]); ct = cos(e[1]);
+        if (fabs(ct) < 1e-12) ct = ct < 0.0 ? -1e-12 : 1e-12; /* gimbal lock: keep finite */
+        er[1] = q * cf - r * sf;
+        er[2] = (q * sf + r * cf) / ct;
+        er[0] = p + er[2] * sin(e[1]);
+    } else {
+        e[0] = x[OSA_S_A0]; e[1] = x[OSA_S_A1]; e[2] = x[OSA_S_A2];
+        er[0] = x[OSA_S_R0]; er[1] = x[OSA_S_R1]; er[2] = x[OSA_S_R2];
+    }
+}
+
+/* At rest at initial_pos, level, yaw initial_yaw. On the ground (ground on
+ * and z <= 0) the rotors are stopped and U_hold = 0; in the air they start at
+ * the hover speed of the full weight (so a mid-air start does not drop
+ * during the first tick's hold). */
+void osa_plant_init_state(osa_plant_kind kind, const osa_sim_vehicle *v, int ground,
+                          double x[OSA_SIM_NSTATE], double U_hold[4]) {
+    int k;
+    double psi = v->initial_yaw;
+    for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = 0.0;
+    for (k = 0; k < 3; k++) x[OSA_S_X + k] = v->initial_pos[k];
+    for (k = 0; k < 4; k++) U_hold[k] = 0.0;
+    if (kind == OSA_PLANT_RIGID) {
+        x[OSA_S_A0] = cos(0.5 * psi);
+        x[OSA_S_A3] = sin(0.5 * psi);
+    } else {
+        x[OSA_S_A2] = psi;
+    }
+    if (ground && !(v->initial_pos[2] > 0.0)) return;
+    U_hold[0] = v->mass * v->gravity + osa_sim_payload_weight(v, 0.0);
+    {
+        double w[4];
+        osa_sim_mixer_inverse(v, U_hold, w);
+        for (k = 0; k < 4; k++) {
+            double o = w[k] > 0.0 ? sqrt(w[k]) : 0.0;
+            if (kind == OSA_PLANT_RIGID) {
+                if (o > v->omega_max) o = v->omega_max;
+                if (o < v->omega_min) o = v->omega_min;
+            }
+            x[OSA_S_W1 + k] = o;
+        }
+    }
+}
+
+static int is_fin(double a) { return isfinite(a) ? 1 : 0; }
+
+static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind) {
+    int k;
+    if (!(v->mass > 0.0) || !is_fin(v->mass)) return 0;
+    for (k = 0; k < 3; k++)
+        if (!(v->inertia[k] > 0.0) || !is_fin(v->inertia[k])) return 0;
+    if (!(v->thrust_factor > 0.0) || !is_fin(v->thrust_factor)) return 0;
+    if (!(v->drag_factor > 0.0) || !is_fin(v->drag_factor)) return 0;
+    if (!(v->rotor_inertia >= 0.0) || !is_fin(v->rotor_inertia)) return 0;
+    if (!(v->arm_length > 0.0) || !is_fin(v->arm_length)) return 0;
+    if (!is_fin(v->gravity) || !is_fin(v->wind_arm) || !is_fin(v->payload_arm)) return 0;
+    if (!is_fin(v->wind_scale) || !is_fin(v->initial_yaw)) return 0;
+    for (k = 0; k < 3; k++)
+        if (!is_fin(v->initial_pos[k])) return 0;
+    if (v->payload_kind != OSA_PAYLOAD_WEIGHT && v->payload_kind != OSA_PAYLOAD_MASS) return 0;
+    if (!(v->payload >= 0.0) || !is_fin(v->payload)) return 0;
+    if (isnan(v->payload_release_time)) return 0;
+    if (kind == OSA_PLANT_RIGID) {
+        if (!(v->motor_tau >= 0.0) || !is_fin(v->motor_tau)) return 0;
+        if (!(v->omega_min >= 0.0) || !(v->omega_max > 0.0) || !is_fin(v->omega_max) ||
+            !(v->omega_min <= v->omega_max))
+            return 0;
+    }
+    return 1;
+}
+
+int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
+                 const osa_sim_vehicle *veh, osa_controller *ctrl,
+                 double *state, double *u_hold, uint64_t *rng, uint64_t seed) {
+    size_t i;
+    int k;
+    if (!s || !cfg || !veh || !ctrl || !state || !u_hold || !rng) return OSA_SIM_E_NULL;
+    if (n < 1) return OSA_SIM_E_N;
+    if (!(cfg->dt_plant > 0.0) || !is_fin(cfg->dt_plant)) return OSA_SIM_E_DT;
+    if (cfg->plant_steps_per_tick < 1) return OSA_SIM_E_STEPS;
+    if (cfg->plant != OSA_PLANT_PAPER && cfg->plant != OSA_PLANT_RIGID) return OSA_SIM_E_CONFIG;
+    if (cfg->wind != OSA_WIND_NONE && cfg->wind != OSA_WIND_PAPER) return OSA_SIM_E_CONFIG;
+    for (k = 0; k < 12; k++)
+        if (!(cfg->noise_sigma[k] >= 0.0) || !is_fin(cfg->noise_sigma[k])) return OSA_SIM_E_CONFIG;
+    if (cfg->n_setpoints < 1 || !cfg->setpoint_time || !cfg->setpoint_value) return OSA_SIM_E_SETPOINTS;
+    for (k = 0; k < cfg->n_setpoints; k++) {
+        int j;
+        if (!is_fin(cfg->setpoint_time[k])) return OSA_SIM_E_SETPOINTS;
+        if (k > 0 && cfg->setpoint_time[k] < cfg->setpoint_time[k - 1]) return OSA_SIM_E_SETPOINTS;
+        for (j = 0; j < 4; j++)
+            if (!is_fin(cfg->setpoint_value[4 * k + j])) return OSA_SIM_E_SETPOINTS;
+    }
+    for (i = 0; i < n; i++)
+        if (!vehicle_ok(&veh[i], cfg->plant)) return OSA_SIM_E_VEHICLE;
+
+    s->cfg = *cfg;
+    s->n = n;
+    s->t = 0.0;
+    s->tick = 0;
+    s->veh = veh;
+    s->ctrl = ctrl;
+    s->state = state;
+    s->u_hold = u_hold;
+    s->rng = rng;
+    for (i = 0; i < n; i++) {
+        double x[OSA_SIM_NSTATE], U[4];
+        osa_real pos[3];
+        osa_plant_init_state(cfg->plant, &veh[i], cfg->ground, x, U);
+        for (k = 0; k < OSA_SIM_NSTATE; k++) state[(size_t)k * n + i] = x[k];
+        for (k = 0; k < 4; k++) u_hold[(size_t)k * n + i] = U[k];
+        osa_sim_rng_seed(rng + 4 * i, seed, (uint64_t)i);
+        for (k = 0; k < 3; k++) pos[k] = (osa_real)veh[i].initial_pos[k];
+        osa_reset(&ctrl[i], pos, (osa_real)veh[i].initial_yaw);
+    }
+    return 0;
+}
+
+/* Setpoint k holds for t >= setpoint_time[k]; before the first time, k = 0. */
+static const double *setpoint_at(const osa_sim_config *cfg, double t) {
+    int k = 0;
+    while (k + 1 < cfg->n_setpoints && t >= cfg->setpoint_time[k + 1]) k++;
+    return cfg->setpoint_value + 4 * k;
+}
+
+int osa_sim_run(osa_sim *s, long n_ticks, double *rows) {
+    const size_t n = s ? s->n : 0;
+    const double dtp = s ? s->cfg.dt_plant : 0.0;
+    const int steps = s ? s->cfg.plant_steps_per_tick : 0;
+    const double period = (double)steps * dtp;
+    long tk;
+    if (!s || !s->state || !s->u_hold || !s->rng || !s->veh || !s->ctrl) return OSA_SIM_E_NULL;
+    if (n_ticks < 0) return OSA_SIM_E_TICKS;
+
+    for (tk = 0; tk < n_ticks; tk++) {
+        const double t = s->t;
+        const double *sp = setpoint_at(&s->cfg, t);
+        size_t i;
+        for (i = 0; i < n; i++) {
+            const osa_sim_vehicle *v = &s->veh[i];
+            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4];
+            osa_measurement m;
+            osa_setpoint spt;
+            osa_output out;
+            unsigned status;
+            int k, j;
+
+            for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = s->state[(size_t)k * n + i];
+            osa_plant_euler(s->cfg.plant, x, e, er);
+            for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
+            for (k = 0; k < 3; k++) {
+                m.pos[k] = (osa_real)(x[OSA_S_X + k] + s->cfg.noise_sigma[k] * z[k]);
+                m.vel[k] = (osa_real)(x[OSA_S_VX + k] + s->cfg.noise_sigma[3 + k] * z[3 + k]);
+                m.euler[k] = (osa_real)(e[k] + s->cfg.noise_sigma[6 + k] * z[6 + k]);
+                m.euler_rate[k] = (osa_real)(er[k] + s->cfg.noise_sigma[9 + k] * z[9 + k]);
+                spt.pos[k] = (osa_real)sp[k];
+            }
+            spt.yaw = (osa_real)sp[3];
+            status = osa_update(&s->ctrl[i], &m, &spt, (osa_real)period, &out);
+            for (k = 0; k < 4; k++) U[k] = (double)out.U[k];
+
+            if (rows) {
+                double *row = rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
+                double F[3];
+                osa_sim_wind(s->cfg.wind, t, F);
+                row[OSA_L_T] = t;
+                for (k = 0; k < 3; k++) {
+                    row[OSA_L_X + k] = x[OSA_S_X + k];
+                    row[OSA_L_VX + k] = x[OSA_S_VX + k];
+                    row[OSA_L_PHI + k] = e[k];
+                    row[OSA_L_PHI_DOT + k] = er[k];
+                    row[OSA_L_X_REF + k] = (double)out.ref_pos[k];
+                    row[OSA_L_PHI_REF + k] = (double)out.ref_euler[k];
+                    row[OSA_L_FX + k] = F[k] * v->wind_scale;
+                }
+                for (k = 0; k < 4; k++) {
+                    row[OSA_L_U1 + k] = U[k];
+                    row[OSA_L_W1 + k] = x[OSA_S_W1 + k];
+                    row[OSA_L_U1_FREE + k] = (double)out.U_free[k];
+                }
+                row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
+                row[OSA_L_EZ0] = (double)out.e_z0;
+                row[OSA_L_STATUS] = (double)status;
+            }
+
+            for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
+            for (j = 0; j < steps; j++)
+                osa_plant_step(s->cfg.plant, v, s->cfg.wind, s->cfg.ground, t + (double)j * dtp,
+                               dtp, U, x);
+            for (k = 0; k < OSA_SIM_NSTATE; k++) s->state[(size_t)k * n + i] = x[k];
+        }
+        s->tick++;
+        s->t = (double)s->tick * period; /* no drift from repeated addition */
+    }
+    return 0;
+}
