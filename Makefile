@@ -1,0 +1,61 @@
+# The two commands of issue 2:
+#   make demo   .venv/ with the package built and installed, then the feasible paper mission
+#   make test   same set-up, then the C tests (double and float builds) and the Python tests
+# Both are incremental: the package is rebuilt and reinstalled only when a source changed
+# (CMake keeps its build tree in build-py/), and the C builds reuse build/ and build-float/.
+
+PYTHON ?= python3.11
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.osampc-installed
+JOBS   ?= $(shell nproc 2>/dev/null || echo 4)
+
+# Everything that goes into the installed package.
+PACKAGE_SOURCES := pyproject.toml CMakeLists.txt \
+	$(shell find src core sim -type f \( -name '*.py' -o -name '*.c' -o -name '*.h' \
+	        -o -name 'CMakeLists.txt' \) 2>/dev/null)
+
+# Flags of the embeddable float build (issue 2): C99, strict, no silent promotion to double.
+FLOAT_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wdouble-promotion
+# Float build: the core and its tests only (the simulator is double by design).
+FLOAT_TARGETS := osampc_core $(basename $(notdir $(wildcard tests/c/test_core_*.c)))
+
+DEMO_SCENARIO := scenarios/paper-mission-feasible.toml
+DEMO_OUT      := results/paper-mission-feasible
+
+.PHONY: demo test test-c test-c-float test-python venv clean
+
+demo: $(STAMP)
+	$(VENV)/bin/osampc run $(DEMO_SCENARIO) --out $(DEMO_OUT)
+	@echo "Results are in $(DEMO_OUT)/ (timeseries.csv, summary.json)"
+
+test: $(STAMP) test-c test-c-float test-python
+
+venv: $(STAMP)
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+# --no-build-isolation: the build backend is installed once in .venv, so a rebuild needs
+# no network and reuses build-py/ (incremental CMake).
+$(STAMP): $(PACKAGE_SOURCES) | $(PY)
+	$(PY) -m pip install --quiet --disable-pip-version-check "scikit-build-core==1.1.2"
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-build-isolation ".[test]"
+	@touch $@
+
+test-c:
+	cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+	cmake --build build -j $(JOBS)
+	ctest --test-dir build --output-on-failure
+
+test-c-float:
+	cmake -S . -B build-float -DCMAKE_BUILD_TYPE=Release -DOSA_SINGLE=ON \
+	      -DCMAKE_C_FLAGS="$(FLOAT_CFLAGS)"
+	cmake --build build-float -j $(JOBS) --target $(FLOAT_TARGETS)
+	ctest --test-dir build-float --output-on-failure
+
+test-python: $(STAMP)
+	$(PY) -m pytest -q tests/python
+
+clean:
+	rm -rf build build-float build-py results

@@ -1,0 +1,154 @@
+"""Command line `osampc` (issue 2).
+
+  osampc check SCENARIO                 validate, report feasibility (no run)
+  osampc run SCENARIO [--out DIR] [--seed N]
+                                        DIR/timeseries.csv + DIR/summary.json
+
+Exit codes: 0 success (and, for check, feasible); 2 invalid scenario file or
+usage; 3 check found the scenario infeasible; 1 any other failure (C library
+missing, simulation error).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from . import __version__
+from .feasibility import FeasibilityReport, check_feasibility
+from .scenario import Scenario, ScenarioError, load_scenario
+
+EXIT_OK, EXIT_FAILURE, EXIT_INVALID, EXIT_INFEASIBLE = 0, 1, 2, 3
+
+
+def _print_feasibility(console: Console, report: FeasibilityReport) -> None:
+    for line in report.lines():
+        style = "bold red" if line.startswith("INFEASIBLE") else "green"
+        console.print(f"  {line}", style=style, highlight=False)
+    if report.feasible:
+        console.print("Feasibility: [green]feasible[/green] (vertical force balance)")
+    else:
+        console.print("Feasibility: [bold red]INFEASIBLE[/bold red]: the run will show it; "
+                      "see the lines above")
+
+
+def _load(console: Console, path: str) -> Scenario:
+    sc = load_scenario(path)
+    console.print(f"Scenario [bold]{sc.name or Path(path).stem}[/bold] ({path}): valid",
+                  highlight=False)
+    return sc
+
+
+def cmd_check(args, console: Console) -> int:
+    sc = _load(console, args.scenario)
+    report = check_feasibility(sc)
+    _print_feasibility(console, report)
+    return EXIT_OK if report.feasible else EXIT_INFEASIBLE
+
+
+def cmd_run(args, console: Console) -> int:
+    from .metrics import json_safe, summarize  # noqa: PLC0415 (keeps `check` free of numpy work)
+    from .simulate import run_to_csv
+
+    sc = _load(console, args.scenario)
+    report = check_feasibility(sc)
+    if not report.feasible:
+        console.print("[bold red]Warning[/bold red]: this scenario is infeasible as stated:")
+        _print_feasibility(console, report)
+    out_dir = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
+    start = time.perf_counter()
+    result, csv_path = run_to_csv(sc, out_dir, args.seed)
+    wall = time.perf_counter() - start
+
+    summary = {
+        "scenario": str(args.scenario),
+        "name": sc.name,
+        "osampc_version": __version__,
+        "seed": result.seed,
+        "wall_time_s": wall,
+    }
+    summary.update(summarize(result.columns(0), sc, report.to_dict()))
+    summary_path = out_dir / "summary.json"
+    summary_path.write_text(json.dumps(json_safe(summary), indent=2) + "\n", encoding="utf-8")
+    _print_summary(console, summary)
+    console.print(f"Results: {csv_path} and {summary_path}", highlight=False)
+    return EXIT_OK
+
+
+def _fmt(x, spec=".4g", none="—"):
+    return none if x is None else format(x, spec)
+
+
+def _print_summary(console: Console, s: dict) -> None:
+    table = Table(title="Tracking error (state - reference)", show_header=True)
+    table.add_column("axis")
+    table.add_column("RMSE", justify="right")
+    table.add_column("max |e|", justify="right")
+    for axis, e in s["tracking_error"].items():
+        unit = "m" if axis in ("x", "y", "z") else "rad"
+        table.add_row(axis, f"{_fmt(e['rmse'])} {unit}", f"{_fmt(e['max_abs'])} {unit}")
+    console.print(table)
+    for r in s["payload_releases"]:
+        verdict = ("[green]delivered[/green]" if r["delivered"]
+                   else "[bold red]NOT delivered[/bold red]")
+        console.print(f"Payload release at t = {r['time_s']:g} s: z = {r['z']:.3f} m, "
+                      f"target {r['z_target']:g} m, error {r['error_to_target_m']:+.3f} m: "
+                      f"{verdict} (tolerance {r['tolerance_m']:g} m)")
+    ts = s["z_settling_time_s"]
+    console.print(f"z 2 % settling time (last leg): {_fmt(ts, '.2f', 'not settled')} s; "
+                  f"minimum altitude {s['min_altitude_m']:.3f} m; rotor speeds "
+                  f"{s['rotor_speed']['min']:.1f}–{s['rotor_speed']['max']:.1f} rad/s",
+                  highlight=False)
+    bounds = ", ".join(f"{k} {100 * v:.1f} %" for k, v in s["fraction_at_bound"].items()
+                       if v is not None)
+    console.print(f"Time at a bound: {bounds}; wall time {s['wall_time_s']:.2f} s",
+                  highlight=False)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="osampc", description="One-step-ahead predictive control of a quadrotor "
+        "delivering a payload: scenario checks and simulation runs.")
+    parser.add_argument("--version", action="version", version=f"osampc {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p_check = sub.add_parser("check", help="validate a scenario and report its feasibility")
+    p_check.add_argument("scenario", help="scenario TOML file")
+    p_check.set_defaults(func=cmd_check)
+    p_run = sub.add_parser("run", help="simulate a scenario, write timeseries.csv and summary.json")
+    p_run.add_argument("scenario", help="scenario TOML file")
+    p_run.add_argument("--out", metavar="DIR",
+                       help="output directory (default: results/<scenario name>)")
+    p_run.add_argument("--seed", type=int, metavar="N",
+                       help="noise seed (default: simulation.seed of the scenario)")
+    p_run.set_defaults(func=cmd_run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    console = Console(highlight=False, soft_wrap=True)
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    try:
+        return args.func(args, console)
+    except ScenarioError as exc:
+        err.print(f"[bold red]error[/bold red]: {exc.source}: invalid scenario")
+        for p in exc.problems:
+            err.print(f"  {p}", markup=False)
+        return EXIT_INVALID
+    except Exception as exc:
+        # Known failures, reported without a traceback: the C library missing or
+        # mismatched (NativeLibraryError, raised while importing _native, hence
+        # matched by name), the C core rejecting the parameters, the simulator failing.
+        if type(exc).__name__ in ("NativeLibraryError", "ParamsError", "SimulationError"):
+            err.print("[bold red]error[/bold red]:", str(exc))
+            return EXIT_FAILURE
+        raise
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,416 @@
+"""Scenario files: TOML, validated by pydantic v2 models (issue 2).
+
+Every table is a model with extra="forbid" (an unknown key is an error) and
+every number has its allowed range in Field(gt/ge/lt/le). load_scenario()
+turns pydantic's errors into a ScenarioError whose lines name the field by
+its dotted path (e.g. ``controller.altitude.h``) and the allowed range.
+
+Defaults are the paper's (SPEC §1 vehicle, SPEC §3 gains and bounds), so a
+scenario only has to state what it changes.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+G_DEFAULT = 9.81
+# 3 N per rotor at alpha = 3.13e-5 N s^2 (SPEC §2e): sqrt(3 / 3.13e-5) = 309.6 rad/s.
+OMEGA_MAX_PAPER = math.sqrt(3.0 / 3.13e-5)
+
+Real = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Weight = Annotated[float, Field(ge=0, le=1e12, allow_inf_nan=False)]
+PositiveWeight = Annotated[float, Field(gt=0, le=1e12, allow_inf_nan=False)]
+Coordinate = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; str() lists every problem, one a line."""
+
+    def __init__(self, source: str, problems: list[str]):
+        self.source = source
+        self.problems = problems
+        super().__init__(f"{source}: invalid scenario\n" + "\n".join(f"  {p}" for p in problems))
+
+
+class _Table(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Simulation(_Table):
+    plant: Literal["paper", "rigid"] = "paper"
+    duration: Annotated[float, Field(gt=0, le=1e5)] = 10.0
+    # SPEC §1b: 10 ms for "paper" (as in the paper), 1 ms for "rigid"; None = that default.
+    dt_plant: Annotated[float, Field(gt=0, le=1.0)] | None = None
+    dt_control: Annotated[float, Field(gt=0, le=1.0)] = 0.01  # 100 Hz (SPEC §1b)
+    ground: bool = True
+    seed: Annotated[int, Field(ge=0, le=2**64 - 1)] = 0
+
+    @property
+    def plant_dt(self) -> float:
+        if self.dt_plant is not None:
+            return self.dt_plant
+        return 0.01 if self.plant == "paper" else 0.001
+
+    @property
+    def plant_steps_per_tick(self) -> int:
+        return max(1, round(self.dt_control / self.plant_dt))
+
+    @model_validator(mode="after")
+    def _control_is_multiple_of_plant(self):
+        ratio = self.dt_control / self.plant_dt
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+            raise ValueError(
+                f"dt_control ({self.dt_control}) must be a whole multiple of dt_plant "
+                f"({self.plant_dt}): the command is held over whole plant steps"
+            )
+        return self
+
+
+class VehicleModel(_Table):
+    """What the controller believes ([model]); every field defaults to [vehicle]'s."""
+    mass: Annotated[float, Field(gt=0, le=1e4)] | None = None
+    inertia: tuple[Positive, Positive, Positive] | None = None
+    thrust_factor: Positive | None = None
+    drag_factor: Positive | None = None
+    rotor_inertia: NonNegative | None = None
+    arm_length: Positive | None = None
+    gravity: Positive | None = None
+
+
+class Vehicle(_Table):
+    """The true plant (SPEC §1 table; Bouabdallah's OS4)."""
+    mass: Annotated[float, Field(gt=0, le=1e4)] = 0.65
+    inertia: tuple[Positive, Positive, Positive] = (7.5e-3, 7.5e-3, 13.3e-3)
+    thrust_factor: Positive = 3.13e-5
+    drag_factor: Positive = 7.5e-7
+    rotor_inertia: NonNegative = 6e-5
+    arm_length: Positive = 0.23
+    gravity: Positive = G_DEFAULT
+    wind_arm: NonNegative = 0.01       # epsilon: rho_F = (0, 0, -wind_arm)
+    payload_arm: NonNegative = 0.0     # varepsilon: rho = (0, 0, -payload_arm)
+    motor_tau: Annotated[float, Field(ge=0, le=10)] = 0.0   # rigid plant motor lag [s]
+    omega_min: NonNegative = 0.0
+    omega_max: Annotated[float, Field(gt=0, le=1e5)] = OMEGA_MAX_PAPER
+    initial_position: tuple[Coordinate, Coordinate, Coordinate] = (0.0, 0.0, 0.0)
+    initial_yaw: Annotated[float, Field(ge=-math.pi, le=math.pi)] = 0.0
+
+    @model_validator(mode="after")
+    def _omega_order(self):
+        if self.omega_min >= self.omega_max:
+            raise ValueError(f"omega_min ({self.omega_min}) must be < omega_max ({self.omega_max})")
+        return self
+
+
+class Payload(_Table):
+    kind: Literal["weight", "mass"] = "weight"
+    weight_N: Weight | None = None          # kind = "weight": L [N] (SPEC §1a)
+    mass_kg: PositiveWeight | None = None   # kind = "mass": attached mass (rigid plant, SPEC §1b)
+    release_time: NonNegative | None = None  # [s]; omitted = carried to the end
+    delivery_tolerance: Annotated[float, Field(gt=0, le=100)] = 0.05  # [m], for summary.json
+
+    @model_validator(mode="after")
+    def _amount_matches_kind(self):
+        if self.kind == "weight":
+            if self.mass_kg is not None:
+                raise ValueError("mass_kg is for kind = \"mass\"; a weight payload takes weight_N")
+        else:
+            if self.weight_N is not None:
+                raise ValueError("weight_N is for kind = \"weight\"; a mass payload takes mass_kg")
+            if self.mass_kg is None:
+                raise ValueError("kind = \"mass\" needs mass_kg (> 0)")
+        return self
+
+    def weight(self, gravity: float) -> float:
+        """Weight carried until release [N]."""
+        if self.kind == "mass":
+            return float(self.mass_kg) * gravity
+        return float(self.weight_N or 0.0)
+
+
+class Wind(_Table):
+    model: Literal["none", "paper"] = "none"   # "paper": the gusts of SPEC §1c
+    scale: Annotated[float, Field(ge=0, le=1e3)] = 1.0
+
+
+class Noise(_Table):
+    """Measurement noise, SPEC §1c: independent N(0, sigma^2) per signal and sample.
+
+    Either ``variance`` or ``sigma`` for every signal, optionally overridden per
+    group by ``position``, ``velocity``, ``angles``, ``rates`` (each a sigma)."""
+    variance: Annotated[float, Field(ge=0, le=1e6)] | None = None
+    sigma: Annotated[float, Field(ge=0, le=1e3)] | None = None
+    position: Annotated[float, Field(ge=0, le=1e3)] | None = None
+    velocity: Annotated[float, Field(ge=0, le=1e3)] | None = None
+    angles: Annotated[float, Field(ge=0, le=1e3)] | None = None
+    rates: Annotated[float, Field(ge=0, le=1e3)] | None = None
+
+    @model_validator(mode="after")
+    def _one_of_variance_sigma(self):
+        if self.variance is not None and self.sigma is not None:
+            raise ValueError("give either variance or sigma, not both")
+        return self
+
+    def sigmas(self) -> list[float]:
+        """The 12 standard deviations of osa_sim_config.noise_sigma:
+        pos(3), vel(3), euler(3), euler_rate(3)."""
+        base = math.sqrt(self.variance) if self.variance is not None else (self.sigma or 0.0)
+        groups = [self.position, self.velocity, self.angles, self.rates]
+        out: list[float] = []
+        for g in groups:
+            out += [base if g is None else g] * 3
+        return out
+
+
+class Attitude(_Table):
+    """Attitude OSA, SPEC §2a; paper: h = 0.1, Q = 1e2 I, R = 1e-2 I."""
+    h: Annotated[float, Field(gt=0, le=10)] = 0.1
+    Q: tuple[NonNegative, NonNegative, NonNegative] = (1e2, 1e2, 1e2)
+    R: tuple[Positive, Positive, Positive] = (1e-2, 1e-2, 1e-2)
+
+
+class Altitude(_Table):
+    """Altitude OSA, SPEC §2a (integral = false) or §2b (integral = true)."""
+    h: Annotated[float, Field(gt=0, le=10)] = 0.5
+    q: NonNegative = 1e2
+    r: Positive = 1e-2
+    integral: bool = True
+    anti_windup: bool = True
+    integral_limit: Annotated[float, Field(gt=0, le=1e9)] = 1e3  # |e_z0| clamp [m s]
+
+
+class Position(_Table):
+    """Position OSA, SPEC §2c; paper: h = 1, Q_p = 1e2 I, R_p = 1e-2 I."""
+    h: Annotated[float, Field(gt=0, le=10)] = 1.0
+    Q: tuple[NonNegative, NonNegative] = (1e2, 1e2)
+    R: tuple[Positive, Positive] = (1e-2, 1e-2)
+    # The paper gives none; 0.5 rad (~29 deg) keeps arcsin defined and the thrust useful.
+    max_tilt: Annotated[float, Field(gt=0, lt=math.pi / 2)] = 0.5
+
+
+class Reference(_Table):
+    """Second-order reference filters, SPEC §2d. omega <= 0 is not allowed here
+    (the C core would pass the step through; use a large omega for that)."""
+    zeta_xy: Positive = 1.0
+    omega_xy: Annotated[float, Field(gt=0, le=1e3)] = 2.0   # paper omega_p
+    zeta_z: Positive = 1.0
+    omega_z: Annotated[float, Field(gt=0, le=1e3)] = 0.5    # paper omega_z
+    # The paper has no yaw filter; ours: critically damped, 2 rad/s like the position.
+    zeta_yaw: Positive = 1.0
+    omega_yaw: Annotated[float, Field(gt=0, le=1e3)] = 2.0
+
+
+Bound = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
+
+
+class Controller(_Table):
+    constraints: Literal["box", "rotor"] = "box"
+    # Paper bounds, SPEC §2e.
+    U_min: tuple[Bound, Bound, Bound, Bound] = (0.0, -3.0, -3.0, -0.15)
+    U_max: tuple[Bound, Bound, Bound, Bound] = (12.0, 3.0, 3.0, 0.15)
+    # Rotor limits the controller assumes; default = [vehicle] omega_min/max.
+    omega_min: NonNegative | None = None
+    omega_max: Annotated[float, Field(gt=0, le=1e5)] | None = None
+    attitude: Attitude = Attitude()
+    altitude: Altitude = Altitude()
+    position: Position = Position()
+    reference: Reference = Reference()
+
+    @field_validator("constraints")
+    @classmethod
+    def _supported_mode(cls, mode: str) -> str:
+        if mode == "rotor":
+            raise ValueError(
+                '"rotor" is not supported yet (the rotor-space QP of SPEC §2e arrives with a '
+                'later issue); use "box"'
+            )
+        return mode
+
+    @model_validator(mode="after")
+    def _check(self):
+        for k, (lo, hi) in enumerate(zip(self.U_min, self.U_max)):
+            if lo >= hi:
+                raise ValueError(f"U_min[{k}] = {lo} must be < U_max[{k}] = {hi}")
+        return self
+
+
+class Setpoint(_Table):
+    t: NonNegative
+    x: Coordinate = 0.0
+    y: Coordinate = 0.0
+    z: Coordinate = 0.0
+    yaw: Annotated[float, Field(ge=-math.pi, le=math.pi)] = 0.0
+
+
+class Scenario(_Table):
+    name: str | None = None
+    description: str | None = None
+    simulation: Simulation = Simulation()
+    vehicle: Vehicle = Vehicle()
+    model: VehicleModel = VehicleModel()
+    payload: Payload = Payload()
+    wind: Wind = Wind()
+    noise: Noise = Noise()
+    controller: Controller = Controller()
+    setpoints: Annotated[list[Setpoint], Field(min_length=1, max_length=100000)]
+
+    @model_validator(mode="after")
+    def _check(self):
+        times = [s.t for s in self.setpoints]
+        if times[0] != 0.0:
+            raise ValueError("setpoints: the first setpoint must be at t = 0")
+        for a, b in zip(times, times[1:]):
+            if not b > a:
+                raise ValueError(f"setpoints: times must increase strictly (got {a} then {b})")
+        if self.payload.kind == "mass" and self.simulation.plant != "rigid":
+            raise ValueError('payload.kind = "mass" needs simulation.plant = "rigid" '
+                             "(the paper plant only knows a weight L(t), SPEC §1a)")
+        return self
+
+    # --- derived values used by params, feasibility and metrics ---
+
+    def model_value(self, name: str):
+        """A controller-model parameter: [model] if given, else [vehicle]'s."""
+        v = getattr(self.model, name)
+        return getattr(self.vehicle, name) if v is None else v
+
+    @property
+    def n_ticks(self) -> int:
+        return int(round(self.simulation.duration / self.simulation.dt_control))
+
+    @property
+    def payload_weight(self) -> float:
+        return self.payload.weight(self.vehicle.gravity)
+
+    def setpoint_at(self, t: float) -> Setpoint:
+        current = self.setpoints[0]
+        for s in self.setpoints:
+            if s.t <= t + 1e-12:
+                current = s
+        return current
+
+
+# --- loading and error messages ------------------------------------------------
+
+def _range_text(meta: list[Any]) -> str | None:
+    lo = hi = None
+    for m in meta:
+        for attr, sym in (("gt", "("), ("ge", "[")):
+            if getattr(m, attr, None) is not None:
+                lo = (sym, getattr(m, attr))
+        for attr, sym in (("lt", ")"), ("le", "]")):
+            if getattr(m, attr, None) is not None:
+                hi = (sym, getattr(m, attr))
+    if lo is None and hi is None:
+        return None
+    left = f"{lo[0]}{lo[1]:g}" if lo else "(-inf"
+    right = f"{hi[1]:g}{hi[0]}" if hi else "inf)"
+    return f"{left}, {right}"
+
+
+def _field_info(loc: tuple) -> tuple[type[BaseModel] | None, Any]:
+    """Walk the models along an error location: (model holding the last key, its FieldInfo)."""
+    model: Any = Scenario
+    info = None
+    holder = None
+    for key in loc:
+        if isinstance(key, int):
+            continue
+        if not (isinstance(model, type) and issubclass(model, BaseModel)):
+            return holder, info
+        fields = model.model_fields
+        if key not in fields:
+            return model, None
+        holder, info = model, fields[key]
+        ann = info.annotation
+        model = _inner_model(ann)
+    return holder, info
+
+
+def _inner_model(ann):
+    if isinstance(ann, type) and issubclass(ann, BaseModel):
+        return ann
+    for arg in getattr(ann, "__args__", ()) or ():
+        m = _inner_model(arg)
+        if m is not None:
+            return m
+    return None
+
+
+def _element_meta(info) -> list[Any]:
+    """Range metadata of a field, or of its elements if it is a tuple/optional of them."""
+    meta = list(info.metadata)
+    if meta:
+        return meta
+    stack = [info.annotation]
+    while stack:
+        ann = stack.pop()
+        if hasattr(ann, "__metadata__"):
+            for m in ann.__metadata__:
+                if hasattr(m, "metadata"):
+                    meta += list(m.metadata)
+                else:
+                    meta.append(m)
+            if meta:
+                return meta
+        stack += list(getattr(ann, "__args__", ()) or ())
+    return meta
+
+
+def _format_errors(exc: ValidationError) -> list[str]:
+    lines = []
+    for err in exc.errors():
+        loc = tuple(err["loc"])
+        # pydantic adds the validator/union branch name; drop non-field parts.
+        path = ".".join(str(k) if not isinstance(k, int) else f"[{k}]" for k in loc)
+        path = path.replace(".[", "[") or "(top level)"
+        kind = err["type"]
+        holder, info = _field_info(loc)
+        if kind == "extra_forbidden":
+            allowed = ", ".join(holder.model_fields) if holder is not None else ""
+            lines.append(f"{path}: unknown key (allowed here: {allowed})")
+            continue
+        if kind == "missing":
+            lines.append(f"{path}: required field is missing")
+            continue
+        msg = err["msg"]
+        if kind == "value_error":
+            msg = msg.removeprefix("Value error, ")
+            lines.append(f"{path}: {msg}" if path != "(top level)" else msg)
+            continue
+        rng = _range_text(_element_meta(info)) if info is not None else None
+        got = err.get("input")
+        text = f"{path}: {msg}"
+        if rng:
+            text += f"; allowed range {rng}"
+        if got is not None and not isinstance(got, dict):
+            text += f" (got {got!r})"
+        lines.append(text)
+    return lines
+
+
+def parse_scenario(data: dict, source: str = "<scenario>") -> Scenario:
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(source, _format_errors(exc)) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a TOML scenario; raises ScenarioError naming each bad field."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"]) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(str(path), [f"not valid TOML: {exc}"]) from None
+    return parse_scenario(data, str(path))

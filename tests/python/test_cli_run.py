@@ -1,0 +1,90 @@
+"""`osampc run` (issue 2): timeseries.csv with the required columns, one row per
+controller tick, summary.json with its fields, same seed -> identical CSV."""
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from osampc.cli import EXIT_OK, main
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+REQUIRED_COLUMNS = ("t,x,y,z,vx,vy,vz,phi,theta,psi,phi_dot,theta_dot,psi_dot,x_ref,y_ref,"
+                    "z_ref,phi_ref,theta_ref,psi_ref,U1,U2,U3,U4,w1,w2,w3,w4,payload,"
+                    "Fx,Fy,Fz").split(",")
+
+SUMMARY_KEYS = ["tracking_error", "payload_releases", "z_settling_time_s", "control_effort",
+                "fraction_at_bound", "rotor_speed", "min_altitude_m", "feasibility", "seed",
+                "osampc_version", "wall_time_s"]
+
+
+@pytest.fixture(scope="module")
+def feasible_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("feasible")
+    assert main(["run", str(SCENARIOS / "paper-mission-feasible.toml"), "--out", str(out)]) \
+        == EXIT_OK
+    return out
+
+
+def test_csv_has_required_columns_and_one_row_per_tick(feasible_run):
+    with open(feasible_run / "timeseries.csv", newline="") as f:
+        rows = list(csv.reader(f))
+    header = rows[0]
+    for col in REQUIRED_COLUMNS:
+        assert col in header, col
+    assert len(rows) - 1 == 4000                      # 40 s at 100 Hz
+    t = [float(r[0]) for r in rows[1:]]
+    assert t[0] == 0.0 and t[1] == pytest.approx(0.01) and t[-1] == pytest.approx(39.99)
+    payload = [float(r[header.index("payload")]) for r in rows[1:]]
+    assert payload[0] == pytest.approx(6.0) and payload[-1] == 0.0
+
+
+def test_summary_fields(feasible_run):
+    s = json.loads((feasible_run / "summary.json").read_text())
+    for key in SUMMARY_KEYS:
+        assert key in s, key
+    assert set(s["tracking_error"]) == {"x", "y", "z", "phi", "theta", "psi"}
+    assert set(s["control_effort"]) == {"U1", "U2", "U3", "U4"}
+    assert s["feasibility"]["feasible"] is True
+    (release,) = s["payload_releases"]
+    assert release["time_s"] == 20.0 and release["z_target"] == 4.0
+    assert release["tolerance_m"] == 0.05 and isinstance(release["delivered"], bool)
+    assert s["seed"] == 1
+
+
+def test_infeasible_run_warns_and_reports(tmp_path, capsys):
+    assert main(["run", str(SCENARIOS / "paper-mission.toml"), "--out", str(tmp_path)]) == EXIT_OK
+    out = capsys.readouterr().out
+    assert "infeasible" in out.lower() and "12.00 N < 12.38 N" in out
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["feasibility"]["feasible"] is False
+
+
+def test_same_seed_gives_identical_csv_and_other_seed_differs(tmp_path):
+    scenario = str(SCENARIOS / "paper-mission-feasible.toml")
+    for name, seed in (("a", 7), ("b", 7), ("c", 8)):
+        assert main(["run", scenario, "--out", str(tmp_path / name), "--seed", str(seed)]) == 0
+    a = (tmp_path / "a" / "timeseries.csv").read_bytes()
+    b = (tmp_path / "b" / "timeseries.csv").read_bytes()
+    c = (tmp_path / "c" / "timeseries.csv").read_bytes()
+    assert a == b
+    assert a != c                                    # the scenario has noise
+    assert json.loads((tmp_path / "a" / "summary.json").read_text())["seed"] == 7
+
+
+def test_csv_is_written_as_the_run_goes(tmp_path, monkeypatch):
+    """Each chunk is on disk before the next one is simulated."""
+    from osampc import simulate
+
+    seen = []
+    original = simulate.CsvLog.write
+
+    def spy(self, chunk):
+        original(self, chunk)
+        seen.append(len(self.path.read_text().splitlines()) - 1)
+
+    monkeypatch.setattr(simulate.CsvLog, "write", spy)
+    assert main(["run", str(SCENARIOS / "paper-fig2.toml"), "--out", str(tmp_path)]) == 0
+    assert seen == list(range(simulate.CHUNK_TICKS, 2000 + 1, simulate.CHUNK_TICKS))
