@@ -56,7 +56,12 @@ def test_c_matches_numpy_reference_on_random_flight_states():
         assert saturated > 20, "the vectors should exercise the bounds too"
 
 
-_any_float = st.floats(allow_nan=True, allow_infinity=True, width=64)
+# Ordinary values, any float, and the nasty ones: NaN, Inf, huge, angles at +-90 deg.
+_any_float = st.one_of(
+    st.floats(-1e3, 1e3),
+    st.floats(allow_nan=True, allow_infinity=True, width=64),
+    st.sampled_from([0.0, math.pi / 2, -math.pi / 2, 1e300, -1e300, math.nan, math.inf, -math.inf]),
+)
 _vec3 = st.tuples(_any_float, _any_float, _any_float)
 
 
