@@ -101,7 +101,8 @@ def _print_summary(console: Console, s: dict) -> None:
                       f"target {r['z_target']:g} m, error {r['error_to_target_m']:+.3f} m: "
                       f"{verdict} (tolerance {r['tolerance_m']:g} m)")
     ts = s["z_settling_time_s"]
-    console.print(f"z 2 % settling time (last leg): {_fmt(ts, '.2f', 'not settled')} s; "
+    settling = "not settled" if ts is None else f"{ts:.2f} s"
+    console.print(f"z 2 % settling time (last leg): {settling}; "
                   f"minimum altitude {s['min_altitude_m']:.3f} m; rotor speeds "
                   f"{s['rotor_speed']['min']:.1f}–{s['rotor_speed']['max']:.1f} rad/s",
                   highlight=False)

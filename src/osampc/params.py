@@ -84,7 +84,7 @@ def osa_params(sc: Scenario) -> nat.OsaParams:
     p.ref_zeta[:] = [ref.zeta_xy, ref.zeta_xy, ref.zeta_z, ref.zeta_yaw]
     p.ref_omega[:] = [ref.omega_xy, ref.omega_xy, ref.omega_z, ref.omega_yaw]
 
-    p.constraints = nat.CONSTRAINTS_BOX  # "rotor" is rejected by the scenario schema for now
+    p.constraints = nat.CONSTRAINTS_ROTOR if ctl.constraints == "rotor" else nat.CONSTRAINTS_BOX
     p.U_min[:] = list(ctl.U_min)
     p.U_max[:] = list(ctl.U_max)
     p.omega_min = sc.vehicle.omega_min if ctl.omega_min is None else ctl.omega_min
@@ -143,7 +143,17 @@ def osa_sim_config(sc: Scenario) -> SimConfig:
     cfg.ground = int(s.ground)
     cfg.dt_plant = s.plant_dt
     cfg.plant_steps_per_tick = s.plant_steps_per_tick
-    cfg.wind = nat.WIND_PAPER if sc.wind.model == "paper" else nat.WIND_NONE
+    w = sc.wind
+    cfg.wind = {"none": nat.WIND_NONE, "paper": nat.WIND_PAPER, "gust": nat.WIND_GUST,
+                "turbulence": nat.WIND_TURBULENCE}[w.model]
+    wp = cfg.wind_params
+    if w.model == "gust":
+        wp.gust_amplitude[:] = list(w.gust_amplitude)
+        wp.gust_start = w.gust_start
+        wp.gust_duration = w.gust_duration
+    elif w.model == "turbulence":
+        wp.turb_tau = w.turbulence_tau
+        wp.turb_sigma[:] = list(w.turbulence_sigma)
     cfg.noise_sigma[:] = sc.noise.sigmas()
     times = np.ascontiguousarray([sp.t for sp in sc.setpoints], dtype=np.float64)
     values = np.ascontiguousarray([[sp.x, sp.y, sp.z, sp.yaw] for sp in sc.setpoints],

@@ -134,9 +134,41 @@ class Payload(_Table):
         return float(self.weight_N or 0.0)
 
 
+GustForce = Annotated[float, Field(ge=-1e3, le=1e3, allow_inf_nan=False)]
+TurbSigma = Annotated[float, Field(ge=0, le=1e3, allow_inf_nan=False)]
+
+
 class Wind(_Table):
-    model: Literal["none", "paper"] = "none"   # "paper": the gusts of SPEC §1c
+    """Wind force on the vehicle, world frame [N], times ``scale``.
+
+    model = "paper": the gusts of SPEC §1c.
+    model = "gust": 1 - cos gust F(t) = A/2 (1 - cos(2 pi (t - t0)/D)) on [t0, t0 + D]
+        (A = gust_amplitude [N] per axis, t0 = gust_start [s], D = gust_duration [s]).
+    model = "turbulence": per axis white noise through 1/(tau s + 1), stationary std
+        turbulence_sigma [N] per axis, time constant turbulence_tau [s]; seeded from
+        simulation.seed on a stream separate from the measurement noise.
+    """
+    model: Literal["none", "paper", "gust", "turbulence"] = "none"
     scale: Annotated[float, Field(ge=0, le=1e3)] = 1.0
+    gust_amplitude: tuple[GustForce, GustForce, GustForce] | None = None
+    gust_start: Annotated[float, Field(ge=0, le=1e5, allow_inf_nan=False)] | None = None
+    gust_duration: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] | None = None
+    turbulence_tau: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] | None = None
+    turbulence_sigma: tuple[TurbSigma, TurbSigma, TurbSigma] | None = None
+
+    @model_validator(mode="after")
+    def _params_match_model(self):
+        gust = ("gust_amplitude", "gust_start", "gust_duration")
+        turb = ("turbulence_tau", "turbulence_sigma")
+        own = {"gust": gust, "turbulence": turb}.get(self.model, ())
+        for name in gust + turb:
+            if name not in own and getattr(self, name) is not None:
+                raise ValueError(f'{name} is for model = "{"gust" if name in gust else "turbulence"}"'
+                                 f' (model is "{self.model}")')
+        for name in own:
+            if getattr(self, name) is None:
+                raise ValueError(f'model = "{self.model}" needs {name}')
+        return self
 
 
 class Noise(_Table):
@@ -210,6 +242,8 @@ Bound = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
 
 
 class Controller(_Table):
+    # "box": U_min <= U <= U_max (the paper, eq. 22); "rotor": the exact QP over
+    # w = omega^2 in [omega_min^2, omega_max^2] (SPEC §2e), then the U box as a last clamp.
     constraints: Literal["box", "rotor"] = "box"
     # Paper bounds, SPEC §2e.
     U_min: tuple[Bound, Bound, Bound, Bound] = (0.0, -3.0, -3.0, -0.15)
@@ -221,16 +255,6 @@ class Controller(_Table):
     altitude: Altitude = Altitude()
     position: Position = Position()
     reference: Reference = Reference()
-
-    @field_validator("constraints")
-    @classmethod
-    def _supported_mode(cls, mode: str) -> str:
-        if mode == "rotor":
-            raise ValueError(
-                '"rotor" is not supported yet (the rotor-space QP of SPEC §2e arrives with a '
-                'later issue); use "box"'
-            )
-        return mode
 
     @model_validator(mode="after")
     def _check(self):

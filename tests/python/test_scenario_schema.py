@@ -104,12 +104,13 @@ def test_wrong_type_and_literal():
     assert line.startswith("simulation.plant:") and "'paper' or 'rigid'" in line
 
 
-def test_rotor_constraints_rejected_until_supported():
+def test_constraints_mode_is_box_or_rotor():
     data = mission()
     data["controller"]["constraints"] = "rotor"
+    assert parse_scenario(data, "test.toml").controller.constraints == "rotor"
+    data["controller"]["constraints"] = "qp"
     (line,) = problems(data)
-    assert line.startswith("controller.constraints:")
-    assert "not supported yet" in line and '"box"' in line
+    assert line.startswith("controller.constraints:") and "'box' or 'rotor'" in line
 
 
 def test_bounds_must_be_ordered():
