@@ -167,6 +167,27 @@ int osa_params_check(const osa_params *p)
     return 0;
 }
 
+/* The set the command lives in. Box mode: [U_min, U_max]. Rotor mode: the
+ * rotor limits are the constraints and U = A w with w in its box, whose
+ * per-component range is this (U_min/U_max are not used: clipping U after the
+ * rotor QP would leave the rotor box again). */
+static void command_box(const osa_params *p, osa_real lo[4], osa_real hi[4])
+{
+    int i;
+    if (p->constraints == OSA_CONSTRAINTS_ROTOR) {
+        osa_real wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
+        osa_real a = p->model.thrust_factor, b = p->model.drag_factor;
+        lo[0] = OSA_R(4.0) * a * wl;         hi[0] = OSA_R(4.0) * a * wh;
+        lo[1] = lo[2] = -a * (wh - wl);      hi[1] = hi[2] = a * (wh - wl);
+        lo[3] = -OSA_R(2.0) * b * (wh - wl); hi[3] = OSA_R(2.0) * b * (wh - wl);
+    } else {
+        for (i = 0; i < 4; i++) {
+            lo[i] = p->U_min[i];
+            hi[i] = p->U_max[i];
+        }
+    }
+}
+
 /* ---------- life cycle ---------- */
 
 void osa_init(osa_controller *c, const osa_params *p)
@@ -188,8 +209,10 @@ void osa_reset(osa_controller *c, const osa_real pos[3], osa_real yaw)
                             osa_isfinite(pos[i]) ? pos[i] : OSA_R(0.0));
     osa_ref_filter_init(&c->ref[3], p->ref_zeta[3], p->ref_omega[3], osa_isfinite(yaw) ? yaw : OSA_R(0.0));
     c->e_z0 = OSA_R(0.0);
-    c->U_last[0] = c->params_bad ? OSA_R(0.0) : clamp(p->model.mass * p->model.gravity, p->U_min[0], p->U_max[0]);
-    for (i = 1; i < 4; i++) c->U_last[i] = c->params_bad ? OSA_R(0.0) : clamp(OSA_R(0.0), p->U_min[i], p->U_max[i]);
+    osa_real lo[4], hi[4];
+    command_box(p, lo, hi);
+    c->U_last[0] = c->params_bad ? OSA_R(0.0) : clamp(p->model.mass * p->model.gravity, lo[0], hi[0]);
+    for (i = 1; i < 4; i++) c->U_last[i] = c->params_bad ? OSA_R(0.0) : clamp(OSA_R(0.0), lo[i], hi[i]);
     osa_mixer_inverse(&c->mixer, c->U_last, w_sq);
     for (i = 0; i < 4; i++) c->omega_last[i] = w_sq[i] > OSA_R(0.0) ? osa_sqrt(w_sq[i]) : OSA_R(0.0);
 }
@@ -230,12 +253,13 @@ static void read_references(const osa_controller *c, const osa_setpoint *sp, int
  * gets when this tick's inputs or arithmetic cannot be trusted. */
 static unsigned safe_command(osa_controller *c, osa_output *out, unsigned status)
 {
-    const osa_params *p = &c->p;
+    osa_real lo[4], hi[4];
     int i;
+    command_box(&c->p, lo, hi);
     for (i = 0; i < 4; i++) {
         osa_real u = (i == 0) ? c->U_last[0] : OSA_R(0.0);
         if (c->params_bad) u = OSA_R(0.0);
-        else u = clamp(u, p->U_min[i], p->U_max[i]);
+        else u = clamp(u, lo[i], hi[i]);
         out->U[i] = u;
         out->U_free[i] = u;
         out->omega[i] = c->omega_last[i];
@@ -287,21 +311,16 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
 
     /* The thrust of this tick for the position loop: the altitude rows
      * alone (exact when Qbar and R do not couple z with the angles),
-     * clamped to what the bounds allow. */
+     * clamped to what the constraints allow. */
     {
-        osa_real Hz = p->R[0][0], gz = OSA_R(0.0), Fmax = p->U_max[0], Fmin = p->U_min[0];
+        osa_real Hz = p->R[0][0], gz = OSA_R(0.0), lo[4], hi[4];
+        command_box(p, lo, hi);
         for (i = 0; i < 2; i++)
             for (j = 0; j < 2; j++) {
                 Hz += B[i][0] * p->Qbar[i][j] * B[j][0];
                 gz += B[i][0] * p->Qbar[i][j] * cbar[j];
             }
-        if (p->constraints == OSA_CONSTRAINTS_ROTOR) {
-            osa_real fr_max = OSA_R(4.0) * v->thrust_factor * p->omega_max * p->omega_max;
-            osa_real fr_min = OSA_R(4.0) * v->thrust_factor * p->omega_min * p->omega_min;
-            if (fr_max < Fmax) Fmax = fr_max;
-            if (fr_min > Fmin) Fmin = fr_min;
-        }
-        F = clamp(-gz / Hz, Fmin, Fmax);
+        F = clamp(-gz / Hz, lo[0], hi[0]);
     }
 
     /* Position loop (eq. 15-17 with the h^2/2 on Z3_ref, SPEC §2c):
@@ -432,7 +451,6 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
         if (osa_box_qp4_solve(4, Hw, gw, lo, hi, w, &info) != OSA_QP_OK)
             return safe_command(c, out, status | OSA_STATUS_NUMERIC);
         osa_mixer_forward(&c->mixer, w, U);
-        for (i = 0; i < 4; i++) U[i] = clamp(U[i], p->U_min[i], p->U_max[i]);
     } else {
         int diagonal = 1;
         for (i = 0; i < 4; i++)

@@ -78,11 +78,21 @@ int main(void)
             }
             for (i = 0; i < 4; i++) {
                 CHECK(isfinite((double)out.U[i]), "U%d finite (trial %d tick %d, status %x)", i + 1, trial, tick, st);
-                CHECK(out.U[i] >= p.U_min[i] && out.U[i] <= p.U_max[i], "U%d = %g in [%g, %g]", i + 1,
-                      (double)out.U[i], (double)p.U_min[i], (double)p.U_max[i]);
+                if (p.constraints == OSA_CONSTRAINTS_BOX)
+                    CHECK(out.U[i] >= p.U_min[i] && out.U[i] <= p.U_max[i], "U%d = %g in [%g, %g]", i + 1,
+                          (double)out.U[i], (double)p.U_min[i], (double)p.U_max[i]);
                 CHECK(isfinite((double)out.omega[i]) && out.omega[i] >= p.omega_min &&
                           out.omega[i] <= p.omega_max * OSA_R(1.000001),
                       "omega%d = %g in limits", i + 1, (double)out.omega[i]);
+            }
+            if (p.constraints == OSA_CONSTRAINTS_ROTOR) { /* U = A w with w in the rotor box */
+                osa_real w_sq[4], lo = p.omega_min * p.omega_min, hi = p.omega_max * p.omega_max;
+                osa_mixer_inverse(&c.mixer, out.U, w_sq);
+                for (i = 0; i < 4; i++)
+                    CHECK(w_sq[i] >= lo - OSA_R(1e-5) * hi && w_sq[i] <= hi * OSA_R(1.00001),
+                          "rotor mode: w%d = %g in [%g, %g] (status %x)", i + 1, (double)w_sq[i], (double)lo,
+                          (double)hi, st);
+                CHECK(!(st & OSA_STATUS_ROTOR_LIMITED), "rotor mode never needs speeds out of limits");
             }
             CHECK(isfinite((double)out.e_z0), "integral finite");
             CHECK(isfinite((double)out.ref_euler[0]) && isfinite((double)out.ref_euler[1]), "attitude refs finite");

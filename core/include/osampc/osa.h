@@ -6,7 +6,9 @@
  *   osa_reset(&c, pos0, yaw0);               (reference filters at rest there)
  *   each tick: status = osa_update(&c, &meas, &setpoint, dt, &out);
  * No allocation, no globals, no I/O. Whatever it is fed, out.U is finite and
- * inside [U_min, U_max], and the returned status says what happened. */
+ * inside [U_min, U_max] (box mode) or needs only rotor speeds inside
+ * [omega_min, omega_max] (rotor mode), and the returned status says what
+ * happened. */
 #ifndef OSAMPC_OSA_H
 #define OSAMPC_OSA_H
 
@@ -50,7 +52,8 @@ typedef struct {
 
     /* Constraints, SPEC §2e. */
     osa_constraint_mode constraints;
-    osa_real U_min[4], U_max[4];  /* always enforced on the output */
+    osa_real U_min[4], U_max[4];  /* box mode: the bounds of U. Rotor mode: not used, the
+                                     command is U = A w with every w_i in the rotor box */
     osa_real omega_min, omega_max; /* rotor speed limits [rad/s], used by OSA_CONSTRAINTS_ROTOR
                                       and to report rotor-limit violations in box mode */
 } osa_params;
