@@ -7,7 +7,12 @@
  * REPS times back to back (fastest of 5 batches), ns per solve averaged; the
  * worst problem is also printed (the enumeration fallback shows there). The reference, timed in
  * the same run on the rotor problems, is a plain 4x4 Cholesky solve of the
- * unconstrained problem H x = -g, so every figure also reads as a ratio. */
+ * unconstrained problem H x = -g, so every figure also reads as a ratio.
+ *
+ * With arguments, ./bench_qp FILE...: each FILE holds problems written by
+ * bench/bench_qp.py (int32 count, then per problem H (16), g, lo, hi (4 each)
+ * as little-endian doubles, n = 4); one line per file:
+ *   FILE mean_ns worst_ns sets_mean sets_max enumerated_% ref_mean_ns ref_worst_ns */
 #define _POSIX_C_SOURCE 199309L
 #include <stdint.h>
 #include <stdio.h>
@@ -17,7 +22,7 @@
 
 #include "osampc/box_qp4.h"
 
-#define P 2000
+#define P 4000
 #define REPS 200
 #define NQ OSA_QP_MAX_N
 
@@ -26,6 +31,7 @@ typedef struct {
 } prob;
 
 static prob probs[P];
+static int nprob = P;
 static volatile double sink;
 
 static uint64_t lcg = 2024u;
@@ -144,7 +150,7 @@ typedef struct {
 static result run(int reference) {
     result r = {0, 0, 0, 0, 0};
     int p, k, b;
-    for (p = 0; p < P; p++) {
+    for (p = 0; p < nprob; p++) {
         osa_real x[NQ];
         osa_qp_info info;
         double best = 1e300, acc = 0;
@@ -161,11 +167,11 @@ static result run(int reference) {
             if (t < best) best = t;
         }
         sink = acc;
-        r.mean_ns += best / P;
-        r.mean_sets += (double)info.iterations / P;
+        r.mean_ns += best / nprob;
+        r.mean_sets += (double)info.iterations / nprob;
         if (best > r.worst_ns) r.worst_ns = best;
         if (info.iterations > r.worst_sets) r.worst_sets = info.iterations;
-        if (info.iterations > 6) r.fallback += 100.0 / P;
+        if (info.iterations > OSA_QP_FAST_MAX_ITER) r.fallback += 100.0 / nprob;
     }
     return r;
 }
@@ -177,9 +183,48 @@ static void report(const char *name, result r, double ref) {
            r.fallback);
 }
 
-int main(void) {
+/* Problems from a file of bench_qp.py; 0 on error. */
+static int load(const char *path) {
+    FILE *f = fopen(path, "rb");
+    int32_t count = 0;
+    int p, i, j, ok = 1;
+    if (!f) return 0;
+    if (fread(&count, sizeof count, 1, f) != 1 || count < 1 || count > P) ok = 0;
+    for (p = 0; ok && p < count; p++) {
+        double v[28];
+        if (fread(v, sizeof(double), 28, f) != 28) ok = 0;
+        for (i = 0; ok && i < 4; i++) {
+            for (j = 0; j < 4; j++) probs[p].H[i][j] = (osa_real)v[4 * i + j];
+            probs[p].g[i] = (osa_real)v[16 + i];
+            probs[p].lo[i] = (osa_real)v[20 + i];
+            probs[p].hi[i] = (osa_real)v[24 + i];
+        }
+    }
+    fclose(f);
+    nprob = ok ? count : 0;
+    return ok;
+}
+
+int main(int argc, char **argv) {
     result box_diag, box_dense, rotor, ref;
     int p, pass;
+    if (argc > 1) {
+        int a;
+        for (a = 1; a < argc; a++) {
+            result r, rf;
+            if (!load(argv[a])) {
+                fprintf(stderr, "bench_qp: cannot read %s\n", argv[a]);
+                return 1;
+            }
+            for (pass = 0; pass < 2; pass++) { /* first pass warms caches and clocks */
+                r = run(0);
+                rf = run(1);
+            }
+            printf("%s %.2f %.2f %.3f %d %.3f %.2f %.2f\n", argv[a], r.mean_ns, r.worst_ns, r.mean_sets,
+                   r.worst_sets, r.fallback, rf.mean_ns, rf.worst_ns);
+        }
+        return 0;
+    }
     printf("osa_box_qp4_solve, n = 4, %s, %d problems x %d repetitions\n",
            sizeof(osa_real) == 4 ? "float" : "double", P, REPS);
     for (pass = 0; pass < 2; pass++) { /* first pass warms caches and clocks */

@@ -5,28 +5,52 @@
  * becomes symmetric, |z_i| <= b_i. This removes the units (rotor mode: w ~ 1e5,
  * H ~ alpha^2 ~ 1e-9, beta/alpha ~ 0.024) so float32 only sees the intrinsic
  * conditioning of the problem (Jacobi scaling is within a factor n of the best
- * diagonal scaling, van der Sluis).
+ * diagonal scaling, van der Sluis). Problems with n < 4 are padded to 4 with
+ * decoupled unit variables (Hs = 1, g = 0, |z| <= 1: optimum 0, never active),
+ * so the fast path runs fixed-size 4x4 code.
  *
  * An active set is a state per variable: -1 at lower bound, +1 at upper, 0
- * free. For a set, z_F solves Hs_FF z_F = -(gs_F + Hs_FB z_B) (Cholesky of the
- * free block), and the set is optimal iff the KKT conditions hold: free z
- * inside the box, gradient r = Hs z + gs >= 0 at lower bounds, <= 0 at upper.
- * H is strictly convex, so exactly one set's point is the minimiser.
+ * free. Its point solves the free block with the others at their bounds, and
+ * the set is optimal iff the KKT conditions hold: free z inside the box,
+ * gradient r = Hs z + gs >= 0 at lower bounds, <= 0 at upper. H is strictly
+ * convex, so exactly one point is the minimiser. Every answer is accepted
+ * only after this KKT check, with r recomputed from the data.
  *
- *  1. Fast path: primal-dual active set iteration (semismooth Newton with unit
- *     step, natural since diag(Hs) = 1), started from "all free", i.e. the
- *     unconstrained minimiser. Each iterate is KKT-checked; the first that
- *     passes within tolerance is returned. At most PDAS_MAX_IT sets.
- *  2. If that did not pass (PDAS can cycle on non-M-matrices), all 3^n sets
- *     are enumerated (one Cholesky per free subset, 2^n of them) and the best
- *     by objective among those passing the KKT check is taken; if rounding
- *     made none pass, the one with the smallest KKT violation.
+ *  1. Unconstrained minimiser z* = -Hs^-1 gs (one 4x4 Cholesky). Inside the
+ *     box: KKT-checked and returned (most flight ticks).
+ *  2. Otherwise the dual active-set method of Goldfarb and Idnani (Math.
+ *     Prog. 27, 1983), specialised to bounds, on K = Hs^-1 (from the same
+ *     Cholesky). From z*, the most violated bound p is added; each step moves
+ *     along d = K_red e_p (K_red: inverse of the free block, padded), with the
+ *     multipliers of the active bounds changing by -t r; a multiplier that
+ *     reaches zero first is dropped (partial step), otherwise p becomes active
+ *     (full step). Multipliers stay >= 0, the primal iterate is the minimiser
+ *     on its active set after every full step, and the dual objective rises
+ *     strictly at every full step, so no active set recurs after a full step:
+ *     at most 3^4 - 1 = 80 full steps, each preceded by at most n - 1 = 3
+ *     partial steps, i.e. at most 320 steps in exact arithmetic (whatever
+ *     the data). The method is run for at most DUAL_MAX_STEPS steps; on
+ *     random and flight problems it needs 1.3 on average and has never been
+ *     seen to need more than 5 (tests/c/test_core_box_qp4.c counts).
+ *     K_AA w = K_Ap is solved per step by a Cholesky of size |A| <= 3 (the
+ *     Schur complement d_p of K is >= 1 because diag(Hs) = 1: no breakdown
+ *     short of rounding). The set found is KKT-checked with r = Hs z + gs;
+ *     if rounding in the updates fails the check, the set's point is
+ *     recomputed directly (Cholesky of Hs_FF, backward stable) and checked
+ *     again.
+ *  3. Anything that did not pass (cap reached, rounding, breakdown): all 3^n
+ *     sets are enumerated (one Cholesky per free subset, 2^n of them) and the
+ *     best by objective among those passing the KKT check is taken; if
+ *     rounding made none pass, the one with the smallest KKT violation. So
+ *     exactness never depends on the fast path.
  *
- * Bound: at most PDAS_MAX_IT + 3^n <= 87 set evaluations and PDAS_MAX_IT +
- * 2^n <= 22 Cholesky factorisations of size <= 4, no other data-dependent
- * loop; the result is exact up to the KKT tolerance. KKT tolerances are
- * 128 eps per component: primal relative to the variable's own scaled box,
- * dual relative to the size of the terms of its gradient.
+ * Bound (info->iterations counts set evaluations and dual steps): fast path
+ * at most 1 + DUAL_MAX_STEPS + 1 = OSA_QP_FAST_MAX_ITER; with the
+ * enumeration, iterations is OSA_QP_FAST_MAX_ITER + the sets enumerated
+ * (<= 3^n), so iterations > OSA_QP_FAST_MAX_ITER means "enumerated" and
+ * iterations <= OSA_QP_MAX_ITER always. No other data-dependent loop. KKT
+ * tolerances are 128 eps per component: primal relative to the variable's
+ * own scaled box, dual relative to the size of the terms of its gradient.
  *
  * Diagonal H (box mode with diagonal weights) is separable: x = clip(-g/H),
  * computed directly and bit-exactly.
@@ -42,12 +66,20 @@
  * reported as OSA_QP_NONFINITE_INPUT, with the same safe point. */
 #include "osampc/box_qp4.h"
 
+/* Every hot loop here has a fixed trip count of 4: let GCC unroll them at
+ * any optimisation level (-O2 would not), ~30% of the time. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("unroll-loops")
+#endif
+
 #define NQ OSA_QP_MAX_N
-#define PDAS_MAX_IT 6
+#define DUAL_MAX_STEPS (OSA_QP_FAST_MAX_ITER - 2)
 
 /* KKT tolerance in scaled units, relative to the problem scale: tight enough
  * that an accepted wrong set is only a degenerate neighbour of the right one. */
 #define KKT_TOL (OSA_R(128.0) * OSA_REAL_EPS)
+/* Stationarity tolerance of updated points: KKT_TOL / STAT_DIV = 8 eps. */
+#define STAT_DIV OSA_R(16.0)
 /* Smallest Cholesky pivot accepted on a unit-diagonal matrix. */
 #define PIVOT_TOL (OSA_R(4.0) * OSA_REAL_EPS)
 
@@ -204,6 +236,207 @@ static void enumerate(const scaled_qp *q, int convex, int best_state[NQ], osa_re
     }
 }
 
+
+/* ---- fast path: fixed 4x4 code on the padded scaled problem ---- */
+
+/* LDL' factorisation of the full (padded) scaled Hessian, no square roots:
+ * L unit lower below the diagonal, 1/D_jj on it. 0 if a pivot is <= piv
+ * (the pivots are those of the Cholesky factorisation, squared). */
+static int ldl4(const osa_real A[NQ][NQ], osa_real L[NQ][NQ], osa_real piv) {
+    osa_real W[NQ][NQ]; /* W[i][j] = L_ij D_jj */
+    int i, j, k;
+    for (j = 0; j < NQ; j++) {
+        osa_real d = A[j][j], id;
+        for (k = 0; k < j; k++) d -= W[j][k] * L[j][k];
+        if (!(d > piv)) return 0;
+        id = OSA_R(1.0) / d;
+        L[j][j] = id;
+        for (i = j + 1; i < NQ; i++) {
+            osa_real s = A[i][j];
+            for (k = 0; k < j; k++) s -= W[i][k] * L[j][k];
+            W[i][j] = s;
+            L[i][j] = s * id;
+        }
+    }
+    return 1;
+}
+
+/* Full KKT check of the set st at z, with the gradient r recomputed from the
+ * data: free z inside its box and stationary, multipliers of the right sign
+ * at the bounds. Stationarity is held to STAT_TOL = 8 eps of the gradient
+ * scale, what a backward-stable solve of the free block gives: a looser
+ * residual would let an updated point sit up to KKT_TOL * (condition) away
+ * from the exact one, beyond what the data determine. */
+static int kkt_pass(const scaled_qp *q, const int st[NQ], const osa_real z[NQ], osa_real r[NQ]) {
+    int i, j, ok = 1;
+    for (i = 0; i < NQ; i++) {
+        osa_real ri = q->g[i];
+        for (j = 0; j < NQ; j++) ri += q->H[i][j] * z[j];
+        r[i] = ri;
+        if (st[i] == 0) ok &= (osa_fabs(z[i]) - q->b[i] <= q->tolp[i]) & (osa_fabs(ri) * STAT_DIV <= q->told[i]);
+        else ok &= (osa_real)st[i] * ri <= q->told[i];
+    }
+    return ok;
+}
+
+/* Symmetric sweep of T on k (Goodnight): with the bounds A swept, T holds
+ * -K_AA^-1, K_FA K_AA^-1 and K_FF - K_FA K_AA^-1 K_AF (the inverse of the
+ * free block of Hs). inverse = 1 undoes a sweep. One division, fixed size. */
+static void sweep(osa_real T[NQ][NQ], int k, int inverse) {
+    osa_real d = T[k][k], id = OSA_R(1.0) / d, col[NQ];
+    int i, j;
+    for (i = 0; i < NQ; i++) col[i] = T[i][k];
+    for (i = 0; i < NQ; i++)
+        for (j = 0; j < NQ; j++) T[i][j] -= col[i] * col[j] * id;
+    for (i = 0; i < NQ; i++) T[i][k] = T[k][i] = inverse ? -col[i] * id : col[i] * id;
+    T[k][k] = -id;
+}
+
+/* Goldfarb-Idnani dual active set on bounds, from the unconstrained z (see
+ * the top of the file). On return st is the active set and z its point; 1 if
+ * it terminated (no bound violated beyond tolerance) and the result passed
+ * the KKT check, 0 otherwise (cap, breakdown, rounding). */
+static int dual_active_set(const scaled_qp *q, const osa_real L[NQ][NQ], osa_real z[NQ], int st[NQ],
+                           int *work) {
+    osa_real Li[NQ][NQ], T[NQ][NQ], u[NQ], fr[NQ];
+    int steps = 0, i, j, k;
+    /* Li = L^-1 (unit lower), T = K = Li' D^-1 Li = Hs^-1 */
+    for (j = 0; j < NQ; j++) {
+        Li[j][j] = OSA_R(1.0);
+        for (i = j + 1; i < NQ; i++) {
+            osa_real s = L[i][j];
+            for (k = j + 1; k < i; k++) s += L[i][k] * Li[k][j];
+            Li[i][j] = -s;
+        }
+    }
+    for (i = 0; i < NQ; i++)
+        for (j = 0; j <= i; j++) {
+            osa_real s = OSA_R(0.0);
+            for (k = i; k < NQ; k++) s += Li[k][i] * L[k][k] * Li[k][j];
+            T[i][j] = T[j][i] = s;
+        }
+    for (i = 0; i < NQ; i++) {
+        st[i] = 0;
+        u[i] = OSA_R(0.0);
+        fr[i] = OSA_R(1.0); /* 1 free, 0 active */
+    }
+    for (;;) {
+        int p = -1, sp;
+        osa_real worst = OSA_R(0.0), spr;
+        for (i = 0; i < NQ; i++) {
+            osa_real e = osa_fabs(z[i]) - q->b[i];
+            if (st[i] == 0 && e > q->tolp[i] && e > worst) {
+                worst = e;
+                p = i;
+            }
+        }
+        if (p < 0) {
+            /* Terminated. Check; if the updates left the free block off
+             * stationarity, one step of refinement with T_FF = Hs_FF^-1. */
+            osa_real r[NQ], dz[NQ];
+            if (kkt_pass(q, st, z, r)) return 1;
+            for (i = 0; i < NQ; i++) {
+                osa_real sum = OSA_R(0.0);
+                for (j = 0; j < NQ; j++) sum += T[i][j] * fr[j] * r[j];
+                dz[i] = fr[i] * sum;
+            }
+            for (i = 0; i < NQ; i++) z[i] -= dz[i];
+            return kkt_pass(q, st, z, r);
+        }
+        sp = z[p] > OSA_R(0.0) ? 1 : -1;
+        spr = (osa_real)sp;
+        for (;;) {
+            /* direction d = K_red e_p (zero on A), dual direction r on A */
+            osa_real d[NQ], r[NQ], t1 = OSA_REAL_MAX, t2, dp = T[p][p], t;
+            int kd = -1;
+            if (steps == DUAL_MAX_STEPS) return 0;
+            steps++;
+            (*work)++;
+            if (!(dp > OSA_R(0.5))) return 0; /* >= 1 in exact arithmetic */
+            t2 = (spr * z[p] - q->b[p]) / dp;
+            for (i = 0; i < NQ; i++) {
+                d[i] = fr[i] * T[i][p];
+                r[i] = spr * (osa_real)st[i] * T[p][i];
+                if (r[i] > OSA_R(0.0) && u[i] < t1 * r[i]) {
+                    t1 = u[i] / r[i];
+                    kd = i;
+                }
+            }
+            t = (kd >= 0 && t1 < t2) ? (t1 > OSA_R(0.0) ? t1 : OSA_R(0.0)) : t2;
+            for (i = 0; i < NQ; i++) {
+                osa_real ui = u[i] - t * r[i];
+                z[i] -= t * spr * d[i];
+                u[i] = ui > OSA_R(0.0) ? ui : OSA_R(0.0);
+            }
+            u[p] += t;
+            if (kd >= 0 && t1 < t2) { /* partial step: drop kd, back into the free block */
+                st[kd] = 0;
+                u[kd] = OSA_R(0.0);
+                fr[kd] = OSA_R(1.0);
+                sweep(T, kd, 1);
+            } else { /* full step: p joins the active set, exactly at its bound */
+                z[p] = spr * q->b[p];
+                st[p] = sp;
+                fr[p] = OSA_R(0.0);
+                sweep(T, p, 0);
+                break;
+            }
+        }
+    }
+}
+
+/* Dual tolerances, relative to the size of the terms of the gradient,
+ * |g_i| + sum_j |H_ij| b_j (a global scale would let a variable with a wide
+ * scaled box swamp the others); only the constrained paths need them.
+ * sc = 0: zero-width boxes and zero gradient, any sign is exact. */
+static void dual_tolerances(scaled_qp *q) {
+    int i, j;
+    for (i = 0; i < NQ; i++) {
+        osa_real sc = osa_fabs(q->g[i]);
+        for (j = 0; j < NQ; j++) sc += osa_fabs(q->H[i][j]) * q->b[j];
+        q->told[i] = sc > OSA_R(0.0) ? KKT_TOL * sc : OSA_REAL_MAX;
+    }
+}
+
+/* Fast path on the padded scaled problem: 1 if (st, z) passed the KKT check;
+ * -1 if Hs is not (numerically) positive definite; 0 if not decided. */
+static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work) {
+    osa_real L[NQ][NQ], y[NQ];
+    int i, k, inside = 1;
+    if (!ldl4(q->H, L, q->piv)) return -1;
+    for (i = 0; i < NQ; i++) {
+        osa_real s = -q->g[i];
+        for (k = 0; k < i; k++) s -= L[i][k] * y[k];
+        y[i] = s;
+    }
+    for (i = NQ - 1; i >= 0; i--) {
+        osa_real s = y[i] * L[i][i];
+        for (k = i + 1; k < NQ; k++) s -= L[k][i] * z[k];
+        z[i] = s;
+    }
+    (*work)++;
+    for (i = 0; i < NQ; i++) {
+        st[i] = 0;
+        inside &= osa_fabs(z[i]) - q->b[i] <= q->tolp[i];
+    }
+    /* All free and inside: that is the whole KKT check (r = 0 by the solve,
+     * backward stable). */
+    if (inside) return 1;
+    dual_tolerances(q);
+    if (dual_active_set(q, L, z, st, work)) return 1;
+    {
+        /* rounding in the updates: the set's point, directly */
+        factor f;
+        osa_real r[NQ];
+        int mask = 0;
+        for (i = 0; i < q->n; i++)
+            if (st[i] == 0) mask |= 1 << i;
+        (*work)++;
+        if (factor_block(q, mask, &f) && eval_set(q, &f, st, z, r) <= OSA_R(1.0)) return 1;
+    }
+    return 0;
+}
+
 /* Safe point for bad input: box midpoint where the bounds allow, else 0 moved
  * into whatever finite bound exists. */
 static void safe_point(int n, const osa_real lo[NQ], const osa_real hi[NQ], osa_real x[NQ]) {
@@ -233,13 +466,13 @@ static void fill_info(osa_qp_info *info, int n, const osa_real lo[NQ], const osa
     }
 }
 
-osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
-                                const osa_real g[OSA_QP_MAX_N],
-                                const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
-                                osa_real x[OSA_QP_MAX_N], osa_qp_info *info) {
+
+static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N], const osa_real g[OSA_QP_MAX_N],
+                           const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
+                           osa_real x[OSA_QP_MAX_N], osa_qp_info *info, int exhaustive) {
     scaled_qp q;
-    osa_real Hs[NQ][NQ], s[NQ], c[NQ], z[NQ], r[NQ];
-    int state[NQ], i, j, work = 0, diagonal = 1, convex = 1;
+    osa_real Hs[NQ][NQ], gp[NQ], lp[NQ], hp[NQ], s[NQ], c[NQ], z[NQ], f4[NQ], fin;
+    int state[NQ], i, j, work = 0, diagonal = 1, convex = 1, bad = 0;
 
     if (n < 1 || n > NQ) {
         for (i = 0; i < NQ; i++) x[i] = OSA_R(0.0);
@@ -250,30 +483,44 @@ osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX
         return OSA_QP_BAD_BOUNDS;
     }
 
-    for (i = 0; i < n; i++) {
-        int ok = osa_isfinite(g[i]) && osa_isfinite(lo[i]) && osa_isfinite(hi[i]);
-        for (j = 0; j < n; j++) ok = ok && osa_isfinite(H[i][j]);
-        if (!ok) {
-            safe_point(n, lo, hi, x);
-            fill_info(info, n, lo, hi, x, 0);
-            return OSA_QP_NONFINITE_INPUT;
-        }
+    /* Padded copy: variables n..3 are decoupled unit variables in [-1, 1]
+     * with g = 0 (optimum 0, strictly inside), so that everything below runs
+     * fixed-size code; only the first n components are ever returned. */
+    for (i = 0; i < NQ; i++) {
+        for (j = 0; j < NQ; j++) Hs[i][j] = (i == j) ? OSA_R(1.0) : OSA_R(0.0);
+        gp[i] = OSA_R(0.0);
+        lp[i] = OSA_R(-1.0);
+        hp[i] = OSA_R(1.0);
     }
     for (i = 0; i < n; i++) {
-        if (lo[i] > hi[i]) {
-            safe_point(n, lo, hi, x); /* midpoints: inside every box that is not empty */
-            fill_info(info, n, lo, hi, x, 0);
-            return OSA_QP_BAD_BOUNDS;
-        }
+        for (j = 0; j < n; j++) Hs[i][j] = H[i][j];
+        gp[i] = g[i];
+        lp[i] = lo[i];
+        hp[i] = hi[i];
+    }
+    /* v * 0 is 0 for finite v and NaN otherwise: one test for all inputs
+     * (four independent sums, not one long dependency chain). */
+    for (i = 0; i < NQ; i++) f4[i] = (gp[i] * OSA_R(0.0) + lp[i] * OSA_R(0.0)) + hp[i] * OSA_R(0.0);
+    for (i = 0; i < NQ; i++) {
+        for (j = 0; j < NQ; j++) f4[j] += Hs[i][j] * OSA_R(0.0);
+        bad |= lp[i] > hp[i];
+    }
+    fin = (f4[0] + f4[1]) + (f4[2] + f4[3]);
+    if (fin != OSA_R(0.0) || bad) {
+        /* midpoints: inside every box that is not empty */
+        safe_point(n, lo, hi, x);
+        fill_info(info, n, lo, hi, x, 0);
+        return fin != OSA_R(0.0) ? OSA_QP_NONFINITE_INPUT : OSA_QP_BAD_BOUNDS;
     }
 
     /* Symmetric part; halves first so that it cannot overflow. */
-    for (i = 0; i < n; i++) {
-        for (j = 0; j < n; j++) {
-            Hs[i][j] = (i == j) ? H[i][i] : OSA_R(0.5) * H[i][j] + OSA_R(0.5) * H[j][i];
-            if (i != j && Hs[i][j] != OSA_R(0.0)) diagonal = 0;
+    for (i = 0; i < NQ; i++) {
+        for (j = 0; j < i; j++) {
+            osa_real v = OSA_R(0.5) * Hs[i][j] + OSA_R(0.5) * Hs[j][i];
+            Hs[i][j] = Hs[j][i] = v;
+            diagonal &= v == OSA_R(0.0);
         }
-        if (!(Hs[i][i] > OSA_R(0.0))) convex = 0;
+        convex &= Hs[i][i] > OSA_R(0.0);
     }
 
     if (diagonal && convex) {
@@ -285,77 +532,59 @@ osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX
 
     /* Scaling: Jacobi when the diagonal allows it, else the box half-width
      * (non-convex case only; it just keeps numbers O(1)). */
-    for (i = 0; i < n; i++) {
-        osa_real half = OSA_R(0.5) * hi[i] - OSA_R(0.5) * lo[i];
-        c[i] = OSA_R(0.5) * lo[i] + OSA_R(0.5) * hi[i];
-        if (convex) s[i] = OSA_R(1.0) / osa_sqrt(Hs[i][i]);
-        else s[i] = half > OSA_R(0.0) ? half : OSA_R(1.0);
-        q.b[i] = half / s[i];
-    }
     q.n = n;
-    for (i = 0; i < n; i++) {
-        osa_real gc = g[i];
-        for (j = 0; j < n; j++) {
-            q.H[i][j] = (i == j && convex) ? OSA_R(1.0) : (Hs[i][j] * s[i]) * s[j];
+    for (i = 0; i < NQ; i++) {
+        osa_real half = OSA_R(0.5) * hp[i] - OSA_R(0.5) * lp[i];
+        c[i] = OSA_R(0.5) * lp[i] + OSA_R(0.5) * hp[i];
+        if (convex) {
+            osa_real sq = osa_sqrt(Hs[i][i]);
+            s[i] = OSA_R(1.0) / sq;
+            q.b[i] = half * sq;
+        } else {
+            s[i] = half > OSA_R(0.0) ? half : OSA_R(1.0);
+            q.b[i] = half / s[i];
+        }
+        z[i] = OSA_R(0.0);
+    }
+    for (i = 0; i < NQ; i++) {
+        osa_real gc = gp[i];
+        for (j = 0; j < NQ; j++) {
+            q.H[i][j] = (Hs[i][j] * s[i]) * s[j];
             gc += Hs[i][j] * c[j];
         }
         q.g[i] = gc * s[i];
-    }
-    for (i = 0; i < n; i++) {
-        int ok = osa_isfinite(q.g[i]) && osa_isfinite(q.b[i]);
-        for (j = 0; j < n; j++) ok = ok && osa_isfinite(q.H[i][j]);
-        if (!ok) {
-            safe_point(n, lo, hi, x);
-            fill_info(info, n, lo, hi, x, 0);
-            return OSA_QP_NONFINITE_INPUT;
-        }
-    }
-    /* Tolerances per component. Primal: a fraction of its own box, so that
-     * clamping an accepted point moves it by no more than that (a looser one
-     * lets clamping break stationarity of the others). Dual: relative to the
-     * size of the terms of the gradient, |g_i| + sum_j |H_ij| b_j. A global
-     * scale would let a variable with a wide scaled box swamp the others. */
-    for (i = 0; i < n; i++) {
-        osa_real sc = osa_fabs(q.g[i]);
-        for (j = 0; j < n; j++) sc += osa_fabs(q.H[i][j]) * q.b[j];
-        if (!osa_isfinite(sc)) {
-            safe_point(n, lo, hi, x);
-            fill_info(info, n, lo, hi, x, 0);
-            return OSA_QP_NONFINITE_INPUT;
-        }
-        /* sc = 0: zero-width boxes and zero gradient, any set is exact */
-        q.told[i] = sc > OSA_R(0.0) ? KKT_TOL * sc : OSA_REAL_MAX;
+        f4[i] = q.g[i] * OSA_R(0.0) + q.b[i] * OSA_R(0.0);
+        /* Primal tolerance: a fraction of the variable's own box, so that
+         * clamping an accepted point moves it by no more than that (a looser
+         * one lets clamping break stationarity of the others). */
         q.tolp[i] = KKT_TOL * q.b[i];
+    }
+    for (i = 0; i < NQ; i++) {
+        for (j = 0; j < NQ; j++) f4[j] += q.H[i][j] * OSA_R(0.0);
+        if (convex) q.H[i][i] = OSA_R(1.0);
+    }
+    fin = (f4[0] + f4[1]) + (f4[2] + f4[3]);
+    if (fin != OSA_R(0.0)) {
+        safe_point(n, lo, hi, x);
+        fill_info(info, n, lo, hi, x, 0);
+        return OSA_QP_NONFINITE_INPUT;
     }
 
     if (convex) {
-        factor f;
-        int it, accepted = 0;
+        int done = 0;
         q.piv = PIVOT_TOL;
-        for (i = 0; i < n; i++) state[i] = 0;
-        if (!factor_block(&q, (1 << n) - 1, &f)) convex = 0; /* H not (numerically) PD */
-        for (it = 0; convex && it < PDAS_MAX_IT; it++) {
-            int next[NQ], same = 1, mask = 0;
-            if (it > 0) {
-                for (i = 0; i < n; i++)
-                    if (state[i] == 0) mask |= 1 << i;
-                if (!factor_block(&q, mask, &f)) break;
-            }
-            work++;
-            if (eval_set(&q, &f, state, z, r) <= OSA_R(1.0)) {
-                accepted = 1;
-                break;
-            }
-            /* Next set from the unit projected-gradient step z - r. */
-            for (i = 0; i < n; i++) {
-                osa_real t = z[i] - r[i];
-                next[i] = t <= -q.b[i] ? -1 : (t >= q.b[i] ? 1 : 0);
-                if (next[i] != state[i]) same = 0;
-                state[i] = next[i];
-            }
-            if (same) break; /* stuck: rounding; let the enumeration decide */
+        if (!exhaustive) {
+            done = fast_path(&q, state, z, &work);
+            if (done < 0) convex = 0; /* H not (numerically) PD */
+        } else {
+            factor f;
+            if (!factor_block(&q, (1 << n) - 1, &f)) convex = 0;
         }
-        if (convex && !accepted) enumerate(&q, 1, state, z, &work);
+        if (convex && done <= 0) {
+            dual_tolerances(&q);
+            work = OSA_QP_FAST_MAX_ITER;
+            enumerate(&q, 1, state, z, &work);
+        }
     }
     if (!convex) {
         /* Pivot threshold relative to the largest entry: the diagonal is not unit here. */
@@ -363,6 +592,8 @@ osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++) hmax = rmax(hmax, osa_fabs(q.H[i][j]));
         q.piv = PIVOT_TOL * hmax;
+        dual_tolerances(&q);
+        work = OSA_QP_FAST_MAX_ITER;
         enumerate(&q, 0, state, z, &work);
     }
 
@@ -374,4 +605,18 @@ osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX
     }
     fill_info(info, n, lo, hi, x, work);
     return convex ? OSA_QP_OK : OSA_QP_NOT_CONVEX;
+}
+
+osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
+                                const osa_real g[OSA_QP_MAX_N],
+                                const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
+                                osa_real x[OSA_QP_MAX_N], osa_qp_info *info) {
+    return solve(n, H, g, lo, hi, x, info, 0);
+}
+
+osa_qp_status osa_box_qp4_solve_exhaustive(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
+                                           const osa_real g[OSA_QP_MAX_N],
+                                           const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
+                                           osa_real x[OSA_QP_MAX_N], osa_qp_info *info) {
+    return solve(n, H, g, lo, hi, x, info, 1);
 }

@@ -262,9 +262,11 @@ static void solve_and_check(const problem *p, const char *what, int idx) {
     res = kkt_residual(&seen, x);
     CHECK(st == OSA_QP_OK, "%s #%d: status %d", what, idx, (int)st);
     CHECK(res <= TOL, "%s #%d (n=%d): KKT residual %.3g", what, idx, p->n, res);
+    CHECK(info.iterations >= 1 && info.iterations <= OSA_QP_MAX_ITER, "%s #%d: iterations %d beyond the bound %d",
+          what, idx, info.iterations, OSA_QP_MAX_ITER);
     if (res > max_kkt) max_kkt = res;
     if (info.iterations > max_iter) max_iter = info.iterations;
-    if (info.iterations > 6) n_enum++;
+    if (info.iterations > OSA_QP_FAST_MAX_ITER) n_enum++;
     sum_iter += info.iterations;
     n_solved++;
 }
@@ -290,6 +292,74 @@ static void test_random_convex(void) {
     printf("convex: %d problems, max KKT residual %.3g (tol %.1g), iterations mean %.2f max %d, "
            "%d needed the enumeration\n",
            n_solved, max_kkt, TOL, sum_iter / n_solved, max_iter, n_enum);
+}
+
+/* Objective in double at x (the data the solver saw). */
+static double objective(const problem *p, const osa_real x[NMAX]) {
+    int i, j;
+    double f = 0;
+    for (i = 0; i < p->n; i++) {
+        f += p->g[i] * (double)x[i];
+        for (j = 0; j < p->n; j++) f += 0.5 * (double)x[i] * p->H[i][j] * (double)x[j];
+    }
+    return f;
+}
+
+/* The fast path (dual active set) against the exhaustive enumeration of all
+ * 3^n sets, on the random SPD and rotor families: the same objective to TOL
+ * of its scale sum_i (|g_i| + sum_j |H_ij| |x_j|) range_i; in double also
+ * the same point to 1e-7 of the range (in float a few of these problems are
+ * not determined to 1e-3 of the range by float data, see the Python
+ * cross-check's sensitivity); and the work bound of both. */
+static void test_fast_vs_exhaustive(void) {
+    int t, i, worst_it = 0, n_fast_enum = 0;
+    double worst_dev = 0, worst_obj = 0, dev_tol = 1e-7;
+    for (t = 0; t < 40000; t++) {
+        problem p, seen;
+        rproblem r;
+        osa_real xf[NMAX], xe[NMAX];
+        osa_qp_info inf_f, inf_e;
+        double dev = 0, scale = 0, dobj;
+        int j;
+        memset(&p, 0, sizeof p);
+        if (t % 2) {
+            rand_rotor(&p);
+        } else {
+            p.n = 1 + (t / 2) % 4;
+            rand_spd(&p, 0);
+            rand_box(&p, logu(1e-3, 1e5));
+            set_g_from_target(&p, 3.0);
+        }
+        to_real(&p, &r, &seen);
+        CHECK(osa_box_qp4_solve(p.n, (const osa_real(*)[NMAX])r.H, r.g, r.lo, r.hi, xf, &inf_f) == OSA_QP_OK,
+              "fast #%d status", t);
+        CHECK(osa_box_qp4_solve_exhaustive(p.n, (const osa_real(*)[NMAX])r.H, r.g, r.lo, r.hi, xe, &inf_e) ==
+                  OSA_QP_OK, "exhaustive #%d status", t);
+        for (i = 0; i < p.n; i++) {
+            double range = seen.hi[i] - seen.lo[i], d = fabs((double)xf[i] - (double)xe[i]), sc = fabs(seen.g[i]);
+            for (j = 0; j < p.n; j++) sc += fabs(seen.H[i][j]) * fabs((double)xe[j]);
+            scale += sc * range;
+            if (range > 0 && d / range > dev) dev = d / range;
+            if (range == 0) CHECK(xf[i] == xe[i], "zero-width #%d", t);
+        }
+        dobj = fabs(objective(&seen, xf) - objective(&seen, xe)) / (scale > 0 ? scale : 1.0);
+        CHECK(dobj <= TOL, "fast vs exhaustive #%d (n=%d): objective differs by %.3g of its scale", t, p.n, dobj);
+        if (sizeof(osa_real) == 8)
+            CHECK(dev <= dev_tol, "fast vs exhaustive #%d (n=%d): |dx|/range %.3g", t, p.n, dev);
+        if (dev > worst_dev) worst_dev = dev;
+        if (dobj > worst_obj) worst_obj = dobj;
+        CHECK(inf_f.iterations >= 1 && inf_f.iterations <= OSA_QP_MAX_ITER, "fast #%d: %d iterations", t,
+              inf_f.iterations);
+        CHECK(p.n == 1 || (inf_e.iterations > OSA_QP_FAST_MAX_ITER && inf_e.iterations <= OSA_QP_MAX_ITER),
+              "exhaustive #%d: %d iterations", t, inf_e.iterations);
+        if (inf_f.iterations > OSA_QP_FAST_MAX_ITER) n_fast_enum++;
+        else if (inf_f.iterations > worst_it) worst_it = inf_f.iterations;
+    }
+    /* The rotor and random SPD families never need the enumeration. */
+    CHECK(n_fast_enum == 0, "fast path fell back to the enumeration on %d well-posed problems", n_fast_enum);
+    printf("fast vs exhaustive: 40000 problems, max objective difference %.3g of its scale (tol %.1g), "
+           "max |dx|/range %.3g, fast-path work max %d (bound %d), %d enumerated\n",
+           worst_obj, TOL, worst_dev, worst_it, OSA_QP_FAST_MAX_ITER, n_fast_enum);
 }
 
 /* Unconstrained optimum strictly inside: must equal H^-1 (-g) (rotor scale). */
@@ -454,6 +524,7 @@ int main(void) {
     test_interior();
     test_diagonal_exact();
     test_random_convex();
+    test_fast_vs_exhaustive();
     test_bad_inputs();
     return check_summary("test_core_box_qp4");
 }

@@ -284,7 +284,7 @@ def run_all(dll, single, seed):
                          fail_daqp=int(np.sum(dev_d > allow)), fail_quadprog=int(np.sum(dev_q > allow)),
                          fail_both=int(np.sum((dev_d > allow) & (dev_q > allow))),
                          daqp_not_ok=int(np.sum(~ok_d)), quadprog_not_ok=int(np.sum(~ok_q)),
-                         sets_mean=float(np.mean(sets)), enumerated=float(np.mean(sets > 6))))
+                         sets_mean=float(np.mean(sets)), enumerated=float(np.mean(sets > 14))))
     print(f"\n{'float' if single else 'double'} (tol {tol:g} of range / of gradient scale)")
     for r in rows:
         print("  {name:30s} {count:6d}  status!=OK {status_bad}  KKT max {kkt_max:.1e} fail {kkt_fail}"
