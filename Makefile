@@ -1,5 +1,6 @@
 # The two commands of issue 2:
 #   make demo   .venv/ with the package built and installed, then the feasible paper mission
+#               and the paper's reproduction (figures, report.html)
 #   make test   same set-up, then the C tests (double and float builds) and the Python tests
 # Both are incremental: the package is rebuilt and reinstalled only when a source changed
 # (CMake keeps its build tree in build-py/), and the C builds reuse build/ and build-float/.
@@ -12,22 +13,24 @@ JOBS   ?= $(shell nproc 2>/dev/null || echo 4)
 
 # Everything that goes into the installed package.
 PACKAGE_SOURCES := pyproject.toml CMakeLists.txt \
-	$(shell find src core sim -type f \( -name '*.py' -o -name '*.c' -o -name '*.h' \
+	$(shell find src core sim baselines -type f \( -name '*.py' -o -name '*.c' -o -name '*.h' \
 	        -o -name 'CMakeLists.txt' \) 2>/dev/null)
 
 # Flags of the embeddable float build (issue 2): C99, strict, no silent promotion to double.
 FLOAT_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wdouble-promotion
 # Float build: the core and its tests only (the simulator is double by design).
-FLOAT_TARGETS := osampc_core $(basename $(notdir $(wildcard tests/c/test_core_*.c)))
+FLOAT_TARGETS := osampc_core osampc_baselines $(basename $(notdir $(wildcard tests/c/test_core_*.c)))
 
 DEMO_SCENARIO := scenarios/paper-mission-feasible.toml
 DEMO_OUT      := results/paper-mission-feasible
+REPRO_OUT     := results/reproduce
 
 .PHONY: demo test test-c test-c-float test-python venv clean
 
 demo: $(STAMP)
 	$(VENV)/bin/osampc run $(DEMO_SCENARIO) --out $(DEMO_OUT)
 	@echo "Results are in $(DEMO_OUT)/ (timeseries.csv, summary.json)"
+	$(VENV)/bin/osampc reproduce --out $(REPRO_OUT)
 
 test: $(STAMP) test-c test-c-float test-python
 

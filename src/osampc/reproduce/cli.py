@@ -1,0 +1,85 @@
+"""`osampc reproduce [--out DIR]` and `osampc bound SCENARIO` (issue 3).
+
+Wiring (in osampc/cli.py build_parser, after the other sub-commands):
+
+    from .reproduce.cli import add_commands
+    add_commands(sub)
+
+Each command's func has the signature func(args, console) -> exit code, like cmd_run.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+EXIT_OK = 0
+
+
+def cmd_reproduce(args, console) -> int:
+    from .runner import reproduce
+
+    res = reproduce(args.out, scenario_dir=args.scenarios, figures=not args.no_figures,
+                    docs=args.docs)
+    t = res["timings"]
+    console.print(f"Runs {t['runs_s']:.2f} s, figures {t['figures_s']:.2f} s, "
+                  f"report {t['report_s']:.2f} s (total {t['total_s']:.2f} s)", highlight=False)
+    console.print(f"Report: {res['report_md']}", highlight=False)
+    console.print(str(Path(res["report_html"]).resolve()), highlight=False, soft_wrap=True)
+    return EXIT_OK
+
+
+def cmd_bound(args, console) -> int:
+    from rich.table import Table
+
+    from ..certificate import certificate
+    from ..metrics import json_safe
+    from ..scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    cert = certificate(sc, theta=args.theta, name=sc.name or Path(args.scenario).stem)
+    d = cert.to_dict()
+    if args.json:
+        console.print_json(json.dumps(json_safe(d)))
+        return EXIT_OK
+    table = Table(title=f"Disturbance bounds per channel ({d['scenario']})")
+    for col in ("channel", "h [s]", "k", "law", "gamma_max", "delta_max", "delta_dot_max",
+                "w_max", "block bound"):
+        table.add_column(col, justify="right")
+    for ch in d["channels"]:
+        table.add_row(ch["name"], f"{ch['h']:g}", f"{ch['k']:.4f}", "2b" if ch["integral"] else "2a",
+                      f"{ch['gamma_max']:.4g}", f"{ch['delta_max']:.3g}",
+                      f"{ch['delta_dot_max']:.3g}", f"{ch['w_max']:.4g}",
+                      f"{ch['lyapunov']['bound']:.4g}")
+    console.print(table)
+    ws = d["whole_system"]
+    console.print(f"Lambda Hurwitz: {ws['hurwitz']}; T = I; lambda_min(S) = {ws['lambda_min_S']:.4g}, "
+                  f"lambda_max(S) = {ws['lambda_max_S']:.4g}; Lyapunov residual "
+                  f"{ws['lyapunov_residual']:.2e}", highlight=False)
+    console.print(f"gamma_max = {d['gamma_max_norm']:.4g}, theta = {ws['theta']:g}, "
+                  f"nu = {ws['nu']:.4g}, vartheta = {ws['vartheta']:.4g}", highlight=False)
+    console.print(f"Ultimate bound ||E|| <= {d['ultimate_bound']:.4g}  (per channel, RSS: "
+                  f"{d['per_channel_bound_rss']:.4g}; peak-to-peak bound of the same linear "
+                  f"system: {d['l1_peak_bound_norm']:.4g})", highlight=False)
+    for n in d["notes"]:
+        console.print(f"  note: {n}", highlight=False)
+    return EXIT_OK
+
+
+def add_commands(subparsers) -> None:
+    p = subparsers.add_parser("reproduce", help="run the paper's scenarios and write figures "
+                              "and report.md/report.html")
+    p.add_argument("--out", metavar="DIR", default="results/reproduce",
+                   help="output directory (default: results/reproduce)")
+    p.add_argument("--scenarios", metavar="DIR", default=None,
+                   help="directory of the paper's scenario files (default: ./scenarios)")
+    p.add_argument("--docs", metavar="FILE", default=None,
+                   help="also write the report's narrative to FILE (e.g. docs/reproduction.md)")
+    p.add_argument("--no-figures", action="store_true", help="runs and report only")
+    p.set_defaults(func=cmd_reproduce)
+    b = subparsers.add_parser("bound", help="stability certificate (SPEC §2f) of a scenario")
+    b.add_argument("scenario", help="scenario TOML file")
+    b.add_argument("--theta", type=float, default=0.5,
+                   help="theta in (0, 1) of the bound (default 1/2, the minimiser)")
+    b.add_argument("--json", action="store_true", help="print every number as JSON")
+    b.set_defaults(func=cmd_bound)
