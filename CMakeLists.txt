@@ -20,12 +20,14 @@ add_compile_options(-Wall -Wextra -Werror)
 
 add_subdirectory(core)
 add_subdirectory(sim)
+add_subdirectory(baselines)
 
 # The library the Python package loads with ctypes (plain C ABI).
 add_library(osampc_c SHARED sim/src/python_abi.c)
 # Whole archives: every public osa_* symbol of the core and simulator is exported.
 target_link_libraries(osampc_c PRIVATE
   "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_sim>"
+  "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_baselines>"
   "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_core>" m)
 # osampc_sim also links osampc_core (PUBLIC): make every occurrence whole-archive.
 set_target_properties(osampc_c PROPERTIES LINK_LIBRARY_OVERRIDE_osampc_core WHOLE_ARCHIVE)

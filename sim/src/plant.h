@@ -15,6 +15,17 @@ double osa_sim_rng_uniform(uint64_t st[4]);
 /* Two independent standard normals (Box-Muller, both branches: no cache). */
 void osa_sim_rng_normal2(uint64_t st[4], double z[2]);
 
+/* --- wind.c: what a plant step needs to evaluate the wind force --- */
+typedef struct {
+    osa_wind_kind kind;
+    const osa_sim_wind_params *p; /* GUST (may be NULL for NONE/PAPER) */
+    double held[3];               /* TURBULENCE: the force held over this plant step [N] */
+} osa_sim_wind_ctx;
+/* World-frame wind force at time t (before the vehicle's wind_scale). */
+void osa_sim_wind_ctx_force(const osa_sim_wind_ctx *w, double t, double F[3]);
+/* A ctx of kind (NONE or PAPER only: no parameters, no state). */
+osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind);
+
 /* --- shared plant helpers (plant_paper.c) --- */
 /* Inverse mixer of SPEC §1 in double: w_sq = (w1^2..w4^2) for U (may be < 0). */
 void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]);
@@ -43,6 +54,12 @@ void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
                           double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 /* Commanded rotor speeds of U: inverse mixer, w^2 < 0 -> 0, clamped to [omega_min, omega_max]. */
 void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]);
+
+/* Same steps with a wind ctx (the osa_wind_kind forms above wrap these). */
+void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
+                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
+                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 
 /* --- dispatch (sim.c) --- */
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind,

@@ -38,7 +38,7 @@ static void paper_rotors(const osa_sim_vehicle *v, const double U[4], double om[
 }
 
 /* §1a right-hand side; wind at t_wind, payload weight L held by the caller. */
-static void paper_rhs(const osa_sim_vehicle *v, osa_wind_kind wind, double t_wind, double L,
+static void paper_rhs(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, double t_wind, double L,
                       const double U[4], double Omega_r, const double x[OSA_SIM_NSTATE],
                       double dx[OSA_SIM_NSTATE]) {
     const double M = v->mass, Ix = v->inertia[0], Iy = v->inertia[1], Iz = v->inertia[2];
@@ -49,7 +49,7 @@ static void paper_rhs(const osa_sim_vehicle *v, osa_wind_kind wind, double t_win
     double F[3], R[3][3], Fb[3], tau[3];
     int k;
 
-    osa_sim_wind(wind, t_wind, F);
+    osa_sim_wind_ctx_force(wind, t_wind, F);
     for (k = 0; k < 3; k++) F[k] *= v->wind_scale;
     /* tau = rho_F x (R^T F), rho_F = (0, 0, -eps) */
     osa_sim_euler_to_R(phi, th, psi, R);
@@ -77,8 +77,9 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
                            const double U[4], const double x[OSA_SIM_NSTATE],
                            double dx[OSA_SIM_NSTATE]) {
     double om[4];
+    osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
     paper_rotors(v, U, om);
-    paper_rhs(v, wind, t, osa_sim_payload_weight(v, t), U, om[0] - om[1] + om[2] - om[3], x, dx);
+    paper_rhs(v, &w, t, osa_sim_payload_weight(v, t), U, om[0] - om[1] + om[2] - om[3], x, dx);
 }
 
 /* Ground rule (both plants, §1b), decided once per step from the state at
@@ -91,6 +92,12 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
  *    inelastic: z = 0, vz = 0 (the next step then decides contact). */
 void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                           double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+    osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
+    osa_plant_paper_step_w(v, &w, ground, t, dt, U, x);
+}
+
+void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
+                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
     double om[4], Omega_r, L, k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE], k3[OSA_SIM_NSTATE],
         k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE];
     int k;

@@ -68,7 +68,7 @@ void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], 
     }
 }
 
-static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, osa_wind_kind wind,
+static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_sim_wind_ctx *wind,
                       double t_wind, const double om_cmd[4], const double x[OSA_SIM_NSTATE],
                       double dx[OSA_SIM_NSTATE]) {
     const double *q = x + OSA_S_A0, *W = x + OSA_S_R0;
@@ -77,7 +77,7 @@ static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, osa_wind_k
     int i, k;
 
     quat_to_R(q, R);
-    osa_sim_wind(wind, t_wind, F);
+    osa_sim_wind_ctx_force(wind, t_wind, F);
     for (k = 0; k < 3; k++) F[k] *= v->wind_scale;
     for (k = 0; k < 3; k++) Fb[k] = R[0][k] * F[0] + R[1][k] * F[1] + R[2][k] * F[2];
 
@@ -141,15 +141,22 @@ void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
                            double dx[OSA_SIM_NSTATE]) {
     rigid_props p;
     double om_cmd[4];
+    osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
     rigid_props_at(v, t, &p);
     osa_plant_rigid_rotor_command(v, U, om_cmd);
-    rigid_rhs(v, &p, wind, t, om_cmd, x, dx);
+    rigid_rhs(v, &p, &w, t, om_cmd, x, dx);
 }
 
 /* Ground rule: as in plant_paper.c (contact decided from the state at the
  * step start; in contact only the rotor states evolve). */
 void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                           double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+    osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
+    osa_plant_rigid_step_w(v, &w, ground, t, dt, U, x);
+}
+
+void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
+                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
     rigid_props p;
     double om_cmd[4], k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE], k3[OSA_SIM_NSTATE],
         k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE], qn;

@@ -8,6 +8,8 @@
 #include <stddef.h>
 #include "osampc/osa.h"
 #include "osampc/sim.h"
+#include "osampc/pid.h"
+#include "osampc/se3.h"
 
 typedef struct {
     const char *type_name;  /* C type, e.g. "osa_params" */
@@ -109,6 +111,13 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_sim_vehicle, initial_pos),
     ABI_FIELD(osa_sim_vehicle, initial_yaw),
 
+    ABI_TYPE(osa_sim_wind_params),
+    ABI_FIELD(osa_sim_wind_params, gust_amplitude),
+    ABI_FIELD(osa_sim_wind_params, gust_start),
+    ABI_FIELD(osa_sim_wind_params, gust_duration),
+    ABI_FIELD(osa_sim_wind_params, turb_tau),
+    ABI_FIELD(osa_sim_wind_params, turb_sigma),
+
     ABI_TYPE(osa_sim_config),
     ABI_FIELD(osa_sim_config, plant),
     ABI_FIELD(osa_sim_config, ground),
@@ -119,6 +128,7 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_sim_config, n_setpoints),
     ABI_FIELD(osa_sim_config, setpoint_time),
     ABI_FIELD(osa_sim_config, setpoint_value),
+    ABI_FIELD(osa_sim_config, wind_params),
 
     ABI_TYPE(osa_sim),
     ABI_FIELD(osa_sim, cfg),
@@ -130,6 +140,61 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_sim, state),
     ABI_FIELD(osa_sim, u_hold),
     ABI_FIELD(osa_sim, rng),
+    ABI_FIELD(osa_sim, control),
+    ABI_FIELD(osa_sim, control_ctx),
+    ABI_FIELD(osa_sim, seed),
+    ABI_FIELD(osa_sim, wind_state),
+    ABI_FIELD(osa_sim, wind_rng),
+
+    ABI_TYPE(osa_pid_params),
+    ABI_FIELD(osa_pid_params, model),
+    ABI_FIELD(osa_pid_params, pos_kp),
+    ABI_FIELD(osa_pid_params, pos_kd),
+    ABI_FIELD(osa_pid_params, pos_ki),
+    ABI_FIELD(osa_pid_params, alt_kp),
+    ABI_FIELD(osa_pid_params, alt_kd),
+    ABI_FIELD(osa_pid_params, alt_ki),
+    ABI_FIELD(osa_pid_params, att_kp),
+    ABI_FIELD(osa_pid_params, att_kd),
+    ABI_FIELD(osa_pid_params, att_ki),
+    ABI_FIELD(osa_pid_params, pos_i_limit),
+    ABI_FIELD(osa_pid_params, alt_i_limit),
+    ABI_FIELD(osa_pid_params, att_i_limit),
+    ABI_FIELD(osa_pid_params, max_tilt),
+    ABI_FIELD(osa_pid_params, ref_zeta),
+    ABI_FIELD(osa_pid_params, ref_omega),
+    ABI_FIELD(osa_pid_params, U_min),
+    ABI_FIELD(osa_pid_params, U_max),
+
+    ABI_TYPE(osa_pid_controller),
+    ABI_FIELD(osa_pid_controller, p),
+    ABI_FIELD(osa_pid_controller, ref),
+    ABI_FIELD(osa_pid_controller, i_pos),
+    ABI_FIELD(osa_pid_controller, i_z),
+    ABI_FIELD(osa_pid_controller, i_att),
+    ABI_FIELD(osa_pid_controller, U_last),
+    ABI_FIELD(osa_pid_controller, params_bad),
+
+    ABI_TYPE(osa_se3_params),
+    ABI_FIELD(osa_se3_params, model),
+    ABI_FIELD(osa_se3_params, kx),
+    ABI_FIELD(osa_se3_params, kv),
+    ABI_FIELD(osa_se3_params, ki),
+    ABI_FIELD(osa_se3_params, i_limit),
+    ABI_FIELD(osa_se3_params, kR),
+    ABI_FIELD(osa_se3_params, kW),
+    ABI_FIELD(osa_se3_params, max_tilt),
+    ABI_FIELD(osa_se3_params, ref_zeta),
+    ABI_FIELD(osa_se3_params, ref_omega),
+    ABI_FIELD(osa_se3_params, U_min),
+    ABI_FIELD(osa_se3_params, U_max),
+
+    ABI_TYPE(osa_se3_controller),
+    ABI_FIELD(osa_se3_controller, p),
+    ABI_FIELD(osa_se3_controller, ref),
+    ABI_FIELD(osa_se3_controller, i_pos),
+    ABI_FIELD(osa_se3_controller, U_last),
+    ABI_FIELD(osa_se3_controller, params_bad),
 };
 
 /* Bumped when the meaning of this table changes (not when a struct does:

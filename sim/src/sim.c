@@ -1,7 +1,10 @@
 /* The N-vehicle loop (SPEC §1-§1c): per controller tick, noisy measurement
- * -> osa_update -> log row (true state) -> zero-order hold of U over
- * plant_steps_per_tick RK4 steps. */
+ * -> controller (osa_update, or the installed osa_sim_control_fn) -> log row
+ * (true state) -> zero-order hold of U over plant_steps_per_tick RK4 steps. */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime under -std=c99 */
 #include <math.h>
+#include <string.h>
+#include <time.h>
 #include "plant.h"
 
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind,
@@ -100,12 +103,27 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
                  double *state, double *u_hold, uint64_t *rng, uint64_t seed) {
     size_t i;
     int k;
-    if (!s || !cfg || !veh || !ctrl || !state || !u_hold || !rng) return OSA_SIM_E_NULL;
+    if (!s || !cfg || !veh || !state || !u_hold || !rng) return OSA_SIM_E_NULL;
     if (n < 1) return OSA_SIM_E_N;
     if (!(cfg->dt_plant > 0.0) || !is_fin(cfg->dt_plant)) return OSA_SIM_E_DT;
     if (cfg->plant_steps_per_tick < 1) return OSA_SIM_E_STEPS;
     if (cfg->plant != OSA_PLANT_PAPER && cfg->plant != OSA_PLANT_RIGID) return OSA_SIM_E_CONFIG;
-    if (cfg->wind != OSA_WIND_NONE && cfg->wind != OSA_WIND_PAPER) return OSA_SIM_E_CONFIG;
+    if (cfg->wind != OSA_WIND_NONE && cfg->wind != OSA_WIND_PAPER && cfg->wind != OSA_WIND_GUST &&
+        cfg->wind != OSA_WIND_TURBULENCE)
+        return OSA_SIM_E_CONFIG;
+    if (cfg->wind == OSA_WIND_GUST) {
+        const osa_sim_wind_params *w = &cfg->wind_params;
+        if (!is_fin(w->gust_start) || !(w->gust_duration > 0.0) || !is_fin(w->gust_duration))
+            return OSA_SIM_E_WIND;
+        for (k = 0; k < 3; k++)
+            if (!is_fin(w->gust_amplitude[k])) return OSA_SIM_E_WIND;
+    }
+    if (cfg->wind == OSA_WIND_TURBULENCE) {
+        const osa_sim_wind_params *w = &cfg->wind_params;
+        if (!(w->turb_tau > 0.0) || !is_fin(w->turb_tau)) return OSA_SIM_E_WIND;
+        for (k = 0; k < 3; k++)
+            if (!(w->turb_sigma[k] >= 0.0) || !is_fin(w->turb_sigma[k])) return OSA_SIM_E_WIND;
+    }
     for (k = 0; k < 12; k++)
         if (!(cfg->noise_sigma[k] >= 0.0) || !is_fin(cfg->noise_sigma[k])) return OSA_SIM_E_CONFIG;
     if (cfg->n_setpoints < 1 || !cfg->setpoint_time || !cfg->setpoint_value) return OSA_SIM_E_SETPOINTS;
@@ -128,6 +146,11 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
     s->state = state;
     s->u_hold = u_hold;
     s->rng = rng;
+    s->control = 0;
+    s->control_ctx = 0;
+    s->seed = seed;
+    s->wind_state = 0;
+    s->wind_rng = 0;
     for (i = 0; i < n; i++) {
         double x[OSA_SIM_NSTATE], U[4];
         osa_real pos[3];
@@ -136,9 +159,64 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
         for (k = 0; k < 4; k++) u_hold[(size_t)k * n + i] = U[k];
         osa_sim_rng_seed(rng + 4 * i, seed, (uint64_t)i);
         for (k = 0; k < 3; k++) pos[k] = (osa_real)veh[i].initial_pos[k];
-        osa_reset(&ctrl[i], pos, (osa_real)veh[i].initial_yaw);
+        if (ctrl) osa_reset(&ctrl[i], pos, (osa_real)veh[i].initial_yaw);
     }
     return 0;
+}
+
+void osa_sim_set_controller(osa_sim *s, osa_sim_control_fn fn, void *ctx) {
+    if (!s) return;
+    s->control = fn;
+    s->control_ctx = ctx;
+}
+
+unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m,
+                             const osa_setpoint *sp, osa_real dt, osa_output *out) {
+    return osa_update((osa_controller *)ctx + vehicle, m, sp, dt, out);
+}
+
+/* Turbulence streams use indices with the top bit set: never a vehicle's noise stream. */
+#define WIND_STREAM_TAG 0x8000000000000000ull
+
+int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng) {
+    size_t i;
+    if (!s || !wind_state || !wind_rng) return OSA_SIM_E_NULL;
+    s->wind_state = wind_state;
+    s->wind_rng = wind_rng;
+    for (i = 0; i < s->n; i++) {
+        double F[3] = { 0.0, 0.0, 0.0 };
+        int k;
+        osa_sim_rng_seed(wind_rng + 4 * i, s->seed, (uint64_t)i | WIND_STREAM_TAG);
+        if (s->cfg.wind == OSA_WIND_TURBULENCE)
+            osa_sim_turbulence_init(&s->cfg.wind_params, wind_rng + 4 * i, F);
+        for (k = 0; k < 3; k++) wind_state[(size_t)k * s->n + i] = F[k];
+    }
+    return 0;
+}
+
+/* max_i distance of the signed rotor speed sgn(w_i) sqrt|w_i| needed by U
+ * (w = A^-1 U of the TRUE vehicle) from [omega_min, omega_max]; 0 inside.
+ * A command needing w_i < 0 is sqrt|w_i| + omega_min below the range. */
+double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]) {
+    double w[4], worst = 0.0;
+    int k;
+    if (!(v->omega_max > 0.0) || !is_fin(v->omega_max)) return 0.0;
+    for (k = 0; k < 4; k++)
+        if (!is_fin(U[k])) return INFINITY;
+    osa_sim_mixer_inverse(v, U, w);
+    for (k = 0; k < 4; k++) {
+        double o = w[k] >= 0.0 ? sqrt(w[k]) : -sqrt(-w[k]), e = 0.0;
+        if (o > v->omega_max) e = o - v->omega_max;
+        else if (o < v->omega_min) e = v->omega_min - o;
+        if (e > worst) worst = e;
+    }
+    return worst;
+}
+
+static double now_ns(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
 }
 
 /* Setpoint k holds for t >= setpoint_time[k]; before the first time, k = 0. */
@@ -148,14 +226,17 @@ static const double *setpoint_at(const osa_sim_config *cfg, double t) {
     return cfg->setpoint_value + 4 * k;
 }
 
-int osa_sim_run(osa_sim *s, long n_ticks, double *rows) {
+static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
     const size_t n = s ? s->n : 0;
     const double dtp = s ? s->cfg.dt_plant : 0.0;
     const int steps = s ? s->cfg.plant_steps_per_tick : 0;
     const double period = (double)steps * dtp;
+    const int turbulence = s ? s->cfg.wind == OSA_WIND_TURBULENCE : 0;
     long tk;
-    if (!s || !s->state || !s->u_hold || !s->rng || !s->veh || !s->ctrl) return OSA_SIM_E_NULL;
+    if (!s || !s->state || !s->u_hold || !s->rng || !s->veh) return OSA_SIM_E_NULL;
+    if (!s->ctrl && !s->control) return OSA_SIM_E_NULL;
     if (n_ticks < 0) return OSA_SIM_E_TICKS;
+    if (turbulence && (!s->wind_state || !s->wind_rng)) return OSA_SIM_E_WIND;
 
     for (tk = 0; tk < n_ticks; tk++) {
         const double t = s->t;
@@ -163,10 +244,11 @@ int osa_sim_run(osa_sim *s, long n_ticks, double *rows) {
         size_t i;
         for (i = 0; i < n; i++) {
             const osa_sim_vehicle *v = &s->veh[i];
-            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4];
+            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4], t0 = 0.0;
             osa_measurement m;
             osa_setpoint spt;
             osa_output out;
+            osa_sim_wind_ctx wind;
             unsigned status;
             int k, j;
 
@@ -181,13 +263,25 @@ int osa_sim_run(osa_sim *s, long n_ticks, double *rows) {
                 spt.pos[k] = (osa_real)sp[k];
             }
             spt.yaw = (osa_real)sp[3];
-            status = osa_update(&s->ctrl[i], &m, &spt, (osa_real)period, &out);
+            if (control_ns) t0 = now_ns();
+            if (s->control) {
+                memset(&out, 0, sizeof out);
+                status = s->control(s->control_ctx, i, &m, &spt, (osa_real)period, &out);
+            } else {
+                status = osa_update(&s->ctrl[i], &m, &spt, (osa_real)period, &out);
+            }
+            if (control_ns) control_ns[(size_t)tk * n + i] = now_ns() - t0;
             for (k = 0; k < 4; k++) U[k] = (double)out.U[k];
+
+            wind.kind = s->cfg.wind;
+            wind.p = &s->cfg.wind_params;
+            for (k = 0; k < 3; k++)
+                wind.held[k] = turbulence ? s->wind_state[(size_t)k * n + i] : 0.0;
 
             if (rows) {
                 double *row = rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
                 double F[3];
-                osa_sim_wind(s->cfg.wind, t, F);
+                osa_sim_wind_ctx_force(&wind, t, F);
                 row[OSA_L_T] = t;
                 for (k = 0; k < 3; k++) {
                     row[OSA_L_X + k] = x[OSA_S_X + k];
@@ -206,16 +300,31 @@ int osa_sim_run(osa_sim *s, long n_ticks, double *rows) {
                 row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
                 row[OSA_L_EZ0] = (double)out.e_z0;
                 row[OSA_L_STATUS] = (double)status;
+                row[OSA_L_ROTOR_EXCESS] = osa_sim_rotor_excess(v, U);
             }
 
             for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
-            for (j = 0; j < steps; j++)
-                osa_plant_step(s->cfg.plant, v, s->cfg.wind, s->cfg.ground, t + (double)j * dtp,
-                               dtp, U, x);
+            for (j = 0; j < steps; j++) {
+                const double tj = t + (double)j * dtp;
+                if (s->cfg.plant == OSA_PLANT_RIGID)
+                    osa_plant_rigid_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
+                else
+                    osa_plant_paper_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
+                if (turbulence)
+                    osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i, wind.held);
+            }
+            if (turbulence)
+                for (k = 0; k < 3; k++) s->wind_state[(size_t)k * n + i] = wind.held[k];
             for (k = 0; k < OSA_SIM_NSTATE; k++) s->state[(size_t)k * n + i] = x[k];
         }
         s->tick++;
         s->t = (double)s->tick * period; /* no drift from repeated addition */
     }
     return 0;
+}
+
+int osa_sim_run(osa_sim *s, long n_ticks, double *rows) { return sim_run(s, n_ticks, rows, 0); }
+
+int osa_sim_run_timed(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
+    return sim_run(s, n_ticks, rows, control_ns);
 }

@@ -84,7 +84,7 @@ enum = C.c_int
 
 # Mirrored constants (sim.h); checked against the library below.
 SIM_NSTATE = 17
-LOG_NCOLS = 37
+LOG_NCOLS = 38
 
 # Log columns of sim.h (OSA_L_*), in order; CSV and numpy column names.
 LOG_COLUMNS = (
@@ -99,6 +99,7 @@ LOG_COLUMNS = (
     "U1_free", "U2_free", "U3_free", "U4_free",
     "e_z0",
     "status",
+    "rotor_excess",
 )
 LOG_INDEX = {name: k for k, name in enumerate(LOG_COLUMNS)}
 
@@ -106,7 +107,7 @@ LOG_INDEX = {name: k for k, name in enumerate(LOG_COLUMNS)}
 CONSTRAINTS_BOX, CONSTRAINTS_ROTOR = 0, 1
 PLANT_PAPER, PLANT_RIGID = 0, 1
 PAYLOAD_WEIGHT, PAYLOAD_MASS = 0, 1
-WIND_NONE, WIND_PAPER = 0, 1
+WIND_NONE, WIND_PAPER, WIND_GUST, WIND_TURBULENCE = 0, 1, 2, 3
 
 # Status bits of osa_update (osa.h).
 STATUS_BITS = {
@@ -212,6 +213,14 @@ class OsaSimVehicle(C.Structure):
     ]
 
 
+class OsaSimWindParams(C.Structure):
+    _fields_ = [
+        ("gust_amplitude", _arr(C.c_double, 3)), ("gust_start", C.c_double),
+        ("gust_duration", C.c_double), ("turb_tau", C.c_double),
+        ("turb_sigma", _arr(C.c_double, 3)),
+    ]
+
+
 class OsaSimConfig(C.Structure):
     _fields_ = [
         ("plant", enum), ("ground", C.c_int), ("dt_plant", C.c_double),
@@ -219,7 +228,14 @@ class OsaSimConfig(C.Structure):
         ("noise_sigma", _arr(C.c_double, 12)), ("n_setpoints", C.c_int),
         ("setpoint_time", C.POINTER(C.c_double)),
         ("setpoint_value", C.POINTER(C.c_double)),
+        ("wind_params", OsaSimWindParams),
     ]
+
+
+# typedef unsigned (*osa_sim_control_fn)(void *ctx, size_t vehicle, const osa_measurement *m,
+#                                        const osa_setpoint *sp, osa_real dt, osa_output *out);
+CONTROL_FN = C.CFUNCTYPE(C.c_uint, C.c_void_p, C.c_size_t, C.POINTER(OsaMeasurement),
+                         C.POINTER(OsaSetpoint), real, C.POINTER(OsaOutput))
 
 
 class OsaSim(C.Structure):
@@ -228,6 +244,45 @@ class OsaSim(C.Structure):
         ("veh", C.POINTER(OsaSimVehicle)), ("ctrl", C.POINTER(OsaController)),
         ("state", C.POINTER(C.c_double)), ("u_hold", C.POINTER(C.c_double)),
         ("rng", C.POINTER(C.c_uint64)),
+        ("control", C.c_void_p), ("control_ctx", C.c_void_p), ("seed", C.c_uint64),
+        ("wind_state", C.POINTER(C.c_double)), ("wind_rng", C.POINTER(C.c_uint64)),
+    ]
+
+
+class OsaPidParams(C.Structure):
+    _fields_ = [
+        ("model", OsaVehicle),
+        ("pos_kp", _arr(real, 2)), ("pos_kd", _arr(real, 2)), ("pos_ki", _arr(real, 2)),
+        ("alt_kp", real), ("alt_kd", real), ("alt_ki", real),
+        ("att_kp", _arr(real, 3)), ("att_kd", _arr(real, 3)), ("att_ki", _arr(real, 3)),
+        ("pos_i_limit", real), ("alt_i_limit", real), ("att_i_limit", real),
+        ("max_tilt", real), ("ref_zeta", _arr(real, 4)), ("ref_omega", _arr(real, 4)),
+        ("U_min", _arr(real, 4)), ("U_max", _arr(real, 4)),
+    ]
+
+
+class OsaPidController(C.Structure):
+    _fields_ = [
+        ("p", OsaPidParams), ("ref", _arr(OsaRefFilter, 4)), ("i_pos", _arr(real, 2)),
+        ("i_z", real), ("i_att", _arr(real, 3)), ("U_last", _arr(real, 4)),
+        ("params_bad", C.c_uint),
+    ]
+
+
+class OsaSe3Params(C.Structure):
+    _fields_ = [
+        ("model", OsaVehicle),
+        ("kx", _arr(real, 3)), ("kv", _arr(real, 3)), ("ki", _arr(real, 3)), ("i_limit", real),
+        ("kR", _arr(real, 3)), ("kW", _arr(real, 3)), ("max_tilt", real),
+        ("ref_zeta", _arr(real, 4)), ("ref_omega", _arr(real, 4)),
+        ("U_min", _arr(real, 4)), ("U_max", _arr(real, 4)),
+    ]
+
+
+class OsaSe3Controller(C.Structure):
+    _fields_ = [
+        ("p", OsaSe3Params), ("ref", _arr(OsaRefFilter, 4)), ("i_pos", _arr(real, 3)),
+        ("U_last", _arr(real, 4)), ("params_bad", C.c_uint),
     ]
 
 
@@ -235,8 +290,12 @@ MIRRORS = {
     "osa_vehicle": OsaVehicle, "osa_mixer": OsaMixer, "osa_ref_filter": OsaRefFilter,
     "osa_params": OsaParams, "osa_measurement": OsaMeasurement, "osa_setpoint": OsaSetpoint,
     "osa_output": OsaOutput, "osa_controller": OsaController,
-    "osa_sim_vehicle": OsaSimVehicle, "osa_sim_config": OsaSimConfig, "osa_sim": OsaSim,
+    "osa_sim_vehicle": OsaSimVehicle, "osa_sim_wind_params": OsaSimWindParams,
+    "osa_sim_config": OsaSimConfig, "osa_sim": OsaSim,
+    "osa_pid_params": OsaPidParams, "osa_pid_controller": OsaPidController,
+    "osa_se3_params": OsaSe3Params, "osa_se3_controller": OsaSe3Controller,
 }
+
 
 
 class _AbiEntry(C.Structure):
@@ -320,7 +379,28 @@ _proto("osa_mixer_net_rotor_speed", real, _P(real))
 _proto("osa_sim_init", C.c_int, _P(OsaSim), _P(OsaSimConfig), C.c_size_t, _P(OsaSimVehicle),
        _P(OsaController), _P(C.c_double), _P(C.c_double), _P(C.c_uint64), C.c_uint64)
 _proto("osa_sim_run", C.c_int, _P(OsaSim), C.c_long, _P(C.c_double))
+_proto("osa_sim_run_timed", C.c_int, _P(OsaSim), C.c_long, _P(C.c_double), _P(C.c_double))
+_proto("osa_sim_set_controller", None, _P(OsaSim), C.c_void_p, C.c_void_p)
+_proto("osa_sim_set_wind_buffers", C.c_int, _P(OsaSim), _P(C.c_double), _P(C.c_uint64))
 _proto("osa_sim_wind", None, enum, C.c_double, _P(C.c_double))
+_proto("osa_sim_wind_gust", None, _P(OsaSimWindParams), C.c_double, _P(C.c_double))
+_proto("osa_sim_turbulence_init", None, _P(OsaSimWindParams), _P(C.c_uint64), _P(C.c_double))
+_proto("osa_sim_turbulence_step", None, _P(OsaSimWindParams), C.c_double, _P(C.c_uint64),
+       _P(C.c_double))
+_proto("osa_sim_rotor_excess", C.c_double, _P(OsaSimVehicle), _P(C.c_double))
+for _b in ("pid", "se3"):
+    _S = OsaPidParams if _b == "pid" else OsaSe3Params
+    _Cc = OsaPidController if _b == "pid" else OsaSe3Controller
+    _proto(f"osa_{_b}_params_default", None, _P(_S))
+    _proto(f"osa_{_b}_params_check", C.c_int, _P(_S))
+    _proto(f"osa_{_b}_init", None, _P(_Cc), _P(_S))
+    _proto(f"osa_{_b}_reset", None, _P(_Cc), _P(real), real)
+    _proto(f"osa_{_b}_update", C.c_uint, _P(_Cc), _P(OsaMeasurement), _P(OsaSetpoint), real,
+           _P(OsaOutput))
+OSA_PID_SIM_CONTROL = C.cast(lib.osa_pid_sim_control, C.c_void_p).value
+OSA_SE3_SIM_CONTROL = C.cast(lib.osa_se3_sim_control, C.c_void_p).value
+# Address of a C function, for OsaSim.control (a C controller runs in the C loop).
+OSA_SIM_CONTROL_OSA = C.cast(lib.osa_sim_control_osa, C.c_void_p).value
 # The QP solver (box_qp4.h) may land after the rest; bind it if present.
 try:
     _proto("osa_box_qp4_solve", C.c_int, C.c_int, _P(_arr(real, QP_MAX_N)), _P(real),

@@ -32,11 +32,76 @@ class SimulationError(RuntimeError):
     pass
 
 
+class Controller:
+    """What simulate(sc, controller=...) accepts: an object that installs itself
+    into a Simulator. install() is called once, after osa_sim_init and before
+    the first tick; it may set sim.sim.control / control_ctx (through
+    Simulator.set_c_controller or Simulator.set_python_controller) and must
+    keep alive whatever the C side points at (store it on the Simulator with
+    sim.keep(obj)).
+
+    name is what tables and plots call it."""
+
+    name = "controller"
+
+    def install(self, sim: "Simulator") -> None:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def __str__(self) -> str:
+        return self.name
+
+
+class OsaControl(Controller):
+    """OSA with the scenario's [controller] parameters (the default). via_fn=True runs it
+    through the function-pointer path (osa_sim_control_osa) instead of control = NULL:
+    the same log bit for bit, which is what tests use to check the interface."""
+
+    name = "osa"
+
+    def __init__(self, via_fn: bool = False):
+        self.via_fn = via_fn
+
+    def install(self, sim: "Simulator") -> None:
+        if self.via_fn:
+            sim.set_c_controller(nat.OSA_SIM_CONTROL_OSA, C.addressof(sim.controllers))
+
+
+class PythonController(Controller):
+    """A controller written in Python, run through a ctypes callback (slow path:
+    some microseconds per call instead of tens of nanoseconds).
+
+    Subclass and implement
+      reset(sim)                       once at install (vehicle i starts at rest at
+                                       sim.vehicles[i].initial_pos, yaw initial_yaw);
+      update(vehicle, m, sp, dt, out)  each tick: m (OsaMeasurement), sp (OsaSetpoint)
+                                       are read-only views, out (OsaOutput, zeroed) is
+                                       written in place: out.U[0..3] at least; return
+                                       status bits (int).
+    An exception inside update stops nothing in C (the tick gets U = 0 and status
+    NUMERIC); Simulator.run re-raises it after the chunk."""
+
+    name = "python"
+
+    def reset(self, sim: "Simulator") -> None:
+        pass
+
+    def update(self, vehicle: int, m, sp, dt: float, out) -> int:  # pragma: no cover
+        raise NotImplementedError
+
+    def install(self, sim: "Simulator") -> None:
+        self.reset(sim)
+        sim.set_python_controller(self.update)
+
+
 class Simulator:
     """N copies of a scenario's vehicle in one osa_sim; vehicle i has its own
-    noise stream seeded from (seed, i)."""
+    noise stream seeded from (seed, i).
 
-    def __init__(self, sc: Scenario, n_vehicles: int = 1, seed: int | None = None):
+    controller: None or OsaControl() = OSA (s->ctrl, as always); any Controller
+    installs itself (a C baseline from osampc.baselines, a PythonController)."""
+
+    def __init__(self, sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
+                 controller: Controller | None = None):
         if n_vehicles < 1:
             raise ValueError("n_vehicles must be >= 1")
         self.scenario = sc
@@ -52,24 +117,72 @@ class Simulator:
         self.state = np.zeros(nat.SIM_NSTATE * self.n, dtype=np.float64)
         self.u_hold = np.zeros(4 * self.n, dtype=np.float64)
         self.rng = np.zeros(4 * self.n, dtype=np.uint64)
+        self.wind_state = np.zeros(3 * self.n, dtype=np.float64)
+        self.wind_rng = np.zeros(4 * self.n, dtype=np.uint64)
         self.sim = nat.OsaSim()
+        self._keepalive: list = []
+        self._callback_error: BaseException | None = None
         rc = nat.lib.osa_sim_init(
             C.byref(self.sim), C.byref(self.config.cfg), self.n, self.vehicles,
             self.controllers, _dptr(self.state), _dptr(self.u_hold),
             self.rng.ctypes.data_as(C.POINTER(C.c_uint64)), C.c_uint64(self.seed))
         if rc != 0:
             raise SimulationError(f"osa_sim_init rejected the scenario (code {rc}): "
-                                  "check the [vehicle], [simulation] and [[setpoints]] tables")
+                                  "check the [vehicle], [simulation], [wind] and [[setpoints]] tables")
+        rc = nat.lib.osa_sim_set_wind_buffers(
+            C.byref(self.sim), _dptr(self.wind_state),
+            self.wind_rng.ctypes.data_as(C.POINTER(C.c_uint64)))
+        if rc != 0:  # pragma: no cover - only NULL pointers fail
+            raise SimulationError(f"osa_sim_set_wind_buffers failed (code {rc})")
+        self.controller = controller if controller is not None else OsaControl()
+        self.controller.install(self)
+
+    # --- controller installation (used by Controller.install) ---
+
+    def keep(self, obj):
+        """Keeps obj alive as long as this Simulator (C points at it)."""
+        self._keepalive.append(obj)
+        return obj
+
+    def set_c_controller(self, fn_address: int, ctx_address: int | None) -> None:
+        """A C osa_sim_control_fn (its address) with its ctx (an address): runs in the C loop."""
+        nat.lib.osa_sim_set_controller(C.byref(self.sim), C.c_void_p(fn_address),
+                                       C.c_void_p(ctx_address))
+
+    def set_python_controller(self, update: Callable) -> None:
+        """update(vehicle, m, sp, dt, out) -> status, called through a ctypes callback."""
+        def trampoline(_ctx, vehicle, m, sp, dt, out):
+            try:
+                return int(update(int(vehicle), m[0], sp[0], float(dt), out[0])) & 0xFFFFFFFF
+            except BaseException as exc:  # noqa: BLE001 - re-raised by run()
+                if self._callback_error is None:
+                    self._callback_error = exc
+                for k in range(4):
+                    out[0].U[k] = 0.0
+                return nat.STATUS_BITS["NUMERIC"]
+        cb = self.keep(nat.CONTROL_FN(trampoline))
+        self.set_c_controller(C.cast(cb, C.c_void_p).value, None)
 
     @property
     def t(self) -> float:
         return float(self.sim.t)
 
-    def run(self, n_ticks: int, log: bool = True) -> np.ndarray | None:
-        """n_ticks controller ticks; the log as (n_ticks, n, OSA_L_NCOLS) or None."""
+    def run(self, n_ticks: int, log: bool = True,
+            control_ns: np.ndarray | None = None) -> np.ndarray | None:
+        """n_ticks controller ticks; the log as (n_ticks, n, OSA_L_NCOLS) or None.
+        control_ns, if given, a float64 array of n_ticks * n entries, receives the
+        time of each controller call [ns] (entry [k, i] for tick k, vehicle i)."""
         buf = np.empty((n_ticks, self.n, nat.LOG_NCOLS), dtype=np.float64) if log else None
-        rc = nat.lib.osa_sim_run(C.byref(self.sim), int(n_ticks),
-                                 _dptr(buf) if log else None)
+        if control_ns is not None:
+            assert control_ns.size == n_ticks * self.n
+            rc = nat.lib.osa_sim_run_timed(C.byref(self.sim), int(n_ticks),
+                                           _dptr(buf) if log else None, _dptr(control_ns))
+        else:
+            rc = nat.lib.osa_sim_run(C.byref(self.sim), int(n_ticks),
+                                     _dptr(buf) if log else None)
+        if self._callback_error is not None:
+            exc, self._callback_error = self._callback_error, None
+            raise SimulationError(f"the Python controller raised: {exc!r}") from exc
         if rc != 0:
             raise SimulationError(f"osa_sim_run failed (code {rc})")
         return buf
@@ -87,6 +200,8 @@ class RunResult:
     log: np.ndarray                   # (n_ticks, n_vehicles, OSA_L_NCOLS)
     wall_time_s: float
     columns_names: tuple = field(default=nat.LOG_COLUMNS)
+    control_ns: np.ndarray | None = None  # (n_ticks, n_vehicles): controller call time [ns]
+    controller: str = "osa"
 
     def column(self, name: str, vehicle: int = 0) -> np.ndarray:
         return self.log[:, vehicle, nat.LOG_INDEX[name]]
@@ -97,21 +212,29 @@ class RunResult:
 
 def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
              chunk_ticks: int = CHUNK_TICKS,
-             on_chunk: Callable[[np.ndarray], None] | None = None) -> RunResult:
-    """Runs the whole scenario; on_chunk(log_chunk) is called after every chunk."""
+             on_chunk: Callable[[np.ndarray], None] | None = None,
+             controller: Controller | None = None, timed: bool = True) -> RunResult:
+    """Runs the whole scenario; on_chunk(log_chunk) is called after every chunk.
+    controller: None = OSA; see Controller. timed: measure each controller call
+    (RunResult.control_ns); the log does not depend on it."""
     start = time.perf_counter()
-    sim = Simulator(sc, n_vehicles, seed)
+    sim = Simulator(sc, n_vehicles, seed, controller=controller)
     total = sc.n_ticks
     log = np.empty((total, n_vehicles, nat.LOG_NCOLS), dtype=np.float64)
+    ns = np.empty((total, n_vehicles), dtype=np.float64) if timed else None
     done = 0
     while done < total:
         k = min(chunk_ticks, total - done)
-        chunk = sim.run(k)
+        chunk_ns = np.empty(k * n_vehicles, dtype=np.float64) if timed else None
+        chunk = sim.run(k, control_ns=chunk_ns)
         log[done:done + k] = chunk
+        if timed:
+            ns[done:done + k] = chunk_ns.reshape(k, n_vehicles)
         done += k
         if on_chunk is not None:
             on_chunk(chunk)
-    return RunResult(sc, sim.seed, log, time.perf_counter() - start)
+    return RunResult(sc, sim.seed, log, time.perf_counter() - start, control_ns=ns,
+                     controller=str(sim.controller))
 
 
 class CsvLog:
@@ -142,11 +265,12 @@ class CsvLog:
         self.close()
 
 
-def run_to_csv(sc: Scenario, out_dir: Path, seed: int | None = None) -> tuple[RunResult, Path]:
+def run_to_csv(sc: Scenario, out_dir: Path, seed: int | None = None,
+               controller: Controller | None = None) -> tuple[RunResult, Path]:
     """simulate() with DIR/timeseries.csv written as the run goes."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "timeseries.csv"
     with CsvLog(path) as csv:
-        result = simulate(sc, 1, seed, on_chunk=csv.write)
+        result = simulate(sc, 1, seed, on_chunk=csv.write, controller=controller)
     return result, path

@@ -1,6 +1,7 @@
 /* Quadrotor-with-payload simulator (SPEC §1a-1c): N vehicles per call,
- * each with its own OSA controller, fixed-step RK4 with zero-order hold of
- * the command between controller ticks.
+ * each with its own controller (OSA by default, or any osa_sim_control_fn:
+ * the C baselines, a Python callback), fixed-step RK4 with zero-order hold
+ * of the command between controller ticks.
  *
  * Memory is the caller's (the Python binding hands numpy arrays in); the
  * simulator never allocates. Vehicle state is laid out component-major,
@@ -15,7 +16,29 @@
 
 typedef enum { OSA_PLANT_PAPER = 0, OSA_PLANT_RIGID = 1 } osa_plant_kind;
 typedef enum { OSA_PAYLOAD_WEIGHT = 0, OSA_PAYLOAD_MASS = 1 } osa_payload_kind;
-typedef enum { OSA_WIND_NONE = 0, OSA_WIND_PAPER = 1 } osa_wind_kind;
+typedef enum {
+    OSA_WIND_NONE = 0,
+    OSA_WIND_PAPER = 1,      /* SPEC §1c */
+    OSA_WIND_GUST = 2,       /* 1 - cos gust, osa_sim_wind_params.gust_* */
+    OSA_WIND_TURBULENCE = 3  /* white noise through a first-order filter, .turb_* */
+} osa_wind_kind;
+
+/* Parameters of the benchmark wind models (world frame, forces in N).
+ *  GUST:       F(t) = A/2 (1 - cos(2 pi (t - t0) / D)) for t0 <= t <= t0 + D, else 0
+ *              (A = gust_amplitude, t0 = gust_start, D = gust_duration; peak A at t0 + D/2).
+ *  TURBULENCE: per axis k a first-order Gauss-Markov process (white noise through
+ *              1 / (tau s + 1)), stationary std turb_sigma[k], autocorrelation
+ *              sigma^2 exp(-|lag| / tau). Discretised exactly at dt_plant and held
+ *              over each RK4 step: F <- a F + sigma sqrt(1 - a^2) n, a = exp(-dt/tau),
+ *              started from its stationary distribution. Its noise is a stream per
+ *              vehicle separate from the measurement noise (osa_sim.wind_rng). */
+typedef struct {
+    double gust_amplitude[3];    /* [N] */
+    double gust_start;           /* [s] */
+    double gust_duration;        /* [s], > 0 */
+    double turb_tau;             /* [s], > 0 */
+    double turb_sigma[3];        /* [N], >= 0 */
+} osa_sim_wind_params;
 
 /* State components (OSA_SIM_NSTATE of them). Plant "paper" keeps Euler
  * angles and their rates in the attitude slots; plant "rigid" keeps a unit
@@ -42,7 +65,10 @@ enum {
     OSA_L_FX, OSA_L_FY, OSA_L_FZ,             /* wind force, world frame [N] */
     OSA_L_U1_FREE, OSA_L_U2_FREE, OSA_L_U3_FREE, OSA_L_U4_FREE, /* unconstrained OSA command */
     OSA_L_EZ0,                                /* altitude integral [m s] */
-    OSA_L_STATUS,                             /* osa_update status bits */
+    OSA_L_STATUS,                             /* controller status bits (osa_update's for OSA) */
+    OSA_L_ROTOR_EXCESS,                       /* how far the rotor speeds the command U needs lie
+                                                 outside [omega_min, omega_max] of the TRUE vehicle,
+                                                 max over rotors [rad/s], 0 inside (see sim.c) */
     OSA_L_NCOLS
 };
 
@@ -76,7 +102,19 @@ typedef struct {
     int n_setpoints;             /* setpoint k holds for t >= setpoint_time[k] (k = 0 at t = 0) */
     const double *setpoint_time;  /* [n_setpoints] */
     const double *setpoint_value; /* [n_setpoints][4]: x, y, z, yaw */
+    osa_sim_wind_params wind_params; /* used by OSA_WIND_GUST / OSA_WIND_TURBULENCE only */
 } osa_sim_config;
+
+/* A controller the simulator drives, one call per vehicle and tick. ctx is
+ * the controller's (e.g. an array of n controller structs, indexed by
+ * vehicle); m is the noisy measurement, sp the raw setpoint of this tick, dt
+ * the controller period. It must fill out->U (the command applied, held
+ * over the tick); the simulator zeroes *out before the call and logs
+ * U_free, ref_pos, ref_euler, e_z0 as the controller leaves them. Returns
+ * status bits (logged). The simulator enforces nothing on U beyond what the
+ * plant does. */
+typedef unsigned (*osa_sim_control_fn)(void *ctx, size_t vehicle, const osa_measurement *m,
+                                       const osa_setpoint *sp, osa_real dt, osa_output *out);
 
 typedef struct {
     osa_sim_config cfg;
@@ -88,6 +126,15 @@ typedef struct {
     double *state;               /* [OSA_SIM_NSTATE * n], component-major */
     double *u_hold;              /* [4 * n], component-major: command held between ticks */
     uint64_t *rng;               /* [4 * n]: one xoshiro256** stream per vehicle */
+    /* Controller: NULL = OSA, osa_update(&ctrl[i], ...) (the default). Otherwise
+     * control(control_ctx, i, ...) and ctrl is not used (may be NULL). Set
+     * after osa_sim_init, with osa_sim_set_controller or directly. */
+    osa_sim_control_fn control;
+    void *control_ctx;
+    uint64_t seed;               /* the seed of osa_sim_init */
+    /* Turbulence (OSA_WIND_TURBULENCE only): caller-owned, see osa_sim_set_wind_buffers. */
+    double *wind_state;          /* [3 * n], component-major: current turbulence force [N] */
+    uint64_t *wind_rng;          /* [4 * n]: the turbulence noise stream of each vehicle */
 } osa_sim;
 
 /* Negative return codes of osa_sim_init / osa_sim_run. */
@@ -99,22 +146,55 @@ typedef struct {
 #define OSA_SIM_E_VEHICLE   (-6)  /* a vehicle has a non-positive mass/inertia/alpha/beta/l, bad limits, ... */
 #define OSA_SIM_E_CONFIG    (-7)  /* unknown plant or wind kind, negative or non-finite noise_sigma */
 #define OSA_SIM_E_TICKS     (-8)  /* osa_sim_run: n_ticks < 0 */
+#define OSA_SIM_E_WIND      (-9)  /* gust/turbulence parameters invalid, or turbulence without buffers */
 
 /* Wires the caller's arrays in, puts every vehicle at rest at its initial
  * position, resets its controller there, seeds vehicle i's noise stream
  * (rng[4 i .. 4 i + 3]) from (seed, i). Returns 0, or a negative code for
  * invalid arguments. A vehicle starting on the ground (ground on, z <= 0)
  * has its rotors stopped; one starting in the air has them at hover speed. */
+/* ctrl may be NULL (then a controller must be installed with
+ * osa_sim_set_controller before osa_sim_run); if not NULL, each ctrl[i] is
+ * osa_reset at its vehicle's initial position. control = NULL, wind buffers
+ * NULL after init. */
 int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
                  const osa_sim_vehicle *veh, osa_controller *ctrl,
                  double *state, double *u_hold, uint64_t *rng, uint64_t seed);
+
+/* Installs a controller (fn = NULL goes back to OSA with s->ctrl). */
+void osa_sim_set_controller(osa_sim *s, osa_sim_control_fn fn, void *ctx);
+
+/* OSA as an osa_sim_control_fn: ctx is an osa_controller[n]. Running with
+ * (osa_sim_control_osa, ctrl) gives the same log as control = NULL. */
+unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m,
+                             const osa_setpoint *sp, osa_real dt, osa_output *out);
+
+/* Turbulence buffers (needed iff cfg.wind == OSA_WIND_TURBULENCE): wires
+ * them in, seeds vehicle i's turbulence stream from (s->seed, i) on a
+ * stream separate from the measurement noise, and draws the initial force
+ * from the stationary distribution. Call after osa_sim_init, before the
+ * first osa_sim_run. Returns 0 or OSA_SIM_E_NULL. */
+int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng);
 
 /* Runs n_ticks controller ticks for all vehicles. If log is not NULL it
  * receives n_ticks * n rows of OSA_L_NCOLS doubles, row (k * n + i) for
  * tick k of this call and vehicle i. Returns 0 or a negative error code. */
 int osa_sim_run(osa_sim *s, long n_ticks, double *log);
 
-/* The wind force of SPEC §1c at time t, world frame [N] (F = 0 for OSA_WIND_NONE). */
+/* As osa_sim_run; if control_ns is not NULL it receives n_ticks * n
+ * durations [ns] of the controller call (clock_gettime(CLOCK_MONOTONIC)
+ * around it), entry (k * n + i). The log is the same as osa_sim_run's. */
+int osa_sim_run_timed(osa_sim *s, long n_ticks, double *log, double *control_ns);
+
+/* The wind force of SPEC §1c at time t, world frame [N] (F = 0 for OSA_WIND_NONE
+ * and for the kinds that need parameters or state: GUST, TURBULENCE). */
 void osa_sim_wind(osa_wind_kind kind, double t, double F[3]);
+/* The 1 - cos gust of p at time t, world frame [N]. */
+void osa_sim_wind_gust(const osa_sim_wind_params *p, double t, double F[3]);
+/* Turbulence: stationary start F ~ N(0, sigma^2), then one exact step of dt. */
+void osa_sim_turbulence_init(const osa_sim_wind_params *p, uint64_t rng[4], double F[3]);
+void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t rng[4], double F[3]);
+/* Rotor-limit excess of a command U for vehicle v [rad/s] (the OSA_L_ROTOR_EXCESS column). */
+double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]);
 
 #endif

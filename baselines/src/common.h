@@ -1,0 +1,102 @@
+/* Helpers shared by the baseline controllers (internal). */
+#ifndef OSAMPC_BASELINES_COMMON_H
+#define OSAMPC_BASELINES_COMMON_H
+
+#include <math.h>
+#include "osampc/osa.h"
+
+#ifdef OSA_SINGLE
+#define bl_atan2 atan2f
+#else
+#define bl_atan2 atan2
+#endif
+
+#define BL_PI OSA_R(3.14159265358979323846)
+
+static inline osa_real bl_clamp(osa_real v, osa_real lo, osa_real hi) {
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+static inline int bl_fin(osa_real v) { return osa_isfinite(v) ? 1 : 0; }
+
+/* Wraps an angle to [-pi, pi]. */
+static inline osa_real bl_wrap(osa_real a) {
+    if (!(a <= BL_PI && a >= -BL_PI)) {
+        a = osa_fmod(a + BL_PI, OSA_R(2.0) * BL_PI);
+        if (a < OSA_R(0.0)) a += OSA_R(2.0) * BL_PI;
+        a -= BL_PI;
+    }
+    return a;
+}
+
+static inline int bl_inputs_finite(const osa_measurement *m, const osa_setpoint *sp, osa_real dt) {
+    int k;
+    if (!bl_fin(dt) || !(dt > OSA_R(0.0))) return 0;
+    for (k = 0; k < 3; k++)
+        if (!bl_fin(m->pos[k]) || !bl_fin(m->vel[k]) || !bl_fin(m->euler[k]) ||
+            !bl_fin(m->euler_rate[k]) || !bl_fin(sp->pos[k]))
+            return 0;
+    return bl_fin(sp->yaw);
+}
+
+static inline int bl_vehicle_ok(const osa_vehicle *v) {
+    int k;
+    if (!(v->mass > OSA_R(0.0)) || !bl_fin(v->mass)) return 0;
+    for (k = 0; k < 3; k++)
+        if (!(v->inertia[k] > OSA_R(0.0)) || !bl_fin(v->inertia[k])) return 0;
+    if (!(v->arm_length > OSA_R(0.0)) || !bl_fin(v->arm_length)) return 0;
+    if (!(v->gravity > OSA_R(0.0)) || !bl_fin(v->gravity)) return 0;
+    return 1;
+}
+
+static inline int bl_box_ok(const osa_real lo[4], const osa_real hi[4]) {
+    int k;
+    for (k = 0; k < 4; k++)
+        if (!bl_fin(lo[k]) || !bl_fin(hi[k]) || !(lo[k] < hi[k])) return 0;
+    return 1;
+}
+
+static inline int bl_filters_ok(const osa_real zeta[4], const osa_real omega[4]) {
+    int k;
+    for (k = 0; k < 4; k++)
+        if (!bl_fin(zeta[k]) || !(zeta[k] > OSA_R(0.0)) || !bl_fin(omega[k])) return 0;
+    return 1;
+}
+
+/* The paper's box, OS4 model, reference filters (SPEC §2d/§3, as osa_params_default). */
+static inline void bl_common_defaults(osa_vehicle *model, osa_real zeta[4], osa_real omega[4],
+                                      osa_real U_min[4], osa_real U_max[4]) {
+    const osa_real lo[4] = { OSA_R(0.0), OSA_R(-3.0), OSA_R(-3.0), OSA_R(-0.15) };
+    const osa_real hi[4] = { OSA_R(12.0), OSA_R(3.0), OSA_R(3.0), OSA_R(0.15) };
+    const osa_real om[4] = { OSA_R(2.0), OSA_R(2.0), OSA_R(0.5), OSA_R(2.0) };
+    int k;
+    osa_vehicle_default(model);
+    for (k = 0; k < 4; k++) {
+        zeta[k] = OSA_R(1.0);
+        omega[k] = om[k];
+        U_min[k] = lo[k];
+        U_max[k] = hi[k];
+    }
+}
+
+/* Safe command: last valid thrust, zero torques, clamped to the box. */
+static inline void bl_safe_command(const osa_real U_last[4], const osa_real lo[4], const osa_real hi[4],
+                                   osa_output *out) {
+    int k;
+    out->U[0] = bl_clamp(bl_fin(U_last[0]) ? U_last[0] : lo[0], lo[0], hi[0]);
+    for (k = 1; k < 4; k++) out->U[k] = bl_clamp(OSA_R(0.0), lo[k], hi[k]);
+    for (k = 0; k < 4; k++) out->U_free[k] = out->U[k];
+}
+
+/* PD / PID gains placing the poles of s^2 + kd s + kp (PD) or
+ * s^3 + kd s^2 + kp s + ki (PID) at -(1 +- j)/h (omega_n = sqrt 2 / h,
+ * zeta = 1/sqrt 2) and, for the PID, -c omega_n. This is the procedure of
+ * src/osampc/baselines/tuning.py, repeated here for the C defaults. */
+static inline void bl_place(osa_real h, osa_real c, osa_real *kp, osa_real *kd, osa_real *ki) {
+    const osa_real w = osa_sqrt(OSA_R(2.0)) / h, z = OSA_R(1.0) / osa_sqrt(OSA_R(2.0));
+    *kd = (OSA_R(2.0) * z + c) * w;
+    *kp = (OSA_R(1.0) + OSA_R(2.0) * z * c) * w * w;
+    *ki = c * w * w * w;
+}
+
+#endif

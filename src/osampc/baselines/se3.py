@@ -1,0 +1,37 @@
+"""The geometric SE(3) baseline (baselines/src/se3.c) as a Controller for simulate()."""
+
+from __future__ import annotations
+
+from .. import _native as nat
+from . import tuning
+from ._common import CBaseline, copy_common
+
+
+class Se3Control(CBaseline):
+    """Lee, Leok & McClamroch 2010 (baselines/include/osampc/se3.h).
+
+    variant: "se3" (the published law, no integral) or "se3_integral" (altitude
+    integral, see tuning.py). gains: a dict shaped like baselines/gains/se3.toml;
+    None = tuning.se3_gains() (identical to the file)."""
+
+    kind = "se3"
+    params_type = nat.OsaSe3Params
+    controller_type = nat.OsaSe3Controller
+    fn_address = nat.OSA_SE3_SIM_CONTROL
+
+    def __init__(self, variant: str = "se3", gains: dict | None = None, name: str | None = None):
+        if variant not in ("se3", "se3_integral"):
+            raise ValueError('variant must be "se3" or "se3_integral"')
+        self.variant = variant
+        self.gains = gains if gains is not None else tuning.se3_gains()
+        self.name = name or ("se3" if variant == "se3" else "se3-i")
+
+    def params(self, sim) -> nat.OsaSe3Params:
+        p = nat.OsaSe3Params()
+        nat.lib.osa_se3_params_default(nat.C.byref(p))
+        copy_common(p, sim)
+        g = self.gains[self.variant]
+        for name in ("kx", "kv", "ki", "kR", "kW"):
+            getattr(p, name)[:] = list(g[name])
+        p.i_limit = g["i_limit"]
+        return p
