@@ -25,14 +25,14 @@ DEMO_SCENARIO := scenarios/paper-mission-feasible.toml
 DEMO_OUT      := results/paper-mission-feasible
 REPRO_OUT     := results/reproduce
 
-.PHONY: demo test test-c test-c-float test-python venv clean
+.PHONY: demo test test-c test-c-float test-embedded test-python venv clean
 
 demo: $(STAMP)
 	$(VENV)/bin/osampc run $(DEMO_SCENARIO) --out $(DEMO_OUT)
 	@echo "Results are in $(DEMO_OUT)/ (timeseries.csv, summary.json)"
 	$(VENV)/bin/osampc reproduce --out $(REPRO_OUT)
 
-test: $(STAMP) test-c test-c-float test-python
+test: $(STAMP) test-c test-c-float test-embedded test-python
 
 venv: $(STAMP)
 
@@ -56,6 +56,12 @@ test-c-float:
 	      -DCMAKE_C_FLAGS="$(FLOAT_CFLAGS)"
 	cmake --build build-float -j $(JOBS) --target $(FLOAT_TARGETS)
 	ctest --test-dir build-float --output-on-failure
+
+# The core as firmware: Cortex-M4F float build, no globals, float libm only (core/embedded_check.sh).
+# Needs arm-none-eabi-gcc (Debian: gcc-arm-none-eabi); .ci/run installs it.
+test-embedded:
+	@if command -v arm-none-eabi-gcc >/dev/null; then core/embedded_check.sh; \
+	else echo "NOT RUN: embedded check needs arm-none-eabi-gcc (apt-get install gcc-arm-none-eabi)"; fi
 
 test-python: $(STAMP)
 	$(PY) -m pytest -q tests/python
