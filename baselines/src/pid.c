@@ -41,10 +41,7 @@ int osa_pid_params_check(const osa_pid_params *p) {
         !(p->att_i_limit >= OSA_R(0.0)) || !bl_fin(p->pos_i_limit) || !bl_fin(p->alt_i_limit) ||
         !bl_fin(p->att_i_limit))
         return 3;
-    if (!(p->max_tilt > OSA_R(0.0)) || !(p->max_tilt < OSA_R(1.5707963))) return 4;
-    if (!bl_filters_ok(p->ref_zeta, p->ref_omega)) return 5;
-    if (!bl_box_ok(p->U_min, p->U_max)) return 6;
-    return 0;
+    return bl_check_limits(p->max_tilt, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
 }
 
 void osa_pid_init(osa_pid_controller *c, const osa_pid_params *p) {
@@ -57,16 +54,11 @@ void osa_pid_init(osa_pid_controller *c, const osa_pid_params *p) {
 void osa_pid_reset(osa_pid_controller *c, const osa_real pos[3], osa_real yaw) {
     const osa_pid_params *p = &c->p;
     int k;
-    for (k = 0; k < 3; k++)
-        osa_ref_filter_init(&c->ref[k], p->ref_zeta[k], p->ref_omega[k], bl_fin(pos[k]) ? pos[k] : OSA_R(0.0));
-    osa_ref_filter_init(&c->ref[3], p->ref_zeta[3], p->ref_omega[3], bl_fin(yaw) ? yaw : OSA_R(0.0));
+    bl_reset_refs(c->ref, p->ref_zeta, p->ref_omega, pos, yaw);
     c->i_pos[0] = c->i_pos[1] = OSA_R(0.0);
     c->i_z = OSA_R(0.0);
     for (k = 0; k < 3; k++) c->i_att[k] = OSA_R(0.0);
-    c->U_last[0] = p->model.mass * p->model.gravity;
-    for (k = 1; k < 4; k++) c->U_last[k] = OSA_R(0.0);
-    if (c->params_bad == 0)
-        c->U_last[0] = bl_clamp(c->U_last[0], p->U_min[0], p->U_max[0]);
+    bl_reset_command(c->U_last, &p->model, c->params_bad, p->U_min, p->U_max);
 }
 
 /* Conditional integration: advance i by e dt unless the output u (increasing
@@ -91,27 +83,12 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
     int k, sat_hi[4], sat_lo[4];
 
     memset(out, 0, sizeof *out);
-    if (c->params_bad) {
-        osa_real lo[4] = { 0, 0, 0, 0 }, hi[4] = { 0, 0, 0, 0 };
-        bl_safe_command(lo, lo, hi, out);
-        out->status = OSA_STATUS_BAD_PARAMS;
-        return out->status;
-    }
+    if (c->params_bad) return bl_bad_params(out);
     if (!bl_inputs_finite(m, sp, dt)) {
-        bl_safe_command(c->U_last, p->U_min, p->U_max, out);
-        for (k = 0; k < 3; k++) out->ref_pos[k] = c->ref[k].value;
-        out->ref_euler[2] = c->ref[3].value;
         out->e_z0 = c->i_z;
-        out->status = OSA_STATUS_NONFINITE_INPUT;
-        return out->status;
+        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, out);
     }
-    for (k = 0; k < 3; k++) target[k] = sp->pos[k];
-    target[3] = sp->yaw;
-    for (k = 0; k < 4; k++) {
-        r[k] = c->ref[k].value;
-        rv[k] = c->ref[k].rate;
-        ra[k] = osa_ref_filter_accel(&c->ref[k], target[k]);
-    }
+    bl_read_refs(c->ref, sp, target, r, rv, ra);
 
     /* Altitude PID -> U1. */
     ez = m->pos[2] - r[2];
@@ -194,16 +171,8 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
         if (p->att_ki[k] > OSA_R(0.0))
             integrate(&c->i_att[k], e_att[k], dt, sat_hi[k + 1], sat_lo[k + 1], p->att_i_limit, &status);
 
-    for (k = 0; k < 4; k++) {
-        out->U[k] = U[k];
-        out->U_free[k] = Uf[k];
-    }
-    for (k = 0; k < 3; k++) {
-        out->ref_pos[k] = r[k];
-        out->ref_vel[k] = rv[k];
-        out->ref_acc[k] = ra[k];
-        out->ref_euler[k] = ang_ref[k];
-    }
+    bl_write_output(U, Uf, r, rv, ra, out);
+    for (k = 0; k < 3; k++) out->ref_euler[k] = ang_ref[k];
     out->e_z0 = c->i_z;
     out->status = status;
     for (k = 0; k < 4; k++) c->U_last[k] = U[k];

@@ -27,10 +27,7 @@ int osa_se3_params_check(const osa_se3_params *p) {
             p->ki[k] < OSA_R(0.0) || p->kR[k] < OSA_R(0.0) || p->kW[k] < OSA_R(0.0))
             return 2;
     if (!(p->i_limit >= OSA_R(0.0)) || !bl_fin(p->i_limit)) return 3;
-    if (!(p->max_tilt > OSA_R(0.0)) || !(p->max_tilt < OSA_R(1.5707963))) return 4;
-    if (!bl_filters_ok(p->ref_zeta, p->ref_omega)) return 5;
-    if (!bl_box_ok(p->U_min, p->U_max)) return 6;
-    return 0;
+    return bl_check_limits(p->max_tilt, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
 }
 
 void osa_se3_init(osa_se3_controller *c, const osa_se3_params *p) {
@@ -43,14 +40,9 @@ void osa_se3_init(osa_se3_controller *c, const osa_se3_params *p) {
 void osa_se3_reset(osa_se3_controller *c, const osa_real pos[3], osa_real yaw) {
     const osa_se3_params *p = &c->p;
     int k;
-    for (k = 0; k < 3; k++) {
-        osa_ref_filter_init(&c->ref[k], p->ref_zeta[k], p->ref_omega[k], bl_fin(pos[k]) ? pos[k] : OSA_R(0.0));
-        c->i_pos[k] = OSA_R(0.0);
-    }
-    osa_ref_filter_init(&c->ref[3], p->ref_zeta[3], p->ref_omega[3], bl_fin(yaw) ? yaw : OSA_R(0.0));
-    c->U_last[0] = p->model.mass * p->model.gravity;
-    for (k = 1; k < 4; k++) c->U_last[k] = OSA_R(0.0);
-    if (c->params_bad == 0) c->U_last[0] = bl_clamp(c->U_last[0], p->U_min[0], p->U_max[0]);
+    bl_reset_refs(c->ref, p->ref_zeta, p->ref_omega, pos, yaw);
+    for (k = 0; k < 3; k++) c->i_pos[k] = OSA_R(0.0);
+    bl_reset_command(c->U_last, &p->model, c->params_bad, p->U_min, p->U_max);
 }
 
 static void cross3(const osa_real a[3], const osa_real b[3], osa_real c[3]) {
@@ -83,26 +75,9 @@ unsigned osa_se3_update(osa_se3_controller *c, const osa_measurement *m, const o
     int i, j, k, sat_hi[4], sat_lo[4];
 
     memset(out, 0, sizeof *out);
-    if (c->params_bad) {
-        osa_real z[4] = { 0, 0, 0, 0 };
-        bl_safe_command(z, z, z, out);
-        out->status = OSA_STATUS_BAD_PARAMS;
-        return out->status;
-    }
-    if (!bl_inputs_finite(m, sp, dt)) {
-        bl_safe_command(c->U_last, p->U_min, p->U_max, out);
-        for (k = 0; k < 3; k++) out->ref_pos[k] = c->ref[k].value;
-        out->ref_euler[2] = c->ref[3].value;
-        out->status = OSA_STATUS_NONFINITE_INPUT;
-        return out->status;
-    }
-    for (k = 0; k < 3; k++) target[k] = sp->pos[k];
-    target[3] = sp->yaw;
-    for (k = 0; k < 4; k++) {
-        r[k] = c->ref[k].value;
-        rv[k] = c->ref[k].rate;
-        ra[k] = osa_ref_filter_accel(&c->ref[k], target[k]);
-    }
+    if (c->params_bad) return bl_bad_params(out);
+    if (!bl_inputs_finite(m, sp, dt)) return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, out);
+    bl_read_refs(c->ref, sp, target, r, rv, ra);
 
     /* Desired force A = M (-kx ex - kv ev - ki int ex + g e3 + a_d). */
     for (k = 0; k < 3; k++) {
@@ -192,16 +167,8 @@ unsigned osa_se3_update(osa_se3_controller *c, const osa_measurement *m, const o
         else c->i_pos[k] = bl_clamp(c->i_pos[k] + ex[k] * dt, -p->i_limit, p->i_limit);
     }
 
-    for (k = 0; k < 4; k++) {
-        out->U[k] = U[k];
-        out->U_free[k] = Uf[k];
-        c->U_last[k] = U[k];
-    }
-    for (k = 0; k < 3; k++) {
-        out->ref_pos[k] = r[k];
-        out->ref_vel[k] = rv[k];
-        out->ref_acc[k] = ra[k];
-    }
+    bl_write_output(U, Uf, r, rv, ra, out);
+    for (k = 0; k < 4; k++) c->U_last[k] = U[k];
     /* ZYX angles of Rd, for the log. */
     out->ref_euler[0] = bl_atan2(Rd[2][1], Rd[2][2]);
     out->ref_euler[1] = osa_asin(bl_clamp(-Rd[2][0], -OSA_R(1.0), OSA_R(1.0)));

@@ -4,75 +4,30 @@
 #include "osampc/pid.h"
 #include "test_baseline_common.h"
 
-#define NT 2000
+static osa_pid_params p;
 
-static double rows[NT * OSA_L_NCOLS];
+static void start(void *c, const osa_real pos[3]) {
+    osa_pid_init(c, &p);
+    osa_pid_reset(c, pos, 0);
+}
 
 int main(void) {
-    osa_pid_params p;
     static osa_pid_controller c;
-    const double spt[1] = { 0.0 }, spv[4] = { 0.0, 0.0, 2.0, 0.3 };
-    int kind, trial, k;
+    osa_pid_params bad;
 
     osa_pid_params_default(&p);
     CHECK(osa_pid_params_check(&p) == 0, "defaults valid");
     CHECK_NEAR(p.att_kp[0], 270.71067811865476, 1e-3, "attitude kp = (1 + 2 zeta c) wn^2");
     CHECK_NEAR(p.alt_ki, 5.6568542494923815, 1e-5, "altitude ki = c wn^3");
 
-    for (kind = 0; kind <= 1; kind++) {
-        osa_sim_vehicle v;
-        osa_sim_config cfg;
-        osa_sim s;
-        double st[OSA_SIM_NSTATE], u[4];
-        uint64_t rng[4];
-        const double *last;
-        bt_os4(&v);
-        memset(&cfg, 0, sizeof cfg);
-        cfg.plant = (osa_plant_kind)kind;
-        cfg.dt_plant = kind ? 1e-3 : 1e-2;
-        cfg.plant_steps_per_tick = kind ? 10 : 1;
-        cfg.n_setpoints = 1; cfg.setpoint_time = spt; cfg.setpoint_value = spv;
-        osa_pid_init(&c, &p);
-        CHECK(osa_sim_init(&s, &cfg, 1, &v, NULL, st, u, rng, 1) == 0, "init");
-        {
-            osa_real pos[3] = { 0.5, -0.3, 1.5 };
-            osa_pid_reset(&c, pos, 0);
-        }
-        osa_sim_set_controller(&s, osa_pid_sim_control, &c);
-        CHECK(osa_sim_run(&s, NT, rows) == 0, "run");
-        last = rows + (size_t)(NT - 1) * OSA_L_NCOLS;
-        CHECK_NEAR(last[OSA_L_X], 0.0, 0.01, "x settles");
-        CHECK_NEAR(last[OSA_L_Y], 0.0, 0.01, "y settles");
-        CHECK_NEAR(last[OSA_L_Z], 2.0, 0.01, "z settles");
-        CHECK_NEAR(last[OSA_L_PSI], 0.3, 0.01, "yaw settles");
-    }
+    bt_hover(osa_pid_sim_control, &c, start);
 
     osa_pid_init(&c, &p);
-    for (trial = 0; trial < 20000; trial++) {
-        osa_measurement m;
-        osa_setpoint sp;
-        osa_output out;
-        osa_real dt = trial % 13 == 0 ? bt_value() : (osa_real)0.01;
-        for (k = 0; k < 3; k++) {
-            m.pos[k] = bt_value(); m.vel[k] = bt_value(); m.euler[k] = bt_value();
-            m.euler_rate[k] = bt_value(); sp.pos[k] = bt_value();
-        }
-        sp.yaw = bt_value();
-        osa_pid_update(&c, &m, &sp, dt, &out);
-        for (k = 0; k < 4; k++)
-            CHECK(isfinite(out.U[k]) && out.U[k] >= p.U_min[k] && out.U[k] <= p.U_max[k],
-                  "trial %d U[%d] = %g", trial, k, (double)out.U[k]);
-    }
-    {
-        osa_pid_params bad = p;
-        osa_measurement m;
-        osa_setpoint sp;
-        osa_output out;
-        memset(&m, 0, sizeof m); memset(&sp, 0, sizeof sp);
-        bad.alt_kp = (osa_real)NAN;
-        osa_pid_init(&c, &bad);
-        CHECK(osa_pid_update(&c, &m, &sp, (osa_real)0.01, &out) == OSA_STATUS_BAD_PARAMS, "bad params");
-        for (k = 0; k < 4; k++) CHECK(out.U[k] == 0, "safe command");
-    }
+    bt_fuzz(osa_pid_sim_control, &c, p.U_min, p.U_max);
+
+    bad = p;
+    bad.alt_kp = (osa_real)NAN;
+    osa_pid_init(&c, &bad);
+    bt_bad_params(osa_pid_sim_control, &c);
     return check_summary("test_baseline_pid");
 }

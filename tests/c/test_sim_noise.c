@@ -4,20 +4,13 @@
  * log holds the true state; osa_sim_init rejects invalid arguments. */
 #include <string.h>
 #include "check.h"
-#include "../../sim/src/plant.h"
+#include "sim_vehicle.h"
 
 #define NV 3
 #define NT 300
 
 static void os4(osa_sim_vehicle *v) {
-    memset(v, 0, sizeof *v);
-    v->mass = 0.65;
-    v->inertia[0] = 7.5e-3; v->inertia[1] = 7.5e-3; v->inertia[2] = 13.3e-3;
-    v->thrust_factor = 3.13e-5; v->drag_factor = 7.5e-7; v->rotor_inertia = 6e-5;
-    v->arm_length = 0.23; v->gravity = 9.81; v->wind_arm = 0.01;
-    v->motor_tau = 0.02; v->omega_min = 0.0; v->omega_max = 400.0;
-    v->payload_kind = OSA_PAYLOAD_WEIGHT; v->payload = 0.0;
-    v->payload_release_time = INFINITY; v->wind_scale = 1.0;
+    os4_vehicle(v, 0.02, 400.0);
 }
 
 static const double sp_t[2] = { 0.0, 1.0 };
