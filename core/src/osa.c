@@ -278,7 +278,7 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
     osa_real cbar[5], B[5][4], H[4][4], g[4], L[4][4], U[4], Ufree[4];
     osa_real phi, theta, psi, dphi, dtheta, dpsi, cc, F, Omega_r, e_z, de_z, ddz_ref;
     osa_real phi_ref, theta_ref, psi_ref;
-    int sp_ok, i, j, k;
+    int sp_ok, i, j, k, diagonal = 1;
     unsigned status = 0;
 
     sp_ok = all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
@@ -419,10 +419,21 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
                 for (l2 = 0; l2 < 4; l2++) H[i][l2] += B[k][i] * q * B[j][l2];
             }
         }
-    if (!all_finite(&H[0][0], 16) || !all_finite(g, 4) || !cholesky(4, H, L))
+    if (!all_finite(&H[0][0], 16) || !all_finite(g, 4))
         return safe_command(c, out, status | OSA_STATUS_NUMERIC);
-    {
+    /* Unconstrained optimum -H^-1 g: per channel when the weights do not
+     * couple the channels (the paper's case), by Cholesky otherwise. */
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++)
+            if (i != j && H[i][j] != OSA_R(0.0)) diagonal = 0;
+    if (diagonal) {
+        for (i = 0; i < 4; i++) {
+            if (!(H[i][i] > OSA_R(0.0))) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+            Ufree[i] = -g[i] / H[i][i];
+        }
+    } else {
         osa_real mg[4];
+        if (!cholesky(4, H, L)) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
         for (i = 0; i < 4; i++) mg[i] = -g[i];
         cholesky_solve(4, L, mg, Ufree);
     }
@@ -431,20 +442,16 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
     /* Constrained step, SPEC §2e. */
     if (p->constraints == OSA_CONSTRAINTS_ROTOR) {
         /* Over w = omega^2 in its box, U = A w: Hw = A'HA, gw = A'g. */
-        osa_real Hw[4][4], gw[4], lo[4], hi[4], w[4];
+        osa_real HA[4][4], Hw[4][4], gw[4], lo[4], hi[4], w[4];
         osa_qp_info info;
         const osa_real (*A)[4] = c->mixer.A;
+        for (k = 0; k < 4; k++)
+            for (j = 0; j < 4; j++)
+                HA[k][j] = H[k][0] * A[0][j] + H[k][1] * A[1][j] + H[k][2] * A[2][j] + H[k][3] * A[3][j];
         for (i = 0; i < 4; i++) {
-            gw[i] = OSA_R(0.0);
-            for (k = 0; k < 4; k++) gw[i] += A[k][i] * g[k];
-            for (j = 0; j < 4; j++) {
-                osa_real s = OSA_R(0.0);
-                for (k = 0; k < 4; k++) {
-                    int l2;
-                    for (l2 = 0; l2 < 4; l2++) s += A[k][i] * H[k][l2] * A[l2][j];
-                }
-                Hw[i][j] = s;
-            }
+            gw[i] = A[0][i] * g[0] + A[1][i] * g[1] + A[2][i] * g[2] + A[3][i] * g[3];
+            for (j = 0; j < 4; j++)
+                Hw[i][j] = A[0][i] * HA[0][j] + A[1][i] * HA[1][j] + A[2][i] * HA[2][j] + A[3][i] * HA[3][j];
             lo[i] = p->omega_min * p->omega_min;
             hi[i] = p->omega_max * p->omega_max;
         }
@@ -452,10 +459,6 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
             return safe_command(c, out, status | OSA_STATUS_NUMERIC);
         osa_mixer_forward(&c->mixer, w, U);
     } else {
-        int diagonal = 1;
-        for (i = 0; i < 4; i++)
-            for (j = 0; j < 4; j++)
-                if (i != j && H[i][j] != OSA_R(0.0)) diagonal = 0;
         if (diagonal) {
             /* Separable QP: its exact solution is the free optimum clipped. */
             for (i = 0; i < 4; i++) U[i] = clamp(Ufree[i], p->U_min[i], p->U_max[i]);
