@@ -25,7 +25,7 @@ DEMO_SCENARIO := scenarios/paper-mission-feasible.toml
 DEMO_OUT      := results/paper-mission-feasible
 REPRO_OUT     := results/reproduce
 
-.PHONY: demo test test-c test-c-float test-embedded test-python venv clean
+.PHONY: demo test test-c test-c-float test-embedded test-python bench-table venv clean
 
 demo: $(STAMP)
 	$(VENV)/bin/osampc run $(DEMO_SCENARIO) --out $(DEMO_OUT)
@@ -65,6 +65,11 @@ test-embedded:
 
 test-python: $(STAMP)
 	$(PY) -m pytest -q tests/python
+
+# docs/benchmarks.md: every controller on every scenario of scenarios/bench/ (about 2.5 min).
+bench-table: $(STAMP)
+	$(VENV)/bin/osampc compare --scenarios scenarios/bench/*.toml --controllers all --out results/bench
+	$(PY) -m osampc.compare --write-doc --results results/bench
 
 clean:
 	rm -rf build build-float build-py results

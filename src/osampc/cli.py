@@ -115,7 +115,8 @@ def _print_summary(console: Console, s: dict) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="osampc", description="One-step-ahead predictive control of a quadrotor "
-        "delivering a payload: scenario checks, simulation runs, the paper's reproduction.")
+        "delivering a payload: scenario checks, simulation runs, the paper's reproduction, "
+        "comparisons with baseline controllers.")
     parser.add_argument("--version", action="version", version=f"osampc {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     p_check = sub.add_parser("check", help="validate a scenario and report its feasibility")
@@ -128,9 +129,11 @@ def build_parser() -> argparse.ArgumentParser:
     p_run.add_argument("--seed", type=int, metavar="N",
                        help="noise seed (default: simulation.seed of the scenario)")
     p_run.set_defaults(func=cmd_run)
+    from .compare import add_commands as add_compare_commands
     from .reproduce.cli import add_commands as add_reproduce_commands
 
     add_reproduce_commands(sub)
+    add_compare_commands(sub)
     return parser
 
 

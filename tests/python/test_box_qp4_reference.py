@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-daqp = pytest.importorskip("daqp")
-quadprog = pytest.importorskip("quadprog")
+import daqp  # test dependencies (pyproject [test])
+import quadprog
 
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "core" / "src" / "box_qp4.c"
@@ -60,8 +60,7 @@ void batch_solve(int count, int n, const double *H, const double *g, const doubl
 
 def _build(directory: Path, single: bool) -> ctypes.CDLL:
     cc = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
-    if cc is None:
-        pytest.skip("no C compiler")
+    assert cc is not None, "the cross-check compiles box_qp4.c: it needs a C compiler"
     wrapper = directory / "wrapper.c"
     wrapper.write_text(WRAPPER)
     lib = directory / ("libboxqp_f.so" if single else "libboxqp_d.so")

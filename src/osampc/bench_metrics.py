@@ -1,0 +1,92 @@
+"""Metrics of the controller benchmark (issue 5) that metrics.py does not have.
+Pure numpy on plain arrays, tested on synthetic signals with known answers
+(tests/python/test_compare_metrics.py).
+
+Definitions (one sample per controller tick, period dt):
+- iae(e, dt)                 integral of |e| dt (rectangle rule, as the held command).
+- drop_window(t, t_drop, t_end)
+                             the samples with t_drop <= t < t_end.
+- max_deviation_after(t, e, t0, t1)
+                             max |e| over t0 <= t < t1.
+- recovery_time(t, y, target, t0, t1, band)
+                             time from t0 until y stays within |y - target| <= band for every
+                             later sample of [t0, t1); 0 if it never leaves the band; None if the
+                             last sample of the window is outside (not recovered).
+- fraction_any_at_bound(U, lo, hi)
+                             fraction of ticks where some component of U is at its bound
+                             (within 1e-9 * max(1, |bound|), as metrics.fraction_at_bound).
+- rotor_violations(U, alpha, beta, omega_min, omega_max)
+                             fraction of ticks whose command U needs, through the inverse mixer
+                             of SPEC §1, some w_i = omega_i^2 outside [omega_min^2, omega_max^2]
+                             (relative tolerance 1e-6 on the upper limit, 1e-6 omega_max^2 absolute
+                             on the lower): the plant cannot deliver that U.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def iae(e: np.ndarray, dt: float) -> float:
+    e = np.asarray(e, dtype=np.float64)
+    return float(np.sum(np.abs(e)) * dt) if e.size else math.nan
+
+
+def _window(t, t0, t1):
+    t = np.asarray(t, dtype=np.float64)
+    return (t >= t0 - 1e-9) & (t < t1 - 1e-9)
+
+
+def max_deviation_after(t, e, t0: float, t1: float = math.inf) -> float:
+    sel = _window(t, t0, t1)
+    e = np.asarray(e, dtype=np.float64)[sel]
+    return float(np.max(np.abs(e))) if e.size else math.nan
+
+
+def recovery_time(t, y, target: float, t0: float, t1: float = math.inf,
+                  band: float = 0.02) -> float | None:
+    """band is absolute [same unit as y]; see the module docstring."""
+    t = np.asarray(t, dtype=np.float64)
+    sel = _window(t, t0, t1)
+    ts, ys = t[sel], np.asarray(y, dtype=np.float64)[sel]
+    if not ts.size:
+        return None
+    inside = np.abs(ys - target) <= band
+    if not inside[-1]:
+        return None
+    outside = np.flatnonzero(~inside)
+    if not outside.size:
+        return 0.0
+    return float(ts[int(outside[-1]) + 1] - t0)
+
+
+def fraction_any_at_bound(U: np.ndarray, lo, hi) -> float:
+    U = np.asarray(U, dtype=np.float64)
+    if not U.size:
+        return math.nan
+    lo = np.asarray(lo, dtype=np.float64)
+    hi = np.asarray(hi, dtype=np.float64)
+    at = (U <= lo + 1e-9 * np.maximum(1.0, np.abs(lo))) | (U >= hi - 1e-9 * np.maximum(1.0, np.abs(hi)))
+    return float(np.mean(np.any(at, axis=1)))
+
+
+def inverse_mixer(U: np.ndarray, alpha: float, beta: float) -> np.ndarray:
+    """w = omega^2 (n, 4) of commands U (n, 4), SPEC §1 (same as plant_paper.c)."""
+    U = np.atleast_2d(np.asarray(U, dtype=np.float64))
+    S, D = U[:, 0] / alpha, U[:, 3] / beta
+    s13, s24 = 0.5 * (S - D), 0.5 * (S + D)
+    d31, d42 = U[:, 2] / alpha, U[:, 1] / alpha
+    return np.stack([0.5 * (s13 - d31), 0.5 * (s24 - d42), 0.5 * (s13 + d31),
+                     0.5 * (s24 + d42)], axis=1)
+
+
+def rotor_violations(U: np.ndarray, alpha: float, beta: float, omega_min: float,
+                     omega_max: float) -> float:
+    w = inverse_mixer(U, alpha, beta)
+    if not w.size:
+        return math.nan
+    hi = omega_max ** 2
+    bad = (w > hi * (1 + 1e-6)) | (w < omega_min ** 2 - 1e-6 * hi)
+    return float(np.mean(np.any(bad, axis=1)))
