@@ -10,15 +10,20 @@ DIR/runs/<scenario>__<controller>.npz (the arrays each number comes from).
 A controller that fails a scenario (exception, non-finite state, or a
 position error above DIVERGED_M) is recorded as such and the rest goes on.
 
-Loops ("backends"):
-- "sim": the C simulator with its controller interface (simulate.simulate(sc,
-  controller=...), docs/controller-interface.md): OSA and the C baselines in the
-  C loop, the Python controllers (LQR, NMPC) through the ctypes callback.
-- "python": bench_loop.run_loop, the same plant "paper" stepped in Python; OSA
-  through osa_update (ctypes), the Python controllers directly; the C baselines
-  (pid, se3) are not available there.
-"auto" takes "sim" when the simulator has the controller interface and the
-scenario needs it, else "python".
+Every run is a run of the C simulator with its controller interface
+(simulate.simulate(sc, controller=...), docs/controller-interface.md): OSA and
+the C baselines (pid, se3) in the C loop, the Python controllers (LQR, NMPC)
+through the ctypes callback (_CallbackAdapter), with this interface (duck-typed):
+
+    reset(sc: Scenario) -> None
+    update(t, meas, setpoint, dt) -> (U[4], ref[6], extra)
+
+meas = (x, y, z, vx, vy, vz, phi, theta, psi, phi_dot, theta_dot, psi_dot) with
+noise; setpoint = (x, y, z, yaw) of the scenario at t; ref = the filtered
+reference the controller tracks (x, y, z) and the attitude references it used
+(phi, theta, psi), for the log; extra = {"U_free", "e_z0", "status"} for the
+log (each optional). U is applied as returned (the controller clamps it to its
+own box).
 
 Metrics (all against the same reference: the scenario's setpoints through the
 filters of SPEC §2d, [controller.reference], computed here for every controller):
@@ -52,6 +57,7 @@ import numpy as np
 
 from . import bench_metrics as bm
 from . import metrics as mt
+from .reference_filters import References
 
 CONTROLLERS = ("osa", "osa-integral", "osa-rotor", "pid", "se3", "se3-integral", "lqr", "nmpc")
 OSA_FAMILY = ("osa", "osa-integral", "osa-rotor")
@@ -74,26 +80,6 @@ COLUMNS = (
 
 # --- controllers ------------------------------------------------------------------
 
-class OsaTick:
-    """OSA (C core, osa_update through ctypes) for the bench_loop interface."""
-
-    def __init__(self, integral: bool, rotor: bool = False):
-        self.integral, self.rotor = integral, rotor
-
-    def reset(self, sc) -> None:
-        from . import _native as nat  # noqa: PLC0415
-        from .params import osa_params  # noqa: PLC0415
-        p = osa_params(osa_scenario(sc, self.integral, self.rotor))
-        self.c = nat.Controller(p)
-        self.c.reset(sc.vehicle.initial_position, sc.vehicle.initial_yaw)
-
-    def update(self, t, m, sp, dt):
-        st, o = self.c.update(m[0:3], m[3:6], m[6:9], m[9:12], sp[0:3], sp[3], dt)
-        ref = (o.ref_pos[0], o.ref_pos[1], o.ref_pos[2], o.ref_euler[0], o.ref_euler[1],
-               o.ref_euler[2])
-        return list(o.U), ref, {"U_free": list(o.U_free), "e_z0": o.e_z0, "status": st}
-
-
 def osa_scenario(sc, integral: bool, rotor: bool = False):
     """The scenario with OSA's law 2a (integral = False) or 2b, box or rotor constraints."""
     alt = sc.controller.altitude.model_copy(update={"integral": integral})
@@ -104,32 +90,18 @@ def osa_scenario(sc, integral: bool, rotor: bool = False):
 
 
 def python_controller(name: str):
-    """A controller with bench_loop's interface (the "python" loop)."""
-    if name == "osa":
-        return OsaTick(integral=False)
-    if name == "osa-integral":
-        return OsaTick(integral=True)
-    if name == "osa-rotor":
-        return OsaTick(integral=True, rotor=True)
+    """A Python controller (the interface of the module docstring)."""
     if name == "lqr":
         from .baselines.lqr import LqrController  # noqa: PLC0415
         return LqrController()
     if name == "nmpc":
         from .baselines.nmpc import NmpcController  # noqa: PLC0415
         return NmpcController()
-    raise NotAvailable(f"{name} needs the simulator's controller interface (C baselines)")
+    raise NotAvailable(f"no controller {name!r}; known: {', '.join(CONTROLLERS)}")
 
 
 class NotAvailable(RuntimeError):
     pass
-
-
-def sim_has_interface() -> bool:
-    try:
-        from . import simulate  # noqa: PLC0415
-        return hasattr(simulate, "PythonController") and hasattr(simulate, "OsaControl")
-    except Exception:  # noqa: BLE001
-        return False
 
 
 def _sim_controller(name: str, sc):
@@ -148,7 +120,7 @@ def _sim_controller(name: str, sc):
 
 
 def _CallbackAdapter(ctl, sc, base):
-    """Wraps a bench_loop-interface controller as a simulate.PythonController."""
+    """Wraps a Python controller (module docstring) as a simulate.PythonController."""
 
     class Adapter(base):
         name = getattr(ctl, "name", "python")
@@ -183,13 +155,11 @@ class Run:
     status: str
     metrics: dict
     arrays: dict | None
-    backend: str
     wall_s: float
 
 
 def reference(sc, t: np.ndarray) -> np.ndarray:
     """(n, 4): x, y, z, yaw references of the scenario (SPEC §2d filters), one per tick."""
-    from .bench_loop import References  # noqa: PLC0415
     refs = References(sc)
     sp_t = np.array([p.t for p in sc.setpoints])
     sp_v = np.array([[p.x, p.y, p.z, p.yaw] for p in sc.setpoints])
@@ -239,7 +209,7 @@ def compute_metrics(sc, cols: dict, compute_s: np.ndarray | None) -> dict:
 PLOT_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "U1", "U2", "U3", "U4")
 
 
-def run_one(path: str, controller: str, backend: str = "auto", seed: int | None = None) -> Run:
+def run_one(path: str, controller: str, seed: int | None = None) -> Run:
     """One controller on one scenario file; never raises (a failure is a Run's status)."""
     from .scenario import load_scenario  # noqa: PLC0415
     start = time.perf_counter()
@@ -247,26 +217,16 @@ def run_one(path: str, controller: str, backend: str = "auto", seed: int | None 
         sc = load_scenario(path)
     except Exception as exc:  # noqa: BLE001
         msg = f"failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
-        return Run(Path(path).stem, controller, msg, {}, None, backend, time.perf_counter() - start)
-    return run_scenario(sc, controller, backend, seed, name=Path(path).stem)
+        return Run(Path(path).stem, controller, msg, {}, None, time.perf_counter() - start)
+    return run_scenario(sc, controller, seed, name=Path(path).stem)
 
 
-def run_scenario(sc, controller: str, backend: str = "auto", seed: int | None = None,
-                 name: str | None = None) -> Run:
+def run_scenario(sc, controller: str, seed: int | None = None, name: str | None = None) -> Run:
     """One controller on one Scenario: metrics, status and the arrays (PLOT_COLUMNS)."""
     start = time.perf_counter()
     name = name or sc.name or "scenario"
-    used = backend
-    if backend == "auto":
-        used = "sim" if sim_has_interface() else "python"
     try:
-        if used == "sim":
-            cols, compute_s = _run_sim(sc, controller, seed)
-        else:
-            from .bench_loop import run_loop  # noqa: PLC0415
-            res = run_loop(sc, python_controller(controller), seed=seed)
-            cols = res.columns()
-            compute_s = cols["compute_s"]
+        cols, compute_s = _run_sim(sc, controller, seed)
         arrays = {k: np.asarray(cols[k]) for k in PLOT_COLUMNS}
         arrays["compute_s"] = np.asarray(compute_s if compute_s is not None else [])
         finite = all(np.all(np.isfinite(arrays[k])) for k in PLOT_COLUMNS)
@@ -280,14 +240,14 @@ def run_scenario(sc, controller: str, backend: str = "auto", seed: int | None = 
                                   arrays["z"] - ref[:, 2]))
             if err > DIVERGED_M:
                 status = f"failed: diverged (position error {err:.3g} m)"
-        return Run(name, controller, status, metrics, arrays, used, time.perf_counter() - start)
+        return Run(name, controller, status, metrics, arrays, time.perf_counter() - start)
     except NotAvailable as exc:
-        return Run(name, controller, f"n/a: {exc}", {}, None, used, time.perf_counter() - start)
+        return Run(name, controller, f"n/a: {exc}", {}, None, time.perf_counter() - start)
     except Exception as exc:  # noqa: BLE001 - a failing controller must not stop the table
         msg = f"failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
         if os.environ.get("OSAMPC_COMPARE_TRACEBACK"):
             traceback.print_exc()
-        return Run(name, controller, msg, {}, None, used, time.perf_counter() - start)
+        return Run(name, controller, msg, {}, None, time.perf_counter() - start)
 
 
 def _run_sim(sc, controller: str, seed):
@@ -401,11 +361,11 @@ def plot_scenario(name: str, runs: list[Run], sc, path: Path) -> None:
 # --- the command --------------------------------------------------------------------
 
 def _job(args):
-    path, ctl, backend, seed = args
-    return run_one(path, ctl, backend, seed)
+    path, ctl, seed = args
+    return run_one(path, ctl, seed)
 
 
-def compare(scenarios: list[str], controllers: list[str], out: Path, backend: str = "auto",
+def compare(scenarios: list[str], controllers: list[str], out: Path,
             jobs: int | None = None, seed: int | None = None, console=None,
             plots: bool = True) -> list[Run]:
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,  # noqa: PLC0415
@@ -413,7 +373,7 @@ def compare(scenarios: list[str], controllers: list[str], out: Path, backend: st
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     # NMPC first: the longest jobs start first and the pool ends together
-    tasks = [(s, c, backend, seed) for c in sorted(controllers, key=lambda c: c != "nmpc")
+    tasks = [(s, c, seed) for c in sorted(controllers, key=lambda c: c != "nmpc")
              for s in scenarios]
     jobs = jobs or min(len(tasks), os.cpu_count() or 1)
     runs: list[Run] = []
@@ -444,7 +404,7 @@ def compare(scenarios: list[str], controllers: list[str], out: Path, backend: st
     import json  # noqa: PLC0415
     import platform  # noqa: PLC0415
     meta = {"scenarios": scenarios, "controllers": controllers, "jobs": jobs,
-            "backend": sorted({r.backend for r in runs}), "cpu_count": os.cpu_count(),
+            "cpu_count": os.cpu_count(),
             "machine": platform.machine(), "python": platform.python_version(),
             "run_wall_s": {f"{r.scenario}/{r.controller}": round(r.wall_s, 3) for r in runs},
             "date_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime())}
@@ -485,7 +445,7 @@ def cmd_compare(args, console=None) -> int:
         return 2
     scen = _expand(args.scenarios)
     start = time.perf_counter()
-    runs = compare(scen, ctls, Path(args.out), args.backend, args.jobs, args.seed, console)
+    runs = compare(scen, ctls, Path(args.out), args.jobs, args.seed, console)
     wall = time.perf_counter() - start
     bad = [r for r in runs if r.status != "ok"]
     console.print(f"{len(runs)} runs in {wall:.1f} s ({len(bad)} not ok); "
@@ -504,7 +464,6 @@ def add_commands(subparsers) -> None:
     p.add_argument("--controllers", nargs="+", default=["all"],
                    help=f"any of {', '.join(CONTROLLERS)} (space or comma separated), or all")
     p.add_argument("--out", default="results/bench", metavar="DIR")
-    p.add_argument("--backend", choices=("auto", "sim", "python"), default="auto")
     p.add_argument("--jobs", type=int, default=None, help="parallel runs (default: cores)")
     p.add_argument("--seed", type=int, default=None, help="noise seed (default: each scenario's)")
     p.set_defaults(func=cmd_compare)
@@ -602,7 +561,7 @@ def render_doc(rows: list[dict], results: Path) -> str:
         "    python -m osampc.compare --write-doc --results results/bench",
         "",
         f"Last run: {meta.get('date_utc', '?')} UTC, {len(rows)} runs "
-        f"({n_bad} not ok), loop {', '.join(meta.get('backend', ['?']))}, "
+        f"({n_bad} not ok) in the C simulator, "
         f"{meta.get('jobs', '?')} parallel jobs on {meta.get('cpu_count', '?')} cores; "
         f"sum of the runs' wall times {total:.0f} s. Plots: `{results}/<scenario>.png`; "
         f"the arrays behind every number: `{results}/runs/<scenario>__<controller>.npz`.",

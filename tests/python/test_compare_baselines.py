@@ -57,11 +57,11 @@ def test_feasible_mission(controller):
 
 
 def test_python_loop_equals_the_c_loop_for_osa():
-    """bench_loop (the fallback loop) steps the plant exactly as the C simulator does."""
-    from osampc.bench_loop import run_loop
+    """paper_plant_reference (the plant in Python) steps it exactly as the C simulator does."""
+    from paper_plant_reference import OsaTick, run_loop
     from osampc.simulate import simulate
     sc = load_scenario(ROOT / "scenarios" / "bench" / "payload-drop.toml")
-    py = run_loop(sc, compare.OsaTick(integral=True)).columns()
+    py = run_loop(sc, OsaTick(integral=True)).columns()
     c = simulate(compare.osa_scenario(sc, True)).columns(0)
     for k in ("x", "z", "phi", "U1", "U3", "w1"):
         np.testing.assert_array_equal(py[k], c[k])

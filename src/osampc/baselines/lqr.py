@@ -52,6 +52,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..reference_filters import References
+
+
 def _gains_path() -> Path:
     """baselines/gains/lqr.toml of the source tree (beside pid.toml and se3.toml), found
     from the package when run from the tree, else from the working directory."""
@@ -242,7 +245,8 @@ def load_gains(path: Path | None = None) -> dict:
 
 
 class LqrController:
-    """The LQR law of the module docstring, for bench_loop's controller interface."""
+    """The LQR law of the module docstring, for the controller interface of
+    osampc.compare (python_controller)."""
 
     name = "lqr"
 
@@ -251,7 +255,6 @@ class LqrController:
         self.K = self.gains["K"]
 
     def reset(self, sc) -> None:
-        from ..bench_loop import References  # noqa: PLC0415
         self.sc = sc
         self.M = sc.model_value("mass")
         self.g = sc.model_value("gravity")

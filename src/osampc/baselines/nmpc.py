@@ -53,6 +53,8 @@ import time
 
 import numpy as np
 
+from ..reference_filters import RefFilter, References
+
 # NMPC state index i is lqr.py's state index TO_LQR_ORDER[i]
 TO_LQR_ORDER = (0, 1, 2, 6, 7, 8, 3, 4, 5, 9, 10, 11)
 
@@ -178,7 +180,8 @@ def _build(m, alpha, beta, Q, Rw, P, w_hover, N, dt0, dt):
 
 
 class NmpcController:
-    """NMPC of the module docstring, for bench_loop's controller interface."""
+    """NMPC of the module docstring, for the controller interface of osampc.compare
+    (python_controller)."""
 
     name = "nmpc"
 
@@ -187,7 +190,6 @@ class NmpcController:
         self._cache = _SOLVERS
 
     def reset(self, sc) -> None:
-        from ..bench_loop import References  # noqa: PLC0415
         m = _nominal(sc)
         self.m = m
         alpha, beta = sc.model_value("thrust_factor"), sc.model_value("drag_factor")
@@ -233,7 +235,6 @@ class NmpcController:
 
     def _ref_horizon(self, sp) -> np.ndarray:
         """Xref (12 x N+1): the reference filters propagated with the setpoint held."""
-        from ..bench_loop import RefFilter  # noqa: PLC0415
         fs = [RefFilter(f.zeta, f.omega, f.value) for f in self.refs.f]
         for f, g in zip(fs, self.refs.f):
             f.rate = g.rate

@@ -1,29 +1,17 @@
-"""A closed loop in Python for the benchmark (issue 5): the plant "paper" of
-SPEC §1a, stepped exactly as sim/src/sim.c and sim/src/plant_paper.c do
-(fixed-step RK4 at dt_plant, zero-order hold of U over plant_steps_per_tick
-steps, the ground rule of plant_paper.c, wind SPEC §1c, payload L(t)), driven
-by any controller object with the interface below.
+"""A closed loop in Python, test code: the plant "paper" of SPEC §1a, stepped
+exactly as sim/src/sim.c and sim/src/plant_paper.c do (fixed-step RK4 at
+dt_plant, zero-order hold of U over plant_steps_per_tick steps, the ground rule
+of plant_paper.c, wind SPEC §1c, payload L(t)), driven by a controller with the
+interface of osampc.compare's docstring.
 
-Why it exists: it lets OSA (through the C core's osa_update, via ctypes) and
-the Python baselines (LQR, NMPC) run in the same loop, with the same noise
-draws, before the simulator's own controller-callback interface is there. It
-is the benchmark's fallback loop, not a second simulator: it only knows the
-"paper" plant and the wind models it is told about (`wind_force`).
+Why it exists: an independent statement of the paper plant in Python, which
+must match the C loop bit for bit (test_compare_baselines.py). It only knows
+the "paper" plant and the wind models of `wind_function`.
 
-Controller interface (duck-typed):
-
-    reset(sc: Scenario) -> None
-    update(t, meas, setpoint, dt) -> (U[4], ref[6])
-
-meas = (x, y, z, vx, vy, vz, phi, theta, psi, phi_dot, theta_dot, psi_dot) with
-noise; setpoint = (x, y, z, yaw) of the scenario at t; ref = the filtered
-reference the controller tracks (x, y, z) and the attitude references it used
-(phi, theta, psi), for the log. U is applied as returned (the controller
-clamps it to its own box).
-
-The log has the columns of _native.LOG_COLUMNS (U*_free = U, e_z0 = 0, status
-= 0 unless the controller offers them) plus "compute_s": the wall time of each
-controller update (time.perf_counter around the call).
+The log has the columns of _native.LOG_COLUMNS but for the last, rotor_excess
+(U*_free = U, e_z0 = 0, status = 0 unless the controller offers them), plus
+"compute_s": the wall time of each controller update (time.perf_counter around
+the call).
 """
 
 from __future__ import annotations
@@ -34,78 +22,31 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scenario import Scenario
+from osampc import _native as nat
+from osampc.compare import osa_scenario
+from osampc.params import osa_params
+from osampc.scenario import Scenario
 
-LOG_COLUMNS = (
-    "t",
-    "x", "y", "z", "vx", "vy", "vz",
-    "phi", "theta", "psi", "phi_dot", "theta_dot", "psi_dot",
-    "x_ref", "y_ref", "z_ref", "phi_ref", "theta_ref", "psi_ref",
-    "U1", "U2", "U3", "U4",
-    "w1", "w2", "w3", "w4",
-    "payload",
-    "Fx", "Fy", "Fz",
-    "U1_free", "U2_free", "U3_free", "U4_free",
-    "e_z0",
-    "status",
-    "compute_s",
-)
+LOG_COLUMNS = (*nat.LOG_COLUMNS[:nat.LOG_INDEX["rotor_excess"]], "compute_s")
 LOG_INDEX = {n: k for k, n in enumerate(LOG_COLUMNS)}
 
 
-class RefFilter:
-    """SPEC §2d: r'' = w^2 (target - r) - 2 zeta w r', one RK4 step per tick
-    (the same arithmetic as core/src/ref_filter.c)."""
+class OsaTick:
+    """OSA (C core, osa_update through ctypes) for this loop."""
 
-    def __init__(self, zeta: float, omega: float, value: float):
-        self.zeta, self.omega = float(zeta), float(omega)
-        self.value, self.rate = float(value), 0.0
+    def __init__(self, integral: bool, rotor: bool = False):
+        self.integral, self.rotor = integral, rotor
 
-    def _acc(self, target, r, v):
-        return self.omega ** 2 * (target - r) - 2.0 * self.zeta * self.omega * v
+    def reset(self, sc) -> None:
+        p = osa_params(osa_scenario(sc, self.integral, self.rotor))
+        self.c = nat.Controller(p)
+        self.c.reset(sc.vehicle.initial_position, sc.vehicle.initial_yaw)
 
-    def accel(self, target: float) -> float:
-        return self._acc(target, self.value, self.rate)
-
-    def step(self, target: float, dt: float) -> None:
-        r, v = self.value, self.rate
-        h = 0.5 * dt
-        k1r, k1v = v, self._acc(target, r, v)
-        k2r, k2v = v + h * k1v, self._acc(target, r + h * k1r, v + h * k1v)
-        k3r, k3v = v + h * k2v, self._acc(target, r + h * k2r, v + h * k2v)
-        k4r, k4v = v + dt * k3v, self._acc(target, r + dt * k3r, v + dt * k3v)
-        self.value = r + dt / 6.0 * (k1r + 2 * k2r + 2 * k3r + k4r)
-        self.rate = v + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-
-
-class References:
-    """The four filters (x, y, z, yaw) of a scenario's [controller.reference]."""
-
-    def __init__(self, sc: Scenario):
-        ref = sc.controller.reference
-        x0, y0, z0 = sc.vehicle.initial_position
-        self.f = [RefFilter(ref.zeta_xy, ref.omega_xy, x0), RefFilter(ref.zeta_xy, ref.omega_xy, y0),
-                  RefFilter(ref.zeta_z, ref.omega_z, z0),
-                  RefFilter(ref.zeta_yaw, ref.omega_yaw, sc.vehicle.initial_yaw)]
-
-    def read(self, sp) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(pos/yaw, rate, acc) at this tick, each of 4 = (x, y, z, yaw)."""
-        p = np.array([f.value for f in self.f])
-        v = np.array([f.rate for f in self.f])
-        a = np.array([f.accel(s) for f, s in zip(self.f, sp)])
-        return p, v, a
-
-    def step(self, sp, dt) -> None:
-        for f, s in zip(self.f, sp):
-            f.step(s, dt)
-
-
-def mixer_matrix(alpha: float, beta: float) -> np.ndarray:
-    """U = A w, w = omega^2 (SPEC §1): rotor 1 front, 2 right, 3 back, 4 left."""
-    return np.array([[alpha, alpha, alpha, alpha],
-                     [0.0, -alpha, 0.0, alpha],
-                     [-alpha, 0.0, alpha, 0.0],
-                     [-beta, beta, -beta, beta]])
+    def update(self, t, m, sp, dt):
+        st, o = self.c.update(m[0:3], m[3:6], m[6:9], m[9:12], sp[0:3], sp[3], dt)
+        ref = (o.ref_pos[0], o.ref_pos[1], o.ref_pos[2], o.ref_euler[0], o.ref_euler[1],
+               o.ref_euler[2])
+        return list(o.U), ref, {"U_free": list(o.U_free), "e_z0": o.e_z0, "status": st}
 
 
 def wind_paper(t: float) -> tuple[float, float, float]:
@@ -125,7 +66,7 @@ def wind_function(sc: Scenario):
         return lambda t: (0.0, 0.0, 0.0)
     if model == "paper":
         return lambda t: tuple(scale * f for f in wind_paper(t))
-    raise NotImplementedError(f'the Python bench loop has no wind model "{model}"')
+    raise NotImplementedError(f'the Python reference loop has no wind model "{model}"')
 
 
 class PaperPlant:
@@ -133,7 +74,7 @@ class PaperPlant:
 
     def __init__(self, sc: Scenario):
         if sc.simulation.plant != "paper":
-            raise NotImplementedError("the Python bench loop only has the \"paper\" plant")
+            raise NotImplementedError("the Python reference loop only has the \"paper\" plant")
         v = sc.vehicle
         self.M, self.g = v.mass, v.gravity
         self.Ix, self.Iy, self.Iz = v.inertia
@@ -226,12 +167,12 @@ class LoopResult:
 
 
 def run_loop(sc: Scenario, controller, seed: int | None = None,
-             duration: float | None = None, progress=None) -> LoopResult:
+             duration: float | None = None) -> LoopResult:
     """Closed loop of controller on the scenario's paper plant; one log row per tick.
 
     Noise: 12 independent N(0, sigma_k^2) per tick from numpy's default_rng(seed),
     drawn for every tick whatever the controller, so all controllers see the same
-    noise sequence for a seed. progress(k) is called every 100 ticks."""
+    noise sequence for a seed."""
     start = time.perf_counter()
     s = sc.simulation
     dt_p, steps = s.plant_dt, s.plant_steps_per_tick
@@ -271,6 +212,4 @@ def run_loop(sc: Scenario, controller, seed: int | None = None,
         plant.u_hold = U
         for j in range(steps):
             plant.step(t + j * dt_p, dt_p, U)
-        if progress is not None and k % 100 == 99:
-            progress(k + 1)
     return LoopResult(log, time.perf_counter() - start)
