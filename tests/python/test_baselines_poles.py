@@ -11,13 +11,28 @@ the 10x time-scale separation shifts the slow pair by 13 %)."""
 
 import numpy as np
 import pytest
-from baseline_linearise import closed_loop_poles
 
 from osampc.baselines import tuning as T
 from osampc.baselines.pid import PidControl
 from osampc.baselines.se3 import Se3Control
+from osampc.linearise import linearise
+from osampc.scenario import parse_scenario
 
 G = 9.81
+
+
+def hover_scenario(dt: float = 0.001, z0: float = 2.0):
+    return parse_scenario({
+        "simulation": {"plant": "paper", "duration": 1.0, "dt_plant": dt, "dt_control": dt,
+                       "ground": False},
+        "vehicle": {"initial_position": [0.0, 0.0, z0]},
+        "setpoints": [{"t": 0.0, "z": z0}],
+    })
+
+
+def closed_loop_poles(controller):
+    """Every pole of the one-tick map: the plant's states and the baseline's integrators."""
+    return linearise(hover_scenario(), controller).poles()
 
 
 def _match_all(found, expected, rel):

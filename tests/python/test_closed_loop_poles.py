@@ -1,29 +1,26 @@
 """Closed-loop poles of each OSA channel, found by linearising the simulated
-closed loop (plant "paper" + the C controller) about hover, against the
-poles the laws of SPEC §2a/§2b/§2c imply.
+closed loop (plant "paper" + the C controller) about hover (osampc.linearise),
+against the poles the laws of SPEC §2a/§2b/§2c imply.
 
 The controller runs at 1 kHz here: the laws are continuous-time, and a
 sampled loop's poles differ from them by O(|s| T) (5 % for the attitude at
-100 Hz, 0.5 % at 1 kHz; see docs/decisions.md).
+100 Hz, 0.5 % at 1 kHz; see docs/decisions.md and the reproduction report).
 """
 
 from __future__ import annotations
 
-import ctypes as C
-
 import numpy as np
 import pytest
 
-from osampc import _native as nat
+from osampc.linearise import linearise
 from osampc.scenario import load_scenario
-from osampc.simulate import Simulator
 
 T = 0.001
 G, M, L_ARM, IX, IZ = 9.81, 0.65, 0.23, 7.5e-3, 13.3e-3
-# Plant state slots linearised (sim.h): x y z vx vy vz phi theta psi and the three rates,
-# followed by the controller's integral e_z0.
-SLOTS = [0, 1, 2, 3, 4, 5, 6, 7, 8, 10, 11, 12]
-X, Y, Z, VX, VY, VZ, PHI, THETA, PSI, DPHI, DTHETA, DPSI, EZ0 = range(13)
+# States of osampc.linearise (the plant's, then the controller's integral e_z0).
+X, Y, Z, VX, VY, VZ = "x", "y", "z", "vx", "vy", "vz"
+PHI, THETA, PSI, DPHI, DTHETA, DPSI, EZ0 = ("phi", "theta", "psi", "phi_dot", "theta_dot",
+                                            "psi_dot", "e_z0")
 
 HOVER_TOML = """
 name = "hover-linearisation"
@@ -55,38 +52,14 @@ z = 4.0
 """
 
 
-def _jacobian(tmp_path, integral: bool, r_z: float = 1e-2) -> np.ndarray:
-    """One-tick map of the closed loop about its hover equilibrium, by central
-    differences: 26 perturbed copies of the equilibrium in one batch."""
+def _linearise(tmp_path, integral: bool, r_z: float = 1e-2):
+    """Linearisation of the closed loop about its hover equilibrium, settled first
+    (20 s: the integral onto its hover value)."""
     path = tmp_path / f"hover-{integral}-{r_z}.toml"
     path.write_text(HOVER_TOML.format(integral=str(integral).lower(), r_z=r_z))
-    sc = load_scenario(path)
-    eq = Simulator(sc, 1)
-    eq.run(20000, log=False)  # settle the integral onto its hover value
-    n, d = 26, 1e-6
-    batch = Simulator(sc, n)
-    for j in range(13):
-        for s, sign in ((0, 1.0), (1, -1.0)):
-            i = 2 * j + s
-            C.memmove(C.byref(batch.controllers[i]), C.byref(eq.controllers[0]),
-                      C.sizeof(nat.OsaController))
-            batch.state[i::n] = eq.state
-            if j < 12:
-                batch.state[SLOTS[j] * n + i] += sign * d
-            else:
-                batch.controllers[i].e_z0 += sign * d
-    batch.sim.t, batch.sim.tick = eq.sim.t, eq.sim.tick
-    batch.run(1, log=False)
-
-    def after(i):
-        return np.array([batch.state[k * n + i] for k in SLOTS] + [batch.controllers[i].e_z0])
-
-    return np.column_stack([(after(2 * j) - after(2 * j + 1)) / (2 * d) for j in range(13)])
-
-
-def _poles(J, block):
-    lam = np.linalg.eigvals(J[np.ix_(block, block)]).astype(complex)
-    return np.log(lam) / T
+    lin = linearise(load_scenario(path), settle_ticks=20000)
+    assert lin.dt == T
+    return lin
 
 
 def _match(simulated, expected, rel):
@@ -108,37 +81,37 @@ def _second_order(h, k):
 
 
 @pytest.fixture(scope="module")
-def jac_integral(tmp_path_factory):
-    return _jacobian(tmp_path_factory.mktemp("poles"), integral=True)
+def lin_integral(tmp_path_factory):
+    return _linearise(tmp_path_factory.mktemp("poles"), integral=True)
 
 
-def test_attitude_channels(jac_integral):
+def test_attitude_channels(lin_integral):
     h = 0.1
-    _match(_poles(jac_integral, [PHI, DPHI]), _second_order(h, _k(h, L_ARM / IX)), 0.02)
-    _match(_poles(jac_integral, [THETA, DTHETA]), _second_order(h, _k(h, L_ARM / IX)), 0.02)
-    _match(_poles(jac_integral, [PSI, DPSI]), _second_order(h, _k(h, 1 / IZ)), 0.02)
+    _match(lin_integral.poles([PHI, DPHI]), _second_order(h, _k(h, L_ARM / IX)), 0.02)
+    _match(lin_integral.poles([THETA, DTHETA]), _second_order(h, _k(h, L_ARM / IX)), 0.02)
+    _match(lin_integral.poles([PSI, DPSI]), _second_order(h, _k(h, 1 / IZ)), 0.02)
 
 
-def test_altitude_with_integral_action(jac_integral):
+def test_altitude_with_integral_action(lin_integral):
     """Law 2b: s^3 + (3k/h) s^2 + (6k/h^2) s + 6k/h^3, k = q h^6/(q h^6 + 36 M^2 r)."""
     h, q, r = 0.5, 1e2, 1e-2
     k = q * h**6 / (q * h**6 + 36 * M**2 * r)
-    _match(_poles(jac_integral, [Z, VZ, EZ0]), np.roots([1, 3 * k / h, 6 * k / h**2, 6 * k / h**3]), 0.02)
+    _match(lin_integral.poles([Z, VZ, EZ0]), np.roots([1, 3 * k / h, 6 * k / h**2, 6 * k / h**3]), 0.02)
 
 
 def test_altitude_integral_poles_of_the_spec_as_r_goes_to_zero(tmp_path):
     """SPEC §2b: for h = 0.5 and r_z -> 0 the poles are -3.19 and -1.40 +- 3.61j."""
-    J = _jacobian(tmp_path, integral=True, r_z=1e-9)
-    _match(_poles(J, [Z, VZ, EZ0]), [-3.19, -1.40 + 3.61j, -1.40 - 3.61j], 0.02)
+    lin = _linearise(tmp_path, integral=True, r_z=1e-9)
+    _match(lin.poles([Z, VZ, EZ0]), [-3.19, -1.40 + 3.61j, -1.40 - 3.61j], 0.02)
 
 
 def test_altitude_without_integral(tmp_path):
-    J = _jacobian(tmp_path, integral=False)
+    lin = _linearise(tmp_path, integral=False)
     h = 0.5
-    _match(_poles(J, [Z, VZ]), _second_order(h, _k(h, 1 / M)), 0.02)
+    _match(lin.poles([Z, VZ]), _second_order(h, _k(h, 1 / M)), 0.02)
 
 
-def test_position_cascade(jac_integral):
+def test_position_cascade(lin_integral):
     """Position law (SPEC §2c) closed around the attitude loop: with
     x'' = g theta, theta'' = -a (theta - theta_ref) - b theta',
     theta_ref = -kappa (e_x + h_p e_x'), the characteristic polynomial is
@@ -151,7 +124,7 @@ def test_position_cascade(jac_integral):
     bp = hp**2 / 2 * G
     kappa = bp * 1e2 / (bp**2 * 1e2 + 1e-2)
     expected = np.roots([1, b, a, G * a * kappa * hp, G * a * kappa])
-    _match(_poles(jac_integral, [X, VX, THETA, DTHETA]), expected, 0.02)
-    _match(_poles(jac_integral, [Y, VY, PHI, DPHI]), expected, 0.02)
+    _match(lin_integral.poles([X, VX, THETA, DTHETA]), expected, 0.02)
+    _match(lin_integral.poles([Y, VY, PHI, DPHI]), expected, 0.02)
     slow = expected[np.argmin(np.abs(expected))]
     assert abs(abs(slow) / abs(-1 + 1j) - 1) > 0.1, "the cascade visibly shifts the ideal poles"

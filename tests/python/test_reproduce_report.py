@@ -1,5 +1,6 @@
 """osampc reproduce (issue 3): numbers of the report come from the runs' summaries; fig2's
-steady-state error against its analytic value; the mission's ||E|| inside the certificate."""
+steady-state error against its analytic value; the mission's ||E|| inside the certificate;
+the closed-loop poles (OUT/poles.json) against the design, and the report's from that file."""
 
 import json
 import shutil
@@ -8,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from osampc.reproduce import report as R
-from osampc.reproduce.runner import load_summaries, reproduce, run_all
+from osampc.reproduce.runner import load_poles, load_summaries, reproduce, run_all
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -82,10 +83,68 @@ def test_report_numbers_come_from_the_summaries(out, tmp_path):
     assert "-9.8765" not in orig and "4242" not in orig
 
 
+def test_poles_of_the_simulated_loop_against_the_design(out):
+    """At 1 kHz every channel is on the law's poles (as test_closed_loop_poles.py); at 100 Hz
+    sampling moves the attitude ~10x more; the cascade's position pair is off -(1 +- j)/h_p."""
+    P = load_poles(out)
+    ch = {c["key"]: c for c in P["channels"]}
+    assert set(ch) == {"roll", "pitch", "yaw", "altitude_2b", "altitude_2a", "position_x"}
+    assert P["rates_hz"] == [100.0, 1000.0]
+    for c in ch.values():
+        slow_rate, fast_rate = c["simulated"]
+        assert fast_rate["rel_diff_to_law"] < 0.02, c["key"]
+        assert slow_rate["rel_diff_to_law"] > 3 * fast_rate["rel_diff_to_law"], c["key"]
+        assert len(fast_rate["poles"]) == len(c["law_poles"]) == len(c["states"])
+    by_rate = P["summary"]["attitude_rel_diff_by_rate"]
+    assert 0.02 < by_rate[0]["max_rel_diff_to_law"] < 0.1
+    assert by_rate[1]["max_rel_diff_to_law"] < 0.01
+    spec_2b = [complex(*z) for z in ch["altitude_2b"]["spec_R0"]]  # SPEC §2b: h = 0.5, r_z -> 0
+    assert spec_2b == pytest.approx([-3.19, -1.40 - 3.61j, -1.40 + 3.61j], abs=0.01)
+    assert 0.1 < P["summary"]["position_pair_offset_to_spec_R0"] < 0.2
+    assert P["summary"]["time_scale_ratio"] == pytest.approx(10.0)
+
+
+def test_report_poles_come_from_poles_json(out, tmp_path):
+    """Perturb poles.json, regenerate: the section and the bullet follow."""
+    work = tmp_path / "copy"
+    shutil.copytree(out, work)
+    p = work / "poles.json"
+    P = json.loads(p.read_text())
+    ch = {c["key"]: c for c in P["channels"]}
+    ch["roll"]["simulated"][1]["poles"] = [[-12.345, -6.789], [-12.345, 6.789]]
+    ch["roll"]["simulated"][1]["rel_diff_to_law"] = 0.1357
+    ch["yaw"]["law_poles"] = [[-7.531, -8.642], [-7.531, 8.642]]
+    ch["altitude_2b"]["spec_R0"] = [[-4.321, 0.0], [-2.468, -1.357], [-2.468, 1.357]]
+    ch["altitude_2a"]["k"] = 0.54321
+    ch["position_x"]["simulated"][0]["poles"] = [[-9.0, -9.0], [-9.0, 9.0],
+                                                  [-2.222, -3.333], [-2.222, 3.333]]
+    P["summary"]["attitude_rel_diff_by_rate"][0]["max_rel_diff_to_law"] = 0.9876
+    P["summary"]["attitude_rel_diff_by_rate"][1]["max_rel_diff_to_law"] = 0.00123
+    P["summary"]["position_slow_pair"] = [-5.555, 6.666]
+    P["summary"]["position_pair_offset_to_spec_R0"] = 0.4444
+    P["summary"]["time_scale_ratio"] = 77.0
+    p.write_text(json.dumps(P))
+    R.write_report(work)
+    md = (work / "report.md").read_text()
+    html = (work / "report.html").read_text()
+    for text in ("-12.345 ± 6.789j", "13.57 %", "-7.531 ± 8.642j", "-4.321, -2.468 ± 1.357j",
+                 "0.54321", "-2.222 ± 3.333j at 100 Hz", "98.76 %", "0.12 %",
+                 "-5.555 ± 6.666j, 44.44 % off", "77×"):
+        assert text in md, text
+        assert text in html, text
+    # the bullet of "Where the paper cannot be right" too
+    bullet = md[md.index("Where the paper cannot be right"):]
+    assert "77×" in bullet and "44.44 %" in bullet and "-2.222 ± 3.333j" in bullet
+    orig = (out / "report.md").read_text()
+    for text in ("-12.345", "98.76 %", "77×"):
+        assert text not in orig
+
+
 def test_report_has_the_required_sections(out):
     md = (out / "report.md").read_text()
     for h in ("Fig. 2", "Fig. 3", "Fig. 5", "Fig. 6", "Fig. 7", "windup",
-              "Stability certificate", "Where the paper cannot be right", "What we changed"):
+              "Stability certificate", "Closed-loop poles: the design against the simulated loop",
+              "Where the paper cannot be right", "What we changed"):
         assert h in md, h
     assert "INFEASIBLE" in md  # the feasibility check's verdict for the paper's mission
 

@@ -1,6 +1,7 @@
 """`osampc reproduce`: run every paper scenario (SPEC §3), the windup pair and the
 certificate, write OUT/runs/NAME/{timeseries.csv, summary.json}, OUT/certificate/NAME.json,
-then the figures (figures.py) and the report (report.py).
+the closed-loop poles of the paper's controller (poles.py) to OUT/poles.json, then the figures
+(figures.py) and the report (report.py).
 
 Each summary.json holds what `osampc run` writes (osampc.metrics.summarize and the feasibility
 check) plus a "reproduction" table computed here by the named functions of numbers.py and
@@ -24,6 +25,7 @@ from ..metrics import json_safe, summarize
 from ..scenario import Scenario, load_scenario, parse_scenario
 from ..simulate import run_to_csv
 from . import numbers as N
+from .poles import closed_loop_poles
 
 # (run name, scenario file). paper-fig6-feasible is derived in code from paper-fig6 (below).
 SCENARIO_FILES = (
@@ -46,6 +48,10 @@ FIG6_FEASIBLE_OMEGA_MAX = 368.5
 # take-off from the ground (U1 at its bound, the linear error model does not hold) is over
 # by then in both runs.
 CERTIFIED = {"paper-mission-feasible": 5.0, "paper-fig2": 5.0}
+
+# The run whose [controller] (the paper's, as stated) is linearised about hover at its first
+# setpoint for OUT/poles.json.
+POLES_RUN = "paper-mission"
 
 
 def find_scenario_dir(explicit: str | Path | None = None) -> Path:
@@ -152,6 +158,9 @@ def run_all(out: Path, scenario_dir: Path | None = None) -> dict[str, Run]:
         r.summary["reproduction"]["certificate"] = d["check"]
     for r in runs.values():
         write_summary(r)
+    r = runs[POLES_RUN]
+    poles = closed_loop_poles(r.scenario, r.source)
+    (out / "poles.json").write_text(json.dumps(json_safe(poles), indent=2) + "\n")
     return runs
 
 
@@ -185,6 +194,11 @@ def load_summaries(out: str | Path) -> dict[str, dict]:
     for p in sorted((Path(out) / "runs").glob("*/summary.json")):
         runs[p.parent.name] = json.loads(p.read_text(encoding="utf-8"))
     return runs
+
+
+def load_poles(out: str | Path) -> dict:
+    """OUT/poles.json (closed-loop poles, poles.py)."""
+    return json.loads((Path(out) / "poles.json").read_text(encoding="utf-8"))
 
 
 def load_certificates(out: str | Path) -> dict[str, dict]:
