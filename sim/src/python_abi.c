@@ -10,6 +10,7 @@
 #include "osampc/sim.h"
 #include "osampc/pid.h"
 #include "osampc/se3.h"
+#include "osampc/lqr.h"
 
 typedef struct {
     const char *type_name;  /* C type, e.g. "osa_params" */
@@ -195,6 +196,24 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_se3_controller, i_pos),
     ABI_FIELD(osa_se3_controller, U_last),
     ABI_FIELD(osa_se3_controller, params_bad),
+
+    ABI_TYPE(osa_lqr_params),
+    ABI_FIELD(osa_lqr_params, model),
+    ABI_FIELD(osa_lqr_params, K),
+    ABI_FIELD(osa_lqr_params, U_hover),
+    ABI_FIELD(osa_lqr_params, anti_windup),
+    ABI_FIELD(osa_lqr_params, i_limit),
+    ABI_FIELD(osa_lqr_params, ref_zeta),
+    ABI_FIELD(osa_lqr_params, ref_omega),
+    ABI_FIELD(osa_lqr_params, U_min),
+    ABI_FIELD(osa_lqr_params, U_max),
+
+    ABI_TYPE(osa_lqr_controller),
+    ABI_FIELD(osa_lqr_controller, p),
+    ABI_FIELD(osa_lqr_controller, ref),
+    ABI_FIELD(osa_lqr_controller, e_zi),
+    ABI_FIELD(osa_lqr_controller, U_last),
+    ABI_FIELD(osa_lqr_controller, params_bad),
 };
 
 /* Bumped when the meaning of this table changes (not when a struct does:

@@ -286,6 +286,22 @@ class OsaSe3Controller(C.Structure):
     ]
 
 
+class OsaLqrParams(C.Structure):
+    _fields_ = [
+        ("model", OsaVehicle), ("K", _arr(real, 4, 13)), ("U_hover", _arr(real, 4)),
+        ("anti_windup", C.c_int), ("i_limit", real),
+        ("ref_zeta", _arr(real, 4)), ("ref_omega", _arr(real, 4)),
+        ("U_min", _arr(real, 4)), ("U_max", _arr(real, 4)),
+    ]
+
+
+class OsaLqrController(C.Structure):
+    _fields_ = [
+        ("p", OsaLqrParams), ("ref", _arr(OsaRefFilter, 4)), ("e_zi", real),
+        ("U_last", _arr(real, 4)), ("params_bad", C.c_uint),
+    ]
+
+
 MIRRORS = {
     "osa_vehicle": OsaVehicle, "osa_mixer": OsaMixer, "osa_ref_filter": OsaRefFilter,
     "osa_params": OsaParams, "osa_measurement": OsaMeasurement, "osa_setpoint": OsaSetpoint,
@@ -294,6 +310,7 @@ MIRRORS = {
     "osa_sim_config": OsaSimConfig, "osa_sim": OsaSim,
     "osa_pid_params": OsaPidParams, "osa_pid_controller": OsaPidController,
     "osa_se3_params": OsaSe3Params, "osa_se3_controller": OsaSe3Controller,
+    "osa_lqr_params": OsaLqrParams, "osa_lqr_controller": OsaLqrController,
 }
 
 
@@ -388,9 +405,9 @@ _proto("osa_sim_turbulence_init", None, _P(OsaSimWindParams), _P(C.c_uint64), _P
 _proto("osa_sim_turbulence_step", None, _P(OsaSimWindParams), C.c_double, _P(C.c_uint64),
        _P(C.c_double))
 _proto("osa_sim_rotor_excess", C.c_double, _P(OsaSimVehicle), _P(C.c_double))
-for _b in ("pid", "se3"):
-    _S = OsaPidParams if _b == "pid" else OsaSe3Params
-    _Cc = OsaPidController if _b == "pid" else OsaSe3Controller
+for _b, _S, _Cc in (("pid", OsaPidParams, OsaPidController),
+                    ("se3", OsaSe3Params, OsaSe3Controller),
+                    ("lqr", OsaLqrParams, OsaLqrController)):
     _proto(f"osa_{_b}_params_default", None, _P(_S))
     _proto(f"osa_{_b}_params_check", C.c_int, _P(_S))
     _proto(f"osa_{_b}_init", None, _P(_Cc), _P(_S))
@@ -399,6 +416,7 @@ for _b in ("pid", "se3"):
            _P(OsaOutput))
 OSA_PID_SIM_CONTROL = C.cast(lib.osa_pid_sim_control, C.c_void_p).value
 OSA_SE3_SIM_CONTROL = C.cast(lib.osa_se3_sim_control, C.c_void_p).value
+OSA_LQR_SIM_CONTROL = C.cast(lib.osa_lqr_sim_control, C.c_void_p).value
 # Address of a C function, for OsaSim.control (a C controller runs in the C loop).
 OSA_SIM_CONTROL_OSA = C.cast(lib.osa_sim_control_osa, C.c_void_p).value
 # The QP solver (box_qp4.h) may land after the rest; bind it if present.

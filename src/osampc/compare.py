@@ -12,7 +12,7 @@ position error above DIVERGED_M) is recorded as such and the rest goes on.
 
 Every run is a run of the C simulator with its controller interface
 (simulate.simulate(sc, controller=...), docs/controller-interface.md): OSA and
-the C baselines (pid, se3) in the C loop, the Python controllers (LQR, NMPC)
+the C baselines (pid, se3, lqr) in the C loop, the Python controller (NMPC)
 through the ctypes callback (_CallbackAdapter), with this interface (duck-typed):
 
     reset(sc: Scenario) -> None
@@ -91,9 +91,6 @@ def osa_scenario(sc, integral: bool, rotor: bool = False):
 
 def python_controller(name: str):
     """A Python controller (the interface of the module docstring)."""
-    if name == "lqr":
-        from .baselines.lqr import LqrController  # noqa: PLC0415
-        return LqrController()
     if name == "nmpc":
         from .baselines.nmpc import NmpcController  # noqa: PLC0415
         return NmpcController()
@@ -116,6 +113,9 @@ def _sim_controller(name: str, sc):
     if name == "se3-integral":
         from .baselines.se3 import Se3Control  # noqa: PLC0415
         return Se3Control("se3_integral")
+    if name == "lqr":
+        from .baselines.lqr_c import LqrControl  # noqa: PLC0415
+        return LqrControl()
     return _CallbackAdapter(python_controller(name), sc, simulate.PythonController)
 
 
@@ -580,7 +580,7 @@ def render_doc(rows: list[dict], results: Path) -> str:
         "| pid | cascaded PID with anti-windup (C, in the C loop) | `baselines/gains/pid.toml` |",
         "| se3 | geometric SE(3), Lee et al. 2010 (C) | `baselines/gains/se3.toml` |",
         "| se3-integral | SE(3) with an altitude integral (C) | `baselines/gains/se3.toml` |",
-        "| lqr | LQR with altitude integral on the hover linearisation (Python callback) | "
+        "| lqr | LQR with altitude integral on the hover linearisation (C) | "
         "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py` |",
         "| nmpc | CasADi multiple shooting, N = 20 × 0.05 s, RK4, IPOPT warm-started, rotor "
         "limits as constraints, disturbance observer on altitude (Python callback) | "
@@ -604,8 +604,8 @@ def render_doc(rows: list[dict], results: Path) -> str:
         "at bounds = ticks with some U_i on its box bound; rotor-limit viol. = ticks whose "
         "command needs some rotor speed outside [ω_min, ω_max] of the true vehicle (the paper "
         "plant applies it anyway, a real one could not); compute = wall time of the controller "
-        "call per tick, measured in the run (C controllers: in the C loop; Python "
-        "controllers: through the ctypes callback, so ~20 µs of it is the call itself; the "
+        "call per tick, measured in the run (C controllers: in the C loop; the Python "
+        "NMPC: through the ctypes callback, so ~20 µs of it is the call itself; the "
         "maxima include scheduler hiccups of a shared 2-core machine).",
         "",
         "## Where OSA wins and where it loses",
@@ -640,9 +640,10 @@ def render_doc(rows: list[dict], results: Path) -> str:
         "nmpc never do; osa-rotor pays with altitude error in the noisy mission, and the NMPC, "
         "whose altitude weight had to be raised to keep it off the ground there, pays with "
         "position error and a tilt transient after each drop.",
-        "- **Cost.** OSA is a closed form: a few tenths of a microsecond per tick in C, as PID "
-        "and SE(3) (PID is a little cheaper still; osa-rotor's exact QP about doubles OSA's "
-        "time). The LQR's ~25 µs is almost all the Python callback. The NMPC needs 3–20 ms per "
+        "- **Cost.** OSA is a closed form: a few tenths of a microsecond per tick in C, as PID, "
+        "SE(3) and the LQR (PID is a little cheaper; the LQR, one 4 × 13 matrix-vector product "
+        "and one sin/cos pair, is the cheapest at ~0.1 µs, about half of OSA's; osa-rotor's "
+        "exact QP about doubles OSA's time). The NMPC needs 3–20 ms per "
         "solve (median), 10⁴ times OSA, and its worst ticks exceed the 10 ms period: it could "
         "not run at 100 Hz on a flight controller.",
         "",

@@ -53,9 +53,9 @@ def test_cells_are_recomputed_from_the_run_arrays(table):
 
 
 def test_a_failing_controller_is_recorded_and_the_rest_goes_on(tmp_path, monkeypatch):
-    def broken(name):
+    def broken(name, sc):
         raise RuntimeError("boom")
-    monkeypatch.setattr(compare, "python_controller", broken)
+    monkeypatch.setattr(compare, "_sim_controller", broken)  # every non-OSA controller
     runs = compare.compare(SCEN[:1], ["lqr", "osa-integral"], tmp_path, jobs=1, plots=False)
     by = {r.controller: r for r in runs}
     assert by["lqr"].status.startswith("failed: RuntimeError: boom")

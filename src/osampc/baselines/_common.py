@@ -9,20 +9,22 @@ from ..simulate import Controller, Simulator
 
 
 def copy_common(dst, sim: Simulator) -> None:
-    """Nominal model, U box, reference filters, tilt limit: the scenario's, as OSA gets them."""
+    """Nominal model, U box, reference filters, tilt limit (where the controller has one):
+    the scenario's, as OSA gets them."""
     p = sim.params
     dst.model = p.model
     dst.ref_zeta[:] = list(p.ref_zeta)
     dst.ref_omega[:] = list(p.ref_omega)
     dst.U_min[:] = list(p.U_min)
     dst.U_max[:] = list(p.U_max)
-    dst.max_tilt = p.max_tilt
+    if any(name == "max_tilt" for name, *_ in dst._fields_):
+        dst.max_tilt = p.max_tilt
 
 
 class CBaseline(Controller):
     """A C controller (osa_<kind>_*) installed as osa_<kind>_sim_control over an array of n."""
 
-    kind = ""            # "pid" or "se3"
+    kind = ""            # "pid", "se3" or "lqr"
     params_type = None   # ctypes mirror
     controller_type = None
     fn_address = 0

@@ -39,6 +39,12 @@ the x/y errors are rotated into the yaw frame. U = U_h + M z''_ref e_3 - K e,
 clamped to the scenario's U box [U_min, U_max]. Anti-windup as OSA's
 (docs/decisions.md): e_zi is not integrated on a tick where U1 sits at a
 bound and the error would push it further in.
+
+Where it runs: the benchmark ("lqr" of osampc.compare) runs this law in C, in
+the simulator's loop: baselines/src/lqr.c, installed by lqr_c.LqrControl with
+this module's gains. LqrController below is the same law in Python, the
+readable reference: tests/python/test_lqr_c.py checks that both give the same
+trajectory (to 1e-9) on a scenario with noise, wind and a payload drop.
 """
 
 from __future__ import annotations
@@ -72,6 +78,10 @@ INPUTS = ("dU1", "dU2", "dU3", "dU4")
 BRYSON_STATE = (0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.1)
 # OSA's horizons (SPEC §3 gains).
 H_ATT, H_ALT, H_POS = 0.1, 0.5, 1.0
+
+# OSA_STATUS_* bits of core/include/osampc/osa.h that the law reports.
+STATUS_SAT_U1 = 1 << 2
+STATUS_INTEGRAL_HELD = 1 << 8
 
 # A fitted weight below SNAP times Bryson's is set to exactly 0.
 SNAP = 1e-8
@@ -245,8 +255,10 @@ def load_gains(path: Path | None = None) -> dict:
 
 
 class LqrController:
-    """The LQR law of the module docstring, for the controller interface of
-    osampc.compare (python_controller)."""
+    """The LQR law of the module docstring in Python, for the Python-controller
+    interface of osampc.compare (run through compare._CallbackAdapter). The reference
+    for the C implementation (baselines/src/lqr.c, lqr_c.LqrControl), which is what
+    the benchmark runs; status bits as the C one's."""
 
     name = "lqr"
 
@@ -294,7 +306,13 @@ class LqrController:
             self.e_zi = float(np.clip(self.e_zi + ez * dt, -self.limit, self.limit))
         self.refs.step(sp, dt)
         ref = (p[0], p[1], p[2], phi_ff, theta_ff, p[3])
-        return U, ref, {"U_free": U_free, "e_z0": self.e_zi, "status": 256 if held else 0}
+        # OSA_STATUS_* bits: SAT_U1 << k at a bound, INTEGRAL_HELD
+        status = STATUS_INTEGRAL_HELD if held else 0
+        for k in range(4):
+            if ((U[k] >= self.U_max[k] and U_free[k] >= self.U_max[k])
+                    or (U[k] <= self.U_min[k] and U_free[k] <= self.U_min[k])):
+                status |= STATUS_SAT_U1 << k
+        return U, ref, {"U_free": U_free, "e_z0": self.e_zi, "status": status}
 
 
 def _wrap(a: float) -> float:

@@ -1,0 +1,156 @@
+/* Linear state feedback about hover, the LQR baseline (lqr.h). */
+#include <string.h>
+#include "osampc/lqr.h"
+#include "common.h"
+
+/* baselines/gains/lqr.toml [gains] K (tests/python/test_lqr_c.py checks the two agree). */
+static const osa_real LQR_K_DEFAULT[OSA_LQR_NU][OSA_LQR_NX] = {
+    { OSA_R(0.0), OSA_R(0.0), OSA_R(16.05257571), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0),
+      OSA_R(0.0), OSA_R(4.568188746), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(28.20430603) },
+    { OSA_R(0.0), OSA_R(-1.329610424), OSA_R(0.0), OSA_R(7.891304348), OSA_R(0.0), OSA_R(0.0),
+      OSA_R(0.0), OSA_R(-1.462571467), OSA_R(0.0), OSA_R(0.7173913043), OSA_R(0.0), OSA_R(0.0),
+      OSA_R(0.0) },
+    { OSA_R(1.329610424), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(7.891304348), OSA_R(0.0),
+      OSA_R(1.462571467), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.7173913043), OSA_R(0.0),
+      OSA_R(0.0) },
+    { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(2.66), OSA_R(0.0),
+      OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.266), OSA_R(0.0) },
+};
+
+void osa_lqr_params_default(osa_lqr_params *p) {
+    int i, j;
+    memset(p, 0, sizeof *p);
+    bl_common_defaults(&p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
+    for (i = 0; i < OSA_LQR_NU; i++)
+        for (j = 0; j < OSA_LQR_NX; j++) p->K[i][j] = LQR_K_DEFAULT[i][j];
+    p->U_hover[0] = p->model.mass * p->model.gravity;
+    for (i = 1; i < 4; i++) p->U_hover[i] = OSA_R(0.0);
+    p->anti_windup = 1;
+    p->i_limit = OSA_R(1e3);
+}
+
+int osa_lqr_params_check(const osa_lqr_params *p) {
+    int i, j;
+    if (!bl_vehicle_ok(&p->model)) return 1;
+    for (i = 0; i < OSA_LQR_NU; i++) {
+        if (!bl_fin(p->U_hover[i])) return 2;
+        for (j = 0; j < OSA_LQR_NX; j++)
+            if (!bl_fin(p->K[i][j])) return 2;
+    }
+    if (!(p->i_limit >= OSA_R(0.0)) || !bl_fin(p->i_limit)) return 3;
+    if (!bl_filters_ok(p->ref_zeta, p->ref_omega)) return 4;
+    if (!bl_box_ok(p->U_min, p->U_max)) return 5;
+    return 0;
+}
+
+void osa_lqr_init(osa_lqr_controller *c, const osa_lqr_params *p) {
+    const osa_real zero[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
+    c->p = *p;
+    c->params_bad = (unsigned)osa_lqr_params_check(p);
+    osa_lqr_reset(c, zero, OSA_R(0.0));
+}
+
+void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw) {
+    const osa_lqr_params *p = &c->p;
+    int k;
+    bl_reset_refs(c->ref, p->ref_zeta, p->ref_omega, pos, yaw);
+    c->e_zi = OSA_R(0.0);
+    for (k = 0; k < 4; k++) c->U_last[k] = p->U_hover[k];
+    if (c->params_bad == 0)
+        for (k = 0; k < 4; k++) c->U_last[k] = bl_clamp(c->U_last[k], p->U_min[k], p->U_max[k]);
+}
+
+/* (a + pi) mod 2 pi - pi with the sign rule of Python's %, as lqr.py's _wrap (the same
+ * value as bl_wrap up to rounding; written out so the two laws agree to the last bit). */
+static osa_real lqr_wrap(osa_real a) {
+    osa_real r = osa_fmod(a + BL_PI, OSA_R(2.0) * BL_PI);
+    if (r < OSA_R(0.0)) r += OSA_R(2.0) * BL_PI;
+    return r - BL_PI;
+}
+
+unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const osa_setpoint *sp,
+                        osa_real dt, osa_output *out) {
+    const osa_lqr_params *p = &c->p;
+    const osa_vehicle *mv = &p->model;
+    unsigned status = 0;
+    osa_real r[4], rv[4], ra[4], target[4], e[OSA_LQR_NX], U[4], Uf[4];
+    osa_real cp, sp_, ax_b, ay_b, theta_ff, phi_ff, ex, ey, evx, evy, ez;
+    int i, j, held = 0;
+
+    memset(out, 0, sizeof *out);
+    if (c->params_bad) return bl_bad_params(out);
+    if (!bl_inputs_finite(m, sp, dt)) {
+        out->e_z0 = c->e_zi;
+        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, out);
+    }
+    bl_read_refs(c->ref, sp, target, r, rv, ra);
+
+    /* Attitude feed-forward from the reference acceleration, in the measured yaw frame. */
+    cp = osa_cos(m->euler[2]);
+    sp_ = osa_sin(m->euler[2]);
+    ax_b = cp * ra[0] + sp_ * ra[1];
+    ay_b = -sp_ * ra[0] + cp * ra[1];
+    theta_ff = ax_b / mv->gravity;
+    phi_ff = -ay_b / mv->gravity;
+
+    /* The state error (lqr.h), x/y rotated into the yaw frame. */
+    ex = m->pos[0] - r[0];
+    ey = m->pos[1] - r[1];
+    evx = m->vel[0] - rv[0];
+    evy = m->vel[1] - rv[1];
+    e[0] = cp * ex + sp_ * ey;
+    e[1] = -sp_ * ex + cp * ey;
+    e[2] = m->pos[2] - r[2];
+    e[3] = m->euler[0] - phi_ff;
+    e[4] = m->euler[1] - theta_ff;
+    e[5] = lqr_wrap(m->euler[2] - r[3]);
+    e[6] = cp * evx + sp_ * evy;
+    e[7] = -sp_ * evx + cp * evy;
+    e[8] = m->vel[2] - rv[2];
+    e[9] = m->euler_rate[0];
+    e[10] = m->euler_rate[1];
+    e[11] = m->euler_rate[2] - rv[3];
+    e[12] = c->e_zi;
+    ez = e[2];
+
+    /* U = U_hover + (M z''_r, 0, 0, 0) - K e, clamped to the box. */
+    for (i = 0; i < OSA_LQR_NU; i++) {
+        osa_real ke = OSA_R(0.0);
+        for (j = 0; j < OSA_LQR_NX; j++) ke += p->K[i][j] * e[j];
+        Uf[i] = (i == 0 ? p->U_hover[0] + mv->mass * ra[2] : p->U_hover[i]) - ke;
+        U[i] = bl_clamp(Uf[i], p->U_min[i], p->U_max[i]);
+    }
+    for (i = 0; i < 4; i++) {
+        if (!bl_fin(Uf[i]) || !bl_fin(U[i])) {
+            bl_safe_command(c->U_last, p->U_min, p->U_max, out);
+            out->e_z0 = c->e_zi;
+            out->status = OSA_STATUS_NUMERIC;
+            return out->status;
+        }
+        if ((U[i] >= p->U_max[i] && Uf[i] >= p->U_max[i]) || (U[i] <= p->U_min[i] && Uf[i] <= p->U_min[i]))
+            status |= OSA_STATUS_SAT_U1 << i;
+    }
+
+    /* Altitude integral: conditional integration while U1 is clamped, then the clamp. */
+    if (p->anti_windup && U[0] != Uf[0]) {
+        osa_real push = -p->K[0][12] * ez;
+        held = (Uf[0] > U[0] && push > OSA_R(0.0)) || (Uf[0] < U[0] && push < OSA_R(0.0));
+    }
+    if (held) status |= OSA_STATUS_INTEGRAL_HELD;
+    else c->e_zi = bl_clamp(c->e_zi + ez * dt, -p->i_limit, p->i_limit);
+
+    bl_write_output(U, Uf, r, rv, ra, out);
+    out->ref_euler[0] = phi_ff;
+    out->ref_euler[1] = theta_ff;
+    out->ref_euler[2] = r[3];
+    out->e_z0 = c->e_zi;
+    out->status = status;
+    for (i = 0; i < 4; i++) c->U_last[i] = U[i];
+    for (i = 0; i < 4; i++) osa_ref_filter_step(&c->ref[i], target[i], dt);
+    return status;
+}
+
+unsigned osa_lqr_sim_control(void *ctx, size_t vehicle, const osa_measurement *m,
+                             const osa_setpoint *sp, osa_real dt, osa_output *out) {
+    return osa_lqr_update((osa_lqr_controller *)ctx + vehicle, m, sp, dt, out);
+}

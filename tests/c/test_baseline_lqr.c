@@ -1,0 +1,106 @@
+/* LQR state-feedback baseline: defaults valid and equal to baselines/gains/lqr.toml,
+ * one tick of the law by hand (x error in a yawed frame), anti-windup holds the
+ * altitude integral while U1 is clamped, hover from 0.77 m off settles in both
+ * plants, NaN/inf/huge inputs never give a NaN or out-of-box U, bad params give
+ * the safe command. */
+#include "osampc/lqr.h"
+#include "test_baseline_common.h"
+
+static osa_lqr_params p;
+
+static void start(void *c, const osa_real pos[3]) {
+    osa_lqr_init(c, &p);
+    osa_lqr_reset(c, pos, 0);
+}
+
+/* At rest on the reference (setpoint = start), x off by 0.1 m, yaw 0.5 rad (also the
+ * yaw reference): U = U_hover - K e with e = (0.1 cos 0.5, -0.1 sin 0.5, 0, ...). */
+static void check_one_tick(void) {
+    static osa_lqr_controller c;
+    const osa_real pos[3] = { 1.0, 2.0, 3.0 };
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    double ex = 0.1 * cos(0.5), ey = -0.1 * sin(0.5);
+    unsigned st;
+    int k;
+    osa_lqr_init(&c, &p);
+    osa_lqr_reset(&c, pos, (osa_real)0.5);
+    memset(&m, 0, sizeof m);
+    for (k = 0; k < 3; k++) m.pos[k] = sp.pos[k] = pos[k];
+    m.pos[0] += (osa_real)0.1;
+    m.euler[2] = sp.yaw = (osa_real)0.5;
+    st = osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &out);
+    CHECK(st == 0, "no status bit (%u)", st);
+    for (k = 0; k < 4; k++) {
+        double want = (double)p.U_hover[k] - (double)p.K[k][0] * ex - (double)p.K[k][1] * ey;
+        CHECK(fabs((double)out.U[k] - want) < 1e-6 && fabs((double)out.U_free[k] - want) < 1e-6,
+              "U[%d] = %g, want %g", k, (double)out.U[k], want);
+    }
+    CHECK_NEAR(out.U[2], -1.329610424 * ex, 1e-6, "U3 = -K_x-theta e_x");
+    CHECK_NEAR(out.ref_pos[0], 1.0, 1e-12, "reference at the start");
+    CHECK_NEAR(out.ref_euler[2], 0.5, 1e-12, "yaw reference");
+    CHECK(out.e_z0 == 0, "no altitude error, no integral");
+}
+
+/* Far below the setpoint with U1_max under the hover thrust: U1 is clamped at its upper
+ * bound and the integral would push it further up, so e_zi is held (status bit); without
+ * anti-windup it winds down (e_z < 0). */
+static void check_anti_windup(void) {
+    static osa_lqr_controller c;
+    const osa_real pos[3] = { 0.0, 0.0, 0.0 };
+    osa_lqr_params q = p;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    unsigned st = 0;
+    int t;
+    q.U_max[0] = (osa_real)5.0;
+    osa_lqr_init(&c, &q);
+    CHECK(c.params_bad == 0, "params valid");
+    osa_lqr_reset(&c, pos, 0);
+    memset(&m, 0, sizeof m);
+    memset(&sp, 0, sizeof sp);
+    sp.pos[2] = (osa_real)2.0;
+    for (t = 0; t < 200; t++) st = osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &out);
+    CHECK((st & OSA_STATUS_INTEGRAL_HELD) && (st & OSA_STATUS_SAT_U1), "held while U1 clamped (%u)", st);
+    CHECK(out.U[0] == (osa_real)5.0 && out.U_free[0] > (osa_real)5.0, "U1 at the bound");
+    CHECK(c.e_zi == 0 && out.e_z0 == 0, "integral held at 0");
+    q.anti_windup = 0;
+    osa_lqr_init(&c, &q);
+    osa_lqr_reset(&c, pos, 0);
+    for (t = 0; t < 200; t++) st = osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &out);
+    CHECK(!(st & OSA_STATUS_INTEGRAL_HELD) && c.e_zi < (osa_real)-0.1, "winds without anti-windup");
+}
+
+int main(void) {
+    static osa_lqr_controller c;
+    osa_lqr_params bad;
+
+    osa_lqr_params_default(&p);
+    CHECK(osa_lqr_params_check(&p) == 0, "defaults valid");
+    CHECK_NEAR(p.K[0][2], 16.05257571, 1e-6, "K z (gains file)");
+    CHECK_NEAR(p.K[0][12], 28.20430603, 1e-6, "K e_zi (gains file)");
+    CHECK_NEAR(p.K[1][3], 7.891304348, 1e-6, "K phi (gains file)");
+    CHECK_NEAR(p.K[3][11], 0.266, 1e-7, "K psi' (gains file)");
+    CHECK_NEAR(p.U_hover[0], 0.65 * 9.81, 1e-5, "U_hover = M g");
+
+    check_one_tick();
+    check_anti_windup();
+
+    bt_hover(osa_lqr_sim_control, &c, start);
+
+    osa_lqr_init(&c, &p);
+    bt_fuzz(osa_lqr_sim_control, &c, p.U_min, p.U_max);
+
+    bad = p;
+    bad.K[2][4] = (osa_real)NAN;
+    osa_lqr_init(&c, &bad);
+    bt_bad_params(osa_lqr_sim_control, &c);
+    bad = p;
+    bad.U_min[3] = bad.U_max[3];
+    osa_lqr_init(&c, &bad);
+    CHECK(c.params_bad == 5, "empty box is group 5");
+    bt_bad_params(osa_lqr_sim_control, &c);
+    return check_summary("test_baseline_lqr");
+}

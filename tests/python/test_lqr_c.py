@@ -1,0 +1,86 @@
+"""The LQR baseline in C (baselines/src/lqr.c, issue 5): it is the law of lqr.py.
+
+- The C controller and the Python reference law (lqr.LqrController through the
+  ctypes callback) give the same trajectory, command, references, integral and
+  status bits to 1e-9 on the feasible mission (measurement noise, wind, 6 N payload
+  dropped at 20 s), the thrust-saturating and turbulence benchmarks, and on the
+  mission with U1_max lowered so that the anti-windup holds the integral.
+- The C defaults are baselines/gains/lqr.toml; "lqr" of osampc.compare runs the C one.
+"""
+
+import ctypes as C
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from osampc import _native as nat
+from osampc import compare
+from osampc.baselines import lqr
+from osampc.baselines.lqr_c import LqrControl
+from osampc.scenario import load_scenario
+from osampc.simulate import PythonController, simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+BENCH = ROOT / "scenarios" / "bench"
+HELD = 1 << 8
+SAT_U1 = 1 << 2
+
+
+def _both(sc):
+    c = simulate(sc, controller=LqrControl())
+    py = simulate(sc, controller=compare._CallbackAdapter(lqr.LqrController(), sc, PythonController))
+    return c, py
+
+
+@pytest.mark.parametrize("name", ["mission-feasible", "thrust-saturating", "turbulence"])
+def test_c_equals_the_python_law(name):
+    sc = load_scenario(BENCH / f"{name}.toml")
+    c, py = _both(sc)
+    assert c.controller == "lqr" and c.log.shape == py.log.shape
+    diff = np.abs(c.log[:, 0, :] - py.log[:, 0, :])     # every column: state, U, refs, e_z0, status
+    assert np.isfinite(c.log).all()
+    assert diff.max() < 1e-9, {n: float(d) for n, d in zip(nat.LOG_COLUMNS, diff.max(axis=0)) if d >= 1e-9}
+    status = c.column("status").astype(int)
+    assert np.array_equal(status, py.column("status").astype(int))
+    if name == "mission-feasible":
+        assert sc.noise.variance > 0                        # the noise is on
+        assert np.any(status & SAT_U1)                      # and the box is reached
+    # the C loop is the fast path
+    assert np.median(c.control_ns) < np.median(py.control_ns)
+
+
+def test_anti_windup_path_agrees():
+    """U1_max below the thrust the take-off needs: U1 clamped, integral held, in both."""
+    sc = load_scenario(BENCH / "mission-feasible.toml")
+    ctl = sc.controller.model_copy(update={"U_max": [7.5, *sc.controller.U_max[1:]]})
+    sc = sc.model_copy(update={"controller": ctl})
+    c, py = _both(sc)
+    status = c.column("status").astype(int)
+    assert np.count_nonzero(status & HELD) > 10
+    assert np.array_equal(status, py.column("status").astype(int))
+    assert np.abs(c.log - py.log)[:, 0, :].max() < 1e-9
+
+
+def test_c_defaults_equal_the_gains_file():
+    p = nat.OsaLqrParams()
+    nat.lib.osa_lqr_params_default(C.byref(p))
+    K = np.array([p.K[i][:] for i in range(4)])
+    np.testing.assert_allclose(K, lqr.load_gains()["K"], rtol=1e-6, atol=0)
+    m = lqr.Nominal()
+    assert p.U_hover[0] == pytest.approx(m.mass * m.gravity, rel=1e-6)
+    assert p.anti_windup == 1
+    assert nat.lib.osa_lqr_params_check(C.byref(p)) == 0
+
+
+def test_compare_runs_the_c_controller():
+    sc = load_scenario(BENCH / "hover-noise-0.toml")
+    assert isinstance(compare._sim_controller("lqr", sc), LqrControl)
+
+
+def test_bad_gains_are_refused():
+    bad = dict(lqr.load_gains())
+    bad["K"] = np.where(np.arange(52).reshape(4, 13) == 7, np.nan, bad["K"])
+    sc = load_scenario(BENCH / "hover-noise-0.toml")
+    with pytest.raises(ValueError, match="osa_lqr_params_check"):
+        simulate(sc, controller=LqrControl(bad))
