@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import ctypes as C
 import time
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -32,7 +33,7 @@ class SimulationError(RuntimeError):
     pass
 
 
-class Controller:
+class Controller(ABC):
     """What simulate(sc, controller=...) accepts: an object that installs itself
     into a Simulator. install() is called once, after osa_sim_init and before
     the first tick; it may set sim.sim.control / control_ctx (through
@@ -44,8 +45,9 @@ class Controller:
 
     name = "controller"
 
-    def install(self, sim: "Simulator") -> None:  # pragma: no cover - interface
-        raise NotImplementedError
+    @abstractmethod
+    def install(self, sim: "Simulator") -> None:
+        """Put this controller into sim (see the class docstring)."""
 
     def __str__(self) -> str:
         return self.name
@@ -85,8 +87,9 @@ class PythonController(Controller):
     def reset(self, sim: "Simulator") -> None:
         pass
 
-    def update(self, vehicle: int, m, sp, dt: float, out) -> int:  # pragma: no cover
-        raise NotImplementedError
+    @abstractmethod
+    def update(self, vehicle: int, m, sp, dt: float, out) -> int:
+        """One tick of vehicle: fill out, return the status bits."""
 
     def install(self, sim: "Simulator") -> None:
         self.reset(sim)

@@ -59,14 +59,14 @@ def wind_paper(t: float) -> tuple[float, float, float]:
 
 def wind_function(sc: Scenario):
     """The scenario's wind force F(t) (world frame [N], already scaled), for the
-    models this loop knows; others raise NotImplementedError."""
+    models this loop knows; others are a ValueError."""
     model = sc.wind.model
     scale = sc.wind.scale
     if model == "none":
         return lambda t: (0.0, 0.0, 0.0)
     if model == "paper":
         return lambda t: tuple(scale * f for f in wind_paper(t))
-    raise NotImplementedError(f'the Python reference loop has no wind model "{model}"')
+    raise ValueError(f'the Python reference loop has no wind model "{model}"')
 
 
 class PaperPlant:
@@ -74,7 +74,7 @@ class PaperPlant:
 
     def __init__(self, sc: Scenario):
         if sc.simulation.plant != "paper":
-            raise NotImplementedError("the Python reference loop only has the \"paper\" plant")
+            raise ValueError("the Python reference loop only has the \"paper\" plant")
         v = sc.vehicle
         self.M, self.g = v.mass, v.gravity
         self.Ix, self.Iy, self.Iz = v.inertia

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes as C
+from abc import abstractmethod
 
 from .. import _native as nat
 from ..simulate import Controller, Simulator
@@ -29,8 +30,9 @@ class CBaseline(Controller):
     controller_type = None
     fn_address = 0
 
+    @abstractmethod
     def params(self, sim: Simulator):
-        raise NotImplementedError
+        """This baseline's osa_<kind>_params for the scenario of sim."""
 
     def install(self, sim: Simulator) -> None:
         p = self.params(sim)
