@@ -24,6 +24,10 @@ from .params import osa_params, osa_sim_config, osa_sim_vehicle
 from .scenario import Scenario
 
 CHUNK_TICKS = 100  # 1 s at 100 Hz: the unit of work between CSV flushes
+# simulate() keeps the whole log in memory; beyond this it refuses before running
+# (a 40 s run of 10,000 vehicles would need 12 GiB). Simulator.run(k, log=False)
+# steps any number of vehicles without a log.
+LOG_BYTES_LIMIT = 4 * 2**30
 
 # CSV number format: fixed, so that one seed gives a byte-identical file.
 CSV_FLOAT_FORMAT = "%.12g"
@@ -221,8 +225,14 @@ def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
     controller: None = OSA; see Controller. timed: measure each controller call
     (RunResult.control_ns); the log does not depend on it."""
     start = time.perf_counter()
-    sim = Simulator(sc, n_vehicles, seed, controller=controller)
     total = sc.n_ticks
+    need = total * n_vehicles * nat.LOG_NCOLS * 8
+    if need > LOG_BYTES_LIMIT:
+        raise ValueError(
+            f"the log of {n_vehicles} vehicles x {total} ticks would take {need / 2**30:.1f} GiB "
+            f"(simulate() keeps it in memory; limit {LOG_BYTES_LIMIT / 2**30:.0f} GiB): run fewer "
+            "vehicles per call, or step a Simulator with run(k, log=False)")
+    sim = Simulator(sc, n_vehicles, seed, controller=controller)
     log = np.empty((total, n_vehicles, nat.LOG_NCOLS), dtype=np.float64)
     ns = np.empty((total, n_vehicles), dtype=np.float64) if timed else None
     done = 0

@@ -88,3 +88,18 @@ def test_csv_is_written_as_the_run_goes(tmp_path, monkeypatch):
     monkeypatch.setattr(simulate.CsvLog, "write", spy)
     assert main(["run", str(SCENARIOS / "paper-fig2.toml"), "--out", str(tmp_path)]) == 0
     assert seen == list(range(simulate.CHUNK_TICKS, 2000 + 1, simulate.CHUNK_TICKS))
+
+
+def test_simulate_refuses_a_log_that_does_not_fit_before_running():
+    import pytest
+
+    from osampc.scenario import load_scenario
+    from osampc.simulate import Simulator, simulate
+
+    sc = load_scenario("scenarios/paper-mission-feasible.toml")
+    with pytest.raises(ValueError, match="GiB"):
+        simulate(sc, n_vehicles=10_000)
+    # The same number of vehicles steps fine without a log.
+    sim = Simulator(sc, 10_000)
+    sim.run(10, log=False)
+    assert sim.t == pytest.approx(0.1)
