@@ -91,8 +91,6 @@ def test_csv_is_written_as_the_run_goes(tmp_path, monkeypatch):
 
 
 def test_simulate_refuses_a_log_that_does_not_fit_before_running():
-    import pytest
-
     from osampc.scenario import load_scenario
     from osampc.simulate import Simulator, simulate
 
