@@ -1,5 +1,5 @@
 """Simulator throughput in vehicle-steps per second (one RK4 plant step of one
-vehicle, with its controller tick when one is due), for N = 1 and N = 1000,
+vehicle, with its controller tick when one is due), for N = 1, 1000 and 10,000,
 beside a reference measured in the same run: the paper plant's RK4 step
 alone, vectorised over the N vehicles in numpy (no controller, no noise, a
 fixed hover command) — a lower bound on what the same loop costs in numpy.
@@ -63,15 +63,17 @@ def c_steps_per_second(scenario: str, n: int, ticks: int) -> float:
 
 
 def main() -> None:
-    mission = "scenarios/paper-mission-feasible.toml"
+    # In flight from the first tick (hover at 4 m with the paper's noise), so that
+    # every N is timed on the same kind of ticks (none spent resting on the ground).
+    hover = "scenarios/bench/hover-noise-paper.toml"
     rows = []
-    for n, ticks in ((1, 40_000), (1000, 400)):
-        c = c_steps_per_second(mission, n, ticks)
-        ref = numpy_steps_per_second(n, max(2_000, ticks) if n == 1 else ticks)
+    for n, ticks in ((1, 40_000), (1000, 400), (10_000, 100)):
+        c = c_steps_per_second(hover, n, ticks)
+        ref = numpy_steps_per_second(n, 2_000 if n == 1 else ticks)
         rows.append((n, c, ref))
     print("Simulator throughput, vehicle-steps per second (this machine, this run)")
-    print("  plant 'paper' (dt 10 ms) + OSA controller + wind + noise, C loop; reference:")
-    print("  numpy RK4 of the same plant, vectorised over N, no controller")
+    print("  plant 'paper' (dt 10 ms) + OSA controller + noise, hovering, C loop; reference:")
+    print("  numpy RK4 of the same plant, vectorised over N, no controller, no noise")
     for n, c, ref in rows:
         print(f"  N = {n:5d}: C {c:12.3e}   numpy plant-only {ref:12.3e}   ratio C/numpy = {c / ref:8.1f}")
 
