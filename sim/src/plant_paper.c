@@ -21,12 +21,15 @@ double osa_sim_payload_weight(const osa_sim_vehicle *v, double t) {
     return v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload;
 }
 
-void osa_sim_euler_to_R(double phi, double theta, double psi, double R[3][3]) {
-    double cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta);
-    double cp = cos(psi), sp = sin(psi);
+/* R = Rz(psi) Ry(theta) Rx(phi) from the cosines and sines of the angles. */
+static void rotation_of(double cf, double sf, double ct, double st, double cp, double sp, double R[3][3]) {
     R[0][0] = cp * ct; R[0][1] = cp * st * sf - sp * cf; R[0][2] = cp * st * cf + sp * sf;
     R[1][0] = sp * ct; R[1][1] = sp * st * sf + cp * cf; R[1][2] = sp * st * cf - cp * sf;
     R[2][0] = -st;     R[2][1] = ct * sf;                R[2][2] = ct * cf;
+}
+
+void osa_sim_euler_to_R(double phi, double theta, double psi, double R[3][3]) {
+    rotation_of(cos(phi), sin(phi), cos(theta), sin(theta), cos(psi), sin(psi), R);
 }
 
 /* Rotor speeds of the held command: inverse mixer, w^2 < 0 -> 0 (§1a has no limits). */
@@ -52,7 +55,7 @@ static void paper_rhs(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, do
     osa_sim_wind_ctx_force(wind, t_wind, F);
     for (k = 0; k < 3; k++) F[k] *= v->wind_scale;
     /* tau = rho_F x (R^T F), rho_F = (0, 0, -eps) */
-    osa_sim_euler_to_R(phi, th, psi, R);
+    rotation_of(cf, sf, ct, st, cp, sp, R); /* the trig above, not computed twice */
     for (k = 0; k < 3; k++) Fb[k] = R[0][k] * F[0] + R[1][k] * F[1] + R[2][k] * F[2];
     tau[0] = v->wind_arm * Fb[1];
     tau[1] = -v->wind_arm * Fb[0];
