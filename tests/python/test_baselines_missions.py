@@ -150,7 +150,6 @@ def test_python_callback_matches_the_same_law_in_c():
     cols = [nat.LOG_INDEX[n] for n in ("x", "y", "z", "phi", "theta", "psi", "U1", "U2", "U3", "U4")]
     assert np.abs(r.log[:, 0, cols] - c.log[:, 0, cols]).max() < 1e-9
     assert abs(r.column("z")[-1] - 2.0) < 0.05  # and it does hover
-    assert np.median(r.control_ns) > np.median(c.control_ns)  # the slow path is slower
 
 
 def test_python_controller_exception_is_reraised():

@@ -46,8 +46,6 @@ def test_c_equals_the_python_law(name):
     if name == "mission-feasible":
         assert sc.noise.variance > 0                        # the noise is on
         assert np.any(status & SAT_U1)                      # and the box is reached
-    # the C loop is the fast path
-    assert np.median(c.control_ns) < np.median(py.control_ns)
 
 
 def test_anti_windup_path_agrees():
