@@ -62,13 +62,18 @@ def cmd_run(args, console: Console) -> int:
         console.print("[bold red]Warning[/bold red]: this scenario is infeasible as stated:")
         _print_feasibility(console, report)
     out_dir = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
+    controller = None  # the scenario's own OSA controller
+    if args.controller != "osa":
+        from .compare import _sim_controller  # noqa: PLC0415 (baselines load on demand)
+        controller = _sim_controller(args.controller, sc)
     start = time.perf_counter()
-    result, csv_path = run_to_csv(sc, out_dir, args.seed)
+    result, csv_path = run_to_csv(sc, out_dir, args.seed, controller=controller)
     wall = time.perf_counter() - start
 
     summary = {
         "scenario": str(args.scenario),
         "name": sc.name,
+        "controller": args.controller,
         "osampc_version": __version__,
         "seed": result.seed,
         "wall_time_s": wall,
@@ -128,6 +133,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help="output directory (default: results/<scenario name>)")
     p_run.add_argument("--seed", type=int, metavar="N",
                        help="noise seed (default: simulation.seed of the scenario)")
+    p_run.add_argument("--controller", default="osa",
+                       choices=("osa", "pid", "se3", "se3-integral", "lqr", "nmpc"),
+                       help="osa (default): the scenario's [controller]; or a baseline of "
+                            "docs/benchmarks.md, with the scenario's model, bounds and references")
     p_run.set_defaults(func=cmd_run)
     from .compare import add_commands as add_compare_commands
     from .reproduce.cli import add_commands as add_reproduce_commands

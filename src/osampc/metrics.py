@@ -151,16 +151,19 @@ def summarize(cols: dict[str, np.ndarray], sc, feasibility: dict | None = None) 
     out["fraction_at_bound"] = {f"U{i + 1}": fraction_at_bound(cols[f"U{i + 1}"], U_min[i], U_max[i])
                                 for i in range(4)}
     status = cols["status"].astype(np.int64)
-    # osa.h status bits: SAT_U1..U4 = bits 2..5 (U held by a constraint, box or rotor),
-    # ROTOR_LIMITED = bit 10 (the command needs a rotor speed outside [omega_min, omega_max]).
+    # osa.h status bits SAT_U1..U4 = bits 2..5: U held by a constraint (box or rotor).
     out["fraction_constrained"] = {f"U{i + 1}": float(np.mean(status & (1 << (2 + i)) != 0))
                                    for i in range(4)}
-    infeasible = status & (1 << 10) != 0
+    # Against the true vehicle, from the simulator's rotor_excess column, so that
+    # every controller is counted alike.
+    infeasible = cols["rotor_excess"] > 0
     out["rotor_limit_violations"] = {
         "ticks": int(np.count_nonzero(infeasible)),
         "fraction": float(np.mean(infeasible)),
+        "max_excess_rad_s": float(np.max(cols["rotor_excess"])),
         "definition": "controller ticks whose command needs some rotor speed outside "
-                      "[omega_min, omega_max] (the rotors, or the ESC, cannot give it)",
+                      "[omega_min, omega_max] of the true vehicle (the rotors, or the ESC, "
+                      "cannot give it)",
     }
     w = np.stack([cols[f"w{i + 1}"] for i in range(4)])
     out["rotor_speed"] = {"min": float(w.min()), "max": float(w.max()),

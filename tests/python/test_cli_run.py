@@ -101,3 +101,15 @@ def test_simulate_refuses_a_log_that_does_not_fit_before_running():
     sim = Simulator(sc, 10_000)
     sim.run(10, log=False)
     assert sim.t == pytest.approx(0.1)
+
+
+def test_run_with_a_baseline_controller(tmp_path):
+    scenario = str(SCENARIOS / "heavy-lateral-box.toml")
+    assert main(["run", scenario, "--out", str(tmp_path / "pid"), "--controller", "pid"]) == EXIT_OK
+    s = json.loads((tmp_path / "pid" / "summary.json").read_text())
+    assert s["controller"] == "pid"
+    with open(tmp_path / "pid" / "timeseries.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    # Counted from the log's rotor_excess column, for any controller.
+    assert s["rotor_limit_violations"]["ticks"] == sum(float(r["rotor_excess"]) > 0 for r in rows)
+    assert abs(float(rows[-1]["y"]) - 6.0) < 0.1  # the PID flies the lateral step too
