@@ -30,9 +30,16 @@ class CBaseline(Controller):
     controller_type = None
     fn_address = 0
 
+    def default_params(self, sim: Simulator):
+        """osa_<kind>_params_default with the scenario's model, U box, filters, tilt."""
+        p = self.params_type()
+        getattr(nat.lib, f"osa_{self.kind}_params_default")(C.byref(p))
+        copy_common(p, sim)
+        return p
+
     @abstractmethod
     def params(self, sim: Simulator):
-        """This baseline's osa_<kind>_params for the scenario of sim."""
+        """This baseline's osa_<kind>_params for the scenario of sim (from default_params)."""
 
     def install(self, sim: Simulator) -> None:
         p = self.params(sim)

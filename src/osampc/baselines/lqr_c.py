@@ -6,7 +6,7 @@ as the readable reference that tests/python/test_lqr_c.py checks this one agains
 from __future__ import annotations
 
 from .. import _native as nat
-from ._common import CBaseline, copy_common
+from ._common import CBaseline
 from .lqr import load_gains
 
 
@@ -30,9 +30,7 @@ class LqrControl(CBaseline):
             self.name = name
 
     def params(self, sim) -> nat.OsaLqrParams:
-        p = nat.OsaLqrParams()
-        nat.lib.osa_lqr_params_default(nat.C.byref(p))
-        copy_common(p, sim)
+        p = self.default_params(sim)
         K = self.gains["K"]
         if len(K) != 4 or any(len(row) != 13 for row in K):
             raise ValueError(f"{self.name}: K must be 4 x 13")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import _native as nat
 from . import tuning
-from ._common import CBaseline, copy_common
+from ._common import CBaseline
 
 
 class PidControl(CBaseline):
@@ -26,9 +26,7 @@ class PidControl(CBaseline):
             self.name = name
 
     def params(self, sim) -> nat.OsaPidParams:
-        p = nat.OsaPidParams()
-        nat.lib.osa_pid_params_default(nat.C.byref(p))
-        copy_common(p, sim)
+        p = self.default_params(sim)
         g = self.gains
         pos, alt, att = g["position"], g["altitude"], g["attitude"]
         p.pos_kp[:] = list(pos["kp"])

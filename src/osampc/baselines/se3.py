@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .. import _native as nat
 from . import tuning
-from ._common import CBaseline, copy_common
+from ._common import CBaseline
 
 
 class Se3Control(CBaseline):
@@ -27,9 +27,7 @@ class Se3Control(CBaseline):
         self.name = name or ("se3" if variant == "se3" else "se3-i")
 
     def params(self, sim) -> nat.OsaSe3Params:
-        p = nat.OsaSe3Params()
-        nat.lib.osa_se3_params_default(nat.C.byref(p))
-        copy_common(p, sim)
+        p = self.default_params(sim)
         g = self.gains[self.variant]
         for name in ("kx", "kv", "ki", "kR", "kW"):
             getattr(p, name)[:] = list(g[name])
