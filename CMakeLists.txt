@@ -1,5 +1,5 @@
 # One build for everything native: the embeddable controller core, the
-# simulator, the shared library the Python package loads, and the C tests.
+# simulator, the Python extension (the binding generated from the headers), and the C tests.
 # scikit-build-core drives this file for `pip install .`; `make test` drives
 # it directly for ctest.
 cmake_minimum_required(VERSION 3.24)
@@ -22,17 +22,38 @@ add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(baselines)
 
-# The library the Python package loads with ctypes (plain C ABI).
-add_library(osampc_c SHARED sim/src/python_abi.c)
-# Whole archives: every public osa_* symbol of the core and simulator is exported.
-target_link_libraries(osampc_c PRIVATE
-  "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_sim>"
-  "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_baselines>"
-  "$<LINK_LIBRARY:WHOLE_ARCHIVE,osampc_core>" m)
-# osampc_sim also links osampc_core (PUBLIC): make every occurrence whole-archive.
-set_target_properties(osampc_c PROPERTIES LINK_LIBRARY_OVERRIDE_osampc_core WHOLE_ARCHIVE)
+# The Python extension osampc._osampc_cffi (pip install . / scikit-build-core only):
+# binding/generate_cffi.py makes its C source from the public headers at build time
+# (cffi API mode), so the binding declares nothing the headers do not.
 if(SKBUILD)
-  install(TARGETS osampc_c LIBRARY DESTINATION osampc)
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(OSA_API_INCLUDES core/include sim/include baselines/include binding)
+  set(OSA_API_HEADER ${CMAKE_CURRENT_SOURCE_DIR}/binding/osampc_api.h)
+  file(GLOB OSA_API_HEADERS CONFIGURE_DEPENDS
+    core/include/osampc/*.h sim/include/osampc/*.h baselines/include/osampc/*.h)
+  set(OSA_CFFI_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/_osampc_cffi.c)
+  set(OSA_CFFI_ARGS --cc ${CMAKE_C_COMPILER} --header ${OSA_API_HEADER} --out ${OSA_CFFI_SOURCE})
+  foreach(dir IN LISTS OSA_API_INCLUDES)
+    list(APPEND OSA_CFFI_ARGS -I ${CMAKE_CURRENT_SOURCE_DIR}/${dir})
+  endforeach()
+  if(OSA_SINGLE)
+    list(APPEND OSA_CFFI_ARGS -D OSA_SINGLE)
+  endif()
+  add_custom_command(OUTPUT ${OSA_CFFI_SOURCE}
+    COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/binding/generate_cffi.py ${OSA_CFFI_ARGS}
+    DEPENDS binding/generate_cffi.py ${OSA_API_HEADER} ${OSA_API_HEADERS}
+    COMMENT "Generating the cffi binding from the headers")
+  Python_add_library(_osampc_cffi MODULE ${OSA_CFFI_SOURCE})
+  target_include_directories(_osampc_cffi PRIVATE binding)
+  # cffi's generated code does not pass -Wall -Wextra -Werror cleanly; the core does.
+  target_compile_options(_osampc_cffi PRIVATE -Wno-error -Wno-unused-parameter)
+  target_link_libraries(_osampc_cffi PRIVATE osampc_sim osampc_baselines osampc_core m)
+  # cffi compiles against the stable ABI (it defines Py_LIMITED_API): one module for
+  # every CPython >= 3.11, named as such.
+  if(NOT WIN32)
+    set_target_properties(_osampc_cffi PROPERTIES SUFFIX ".abi3.so")
+  endif()
+  install(TARGETS _osampc_cffi LIBRARY DESTINATION osampc)
 endif()
 
 if(OSA_BUILD_TESTS AND NOT SKBUILD)

@@ -13,7 +13,7 @@ JOBS   ?= $(shell nproc 2>/dev/null || echo 4)
 
 # Everything that goes into the installed package.
 PACKAGE_SOURCES := pyproject.toml CMakeLists.txt \
-	$(shell find src core sim baselines -type f \( -name '*.py' -o -name '*.c' -o -name '*.h' \
+	$(shell find src core sim baselines binding -type f \( -name '*.py' -o -name '*.c' -o -name '*.h' \
 	        -o -name 'CMakeLists.txt' \) 2>/dev/null)
 
 # Flags of the embeddable float build (issue 2): C99, strict, no silent promotion to double.
@@ -42,7 +42,8 @@ $(PY):
 # --no-build-isolation: the build backend is installed once in .venv, so a rebuild needs
 # no network and reuses build-py/ (incremental CMake).
 $(STAMP): $(PACKAGE_SOURCES) | $(PY)
-	$(PY) -m pip install --quiet --disable-pip-version-check "scikit-build-core==1.1.2"
+	$(PY) -m pip install --quiet --disable-pip-version-check "scikit-build-core==1.1.2" \
+	      "cffi==2.1.1" "pycparser==3.12"
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-build-isolation ".[test]"
 	@touch $@
 

@@ -33,7 +33,8 @@ def c_figures(n_calls: int) -> dict[str, float]:
 
 
 def numpy_ns_per_tick(n_calls: int) -> float:
-    gains, state = ReferenceGains(u_max=(15.0, 3.0, 3.0, 0.15)), ReferenceState()
+    # the paper's box with U1_max = 15 N (scenarios/paper-mission-feasible.toml)
+    gains, state = ReferenceGains(u_max=(15.0, *ReferenceGains().u_max[1:])), ReferenceState()
     rng = np.random.default_rng(0)
     inputs = rng.normal(scale=0.05, size=(256, 12))
     zeros3 = np.zeros(3)

@@ -1,6 +1,6 @@
 /* Timing of osa_box_qp4_solve (not a test). Build and run:
  *
- *   cc -std=c99 -O2 -I core/include bench/bench_qp.c core/src/box_qp4.c -lm -o bench_qp && ./bench_qp
+ *   cc -std=c99 -O2 -I core/include bench/bench_qp.c core/src/*.c -lm -o bench_qp && ./bench_qp
  *   (add -DOSA_SINGLE for the float build)
  *
  * Problem families, P random problems each (seeded LCG), each problem solved
@@ -12,7 +12,10 @@
  * With arguments, ./bench_qp FILE...: each FILE holds problems written by
  * bench/bench_qp.py (int32 count, then per problem H (16), g, lo, hi (4 each)
  * as little-endian doubles, n = 4); one line per file:
- *   FILE mean_ns worst_ns sets_mean sets_max enumerated_% ref_mean_ns ref_worst_ns */
+ *   FILE mean_ns worst_ns sets_mean sets_max enumerated_% ref_mean_ns ref_worst_ns
+ *
+ * The vehicle, the U box and the mixer are the core's defaults (osa_params_default,
+ * osa_mixer_init). */
 #define _POSIX_C_SOURCE 199309L
 #include <stdint.h>
 #include <stdio.h>
@@ -21,6 +24,7 @@
 #include <math.h>
 
 #include "osampc/box_qp4.h"
+#include "osampc/osa.h"
 
 #define P 4000
 #define REPS 200
@@ -33,6 +37,8 @@ typedef struct {
 static prob probs[P];
 static int nprob = P;
 static volatile double sink;
+static osa_params defaults; /* osa_params_default, set in main */
+static osa_mixer mixer;     /* osa_mixer_init of the default vehicle */
 
 static uint64_t lcg = 2024u;
 static double urand(void) {
@@ -50,7 +56,8 @@ static double now_ns(void) {
 
 /* U-space H_U from OSA weights (SPEC §2a/2e); coupled = dense weights. */
 static void weights(double HU[4][4], int coupled) {
-    const double M = 0.65, l = 0.23, Ix = 7.5e-3, Iz = 13.3e-3;
+    const osa_vehicle *v = &defaults.model;
+    const double M = v->mass, l = v->arm_length, Ix = v->inertia[0], Iz = v->inertia[2];
     double G[4] = {1.0 / M, l / Ix, l / Ix, 1.0 / Iz}, D[4], C[4][4], Mx[4][4];
     int i, j, k;
     for (i = 0; i < 4; i++) {
@@ -68,7 +75,7 @@ static void weights(double HU[4][4], int coupled) {
 }
 
 static void make_box(prob *p, int coupled) {
-    const double Umin[4] = {0, -3, -3, -0.15}, Umax[4] = {12, 3, 3, 0.15};
+    const osa_real *Umin = defaults.U_min, *Umax = defaults.U_max;
     double HU[4][4], Ud[4] = {uni(0, 20), uni(-5, 5), uni(-5, 5), uni(-0.3, 0.3)};
     int i, j;
     weights(HU, coupled);
@@ -85,8 +92,7 @@ static void make_box(prob *p, int coupled) {
 }
 
 static void make_rotor(prob *p) {
-    const double al = 3.13e-5, be = 7.5e-7;
-    const double A[4][4] = {{al, al, al, al}, {0, -al, 0, al}, {-al, 0, al, 0}, {-be, be, -be, be}};
+    const osa_real (*A)[4] = mixer.A;
     double HU[4][4], Ud[4] = {uni(0, 20), uni(-4, 4), uni(-4, 4), uni(-0.3, 0.3)}, gU[4];
     double wmin = uni(0, 100), wmax = uni(300, 400);
     int i, j, k, m;
@@ -208,6 +214,8 @@ static int load(const char *path) {
 int main(int argc, char **argv) {
     result box_diag, box_dense, rotor, ref;
     int p, pass;
+    osa_params_default(&defaults);
+    osa_mixer_init(&mixer, &defaults.model);
     if (argc > 1) {
         int a;
         for (a = 1; a < argc; a++) {

@@ -12,20 +12,19 @@ The same problems go through:
   C          bench/bench_qp.c compiled here with cc -O2 (per problem, repeated);
   daqp       daqp.solve per problem from Python;
   quadprog   quadprog.solve_qp per problem from Python;
-  batch      osa_box_qp4_solve_batch of libosampc_c.so via ctypes, one call for
-             all problems of a set (ns per problem).
+  batch      osa_box_qp4_solve_batch through the package's cffi binding, one call
+             for all problems of a set (ns per problem).
 Every figure is also printed as a ratio to the reference, a plain 4x4 Cholesky
 solve of H x = -g in C, timed in the same run on the same problems.
 
-Run: python bench/bench_qp.py [--lib path/to/libosampc_c.so] [--count 2000]
-(without --lib: osampc._native.LIBRARY_PATH if the package imports, else the
-batch figures are skipped).
+Run: .venv/bin/python bench/bench_qp.py [--count 2000]
+The vehicle, the U box and the mixer are the C core's defaults, read through the
+binding (osa_params_default, osa_mixer_init).
 """
 
 from __future__ import annotations
 
 import argparse
-import ctypes
 import pathlib
 import subprocess
 import tempfile
@@ -35,10 +34,16 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
-ALPHA, BETA, MASS, ARM, IX, IY, IZ, GRAV = 3.13e-5, 7.5e-7, 0.65, 0.23, 7.5e-3, 7.5e-3, 13.3e-3, 9.81
-MIXER = np.array([[ALPHA, ALPHA, ALPHA, ALPHA], [0, -ALPHA, 0, ALPHA], [-ALPHA, 0, ALPHA, 0],
-                  [-BETA, BETA, -BETA, BETA]])
-U_MIN, U_MAX = np.array([0.0, -3.0, -3.0, -0.15]), np.array([12.0, 3.0, 3.0, 0.15])
+from osampc import _native as nat  # noqa: E402
+
+_DEFAULTS = nat.params_default()
+_V = _DEFAULTS.model
+MASS, ARM, GRAV = _V.mass, _V.arm_length, _V.gravity
+IX, IY, IZ = _V.inertia
+_MX = nat.new("osa_mixer")
+nat.lib.osa_mixer_init(_MX, nat.ffi.addressof(_DEFAULTS, "model"))
+MIXER = nat.as_numpy(_MX.A)          # U = A w
+U_MIN, U_MAX = nat.as_numpy(_DEFAULTS.U_min), nat.as_numpy(_DEFAULTS.U_max)
 OMEGA_MAX = 346.0
 
 
@@ -142,9 +147,9 @@ def flight_sets(rng, K, aggressive=0.25, coupling=0.2):
 
 def build_c_bench(tmp: pathlib.Path) -> pathlib.Path:
     exe = tmp / "bench_qp"
+    core = sorted(str(p) for p in (ROOT / "core" / "src").glob("*.c"))
     subprocess.run(["cc", "-std=c99", "-O2", "-I", str(ROOT / "core" / "include"),
-                    str(ROOT / "bench" / "bench_qp.c"), str(ROOT / "core" / "src" / "box_qp4.c"),
-                    "-lm", "-o", str(exe)], check=True)
+                    str(ROOT / "bench" / "bench_qp.c"), *core, "-lm", "-o", str(exe)], check=True)
     return exe
 
 
@@ -210,45 +215,25 @@ def time_quadprog(H, g, lo, hi):
     return t, np.clip(c + s * x, lo, hi), failed
 
 
-def load_batch(lib_path):
-    dll = ctypes.CDLL(str(lib_path))
-    fn = dll.osa_box_qp4_solve_batch
-    dp = np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS")
-    ip = np.ctypeslib.ndpointer(np.int32, flags="C_CONTIGUOUS")
-    fn.argtypes = [ctypes.c_size_t, ctypes.c_int, dp, dp, dp, dp, dp, ip, ip]
-    fn.restype = ctypes.c_int
-    return fn
-
-
-def time_batch(fn, H, g, lo, hi, reps=20):
+def time_batch(H, g, lo, hi, reps=20):
     K, n = g.shape
     H, g, lo, hi = (np.ascontiguousarray(a, dtype=np.float64) for a in (H, g, lo, hi))
     x = np.empty((K, n))
     st = np.empty(K, np.int32)
     it = np.empty(K, np.int32)
+    ptr = [nat.double_ptr(a) for a in (H, g, lo, hi, x)]
+    ptr += [nat.ffi.from_buffer("int[]", a) for a in (st, it)]
     best = np.inf
     for _ in range(reps):
         t0 = time.perf_counter()
-        bad = fn(K, n, H, g, lo, hi, x, st, it)
+        bad = nat.lib.osa_box_qp4_solve_batch(K, n, *ptr)
         best = min(best, time.perf_counter() - t0)
     assert bad == 0, f"batch: {bad} problems not OK"
     return best / K * 1e9, x, it
 
 
-def find_library(arg):
-    if arg:
-        return pathlib.Path(arg)
-    try:
-        from osampc import _native  # noqa: PLC0415
-        return pathlib.Path(_native.LIBRARY_PATH)
-    except Exception as exc:  # package missing or library not built
-        print(f"(no --lib and osampc._native not importable: {exc}; batch figures skipped)")
-        return None
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--lib", help="libosampc_c.so with osa_box_qp4_solve_batch")
     ap.add_argument("--count", type=int, default=2000, help="problems per family (<= 4000)")
     ap.add_argument("--seed", type=int, default=7)
     args = ap.parse_args()
@@ -256,8 +241,6 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     fam = {"random": random_sets(rng, K)}
     fam["flight"], agg = flight_sets(rng, K)
-    lib_path = find_library(args.lib)
-    batch = load_batch(lib_path) if lib_path else None
     try:
         import daqp  # noqa: F401
         import quadprog  # noqa: F401
@@ -292,16 +275,9 @@ def main() -> None:
         c = cres[str(path)]
         ref = c["ref"]
         line = (f"{set_name:7s} {name:13s} ")
-        xb = None
-        if batch is not None:
-            tb, xb, it = time_batch(batch, H, g, lo, hi)
-        else:
-            tb = float("nan")
-        if xb is not None:
-            active = np.mean(np.any((xb <= lo) | (xb >= hi), axis=1))
-            line += f"{active:7.1%} | "
-        else:
-            line += f"{'?':>7s} | "
+        tb, xb, it = time_batch(H, g, lo, hi)
+        active = np.mean(np.any((xb <= lo) | (xb >= hi), axis=1))
+        line += f"{active:7.1%} | "
         line += (f"{c['mean']:6.1f}ns {c['mean'] / ref:5.2f}x {c['worst']:6.1f}ns {c['worst'] / ref:5.1f}x"
                  f" {c['sets']:5.2f} {c['sets_max']:3d} {c['enum']:4.1f}% | ")
         line += f"{tb:5.1f}ns {tb / ref:5.2f}x | "
@@ -309,11 +285,10 @@ def main() -> None:
             td, xd = time_daqp(H, g, lo, hi)
             tq, xq, qfail = time_quadprog(H, g, lo, hi)
             line += f"{td:6.0f}ns {td / ref:6.0f}x | {tq:6.0f}ns {tq / ref:6.0f}x | "
-            if xb is not None:
-                rngw = hi - lo
-                dd = np.max(np.abs(xb - xd) / rngw)
-                dq = np.max(np.abs(xb - xq) / rngw)
-                line += f"daqp {dd:.0e} quadprog {dq:.0e}" + (f" (quadprog gave up {qfail})" if qfail else "")
+            rngw = hi - lo
+            dd = np.max(np.abs(xb - xd) / rngw)
+            dq = np.max(np.abs(xb - xq) / rngw)
+            line += f"daqp {dd:.0e} quadprog {dq:.0e}" + (f" (quadprog gave up {qfail})" if qfail else "")
         print(line)
     print("\nactive: fraction of problems with a bound active at the solution; sets: mean work "
           "(info.iterations), enum: share decided by the exhaustive enumeration; C worst: slowest "

@@ -13,11 +13,13 @@ import time
 
 import numpy as np
 
+from osampc import _native as nat
 from osampc.scenario import load_scenario
 from osampc.simulate import Simulator
 
-M, G, L_ARM = 0.65, 9.81, 0.23
-INERTIA = np.array([7.5e-3, 7.5e-3, 13.3e-3])
+_V = nat.params_default().model   # the OS4 model of the C core (osa_vehicle_default)
+M, G, L_ARM = _V.mass, _V.gravity, _V.arm_length
+INERTIA = nat.as_numpy(_V.inertia)
 
 
 def paper_plant_derivative(s: np.ndarray, U: np.ndarray) -> np.ndarray:

@@ -74,19 +74,19 @@ static inline int bl_check_limits(osa_real max_tilt, const osa_real zeta[4], con
     return 0;
 }
 
-/* The paper's box, OS4 model, reference filters (SPEC §2d/§3, as osa_params_default). */
-static inline void bl_common_defaults(osa_vehicle *model, osa_real zeta[4], osa_real omega[4],
-                                      osa_real U_min[4], osa_real U_max[4]) {
-    const osa_real lo[4] = { OSA_R(0.0), OSA_R(-3.0), OSA_R(-3.0), OSA_R(-0.15) };
-    const osa_real hi[4] = { OSA_R(12.0), OSA_R(3.0), OSA_R(3.0), OSA_R(0.15) };
-    const osa_real om[4] = { OSA_R(2.0), OSA_R(2.0), OSA_R(0.5), OSA_R(2.0) };
+/* What every baseline shares with OSA's defaults: fills *osa with osa_params_default
+ * (the baselines take their horizons, tilt limit and clamps from it) and copies its
+ * OS4 model, reference filters and paper box. */
+static inline void bl_common_defaults(osa_params *osa, osa_vehicle *model, osa_real zeta[4],
+                                      osa_real omega[4], osa_real U_min[4], osa_real U_max[4]) {
     int k;
-    osa_vehicle_default(model);
+    osa_params_default(osa);
+    *model = osa->model;
     for (k = 0; k < 4; k++) {
-        zeta[k] = OSA_R(1.0);
-        omega[k] = om[k];
-        U_min[k] = lo[k];
-        U_max[k] = hi[k];
+        zeta[k] = osa->ref_zeta[k];
+        omega[k] = osa->ref_omega[k];
+        U_min[k] = osa->U_min[k];
+        U_max[k] = osa->U_max[k];
     }
 }
 
@@ -165,17 +165,6 @@ static inline void bl_write_output(const osa_real U[4], const osa_real Uf[4], co
         out->ref_vel[k] = rv[k];
         out->ref_acc[k] = ra[k];
     }
-}
-
-/* PD / PID gains placing the poles of s^2 + kd s + kp (PD) or
- * s^3 + kd s^2 + kp s + ki (PID) at -(1 +- j)/h (omega_n = sqrt 2 / h,
- * zeta = 1/sqrt 2) and, for the PID, -c omega_n. This is the procedure of
- * src/osampc/baselines/tuning.py, repeated here for the C defaults. */
-static inline void bl_place(osa_real h, osa_real c, osa_real *kp, osa_real *kd, osa_real *ki) {
-    const osa_real w = osa_sqrt(OSA_R(2.0)) / h, z = OSA_R(1.0) / osa_sqrt(OSA_R(2.0));
-    *kd = (OSA_R(2.0) * z + c) * w;
-    *kp = (OSA_R(1.0) + OSA_R(2.0) * z * c) * w * w;
-    *ki = c * w * w * w;
 }
 
 #endif

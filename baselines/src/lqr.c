@@ -2,31 +2,22 @@
 #include <string.h>
 #include "osampc/lqr.h"
 #include "common.h"
+#include "lqr_gains.h"
 
-/* baselines/gains/lqr.toml [gains] K (tests/python/test_lqr_c.py checks the two agree). */
-static const osa_real LQR_K_DEFAULT[OSA_LQR_NU][OSA_LQR_NX] = {
-    { OSA_R(0.0), OSA_R(0.0), OSA_R(16.05257571), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0),
-      OSA_R(0.0), OSA_R(4.568188746), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(28.20430603) },
-    { OSA_R(0.0), OSA_R(-1.329610424), OSA_R(0.0), OSA_R(7.891304348), OSA_R(0.0), OSA_R(0.0),
-      OSA_R(0.0), OSA_R(-1.462571467), OSA_R(0.0), OSA_R(0.7173913043), OSA_R(0.0), OSA_R(0.0),
-      OSA_R(0.0) },
-    { OSA_R(1.329610424), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(7.891304348), OSA_R(0.0),
-      OSA_R(1.462571467), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.7173913043), OSA_R(0.0),
-      OSA_R(0.0) },
-    { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(2.66), OSA_R(0.0),
-      OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.266), OSA_R(0.0) },
-};
+/* baselines/gains/lqr.toml [gains] K, generated into lqr_gains.h by lqr.py --write. */
+static const osa_real LQR_K_DEFAULT[OSA_LQR_NU][OSA_LQR_NX] = BL_LQR_K;
 
 void osa_lqr_params_default(osa_lqr_params *p) {
     int i, j;
+    osa_params osa;
     memset(p, 0, sizeof *p);
-    bl_common_defaults(&p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
+    bl_common_defaults(&osa, &p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
     for (i = 0; i < OSA_LQR_NU; i++)
         for (j = 0; j < OSA_LQR_NX; j++) p->K[i][j] = LQR_K_DEFAULT[i][j];
     p->U_hover[0] = p->model.mass * p->model.gravity;
     for (i = 1; i < 4; i++) p->U_hover[i] = OSA_R(0.0);
     p->anti_windup = 1;
-    p->i_limit = OSA_R(1e3);
+    p->i_limit = osa.integral_limit;
 }
 
 int osa_lqr_params_check(const osa_lqr_params *p) {

@@ -2,25 +2,28 @@
 #include <string.h>
 #include "osampc/pid.h"
 #include "common.h"
+#include "tuned_gains.h"
 
-/* Integrator pole as a fraction of omega_n (altitude and attitude PIDs); the
- * position loop is a PD (pos_ki = 0), like OSA's position law. */
-#define PID_INTEGRATOR_FRACTION OSA_R(0.25)
-
+/* The gains are those of src/osampc/baselines/tuning.py (OSA's bandwidths), generated
+ * into tuned_gains.h; the rest is OSA's defaults. */
 void osa_pid_params_default(osa_pid_params *p) {
+    const osa_real pos_kp[2] = BL_PID_POSITION_KP, pos_kd[2] = BL_PID_POSITION_KD,
+                   pos_ki[2] = BL_PID_POSITION_KI;
+    const osa_real att_kp[3] = BL_PID_ATTITUDE_KP, att_kd[3] = BL_PID_ATTITUDE_KD,
+                   att_ki[3] = BL_PID_ATTITUDE_KI;
     int k;
-    osa_real kp, kd, ki;
+    osa_params osa;
     memset(p, 0, sizeof *p);
-    bl_common_defaults(&p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
-    bl_place(OSA_R(1.0), OSA_R(0.0), &kp, &kd, &ki);            /* position, h = 1 s */
-    for (k = 0; k < 2; k++) { p->pos_kp[k] = kp; p->pos_kd[k] = kd; p->pos_ki[k] = OSA_R(0.0); }
-    bl_place(OSA_R(0.5), PID_INTEGRATOR_FRACTION, &p->alt_kp, &p->alt_kd, &p->alt_ki); /* h = 0.5 s */
-    bl_place(OSA_R(0.1), PID_INTEGRATOR_FRACTION, &kp, &kd, &ki);                      /* h = 0.1 s */
-    for (k = 0; k < 3; k++) { p->att_kp[k] = kp; p->att_kd[k] = kd; p->att_ki[k] = ki; }
-    p->pos_i_limit = OSA_R(1.0);
-    p->alt_i_limit = p->model.gravity / p->alt_ki;  /* the integral can supply up to 1 g */
-    p->att_i_limit = p->model.arm_length * p->U_max[1] / p->model.inertia[0] / p->att_ki[0]; /* full torque */
-    p->max_tilt = OSA_R(0.5);
+    bl_common_defaults(&osa, &p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
+    for (k = 0; k < 2; k++) { p->pos_kp[k] = pos_kp[k]; p->pos_kd[k] = pos_kd[k]; p->pos_ki[k] = pos_ki[k]; }
+    p->alt_kp = BL_PID_ALTITUDE_KP;
+    p->alt_kd = BL_PID_ALTITUDE_KD;
+    p->alt_ki = BL_PID_ALTITUDE_KI;
+    for (k = 0; k < 3; k++) { p->att_kp[k] = att_kp[k]; p->att_kd[k] = att_kd[k]; p->att_ki[k] = att_ki[k]; }
+    p->pos_i_limit = BL_PID_POSITION_I_LIMIT;
+    p->alt_i_limit = BL_PID_ALTITUDE_I_LIMIT;
+    p->att_i_limit = BL_PID_ATTITUDE_I_LIMIT;
+    p->max_tilt = osa.max_tilt;
 }
 
 int osa_pid_params_check(const osa_pid_params *p) {

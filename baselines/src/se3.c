@@ -2,20 +2,25 @@
 #include <string.h>
 #include "osampc/se3.h"
 #include "common.h"
+#include "tuned_gains.h"
 
 void osa_se3_params_default(osa_se3_params *p) {
+    /* The published law's gains of src/osampc/baselines/tuning.py ([se3], k_i = 0). */
+    const osa_real kx[3] = BL_SE3_SE3_KX, kv[3] = BL_SE3_SE3_KV, ki[3] = BL_SE3_SE3_KI;
+    const osa_real kR[3] = BL_SE3_SE3_KR, kW[3] = BL_SE3_SE3_KW;
     int k;
-    osa_real ki;
+    osa_params osa;
     memset(p, 0, sizeof *p);
-    bl_common_defaults(&p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
-    for (k = 0; k < 2; k++) bl_place(OSA_R(1.0), OSA_R(0.0), &p->kx[k], &p->kv[k], &ki); /* h = 1 s */
-    bl_place(OSA_R(0.5), OSA_R(0.0), &p->kx[2], &p->kv[2], &ki);                         /* h = 0.5 s */
+    bl_common_defaults(&osa, &p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
     for (k = 0; k < 3; k++) {
-        bl_place(OSA_R(0.1), OSA_R(0.0), &p->kR[k], &p->kW[k], &ki);                     /* h = 0.1 s */
-        p->ki[k] = OSA_R(0.0);
+        p->kx[k] = kx[k];
+        p->kv[k] = kv[k];
+        p->ki[k] = ki[k];
+        p->kR[k] = kR[k];
+        p->kW[k] = kW[k];
     }
-    p->i_limit = OSA_R(1.0);
-    p->max_tilt = OSA_R(0.5);
+    p->i_limit = BL_SE3_SE3_I_LIMIT;
+    p->max_tilt = osa.max_tilt;
 }
 
 int osa_se3_params_check(const osa_se3_params *p) {

@@ -131,10 +131,8 @@ static int symmetric_psd_diag(const osa_real *m, int n, int pd)
     return 1;
 }
 
-/* Field groups, in order: 1 model, 2 h, 3 Qbar, 4 R, 5 integral_limit,
- * 6 h_pos/Q_pos/R_pos, 7 max_tilt, 8 reference filters, 9 U bounds,
- * 10 rotor limits, 11 constraints mode. */
-int osa_params_check(const osa_params *p)
+/* The field groups are checked in the order of osa_params_fault (osa.h). */
+osa_params_fault osa_params_check(const osa_params *p)
 {
     const osa_vehicle *v = &p->model;
     osa_real L[4][4];
@@ -145,26 +143,26 @@ int osa_params_check(const osa_params *p)
           all_finite(v->inertia, 3) && all_finite(&v->thrust_factor, 1) &&
           all_finite(&v->drag_factor, 1) && all_finite(&v->rotor_inertia, 1) &&
           all_finite(&v->arm_length, 1) && all_finite(&v->gravity, 1)))
-        return 1;
+        return OSA_PARAMS_BAD_MODEL;
     for (i = 0; i < 4; i++)
-        if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return 2;
-    if (!symmetric_psd_diag((const osa_real *)(const void *)p->Qbar, 5, 0)) return 3;
-    if (!symmetric_psd_diag((const osa_real *)(const void *)p->R, 4, 1) || !cholesky(4, p->R, L)) return 4;
-    if (!(p->integral_limit > 0) || !osa_isfinite(p->integral_limit)) return 5;
+        if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return OSA_PARAMS_BAD_HORIZON;
+    if (!symmetric_psd_diag((const osa_real *)(const void *)p->Qbar, 5, 0)) return OSA_PARAMS_BAD_QBAR;
+    if (!symmetric_psd_diag((const osa_real *)(const void *)p->R, 4, 1) || !cholesky(4, p->R, L)) return OSA_PARAMS_BAD_R;
+    if (!(p->integral_limit > 0) || !osa_isfinite(p->integral_limit)) return OSA_PARAMS_BAD_INTEGRAL_LIMIT;
     if (!(p->h_pos > 0) || !osa_isfinite(p->h_pos) || !symmetric_psd_diag((const osa_real *)(const void *)p->Q_pos, 2, 0) ||
         !symmetric_psd_diag((const osa_real *)(const void *)p->R_pos, 2, 1) ||
         !(p->R_pos[0][0] * p->R_pos[1][1] > p->R_pos[0][1] * p->R_pos[1][0]))
-        return 6;
-    if (!(p->max_tilt > 0 && p->max_tilt < OSA_PI / 2)) return 7;
+        return OSA_PARAMS_BAD_POSITION;
+    if (!(p->max_tilt > 0 && p->max_tilt < OSA_PI / 2)) return OSA_PARAMS_BAD_MAX_TILT;
     for (i = 0; i < 4; i++)
         if (!(p->ref_zeta[i] > 0) || !osa_isfinite(p->ref_zeta[i]) || !osa_isfinite(p->ref_omega[i]))
-            return 8;
+            return OSA_PARAMS_BAD_REF_FILTER;
     for (i = 0; i < 4; i++)
         if (!all_finite(&p->U_min[i], 1) || !all_finite(&p->U_max[i], 1) || !(p->U_min[i] <= p->U_max[i]))
-            return 9;
-    if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max)) return 10;
-    if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR) return 11;
-    return 0;
+            return OSA_PARAMS_BAD_U_BOX;
+    if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max)) return OSA_PARAMS_BAD_ROTOR_LIMITS;
+    if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR) return OSA_PARAMS_BAD_CONSTRAINTS;
+    return OSA_PARAMS_OK;
 }
 
 /* The set the command lives in. Box mode: [U_min, U_max]. Rotor mode: the

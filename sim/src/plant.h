@@ -7,8 +7,7 @@
 #include <stdint.h>
 #include "osampc/sim.h"
 
-/* --- rng.c: xoshiro256** per vehicle, seeded through splitmix64 --- */
-void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index);
+/* --- rng.c: xoshiro256** per vehicle, seeded through splitmix64 (osa_sim_rng_seed: sim.h) --- */
 uint64_t osa_sim_rng_next(uint64_t st[4]);
 /* Uniform in (0, 1], 53 bits. */
 double osa_sim_rng_uniform(uint64_t st[4]);
@@ -31,8 +30,6 @@ osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind);
 void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]);
 /* Weight carried at time t [N]: payload (WEIGHT) or payload * g (MASS), 0 after release. */
 double osa_sim_payload_weight(const osa_sim_vehicle *v, double t);
-/* Rotation body->world of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi), row-major. */
-void osa_sim_euler_to_R(double phi, double theta, double psi, double R[3][3]);
 
 /* --- plant "paper", SPEC §1a (plant_paper.c) --- */
 /* Free-flight derivative (no ground), U applied directly. Fills dx[OSA_SIM_NSTATE];

@@ -28,10 +28,6 @@ static void rotation_of(double cf, double sf, double ct, double st, double cp, d
     R[2][0] = -st;     R[2][1] = ct * sf;                R[2][2] = ct * cf;
 }
 
-void osa_sim_euler_to_R(double phi, double theta, double psi, double R[3][3]) {
-    rotation_of(cos(phi), sin(phi), cos(theta), sin(theta), cos(psi), sin(psi), R);
-}
-
 /* Rotor speeds of the held command: inverse mixer, w^2 < 0 -> 0 (§1a has no limits). */
 static void paper_rotors(const osa_sim_vehicle *v, const double U[4], double om[4]) {
     double w[4];

@@ -298,7 +298,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
                     row[OSA_L_U1_FREE + k] = (double)out.U_free[k];
                 }
                 row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
-                row[OSA_L_EZ0] = (double)out.e_z0;
+                row[OSA_L_E_Z0] = (double)out.e_z0;
                 row[OSA_L_STATUS] = (double)status;
                 row[OSA_L_ROTOR_EXCESS] = osa_sim_rotor_excess(v, U);
             }

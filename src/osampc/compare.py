@@ -13,7 +13,7 @@ position error above DIVERGED_M) is recorded as such and the rest goes on.
 Every run is a run of the C simulator with its controller interface
 (simulate.simulate(sc, controller=...), docs/controller-interface.md): OSA and
 the C baselines (pid, se3, lqr) in the C loop, the Python controller (NMPC)
-through the ctypes callback (_CallbackAdapter), with this interface (duck-typed):
+through the cffi callback (_CallbackAdapter), with this interface (duck-typed):
 
     reset(sc: Scenario) -> None
     update(t, meas, setpoint, dt) -> (U[4], ref[6], extra)
@@ -605,7 +605,7 @@ def render_doc(rows: list[dict], results: Path) -> str:
         "command needs some rotor speed outside [ω_min, ω_max] of the true vehicle (the paper "
         "plant applies it anyway, a real one could not); compute = wall time of the controller "
         "call per tick, measured in the run (C controllers: in the C loop; the Python "
-        "NMPC: through the ctypes callback, so ~20 µs of it is the call itself; the "
+        "NMPC: through the cffi callback, so ~20 µs of it is the call itself; the "
         "maxima include scheduler hiccups of a shared 2-core machine).",
         "",
         "## Where OSA wins and where it loses",

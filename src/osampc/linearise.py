@@ -4,7 +4,7 @@ The closed loop (plant "paper" + a controller, as osampc.simulate runs it) is a 
 state at one controller tick to the state at the next. linearise() settles the loop onto its
 hover equilibrium, then takes central differences of that one-tick map: before each perturbed
 tick the WHOLE simulation is restored from a snapshot (plant state, held command, noise and wind
-streams, clock, and the controller struct byte for byte with ctypes.memmove), so nothing but the
+streams, clock, and the controller struct byte for byte with ffi.memmove), so nothing but the
 perturbed entry differs between the two ticks of a difference.
 
 The state is the plant's x y z vx vy vz phi theta psi and the three Euler rates (sim.h; not the
@@ -21,7 +21,6 @@ design as dt -> 0.
 
 from __future__ import annotations
 
-import ctypes as C
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -31,10 +30,12 @@ from . import _native as nat
 from .scenario import Scenario, parse_scenario
 from .simulate import Controller, OsaControl, Simulator
 
-# Plant state slots (sim.h, paper plant) and their names (as the log columns).
-PLANT_STATES = (("x", 0), ("y", 1), ("z", 2), ("vx", 3), ("vy", 4), ("vz", 5),
-                ("phi", 6), ("theta", 7), ("psi", 8),
-                ("phi_dot", 10), ("theta_dot", 11), ("psi_dot", 12))
+# Plant state slots (sim.h's OSA_S_*, paper plant) and their names (as the log columns).
+_L = nat.lib
+PLANT_STATES = (("x", _L.OSA_S_X), ("y", _L.OSA_S_Y), ("z", _L.OSA_S_Z),
+                ("vx", _L.OSA_S_VX), ("vy", _L.OSA_S_VY), ("vz", _L.OSA_S_VZ),
+                ("phi", _L.OSA_S_A0), ("theta", _L.OSA_S_A1), ("psi", _L.OSA_S_A2),
+                ("phi_dot", _L.OSA_S_R0), ("theta_dot", _L.OSA_S_R1), ("psi_dot", _L.OSA_S_R2))
 
 
 @dataclass(frozen=True)
@@ -67,27 +68,28 @@ class Linearisation:
 
 
 def _controller_struct(sim: Simulator):
-    """The ctypes struct of vehicle 0's controller."""
+    """Pointer to vehicle 0's controller struct."""
     ctl = sim.controller
     if isinstance(ctl, OsaControl):
-        return sim.controllers[0]
+        return sim.controllers + 0
     arr = getattr(ctl, "controllers", None)
     if arr is None:
-        raise TypeError(f"{ctl}: only OSA and the C baselines keep their state in a ctypes "
+        raise TypeError(f"{ctl}: only OSA and the C baselines keep their state in a C "
                         "struct that can be linearised")
-    return arr[0]
+    return arr + 0
 
 
 def integrator_entries(ctrl) -> list[tuple[str, str, int | None]]:
     """(state name, struct field, index or None) of a controller's integrator states."""
-    if isinstance(ctrl, nat.OsaController):
+    kind = nat.ffi.typeof(ctrl).item.cname
+    if kind == "osa_controller":
         return [("e_z0", "e_z0", None)] if ctrl.p.integral else []
-    if isinstance(ctrl, nat.OsaPidController):
+    if kind == "osa_pid_controller":
         out = [("i_z", "i_z", None)] + [(f"i_att[{k}]", "i_att", k) for k in range(3)]
         return out + [(f"i_pos[{k}]", "i_pos", k) for k in range(2) if ctrl.p.pos_ki[k] > 0]
-    if isinstance(ctrl, nat.OsaSe3Controller):
+    if kind == "osa_se3_controller":
         return [(f"i_pos[{k}]", "i_pos", k) for k in range(3) if ctrl.p.ki[k] > 0]
-    raise TypeError(f"no integrator states known for {type(ctrl).__name__}")
+    raise TypeError(f"no integrator states known for {kind}")
 
 
 def _get(ctrl, field: str, k: int | None) -> float:
@@ -114,9 +116,9 @@ def linearise(sc: Scenario, controller: Controller | None = None, settle_ticks: 
     if settle_ticks > 0:
         sim.run(int(settle_ticks), log=False)
     ctrl = _controller_struct(sim)
-    size = C.sizeof(ctrl)
-    ctrl0 = C.create_string_buffer(size)
-    C.memmove(ctrl0, C.addressof(ctrl), size)
+    size = nat.ffi.sizeof(nat.ffi.typeof(ctrl).item)
+    ctrl0 = nat.ffi.new("char[]", size)
+    nat.ffi.memmove(ctrl0, ctrl, size)
     arrays = (sim.state, sim.u_hold, sim.rng, sim.wind_state, sim.wind_rng)
     saved = [a.copy() for a in arrays]
     t0, tick0 = sim.sim.t, sim.sim.tick
@@ -126,7 +128,7 @@ def linearise(sc: Scenario, controller: Controller | None = None, settle_ticks: 
     n = len(names)
 
     def restore():
-        C.memmove(C.addressof(ctrl), ctrl0, size)
+        nat.ffi.memmove(ctrl, ctrl0, size)
         for a, s in zip(arrays, saved):
             a[:] = s
         sim.sim.t, sim.sim.tick = t0, tick0

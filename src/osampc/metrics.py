@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 
+from . import _native as nat
+
 AXES = ("x", "y", "z", "phi", "theta", "psi")
 
 
@@ -151,8 +153,9 @@ def summarize(cols: dict[str, np.ndarray], sc, feasibility: dict | None = None) 
     out["fraction_at_bound"] = {f"U{i + 1}": fraction_at_bound(cols[f"U{i + 1}"], U_min[i], U_max[i])
                                 for i in range(4)}
     status = cols["status"].astype(np.int64)
-    # osa.h status bits SAT_U1..U4 = bits 2..5: U held by a constraint (box or rotor).
-    out["fraction_constrained"] = {f"U{i + 1}": float(np.mean(status & (1 << (2 + i)) != 0))
+    # osa.h status bits SAT_U1..U4 (consecutive): U held by a constraint (box or rotor).
+    sat = [nat.STATUS_BITS[f"SAT_U{i + 1}"] for i in range(4)]
+    out["fraction_constrained"] = {f"U{i + 1}": float(np.mean(status & sat[i] != 0))
                                    for i in range(4)}
     # Against the true vehicle, from the simulator's rotor_excess column, so that
     # every controller is counted alike.

@@ -3,7 +3,9 @@
 It exists to check the C core on shared vectors (tests/python/test_osa_reference.py)
 and as the reference the controller benchmark is measured against. It covers the
 box-constrained cascade with diagonal weights (law 2a or 2b, anti-windup by
-conditional integration), written from the equations, not from osa.c.
+conditional integration), written from the equations, not from osa.c. Only its
+default numbers (the paper's gains and bounds, the OS4 model) are the C core's,
+read from osa_params_default: the law is checked, not the numbers.
 """
 
 from __future__ import annotations
@@ -12,29 +14,35 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import _native as nat
+
+_C = nat.params_default()   # law 2b: q_z sits on e_z0, Qbar[0][0]
+_L = nat.lib
+
 
 @dataclass
 class ReferenceGains:
     """The paper's gains and bounds (SPEC §3) and the OS4 model (SPEC §1)."""
 
-    mass: float = 0.65
-    inertia: tuple[float, float, float] = (7.5e-3, 7.5e-3, 13.3e-3)
-    thrust_factor: float = 3.13e-5
-    drag_factor: float = 7.5e-7
-    rotor_inertia: float = 6e-5
-    arm_length: float = 0.23
-    gravity: float = 9.81
-    h: tuple[float, float, float, float] = (0.5, 0.1, 0.1, 0.1)  # z, phi, theta, psi
-    q: tuple[float, float, float, float] = (1e2, 1e2, 1e2, 1e2)
-    r: tuple[float, float, float, float] = (1e-2, 1e-2, 1e-2, 1e-2)
-    integral: bool = True
-    anti_windup: bool = True
-    h_pos: float = 1.0
-    q_pos: float = 1e2
-    r_pos: float = 1e-2
-    max_tilt: float = np.deg2rad(35.0)
-    u_min: tuple[float, float, float, float] = (0.0, -3.0, -3.0, -0.15)
-    u_max: tuple[float, float, float, float] = (12.0, 3.0, 3.0, 0.15)
+    mass: float = _C.model.mass
+    inertia: tuple[float, float, float] = tuple(_C.model.inertia)
+    thrust_factor: float = _C.model.thrust_factor
+    drag_factor: float = _C.model.drag_factor
+    rotor_inertia: float = _C.model.rotor_inertia
+    arm_length: float = _C.model.arm_length
+    gravity: float = _C.model.gravity
+    h: tuple[float, float, float, float] = tuple(_C.h)  # z, phi, theta, psi
+    q: tuple[float, float, float, float] = tuple(
+        _C.Qbar[k][k] for k in (_L.OSA_EBAR_ZI, _L.OSA_EBAR_PHI, _L.OSA_EBAR_THETA, _L.OSA_EBAR_PSI))
+    r: tuple[float, float, float, float] = tuple(_C.R[k][k] for k in range(4))
+    integral: bool = bool(_C.integral)
+    anti_windup: bool = bool(_C.anti_windup)
+    h_pos: float = _C.h_pos
+    q_pos: float = _C.Q_pos[0][0]
+    r_pos: float = _C.R_pos[0][0]
+    max_tilt: float = _C.max_tilt
+    u_min: tuple[float, float, float, float] = tuple(_C.U_min)
+    u_max: tuple[float, float, float, float] = tuple(_C.U_max)
 
 
 @dataclass

@@ -24,29 +24,29 @@ class ParamsError(ValueError):
     """osa_params_check rejected the controller parameters."""
 
 
-# Field groups of osa_params_check, by its 1-based return value. osa.c is the
-# authority on the order; this is how the binding names them.
-PARAM_GROUPS = {
-    1: "controller model ([model] / [vehicle]: mass, inertia, thrust/drag factors, arm, gravity)",
-    2: "horizons h (controller.altitude.h, controller.attitude.h)",
-    3: "Qbar (controller.altitude.q, controller.attitude.Q)",
-    4: "R (controller.altitude.r, controller.attitude.R)",
-    5: "controller.altitude.integral_limit",
-    6: "position loop (controller.position.h, .Q, .R)",
-    7: "controller.position.max_tilt",
-    8: "reference filters (controller.reference)",
-    9: "bounds (controller.U_min, controller.U_max)",
-    10: "rotor limits (controller.omega_min, controller.omega_max)",
-    11: "controller.constraints",
+# Where each field group of osa_params_check (the osa_params_fault enum of osa.h)
+# comes from in a scenario file; tests/python/test_binding.py checks every fault has one.
+SCENARIO_FIELDS = {
+    "OSA_PARAMS_BAD_MODEL": "[model] / [vehicle]: mass, inertia, thrust/drag factors, arm, gravity",
+    "OSA_PARAMS_BAD_HORIZON": "controller.altitude.h, controller.attitude.h",
+    "OSA_PARAMS_BAD_QBAR": "controller.altitude.q, controller.attitude.Q",
+    "OSA_PARAMS_BAD_R": "controller.altitude.r, controller.attitude.R",
+    "OSA_PARAMS_BAD_INTEGRAL_LIMIT": "controller.altitude.integral_limit",
+    "OSA_PARAMS_BAD_POSITION": "controller.position.h, .Q, .R",
+    "OSA_PARAMS_BAD_MAX_TILT": "controller.position.max_tilt",
+    "OSA_PARAMS_BAD_REF_FILTER": "controller.reference",
+    "OSA_PARAMS_BAD_U_BOX": "controller.U_min, controller.U_max",
+    "OSA_PARAMS_BAD_ROTOR_LIMITS": "controller.omega_min, controller.omega_max",
+    "OSA_PARAMS_BAD_CONSTRAINTS": "controller.constraints",
 }
 
 
-def osa_params(sc: Scenario) -> nat.OsaParams:
+def osa_params(sc: Scenario):
     """The controller's parameters, starting from osa_params_default."""
     p = nat.params_default()
     m = p.model
     m.mass = sc.model_value("mass")
-    m.inertia[:] = list(sc.model_value("inertia"))
+    m.inertia = list(sc.model_value("inertia"))
     m.thrust_factor = sc.model_value("thrust_factor")
     m.drag_factor = sc.model_value("drag_factor")
     m.rotor_inertia = sc.model_value("rotor_inertia")
@@ -55,7 +55,7 @@ def osa_params(sc: Scenario) -> nat.OsaParams:
 
     ctl = sc.controller
     att, alt, pos, ref = ctl.attitude, ctl.altitude, ctl.position, ctl.reference
-    p.h[:] = [alt.h, att.h, att.h, att.h]
+    p.h = [alt.h, att.h, att.h, att.h]
     for i in range(5):
         for j in range(5):
             p.Qbar[i][j] = 0.0
@@ -81,29 +81,28 @@ def osa_params(sc: Scenario) -> nat.OsaParams:
     p.max_tilt = pos.max_tilt
 
     # Filter order in osa_params: x, y, z, psi.
-    p.ref_zeta[:] = [ref.zeta_xy, ref.zeta_xy, ref.zeta_z, ref.zeta_yaw]
-    p.ref_omega[:] = [ref.omega_xy, ref.omega_xy, ref.omega_z, ref.omega_yaw]
+    p.ref_zeta = [ref.zeta_xy, ref.zeta_xy, ref.zeta_z, ref.zeta_yaw]
+    p.ref_omega = [ref.omega_xy, ref.omega_xy, ref.omega_z, ref.omega_yaw]
 
-    p.constraints = nat.CONSTRAINTS_ROTOR if ctl.constraints == "rotor" else nat.CONSTRAINTS_BOX
-    p.U_min[:] = list(ctl.U_min)
-    p.U_max[:] = list(ctl.U_max)
+    p.constraints = getattr(nat.lib, f"OSA_CONSTRAINTS_{ctl.constraints.upper()}")
+    p.U_min = list(ctl.U_min)
+    p.U_max = list(ctl.U_max)
     p.omega_min = sc.vehicle.omega_min if ctl.omega_min is None else ctl.omega_min
     p.omega_max = sc.vehicle.omega_max if ctl.omega_max is None else ctl.omega_max
 
-    bad = nat.params_check(p)
-    if bad:
-        group = PARAM_GROUPS.get(bad, f"field group {bad}")
-        raise ParamsError(f"the C core rejects the controller parameters: {group} "
-                          f"(osa_params_check returned {bad})")
+    fault = nat.params_check(p)
+    if fault is not None:
+        raise ParamsError(f"the C core rejects the controller parameters: "
+                          f"{SCENARIO_FIELDS.get(fault, fault)} (osa_params_check returned {fault})")
     return p
 
 
-def osa_sim_vehicle(sc: Scenario) -> nat.OsaSimVehicle:
+def osa_sim_vehicle(sc: Scenario):
     """The true plant (SPEC §1), the payload and the wind scale of one vehicle."""
     v = sc.vehicle
-    sv = nat.OsaSimVehicle()
+    sv = nat.new("osa_sim_vehicle")
     sv.mass = v.mass
-    sv.inertia[:] = list(v.inertia)
+    sv.inertia = list(v.inertia)
     sv.thrust_factor = v.thrust_factor
     sv.drag_factor = v.drag_factor
     sv.rotor_inertia = v.rotor_inertia
@@ -116,14 +115,14 @@ def osa_sim_vehicle(sc: Scenario) -> nat.OsaSimVehicle:
     sv.omega_max = v.omega_max
     pl = sc.payload
     if pl.kind == "mass":
-        sv.payload_kind = nat.PAYLOAD_MASS
+        sv.payload_kind = nat.lib.OSA_PAYLOAD_MASS
         sv.payload = float(pl.mass_kg)
     else:
-        sv.payload_kind = nat.PAYLOAD_WEIGHT
+        sv.payload_kind = nat.lib.OSA_PAYLOAD_WEIGHT
         sv.payload = float(pl.weight_N or 0.0)
     sv.payload_release_time = math.inf if pl.release_time is None else pl.release_time
     sv.wind_scale = sc.wind.scale
-    sv.initial_pos[:] = list(v.initial_position)
+    sv.initial_pos = list(v.initial_position)
     sv.initial_yaw = v.initial_yaw
     return sv
 
@@ -131,34 +130,33 @@ def osa_sim_vehicle(sc: Scenario) -> nat.OsaSimVehicle:
 @dataclass
 class SimConfig:
     """osa_sim_config plus the arrays its pointers refer to (kept alive here)."""
-    cfg: nat.OsaSimConfig
+    cfg: object                # osa_sim_config *
     setpoint_time: np.ndarray
     setpoint_value: np.ndarray
 
 
 def osa_sim_config(sc: Scenario) -> SimConfig:
     s = sc.simulation
-    cfg = nat.OsaSimConfig()
-    cfg.plant = nat.PLANT_PAPER if s.plant == "paper" else nat.PLANT_RIGID
+    cfg = nat.new("osa_sim_config")
+    cfg.plant = nat.lib.OSA_PLANT_PAPER if s.plant == "paper" else nat.lib.OSA_PLANT_RIGID
     cfg.ground = int(s.ground)
     cfg.dt_plant = s.plant_dt
     cfg.plant_steps_per_tick = s.plant_steps_per_tick
     w = sc.wind
-    cfg.wind = {"none": nat.WIND_NONE, "paper": nat.WIND_PAPER, "gust": nat.WIND_GUST,
-                "turbulence": nat.WIND_TURBULENCE}[w.model]
+    cfg.wind = getattr(nat.lib, f"OSA_WIND_{w.model.upper()}")
     wp = cfg.wind_params
     if w.model == "gust":
-        wp.gust_amplitude[:] = list(w.gust_amplitude)
+        wp.gust_amplitude = list(w.gust_amplitude)
         wp.gust_start = w.gust_start
         wp.gust_duration = w.gust_duration
     elif w.model == "turbulence":
         wp.turb_tau = w.turbulence_tau
-        wp.turb_sigma[:] = list(w.turbulence_sigma)
-    cfg.noise_sigma[:] = sc.noise.sigmas()
+        wp.turb_sigma = list(w.turbulence_sigma)
+    cfg.noise_sigma = sc.noise.sigmas()
     times = np.ascontiguousarray([sp.t for sp in sc.setpoints], dtype=np.float64)
     values = np.ascontiguousarray([[sp.x, sp.y, sp.z, sp.yaw] for sp in sc.setpoints],
                                   dtype=np.float64)
     cfg.n_setpoints = len(times)
-    cfg.setpoint_time = times.ctypes.data_as(nat.C.POINTER(nat.C.c_double))
-    cfg.setpoint_value = values.ctypes.data_as(nat.C.POINTER(nat.C.c_double))
+    cfg.setpoint_time = nat.double_ptr(times)
+    cfg.setpoint_value = nat.double_ptr(values)
     return SimConfig(cfg, times, values)

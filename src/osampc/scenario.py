@@ -6,7 +6,10 @@ turns pydantic's errors into a ScenarioError whose lines name the field by
 its dotted path (e.g. ``controller.altitude.h``) and the allowed range.
 
 Defaults are the paper's (SPEC §1 vehicle, SPEC §3 gains and bounds), so a
-scenario only has to state what it changes.
+scenario only has to state what it changes. They are read at import time from
+the C core's osa_params_default / osa_vehicle_default (through the binding),
+the one place they are written; the schema adds only what the core has no
+field for (simulation, wind, noise, payload, the plant's extra parameters).
 """
 
 from __future__ import annotations
@@ -18,9 +21,15 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-G_DEFAULT = 9.81
-# 3 N per rotor at alpha = 3.13e-5 N s^2 (SPEC §2e): sqrt(3 / 3.13e-5) = 309.6 rad/s.
-OMEGA_MAX_PAPER = math.sqrt(3.0 / 3.13e-5)
+from . import _native as nat
+
+# The C defaults: the paper's gains and bounds with the OS4 model (osa_params_default).
+_C = nat.params_default()
+_VEHICLE = _C.model
+
+
+def _diag(matrix, first: int, n: int) -> tuple[float, ...]:
+    return tuple(float(matrix[first + k][first + k]) for k in range(n))
 
 Real = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
@@ -86,18 +95,19 @@ class VehicleModel(_Table):
 
 class Vehicle(_Table):
     """The true plant (SPEC §1 table; Bouabdallah's OS4)."""
-    mass: Annotated[float, Field(gt=0, le=1e4)] = 0.65
-    inertia: tuple[Positive, Positive, Positive] = (7.5e-3, 7.5e-3, 13.3e-3)
-    thrust_factor: Positive = 3.13e-5
-    drag_factor: Positive = 7.5e-7
-    rotor_inertia: NonNegative = 6e-5
-    arm_length: Positive = 0.23
-    gravity: Positive = G_DEFAULT
+    mass: Annotated[float, Field(gt=0, le=1e4)] = _VEHICLE.mass
+    inertia: tuple[Positive, Positive, Positive] = tuple(_VEHICLE.inertia)
+    thrust_factor: Positive = _VEHICLE.thrust_factor
+    drag_factor: Positive = _VEHICLE.drag_factor
+    rotor_inertia: NonNegative = _VEHICLE.rotor_inertia
+    arm_length: Positive = _VEHICLE.arm_length
+    gravity: Positive = _VEHICLE.gravity
     wind_arm: NonNegative = 0.01       # epsilon: rho_F = (0, 0, -wind_arm)
     payload_arm: NonNegative = 0.0     # varepsilon: rho = (0, 0, -payload_arm)
     motor_tau: Annotated[float, Field(ge=0, le=10)] = 0.0   # rigid plant motor lag [s]
-    omega_min: NonNegative = 0.0
-    omega_max: Annotated[float, Field(gt=0, le=1e5)] = OMEGA_MAX_PAPER
+    # The paper's 3 N per rotor: omega_max = sqrt(3 N / alpha) (osa_params_default).
+    omega_min: NonNegative = _C.omega_min
+    omega_max: Annotated[float, Field(gt=0, le=1e5)] = _C.omega_max
     initial_position: tuple[Coordinate, Coordinate, Coordinate] = (0.0, 0.0, 0.0)
     initial_yaw: Annotated[float, Field(ge=-math.pi, le=math.pi)] = 0.0
 
@@ -202,40 +212,42 @@ class Noise(_Table):
 
 class Attitude(_Table):
     """Attitude OSA, SPEC §2a; paper: h = 0.1, Q = 1e2 I, R = 1e-2 I."""
-    h: Annotated[float, Field(gt=0, le=10)] = 0.1
-    Q: tuple[NonNegative, NonNegative, NonNegative] = (1e2, 1e2, 1e2)
-    R: tuple[Positive, Positive, Positive] = (1e-2, 1e-2, 1e-2)
+    h: Annotated[float, Field(gt=0, le=10)] = _C.h[nat.lib.OSA_PHI]
+    Q: tuple[NonNegative, NonNegative, NonNegative] = _diag(_C.Qbar, nat.lib.OSA_EBAR_PHI, 3)
+    R: tuple[Positive, Positive, Positive] = _diag(_C.R, nat.lib.OSA_PHI, 3)
 
 
 class Altitude(_Table):
     """Altitude OSA, SPEC §2a (integral = false) or §2b (integral = true)."""
-    h: Annotated[float, Field(gt=0, le=10)] = 0.5
-    q: NonNegative = 1e2
-    r: Positive = 1e-2
-    integral: bool = True
-    anti_windup: bool = True
-    integral_limit: Annotated[float, Field(gt=0, le=1e9)] = 1e3  # |e_z0| clamp [m s]
+    h: Annotated[float, Field(gt=0, le=10)] = _C.h[nat.lib.OSA_Z]
+    # The C default is law 2b: q_z on the integral e_z0.
+    q: NonNegative = _C.Qbar[nat.lib.OSA_EBAR_ZI][nat.lib.OSA_EBAR_ZI]
+    r: Positive = _C.R[nat.lib.OSA_Z][nat.lib.OSA_Z]
+    integral: bool = bool(_C.integral)
+    anti_windup: bool = bool(_C.anti_windup)
+    integral_limit: Annotated[float, Field(gt=0, le=1e9)] = _C.integral_limit  # |e_z0| [m s]
 
 
 class Position(_Table):
     """Position OSA, SPEC §2c; paper: h = 1, Q_p = 1e2 I, R_p = 1e-2 I."""
-    h: Annotated[float, Field(gt=0, le=10)] = 1.0
-    Q: tuple[NonNegative, NonNegative] = (1e2, 1e2)
-    R: tuple[Positive, Positive] = (1e-2, 1e-2)
-    # The paper gives none; 0.5 rad (~29 deg) keeps arcsin defined and the thrust useful.
-    max_tilt: Annotated[float, Field(gt=0, lt=math.pi / 2)] = 0.5
+    h: Annotated[float, Field(gt=0, le=10)] = _C.h_pos
+    Q: tuple[NonNegative, NonNegative] = _diag(_C.Q_pos, 0, 2)
+    R: tuple[Positive, Positive] = _diag(_C.R_pos, 0, 2)
+    # The paper gives none; the core's 35 deg keeps arcsin defined and the thrust useful.
+    max_tilt: Annotated[float, Field(gt=0, lt=math.pi / 2)] = _C.max_tilt
 
 
 class Reference(_Table):
     """Second-order reference filters, SPEC §2d. omega <= 0 is not allowed here
     (the C core would pass the step through; use a large omega for that)."""
-    zeta_xy: Positive = 1.0
-    omega_xy: Annotated[float, Field(gt=0, le=1e3)] = 2.0   # paper omega_p
-    zeta_z: Positive = 1.0
-    omega_z: Annotated[float, Field(gt=0, le=1e3)] = 0.5    # paper omega_z
-    # The paper has no yaw filter; ours: critically damped, 2 rad/s like the position.
-    zeta_yaw: Positive = 1.0
-    omega_yaw: Annotated[float, Field(gt=0, le=1e3)] = 2.0
+    # Filter order in osa_params: x, y, z, psi.
+    zeta_xy: Positive = _C.ref_zeta[0]
+    omega_xy: Annotated[float, Field(gt=0, le=1e3)] = _C.ref_omega[0]   # paper omega_p
+    zeta_z: Positive = _C.ref_zeta[2]
+    omega_z: Annotated[float, Field(gt=0, le=1e3)] = _C.ref_omega[2]    # paper omega_z
+    # The paper has no yaw filter; ours: critically damped, as fast as the position.
+    zeta_yaw: Positive = _C.ref_zeta[3]
+    omega_yaw: Annotated[float, Field(gt=0, le=1e3)] = _C.ref_omega[3]
 
 
 Bound = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
@@ -244,10 +256,11 @@ Bound = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
 class Controller(_Table):
     # "box": U_min <= U <= U_max (the paper, eq. 22); "rotor": the exact QP over
     # w = omega^2 in [omega_min^2, omega_max^2] (SPEC §2e), then the U box as a last clamp.
-    constraints: Literal["box", "rotor"] = "box"
+    constraints: Literal["box", "rotor"] = (
+        "rotor" if _C.constraints == nat.lib.OSA_CONSTRAINTS_ROTOR else "box")
     # Paper bounds, SPEC §2e.
-    U_min: tuple[Bound, Bound, Bound, Bound] = (0.0, -3.0, -3.0, -0.15)
-    U_max: tuple[Bound, Bound, Bound, Bound] = (12.0, 3.0, 3.0, 0.15)
+    U_min: tuple[Bound, Bound, Bound, Bound] = tuple(_C.U_min)
+    U_max: tuple[Bound, Bound, Bound, Bound] = tuple(_C.U_max)
     # Rotor limits the controller assumes; default = [vehicle] omega_min/max.
     omega_min: NonNegative | None = None
     omega_max: Annotated[float, Field(gt=0, le=1e5)] | None = None

@@ -2,15 +2,15 @@
 controller ticks, numpy arrays out.
 
 One log row per controller tick and vehicle, OSA_L_NCOLS columns (names in
-_native.LOG_COLUMNS): the true state at the tick, before that tick's command
-acts, plus references, command, rotor speeds, payload, wind. The CSV writer
+_native.LOG_COLUMNS, from sim.h's OSA_L_* enum): the true state at the tick,
+before that tick's command acts, plus references, command, rotor speeds,
+payload, wind. The CSV writer
 appends each chunk to the file and flushes it as it goes, so a long run that
 is killed keeps every tick simulated so far.
 """
 
 from __future__ import annotations
 
-import ctypes as C
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -69,18 +69,18 @@ class OsaControl(Controller):
 
     def install(self, sim: "Simulator") -> None:
         if self.via_fn:
-            sim.set_c_controller(nat.OSA_SIM_CONTROL_OSA, C.addressof(sim.controllers))
+            sim.set_c_controller(nat.lib.osa_sim_control_osa, sim.controllers)
 
 
 class PythonController(Controller):
-    """A controller written in Python, run through a ctypes callback (slow path:
+    """A controller written in Python, called back from the C loop through cffi (slow path:
     some microseconds per call instead of tens of nanoseconds).
 
     Subclass and implement
       reset(sim)                       once at install (vehicle i starts at rest at
                                        sim.vehicles[i].initial_pos, yaw initial_yaw);
-      update(vehicle, m, sp, dt, out)  each tick: m (OsaMeasurement), sp (OsaSetpoint)
-                                       are read-only views, out (OsaOutput, zeroed) is
+      update(vehicle, m, sp, dt, out)  each tick: m (osa_measurement *), sp (osa_setpoint *)
+                                       are read-only views, out (osa_output *, zeroed) is
                                        written in place: out.U[0..3] at least; return
                                        status bits (int).
     An exception inside update stops nothing in C (the tick gets U = 0 and status
@@ -116,29 +116,29 @@ class Simulator:
         self.seed = sc.simulation.seed if seed is None else int(seed)
         self.params = osa_params(sc)
         one = osa_sim_vehicle(sc)
-        self.vehicles = (nat.OsaSimVehicle * self.n)(*([one] * self.n))
-        self.controllers = (nat.OsaController * self.n)()
+        self.vehicles = nat.new("osa_sim_vehicle", self.n)
+        self.controllers = nat.new("osa_controller", self.n)
         for i in range(self.n):
-            nat.lib.osa_init(C.byref(self.controllers[i]), C.byref(self.params))
+            self.vehicles[i] = one[0]
+            nat.lib.osa_init(self.controllers + i, self.params)
         self.config = osa_sim_config(sc)  # keeps the setpoint arrays alive
         self.state = np.zeros(nat.SIM_NSTATE * self.n, dtype=np.float64)
         self.u_hold = np.zeros(4 * self.n, dtype=np.float64)
         self.rng = np.zeros(4 * self.n, dtype=np.uint64)
         self.wind_state = np.zeros(3 * self.n, dtype=np.float64)
         self.wind_rng = np.zeros(4 * self.n, dtype=np.uint64)
-        self.sim = nat.OsaSim()
+        self.sim = nat.new("osa_sim")
         self._keepalive: list = []
         self._callback_error: BaseException | None = None
         rc = nat.lib.osa_sim_init(
-            C.byref(self.sim), C.byref(self.config.cfg), self.n, self.vehicles,
-            self.controllers, _dptr(self.state), _dptr(self.u_hold),
-            self.rng.ctypes.data_as(C.POINTER(C.c_uint64)), C.c_uint64(self.seed))
+            self.sim, self.config.cfg, self.n, self.vehicles, self.controllers,
+            nat.double_ptr(self.state), nat.double_ptr(self.u_hold), nat.uint64_ptr(self.rng),
+            self.seed)
         if rc != 0:
             raise SimulationError(f"osa_sim_init rejected the scenario (code {rc}): "
                                   "check the [vehicle], [simulation], [wind] and [[setpoints]] tables")
         rc = nat.lib.osa_sim_set_wind_buffers(
-            C.byref(self.sim), _dptr(self.wind_state),
-            self.wind_rng.ctypes.data_as(C.POINTER(C.c_uint64)))
+            self.sim, nat.double_ptr(self.wind_state), nat.uint64_ptr(self.wind_rng))
         if rc != 0:  # pragma: no cover - only NULL pointers fail
             raise SimulationError(f"osa_sim_set_wind_buffers failed (code {rc})")
         self.controller = controller if controller is not None else OsaControl()
@@ -151,24 +151,25 @@ class Simulator:
         self._keepalive.append(obj)
         return obj
 
-    def set_c_controller(self, fn_address: int, ctx_address: int | None) -> None:
-        """A C osa_sim_control_fn (its address) with its ctx (an address): runs in the C loop."""
-        nat.lib.osa_sim_set_controller(C.byref(self.sim), C.c_void_p(fn_address),
-                                       C.c_void_p(ctx_address))
+    def set_c_controller(self, fn, ctx) -> None:
+        """A C osa_sim_control_fn (e.g. lib.osa_pid_sim_control) with its ctx (a cdata
+        pointer, e.g. the controller array): runs in the C loop."""
+        nat.lib.osa_sim_set_controller(self.sim, fn, nat.ffi.NULL if ctx is None else ctx)
 
     def set_python_controller(self, update: Callable) -> None:
-        """update(vehicle, m, sp, dt, out) -> status, called through a ctypes callback."""
-        def trampoline(_ctx, vehicle, m, sp, dt, out):
-            try:
-                return int(update(int(vehicle), m[0], sp[0], float(dt), out[0])) & 0xFFFFFFFF
-            except BaseException as exc:  # noqa: BLE001 - re-raised by run()
-                if self._callback_error is None:
-                    self._callback_error = exc
-                for k in range(4):
-                    out[0].U[k] = 0.0
-                return nat.STATUS_BITS["NUMERIC"]
-        cb = self.keep(nat.CONTROL_FN(trampoline))
-        self.set_c_controller(C.cast(cb, C.c_void_p).value, None)
+        """update(vehicle, m, sp, dt, out) -> status, called back from the C loop through
+        the extern "Python" function osa_python_control; ctx is a handle to this Simulator."""
+        self._python_update = update
+        self.set_c_controller(nat.lib.osa_python_control, self.keep(nat.ffi.new_handle(self)))
+
+    def _python_control(self, vehicle, m, sp, dt, out) -> int:
+        try:
+            return int(self._python_update(int(vehicle), m, sp, float(dt), out)) & 0xFFFFFFFF
+        except BaseException as exc:  # noqa: BLE001 - re-raised by run()
+            if self._callback_error is None:
+                self._callback_error = exc
+            out.U = [0.0] * 4
+            return nat.STATUS_BITS["NUMERIC"]
 
     @property
     def t(self) -> float:
@@ -182,11 +183,10 @@ class Simulator:
         buf = np.empty((n_ticks, self.n, nat.LOG_NCOLS), dtype=np.float64) if log else None
         if control_ns is not None:
             assert control_ns.size == n_ticks * self.n
-            rc = nat.lib.osa_sim_run_timed(C.byref(self.sim), int(n_ticks),
-                                           _dptr(buf) if log else None, _dptr(control_ns))
+            rc = nat.lib.osa_sim_run_timed(self.sim, int(n_ticks), _log_ptr(buf),
+                                           nat.double_ptr(control_ns))
         else:
-            rc = nat.lib.osa_sim_run(C.byref(self.sim), int(n_ticks),
-                                     _dptr(buf) if log else None)
+            rc = nat.lib.osa_sim_run(self.sim, int(n_ticks), _log_ptr(buf))
         if self._callback_error is not None:
             exc, self._callback_error = self._callback_error, None
             raise SimulationError(f"the Python controller raised: {exc!r}") from exc
@@ -195,9 +195,14 @@ class Simulator:
         return buf
 
 
-def _dptr(a: np.ndarray):
-    assert a.flags.c_contiguous and a.dtype == np.float64
-    return a.ctypes.data_as(C.POINTER(C.c_double))
+def _log_ptr(buf: np.ndarray | None):
+    return nat.ffi.NULL if buf is None else nat.double_ptr(buf)
+
+
+@nat.ffi.def_extern()
+def osa_python_control(ctx, vehicle, m, sp, dt, out):
+    """The osa_sim_control_fn of every Python controller: ctx is its Simulator's handle."""
+    return nat.ffi.from_handle(ctx)._python_control(vehicle, m, sp, dt, out)
 
 
 @dataclass

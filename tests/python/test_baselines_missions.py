@@ -3,7 +3,6 @@ mission; NaN in never gives NaN out; the controller interface keeps OSA's
 log bit for bit and a Python callback gives the same trajectory as the same
 law in C."""
 
-import ctypes as C
 import math
 from pathlib import Path
 
@@ -67,24 +66,24 @@ def test_nonfinite_input_never_gives_nan(make):
     ctl = make()
     from osampc.simulate import Simulator
     sim = Simulator(hover(), 1, controller=ctl)
-    c = ctl.controllers[0]
+    c = ctl.controllers + 0
     update = getattr(nat.lib, f"osa_{ctl.kind}_update")
     rng = np.random.default_rng(1)
-    out = nat.OsaOutput()
+    out = nat.new("osa_output")
     bad = [math.nan, math.inf, -math.inf, 1e300, -1e300, 0.0]
     for trial in range(3000):
         vals = rng.normal(0, 3, 13)
         for k in rng.choice(13, size=rng.integers(0, 4), replace=False):
             vals[k] = bad[rng.integers(len(bad))]
-        m = nat.OsaMeasurement((nat.real * 3)(*vals[0:3]), (nat.real * 3)(*vals[3:6]),
-                               (nat.real * 3)(*vals[6:9]), (nat.real * 3)(*vals[9:12]))
-        sp = nat.OsaSetpoint((nat.real * 3)(*rng.normal(0, 3, 3)), nat.real(vals[12]))
+        m = nat.ffi.new("osa_measurement *", [vals[0:3].tolist(), vals[3:6].tolist(),
+                                              vals[6:9].tolist(), vals[9:12].tolist()])
+        sp = nat.ffi.new("osa_setpoint *", [rng.normal(0, 3, 3).tolist(), vals[12]])
         dt = [0.01, math.nan, 0.0, -1.0][trial % 4] if trial % 7 == 0 else 0.01
-        update(C.byref(c), C.byref(m), C.byref(sp), nat.real(dt), C.byref(out))
-        U = np.array(out.U[:])
+        update(c, m, sp, dt, out)
+        U = np.array(list(out.U))
         assert np.isfinite(U).all(), (trial, vals, U)
-        assert (U >= np.array(sim.params.U_min[:]) - 1e-9).all()
-        assert (U <= np.array(sim.params.U_max[:]) + 1e-9).all()
+        assert (U >= np.array(list(sim.params.U_min)) - 1e-9).all()
+        assert (U <= np.array(list(sim.params.U_max)) + 1e-9).all()
 
 
 def test_osa_through_the_function_pointer_is_bit_identical():
@@ -137,7 +136,7 @@ def test_python_callback_matches_the_same_law_in_c():
     class PidPassThrough(PidControl):
         def params(self, sim):
             p = super().params(sim)
-            p.ref_omega[:] = [0.0] * 4  # <= 0: the filters pass the setpoint through
+            p.ref_omega = [0.0] * 4  # <= 0: the filters pass the setpoint through
             return p
 
     c = simulate(sc, controller=PidPassThrough(gains))

@@ -1,7 +1,6 @@
 """Tuning of the C baselines: the gains files equal the procedure, the C
 defaults equal the files, and the placed polynomials have the design poles."""
 
-import ctypes as C
 
 import numpy as np
 import pytest
@@ -37,8 +36,8 @@ def _close(a, b):
 
 def test_c_defaults_equal_the_files():
     pid = T.load_gains("pid.toml", GAINS)
-    p = nat.OsaPidParams()
-    nat.lib.osa_pid_params_default(C.byref(p))
+    p = nat.new("osa_pid_params")
+    nat.lib.osa_pid_params_default(p)
     for k in range(2):
         assert _close(p.pos_kp[k], pid["position"]["kp"][k]) and _close(p.pos_kd[k], pid["position"]["kd"][k])
         assert p.pos_ki[k] == 0.0
@@ -48,15 +47,15 @@ def test_c_defaults_equal_the_files():
         for name in ("kp", "kd", "ki"):
             assert _close(getattr(p, f"att_{name}")[k], pid["attitude"][name][k])
     assert _close(p.att_i_limit, pid["attitude"]["i_limit"])
-    assert nat.lib.osa_pid_params_check(C.byref(p)) == 0
+    assert nat.lib.osa_pid_params_check(p) == 0
 
     se3 = T.load_gains("se3.toml", GAINS)["se3"]
-    q = nat.OsaSe3Params()
-    nat.lib.osa_se3_params_default(C.byref(q))
+    q = nat.new("osa_se3_params")
+    nat.lib.osa_se3_params_default(q)
     for name in ("kx", "kv", "ki", "kR", "kW"):
         for k in range(3):
             assert _close(getattr(q, name)[k], se3[name][k]), name
-    assert nat.lib.osa_se3_params_check(C.byref(q)) == 0
+    assert nat.lib.osa_se3_params_check(q) == 0
 
 
 def test_bandwidths_are_osas():

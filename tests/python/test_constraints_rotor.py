@@ -32,7 +32,7 @@ def _commanded_rotor_speed_squares(result) -> np.ndarray:
 
 
 def _rotor_violations(result) -> int:
-    return int(np.count_nonzero(result.column("status").astype(np.int64) & (1 << 10)))
+    return int(np.count_nonzero(result.column("status").astype(np.int64) & nat.lib.OSA_STATUS_ROTOR_LIMITED))
 
 
 @pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.toml")), ids=lambda p: p.stem)

@@ -8,7 +8,6 @@
 - The C defaults are baselines/gains/lqr.toml; "lqr" of osampc.compare runs the C one.
 """
 
-import ctypes as C
 from pathlib import Path
 
 import numpy as np
@@ -23,8 +22,8 @@ from osampc.simulate import PythonController, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
 BENCH = ROOT / "scenarios" / "bench"
-HELD = 1 << 8
-SAT_U1 = 1 << 2
+HELD = nat.lib.OSA_STATUS_INTEGRAL_HELD
+SAT_U1 = nat.lib.OSA_STATUS_SAT_U1
 
 
 def _both(sc):
@@ -61,14 +60,20 @@ def test_anti_windup_path_agrees():
 
 
 def test_c_defaults_equal_the_gains_file():
-    p = nat.OsaLqrParams()
-    nat.lib.osa_lqr_params_default(C.byref(p))
-    K = np.array([p.K[i][:] for i in range(4)])
+    p = nat.new("osa_lqr_params")
+    nat.lib.osa_lqr_params_default(p)
+    K = np.array([list(p.K[i]) for i in range(4)])
     np.testing.assert_allclose(K, lqr.load_gains()["K"], rtol=1e-6, atol=0)
     m = lqr.Nominal()
     assert p.U_hover[0] == pytest.approx(m.mass * m.gravity, rel=1e-6)
     assert p.anti_windup == 1
-    assert nat.lib.osa_lqr_params_check(C.byref(p)) == 0
+    assert nat.lib.osa_lqr_params_check(p) == 0
+
+
+def test_c_header_is_the_gains_file():
+    """baselines/src/lqr_gains.h (osa_lqr_params_default's K) is generated from the file."""
+    assert lqr.C_HEADER.read_text(encoding="utf-8") == lqr.gains_c_header(lqr.load_gains()), (
+        "stale: run `python -m osampc.baselines.lqr --write`")
 
 
 def test_compare_runs_the_c_controller():

@@ -2,7 +2,6 @@
 turbulence with the stationary variance and exp(-|lag|/tau) autocorrelation,
 reproducible per seed, on a stream separate from the measurement noise."""
 
-import ctypes as C
 
 import numpy as np
 import pytest
@@ -32,13 +31,13 @@ def test_gust_shape_exact():
     for k, name in enumerate(("Fx", "Fy", "Fz")):
         assert np.abs(r.column(name) - A[k] * shape).max() < 1e-12
     assert r.column("Fx")[np.argmin(np.abs(t - (t0 + D / 2)))] == pytest.approx(A[0])
-    p = nat.OsaSimWindParams()
-    p.gust_amplitude[:] = list(A)
+    p = nat.new("osa_sim_wind_params")
+    p.gust_amplitude = list(A)
     p.gust_start, p.gust_duration = t0, D
-    F = (C.c_double * 3)()
-    nat.lib.osa_sim_wind_gust(C.byref(p), 3.5, F)
+    F = nat.new("double", 3)
+    nat.lib.osa_sim_wind_gust(p, 3.5, F)
     assert list(F) == pytest.approx(list(A * 1.0))
-    nat.lib.osa_sim_wind_gust(C.byref(p), 1.99, F)
+    nat.lib.osa_sim_wind_gust(p, 1.99, F)
     assert list(F) == [0.0, 0.0, 0.0]
 
 
@@ -84,17 +83,16 @@ def test_turbulence_same_seed_identical_and_noise_unchanged():
 
 
 def test_turbulence_process_directly():
-    p = nat.OsaSimWindParams()
+    p = nat.new("osa_sim_wind_params")
     p.turb_tau = 0.5
-    p.turb_sigma[:] = [1.0, 2.0, 0.0]
-    rng = (C.c_uint64 * 4)()
-    nat.lib.osa_sim_rng_seed.argtypes = [C.POINTER(C.c_uint64), C.c_uint64, C.c_uint64]
+    p.turb_sigma = [1.0, 2.0, 0.0]
+    rng = nat.new("uint64_t", 4)
     nat.lib.osa_sim_rng_seed(rng, 3, 0)
-    F = (C.c_double * 3)()
-    nat.lib.osa_sim_turbulence_init(C.byref(p), rng, F)
+    F = nat.new("double", 3)
+    nat.lib.osa_sim_turbulence_init(p, rng, F)
     xs = np.empty((40000, 3))
     for i in range(len(xs)):
-        nat.lib.osa_sim_turbulence_step(C.byref(p), 0.05, rng, F)
+        nat.lib.osa_sim_turbulence_step(p, 0.05, rng, F)
         xs[i] = list(F)
     assert xs[:, 0].std() == pytest.approx(1.0, rel=0.05)
     assert xs[:, 1].std() == pytest.approx(2.0, rel=0.05)

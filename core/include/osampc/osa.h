@@ -107,9 +107,24 @@ typedef struct {
 /* The paper's gains and bounds (SPEC §3), OS4 model, law 2b (integral on),
  * anti-windup on, box constraints at the paper's U_min/U_max. */
 void osa_params_default(osa_params *p);
-/* 0 if usable; otherwise the 1-based index of the first bad field group
- * (see osa.c) so that a binding can name it. */
-int osa_params_check(const osa_params *p);
+/* What osa_params_check found: OSA_PARAMS_OK, or the first field group that is
+ * not usable (the binding reports a bad scenario by this name). */
+typedef enum {
+    OSA_PARAMS_OK = 0,
+    OSA_PARAMS_BAD_MODEL = 1,          /* model: mass, inertia, alpha, beta, J_r, l, g */
+    OSA_PARAMS_BAD_HORIZON = 2,        /* h */
+    OSA_PARAMS_BAD_QBAR = 3,           /* Qbar: symmetric >= 0 */
+    OSA_PARAMS_BAD_R = 4,              /* R: symmetric > 0 */
+    OSA_PARAMS_BAD_INTEGRAL_LIMIT = 5, /* integral_limit */
+    OSA_PARAMS_BAD_POSITION = 6,       /* h_pos, Q_pos, R_pos */
+    OSA_PARAMS_BAD_MAX_TILT = 7,       /* max_tilt */
+    OSA_PARAMS_BAD_REF_FILTER = 8,     /* ref_zeta, ref_omega */
+    OSA_PARAMS_BAD_U_BOX = 9,          /* U_min, U_max */
+    OSA_PARAMS_BAD_ROTOR_LIMITS = 10,  /* omega_min, omega_max */
+    OSA_PARAMS_BAD_CONSTRAINTS = 11    /* constraints */
+} osa_params_fault;
+
+osa_params_fault osa_params_check(const osa_params *p);
 
 void osa_init(osa_controller *c, const osa_params *p);
 /* Integral to zero, reference filters at rest at pos / yaw, hover-level last command. */

@@ -64,7 +64,7 @@ enum {
     OSA_L_PAYLOAD,                            /* weight carried [N] */
     OSA_L_FX, OSA_L_FY, OSA_L_FZ,             /* wind force, world frame [N] */
     OSA_L_U1_FREE, OSA_L_U2_FREE, OSA_L_U3_FREE, OSA_L_U4_FREE, /* unconstrained OSA command */
-    OSA_L_EZ0,                                /* altitude integral [m s] */
+    OSA_L_E_Z0,                               /* altitude integral [m s] */
     OSA_L_STATUS,                             /* controller status bits (osa_update's for OSA) */
     OSA_L_ROTOR_EXCESS,                       /* how far the rotor speeds the command U needs lie
                                                  outside [omega_min, omega_max] of the TRUE vehicle,
@@ -194,6 +194,9 @@ void osa_sim_wind_gust(const osa_sim_wind_params *p, double t, double F[3]);
 /* Turbulence: stationary start F ~ N(0, sigma^2), then one exact step of dt. */
 void osa_sim_turbulence_init(const osa_sim_wind_params *p, uint64_t rng[4], double F[3]);
 void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t rng[4], double F[3]);
+/* Seeds one xoshiro256** noise stream st from (seed, index) through splitmix64
+ * (vehicle i's measurement noise is stream (seed, i)). */
+void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index);
 /* Rotor-limit excess of a command U for vehicle v [rad/s] (the OSA_L_ROTOR_EXCESS column). */
 double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]);
 

@@ -5,7 +5,6 @@ as the readable reference that tests/python/test_lqr_c.py checks this one agains
 
 from __future__ import annotations
 
-from .. import _native as nat
 from ._common import CBaseline
 from .lqr import load_gains
 
@@ -20,24 +19,21 @@ class LqrControl(CBaseline):
 
     name = "lqr"
     kind = "lqr"
-    params_type = nat.OsaLqrParams
-    controller_type = nat.OsaLqrController
-    fn_address = nat.OSA_LQR_SIM_CONTROL
 
     def __init__(self, gains: dict | None = None, name: str | None = None):
         self.gains = gains if gains is not None else load_gains()
         if name:
             self.name = name
 
-    def params(self, sim) -> nat.OsaLqrParams:
+    def params(self, sim):
         p = self.default_params(sim)
         K = self.gains["K"]
         if len(K) != 4 or any(len(row) != 13 for row in K):
             raise ValueError(f"{self.name}: K must be 4 x 13")
         for i in range(4):
-            p.K[i][:] = [float(v) for v in K[i]]
+            p.K[i] = [float(v) for v in K[i]]
         m = sim.params.model
-        p.U_hover[:] = [m.mass * m.gravity, 0.0, 0.0, 0.0]
+        p.U_hover = [m.mass * m.gravity, 0.0, 0.0, 0.0]
         p.anti_windup = int(sim.params.anti_windup)
         p.i_limit = sim.params.integral_limit
         return p

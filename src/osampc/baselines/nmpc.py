@@ -53,6 +53,7 @@ import time
 
 import numpy as np
 
+from .. import _native as nat
 from ..reference_filters import RefFilter, References
 
 # NMPC state index i is lqr.py's state index TO_LQR_ORDER[i]
@@ -72,7 +73,8 @@ OBSERVER_POLE = 4.0  # rad/s, double pole
 # shows as x/y error in the drop scenarios (payload-drop RMSE x 0.14 m at 100, 0.003 m at 30).
 BLOCK_PRIORITY = {"x-theta": 1.0, "y-phi": 1.0, "z": 100.0, "psi": 1.0}
 GROUND_Z = 0.1       # m: below this measured altitude the observer knows of the ground
-STATUS_NOT_CONVERGED = 1 << 1  # logged status bit of a tick whose solve did not converge
+# logged status bit of a tick whose solve did not converge: OSA's NUMERIC bit
+STATUS_NOT_CONVERGED = nat.lib.OSA_STATUS_NUMERIC
 
 
 def _nominal(sc):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from .. import _native as nat
 from . import tuning
 from ._common import CBaseline
 
@@ -16,26 +15,23 @@ class PidControl(CBaseline):
 
     name = "pid"
     kind = "pid"
-    params_type = nat.OsaPidParams
-    controller_type = nat.OsaPidController
-    fn_address = nat.OSA_PID_SIM_CONTROL
 
     def __init__(self, gains: dict | None = None, name: str | None = None):
         self.gains = gains if gains is not None else tuning.pid_gains()
         if name:
             self.name = name
 
-    def params(self, sim) -> nat.OsaPidParams:
+    def params(self, sim):
         p = self.default_params(sim)
         g = self.gains
         pos, alt, att = g["position"], g["altitude"], g["attitude"]
-        p.pos_kp[:] = list(pos["kp"])
-        p.pos_kd[:] = list(pos["kd"])
-        p.pos_ki[:] = list(pos["ki"])
+        p.pos_kp = list(pos["kp"])
+        p.pos_kd = list(pos["kd"])
+        p.pos_ki = list(pos["ki"])
         p.pos_i_limit = pos["i_limit"]
         p.alt_kp, p.alt_kd, p.alt_ki, p.alt_i_limit = alt["kp"], alt["kd"], alt["ki"], alt["i_limit"]
-        p.att_kp[:] = list(att["kp"])
-        p.att_kd[:] = list(att["kd"])
-        p.att_ki[:] = list(att["ki"])
+        p.att_kp = list(att["kp"])
+        p.att_kd = list(att["kd"])
+        p.att_ki = list(att["ki"])
         p.att_i_limit = att["i_limit"]
         return p

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from .. import _native as nat
 from . import tuning
 from ._common import CBaseline
 
@@ -15,9 +14,6 @@ class Se3Control(CBaseline):
     None = tuning.se3_gains() (identical to the file)."""
 
     kind = "se3"
-    params_type = nat.OsaSe3Params
-    controller_type = nat.OsaSe3Controller
-    fn_address = nat.OSA_SE3_SIM_CONTROL
 
     def __init__(self, variant: str = "se3", gains: dict | None = None, name: str | None = None):
         if variant not in ("se3", "se3_integral"):
@@ -26,10 +22,10 @@ class Se3Control(CBaseline):
         self.gains = gains if gains is not None else tuning.se3_gains()
         self.name = name or ("se3" if variant == "se3" else "se3-i")
 
-    def params(self, sim) -> nat.OsaSe3Params:
+    def params(self, sim):
         p = self.default_params(sim)
         g = self.gains[self.variant]
         for name in ("kx", "kv", "ki", "kR", "kW"):
-            getattr(p, name)[:] = list(g[name])
+            setattr(p, name, list(g[name]))
         p.i_limit = g["i_limit"]
         return p
