@@ -32,7 +32,7 @@ LOG_INDEX = {n: k for k, n in enumerate(LOG_COLUMNS)}
 
 
 class OsaTick:
-    """OSA (C core, osa_update through ctypes) for this loop."""
+    """OSA (C core, osa_update through the cffi binding) for this loop."""
 
     def __init__(self, integral: bool, rotor: bool = False):
         self.integral, self.rotor = integral, rotor

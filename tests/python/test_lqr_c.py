@@ -1,7 +1,7 @@
 """The LQR baseline in C (baselines/src/lqr.c, issue 5): it is the law of lqr.py.
 
 - The C controller and the Python reference law (lqr.LqrController through the
-  ctypes callback) give the same trajectory, command, references, integral and
+  cffi callback) give the same trajectory, command, references, integral and
   status bits to 1e-9 on the feasible mission (measurement noise, wind, 6 N payload
   dropped at 20 s), the thrust-saturating and turbulence benchmarks, and on the
   mission with U1_max lowered so that the anti-windup holds the integral.
