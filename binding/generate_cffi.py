@@ -7,7 +7,8 @@ Run by CMake at build time (root CMakeLists.txt):
 
 The cdef is what the C preprocessor makes of the umbrella header, restricted
 to the text of the project's own headers (the C library's headers it pulls in
-are dropped; cffi knows size_t, uint64_t, ...). Preprocessing leaves no
+are dropped; cffi knows size_t, uint64_t, ...), without static inline function
+definitions (cffi takes declarations only). Preprocessing leaves no
 macros, so the project's integer #defines (OSA_STATUS_*, OSA_SIM_E_*, ...)
 are found in the headers and declared as ``#define NAME ...``: cffi then
 takes their values from the compiler. The one declaration not in a header is
@@ -62,6 +63,28 @@ def own_declarations(text: str, roots: list[Path]) -> tuple[str, list[Path]]:
     return "\n".join(keep) + "\n", files
 
 
+_STATIC_INLINE = re.compile(r"\bstatic\s+(?:__)?inline(?:__)?\b")
+
+
+def drop_inline_definitions(decls: str) -> str:
+    """Removes static inline function definitions (helpers with a body, e.g. an angle
+    wrap): cffi's cdef takes declarations only, and Python does not call them."""
+    out, pos = [], 0
+    for m in _STATIC_INLINE.finditer(decls):
+        if m.start() < pos:
+            continue
+        out.append(decls[pos:m.start()])
+        depth, k = 0, decls.index("{", m.end())
+        while True:
+            depth += {"{": 1, "}": -1}.get(decls[k], 0)
+            k += 1
+            if depth == 0:
+                break
+        pos = k
+    out.append(decls[pos:])
+    return "".join(out)
+
+
 def integer_macros(cc: str, header: Path, includes: list[Path], defines: list[str],
                    extra: list[str], files: list[Path]) -> list[str]:
     """Names #defined in files whose value, as the compiler sees it, is an integer expression."""
@@ -89,11 +112,13 @@ def build_ffi(cc: str, header: Path, includes: list[Path], defines: list[str],
               extra: list[str]) -> tuple[cffi.FFI, str]:
     roots = [i.resolve() for i in includes] + [header.resolve().parent]
     decls, files = own_declarations(preprocess(cc, header, includes, defines, extra), roots)
+    decls = drop_inline_definitions(decls)
     macros = integer_macros(cc, header, includes, defines, extra, files)
     cdef = decls + "".join(f"#define {name} ...\n" for name in macros)
-    probe = cffi.FFI()
-    probe.cdef(decls)
-    cdef += python_callback_declaration(probe)
+    if CONTROL_FN_TYPEDEF in decls:  # always, for the project's headers
+        probe = cffi.FFI()
+        probe.cdef(decls)
+        cdef += python_callback_declaration(probe)
     ffi = cffi.FFI()
     ffi.cdef(cdef)
     prelude = "".join(f"#define {d}\n" for d in defines)

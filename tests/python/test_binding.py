@@ -134,6 +134,23 @@ def test_generated_cdef_follows_the_real_type(single):
     assert "sqrt" not in cdef and "OSA_REAL_MAX" not in cdef  # libm and non-integer macros stay out
 
 
+@pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler")
+def test_generator_keeps_declarations_and_drops_inline_bodies(tmp_path):
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "thing.h").write_text(
+        "#include <math.h>\n#define THING_N 3\n#define THING_SCALE 2.5\n"
+        "typedef struct { double v[THING_N]; } thing;\n"
+        "static inline double thing_sum(const thing *t) { int k; double s = 0;"
+        " for (k = 0; k < THING_N; k++) { s += t->v[k]; } return s; }\n"
+        "void thing_fill(thing *t, double x);\n")
+    (tmp_path / "api.h").write_text('#include "thing.h"\n')
+    _, cdef = _generator().build_ffi("cc", tmp_path / "api.h", [tmp_path / "inc"], [], [])
+    assert "typedef struct { double v[3]; } thing;" in cdef
+    assert "void thing_fill(thing *t, double x);" in cdef
+    assert "thing_sum" not in cdef and "sqrt" not in cdef          # no body, no libm
+    assert "#define THING_N ..." in cdef and "THING_SCALE" not in cdef
+
+
 def test_wind_matches_c():
     F = nat.new("double", 3)
     for t in np.linspace(0.0, 40.0, 97):
