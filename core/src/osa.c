@@ -10,9 +10,8 @@
  * with Qbar = diag(q_z, 0, q...) law 2b (eq. 19) for the altitude. The
  * unconstrained optimum is U = -H^-1 g, H = B'Qbar B + R, g = B'Qbar c. */
 #include "osampc/osa.h"
+#include "osampc/angle.h"
 #include "osampc/box_qp4.h"
-
-#define OSA_PI OSA_R(3.14159265358979323846)
 
 /* ---------- small dense linear algebra (n <= 4) ---------- */
 
@@ -62,17 +61,6 @@ static int all_finite(const osa_real *v, int n)
     for (i = 0; i < n; i++)
         if (!osa_isfinite(v[i])) return 0;
     return 1;
-}
-
-/* Angle to (-pi, pi]: the yaw error must not see a 2 pi jump. */
-static osa_real wrap_angle(osa_real a)
-{
-    if (a > OSA_PI || a <= -OSA_PI) {
-        a = osa_fmod(a + OSA_PI, OSA_R(2.0) * OSA_PI);
-        if (a <= OSA_R(0.0)) a += OSA_R(2.0) * OSA_PI;
-        a -= OSA_PI;
-    }
-    return a;
 }
 
 /* ---------- parameters ---------- */
@@ -270,140 +258,187 @@ static unsigned safe_command(osa_controller *c, osa_output *out, unsigned status
     return status;
 }
 
-unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpoint *sp,
-                    osa_real dt, osa_output *out)
+/* The prediction of this tick, e_bar(t+h) = c + B U (rows OSA_EBAR_*). */
+typedef struct {
+    osa_real c[5];
+    osa_real B[5][4];
+} prediction;
+
+/* Step 1. A law fed NaN or inf would command NaN: such a tick gets the safe
+ * command instead. dt must be positive for the integral and the filters. */
+static int setpoint_finite(const osa_setpoint *sp)
+{
+    return all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
+}
+
+static int measurement_finite(const osa_measurement *m, osa_real dt)
+{
+    return all_finite(m->pos, 3) && all_finite(m->vel, 3) && all_finite(m->euler, 3) &&
+           all_finite(m->euler_rate, 3) && osa_isfinite(dt) && dt > 0;
+}
+
+/* Step 2. Altitude rows (eq. 7 and 19), Taylor expansion to the first order
+ * where U1 acts, with f_z = -g and G_z = cos(phi) cos(theta) / M:
+ *     e_z0(t+h) = e_z0 + h e_z + h^2/2 de_z + h^3/6 (-g - ddz_ref + G_z U1)
+ *     e_z(t+h)  = e_z + h de_z + h^2/2 (-g - ddz_ref + G_z U1).
+ * cos(phi) cos(theta) <= 0 (upside down) leaves the thrust no authority over
+ * z: flagged. */
+static unsigned altitude_rows(const osa_controller *c, const osa_measurement *m, const osa_output *out,
+                              prediction *pr)
 {
     const osa_params *p = &c->p;
     const osa_vehicle *v = &p->model;
-    osa_real cbar[5], B[5][4], H[4][4], g[4], L[4][4], U[4], Ufree[4];
-    osa_real phi, theta, psi, dphi, dtheta, dpsi, cc, F, Omega_r, e_z, de_z, ddz_ref;
-    osa_real phi_ref, theta_ref, psi_ref;
-    int sp_ok, i, j, k, diagonal = 1;
+    osa_real cc = osa_cos(m->euler[0]) * osa_cos(m->euler[1]);
+    osa_real hz = p->h[OSA_Z], Gz = cc / v->mass;
+    osa_real e_z = m->pos[2] - out->ref_pos[2];
+    osa_real de_z = m->vel[2] - out->ref_vel[2];
+    osa_real ddz_ref = out->ref_acc[2];
+    pr->c[OSA_EBAR_ZI] = c->e_z0 + hz * e_z + hz * hz / OSA_R(2.0) * de_z +
+                         hz * hz * hz / OSA_R(6.0) * (-v->gravity - ddz_ref);
+    pr->c[OSA_EBAR_Z] = e_z + hz * de_z + hz * hz / OSA_R(2.0) * (-v->gravity - ddz_ref);
+    pr->B[OSA_EBAR_ZI][0] = hz * hz * hz / OSA_R(6.0) * Gz;
+    pr->B[OSA_EBAR_Z][0] = hz * hz / OSA_R(2.0) * Gz;
+    return cc <= OSA_R(0.0) ? OSA_STATUS_ATTITUDE_LIMIT : 0u;
+}
+
+/* Step 2. The thrust F of this tick for the position loop, which needs it
+ * before the attitude rows exist: the altitude rows alone,
+ *     F = -g_z / H_z,  H_z = R_11 + b' Qbar_zz b,  g_z = b' Qbar_zz c_z
+ * (b, c_z the first column of B and the altitude rows of c), exact when Qbar
+ * and R do not couple z with the angles, clamped to what the constraints
+ * allow. */
+static osa_real thrust_for_position_loop(const osa_params *p, const prediction *pr)
+{
+    osa_real Hz = p->R[0][0], gz = OSA_R(0.0), lo[4], hi[4];
+    int i, j;
+    command_box(p, lo, hi);
+    for (i = 0; i < 2; i++)
+        for (j = 0; j < 2; j++) {
+            Hz += pr->B[i][0] * p->Qbar[i][j] * pr->B[j][0];
+            gz += pr->B[i][0] * p->Qbar[i][j] * pr->c[j];
+        }
+    return clamp(-gz / Hz, lo[0], hi[0]);
+}
+
+/* Step 3. Position law (eq. 15-17 with the h^2/2 on Z3_ref, SPEC §2c): with
+ * the thrust F fixed, the x-y error is linear in V = (sin theta, sin phi)
+ * (small-angle form, yaw psi):
+ *     e_p(t+h) = c_p + B_p V,  c_p = e_p + h de_p - h^2/2 ddp_ref,
+ *     B_p = (h^2/2)(F/M) Upsilon(psi),  Upsilon = [cos psi, sin psi; sin psi, -cos psi],
+ * and V = -H_p^-1 g_p with H_p = B_p' Q_pos B_p + R_pos, g_p = B_p' Q_pos c_p
+ * (2x2, by the explicit inverse; V = 0 if H_p is not invertible). */
+static void position_law(const osa_params *p, const osa_measurement *m, const osa_output *out, osa_real F,
+                         osa_real V[2])
+{
+    osa_real hp = p->h_pos, b = hp * hp / OSA_R(2.0) * F / p->model.mass;
+    osa_real sps = osa_sin(m->euler[2]), cps = osa_cos(m->euler[2]);
+    osa_real Bp[2][2], Hp[2][2], gp[2], cp[2], det;
+    int i, j, k, l;
+    Bp[0][0] = b * cps;  Bp[0][1] = b * sps;
+    Bp[1][0] = b * sps;  Bp[1][1] = -b * cps;
+    for (i = 0; i < 2; i++)
+        cp[i] = (m->pos[i] - out->ref_pos[i]) + hp * (m->vel[i] - out->ref_vel[i]) -
+                hp * hp / OSA_R(2.0) * out->ref_acc[i];
+    for (i = 0; i < 2; i++) {
+        gp[i] = OSA_R(0.0);
+        for (j = 0; j < 2; j++) {
+            Hp[i][j] = p->R_pos[i][j];
+            for (k = 0; k < 2; k++) {
+                for (l = 0; l < 2; l++) Hp[i][j] += Bp[k][i] * p->Q_pos[k][l] * Bp[l][j];
+                gp[i] += Bp[k][i] * p->Q_pos[k][j] * cp[j];
+            }
+        }
+    }
+    V[0] = V[1] = OSA_R(0.0);
+    det = Hp[0][0] * Hp[1][1] - Hp[0][1] * Hp[1][0];
+    if (det > OSA_R(0.0) && osa_isfinite(det)) {
+        V[0] = -(Hp[1][1] * gp[0] - Hp[0][1] * gp[1]) / det;
+        V[1] = -(-Hp[1][0] * gp[0] + Hp[0][0] * gp[1]) / det;
+    }
+}
+
+/* Step 3. arcsin needs |V| <= 1 and the vehicle a bounded tilt: |V| is
+ * limited to sin(max_tilt), keeping the direction. */
+static unsigned limit_tilt(osa_real max_tilt, osa_real V[2])
+{
+    osa_real smax = osa_sin(max_tilt);
+    osa_real norm = osa_sqrt(V[0] * V[0] + V[1] * V[1]);
+    if (!osa_isfinite(norm)) {
+        V[0] = V[1] = OSA_R(0.0);
+        return OSA_STATUS_NUMERIC;
+    }
+    if (norm > smax) {
+        V[0] *= smax / norm;
+        V[1] *= smax / norm;
+        return OSA_STATUS_TILT_LIMITED;
+    }
+    return 0u;
+}
+
+/* Step 3. The attitude references phi_ref = arcsin V_2, theta_ref = arcsin V_1
+ * into out->ref_euler (psi_ref is the yaw filter's, set by read_references).
+ * F <= 0 has no authority over x-y: level attitude. */
+static unsigned attitude_references(const osa_params *p, const osa_measurement *m, osa_real F, osa_output *out)
+{
+    osa_real V[2] = { OSA_R(0.0), OSA_R(0.0) };
     unsigned status = 0;
-
-    sp_ok = all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
-    read_references(c, sp, sp_ok, out);
-    if (c->params_bad) return safe_command(c, out, OSA_STATUS_BAD_PARAMS);
-    if (!sp_ok || !all_finite(m->pos, 3) || !all_finite(m->vel, 3) || !all_finite(m->euler, 3) ||
-        !all_finite(m->euler_rate, 3) || !osa_isfinite(dt) || !(dt > 0))
-        return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
-
-    phi = m->euler[0];  theta = m->euler[1];  psi = m->euler[2];
-    dphi = m->euler_rate[0];  dtheta = m->euler_rate[1];  dpsi = m->euler_rate[2];
-    cc = osa_cos(phi) * osa_cos(theta);
-    if (cc <= OSA_R(0.0)) status |= OSA_STATUS_ATTITUDE_LIMIT;
-
-    for (i = 0; i < 5; i++)
-        for (j = 0; j < 4; j++) B[i][j] = OSA_R(0.0);
-
-    /* Altitude rows (eq. 7 and 19): f_z = -g, G_z = cos(phi) cos(theta) / M. */
-    {
-        osa_real hz = p->h[OSA_Z], Gz = cc / v->mass;
-        e_z = m->pos[2] - out->ref_pos[2];
-        de_z = m->vel[2] - out->ref_vel[2];
-        ddz_ref = out->ref_acc[2];
-        cbar[OSA_EBAR_ZI] = c->e_z0 + hz * e_z + hz * hz / OSA_R(2.0) * de_z +
-                            hz * hz * hz / OSA_R(6.0) * (-v->gravity - ddz_ref);
-        cbar[OSA_EBAR_Z] = e_z + hz * de_z + hz * hz / OSA_R(2.0) * (-v->gravity - ddz_ref);
-        B[OSA_EBAR_ZI][0] = hz * hz * hz / OSA_R(6.0) * Gz;
-        B[OSA_EBAR_Z][0] = hz * hz / OSA_R(2.0) * Gz;
+    if (!(F > OSA_R(0.0))) {
+        status = OSA_STATUS_NO_THRUST;
+    } else {
+        position_law(p, m, out, F, V);
+        status = limit_tilt(p->max_tilt, V);
     }
+    out->ref_euler[1] = osa_asin(V[0]);
+    out->ref_euler[0] = osa_asin(V[1]);
+    return status;
+}
 
-    /* The thrust of this tick for the position loop: the altitude rows
-     * alone (exact when Qbar and R do not couple z with the angles),
-     * clamped to what the constraints allow. */
-    {
-        osa_real Hz = p->R[0][0], gz = OSA_R(0.0), lo[4], hi[4];
-        command_box(p, lo, hi);
-        for (i = 0; i < 2; i++)
-            for (j = 0; j < 2; j++) {
-                Hz += B[i][0] * p->Qbar[i][j] * B[j][0];
-                gz += B[i][0] * p->Qbar[i][j] * cbar[j];
-            }
-        F = clamp(-gz / Hz, lo[0], hi[0]);
+/* Step 4. Attitude rows (eq. 7, with Z1_ref's acceleration), one per angle i:
+ *     e_i(t+h) = e_i + h de_i + h^2/2 (f_i - ddref_i + G_i U_{i+1}),
+ *     f_phi   = dtheta dpsi a1 - (J_r / I_x) dtheta Omega_r,   G_phi   = l / I_x,
+ *     f_theta = dphi dpsi a2 + (J_r / I_y) dphi Omega_r,       G_theta = l / I_y,
+ *     f_psi   = dphi dtheta a3,                                 G_psi   = 1 / I_z,
+ * a1 = (I_y - I_z)/I_x, a2 = (I_z - I_x)/I_y, a3 = (I_x - I_y)/I_z (SPEC §2a).
+ * The references from the position loop are taken at rest (their rates are
+ * not known); yaw's rate and acceleration come from its filter, and its error
+ * is wrapped. Omega_r from the rotor speeds of the last command. */
+static void attitude_rows(const osa_controller *c, const osa_measurement *m, const osa_setpoint *sp, int sp_ok,
+                          const osa_output *out, prediction *pr)
+{
+    const osa_params *p = &c->p;
+    const osa_vehicle *v = &p->model;
+    osa_real dphi = m->euler_rate[0], dtheta = m->euler_rate[1], dpsi = m->euler_rate[2];
+    osa_real a1 = (v->inertia[1] - v->inertia[2]) / v->inertia[0];
+    osa_real a2 = (v->inertia[2] - v->inertia[0]) / v->inertia[1];
+    osa_real a3 = (v->inertia[0] - v->inertia[1]) / v->inertia[2];
+    osa_real Omega_r = osa_mixer_net_rotor_speed(c->omega_last);
+    osa_real e[3], de[3], f[3], ddref[3], G[3];
+    int i;
+    e[0] = m->euler[0] - out->ref_euler[0];                  de[0] = dphi;
+    e[1] = m->euler[1] - out->ref_euler[1];                  de[1] = dtheta;
+    e[2] = osa_wrap_angle(m->euler[2] - out->ref_euler[2]);  de[2] = dpsi - c->ref[3].rate;
+    ddref[0] = ddref[1] = OSA_R(0.0);
+    ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], sp->yaw) : OSA_R(0.0);
+    f[0] = dtheta * dpsi * a1 - v->rotor_inertia / v->inertia[0] * dtheta * Omega_r;
+    f[1] = dphi * dpsi * a2 + v->rotor_inertia / v->inertia[1] * dphi * Omega_r;
+    f[2] = dphi * dtheta * a3;
+    G[0] = v->arm_length / v->inertia[0];
+    G[1] = v->arm_length / v->inertia[1];
+    G[2] = OSA_R(1.0) / v->inertia[2];
+    for (i = 0; i < 3; i++) {
+        osa_real h = p->h[1 + i];
+        pr->c[2 + i] = e[i] + h * de[i] + h * h / OSA_R(2.0) * (f[i] - ddref[i]);
+        pr->B[2 + i][1 + i] = h * h / OSA_R(2.0) * G[i];
     }
+}
 
-    /* Position loop (eq. 15-17 with the h^2/2 on Z3_ref, SPEC §2c):
-     * e_p(t+h) = c_p + (h^2/2)(F/M) Upsilon(psi) V. F <= 0 has no authority
-     * over x-y: level attitude. */
-    {
-        osa_real V[2] = { OSA_R(0.0), OSA_R(0.0) };
-        if (!(F > OSA_R(0.0))) {
-            status |= OSA_STATUS_NO_THRUST;
-        } else {
-            osa_real hp = p->h_pos, b = hp * hp / OSA_R(2.0) * F / v->mass;
-            osa_real sps = osa_sin(psi), cps = osa_cos(psi);
-            osa_real Bp[2][2], Hp[2][2], gp[2], cp[2], det, smax, norm;
-            Bp[0][0] = b * cps;  Bp[0][1] = b * sps;
-            Bp[1][0] = b * sps;  Bp[1][1] = -b * cps;
-            for (i = 0; i < 2; i++)
-                cp[i] = (m->pos[i] - out->ref_pos[i]) + hp * (m->vel[i] - out->ref_vel[i]) -
-                        hp * hp / OSA_R(2.0) * out->ref_acc[i];
-            for (i = 0; i < 2; i++) {
-                gp[i] = OSA_R(0.0);
-                for (j = 0; j < 2; j++) {
-                    Hp[i][j] = p->R_pos[i][j];
-                    for (k = 0; k < 2; k++) {
-                        int l2;
-                        for (l2 = 0; l2 < 2; l2++) Hp[i][j] += Bp[k][i] * p->Q_pos[k][l2] * Bp[l2][j];
-                        gp[i] += Bp[k][i] * p->Q_pos[k][j] * cp[j];
-                    }
-                }
-            }
-            det = Hp[0][0] * Hp[1][1] - Hp[0][1] * Hp[1][0];
-            if (det > OSA_R(0.0) && osa_isfinite(det)) {
-                V[0] = -(Hp[1][1] * gp[0] - Hp[0][1] * gp[1]) / det;
-                V[1] = -(-Hp[1][0] * gp[0] + Hp[0][0] * gp[1]) / det;
-            }
-            /* arcsin needs |V| <= 1: limit the tilt, keeping the direction. */
-            smax = osa_sin(p->max_tilt);
-            norm = osa_sqrt(V[0] * V[0] + V[1] * V[1]);
-            if (!osa_isfinite(norm)) {
-                V[0] = V[1] = OSA_R(0.0);
-                status |= OSA_STATUS_NUMERIC;
-            } else if (norm > smax) {
-                V[0] *= smax / norm;
-                V[1] *= smax / norm;
-                status |= OSA_STATUS_TILT_LIMITED;
-            }
-        }
-        theta_ref = osa_asin(V[0]);
-        phi_ref = osa_asin(V[1]);
-    }
-    psi_ref = c->ref[3].value;
-    out->ref_euler[0] = phi_ref;
-    out->ref_euler[1] = theta_ref;
-    out->ref_euler[2] = psi_ref;
-
-    /* Attitude rows (eq. 7, with Z1_ref's acceleration): the attitude
-     * references from the position loop are taken at rest (their rates are
-     * not known); yaw's come from its filter. f from SPEC §2a, Omega_r from
-     * the rotor speeds of the last command. */
-    {
-        osa_real a1 = (v->inertia[1] - v->inertia[2]) / v->inertia[0];
-        osa_real a2 = (v->inertia[2] - v->inertia[0]) / v->inertia[1];
-        osa_real a3 = (v->inertia[0] - v->inertia[1]) / v->inertia[2];
-        osa_real e[3], de[3], f[3], ddref[3], G[3];
-        Omega_r = osa_mixer_net_rotor_speed(c->omega_last);
-        e[0] = phi - phi_ref;                    de[0] = dphi;
-        e[1] = theta - theta_ref;                de[1] = dtheta;
-        e[2] = wrap_angle(psi - psi_ref);        de[2] = dpsi - c->ref[3].rate;
-        ddref[0] = ddref[1] = OSA_R(0.0);
-        ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], sp->yaw) : OSA_R(0.0);
-        f[0] = dtheta * dpsi * a1 - v->rotor_inertia / v->inertia[0] * dtheta * Omega_r;
-        f[1] = dphi * dpsi * a2 + v->rotor_inertia / v->inertia[1] * dphi * Omega_r;
-        f[2] = dphi * dtheta * a3;
-        G[0] = v->arm_length / v->inertia[0];
-        G[1] = v->arm_length / v->inertia[1];
-        G[2] = OSA_R(1.0) / v->inertia[2];
-        for (i = 0; i < 3; i++) {
-            osa_real h = p->h[1 + i];
-            cbar[2 + i] = e[i] + h * de[i] + h * h / OSA_R(2.0) * (f[i] - ddref[i]);
-            B[2 + i][1 + i] = h * h / OSA_R(2.0) * G[i];
-        }
-    }
-
-    /* H = B' Qbar B + R, g = B' Qbar c. */
+/* Step 4. The cost 1/2 |c + B U|^2_Qbar + 1/2 |U|^2_R as 1/2 U'HU + g'U + const:
+ *     H = B' Qbar B + R,  g = B' Qbar c.
+ * B is sparse (one entry per row but the altitude's two): zero terms are
+ * skipped, which changes no sum. */
+static void quadratic_form(const osa_params *p, const prediction *pr, osa_real H[4][4], osa_real g[4])
+{
+    int i, j, k, l;
     for (i = 0; i < 4; i++) {
         g[i] = OSA_R(0.0);
         for (j = 0; j < 4; j++) H[i][j] = p->R[i][j];
@@ -413,86 +448,130 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
             osa_real q = p->Qbar[k][j];
             if (q == OSA_R(0.0)) continue;
             for (i = 0; i < 4; i++) {
-                int l2;
-                if (B[k][i] == OSA_R(0.0)) continue;
-                g[i] += B[k][i] * q * cbar[j];
-                for (l2 = 0; l2 < 4; l2++) H[i][l2] += B[k][i] * q * B[j][l2];
+                if (pr->B[k][i] == OSA_R(0.0)) continue;
+                g[i] += pr->B[k][i] * q * pr->c[j];
+                for (l = 0; l < 4; l++) H[i][l] += pr->B[k][i] * q * pr->B[j][l];
             }
         }
-    if (!all_finite(&H[0][0], 16) || !all_finite(g, 4))
-        return safe_command(c, out, status | OSA_STATUS_NUMERIC);
-    /* Unconstrained optimum -H^-1 g: per channel when the weights do not
-     * couple the channels (the paper's case), by Cholesky otherwise. */
+}
+
+static int is_diagonal(const osa_real H[4][4])
+{
+    int i, j;
     for (i = 0; i < 4; i++)
         for (j = 0; j < 4; j++)
-            if (i != j && H[i][j] != OSA_R(0.0)) diagonal = 0;
+            if (i != j && H[i][j] != OSA_R(0.0)) return 0;
+    return 1;
+}
+
+/* Step 5. The unconstrained optimum U_free = -H^-1 g: per channel,
+ * U_i = -g_i / H_ii, when the weights do not couple the channels (the paper's
+ * case), by Cholesky otherwise. Returns 0 if H is not positive definite or
+ * the result is not finite. */
+static int free_optimum(const osa_real H[4][4], const osa_real g[4], int diagonal, osa_real Ufree[4])
+{
+    int i;
     if (diagonal) {
         for (i = 0; i < 4; i++) {
-            if (!(H[i][i] > OSA_R(0.0))) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+            if (!(H[i][i] > OSA_R(0.0))) return 0;
             Ufree[i] = -g[i] / H[i][i];
         }
     } else {
-        osa_real mg[4];
-        if (!cholesky(4, H, L)) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+        osa_real L[4][4], mg[4];
+        if (!cholesky(4, H, L)) return 0;
         for (i = 0; i < 4; i++) mg[i] = -g[i];
         cholesky_solve(4, L, mg, Ufree);
     }
-    if (!all_finite(Ufree, 4)) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+    return all_finite(Ufree, 4);
+}
 
-    /* Constrained step, SPEC §2e. */
-    if (p->constraints == OSA_CONSTRAINTS_ROTOR) {
-        /* Over w = omega^2 in its box, U = A w: Hw = A'HA, gw = A'g. */
-        osa_real HA[4][4], Hw[4][4], gw[4], lo[4], hi[4], w[4];
-        osa_qp_info info;
-        const osa_real (*A)[4] = c->mixer.A;
-        for (k = 0; k < 4; k++)
-            for (j = 0; j < 4; j++)
-                HA[k][j] = H[k][0] * A[0][j] + H[k][1] * A[1][j] + H[k][2] * A[2][j] + H[k][3] * A[3][j];
-        for (i = 0; i < 4; i++) {
-            gw[i] = A[0][i] * g[0] + A[1][i] * g[1] + A[2][i] * g[2] + A[3][i] * g[3];
-            for (j = 0; j < 4; j++)
-                Hw[i][j] = A[0][i] * HA[0][j] + A[1][i] * HA[1][j] + A[2][i] * HA[2][j] + A[3][i] * HA[3][j];
-            lo[i] = p->omega_min * p->omega_min;
-            hi[i] = p->omega_max * p->omega_max;
-        }
-        if (osa_box_qp4_solve(4, Hw, gw, lo, hi, w, &info) != OSA_QP_OK)
-            return safe_command(c, out, status | OSA_STATUS_NUMERIC);
-        osa_mixer_forward(&c->mixer, w, U);
-    } else {
-        if (diagonal) {
-            /* Separable QP: its exact solution is the free optimum clipped. */
-            for (i = 0; i < 4; i++) U[i] = clamp(Ufree[i], p->U_min[i], p->U_max[i]);
-        } else {
-            osa_qp_info info;
-            if (osa_box_qp4_solve(4, H, g, p->U_min, p->U_max, U, &info) != OSA_QP_OK)
-                return safe_command(c, out, status | OSA_STATUS_NUMERIC);
-        }
+/* Step 5, rotor mode (SPEC §2e). The rotor limits as the constraints: over
+ * w = omega^2 in [omega_min^2, omega_max^2]^4 with U = A w (the mixer),
+ *     minimise 1/2 w' (A'HA) w + (A'g)' w,
+ * then U = A w. Returns 0 if the QP fails. */
+static int rotor_qp(const osa_controller *c, const osa_real H[4][4], const osa_real g[4], osa_real U[4])
+{
+    const osa_params *p = &c->p;
+    const osa_real (*A)[4] = c->mixer.A;
+    osa_real HA[4][4], Hw[4][4], gw[4], lo[4], hi[4], w[4];
+    osa_qp_info info;
+    int i, j;
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++)
+            HA[i][j] = H[i][0] * A[0][j] + H[i][1] * A[1][j] + H[i][2] * A[2][j] + H[i][3] * A[3][j];
+    for (i = 0; i < 4; i++) {
+        gw[i] = A[0][i] * g[0] + A[1][i] * g[1] + A[2][i] * g[2] + A[3][i] * g[3];
+        for (j = 0; j < 4; j++)
+            Hw[i][j] = A[0][i] * HA[0][j] + A[1][i] * HA[1][j] + A[2][i] * HA[2][j] + A[3][i] * HA[3][j];
+        lo[i] = p->omega_min * p->omega_min;
+        hi[i] = p->omega_max * p->omega_max;
     }
-    if (!all_finite(U, 4)) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+    if (osa_box_qp4_solve(4, Hw, gw, lo, hi, w, &info) != OSA_QP_OK) return 0;
+    osa_mixer_forward(&c->mixer, w, U);
+    return 1;
+}
 
-    /* Saturation flags: the applied U differs from the free optimum at a bound. */
+/* Step 5, box mode (eq. 22): U in [U_min, U_max]. With diagonal H the QP is
+ * separable and its exact solution is U_free clipped; coupled weights need
+ * the box QP. Returns 0 if the QP fails. */
+static int box_command(const osa_params *p, const osa_real H[4][4], const osa_real g[4], int diagonal,
+                       const osa_real Ufree[4], osa_real U[4])
+{
+    int i;
+    osa_qp_info info;
+    if (diagonal) {
+        for (i = 0; i < 4; i++) U[i] = clamp(Ufree[i], p->U_min[i], p->U_max[i]);
+        return 1;
+    }
+    return osa_box_qp4_solve(4, H, g, p->U_min, p->U_max, U, &info) == OSA_QP_OK;
+}
+
+/* Step 5. The constrained command of the mode in use; 0 if it failed or is
+ * not finite. */
+static int constrained_command(const osa_controller *c, const osa_real H[4][4], const osa_real g[4], int diagonal,
+                               const osa_real Ufree[4], osa_real U[4])
+{
+    int ok = c->p.constraints == OSA_CONSTRAINTS_ROTOR ? rotor_qp(c, H, g, U)
+                                                       : box_command(&c->p, H, g, diagonal, Ufree, U);
+    return ok && all_finite(U, 4);
+}
+
+/* Step 6. Saturation flags: the applied U differs from the free optimum,
+ * |U_i - U_free,i| > 1e-6 (1 + |U_free,i|), because a bound holds it. */
+static unsigned saturation_flags(const osa_real U[4], const osa_real Ufree[4])
+{
+    unsigned status = 0;
+    int i;
     for (i = 0; i < 4; i++) {
         osa_real tol = OSA_R(1e-6) * (OSA_R(1.0) + osa_fabs(Ufree[i]));
         if (osa_fabs(U[i] - Ufree[i]) > tol) status |= (OSA_STATUS_SAT_U1 << i);
     }
+    return status;
+}
 
-    /* Integral of e_z (law 2b). Anti-windup by conditional integration: while
-     * U1 is held below (above) its free value, an error that would raise
-     * (lower) the demand further is not integrated. Needs no tuning and
-     * works whichever constraint (box or rotor) holds U1. */
-    if (p->integral) {
-        int held = 0;
-        if (p->anti_windup && (status & OSA_STATUS_SAT_U1)) {
-            if ((U[0] < Ufree[0] && e_z < OSA_R(0.0)) || (U[0] > Ufree[0] && e_z > OSA_R(0.0))) held = 1;
-        }
-        if (held) {
-            status |= OSA_STATUS_INTEGRAL_HELD;
-        } else {
-            c->e_z0 = clamp(c->e_z0 + e_z * dt, -p->integral_limit, p->integral_limit);
-        }
-    }
+/* Step 6. Integral of e_z (law 2b): e_z0 += e_z dt, clamped to
+ * +-integral_limit. Anti-windup by conditional integration: while U1 is held
+ * below (above) its free value, an error that would raise (lower) the demand
+ * further is not integrated. Needs no tuning and works whichever constraint
+ * (box or rotor) holds U1. status: the flags so far (SAT_U1). */
+static unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4], const osa_real Ufree[4],
+                                         osa_real e_z, osa_real dt, unsigned status)
+{
+    const osa_params *p = &c->p;
+    if (!p->integral) return 0u;
+    if (p->anti_windup && (status & OSA_STATUS_SAT_U1) &&
+        ((U[0] < Ufree[0] && e_z < OSA_R(0.0)) || (U[0] > Ufree[0] && e_z > OSA_R(0.0))))
+        return OSA_STATUS_INTEGRAL_HELD;
+    c->e_z0 = clamp(c->e_z0 + e_z * dt, -p->integral_limit, p->integral_limit);
+    return 0u;
+}
 
-    status |= rotor_speeds(c, U, out->omega);
+/* Step 6. The command into out and into the controller's memory: U_last is
+ * the basis of the next safe command, omega_last of the next Omega_r. */
+static void store_command(osa_controller *c, const osa_real U[4], const osa_real Ufree[4], unsigned status,
+                          osa_output *out)
+{
+    int i;
     for (i = 0; i < 4; i++) {
         out->U[i] = U[i];
         out->U_free[i] = Ufree[i];
@@ -501,9 +580,48 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
     }
     out->e_z0 = c->e_z0;
     out->status = status;
+}
 
-    /* Advance the references to t + dt. */
+/* Step 7. The references move to t + dt towards the set-point. */
+static void advance_references(osa_controller *c, const osa_setpoint *sp, osa_real dt)
+{
+    int i;
     for (i = 0; i < 3; i++) osa_ref_filter_step(&c->ref[i], sp->pos[i], dt);
     osa_ref_filter_step(&c->ref[3], sp->yaw, dt);
+}
+
+/* One tick, the steps of docs/design.md "Controller core": the references
+ * at t, the altitude rows and from them the thrust, the position law and from
+ * it the attitude references, the attitude rows, the QP and its constrained
+ * solution, the integral, the outputs, the references advanced to t + dt. */
+unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpoint *sp,
+                    osa_real dt, osa_output *out)
+{
+    prediction pr = { { OSA_R(0.0) }, { { OSA_R(0.0) } } };
+    osa_real H[4][4], g[4], Ufree[4], U[4], F;
+    int sp_ok = setpoint_finite(sp), diagonal;
+    unsigned status = 0;
+
+    read_references(c, sp, sp_ok, out);
+    if (c->params_bad) return safe_command(c, out, OSA_STATUS_BAD_PARAMS);
+    if (!sp_ok || !measurement_finite(m, dt)) return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
+
+    status |= altitude_rows(c, m, out, &pr);
+    F = thrust_for_position_loop(&c->p, &pr);
+    status |= attitude_references(&c->p, m, F, out);
+    attitude_rows(c, m, sp, sp_ok, out, &pr);
+
+    quadratic_form(&c->p, &pr, H, g);
+    if (!all_finite(&H[0][0], 16) || !all_finite(g, 4)) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+    diagonal = is_diagonal(H);
+    if (!free_optimum(H, g, diagonal, Ufree) || !constrained_command(c, H, g, diagonal, Ufree, U))
+        return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+
+    status |= saturation_flags(U, Ufree);
+    status |= integrate_altitude_error(c, U, Ufree, m->pos[2] - out->ref_pos[2], dt, status);
+    status |= rotor_speeds(c, U, out->omega);
+    store_command(c, U, Ufree, status, out);
+
+    advance_references(c, sp, dt);
     return status;
 }
