@@ -3,6 +3,7 @@
 #define OSAMPC_BASELINES_COMMON_H
 
 #include <math.h>
+#include "osampc/angle.h"
 #include "osampc/osa.h"
 
 #ifdef OSA_SINGLE
@@ -11,23 +12,11 @@
 #define bl_atan2 atan2
 #endif
 
-#define BL_PI OSA_R(3.14159265358979323846)
-
 static inline osa_real bl_clamp(osa_real v, osa_real lo, osa_real hi) {
     return v < lo ? lo : (v > hi ? hi : v);
 }
 
 static inline int bl_fin(osa_real v) { return osa_isfinite(v) ? 1 : 0; }
-
-/* Wraps an angle to [-pi, pi]. */
-static inline osa_real bl_wrap(osa_real a) {
-    if (!(a <= BL_PI && a >= -BL_PI)) {
-        a = osa_fmod(a + BL_PI, OSA_R(2.0) * BL_PI);
-        if (a < OSA_R(0.0)) a += OSA_R(2.0) * BL_PI;
-        a -= BL_PI;
-    }
-    return a;
-}
 
 static inline int bl_inputs_finite(const osa_measurement *m, const osa_setpoint *sp, osa_real dt) {
     int k;

@@ -60,14 +60,6 @@ void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw) {
         for (k = 0; k < 4; k++) c->U_last[k] = bl_clamp(c->U_last[k], p->U_min[k], p->U_max[k]);
 }
 
-/* (a + pi) mod 2 pi - pi with the sign rule of Python's %, as lqr.py's _wrap (the same
- * value as bl_wrap up to rounding; written out so the two laws agree to the last bit). */
-static osa_real lqr_wrap(osa_real a) {
-    osa_real r = osa_fmod(a + BL_PI, OSA_R(2.0) * BL_PI);
-    if (r < OSA_R(0.0)) r += OSA_R(2.0) * BL_PI;
-    return r - BL_PI;
-}
-
 unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const osa_setpoint *sp,
                         osa_real dt, osa_output *out) {
     const osa_lqr_params *p = &c->p;
@@ -103,7 +95,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     e[2] = m->pos[2] - r[2];
     e[3] = m->euler[0] - phi_ff;
     e[4] = m->euler[1] - theta_ff;
-    e[5] = lqr_wrap(m->euler[2] - r[3]);
+    e[5] = osa_wrap_angle(m->euler[2] - r[3]);
     e[6] = cp * evx + sp_ * evy;
     e[7] = -sp_ * evx + cp * evy;
     e[8] = m->vel[2] - rv[2];

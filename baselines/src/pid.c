@@ -136,7 +136,7 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
     for (k = 0; k < 3; k++) {
         osa_real e = m->euler[k] - ang_ref[k], ed = m->euler_rate[k], ff = OSA_R(0.0);
         if (k == 2) {
-            e = bl_wrap(e);
+            e = osa_wrap_angle(e);
             ed -= rv[3];
             ff = ra[3];
         }
