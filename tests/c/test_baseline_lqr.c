@@ -15,7 +15,7 @@ static void start(void *c, const osa_real pos[3]) {
 
 /* At rest on the reference (setpoint = start), x off by 0.1 m, yaw 0.5 rad (also the
  * yaw reference): U = U_hover - K e with e = (0.1 cos 0.5, -0.1 sin 0.5, 0, ...). */
-static void check_one_tick(void) {
+static void one_tick_by_hand(void) {
     static osa_lqr_controller c;
     const osa_real pos[3] = { 1.0, 2.0, 3.0 };
     osa_measurement m;
@@ -24,6 +24,7 @@ static void check_one_tick(void) {
     double ex = 0.1 * cos(0.5), ey = -0.1 * sin(0.5);
     unsigned st;
     int k;
+    osa_lqr_params_default(&p);
     osa_lqr_init(&c, &p);
     osa_lqr_reset(&c, pos, (osa_real)0.5);
     memset(&m, 0, sizeof m);
@@ -46,15 +47,17 @@ static void check_one_tick(void) {
 /* Far below the setpoint with U1_max under the hover thrust: U1 is clamped at its upper
  * bound and the integral would push it further up, so e_zi is held (status bit); without
  * anti-windup it winds down (e_z < 0). */
-static void check_anti_windup(void) {
+static void anti_windup_holds_the_integral(void) {
     static osa_lqr_controller c;
     const osa_real pos[3] = { 0.0, 0.0, 0.0 };
-    osa_lqr_params q = p;
+    osa_lqr_params q;
     osa_measurement m;
     osa_setpoint sp;
     osa_output out;
     unsigned st = 0;
     int t;
+    osa_lqr_params_default(&p);
+    q = p;
     q.U_max[0] = (osa_real)5.0;
     osa_lqr_init(&c, &q);
     CHECK(c.params_bad == 0, "params valid");
@@ -73,10 +76,10 @@ static void check_anti_windup(void) {
     CHECK(!(st & OSA_STATUS_INTEGRAL_HELD) && c.e_zi < (osa_real)-0.1, "winds without anti-windup");
 }
 
-int main(void) {
-    static osa_lqr_controller c;
-    osa_lqr_params bad;
+/* The controller the shared cases run (ctx of osa_lqr_sim_control). */
+static osa_lqr_controller ctl;
 
+static void defaults_are_the_gains_file(void) {
     osa_lqr_params_default(&p);
     CHECK(osa_lqr_params_check(&p) == 0, "defaults valid");
     CHECK_NEAR(p.K[0][2], 16.05257571, 1e-6, "K z (gains file)");
@@ -84,23 +87,40 @@ int main(void) {
     CHECK_NEAR(p.K[1][3], 7.891304348, 1e-6, "K phi (gains file)");
     CHECK_NEAR(p.K[3][11], 0.266, 1e-7, "K psi' (gains file)");
     CHECK_NEAR(p.U_hover[0], 0.65 * 9.81, 1e-5, "U_hover = M g");
+}
 
-    check_one_tick();
-    check_anti_windup();
+static void hover_settles_in_both_plants(void) {
+    osa_lqr_params_default(&p);
+    bt_hover(osa_lqr_sim_control, &ctl, start);
+}
 
-    bt_hover(osa_lqr_sim_control, &c, start);
+static void fuzzed_inputs_give_finite_in_box_U(void) {
+    osa_lqr_params_default(&p);
+    osa_lqr_init(&ctl, &p);
+    bt_fuzz(osa_lqr_sim_control, &ctl, p.U_min, p.U_max);
+}
 
-    osa_lqr_init(&c, &p);
-    bt_fuzz(osa_lqr_sim_control, &c, p.U_min, p.U_max);
-
+static void bad_params_give_the_safe_command(void) {
+    osa_lqr_params bad;
+    osa_lqr_params_default(&p);
     bad = p;
     bad.K[2][4] = (osa_real)NAN;
-    osa_lqr_init(&c, &bad);
-    bt_bad_params(osa_lqr_sim_control, &c);
+    osa_lqr_init(&ctl, &bad);
+    bt_bad_params(osa_lqr_sim_control, &ctl);
     bad = p;
     bad.U_min[3] = bad.U_max[3];
-    osa_lqr_init(&c, &bad);
-    CHECK(c.params_bad == 5, "empty box is group 5");
-    bt_bad_params(osa_lqr_sim_control, &c);
-    return check_summary("test_baseline_lqr");
+    osa_lqr_init(&ctl, &bad);
+    CHECK(ctl.params_bad == 5, "empty box is group 5");
+    bt_bad_params(osa_lqr_sim_control, &ctl);
 }
+
+static const check_case cases[] = {
+    CASE(defaults_are_the_gains_file),
+    CASE(one_tick_by_hand),
+    CASE(anti_windup_holds_the_integral),
+    CASE(hover_settles_in_both_plants),
+    CASE(fuzzed_inputs_give_finite_in_box_U),
+    CASE(bad_params_give_the_safe_command),
+};
+
+int main(void) { return check_run("test_baseline_lqr", cases, CHECK_NCASES(cases)); }

@@ -520,11 +520,13 @@ static void test_bad_inputs(void) {
 #undef SOLVE
 }
 
-int main(void) {
-    test_interior();
-    test_diagonal_exact();
-    test_random_convex();
-    test_fast_vs_exhaustive();
-    test_bad_inputs();
-    return check_summary("test_core_box_qp4");
-}
+/* In this order: the random cases share one generator. */
+static const check_case cases[] = {
+    CASE(test_interior),
+    CASE(test_diagonal_exact),
+    CASE(test_random_convex),
+    CASE(test_fast_vs_exhaustive),
+    CASE(test_bad_inputs),
+};
+
+int main(void) { return check_run("test_core_box_qp4", cases, CHECK_NCASES(cases)); }

@@ -19,21 +19,26 @@ static void wide_bounds(osa_params *p)
     }
 }
 
-int main(void)
+static const double M = 0.65, g = 9.81, z_ref = 2.0;
+
+/* Law 2a (Qbar on e_z, no integral), box wide open. */
+static void law_2a_params(osa_params *p)
+{
+    osa_params_default(p);
+    wide_bounds(p);
+    p->integral = 0;
+    p->Qbar[0][0] = 0;
+    p->Qbar[1][1] = OSA_R(1e2);
+}
+
+static void law_2a_altitude_and_roll(void)
 {
     osa_params p;
     osa_controller c;
     osa_measurement m;
     osa_setpoint sp;
     osa_output out;
-    double M = 0.65, g = 9.81, z_ref = 2.0;
-
-    /* ---- law 2a, altitude and roll channels ---- */
-    osa_params_default(&p);
-    wide_bounds(&p);
-    p.integral = 0;
-    p.Qbar[0][0] = 0;
-    p.Qbar[1][1] = OSA_R(1e2);
+    law_2a_params(&p);
     osa_init(&c, &p);
     {
         osa_real pos0[3] = { 1.0, -1.0, (osa_real)z_ref };
@@ -59,8 +64,16 @@ int main(void)
         CHECK_NEAR(out.ref_euler[0], 0.0, 1e-12, "phi_ref = 0 at the position reference");
         CHECK_NEAR(out.U[1], U2, REL * fabs(U2), "law 2a roll (eq. 8)");
     }
+}
 
-    /* ---- law 2b, altitude with integral action (eq. 19), first tick e_z0 = 0 ---- */
+/* Law 2b, altitude with integral action (eq. 19), first tick e_z0 = 0. */
+static void law_2b_altitude_with_integral(void)
+{
+    osa_params p;
+    osa_controller c;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
     osa_params_default(&p);
     wide_bounds(&p);
     osa_init(&c, &p);
@@ -68,9 +81,11 @@ int main(void)
         osa_real pos0[3] = { 0, 0, (osa_real)z_ref };
         osa_reset(&c, pos0, 0);
     }
-    m.pos[0] = 0; m.pos[1] = 0;
-    m.euler_rate[0] = 0;
-    sp.pos[0] = 0; sp.pos[1] = 0;
+    m.pos[0] = 0; m.pos[1] = 0; m.pos[2] = OSA_R(1.7);
+    m.vel[0] = 0;  m.vel[1] = 0;  m.vel[2] = OSA_R(0.4);
+    m.euler[0] = OSA_R(0.02); m.euler[1] = OSA_R(-0.03); m.euler[2] = 0;
+    m.euler_rate[0] = 0; m.euler_rate[1] = 0; m.euler_rate[2] = 0;
+    sp.pos[0] = 0; sp.pos[1] = 0; sp.pos[2] = (osa_real)z_ref; sp.yaw = 0;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     {
         double h = 0.5, q = 1e2, r = 1e-2, cc = cos(0.02) * cos(-0.03);
@@ -80,23 +95,35 @@ int main(void)
         CHECK_NEAR(out.U[0], F, REL * fabs(F), "law 2b thrust (eq. 19)");
         CHECK_NEAR(out.e_z0, e * 0.01, 1e-7, "integral advanced by e_z dt");
     }
+}
 
-    /* ---- position law (SPEC §2c), psi != 0 ---- */
-    osa_params_default(&p);
-    wide_bounds(&p);
-    p.integral = 0;
-    p.Qbar[0][0] = 0;
-    p.Qbar[1][1] = OSA_R(1e2);
-    osa_init(&c, &p);
+/* The position-law cases: law 2a at psi = 0.4, one tick 0.3 m / -0.2 m off
+ * the reference. */
+static void position_first_tick(osa_controller *c, osa_measurement *m, osa_setpoint *sp, osa_output *out)
+{
+    osa_params p;
+    law_2a_params(&p);
+    osa_init(c, &p);
     {
         osa_real pos0[3] = { 0, 0, (osa_real)z_ref };
-        osa_reset(&c, pos0, OSA_R(0.4));
+        osa_reset(c, pos0, OSA_R(0.4));
     }
-    m.pos[0] = OSA_R(0.3); m.pos[1] = OSA_R(-0.2); m.pos[2] = (osa_real)z_ref;
-    m.vel[0] = OSA_R(0.1); m.vel[1] = OSA_R(0.05); m.vel[2] = 0;
-    m.euler[0] = 0; m.euler[1] = 0; m.euler[2] = OSA_R(0.4);
-    sp.pos[0] = 0; sp.pos[1] = 0; sp.pos[2] = (osa_real)z_ref; sp.yaw = OSA_R(0.4);
-    osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+    m->pos[0] = OSA_R(0.3); m->pos[1] = OSA_R(-0.2); m->pos[2] = (osa_real)z_ref;
+    m->vel[0] = OSA_R(0.1); m->vel[1] = OSA_R(0.05); m->vel[2] = 0;
+    m->euler[0] = 0; m->euler[1] = 0; m->euler[2] = OSA_R(0.4);
+    m->euler_rate[0] = 0; m->euler_rate[1] = 0; m->euler_rate[2] = 0;
+    sp->pos[0] = 0; sp->pos[1] = 0; sp->pos[2] = (osa_real)z_ref; sp->yaw = OSA_R(0.4);
+    osa_update(c, m, sp, OSA_R(0.01), out);
+}
+
+/* Position law (SPEC §2c), psi != 0. */
+static void position_law_with_yaw(void)
+{
+    osa_controller c;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    position_first_tick(&c, &m, &sp, &out);
     {
         double F = (double)out.U[0], hp = 1.0, q = 1e2, r = 1e-2, b = hp * hp / 2 * F / M;
         double cps = cos(0.4), sps = sin(0.4);
@@ -110,7 +137,16 @@ int main(void)
         CHECK_NEAR(out.ref_euler[0], asin(V1), REL * 10, "phi_ref = asin(V2) (eq. 17)");
         CHECK(n < smax && !(out.status & OSA_STATUS_TILT_LIMITED), "0.3 m off is within the tilt limit");
     }
-    /* 5 m off asks for far more than 35 deg: limited, direction kept. */
+}
+
+/* The tick after: 5 m off asks for far more than 35 deg: limited, direction kept. */
+static void tilt_limit_keeps_direction(void)
+{
+    osa_controller c;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    position_first_tick(&c, &m, &sp, &out);
     m.pos[0] = OSA_R(5.0); m.pos[1] = OSA_R(-5.0); m.vel[0] = m.vel[1] = 0;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     {
@@ -118,8 +154,16 @@ int main(void)
         CHECK(out.status & OSA_STATUS_TILT_LIMITED, "5 m off is tilt-limited");
         CHECK_NEAR(sqrt(s0 * s0 + s1 * s1), sin(0.6108652381980153), 1e-6, "|V| = sin(max_tilt)");
     }
+}
 
-    /* ---- box constraint: diagonal weights => clipping, flagged ---- */
+/* Box constraint: diagonal weights => clipping, flagged. */
+static void box_clips_and_flags(void)
+{
+    osa_params p;
+    osa_controller c;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
     osa_params_default(&p);
     osa_init(&c, &p);
     {
@@ -129,6 +173,7 @@ int main(void)
     m.pos[0] = 0; m.pos[1] = 0; m.pos[2] = OSA_R(-5.0);
     m.vel[0] = m.vel[1] = m.vel[2] = 0;
     m.euler[0] = OSA_R(0.6); m.euler[1] = 0; m.euler[2] = 0;
+    m.euler_rate[0] = 0; m.euler_rate[1] = 0; m.euler_rate[2] = 0;
     sp.pos[0] = sp.pos[1] = sp.pos[2] = 0; sp.yaw = 0;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     CHECK(out.U_free[0] > 12 && out.U[0] == OSA_R(12.0), "U1 clipped to 12 N");
@@ -136,17 +181,28 @@ int main(void)
     CHECK((out.status & OSA_STATUS_SAT_U1) && (out.status & OSA_STATUS_SAT_U2), "saturation flagged");
     CHECK(out.status & OSA_STATUS_INTEGRAL_HELD, "anti-windup holds e_z0 below the reference at U1_max");
     CHECK(out.e_z0 == 0, "integral not advanced");
-
-    /* ---- reference filter: zeta = 1 step response 1 - (1 + w t) e^(-w t) ---- */
-    {
-        osa_ref_filter f;
-        int k;
-        double w = 2.0, t;
-        osa_ref_filter_init(&f, 1, (osa_real)w, 0);
-        for (k = 0; k < 300; k++) osa_ref_filter_step(&f, 1, OSA_R(0.01));
-        t = 3.0;
-        CHECK_NEAR(f.value, 1 - (1 + w * t) * exp(-w * t), 1e-8 + REL, "filter value");
-        CHECK_NEAR(f.rate, w * w * t * exp(-w * t), 1e-8 + REL, "filter rate");
-    }
-    return check_summary("test_core_laws");
 }
+
+/* Reference filter: zeta = 1 step response 1 - (1 + w t) e^(-w t). */
+static void reference_filter_step_response(void)
+{
+    osa_ref_filter f;
+    int k;
+    double w = 2.0, t;
+    osa_ref_filter_init(&f, 1, (osa_real)w, 0);
+    for (k = 0; k < 300; k++) osa_ref_filter_step(&f, 1, OSA_R(0.01));
+    t = 3.0;
+    CHECK_NEAR(f.value, 1 - (1 + w * t) * exp(-w * t), 1e-8 + REL, "filter value");
+    CHECK_NEAR(f.rate, w * w * t * exp(-w * t), 1e-8 + REL, "filter rate");
+}
+
+static const check_case cases[] = {
+    CASE(law_2a_altitude_and_roll),
+    CASE(law_2b_altitude_with_integral),
+    CASE(position_law_with_yaw),
+    CASE(tilt_limit_keeps_direction),
+    CASE(box_clips_and_flags),
+    CASE(reference_filter_step_response),
+};
+
+int main(void) { return check_run("test_core_laws", cases, CHECK_NCASES(cases)); }

@@ -17,22 +17,29 @@ static void cross(const double a[3], const double b[3], double out[3])
     out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-int main(void)
+/* The default vehicle, its mixer and the rotor table. */
+static void os4_mixer(osa_vehicle *v, osa_mixer *mx)
 {
-    osa_vehicle v;
-    osa_mixer mx;
+    osa_vehicle_default(v);
+    osa_mixer_init(mx, v);
+}
+
+static void rotor_table_layout(void)
+{
     const osa_rotor *table = osa_rotor_table();
-    int i, j, trial;
-    unsigned long long seed = 12345;
-
-    osa_vehicle_default(&v);
-    osa_mixer_init(&mx, &v);
-
     /* Positions of SPEC §1: 1 front (+x), 2 right (-y), 3 back (-x), 4 left (+y);
      * 1 and 3 counter-clockwise. */
     CHECK(table[0].x > 0 && table[1].y < 0 && table[2].x < 0 && table[3].y > 0, "rotor positions");
     CHECK(table[0].spin == 1 && table[1].spin == -1 && table[2].spin == 1 && table[3].spin == -1, "spins");
+}
 
+static void one_rotor_gives_r_cross_F(void)
+{
+    osa_vehicle v;
+    osa_mixer mx;
+    const osa_rotor *table = osa_rotor_table();
+    int i;
+    os4_mixer(&v, &mx);
     for (i = 0; i < 4; i++) {
         /* One rotor at w^2 = 1e5, the others off. */
         osa_real w_sq[4] = { 0, 0, 0, 0 }, U[4];
@@ -52,6 +59,13 @@ int main(void)
         /* A CCW rotor (angular velocity +z) drags the airframe the other way. */
         CHECK_NEAR(U[3], -(double)table[i].spin * (double)v.drag_factor * 1e5, 1e-9, "U4 = yaw reaction");
     }
+}
+
+static void explicit_rows_of_eq3(void)
+{
+    osa_vehicle v;
+    osa_mixer mx;
+    os4_mixer(&v, &mx);
     /* The explicit rows of SPEC §1 (eq. 3, with the paper's row 3 sign fixed). */
     {
         osa_real w_sq[4] = { OSA_R(1.0e5), OSA_R(2.0e5), OSA_R(3.0e5), OSA_R(4.0e5) }, U[4];
@@ -61,11 +75,24 @@ int main(void)
         CHECK_NEAR(U[2], a * (w_sq[2] - w_sq[0]), 1e-6, "U3 = a(w3^2 - w1^2)");
         CHECK_NEAR(U[3], b * (-w_sq[0] + w_sq[1] - w_sq[2] + w_sq[3]), 1e-8, "U4");
     }
+}
+
+static void net_rotor_speed(void)
+{
     /* Omega_r = w1 - w2 + w3 - w4. */
     {
         osa_real om[4] = { 100, 200, 300, 450 };
         CHECK_NEAR(osa_mixer_net_rotor_speed(om), 100 - 200 + 300 - 450, 1e-9, "Omega_r");
     }
+}
+
+static void inverse_round_trip(void)
+{
+    osa_vehicle v;
+    osa_mixer mx;
+    int j, trial;
+    unsigned long long seed = 12345;
+    os4_mixer(&v, &mx);
     /* Round trip U -> w^2 -> U, relative to the size of each component. */
     for (trial = 0; trial < 1000; trial++) {
         osa_real U[4], w_sq[4], U2[4];
@@ -80,5 +107,14 @@ int main(void)
             CHECK(fabs((double)U2[j] - (double)U[j]) <= TOL_ROUND * scale[j], "round trip U%d: %.17g vs %.17g",
                   j + 1, (double)U2[j], (double)U[j]);
     }
-    return check_summary("test_core_mixer");
 }
+
+static const check_case cases[] = {
+    CASE(rotor_table_layout),
+    CASE(one_rotor_gives_r_cross_F),
+    CASE(explicit_rows_of_eq3),
+    CASE(net_rotor_speed),
+    CASE(inverse_round_trip),
+};
+
+int main(void) { return check_run("test_core_mixer", cases, CHECK_NCASES(cases)); }

@@ -27,7 +27,7 @@ static osa_real nasty(double typical)
 
 static osa_real ordinary(double lo, double hi) { return (osa_real)(lo + (hi - lo) * uniform()); }
 
-int main(void)
+static void random_params_and_inputs(void)
 {
     int trial, i, tick;
     long nonfinite_flagged = 0, calls = 0;
@@ -98,20 +98,29 @@ int main(void)
             CHECK(isfinite((double)out.ref_euler[0]) && isfinite((double)out.ref_euler[1]), "attitude refs finite");
         }
     }
-    /* Invalid parameters: still a finite, in-box command, and a status saying so. */
-    {
-        osa_params p;
-        osa_controller c;
-        osa_measurement m = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
-        osa_setpoint sp = { { 0, 0, 1 }, 0 };
-        osa_output out;
-        osa_params_default(&p);
-        p.model.mass = (osa_real)NAN;
-        CHECK(osa_params_check(&p) == 1, "NaN mass is group 1");
-        osa_init(&c, &p);
-        CHECK(osa_update(&c, &m, &sp, OSA_R(0.01), &out) & OSA_STATUS_BAD_PARAMS, "bad params flagged");
-        for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with bad params");
-    }
     printf("%ld calls, %ld with non-finite input\n", calls, nonfinite_flagged);
-    return check_summary("test_core_robust");
 }
+
+/* Invalid parameters: still a finite, in-box command, and a status saying so. */
+static void invalid_params(void)
+{
+    osa_params p;
+    osa_controller c;
+    osa_measurement m = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
+    osa_setpoint sp = { { 0, 0, 1 }, 0 };
+    osa_output out;
+    int i;
+    osa_params_default(&p);
+    p.model.mass = (osa_real)NAN;
+    CHECK(osa_params_check(&p) == 1, "NaN mass is group 1");
+    osa_init(&c, &p);
+    CHECK(osa_update(&c, &m, &sp, OSA_R(0.01), &out) & OSA_STATUS_BAD_PARAMS, "bad params flagged");
+    for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with bad params");
+}
+
+static const check_case cases[] = {
+    CASE(random_params_and_inputs),
+    CASE(invalid_params),
+};
+
+int main(void) { return check_run("test_core_robust", cases, CHECK_NCASES(cases)); }

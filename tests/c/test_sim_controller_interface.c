@@ -68,12 +68,12 @@ static unsigned hover_pd(void *ctx, size_t i, const osa_measurement *m, const os
 
 static double logA[NT * NV * OSA_L_NCOLS], logB[NT * NV * OSA_L_NCOLS], ns[NT * NV];
 
-int main(void) {
-    static world A, B;
+static world A, B;
+
+static void osa_through_function_pointer_is_bit_identical(void) {
     osa_sim_config c;
     size_t k;
-    int same = 1, i, j;
-
+    int same = 1;
     /* 1. OSA via the function pointer == control NULL, bit for bit; timing does not change the log. */
     config(&c, OSA_WIND_PAPER, 0.1);
     CHECK(setup(&A, &c, 11) == 0 && setup(&B, &c, 11) == 0, "init");
@@ -84,8 +84,14 @@ int main(void) {
         if (memcmp(&logA[k], &logB[k], sizeof(double)) != 0) same = 0;
     CHECK(same, "OSA through osa_sim_control_osa gives the same log");
     for (k = 0; k < (size_t)NT * NV; k++) CHECK(ns[k] >= 0.0 && ns[k] < 1e9, "control time %g ns", ns[k]);
+}
 
-    /* 2. rotor excess column: recomputed from U and the true vehicle */
+static void rotor_excess_column(void) {
+    osa_sim_config c;
+    size_t k;
+    /* 2. rotor excess column: recomputed from U and the true vehicle, on case 1's run */
+    config(&c, OSA_WIND_PAPER, 0.1);
+    CHECK(setup(&A, &c, 11) == 0 && osa_sim_run(&A.s, NT, logA) == 0, "init and run");
     for (k = 0; k < (size_t)NT * NV; k++) {
         const double *row = logA + k * OSA_L_NCOLS;
         double U[4] = { row[OSA_L_U1], row[OSA_L_U2], row[OSA_L_U3], row[OSA_L_U4] };
@@ -101,7 +107,11 @@ int main(void) {
         /* yaw torque alone: rotors 1, 3 need w^2 = -0.1 / (4 beta) < 0 */
         CHECK_NEAR(osa_sim_rotor_excess(&A.v[0], yaw), sqrt(0.1 / (4.0 * 7.5e-7)), 1e-9, "negative w^2");
     }
+}
 
+static void callers_c_controller_hovers(void) {
+    osa_sim_config c;
+    int i;
     /* 3. a caller's C controller, ctrl = NULL */
     {
         static world P;
@@ -120,7 +130,11 @@ int main(void) {
             CHECK(last[OSA_L_U1_FREE] == 0.0 && last[OSA_L_X_REF] == 0.0, "unset outputs are zero");
         }
     }
+}
 
+static void gust_has_the_one_minus_cos_shape(void) {
+    osa_sim_config c;
+    size_t k;
     /* 4. gust: logged force is the exact 1 - cos shape */
     config(&c, OSA_WIND_GUST, 0.0);
     c.wind_params.gust_amplitude[0] = 2.0; c.wind_params.gust_amplitude[2] = -1.0;
@@ -135,7 +149,12 @@ int main(void) {
     }
     c.wind_params.gust_duration = 0.0;
     CHECK(setup(&A, &c, 3) == OSA_SIM_E_WIND, "gust duration 0 rejected");
+}
 
+static void turbulence_reproducible_and_on_its_own_stream(void) {
+    osa_sim_config c;
+    size_t k;
+    int i, j;
     /* 5. turbulence: needs buffers; same seed same log; noise stream unchanged */
     config(&c, OSA_WIND_TURBULENCE, 0.1);
     c.wind_params.turb_tau = 0.5;
@@ -165,5 +184,14 @@ int main(void) {
     }
     c.wind_params.turb_tau = 0.0;
     CHECK(setup(&A, &c, 5) == OSA_SIM_E_WIND, "tau 0 rejected");
-    return check_summary("test_sim_controller_interface");
 }
+
+static const check_case cases[] = {
+    CASE(osa_through_function_pointer_is_bit_identical),
+    CASE(rotor_excess_column),
+    CASE(callers_c_controller_hovers),
+    CASE(gust_has_the_one_minus_cos_shape),
+    CASE(turbulence_reproducible_and_on_its_own_stream),
+};
+
+int main(void) { return check_run("test_sim_controller_interface", cases, CHECK_NCASES(cases)); }

@@ -15,7 +15,7 @@ static double drift(const double *x, const double *x0) {
     return sqrt(d);
 }
 
-int main(void) {
+static void paper_hover_stays_put(void) {
     osa_sim_vehicle v;
     double x[OSA_SIM_NSTATE], x0[3] = { 0.3, -1.2, 4.0 }, U[4], wh, psi = 0.7;
     long k;
@@ -35,7 +35,19 @@ int main(void) {
         CHECK(drift(x, x0) < 1e-9, "paper hover drift %.3g", drift(x, x0));
         CHECK_NEAR(x[OSA_S_A2], psi, 1e-12, "paper yaw kept");
         for (j = 0; j < 4; j++) CHECK_NEAR(x[OSA_S_W1 + j], wh, 1e-9, "paper rotor slot = hover speed");
+    }
+}
 
+static void rigid_hover_stays_put(void) {
+    osa_sim_vehicle v;
+    double x[OSA_SIM_NSTATE], x0[3] = { 0.3, -1.2, 4.0 }, U[4], wh, psi = 0.7;
+    long k;
+    int j, ground;
+
+    os4(&v);
+    wh = sqrt(v.mass * v.gravity / (4.0 * v.thrust_factor));
+
+    for (ground = 0; ground <= 1; ground++) {
         /* rigid plant, dt 1 ms, rotors at hover speed, motor lag on */
         memset(x, 0, sizeof x);
         for (j = 0; j < 3; j++) x[j] = x0[j];
@@ -48,7 +60,15 @@ int main(void) {
         CHECK(fabs(x[OSA_S_R0]) + fabs(x[OSA_S_R1]) + fabs(x[OSA_S_R2]) < 1e-12, "rigid hover rotates");
         for (j = 0; j < 4; j++) CHECK_NEAR(x[OSA_S_W1 + j], wh, 1e-9, "rigid rotor speed");
     }
+}
 
+static void rigid_hover_with_payload_mass(void) {
+    osa_sim_vehicle v;
+    double x[OSA_SIM_NSTATE], x0[3] = { 0.3, -1.2, 4.0 }, U[4];
+    long k;
+    int j;
+
+    os4(&v);
     /* rigid, instantaneous motors, attached payload mass: hover at (M + m_L) g */
     v.motor_tau = 0.0;
     v.payload_kind = OSA_PAYLOAD_MASS; v.payload = 0.2; v.payload_arm = 0.1;
@@ -59,5 +79,12 @@ int main(void) {
     for (k = 0; k < 10000; k++) osa_plant_rigid_step(&v, OSA_WIND_NONE, 0, k * 1e-3, 1e-3, U, x);
     printf("rigid hover drift with payload mass: %.3g m\n", drift(x, x0));
     CHECK(drift(x, x0) < 1e-9, "rigid hover drift with payload mass %.3g", drift(x, x0));
-    return check_summary("test_sim_hover");
 }
+
+static const check_case cases[] = {
+    CASE(paper_hover_stays_put),
+    CASE(rigid_hover_stays_put),
+    CASE(rigid_hover_with_payload_mass),
+};
+
+int main(void) { return check_run("test_sim_hover", cases, CHECK_NCASES(cases)); }

@@ -47,12 +47,20 @@ static int make(world *w, const osa_sim_config *c, const osa_sim_vehicle *veh, u
 
 static double logA[NT * NV * OSA_L_NCOLS], logB[NT * NV * OSA_L_NCOLS];
 
-int main(void) {
-    osa_sim_vehicle veh[NV];
-    osa_sim_config c;
-    static world A, B;
-    int i, k, kind;
+static world A, B;
 
+/* The vehicles of the seeded runs: NV at x = 0.1 i, yaw 0.1. */
+static void fleet(osa_sim_vehicle veh[NV]) {
+    int i;
+    for (i = 0; i < NV; i++) {
+        os4(&veh[i]);
+        veh[i].initial_pos[0] = 0.1 * i;
+        veh[i].initial_yaw = 0.1;
+    }
+}
+
+static void rng_streams_are_distinct(void) {
+    int k;
     /* raw streams */
     {
         uint64_t s1[4], s2[4], s3[4], s4[4];
@@ -76,6 +84,10 @@ int main(void) {
             CHECK(eq14 == 0, "seed 42 and 43 streams share %d words", eq14);
         }
     }
+}
+
+static void normal_statistics(void) {
+    int k;
     /* normal statistics: 2e5 samples, mean within 5 sigma of 0, variance of 1 */
     {
         uint64_t st[4];
@@ -90,66 +102,76 @@ int main(void) {
         CHECK(fabs(sum2 / n - 1.0) < 5.0 * sqrt(2.0 / n), "normal variance %g", sum2 / n);
         CHECK(fabs(sum4 / n - 3.0) < 0.1, "normal 4th moment %g", sum4 / n);
     }
+}
 
+/* Same seed, same log (also in two halves); the log holds the true state;
+ * vehicles get their own noise; another seed another run. */
+static void seeded_runs(osa_plant_kind kind) {
+    osa_sim_vehicle veh[NV];
+    osa_sim_config c;
+    int i, k;
+    const char *name = kind ? "rigid" : "paper";
+    fleet(veh);
+    config(&c, (osa_plant_kind)kind, 0.1);
+    CHECK(make(&A, &c, veh, 1234) == 0, "init");
+    CHECK(make(&B, &c, veh, 1234) == 0, "init");
+    CHECK(osa_sim_run(&A.s, NT, logA) == 0, "run");
+    CHECK(osa_sim_run(&B.s, NT / 2, logB) == 0, "run");
+    CHECK(osa_sim_run(&B.s, NT - NT / 2, logB + (size_t)(NT / 2) * NV * OSA_L_NCOLS) == 0, "run");
+    CHECK(memcmp(logA, logB, sizeof logA) == 0, "%s: same seed, different logs", name);
+    CHECK(memcmp(A.state, B.state, sizeof A.state) == 0, "%s: same seed, different states", name);
+    CHECK(A.s.tick == NT && A.s.t == NT * (c.plant_steps_per_tick * c.dt_plant), "%s: tick/t", name);
+    /* the log holds the true state at each tick: the first row is the initial state */
     for (i = 0; i < NV; i++) {
-        os4(&veh[i]);
-        veh[i].initial_pos[0] = 0.1 * i;
-        veh[i].initial_yaw = 0.1;
+        const double *row = logA + (size_t)i * OSA_L_NCOLS;
+        CHECK(row[OSA_L_T] == 0.0 && row[OSA_L_X] == 0.1 * i && row[OSA_L_Z] == 0.0 &&
+                  row[OSA_L_VZ] == 0.0 && row[OSA_L_PHI_DOT] == 0.0 && fabs(row[OSA_L_PSI] - 0.1) < 1e-15,
+              "%s: first log row is not the true initial state", name);
+        CHECK(row[OSA_L_FX] == 0.5 + 0.0 && row[OSA_L_FZ] == 2.0, "%s: wind logged", name);
     }
-    for (kind = 0; kind <= 1; kind++) {
-        const char *name = kind ? "rigid" : "paper";
+    {
+        /* the row of tick k+1 equals the state after tick k (x of vehicle 2) */
+        const double *last = logA + ((size_t)(NT - 1) * NV + 2) * OSA_L_NCOLS;
+        CHECK(last[OSA_L_T] == (NT - 1) * (c.plant_steps_per_tick * c.dt_plant), "%s: log t", name);
+        CHECK(isfinite(last[OSA_L_Z]) && isfinite(last[OSA_L_U1]), "%s: finite", name);
+    }
+    /* vehicles 0 and 1 at the same spot would still differ through noise */
+    {
+        double diff = 0.0;
+        static world C;
+        osa_sim_vehicle same[NV];
+        for (i = 0; i < NV; i++) { same[i] = veh[0]; }
+        CHECK(make(&C, &c, same, 1234) == 0, "init");
+        CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
+        for (k = 0; k < OSA_L_NCOLS; k++)
+            diff += fabs(logB[((size_t)(NT - 1) * NV + 0) * OSA_L_NCOLS + k] -
+                         logB[((size_t)(NT - 1) * NV + 1) * OSA_L_NCOLS + k]);
+        CHECK(diff > 0.0, "%s: vehicles 0 and 1 got the same noise", name);
+        /* and with sigma = 0 they are identical */
+        config(&c, (osa_plant_kind)kind, 0.0);
+        CHECK(make(&C, &c, same, 1234) == 0, "init");
+        CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
+        diff = 0.0;
+        for (k = 0; k < OSA_L_NCOLS; k++)
+            diff += fabs(logB[((size_t)(NT - 1) * NV + 0) * OSA_L_NCOLS + k] -
+                         logB[((size_t)(NT - 1) * NV + 1) * OSA_L_NCOLS + k]);
+        CHECK(diff == 0.0, "%s: identical noise-free vehicles differ", name);
+        /* a different seed gives a different run */
         config(&c, (osa_plant_kind)kind, 0.1);
-        CHECK(make(&A, &c, veh, 1234) == 0, "init");
-        CHECK(make(&B, &c, veh, 1234) == 0, "init");
-        CHECK(osa_sim_run(&A.s, NT, logA) == 0, "run");
-        CHECK(osa_sim_run(&B.s, NT / 2, logB) == 0, "run");
-        CHECK(osa_sim_run(&B.s, NT - NT / 2, logB + (size_t)(NT / 2) * NV * OSA_L_NCOLS) == 0, "run");
-        CHECK(memcmp(logA, logB, sizeof logA) == 0, "%s: same seed, different logs", name);
-        CHECK(memcmp(A.state, B.state, sizeof A.state) == 0, "%s: same seed, different states", name);
-        CHECK(A.s.tick == NT && A.s.t == NT * (c.plant_steps_per_tick * c.dt_plant), "%s: tick/t", name);
-        /* the log holds the true state at each tick: the first row is the initial state */
-        for (i = 0; i < NV; i++) {
-            const double *row = logA + (size_t)i * OSA_L_NCOLS;
-            CHECK(row[OSA_L_T] == 0.0 && row[OSA_L_X] == 0.1 * i && row[OSA_L_Z] == 0.0 &&
-                      row[OSA_L_VZ] == 0.0 && row[OSA_L_PHI_DOT] == 0.0 && fabs(row[OSA_L_PSI] - 0.1) < 1e-15,
-                  "%s: first log row is not the true initial state", name);
-            CHECK(row[OSA_L_FX] == 0.5 + 0.0 && row[OSA_L_FZ] == 2.0, "%s: wind logged", name);
-        }
-        {
-            /* the row of tick k+1 equals the state after tick k (x of vehicle 2) */
-            const double *last = logA + ((size_t)(NT - 1) * NV + 2) * OSA_L_NCOLS;
-            CHECK(last[OSA_L_T] == (NT - 1) * (c.plant_steps_per_tick * c.dt_plant), "%s: log t", name);
-            CHECK(isfinite(last[OSA_L_Z]) && isfinite(last[OSA_L_U1]), "%s: finite", name);
-        }
-        /* vehicles 0 and 1 at the same spot would still differ through noise */
-        {
-            double diff = 0.0;
-            static world C;
-            osa_sim_vehicle same[NV];
-            for (i = 0; i < NV; i++) { same[i] = veh[0]; }
-            CHECK(make(&C, &c, same, 1234) == 0, "init");
-            CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
-            for (k = 0; k < OSA_L_NCOLS; k++)
-                diff += fabs(logB[((size_t)(NT - 1) * NV + 0) * OSA_L_NCOLS + k] -
-                             logB[((size_t)(NT - 1) * NV + 1) * OSA_L_NCOLS + k]);
-            CHECK(diff > 0.0, "%s: vehicles 0 and 1 got the same noise", name);
-            /* and with sigma = 0 they are identical */
-            config(&c, (osa_plant_kind)kind, 0.0);
-            CHECK(make(&C, &c, same, 1234) == 0, "init");
-            CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
-            diff = 0.0;
-            for (k = 0; k < OSA_L_NCOLS; k++)
-                diff += fabs(logB[((size_t)(NT - 1) * NV + 0) * OSA_L_NCOLS + k] -
-                             logB[((size_t)(NT - 1) * NV + 1) * OSA_L_NCOLS + k]);
-            CHECK(diff == 0.0, "%s: identical noise-free vehicles differ", name);
-            /* a different seed gives a different run */
-            config(&c, (osa_plant_kind)kind, 0.1);
-            CHECK(make(&C, &c, veh, 999) == 0, "init");
-            CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
-            CHECK(memcmp(logA, logB, sizeof logA) != 0, "%s: different seed, same log", name);
-        }
+        CHECK(make(&C, &c, veh, 999) == 0, "init");
+        CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
+        CHECK(memcmp(logA, logB, sizeof logA) != 0, "%s: different seed, same log", name);
     }
 
+}
+
+static void paper_seeded_runs(void) { seeded_runs(OSA_PLANT_PAPER); }
+static void rigid_seeded_runs(void) { seeded_runs(OSA_PLANT_RIGID); }
+
+static void argument_validation(void) {
+    osa_sim_vehicle veh[NV];
+    osa_sim_config c;
+    fleet(veh);
     /* argument validation */
     {
         double bad_t[2] = { 1.0, 0.5 };
@@ -176,5 +198,14 @@ int main(void) {
         CHECK(osa_sim_run(&A.s, -1, NULL) == OSA_SIM_E_TICKS, "n_ticks < 0");
         CHECK(osa_sim_run(&A.s, 0, NULL) == 0, "n_ticks = 0");
     }
-    return check_summary("test_sim_noise");
 }
+
+static const check_case cases[] = {
+    CASE(rng_streams_are_distinct),
+    CASE(normal_statistics),
+    CASE(paper_seeded_runs),
+    CASE(rigid_seeded_runs),
+    CASE(argument_validation),
+};
+
+int main(void) { return check_run("test_sim_noise", cases, CHECK_NCASES(cases)); }

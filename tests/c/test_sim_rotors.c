@@ -21,7 +21,14 @@ static void forward(const osa_sim_vehicle *v, const double w[4], double U[4]) {
     U[3] = b * (-w[0] + w[1] - w[2] + w[3]);
 }
 
-int main(void) {
+static double hover_speed(const osa_sim_vehicle *v) {
+    return sqrt(v->mass * v->gravity / (4.0 * v->thrust_factor));
+}
+
+/* One rotor 30 rad/s above hover speed, each in turn: the rigid body's angular
+ * acceleration is J^-1 (sum r x F + drag reactions), the paper plant agrees,
+ * the inverse mixer round-trips, and one step gives Omega ~ dOmega dt. */
+static void one_faster_rotor_torques(void) {
     /* rotor i at pos[i] (body, m / l), spin +1 CCW */
     const double pos[4][3] = { { 1, 0, 0 }, { 0, -1, 0 }, { -1, 0, 0 }, { 0, 1, 0 } };
     const double spin[4] = { 1, -1, 1, -1 };
@@ -31,7 +38,7 @@ int main(void) {
     double wh;
     int i, j, k;
     os4(&v);
-    wh = sqrt(v.mass * v.gravity / (4.0 * v.thrust_factor));
+    wh = hover_speed(&v);
 
     for (i = 0; i < 4; i++) {
         double x[OSA_SIM_NSTATE] = { 0 }, dx[OSA_SIM_NSTATE], om[4], w2[4], tau[3] = { 0, 0, 0 };
@@ -84,7 +91,12 @@ int main(void) {
                 CHECK_NEAR(x[OSA_S_R0 + k], 1e-3 * tau[k] / v.inertia[k], 1e-8, "rate after one step (Omega x J Omega ~ 3e-9)");
         }
     }
+}
 
+static void gyroscopic_term(void) {
+    osa_sim_vehicle v;
+    int j;
+    os4(&v);
     /* Gyroscopic term: rolling at p with net rotor speed Omega_r gives
      * q' = +J_r p Omega_r / Iy and, pitching at q, p' = -J_r q Omega_r / Ix (SPEC §1a). */
     {
@@ -106,7 +118,12 @@ int main(void) {
         CHECK_NEAR(dx[OSA_S_R0], -v.rotor_inertia * 0.3 * Omr / v.inertia[0], 1e-9, "gyro p'");
         CHECK_NEAR(dxp[OSA_S_R0], dx[OSA_S_R0], 1e-9, "gyro paper vs rigid p'");
     }
+}
 
+static void plant_clamps_rotor_commands(void) {
+    osa_sim_vehicle v;
+    int j;
+    os4(&v);
     /* Plant-side saturation: a command beyond omega_max is clamped like an ESC. */
     {
         double U[4] = { 100.0, 0.0, 0.0, 0.0 }, om[4];
@@ -116,5 +133,12 @@ int main(void) {
         osa_plant_rigid_rotor_command(&v, U, om);
         CHECK(om[1] == 0.0 && om[3] > 0.0, "negative w^2 not clamped to 0");
     }
-    return check_summary("test_sim_rotors");
 }
+
+static const check_case cases[] = {
+    CASE(one_faster_rotor_torques),
+    CASE(gyroscopic_term),
+    CASE(plant_clamps_rotor_commands),
+};
+
+int main(void) { return check_run("test_sim_rotors", cases, CHECK_NCASES(cases)); }

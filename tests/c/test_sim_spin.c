@@ -68,10 +68,20 @@ static void run(double g, const double w0[3]) {
     CHECK(x[OSA_S_X] == 0.0 && x[OSA_S_Y] == 0.0, "horizontal drift");
 }
 
-int main(void) {
+static void spin_without_gravity_conserves_momentum(void) {
     const double wa[3] = { 3.0, -2.0, 5.0 };
-    const double wb[3] = { 0.3, 5.0, 0.4 }; /* near the intermediate axis: violent tumbling */
     run(0.0, wa);
-    run(9.81, wb);
-    return check_summary("test_sim_spin");
 }
+
+/* Near the intermediate axis: violent tumbling, in free fall. */
+static void tumble_in_free_fall_conserves_momentum(void) {
+    const double wb[3] = { 0.3, 5.0, 0.4 };
+    run(9.81, wb);
+}
+
+static const check_case cases[] = {
+    CASE(spin_without_gravity_conserves_momentum),
+    CASE(tumble_in_free_fall_conserves_momentum),
+};
+
+int main(void) { return check_run("test_sim_spin", cases, CHECK_NCASES(cases)); }

@@ -28,36 +28,65 @@ static void quat_zyx(double phi, double th, double psi, double q[4]) {
     qmul(t, qx, q);
 }
 
-int main(void) {
-    const double phi = 0.2, th = -0.3, psi = 0.7, U1 = 8.0, t = 1.3, L = 1.5;
-    osa_sim_vehicle v;
-    double xp[OSA_SIM_NSTATE] = { 0 }, dxp[OSA_SIM_NSTATE], xr[OSA_SIM_NSTATE] = { 0 }, dxr[OSA_SIM_NSTATE];
-    double U[4] = { U1, 0, 0, 0 }, F[3], M, g, cf, sf, ct, st, cp, sp, q[4], e[3], er[3];
-    int k;
+/* The tilted attitude, thrust, time and carried payload weight of the cases. */
+static const double phi = 0.2, th = -0.3, psi = 0.7, U1 = 8.0, t = 1.3, L = 1.5;
 
-    os4(&v);
-    v.payload = L; /* weight, carried */
-    M = v.mass; g = v.gravity;
-    cf = cos(phi); sf = sin(phi); ct = cos(th); st = sin(th); cp = cos(psi); sp = sin(psi);
-    osa_sim_wind(OSA_WIND_PAPER, t, F);
-    /* SPEC §1c at t = 1.3 */
-    CHECK_NEAR(F[0], 0.5 + 0.01 * sin(PI * t / 10), 1e-15, "F_x");
-    CHECK_NEAR(F[1], 0.5 + 0.1 * sin(4 * PI * t), 1e-15, "F_y");
-    CHECK_NEAR(F[2], 0.1 * sin(4 * PI * t) + 2 * cos(PI * t / 10), 1e-15, "F_z");
+/* OS4 carrying the payload weight L. */
+static void carrying(osa_sim_vehicle *v) {
+    os4(v);
+    v->payload = L; /* weight, carried */
+}
 
+/* The paper plant's derivative at (phi, th, psi), z = 3, thrust U1. */
+static void paper_tilted(const osa_sim_vehicle *v, double xp[OSA_SIM_NSTATE], double dxp[OSA_SIM_NSTATE]) {
+    double U[4] = { U1, 0, 0, 0 };
+    memset(xp, 0, OSA_SIM_NSTATE * sizeof *xp);
     xp[OSA_S_Z] = 3.0;
     xp[OSA_S_A0] = phi; xp[OSA_S_A1] = th; xp[OSA_S_A2] = psi;
-    osa_plant_paper_deriv(&v, OSA_WIND_PAPER, t, U, xp, dxp);
-    CHECK_NEAR(dxp[OSA_S_VX], (cf * st * cp + sf * sp) * U1 / M + F[0] / M, 1e-13, "paper x''");
-    CHECK_NEAR(dxp[OSA_S_VY], (cf * st * sp - sf * cp) * U1 / M + F[1] / M, 1e-13, "paper y''");
-    CHECK_NEAR(dxp[OSA_S_VZ], cf * ct * U1 / M - g - L / M + F[2] / M, 1e-13, "paper z''");
+    osa_plant_paper_deriv(v, OSA_WIND_PAPER, t, U, xp, dxp);
+}
 
-    /* rigid plant at the same attitude and thrust (equal rotor speeds) */
+/* The rigid plant at the same attitude and thrust (equal rotor speeds). */
+static void rigid_tilted(const osa_sim_vehicle *v, double xr[OSA_SIM_NSTATE], double dxr[OSA_SIM_NSTATE]) {
+    double U[4] = { U1, 0, 0, 0 }, q[4];
+    int k;
+    memset(xr, 0, OSA_SIM_NSTATE * sizeof *xr);
     xr[OSA_S_Z] = 3.0;
     quat_zyx(phi, th, psi, q);
     for (k = 0; k < 4; k++) xr[OSA_S_A0 + k] = q[k];
-    for (k = 0; k < 4; k++) xr[OSA_S_W1 + k] = sqrt(U1 / (4.0 * v.thrust_factor));
-    osa_plant_rigid_deriv(&v, OSA_WIND_PAPER, t, U, xr, dxr);
+    for (k = 0; k < 4; k++) xr[OSA_S_W1 + k] = sqrt(U1 / (4.0 * v->thrust_factor));
+    osa_plant_rigid_deriv(v, OSA_WIND_PAPER, t, U, xr, dxr);
+}
+
+/* SPEC §1c at t = 1.3 */
+static void paper_wind_forces(void) {
+    double F[3];
+    osa_sim_wind(OSA_WIND_PAPER, t, F);
+    CHECK_NEAR(F[0], 0.5 + 0.01 * sin(PI * t / 10), 1e-15, "F_x");
+    CHECK_NEAR(F[1], 0.5 + 0.1 * sin(4 * PI * t), 1e-15, "F_y");
+    CHECK_NEAR(F[2], 0.1 * sin(4 * PI * t) + 2 * cos(PI * t / 10), 1e-15, "F_z");
+}
+
+static void paper_translational_acceleration(void) {
+    osa_sim_vehicle v;
+    double xp[OSA_SIM_NSTATE], dxp[OSA_SIM_NSTATE], F[3], M, g, cf, sf, ct, st, cp, sp;
+    carrying(&v);
+    M = v.mass; g = v.gravity;
+    cf = cos(phi); sf = sin(phi); ct = cos(th); st = sin(th); cp = cos(psi); sp = sin(psi);
+    osa_sim_wind(OSA_WIND_PAPER, t, F);
+    paper_tilted(&v, xp, dxp);
+    CHECK_NEAR(dxp[OSA_S_VX], (cf * st * cp + sf * sp) * U1 / M + F[0] / M, 1e-13, "paper x''");
+    CHECK_NEAR(dxp[OSA_S_VY], (cf * st * sp - sf * cp) * U1 / M + F[1] / M, 1e-13, "paper y''");
+    CHECK_NEAR(dxp[OSA_S_VZ], cf * ct * U1 / M - g - L / M + F[2] / M, 1e-13, "paper z''");
+}
+
+static void rigid_agrees_with_paper(void) {
+    osa_sim_vehicle v;
+    double xp[OSA_SIM_NSTATE], dxp[OSA_SIM_NSTATE], xr[OSA_SIM_NSTATE], dxr[OSA_SIM_NSTATE], e[3], er[3];
+    int k;
+    carrying(&v);
+    paper_tilted(&v, xp, dxp);
+    rigid_tilted(&v, xr, dxr);
     for (k = 0; k < 3; k++)
         CHECK_NEAR(dxr[OSA_S_VX + k], dxp[OSA_S_VX + k], 1e-12, "rigid vs paper acceleration");
     osa_plant_euler(OSA_PLANT_RIGID, xr, e, er);
@@ -67,6 +96,11 @@ int main(void) {
     /* wind torque rho_F x (R^T F): both plants, same angular acceleration */
     for (k = 0; k < 3; k++)
         CHECK_NEAR(dxr[OSA_S_R0 + k], dxp[OSA_S_R0 + k], 1e-12, "wind torque rigid vs paper");
+}
+
+static void wind_torque_signs(void) {
+    osa_sim_vehicle v;
+    carrying(&v);
     {
         /* level, yaw 0: F_x at the arm below the CoG pitches nose up (q' < 0) */
         double x0[OSA_SIM_NSTATE] = { 0 }, d0[OSA_SIM_NSTATE], Fw[3];
@@ -79,7 +113,14 @@ int main(void) {
         CHECK_NEAR(d0[OSA_S_R1], -v.wind_arm * Fw[0] / v.inertia[1], 1e-12, "wind pitch torque");
         CHECK_NEAR(d0[OSA_S_R0], v.wind_arm * Fw[1] / v.inertia[0], 1e-12, "wind roll torque");
     }
+}
 
+static void rigid_euler_rates(void) {
+    osa_sim_vehicle v;
+    double xr[OSA_SIM_NSTATE], dxr[OSA_SIM_NSTATE], e[3], er[3];
+    int k;
+    carrying(&v);
+    rigid_tilted(&v, xr, dxr);
     /* Euler rates of the rigid plant: d/dt of the angles of q, by central differences */
     {
         double W[3] = { 0.4, -0.7, 1.1 }, xa[OSA_SIM_NSTATE], d[OSA_SIM_NSTATE], h = 1e-6;
@@ -97,7 +138,14 @@ int main(void) {
         osa_plant_euler(OSA_PLANT_RIGID, xa, eb, tmp);
         for (k = 0; k < 3; k++) CHECK_NEAR(er[k], (ea[k] - eb[k]) / (2 * h), 1e-7, "Euler rate");
     }
+}
 
+static void payload_release_and_mass(void) {
+    osa_sim_vehicle v;
+    double M, g;
+    int k;
+    carrying(&v);
+    M = v.mass; g = v.gravity;
     /* payload weight released: z'' jumps by L / M; payload mass: (M + m_L) */
     {
         osa_sim_vehicle vw = v, vm = v;
@@ -137,5 +185,15 @@ int main(void) {
             CHECK_NEAR(d0[OSA_S_R0], v.arm_length * 0.5 / v.inertia[0], 1e-9, "roll accel after release");
         }
     }
-    return check_summary("test_sim_translation");
 }
+
+static const check_case cases[] = {
+    CASE(paper_wind_forces),
+    CASE(paper_translational_acceleration),
+    CASE(rigid_agrees_with_paper),
+    CASE(wind_torque_signs),
+    CASE(rigid_euler_rates),
+    CASE(payload_release_and_mass),
+};
+
+int main(void) { return check_run("test_sim_translation", cases, CHECK_NCASES(cases)); }
