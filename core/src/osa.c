@@ -271,14 +271,15 @@ static int setpoint_finite(const osa_setpoint *sp)
     return all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
 }
 
-static int measurement_finite(const osa_measurement *m, osa_real dt)
+static int measurement_and_dt_valid(const osa_measurement *m, osa_real dt)
 {
     return all_finite(m->pos, 3) && all_finite(m->vel, 3) && all_finite(m->euler, 3) &&
            all_finite(m->euler_rate, 3) && osa_isfinite(dt) && dt > 0;
 }
 
-/* Step 2. Altitude rows (eq. 7 and 19), Taylor expansion to the first order
- * where U1 acts, with f_z = -g and G_z = cos(phi) cos(theta) / M:
+/* Step 2. Altitude rows (eq. 7 and 19): the Taylor expansion in h up to the
+ * first derivative in which U1 appears, with f_z = -g and
+ * G_z = cos(phi) cos(theta) / M:
  *     e_z0(t+h) = e_z0 + h e_z + h^2/2 de_z + h^3/6 (-g - ddz_ref + G_z U1)
  *     e_z(t+h)  = e_z + h de_z + h^2/2 (-g - ddz_ref + G_z U1).
  * cos(phi) cos(theta) <= 0 (upside down) leaves the thrust no authority over
@@ -604,7 +605,7 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
 
     read_references(c, sp, sp_ok, out);
     if (c->params_bad) return safe_command(c, out, OSA_STATUS_BAD_PARAMS);
-    if (!sp_ok || !measurement_finite(m, dt)) return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
+    if (!sp_ok || !measurement_and_dt_valid(m, dt)) return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
 
     status |= altitude_rows(c, m, out, &pr);
     F = thrust_for_position_loop(&c->p, &pr);
