@@ -33,6 +33,7 @@ demo: $(STAMP)
 	$(VENV)/bin/osampc reproduce --out $(REPRO_OUT)
 
 test: $(STAMP) test-c test-c-float test-embedded test-python
+test: test-qemu
 
 venv: $(STAMP)
 
@@ -62,6 +63,16 @@ test-c-float:
 test-embedded:
 	@if command -v arm-none-eabi-gcc >/dev/null; then core/embedded_check.sh; \
 	else echo "NOT RUN: embedded check needs arm-none-eabi-gcc (apt-get install gcc-arm-none-eabi)"; fi
+
+# The core on an emulated Cortex-M4F (QEMU netduinoplus2, an STM32F405 like the Crazyflie's):
+# replays closed-loop ticks recorded from the host float build, prints the ulp agreement and the
+# instructions per osa_update (tests/embedded/qemu_test.sh). Needs qemu-system-arm too.
+.PHONY: test-qemu
+test-qemu:
+	@if command -v qemu-system-arm >/dev/null && command -v arm-none-eabi-gcc >/dev/null; then \
+	  tests/embedded/qemu_test.sh build/qemu; \
+	else echo "NOT RUN: the QEMU test needs qemu-system-arm and arm-none-eabi-gcc" \
+	  "(apt-get install qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi)"; fi
 
 test-python: $(STAMP)
 	$(PY) -m pytest -q tests/python
