@@ -35,6 +35,11 @@ if(SKBUILD)
   install(TARGETS osampc_c LIBRARY DESTINATION osampc)
 endif()
 
+# `cmake --install`: headers, static libraries, CMake package, pkg-config (not in the wheel).
+if(NOT SKBUILD)
+  include(cmake/osampc_install.cmake)
+endif()
+
 if(OSA_BUILD_TESTS AND NOT SKBUILD)
   enable_testing()
   add_subdirectory(tests/c)

@@ -34,6 +34,7 @@ demo: $(STAMP)
 
 test: $(STAMP) test-c test-c-float test-embedded test-python
 test: test-qemu
+test: test-install
 
 venv: $(STAMP)
 
@@ -52,9 +53,10 @@ test-c:
 	cmake --build build -j $(JOBS)
 	ctest --test-dir build --output-on-failure
 
+FLOAT_CONFIGURE := -DCMAKE_BUILD_TYPE=Release -DOSA_SINGLE=ON -DCMAKE_C_FLAGS="$(FLOAT_CFLAGS)"
+
 test-c-float:
-	cmake -S . -B build-float -DCMAKE_BUILD_TYPE=Release -DOSA_SINGLE=ON \
-	      -DCMAKE_C_FLAGS="$(FLOAT_CFLAGS)"
+	cmake -S . -B build-float $(FLOAT_CONFIGURE)
 	cmake --build build-float -j $(JOBS) --target $(FLOAT_TARGETS)
 	ctest --test-dir build-float --output-on-failure
 
@@ -73,6 +75,16 @@ test-qemu:
 	  tests/embedded/qemu_test.sh build/qemu; \
 	else echo "NOT RUN: the QEMU test needs qemu-system-arm and arm-none-eabi-gcc" \
 	  "(apt-get install qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi)"; fi
+
+# The installed C library (cmake --install of the double and the float build into prefixes
+# under build/install-test), used by tests/consumer through find_package and pkg-config.
+.PHONY: test-install
+test-install:
+	cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B build-float $(FLOAT_CONFIGURE)
+	cmake --build build -j $(JOBS) --target osampc_core osampc_baselines
+	cmake --build build-float -j $(JOBS) --target osampc_core osampc_baselines
+	tests/consumer/run.sh build/install-test
 
 test-python: $(STAMP)
 	$(PY) -m pytest -q tests/python

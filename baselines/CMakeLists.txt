@@ -8,5 +8,6 @@ add_library(osampc_baselines STATIC
   src/se3.c
   src/lqr.c
 )
-target_include_directories(osampc_baselines PUBLIC include)
+target_include_directories(osampc_baselines PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(osampc_baselines PUBLIC osampc_core m)

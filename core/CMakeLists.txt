@@ -6,7 +6,8 @@ add_library(osampc_core STATIC
   src/box_qp4.c
   src/osa.c
 )
-target_include_directories(osampc_core PUBLIC include)
+target_include_directories(osampc_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 if(OSA_SINGLE)
   target_compile_definitions(osampc_core PUBLIC OSA_SINGLE)
   target_compile_options(osampc_core PRIVATE -Wdouble-promotion)
