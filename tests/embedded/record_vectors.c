@@ -21,10 +21,16 @@ typedef struct {
 static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
                             const osa_setpoint *sp, osa_real dt, osa_output *out) {
     recorder *r = ctx;
-    replay_tick *t = &r->ticks[r->n++];
-    unsigned status = osa_update(&r->ctrl, m, sp, dt, out);
+    replay_tick *t;
+    unsigned status;
     int k;
     (void)vehicle;
+    if (r->n >= MAX_TICKS) {
+        fprintf(stderr, "record_vectors: more than %d ticks\n", MAX_TICKS);
+        exit(1);
+    }
+    t = &r->ticks[r->n++];
+    status = osa_update(&r->ctrl, m, sp, dt, out);
     for (k = 0; k < 3; k++) {
         t->pos[k] = m->pos[k]; t->vel[k] = m->vel[k];
         t->euler[k] = m->euler[k]; t->euler_rate[k] = m->euler_rate[k];
