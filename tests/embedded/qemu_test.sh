@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The controller core on an emulated Cortex-M4F (make test-qemu):
 #  1. host: build the float core and record_vectors (CMakeLists.txt here), which
-#     flies the two cases of replay.h and writes vectors.c;
+#     flies the two cases of replay.c and writes vectors_native.c and
+#     vectors_reference.c (the two libm set-ups, see replay_main.c);
 #  2. cross: build the core with the flags of core/embedded_check.sh, the
-#     replay harness and vectors.c into an ELF for the netduinoplus2 machine
-#     (STM32F405, Cortex-M4F at 168 MHz, the Crazyflie 2.1's MCU);
+#     replay harness and each vector set into an ELF for the netduinoplus2
+#     machine (STM32F405, Cortex-M4F at 168 MHz, the Crazyflie 2.1's MCU);
 #  3. run it in qemu-system-arm with -icount (instruction counting, see
 #     insn_counter.h); semihosting carries its output and its exit code.
-# Usage: tests/embedded/qemu_test.sh [BUILD_DIR]   (default build/qemu)
+# Usage: tests/embedded/qemu_test.sh [BUILD_DIR]   (default build/qemu). Exit 0 = both pass.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)

@@ -1,8 +1,9 @@
 /* Records the replay vectors of the Cortex-M4F test from the HOST float build
  * of the core: the float controller flies the simulator's plant in the two
- * cases of replay.h, and every tick's measurement, setpoint, dt, U and status
+ * cases of replay.c, and every tick's measurement, setpoint, dt, U and status
  * is written to a C source file (hex float literals, exact) that the M4F test
- * binary is built with.   usage: record_vectors OUT.c */
+ * binary is built with. Linked with reference_math.c it records the reference
+ * vector set, without it the native one.   usage: record_vectors OUT.c */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,7 +1,8 @@
 /* The replay vector set of the Cortex-M4F test (tests/embedded/): whole
  * closed-loop controller ticks recorded from the host float build of the
  * core (record_vectors.c), replayed on the emulated M4F (replay_main.c).
- * The two cases and their parameters are written once, here. */
+ * The controller side of the two cases (parameters, reset) is written once,
+ * in replay.c; their flights (plant, wind, setpoints) in record_vectors.c. */
 #ifndef OSAMPC_TEST_EMBEDDED_REPLAY_H
 #define OSAMPC_TEST_EMBEDDED_REPLAY_H
 
@@ -24,7 +25,7 @@ typedef struct {
 
 enum { REPLAY_BOX = 0, REPLAY_ROTOR = 1, REPLAY_N_CASES = 2 };
 
-/* Generated: vectors.c, written by record_vectors at build time. */
+/* Generated at build time by record_vectors: vectors_native.c or vectors_reference.c. */
 extern const replay_case replay_cases[REPLAY_N_CASES];
 
 /* Where the controller is reset (the vehicle starts at rest on the ground). */
