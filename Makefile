@@ -33,6 +33,8 @@ demo: $(STAMP)
 	$(VENV)/bin/osampc reproduce --out $(REPRO_OUT)
 
 test: $(STAMP) test-c test-c-float test-embedded test-python
+test: test-qemu
+test: test-install
 
 venv: $(STAMP)
 
@@ -51,9 +53,10 @@ test-c:
 	cmake --build build -j $(JOBS)
 	ctest --test-dir build --output-on-failure
 
+FLOAT_CONFIGURE := -DCMAKE_BUILD_TYPE=Release -DOSA_SINGLE=ON -DCMAKE_C_FLAGS="$(FLOAT_CFLAGS)"
+
 test-c-float:
-	cmake -S . -B build-float -DCMAKE_BUILD_TYPE=Release -DOSA_SINGLE=ON \
-	      -DCMAKE_C_FLAGS="$(FLOAT_CFLAGS)"
+	cmake -S . -B build-float $(FLOAT_CONFIGURE)
 	cmake --build build-float -j $(JOBS) --target $(FLOAT_TARGETS)
 	ctest --test-dir build-float --output-on-failure
 
@@ -62,6 +65,26 @@ test-c-float:
 test-embedded:
 	@if command -v arm-none-eabi-gcc >/dev/null; then core/embedded_check.sh; \
 	else echo "NOT RUN: embedded check needs arm-none-eabi-gcc (apt-get install gcc-arm-none-eabi)"; fi
+
+# The core on an emulated Cortex-M4F (QEMU netduinoplus2, an STM32F405 like the Crazyflie's):
+# replays closed-loop ticks recorded from the host float build, prints the ulp agreement and the
+# instructions per osa_update (tests/embedded/qemu_test.sh). Needs qemu-system-arm too.
+.PHONY: test-qemu
+test-qemu:
+	@if command -v qemu-system-arm >/dev/null && command -v arm-none-eabi-gcc >/dev/null; then \
+	  tests/embedded/qemu_test.sh build/qemu; \
+	else echo "NOT RUN: the QEMU test needs qemu-system-arm and arm-none-eabi-gcc" \
+	  "(apt-get install qemu-system-arm gcc-arm-none-eabi libnewlib-arm-none-eabi)"; fi
+
+# The installed C library (cmake --install of the double and the float build into prefixes
+# under build/install-test), used by tests/consumer through find_package and pkg-config.
+.PHONY: test-install
+test-install:
+	cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+	cmake -S . -B build-float $(FLOAT_CONFIGURE)
+	cmake --build build -j $(JOBS) --target osampc_core osampc_baselines
+	cmake --build build-float -j $(JOBS) --target osampc_core osampc_baselines
+	tests/consumer/run.sh build/install-test
 
 test-python: $(STAMP)
 	$(PY) -m pytest -q tests/python
