@@ -5,6 +5,8 @@ add_library(osampc_core STATIC
   src/ref_filter.c
   src/box_qp4.c
   src/osa.c
+  src/model.c
+  src/estimator.c
 )
 target_include_directories(osampc_core PUBLIC include)
 if(OSA_SINGLE)

@@ -1,0 +1,550 @@
+/* The estimator of the sensing model "paper" (core/src/estimator.c):
+ *  1. consistency against mathematics: on the linear channel model driven by
+ *     the filter's own assumed noises (discretised here independently, by
+ *     Van Loan's matrix exponential), over 100 seeds, the run-averaged NEES
+ *     and NIS lie in their chi-square 95 % bands;
+ *  2. physics: a quadrotor of SPEC §1a (integrated here by RK4) flown by
+ *     osa_update on the estimate, the paper's noise on every measured
+ *     component, a 6 N payload until t = 8 s: the z force estimate reaches
+ *     -6 N within 5 % in at most 2 s and 0 within 2 s of the drop, and away
+ *     from the drop's transient the estimate's RMSE is below half the raw
+ *     measurement's on every state;
+ *  3. yaw across +-pi;
+ *  4. robustness: non-finite and extreme inputs never give a non-finite
+ *     estimate, and they raise a status bit. */
+#include <math.h>
+#include <string.h>
+#include "check.h"
+#include "osampc/estimator.h"
+
+/* ---------- seeded Gaussian numbers (splitmix64 + Box-Muller) ---------- */
+
+typedef struct { unsigned long long s; int has_spare; double spare; } rng;
+
+static unsigned long long mix64(unsigned long long z)
+{
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+
+/* The seed is hashed: consecutive seeds must not give shifted copies of one
+ * stream (the runs of the consistency test must be independent). */
+static void rng_seed(rng *r, unsigned long long seed) { r->s = mix64(mix64(seed) + 0x632BE59BD9B4E019ULL); r->has_spare = 0; }
+
+static double rng_uniform(rng *r)
+{
+    unsigned long long z = mix64(r->s += 0x9E3779B97F4A7C15ULL);
+    return ((double)(z >> 11) + 0.5) / 9007199254740992.0; /* (0, 1) */
+}
+
+static double rng_normal(rng *r)
+{
+    double u, v, rad;
+    if (r->has_spare) { r->has_spare = 0; return r->spare; }
+    u = rng_uniform(r); v = rng_uniform(r);
+    rad = sqrt(-2.0 * log(u));
+    r->spare = rad * sin(6.283185307179586 * v);
+    r->has_spare = 1;
+    return rad * cos(6.283185307179586 * v);
+}
+
+/* ---------- chi-square quantiles ---------- */
+
+/* Regularised lower incomplete gamma P(a, x): series for x < a + 1, Lentz's
+ * continued fraction for Q = 1 - P otherwise (Numerical Recipes 6.2). */
+static double gamma_p(double a, double x)
+{
+    double gln = lgamma(a);
+    int n;
+    if (x <= 0.0) return 0.0;
+    if (x < a + 1.0) {
+        double ap = a, sum = 1.0 / a, del = sum;
+        for (n = 0; n < 10000; n++) {
+            ap += 1.0; del *= x / ap; sum += del;
+            if (fabs(del) < fabs(sum) * 1e-15) break;
+        }
+        return sum * exp(-x + a * log(x) - gln);
+    } else {
+        double b = x + 1.0 - a, c = 1e300, d = 1.0 / b, h = d, an, del;
+        for (n = 1; n < 10000; n++) {
+            an = -n * (n - a); b += 2.0;
+            d = an * d + b; if (fabs(d) < 1e-300) d = 1e-300;
+            c = b + an / c; if (fabs(c) < 1e-300) c = 1e-300;
+            d = 1.0 / d; del = d * c; h *= del;
+            if (fabs(del - 1.0) < 1e-15) break;
+        }
+        return 1.0 - exp(-x + a * log(x) - gln) * h;
+    }
+}
+
+/* The p-quantile of chi-square with k degrees of freedom, by bisection on
+ * its CDF P(k/2, x/2). */
+static double chi2_quantile(double p, double k)
+{
+    double lo = 0.0, hi = k + 20.0 * sqrt(2.0 * k) + 100.0;
+    int it;
+    for (it = 0; it < 200; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (gamma_p(0.5 * k, 0.5 * mid) < p) lo = mid; else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* ---------- exact discretisation by Van Loan's method (double) ---------- */
+
+#define VL 6
+static void mat_mul(int n, const double A[VL][VL], const double B[VL][VL], double C[VL][VL])
+{
+    int i, j, k;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) {
+            double s = 0.0;
+            for (k = 0; k < n; k++) s += A[i][k] * B[k][j];
+            C[i][j] = s;
+        }
+}
+
+/* e^M by scaling and squaring with a 20-term Taylor series. */
+static void expm(int n, const double M[VL][VL], double E[VL][VL])
+{
+    double A[VL][VL], term[VL][VL], tmp[VL][VL], norm = 0.0;
+    int i, j, k, s = 0;
+    for (i = 0; i < n; i++) for (j = 0; j < n; j++) norm = fmax(norm, fabs(M[i][j]));
+    while (norm * n > 0.5) { norm /= 2.0; s++; }
+    for (i = 0; i < n; i++) for (j = 0; j < n; j++) {
+        A[i][j] = M[i][j] / pow(2.0, s);
+        E[i][j] = term[i][j] = (i == j) ? 1.0 : 0.0;
+    }
+    for (k = 1; k <= 20; k++) {
+        mat_mul(n, term, A, tmp);
+        for (i = 0; i < n; i++) for (j = 0; j < n; j++) { term[i][j] = tmp[i][j] / k; E[i][j] += term[i][j]; }
+    }
+    for (k = 0; k < s; k++) {
+        mat_mul(n, E, E, tmp);
+        memcpy(E, tmp, sizeof tmp);
+    }
+}
+
+/* Continuous channel x' = A x + e2 a + w, A = [[0,1,0],[0,0,b],[0,0,0]],
+ * E[w w'] = diag(0, q_a, q_d) delta: returns Phi, the input vector Gam of a
+ * held a, and Qd = int_0^T e^{As} Qc e^{A's} ds (Van Loan 1978). */
+static void discretise(double b, double qa, double qd, double T, double Phi[3][3], double Gam[3], double Qd[3][3])
+{
+    double M[VL][VL] = { { 0 } }, E[VL][VL], Ma[VL][VL] = { { 0 } }, Ea[VL][VL];
+    int i, j, k;
+    /* Van Loan: M = [[-A, Qc], [0, A']] T, e^M = [[., Phi^-1 Qd], [0, Phi']]. */
+    M[0][1] = -T; M[1][2] = -b * T;
+    M[1][4] = qa * T; M[2][5] = qd * T;
+    M[4][3] = T; M[5][4] = b * T;
+    expm(6, M, E);
+    for (i = 0; i < 3; i++) for (j = 0; j < 3; j++) Phi[i][j] = E[3 + j][3 + i];
+    for (i = 0; i < 3; i++) for (j = 0; j < 3; j++) {
+        double s = 0.0;
+        for (k = 0; k < 3; k++) s += Phi[i][k] * E[k][3 + j];
+        Qd[i][j] = s;
+    }
+    /* Input: [[A, e2], [0, 0]] T, e^. = [[Phi, Gam], [0, 1]]. */
+    Ma[0][1] = T; Ma[1][2] = b * T; Ma[1][3] = T;
+    expm(4, Ma, Ea);
+    for (i = 0; i < 3; i++) Gam[i] = Ea[i][3];
+}
+
+/* Lower Cholesky factor of a 3x3 positive definite matrix. */
+static void chol3(const double A[3][3], double L[3][3])
+{
+    int i, j, k;
+    memset(L, 0, 9 * sizeof(double));
+    for (i = 0; i < 3; i++)
+        for (j = 0; j <= i; j++) {
+            double s = A[i][j];
+            for (k = 0; k < j; k++) s -= L[i][k] * L[j][k];
+            L[i][j] = (i == j) ? sqrt(s) : s / L[j][j];
+        }
+}
+
+static double quad_inv3(const double P[3][3], const double e[3])
+{
+    /* e' P^-1 e by Cholesky: |L^-1 e|^2. */
+    double L[3][3], y[3], s = 0.0;
+    int i, k;
+    chol3(P, L);
+    for (i = 0; i < 3; i++) {
+        double t = e[i];
+        for (k = 0; k < i; k++) t -= L[i][k] * y[k];
+        y[i] = t / L[i][i];
+        s += y[i] * y[i];
+    }
+    return s;
+}
+
+/* ---------- 1. NEES / NIS over 100 seeds ---------- */
+
+#define N_RUNS 100
+#define N_STEPS 300
+
+static void consistency(const char *name, const osa_kf_channel_model *m, double sigma0_dist, unsigned seed0)
+{
+    const double T = 0.01;
+    double Phi[3][3], Gam[3], Qd[3][3], Lq[3][3], nees[N_STEPS] = { 0 }, nis[N_STEPS] = { 0 };
+    double nees_lo = chi2_quantile(0.025, 3.0 * N_RUNS) / N_RUNS, nees_hi = chi2_quantile(0.975, 3.0 * N_RUNS) / N_RUNS;
+    double nis_lo = chi2_quantile(0.025, 2.0 * N_RUNS) / N_RUNS, nis_hi = chi2_quantile(0.975, 2.0 * N_RUNS) / N_RUNS;
+    double P0[3];
+    int run, k, i, j, nees_in = 0, nis_in = 0;
+
+    discretise((double)m->gain, (double)m->q_accel, (double)m->q_dist, T, Phi, Gam, Qd);
+    chol3(Qd, Lq);
+    P0[0] = (double)m->r_pos; P0[1] = (double)m->r_vel; P0[2] = sigma0_dist * sigma0_dist;
+
+    for (run = 0; run < N_RUNS; run++) {
+        rng r;
+        osa_kf_channel c;
+        osa_real x0[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) }, P0r[3];
+        double x[3];
+        rng_seed(&r, seed0 + (unsigned)run);
+        for (i = 0; i < 3; i++) { P0r[i] = (osa_real)P0[i]; x[i] = sqrt(P0[i]) * rng_normal(&r); }
+        osa_kf_channel_init(&c, x0, P0r);
+        for (k = 0; k < N_STEPS; k++) {
+            double a = 2.0 * sin(1.3 * k * T), n[3], xn[3], e[3], P[3][3];
+            for (i = 0; i < 3; i++) n[i] = rng_normal(&r);
+            for (i = 0; i < 3; i++) {
+                xn[i] = Gam[i] * a;
+                for (j = 0; j < 3; j++) xn[i] += Phi[i][j] * x[j] + Lq[i][j] * n[j];
+            }
+            memcpy(x, xn, sizeof x);
+            osa_kf_channel_predict(&c, m, (osa_real)a, (osa_real)T);
+            CHECK(osa_kf_channel_correct(&c, m, (osa_real)(x[0] + sqrt(P0[0]) * rng_normal(&r)),
+                                         (osa_real)(x[1] + sqrt(P0[1]) * rng_normal(&r))) == 0,
+                  "%s: correction refused", name);
+            for (i = 0; i < 3; i++) {
+                e[i] = x[i] - (double)c.x[i];
+                for (j = 0; j < 3; j++) P[i][j] = (double)c.P[i][j];
+            }
+            nees[k] += quad_inv3(P, e) / N_RUNS;
+            nis[k] += (double)osa_kf_channel_nis(&c) / N_RUNS;
+        }
+    }
+    for (k = 0; k < N_STEPS; k++) {
+        nees_in += nees[k] >= nees_lo && nees[k] <= nees_hi;
+        nis_in += nis[k] >= nis_lo && nis[k] <= nis_hi;
+    }
+    printf("%s: run-averaged NEES in [%.3f, %.3f] at %d of %d steps, NIS in [%.3f, %.3f] at %d of %d\n",
+           name, nees_lo, nees_hi, nees_in, N_STEPS, nis_lo, nis_hi, nis_in, N_STEPS);
+    /* Each step is inside with probability 0.95 if the filter is consistent. */
+    CHECK(nees_in >= 0.90 * N_STEPS, "%s: NEES inside its 95 %% band at only %d of %d steps", name, nees_in, N_STEPS);
+    CHECK(nis_in >= 0.90 * N_STEPS, "%s: NIS inside its 95 %% band at only %d of %d steps", name, nis_in, N_STEPS);
+}
+
+static void test_consistency(void)
+{
+    osa_estimator_params p;
+    osa_estimator e;
+    osa_estimator_params_default(&p);
+    osa_estimator_init(&e, &p);
+    /* The band bounds against scipy.stats.chi2.ppf (independent software). */
+    CHECK_NEAR(chi2_quantile(0.025, 300.0), 253.9123226, 1e-5, "chi2 2.5 % quantile, 300 dof");
+    CHECK_NEAR(chi2_quantile(0.975, 300.0), 349.87446883, 1e-5, "chi2 97.5 % quantile, 300 dof");
+    CHECK_NEAR(chi2_quantile(0.025, 200.0), 162.7279825, 1e-5, "chi2 2.5 % quantile, 200 dof");
+    CHECK_NEAR(chi2_quantile(0.975, 200.0), 241.05789551, 1e-5, "chi2 97.5 % quantile, 200 dof");
+    consistency("channel z (force)", &e.model[OSA_CH_Z], (double)p.sigma0_force, 1000u);
+    consistency("channel phi (torque)", &e.model[OSA_CH_PHI], (double)p.sigma0_torque, 2000u);
+}
+
+/* ---------- 2. closed loop on the paper's plant ---------- */
+
+typedef struct { double pos[3], vel[3], eul[3], rate[3]; } truth;
+
+/* SPEC §1a with the payload weight L, no wind; Omega_r of U's rotor speeds. */
+static void plant_rhs(const osa_vehicle *v, double L, const double U[4], const truth *x, truth *dx)
+{
+    double M = (double)v->mass, Ix = (double)v->inertia[0], Iy = (double)v->inertia[1], Iz = (double)v->inertia[2];
+    double a = (double)v->thrust_factor, b = (double)v->drag_factor, Jr = (double)v->rotor_inertia, l = (double)v->arm_length;
+    double cf = cos(x->eul[0]), sf = sin(x->eul[0]), ct = cos(x->eul[1]), st = sin(x->eul[1]);
+    double cp = cos(x->eul[2]), sp = sin(x->eul[2]);
+    /* rotor speeds: w1+w3 = (S-D)/2, w2+w4 = (S+D)/2, w3-w1 = U3/a, w4-w2 = U2/a */
+    double S = U[0] / a, D = U[3] / b, w[4], om[4], Or;
+    int i;
+    w[0] = 0.25 * (S - D) - 0.5 * U[2] / a;  w[2] = 0.25 * (S - D) + 0.5 * U[2] / a;
+    w[1] = 0.25 * (S + D) - 0.5 * U[1] / a;  w[3] = 0.25 * (S + D) + 0.5 * U[1] / a;
+    for (i = 0; i < 4; i++) om[i] = w[i] > 0.0 ? sqrt(w[i]) : 0.0;
+    Or = om[0] - om[1] + om[2] - om[3];
+    for (i = 0; i < 3; i++) { dx->pos[i] = x->vel[i]; dx->eul[i] = x->rate[i]; }
+    dx->vel[0] = (cf * st * cp + sf * sp) * U[0] / M;
+    dx->vel[1] = (cf * st * sp - sf * cp) * U[0] / M;
+    dx->vel[2] = cf * ct * U[0] / M - (double)v->gravity - L / M;
+    dx->rate[0] = x->rate[1] * x->rate[2] * (Iy - Iz) / Ix - Jr / Ix * x->rate[1] * Or + l / Ix * U[1];
+    dx->rate[1] = x->rate[0] * x->rate[2] * (Iz - Ix) / Iy + Jr / Iy * x->rate[0] * Or + l / Iy * U[2];
+    dx->rate[2] = x->rate[0] * x->rate[1] * (Ix - Iy) / Iz + U[3] / Iz;
+}
+
+static void plant_step(const osa_vehicle *v, double L, const double U[4], double h, truth *x)
+{
+    truth k1, k2, k3, k4, s;
+    double *px = (double *)x, *p1 = (double *)&k1, *p2 = (double *)&k2, *p3 = (double *)&k3,
+           *p4 = (double *)&k4, *ps = (double *)&s;
+    int i;
+    plant_rhs(v, L, U, x, &k1);
+    for (i = 0; i < 12; i++) ps[i] = px[i] + 0.5 * h * p1[i];
+    plant_rhs(v, L, U, &s, &k2);
+    for (i = 0; i < 12; i++) ps[i] = px[i] + 0.5 * h * p2[i];
+    plant_rhs(v, L, U, &s, &k3);
+    for (i = 0; i < 12; i++) ps[i] = px[i] + h * p3[i];
+    plant_rhs(v, L, U, &s, &k4);
+    for (i = 0; i < 12; i++) px[i] += h / 6.0 * (p1[i] + 2.0 * p2[i] + 2.0 * p3[i] + p4[i]);
+}
+
+static void measure(const truth *x, double sigma, rng *r, osa_measurement *m)
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        m->pos[i] = (osa_real)(x->pos[i] + sigma * rng_normal(r));
+        m->vel[i] = (osa_real)(x->vel[i] + sigma * rng_normal(r));
+        m->euler[i] = (osa_real)(x->eul[i] + sigma * rng_normal(r));
+        m->euler_rate[i] = (osa_real)(x->rate[i] + sigma * rng_normal(r));
+    }
+}
+
+static double wrap(double a) { return atan2(sin(a), cos(a)); }
+
+static void test_payload_force(void)
+{
+    const double dt = 0.01, t_drop = 8.0, t_end = 14.0, payload = 6.0, sigma = 0.1, band = 0.05 * payload;
+    static const char *names[12] = { "x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "dphi", "dtheta", "dpsi" };
+    osa_params cp;
+    osa_controller ctl;
+    osa_estimator_params ep;
+    osa_estimator est;
+    osa_estimate e;
+    osa_setpoint sp = { { OSA_R(0.0), OSA_R(0.0), OSA_R(4.0) }, OSA_R(0.0) };
+    osa_output out;
+    osa_measurement m;
+    truth x;
+    rng r;
+    double U[4], se_est[12] = { 0 }, se_raw[12] = { 0 }, fx_max = 0.0, fy_max = 0.0, tq_max[3] = { 0 };
+    double last_out_on = 0.0, last_out_off = t_drop, vz_drop_max = 0.0;
+    osa_real origin[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
+    long k, n_ticks = (long)(t_end / dt + 0.5), n_stat = 0;
+    int i;
+
+    /* The paper's fig2 controller: law 2a without integral, no bounds. */
+    osa_params_default(&cp);
+    cp.integral = 0;
+    cp.Qbar[OSA_EBAR_ZI][OSA_EBAR_ZI] = OSA_R(0.0);
+    cp.Qbar[OSA_EBAR_Z][OSA_EBAR_Z] = OSA_R(1e2);
+    for (i = 0; i < 4; i++) { cp.U_min[i] = OSA_R(-1e3); cp.U_max[i] = OSA_R(1e3); }
+    cp.U_min[0] = OSA_R(0.0);
+    osa_init(&ctl, &cp);
+    osa_reset(&ctl, origin, OSA_R(0.0));
+    osa_estimator_params_default(&ep);
+    osa_estimator_init(&est, &ep);
+
+    memset(&x, 0, sizeof x);
+    rng_seed(&r, 42u);
+    measure(&x, sigma, &r, &m);
+    CHECK(osa_estimator_reset(&est, &m) == 0, "reset from a finite measurement");
+    for (i = 0; i < 4; i++) U[i] = (double)ctl.U_last[i];
+    for (k = 0; k < n_ticks; k++) {
+        double t = k * dt, L = t < t_drop ? payload : 0.0, tv[12], *xt = (double *)&x;
+        osa_real Ur[4];
+        const osa_real *me = &m.pos[0], *es = &e.state.pos[0];
+        unsigned st;
+        if (k > 0) measure(&x, sigma, &r, &m);
+        for (i = 0; i < 4; i++) Ur[i] = (osa_real)U[i];
+        st = k > 0 ? osa_estimator_update(&est, &m, Ur, (osa_real)dt, &e) : (osa_estimator_estimate(&est, &e), 0u);
+        CHECK(st == 0, "estimator status %x at t = %.2f", st, t);
+        /* Fz_hat inside the 5 % band from 2 s after each change on. */
+        if (t < t_drop && fabs((double)e.force[2] + payload) > band) last_out_on = t;
+        if (t >= t_drop && fabs((double)e.force[2]) > band) last_out_off = t;
+        if (t >= t_drop && t < t_drop + 2.0) {
+            /* The drop is a 6 N step the random walk model must learn: the
+             * velocity estimate lags until the force estimate has caught up. */
+            vz_drop_max = fmax(vz_drop_max, fabs((double)e.state.vel[2] - x.vel[2]));
+        } else if (t >= 2.0) {
+            fx_max = fmax(fx_max, fabs((double)e.force[0]));
+            fy_max = fmax(fy_max, fabs((double)e.force[1]));
+            for (i = 0; i < 3; i++) tq_max[i] = fmax(tq_max[i], fabs((double)e.torque[i]));
+            memcpy(tv, xt, sizeof tv);
+            for (i = 0; i < 12; i++) {
+                double de = (double)es[i] - tv[i], dr = (double)me[i] - tv[i];
+                if (i == 8) { de = wrap(de); dr = wrap(dr); }
+                se_est[i] += de * de;
+                se_raw[i] += dr * dr;
+            }
+            n_stat++;
+        }
+        osa_update(&ctl, &e.state, &sp, (osa_real)dt, &out);
+        for (i = 0; i < 4; i++) U[i] = (double)out.U[i];
+        for (i = 0; i < 10; i++) plant_step(&cp.model, L, U, dt / 10.0, &x);
+    }
+    printf("Fz_hat: within 5 %% of -6 N from t = %.2f s on (payload from 0 s), of 0 from t = %.2f s on (drop at %.0f s)\n",
+           last_out_on + dt, last_out_off + dt, t_drop);
+    printf("max |Fx_hat| %.3f N, |Fy_hat| %.3f N, |torque_hat| %.2e %.2e %.2e N m (truth 0), t in [2, 8) and [10, 14) s\n",
+           fx_max, fy_max, tq_max[0], tq_max[1], tq_max[2]);
+    CHECK(last_out_on + dt <= 2.0, "Fz_hat reached -6 N +- 5 %% only at %.2f s", last_out_on + dt);
+    CHECK(last_out_off + dt <= t_drop + 2.0, "Fz_hat back to 0 +- 0.3 N only at %.2f s", last_out_off + dt);
+    CHECK(x.pos[2] > 3.5, "the vehicle flew on the estimate (z = %.2f m at the end)", x.pos[2]);
+    CHECK(fx_max < band && fy_max < band, "no force on x, y: |Fx_hat| %.3f, |Fy_hat| %.3f N", fx_max, fy_max);
+    printf("worst |vz_hat - vz| in the 2 s after the drop: %.3f m/s\n", vz_drop_max);
+    printf("RMSE over [2, 8) s and [10, 14) s, estimate vs raw measurement (sigma %.2f):\n", sigma);
+    for (i = 0; i < 12; i++) {
+        double re = sqrt(se_est[i] / n_stat), rr = sqrt(se_raw[i] / n_stat);
+        printf("  %-7s %.4f  %.4f\n", names[i], re, rr);
+        CHECK(re < 0.5 * rr, "%s: estimate RMSE %.4f not below half the raw %.4f", names[i], re, rr);
+    }
+}
+
+/* ---------- 3. yaw across +-pi ---------- */
+
+static void test_yaw_wrap(void)
+{
+    osa_estimator_params p;
+    osa_estimator e;
+    osa_estimate out;
+    osa_measurement m;
+    osa_real U[4];
+    rng r;
+    double psi_true = 3.1, worst = 0.0, worst_innov = 0.0;
+    int k, i;
+    osa_estimator_params_default(&p);
+    osa_estimator_init(&e, &p);
+    memset(&m, 0, sizeof m);
+    U[0] = p.model.mass * p.model.gravity;
+    U[1] = U[2] = U[3] = OSA_R(0.0);
+    rng_seed(&r, 7u);
+    /* Hover, yaw turning slowly through +pi (0.2 rad/s, no torque needed). */
+    m.euler[2] = (osa_real)psi_true;
+    m.euler_rate[2] = OSA_R(0.2);
+    osa_estimator_reset(&e, &m);
+    for (k = 1; k <= 300; k++) {
+        osa_real innov[2], S[2][2];
+        psi_true = wrap(3.1 + 0.2 * 0.01 * k);
+        for (i = 0; i < 3; i++) { m.pos[i] = (osa_real)(0.1 * rng_normal(&r)); m.vel[i] = (osa_real)(0.1 * rng_normal(&r)); }
+        m.euler[0] = (osa_real)(0.1 * rng_normal(&r));
+        m.euler[1] = (osa_real)(0.1 * rng_normal(&r));
+        m.euler[2] = (osa_real)wrap(psi_true + 0.1 * rng_normal(&r));
+        m.euler_rate[0] = (osa_real)(0.1 * rng_normal(&r));
+        m.euler_rate[1] = (osa_real)(0.1 * rng_normal(&r));
+        m.euler_rate[2] = (osa_real)(0.2 + 0.1 * rng_normal(&r));
+        osa_estimator_update(&e, &m, U, OSA_R(0.01), &out);
+        osa_estimator_innovation(&e, OSA_CH_PSI, innov, S);
+        CHECK((double)out.state.euler[2] > -3.1415927 && (double)out.state.euler[2] <= 3.1415927,
+              "yaw estimate %g outside (-pi, pi]", (double)out.state.euler[2]);
+        worst_innov = fmax(worst_innov, fabs((double)innov[0]));
+        if (k > 50) worst = fmax(worst, fabs(wrap((double)out.state.euler[2] - psi_true)));
+    }
+    printf("yaw across pi: worst wrapped error %.3f rad, worst |innovation| %.3f rad\n", worst, worst_innov);
+    CHECK(worst < 0.1, "yaw estimate off by %.3f rad across pi", worst);
+    CHECK(worst_innov < 0.6, "yaw innovation not wrapped (%.3f rad)", worst_innov);
+}
+
+/* ---------- 4. robustness ---------- */
+
+static osa_real nasty(rng *r, double typical)
+{
+    double u = rng_uniform(r);
+    if (u < 0.05) return (osa_real)NAN;
+    if (u < 0.08) return (osa_real)INFINITY;
+    if (u < 0.11) return (osa_real)-INFINITY;
+    if (u < 0.16) return (osa_real)((rng_uniform(r) - 0.5) * 2e30);
+    if (u < 0.21) return (osa_real)((rng_uniform(r) - 0.5) * 2e6); /* at the acceptance limit */
+    return (osa_real)((rng_uniform(r) - 0.5) * 2.0 * typical);
+}
+
+static int estimate_finite(const osa_estimate *o)
+{
+    int i;
+    for (i = 0; i < 3; i++)
+        if (!isfinite((double)o->state.pos[i]) || !isfinite((double)o->state.vel[i]) ||
+            !isfinite((double)o->state.euler[i]) || !isfinite((double)o->state.euler_rate[i]) ||
+            !isfinite((double)o->force[i]) || !isfinite((double)o->torque[i]))
+            return 0;
+    return 1;
+}
+
+static int beyond(osa_real v) { return !isfinite((double)v) || fabs((double)v) > (double)OSA_EST_MAX_ABS_INPUT; }
+
+static void test_robust(void)
+{
+    rng r;
+    int trial, tick, i, c;
+    long flagged = 0, bad = 0;
+    rng_seed(&r, 99u);
+    for (trial = 0; trial < 1000; trial++) {
+        osa_estimator_params p;
+        osa_estimator e;
+        osa_estimate out, before;
+        osa_estimator_params_default(&p);
+        osa_estimator_init(&e, &p);
+        for (tick = 0; tick < 60; tick++) {
+            osa_measurement m;
+            osa_real U[4], dt = OSA_R(0.01), *mv = &m.pos[0];
+            int wild = tick % 3 == 0, bad_input = 0;
+            unsigned st;
+            for (i = 0; i < 12; i++) {
+                mv[i] = wild ? nasty(&r, 10.0) : (osa_real)((rng_uniform(&r) - 0.5) * 20.0);
+                bad_input |= beyond(mv[i]);
+            }
+            for (i = 0; i < 4; i++) {
+                U[i] = wild ? nasty(&r, 20.0) : (osa_real)(rng_uniform(&r) * 15.0);
+                bad_input |= beyond(U[i]);
+            }
+            if (tick % 11 == 5) {
+                double u = rng_uniform(&r);
+                dt = u < 0.25 ? (osa_real)NAN : u < 0.5 ? OSA_R(0.0) : u < 0.75 ? OSA_R(-0.01) : OSA_R(1e30);
+                bad_input = 1;
+            }
+            osa_estimator_estimate(&e, &before);
+            st = osa_estimator_update(&e, &m, U, dt, &out);
+            CHECK(estimate_finite(&out), "non-finite estimate (trial %d tick %d, status %x)", trial, tick, st);
+            for (c = 0; c < OSA_N_CHANNELS; c++) {
+                osa_real xc[3], P[3][3];
+                osa_estimator_channel(&e, c, xc, P);
+                CHECK(P[0][0] > 0 && P[1][1] > 0 && P[2][2] > 0 && isfinite((double)(P[0][0] + P[1][1] + P[2][2])),
+                      "covariance of channel %d not positive", c);
+                CHECK(isfinite((double)osa_kf_channel_nis(&e.ch[c])), "NIS of channel %d not finite", c);
+            }
+            if (bad_input) {
+                bad++;
+                if (st & OSA_EST_STATUS_BAD_INPUT) flagged++;
+                CHECK(memcmp(&before.state, &out.state, sizeof out.state) == 0 &&
+                      memcmp(before.force, out.force, sizeof out.force) == 0,
+                      "rejected input must keep the last estimate");
+            } else {
+                CHECK(!(st & OSA_EST_STATUS_BAD_INPUT), "usable input flagged (trial %d tick %d)", trial, tick);
+            }
+        }
+    }
+    CHECK(flagged == bad && bad > 1000, "bad inputs flagged: %ld of %ld", flagged, bad);
+
+    /* Invalid parameters: flagged, estimate frozen and finite. */
+    {
+        osa_estimator_params p;
+        osa_estimator e;
+        osa_estimate out;
+        osa_measurement m;
+        osa_real U[4] = { OSA_R(6.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
+        memset(&m, 0, sizeof m);
+        osa_estimator_params_default(&p);
+        CHECK(osa_estimator_params_check(&p) == 0, "defaults are valid");
+        p.sigma_vel[1] = OSA_R(0.0);
+        CHECK(osa_estimator_params_check(&p) == 2, "zero sensor sigma is group 2");
+        osa_estimator_params_default(&p);
+        p.q_force = (osa_real)NAN;
+        CHECK(osa_estimator_params_check(&p) == 3, "NaN q_force is group 3");
+        osa_estimator_params_default(&p);
+        p.model.mass = OSA_R(-1.0);
+        CHECK(osa_estimator_params_check(&p) == 1, "negative mass is group 1");
+        osa_estimator_init(&e, &p);
+        CHECK(osa_estimator_update(&e, &m, U, OSA_R(0.01), &out) == OSA_EST_STATUS_BAD_PARAMS, "bad params flagged");
+        CHECK(estimate_finite(&out), "bad params: estimate finite");
+    }
+}
+
+int main(void)
+{
+    test_consistency();
+    test_payload_force();
+    test_yaw_wrap();
+    test_robust();
+    return check_summary("test_core_estimator");
+}
