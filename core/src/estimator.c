@@ -24,17 +24,34 @@ void osa_kf_channel_init(osa_kf_channel *c, const osa_real x0[3], const osa_real
     c->S[0][0] = c->S[0][1] = c->S[1][0] = c->S[1][1] = OSA_R(0.0);
 }
 
-void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real accel, osa_real dt)
+void osa_kf_channel_discretise(const osa_kf_channel_model *m, osa_real dt, osa_kf_channel_step *s)
 {
-    const osa_real T = dt, T2 = T * T, T3 = T2 * T, b = m->gain;
-    const osa_real F01 = T, F02 = b * T2 / OSA_R(2.0), F12 = b * T;
-    const osa_real qa = m->q_accel, qd = m->q_dist;
-    osa_real acc = accel + b * c->x[2];
-    osa_real FP[3][3];
-    int j;
+    const osa_real T = dt, T2 = T * T, T3 = T2 * T, b = m->gain, qa = m->q_accel, qd = m->q_dist;
+    s->dt = dt;
+    s->F01 = T;
+    s->F02 = b * T2 / OSA_R(2.0);
+    s->F12 = b * T;
+    s->Q[0][0] = qa * T3 / OSA_R(3.0) + qd * b * b * T3 * T2 / OSA_R(20.0);
+    s->Q[0][1] = qa * T2 / OSA_R(2.0) + qd * b * b * T2 * T2 / OSA_R(8.0);
+    s->Q[1][1] = qa * T + qd * b * b * T3 / OSA_R(3.0);
+    s->Q[0][2] = qd * b * T3 / OSA_R(6.0);
+    s->Q[1][2] = qd * b * T2 / OSA_R(2.0);
+    s->Q[2][2] = qd * T;
+    s->Q[1][0] = s->Q[0][1];
+    s->Q[2][0] = s->Q[0][2];
+    s->Q[2][1] = s->Q[1][2];
+}
 
-    c->x[0] += T * c->x[1] + T2 / OSA_R(2.0) * acc;
-    c->x[1] += T * acc;
+void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_step *s, osa_real accel)
+{
+    const osa_real T = s->dt, F01 = s->F01, F02 = s->F02, F12 = s->F12;
+    /* The acceleration held over the tick: the model's plus the disturbance's. */
+    const osa_real acc_T = T * accel + F12 * c->x[2];
+    osa_real FP[3][3];
+    int i, j;
+
+    c->x[0] += T * c->x[1] + OSA_R(0.5) * T * acc_T;
+    c->x[1] += acc_T;
 
     /* F P, then (F P) F' + Q; F is unit upper triangular. */
     for (j = 0; j < 3; j++) {
@@ -42,18 +59,12 @@ void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_model *m, os
         FP[1][j] = c->P[1][j] + F12 * c->P[2][j];
         FP[2][j] = c->P[2][j];
     }
-    for (j = 0; j < 3; j++) {
-        c->P[j][0] = FP[j][0] + F01 * FP[j][1] + F02 * FP[j][2];
-        c->P[j][1] = FP[j][1] + F12 * FP[j][2];
-        c->P[j][2] = FP[j][2];
+    /* Upper triangle, mirrored: P stays exactly symmetric. */
+    for (i = 0; i < 3; i++) {
+        c->P[i][2] = FP[i][2] + s->Q[i][2];
+        if (i <= 1) c->P[i][1] = FP[i][1] + F12 * FP[i][2] + s->Q[i][1];
+        if (i == 0) c->P[0][0] = FP[0][0] + F01 * FP[0][1] + F02 * FP[0][2] + s->Q[0][0];
     }
-    c->P[0][0] += qa * T3 / OSA_R(3.0) + qd * b * b * T3 * T2 / OSA_R(20.0);
-    c->P[0][1] += qa * T2 / OSA_R(2.0) + qd * b * b * T2 * T2 / OSA_R(8.0);
-    c->P[1][1] += qa * T + qd * b * b * T3 / OSA_R(3.0);
-    c->P[0][2] += qd * b * T3 / OSA_R(6.0);
-    c->P[1][2] += qd * b * T2 / OSA_R(2.0);
-    c->P[2][2] += qd * T;
-    /* Keep P exactly symmetric: the lower triangle mirrors the upper. */
     c->P[1][0] = c->P[0][1];
     c->P[2][0] = c->P[0][2];
     c->P[2][1] = c->P[1][2];
@@ -68,7 +79,8 @@ int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa
     nu[0] = z_pos - c->x[0];
     if (m->wrap) nu[0] = osa_wrap_angle(nu[0]);
     nu[1] = z_vel - c->x[1];
-    Si00 = S11 / det;  Si01 = -S01 / det;  Si11 = S00 / det;
+    det = OSA_R(1.0) / det;
+    Si00 = S11 * det;  Si01 = -S01 * det;  Si11 = S00 * det;
     /* K = P H' S^-1, H = [I2 0] so P H' is the first two columns of P. */
     for (i = 0; i < 3; i++) {
         K[i][0] = c->P[i][0] * Si00 + c->P[i][1] * Si01;
@@ -167,7 +179,10 @@ void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
         m->r_vel = rot ? p->sigma_euler_rate[k] * p->sigma_euler_rate[k] : p->sigma_vel[k] * p->sigma_vel[k];
         m->wrap = c == OSA_CH_PSI;
     }
-    for (c = 0; c < OSA_N_CHANNELS; c++) restart_channel(e, c, OSA_R(0.0), OSA_R(0.0));
+    for (c = 0; c < OSA_N_CHANNELS; c++) {
+        restart_channel(e, c, OSA_R(0.0), OSA_R(0.0));
+        e->step[c].dt = OSA_R(0.0); /* no dt yet: discretised at the first update */
+    }
 }
 
 /* Measured (position, velocity) of channel c. */
@@ -273,10 +288,12 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             rate[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_VEL];
         }
         osa_model_accel(&e->p.model, U, euler, rate, net_rotor_speed(&e->mixer, U), acc);
+        if (dt != e->step[0].dt)
+            for (c = 0; c < OSA_N_CHANNELS; c++) osa_kf_channel_discretise(&e->model[c], dt, &e->step[c]);
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_real zp, zv;
             channel_measurement(m, c, &zp, &zv);
-            osa_kf_channel_predict(&e->ch[c], &e->model[c], acc[c], dt);
+            osa_kf_channel_predict(&e->ch[c], &e->step[c], acc[c]);
             if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv)) {
                 /* Covariance lost positivity (only reachable through
                  * rounding): restart the channel at the measurement. */

@@ -199,11 +199,13 @@ static void consistency(const char *name, const osa_kf_channel_model *m, double 
     for (run = 0; run < N_RUNS; run++) {
         rng r;
         osa_kf_channel c;
+        osa_kf_channel_step st;
         osa_real x0[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) }, P0r[3];
         double x[3];
         rng_seed(&r, seed0 + (unsigned)run);
         for (i = 0; i < 3; i++) { P0r[i] = (osa_real)P0[i]; x[i] = sqrt(P0[i]) * rng_normal(&r); }
         osa_kf_channel_init(&c, x0, P0r);
+        osa_kf_channel_discretise(m, (osa_real)T, &st);
         for (k = 0; k < N_STEPS; k++) {
             double a = 2.0 * sin(1.3 * k * T), n[3], xn[3], e[3], P[3][3];
             for (i = 0; i < 3; i++) n[i] = rng_normal(&r);
@@ -212,7 +214,7 @@ static void consistency(const char *name, const osa_kf_channel_model *m, double 
                 for (j = 0; j < 3; j++) xn[i] += Phi[i][j] * x[j] + Lq[i][j] * n[j];
             }
             memcpy(x, xn, sizeof x);
-            osa_kf_channel_predict(&c, m, (osa_real)a, (osa_real)T);
+            osa_kf_channel_predict(&c, &st, (osa_real)a);
             CHECK(osa_kf_channel_correct(&c, m, (osa_real)(x[0] + sqrt(P0[0]) * rng_normal(&r)),
                                          (osa_real)(x[1] + sqrt(P0[1]) * rng_normal(&r))) == 0,
                   "%s: correction refused", name);

@@ -48,10 +48,19 @@ typedef struct {
     osa_real S[2][2];  /* its covariance H P^- H' + R (NIS = innov' S^-1 innov) */
 } osa_kf_channel;
 
+/* The channel model discretised for one tick length dt (computed once per
+ * dt: the estimator keeps it while dt does not change). */
+typedef struct {
+    osa_real dt;       /* [s] */
+    osa_real F01, F02, F12; /* F = [[1, F01, F02], [0, 1, F12], [0, 0, 1]] */
+    osa_real Q[3][3];  /* discrete process noise covariance */
+} osa_kf_channel_step;
+
+void osa_kf_channel_discretise(const osa_kf_channel_model *m, osa_real dt, osa_kf_channel_step *s);
 /* x = x0, P = diag(P0_diag), innovation zero. */
 void osa_kf_channel_init(osa_kf_channel *c, const osa_real x0[3], const osa_real P0_diag[3]);
-/* Time update over dt with the model acceleration accel held. */
-void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real accel, osa_real dt);
+/* Time update over s->dt with the model acceleration accel held. */
+void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_step *s, osa_real accel);
 /* Measurement update with (z_pos, z_vel). Returns 0, or 1 if the covariance
  * was not usable (S or P not positive): then the state is kept and P is not
  * changed, the caller decides. */
@@ -104,6 +113,7 @@ typedef struct {
     osa_estimator_params p;
     osa_mixer mixer;                           /* rotor speeds of U for Omega_r */
     osa_kf_channel_model model[OSA_N_CHANNELS];
+    osa_kf_channel_step step[OSA_N_CHANNELS];  /* the models discretised for step[0].dt */
     osa_kf_channel ch[OSA_N_CHANNELS];         /* x, y, z, phi, theta, psi (OSA_CH_*) */
     unsigned params_bad;                       /* nonzero: osa_estimator_params_check failed at init */
 } osa_estimator;

@@ -1,0 +1,46 @@
+"""ns per estimator step in C (osa_estimator_update, sensing model "paper"), as a
+ratio to osa_update measured in the same run, and the whole tick (estimator,
+then OSA on the estimate). Run: .venv/bin/python bench/bench_estimator.py
+(double build; pass --float for the float build of the core)."""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import subprocess
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def c_figures(n_calls: int, single: bool) -> dict[str, float]:
+    sources = [str(p) for p in sorted((ROOT / "core" / "src").glob("*.c"))]
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = pathlib.Path(tmp) / "estimator_step"
+        subprocess.run(
+            ["cc", "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-O2", *(["-DOSA_SINGLE"] if single else []),
+             "-I", str(ROOT / "core" / "include"), str(ROOT / "bench" / "estimator_step.c"), *sources,
+             "-lm", "-o", str(exe)],
+            check=True,
+        )
+        out = subprocess.run([str(exe), str(n_calls)], check=True, capture_output=True, text=True).stdout
+    return {name: float(value) for name, value in (line.split() for line in out.splitlines())}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--float", dest="single", action="store_true", help="float build (-DOSA_SINGLE)")
+    parser.add_argument("--calls", type=int, default=400_000, help="calls per round (5 rounds, fastest kept)")
+    args = parser.parse_args()
+    c = c_figures(args.calls, args.single)
+    osa = c["osa_update_box"]
+    print(f"Estimator step, ns per call ({'float' if args.single else 'double'}, this machine, this run)")
+    print(f"  C osa_estimator_update          {c['osa_estimator_update']:10.1f} ns   "
+          f"= {c['osa_estimator_update'] / osa:5.2f} x osa_update")
+    print(f"  whole tick: estimator + OSA     {c['tick_estimator_then_osa']:10.1f} ns   "
+          f"= {c['tick_estimator_then_osa'] / osa:5.2f} x osa_update")
+    print(f"  reference: C osa_update (box)   {osa:10.1f} ns")
+
+
+if __name__ == "__main__":
+    main()
