@@ -7,6 +7,7 @@ add_library(osampc_core STATIC
   src/osa.c
   src/model.c
   src/estimator.c
+  src/attitude_filter.c
 )
 target_include_directories(osampc_core PUBLIC include)
 if(OSA_SINGLE)

@@ -15,6 +15,7 @@ typedef float osa_real;
 #define osa_sin sinf
 #define osa_cos cosf
 #define osa_asin asinf
+#define osa_atan2 atan2f
 #define osa_fabs fabsf
 #define osa_fmod fmodf
 #define osa_isfinite(x) isfinite(x)
@@ -27,6 +28,7 @@ typedef double osa_real;
 #define osa_sin sin
 #define osa_cos cos
 #define osa_asin asin
+#define osa_atan2 atan2
 #define osa_fabs fabs
 #define osa_fmod fmod
 #define osa_isfinite(x) isfinite(x)
