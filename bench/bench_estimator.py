@@ -1,6 +1,6 @@
 """ns per estimator step in C (osa_estimator_update, sensing model "paper"), as a
 ratio to osa_update measured in the same run, and the whole tick (estimator,
-then OSA on the estimate). Run: .venv/bin/python bench/bench_estimator.py
+then OSA on the estimate), and one IMU sample of the attitude filter. Run: .venv/bin/python bench/bench_estimator.py
 (double build; pass --float for the float build of the core)."""
 
 from __future__ import annotations
@@ -39,6 +39,8 @@ def main() -> None:
           f"= {c['osa_estimator_update'] / osa:5.2f} x osa_update")
     print(f"  whole tick: estimator + OSA     {c['tick_estimator_then_osa']:10.1f} ns   "
           f"= {c['tick_estimator_then_osa'] / osa:5.2f} x osa_update")
+    print(f"  attitude filter, one IMU sample {c['attitude_filter_imu_sample']:10.1f} ns   "
+          f"= {c['attitude_filter_imu_sample'] / osa:5.2f} x osa_update (predict + accelerometer)")
     print(f"  reference: C osa_update (box)   {osa:10.1f} ns")
 
 

@@ -1,16 +1,20 @@
 /* ns per estimator step (osa_estimator_update) against osa_update measured
- * in the same run, and the whole tick (estimator, then OSA on the estimate).
+ * in the same run, the whole tick (estimator, then OSA on the estimate), and
+ * one IMU sample of the attitude filter (predict + accelerometer correction).
  * Built and run by bench/bench_estimator.py; prints "name ns_per_call" lines. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 #include "osampc/osa.h"
 #include "osampc/estimator.h"
+#include "osampc/attitude_filter.h"
 
+/* CPU time of this process: on a shared machine the time the process waits
+ * for a core is not counted (the wall clock would count it). */
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -55,7 +59,10 @@ int main(int argc, char **argv)
     osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
     osa_output out;
     osa_real sink = 0, U[4] = { OSA_R(6.4), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
-    double t0, t, t_osa, t_est, t_tick;
+    double t0, t, t_osa, t_est, t_tick, t_att;
+    osa_att_params ap;
+    osa_att_filter af;
+    const osa_real a_world[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
     int round;
 
     make_inputs(meas);
@@ -65,10 +72,12 @@ int main(int argc, char **argv)
     osa_estimator_params_default(&ep);
     osa_estimator_init(&e, &ep);
     osa_estimator_reset(&e, &meas[0]);
+    osa_att_params_default(&ap);
+    osa_att_init(&af, &ap);
 
     /* Five rounds, interleaved, the fastest of each kept: on a shared
      * machine the minimum is the figure least disturbed by other load. */
-    t_osa = t_est = t_tick = 1e30;
+    t_osa = t_est = t_tick = t_att = 1e30;
     for (round = 0; round < 5; round++) {
         t0 = now();
         for (k = 0; k < n; k++) {
@@ -96,11 +105,24 @@ int main(int argc, char **argv)
         }
         t = now() - t0;
         if (t < t_tick) t_tick = t;
+
+        t0 = now();
+        for (k = 0; k < n; k++) {
+            const osa_measurement *m = &meas[k & (N_INPUTS - 1)];
+            osa_real f_m[3];
+            f_m[0] = m->euler[1]; f_m[1] = m->euler[0]; f_m[2] = OSA_R(9.81) + m->vel[2];
+            osa_att_predict(&af, m->euler_rate, OSA_R(0.002));
+            osa_att_correct_accel(&af, f_m, a_world);
+            sink += af.q[1];
+        }
+        t = now() - t0;
+        if (t < t_att) t_att = t;
     }
 
     printf("osa_update_box %.2f\n", 1e9 * t_osa / (double)n);
     printf("osa_estimator_update %.2f\n", 1e9 * t_est / (double)n);
     printf("tick_estimator_then_osa %.2f\n", 1e9 * t_tick / (double)n);
+    printf("attitude_filter_imu_sample %.2f\n", 1e9 * t_att / (double)n);
     fprintf(stderr, "(checksum %g)\n", (double)sink);
     return 0;
 }
