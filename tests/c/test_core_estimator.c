@@ -206,6 +206,45 @@ static void plant_rhs(const osa_vehicle *v, double L, const double U[4], const t
     dx->rate[2] = x->rate[0] * x->rate[1] * (Ix - Iy) / Iz + U[3] / Iz;
 }
 
+/* osa_model_accel (the estimator's and the controller's model) against the
+ * plant written here from SPEC §1a, at random states and commands. */
+static void test_model_against_plant(void)
+{
+    osa_vehicle v;
+    rng r;
+    int trial, i;
+    double worst = 0.0;
+    osa_vehicle_default(&v);
+    rng_seed(&r, 11u);
+    for (trial = 0; trial < 1000; trial++) {
+        truth x, dx;
+        double U[4], a = (double)v.thrust_factor, b = (double)v.drag_factor, w[4], S, D, Or = 0.0;
+        osa_real Ur[4], eu[3], er[3], acc[OSA_N_CHANNELS];
+        for (i = 0; i < 3; i++) {
+            x.pos[i] = 0.0; x.vel[i] = 0.0;
+            x.eul[i] = (rng_uniform(&r) - 0.5) * 2.0;
+            x.rate[i] = (rng_uniform(&r) - 0.5) * 6.0;
+            eu[i] = (osa_real)x.eul[i];
+            er[i] = (osa_real)x.rate[i];
+        }
+        U[0] = 12.0 * rng_uniform(&r);
+        for (i = 1; i < 4; i++) U[i] = (rng_uniform(&r) - 0.5) * (i == 3 ? 0.3 : 6.0);
+        for (i = 0; i < 4; i++) { Ur[i] = (osa_real)U[i]; U[i] = (double)Ur[i]; }
+        S = U[0] / a; D = U[3] / b;
+        w[0] = 0.25 * (S - D) - 0.5 * U[2] / a;  w[2] = 0.25 * (S - D) + 0.5 * U[2] / a;
+        w[1] = 0.25 * (S + D) - 0.5 * U[1] / a;  w[3] = 0.25 * (S + D) + 0.5 * U[1] / a;
+        for (i = 0; i < 4; i++) Or += (i % 2 ? -1.0 : 1.0) * (w[i] > 0.0 ? sqrt(w[i]) : 0.0);
+        plant_rhs(&v, 0.0, U, &x, &dx);
+        osa_model_accel(&v, Ur, eu, er, (osa_real)Or, acc);
+        for (i = 0; i < 3; i++) {
+            worst = fmax(worst, fabs((double)acc[OSA_CH_X + i] - dx.vel[i]) / (1.0 + fabs(dx.vel[i])));
+            worst = fmax(worst, fabs((double)acc[OSA_CH_PHI + i] - dx.rate[i]) / (1.0 + fabs(dx.rate[i])));
+        }
+    }
+    printf("model acceleration against the plant of SPEC 1a: worst relative difference %.2e\n", worst);
+    CHECK(worst < (sizeof(osa_real) == 4 ? 1e-5 : 1e-12), "osa_model_accel differs from the plant by %.2e", worst);
+}
+
 static void plant_step(const osa_vehicle *v, double L, const double U[4], double h, truth *x)
 {
     truth k1, k2, k3, k4, s;
@@ -472,6 +511,7 @@ static void test_robust(void)
 int main(void)
 {
     test_consistency();
+    test_model_against_plant();
     test_payload_force();
     test_yaw_wrap();
     test_robust();
