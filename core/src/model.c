@@ -1,8 +1,6 @@
 /* The controller's prediction model (SPEC §1a, §2a), see model.h. */
 #include "osampc/model.h"
 
-#define OSA_PI OSA_R(3.14159265358979323846)
-
 /* f and G from the cosines of phi and theta (the trig is computed once per call). */
 static void f_G_of(const osa_vehicle *v, osa_real cos_phi, osa_real cos_theta, const osa_real euler_rate[3],
                    osa_real Omega_r, osa_real f[4], osa_real G[4])
@@ -41,14 +39,4 @@ void osa_model_accel(const osa_vehicle *v, const osa_real U[4], const osa_real e
     acc[OSA_CH_X] = (cf * st * cp + sf * sp) * thrust_acc;
     acc[OSA_CH_Y] = (cf * st * sp - sf * cp) * thrust_acc;
     for (i = 0; i < 4; i++) acc[OSA_CH_Z + i] = f[i] + G[i] * U[i];
-}
-
-osa_real osa_wrap_angle(osa_real a)
-{
-    if (a > OSA_PI || a <= -OSA_PI) {
-        a = osa_fmod(a + OSA_PI, OSA_R(2.0) * OSA_PI);
-        if (a <= OSA_R(0.0)) a += OSA_R(2.0) * OSA_PI;
-        a -= OSA_PI;
-    }
-    return a;
 }

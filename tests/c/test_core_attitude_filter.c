@@ -311,11 +311,11 @@ static void test_robust(void)
     CHECK(osa_att_predict(&f, good, OSA_R(0.002)) == OSA_ATT_STATUS_BAD_PARAMS, "bad params flagged");
 }
 
-int main(void)
-{
-    test_consistency();
-    test_convergence();
-    test_euler();
-    test_robust();
-    return check_summary("test_core_attitude_filter");
-}
+static const check_case cases[] = {
+    CASE(test_consistency),
+    CASE(test_convergence),
+    CASE(test_euler),
+    CASE(test_robust),
+};
+
+int main(void) { return check_run("test_core_attitude_filter", cases, CHECK_NCASES(cases)); }

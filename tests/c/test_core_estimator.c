@@ -508,12 +508,12 @@ static void test_robust(void)
     }
 }
 
-int main(void)
-{
-    test_consistency();
-    test_model_against_plant();
-    test_payload_force();
-    test_yaw_wrap();
-    test_robust();
-    return check_summary("test_core_estimator");
-}
+static const check_case cases[] = {
+    CASE(test_consistency),
+    CASE(test_model_against_plant),
+    CASE(test_payload_force),
+    CASE(test_yaw_wrap),
+    CASE(test_robust),
+};
+
+int main(void) { return check_run("test_core_estimator", cases, CHECK_NCASES(cases)); }

@@ -6,6 +6,7 @@
 
 #include "osampc/real.h"
 #include "osampc/vehicle.h"
+#include "osampc/angle.h"
 
 /* Channels of the model, in this order everywhere in the estimator. */
 enum { OSA_CH_X = 0, OSA_CH_Y, OSA_CH_Z, OSA_CH_PHI, OSA_CH_THETA, OSA_CH_PSI, OSA_N_CHANNELS };
@@ -22,8 +23,5 @@ void osa_model_f_G(const osa_vehicle *v, const osa_real euler[3], const osa_real
  * and f + G U for z and the angles. */
 void osa_model_accel(const osa_vehicle *v, const osa_real U[4], const osa_real euler[3],
                      const osa_real euler_rate[3], osa_real Omega_r, osa_real acc[OSA_N_CHANNELS]);
-
-/* Angle to (-pi, pi]. */
-osa_real osa_wrap_angle(osa_real a);
 
 #endif
