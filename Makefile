@@ -14,7 +14,7 @@ JOBS   ?= $(shell nproc 2>/dev/null || echo 4)
 # Everything that goes into the installed package.
 PACKAGE_SOURCES := pyproject.toml CMakeLists.txt \
 	$(shell find src core sim baselines -type f \( -name '*.py' -o -name '*.c' -o -name '*.h' \
-	        -o -name 'CMakeLists.txt' \) 2>/dev/null)
+	        -o -name 'CMakeLists.txt' -o -name '*.j2' \) 2>/dev/null)
 
 # Flags of the embeddable float build (issue 2): C99, strict, no silent promotion to double.
 FLOAT_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wdouble-promotion

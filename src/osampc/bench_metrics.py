@@ -15,11 +15,9 @@ Definitions (one sample per controller tick, period dt):
 - fraction_any_at_bound(U, lo, hi)
                              fraction of ticks where some component of U is at its bound
                              (within 1e-9 * max(1, |bound|), as metrics.fraction_at_bound).
-- rotor_violations(U, alpha, beta, omega_min, omega_max)
-                             fraction of ticks whose command U needs, through the inverse mixer
-                             of SPEC §1, some w_i = omega_i^2 outside [omega_min^2, omega_max^2]
-                             (relative tolerance 1e-6 on the upper limit, 1e-6 omega_max^2 absolute
-                             on the lower): the plant cannot deliver that U.
+- inverse_mixer(U, alpha, beta)
+                             w = omega^2 of the rotors that a command U needs. The rotor-limit
+                             violation is metrics.rotor_limit_violations (one definition).
 """
 
 from __future__ import annotations
@@ -81,12 +79,3 @@ def inverse_mixer(U: np.ndarray, alpha: float, beta: float) -> np.ndarray:
     return np.stack([0.5 * (s13 - d31), 0.5 * (s24 - d42), 0.5 * (s13 + d31),
                      0.5 * (s24 + d42)], axis=1)
 
-
-def rotor_violations(U: np.ndarray, alpha: float, beta: float, omega_min: float,
-                     omega_max: float) -> float:
-    w = inverse_mixer(U, alpha, beta)
-    if not w.size:
-        return math.nan
-    hi = omega_max ** 2
-    bad = (w > hi * (1 + 1e-6)) | (w < omega_min ** 2 - 1e-6 * hi)
-    return float(np.mean(np.any(bad, axis=1)))

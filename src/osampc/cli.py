@@ -1,8 +1,10 @@
 """Command line `osampc` (issue 2).
 
   osampc check SCENARIO                 validate, report feasibility (no run)
-  osampc run SCENARIO [--out DIR] [--seed N]
+  osampc run SCENARIO [--out DIR] [--seed N] [--controller NAME]
                                         DIR/timeseries.csv + DIR/summary.json
+  osampc controllers                    the controller registry (osampc.controllers)
+  osampc compare, reproduce, bound      see osampc.compare, osampc.reproduce
 
 Exit codes: 0 success (and, for check, feasible); 2 invalid scenario file or
 usage; 3 check found the scenario infeasible; 1 any other failure (C library
@@ -18,9 +20,12 @@ import time
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from . import __version__
+from . import controllers as registry
+from .errors import OsampcError, UnknownControllerError, load_native
 from .feasibility import FeasibilityReport, check_feasibility
 from .scenario import Scenario, ScenarioError, load_scenario
 
@@ -62,12 +67,9 @@ def cmd_run(args, console: Console) -> int:
         console.print("[bold red]Warning[/bold red]: this scenario is infeasible as stated:")
         _print_feasibility(console, report)
     out_dir = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
-    controller = None  # the scenario's own OSA controller
-    if args.controller != "osa":
-        from .compare import _sim_controller  # noqa: PLC0415 (baselines load on demand)
-        controller = _sim_controller(args.controller, sc)
+    sc_run, controller = registry.build(args.controller, sc)
     start = time.perf_counter()
-    result, csv_path = run_to_csv(sc, out_dir, args.seed, controller=controller)
+    result, csv_path = run_to_csv(sc_run, out_dir, args.seed, controller=controller)
     wall = time.perf_counter() - start
 
     summary = {
@@ -78,7 +80,7 @@ def cmd_run(args, console: Console) -> int:
         "seed": result.seed,
         "wall_time_s": wall,
     }
-    summary.update(summarize(result.columns(0), sc, report.to_dict()))
+    summary.update(summarize(result.columns(0), sc_run, report.to_dict()))
     summary_path = out_dir / "summary.json"
     summary_path.write_text(json.dumps(json_safe(summary), indent=2) + "\n", encoding="utf-8")
     _print_summary(console, summary)
@@ -115,6 +117,24 @@ def _print_summary(console: Console, s: dict) -> None:
                        if v is not None)
     console.print(f"Time at a bound: {bounds}; wall time {s['wall_time_s']:.2f} s",
                   highlight=False)
+    v = s["rotor_limit_violations"]
+    console.print(f"Rotor-limit violations: {v['ticks']} ticks ({100 * v['fraction']:.1f} %; "
+                  f"tolerance {v['tolerance_rad_s']:.2g} rad/s, largest excess "
+                  f"{v['max_excess_rad_s']:.3g} rad/s)", highlight=False)
+
+
+def cmd_controllers(args, console: Console) -> int:
+    if args.markdown:
+        console.print(registry.markdown_table(), markup=False, highlight=False)
+        return EXIT_OK
+    table = Table(title="Controllers (osampc run --controller, osampc compare --controllers)")
+    for col in ("name", "loop", "description", "needs"):
+        table.add_column(col)
+    for c in registry.REGISTRY.values():
+        table.add_row(*(escape(x) for x in (c.name, c.loop, c.description, c.needs)))
+    console.print(table)
+    console.print(f"compare --controllers all = {', '.join(registry.BENCHMARK)}")
+    return EXIT_OK
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -133,11 +153,15 @@ def build_parser() -> argparse.ArgumentParser:
                        help="output directory (default: results/<scenario name>)")
     p_run.add_argument("--seed", type=int, metavar="N",
                        help="noise seed (default: simulation.seed of the scenario)")
-    p_run.add_argument("--controller", default="osa",
-                       choices=("osa", "pid", "se3", "se3-integral", "lqr", "nmpc"),
-                       help="osa (default): the scenario's [controller]; or a baseline of "
-                            "docs/benchmarks.md, with the scenario's model, bounds and references")
+    p_run.add_argument("--controller", default=registry.SCENARIO, choices=registry.NAMES,
+                       metavar="NAME",
+                       help=f"{registry.SCENARIO} (default): the scenario's own [controller]; or "
+                            "any controller of `osampc controllers`, with the scenario's model, "
+                            "bounds and references")
     p_run.set_defaults(func=cmd_run)
+    p_ctl = sub.add_parser("controllers", help="list the controllers run and compare know")
+    p_ctl.add_argument("--markdown", action="store_true", help="as a Markdown table")
+    p_ctl.set_defaults(func=cmd_controllers)
     from .compare import add_commands as add_compare_commands
     from .reproduce.cli import add_commands as add_reproduce_commands
 
@@ -151,20 +175,23 @@ def main(argv: list[str] | None = None) -> int:
     console = Console(highlight=False, soft_wrap=True)
     err = Console(stderr=True, highlight=False, soft_wrap=True)
     try:
+        if args.command not in ("check", "controllers"):
+            load_native()  # a missing or mismatched C library: one line, not a traceback
         return args.func(args, console)
     except ScenarioError as exc:
         err.print(f"[bold red]error[/bold red]: {exc.source}: invalid scenario")
         for p in exc.problems:
             err.print(f"  {p}", markup=False)
         return EXIT_INVALID
-    except Exception as exc:
-        # Known failures, reported without a traceback: the C library missing or
-        # mismatched (NativeLibraryError, raised while importing _native, hence
-        # matched by name), the C core rejecting the parameters, the simulator failing.
-        if type(exc).__name__ in ("NativeLibraryError", "ParamsError", "SimulationError"):
-            err.print("[bold red]error[/bold red]:", str(exc))
-            return EXIT_FAILURE
-        raise
+    except UnknownControllerError as exc:
+        err.print("[bold red]error[/bold red]:", str(exc))
+        return EXIT_INVALID
+    except OsampcError as exc:
+        # Known failures, reported without a traceback: the C library missing or mismatched,
+        # the C core rejecting the parameters, the simulator failing, an unknown controller.
+        err.print("[bold red]error[/bold red]:", str(exc))
+        return EXIT_FAILURE
+
 
 if __name__ == "__main__":
     sys.exit(main())

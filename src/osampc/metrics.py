@@ -7,6 +7,10 @@ Conventions:
 - The command U is held over each tick (zero-order hold), so
   integral U_i^2 dt = sum_k U_i[k]^2 * dt_control exactly.
 - "At a bound": within 1e-9 * max(1, |bound|) of U_min_i or U_max_i.
+- A rotor-limit violation (rotor_limit_violations): a tick whose command needs some rotor
+  speed more than ROTOR_LIMIT_TOLERANCE * omega_max outside [omega_min, omega_max] of the
+  true vehicle; the distance is the simulator's log column rotor_excess [rad/s]. The one
+  definition for `osampc run`, `osampc compare` and the reproduction (docs/decisions.md).
 """
 
 from __future__ import annotations
@@ -16,6 +20,11 @@ import math
 import numpy as np
 
 AXES = ("x", "y", "z", "phi", "theta", "psi")
+
+# Relative to omega_max. The C core counts a rotor command within 1e-6 omega_max^2 of the
+# box as inside (osa.c, rotor check), 5e-7 omega_max in speed; the rotor QP's solutions land
+# on the bound up to ~1.4e-8 omega_max of round-off (4.7e-6 rad/s at most in the benchmark).
+ROTOR_LIMIT_TOLERANCE = 1e-6
 
 
 def rmse(err: np.ndarray) -> float:
@@ -41,6 +50,12 @@ def fraction_at_bound(U: np.ndarray, lo: float, hi: float) -> float:
     at_lo = U <= lo + 1e-9 * max(1.0, abs(lo))
     at_hi = U >= hi - 1e-9 * max(1.0, abs(hi))
     return float(np.mean(at_lo | at_hi))
+
+
+def rotor_limit_violations(rotor_excess: np.ndarray, omega_max: float) -> np.ndarray:
+    """Per tick: True where the command needs a rotor speed outside the rotor range by more
+    than ROTOR_LIMIT_TOLERANCE * omega_max (rotor_excess: the log column, rad/s)."""
+    return np.asarray(rotor_excess, dtype=np.float64) > ROTOR_LIMIT_TOLERANCE * omega_max
 
 
 def settling_time(t: np.ndarray, y: np.ndarray, target: float, start_value: float,
@@ -156,14 +171,16 @@ def summarize(cols: dict[str, np.ndarray], sc, feasibility: dict | None = None) 
                                    for i in range(4)}
     # Against the true vehicle, from the simulator's rotor_excess column, so that
     # every controller is counted alike.
-    infeasible = cols["rotor_excess"] > 0
+    tolerance = ROTOR_LIMIT_TOLERANCE * sc.vehicle.omega_max
+    infeasible = rotor_limit_violations(cols["rotor_excess"], sc.vehicle.omega_max)
     out["rotor_limit_violations"] = {
         "ticks": int(np.count_nonzero(infeasible)),
         "fraction": float(np.mean(infeasible)),
         "max_excess_rad_s": float(np.max(cols["rotor_excess"])),
-        "definition": "controller ticks whose command needs some rotor speed outside "
-                      "[omega_min, omega_max] of the true vehicle (the rotors, or the ESC, "
-                      "cannot give it)",
+        "tolerance_rad_s": tolerance,
+        "definition": "controller ticks whose command needs some rotor speed more than "
+                      "tolerance_rad_s outside [omega_min, omega_max] of the true vehicle "
+                      "(the rotors, or the ESC, cannot give it)",
     }
     w = np.stack([cols[f"w{i + 1}"] for i in range(4)])
     out["rotor_speed"] = {"min": float(w.min()), "max": float(w.max()),

@@ -17,10 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _native as nat
+from .errors import OsampcError
 from .scenario import Scenario
 
 
-class ParamsError(ValueError):
+class ParamsError(OsampcError, ValueError):
     """osa_params_check rejected the controller parameters."""
 
 

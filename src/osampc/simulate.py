@@ -20,6 +20,7 @@ from typing import Callable
 import numpy as np
 
 from . import _native as nat
+from .errors import OsampcError
 from .params import osa_params, osa_sim_config, osa_sim_vehicle
 from .scenario import Scenario
 
@@ -33,7 +34,7 @@ LOG_BYTES_LIMIT = 4 * 2**30
 CSV_FLOAT_FORMAT = "%.12g"
 
 
-class SimulationError(RuntimeError):
+class SimulationError(OsampcError, RuntimeError):
     pass
 
 

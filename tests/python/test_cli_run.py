@@ -110,6 +110,60 @@ def test_run_with_a_baseline_controller(tmp_path):
     assert s["controller"] == "pid"
     with open(tmp_path / "pid" / "timeseries.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    # Counted from the log's rotor_excess column, for any controller.
-    assert s["rotor_limit_violations"]["ticks"] == sum(float(r["rotor_excess"]) > 0 for r in rows)
+    # Counted from the log's rotor_excess column, for any controller, above the tolerance.
+    tol = s["rotor_limit_violations"]["tolerance_rad_s"]
+    assert tol == pytest.approx(1e-6 * 346.2)
+    assert s["rotor_limit_violations"]["ticks"] == sum(float(r["rotor_excess"]) > tol for r in rows)
     assert abs(float(rows[-1]["y"]) - 6.0) < 0.1  # the PID flies the lateral step too
+
+
+def test_rotor_mode_does_not_count_round_off_at_the_bound_as_a_violation(tmp_path):
+    """heavy-lateral-rotor: the rotor QP lands on omega_max up to round-off (a few 1e-6 rad/s
+    in the log), which the tolerance of metrics.rotor_limit_violations absorbs; box clipping
+    asks for rotor speeds that do not exist in many ticks."""
+    counts = {}
+    for name in ("heavy-lateral-rotor", "heavy-lateral-box"):
+        assert main(["run", str(SCENARIOS / f"{name}.toml"), "--out", str(tmp_path / name)]) == EXIT_OK
+        v = json.loads((tmp_path / name / "summary.json").read_text())["rotor_limit_violations"]
+        counts[name] = v["ticks"]
+        if name == "heavy-lateral-rotor":
+            assert 0 < v["max_excess_rad_s"] < v["tolerance_rad_s"]
+    assert counts["heavy-lateral-rotor"] == 0
+    assert counts["heavy-lateral-box"] > 50
+
+
+def test_run_controller_names_mean_what_compare_means(tmp_path):
+    """`run --controller osa` is law 2a with box constraints, as in compare; without
+    --controller the scenario's own (here law 2b) flies."""
+    from osampc import compare
+    from osampc.scenario import load_scenario
+    path = SCENARIOS / "bench" / "payload-drop.toml"
+    for name in ("osa", "scenario"):
+        args = ["run", str(path), "--out", str(tmp_path / name)]
+        assert main(args + (["--controller", name] if name != "scenario" else [])) == EXIT_OK
+    with open(tmp_path / "osa" / "timeseries.csv", newline="") as f:
+        z_osa = [float(r["z"]) for r in csv.DictReader(f)]
+    with open(tmp_path / "scenario" / "timeseries.csv", newline="") as f:
+        z_own = [float(r["z"]) for r in csv.DictReader(f)]
+    ref = compare.run_scenario(load_scenario(path), "osa")
+    assert z_osa == pytest.approx(list(ref.arrays["z"]), abs=1e-9)
+    # law 2a hovers low with the payload (no integral); the scenario's law 2b does not
+    k = int(15.0 / 0.01) - 1
+    assert z_osa[k] < 3.5 < z_own[k]
+
+
+def test_unknown_controller_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["run", str(SCENARIOS / "paper-fig2.toml"), "--controller", "osa2"])
+    assert exc.value.code == 2
+    assert main(["compare", "--scenarios", str(SCENARIOS / "paper-fig2.toml"),
+                 "--controllers", "pid,osa2"]) == 2
+    assert "unknown controller 'osa2'" in capsys.readouterr().err
+
+
+def test_controllers_lists_the_registry(capsys):
+    from osampc import controllers
+    assert main(["controllers", "--markdown"]) == EXIT_OK
+    out = capsys.readouterr().out
+    for name, c in controllers.REGISTRY.items():
+        assert f"| {name} | {c.loop} |" in out

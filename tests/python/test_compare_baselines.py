@@ -67,13 +67,19 @@ def test_python_loop_equals_the_c_loop_for_osa():
         np.testing.assert_array_equal(py[k], c[k])
 
 
-def test_rotor_violation_metric_agrees_with_the_simulator_column():
+def test_rotor_violation_metric_agrees_with_the_rotor_speeds_of_the_commands():
+    """compare's rotor_viol (from the simulator's rotor_excess column) against the rotor
+    speeds the logged commands need, solved here with numpy from the mixer of eq. 3."""
     from osampc.simulate import simulate
-    from osampc import bench_metrics as bm
     sc = load_scenario(ROOT / "scenarios" / "bench" / "hover-noise-paper.toml")
     cols = simulate(sc).columns(0)
-    U = np.stack([cols[f"U{i}"] for i in range(1, 5)], axis=1)
     v = sc.vehicle
-    mine = bm.rotor_violations(U, v.thrust_factor, v.drag_factor, v.omega_min, v.omega_max)
-    theirs = float(np.mean(cols["rotor_excess"] > 0))
-    assert mine == pytest.approx(theirs, abs=2e-3)
+    a, b = v.thrust_factor, v.drag_factor
+    A = np.array([[a] * 4, [0, -a, 0, a], [-a, 0, a, 0], [-b, b, -b, b]])
+    w = np.linalg.solve(A, np.stack([cols[f"U{i}"] for i in range(1, 5)]))
+    omega = np.sign(w) * np.sqrt(np.abs(w))
+    excess = np.max(np.maximum(np.maximum(omega - v.omega_max, v.omega_min - omega), 0.0), axis=0)
+    mine = np.mean(excess > 1e-6 * v.omega_max)
+    m = compare.compute_metrics(sc, cols, None)
+    assert 0.3 < mine < 0.9  # the paper's box, its noise: most ticks are out of the rotor range
+    assert m["rotor_viol"] == pytest.approx(100 * mine, abs=100 / excess.size)

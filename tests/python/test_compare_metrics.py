@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from osampc import bench_metrics as bm
+from osampc.metrics import ROTOR_LIMIT_TOLERANCE, rotor_limit_violations
 
 
 def test_iae_of_a_constant_and_a_sine():
@@ -57,4 +58,17 @@ def test_inverse_mixer_and_rotor_violations():
                    [6.3765, 0.0, 0.0, 0.15], [4 * alpha * 346.2 ** 2 * 1.01, 0.0, 0.0, 0.0]])
     w = bm.inverse_mixer(Uh, alpha, beta)
     assert w[1, 0] < 0 < w[2, 0]
-    assert bm.rotor_violations(Uh, alpha, beta, 0.0, 346.2) == pytest.approx(2 / 4)
+    # the distance of the signed rotor speed from [0, omega_max], as the log's rotor_excess
+    omega = np.sign(w) * np.sqrt(np.abs(w))
+    excess = np.max(np.maximum(np.maximum(omega - 346.2, 0.0 - omega), 0.0), axis=1)
+    assert np.mean(rotor_limit_violations(excess, 346.2)) == pytest.approx(2 / 4)
+
+
+def test_rotor_limit_violation_tolerance():
+    """Round-off at the bound is not a violation: the tolerance is 1e-6 omega_max."""
+    omega_max = 346.2
+    tol = ROTOR_LIMIT_TOLERANCE * omega_max
+    assert ROTOR_LIMIT_TOLERANCE == 1e-6
+    excess = np.array([0.0, 2.7e-6, 0.999 * tol, 1.001 * tol, 1.0])
+    np.testing.assert_array_equal(rotor_limit_violations(excess, omega_max),
+                                  [False, False, False, True, True])

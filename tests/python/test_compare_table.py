@@ -2,12 +2,13 @@
 controller is recorded and the rest goes on, the files are written."""
 
 import csv
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from osampc import compare, metrics
+from osampc import compare, controllers, metrics
 from osampc.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -53,9 +54,10 @@ def test_cells_are_recomputed_from_the_run_arrays(table):
 
 
 def test_a_failing_controller_is_recorded_and_the_rest_goes_on(tmp_path, monkeypatch):
-    def broken(name, sc):
+    def broken(sc):
         raise RuntimeError("boom")
-    monkeypatch.setattr(compare, "_sim_controller", broken)  # every non-OSA controller
+    lqr = dataclasses.replace(controllers.REGISTRY["lqr"], build=broken)
+    monkeypatch.setitem(controllers.REGISTRY, "lqr", lqr)
     runs = compare.compare(SCEN[:1], ["lqr", "osa-integral"], tmp_path, jobs=1, plots=False)
     by = {r.controller: r for r in runs}
     assert by["lqr"].status.startswith("failed: RuntimeError: boom")

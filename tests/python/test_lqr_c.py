@@ -5,7 +5,7 @@
   status bits to 1e-9 on the feasible mission (measurement noise, wind, 6 N payload
   dropped at 20 s), the thrust-saturating and turbulence benchmarks, and on the
   mission with U1_max lowered so that the anti-windup holds the integral.
-- The C defaults are baselines/gains/lqr.toml; "lqr" of osampc.compare runs the C one.
+- The C defaults are baselines/gains/lqr.toml; "lqr" of the controller registry runs the C one.
 """
 
 import ctypes as C
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from osampc import _native as nat
-from osampc import compare
+from osampc import controllers
 from osampc.baselines import lqr
 from osampc.baselines.lqr_c import LqrControl
 from osampc.scenario import load_scenario
@@ -29,7 +29,7 @@ SAT_U1 = 1 << 2
 
 def _both(sc):
     c = simulate(sc, controller=LqrControl())
-    py = simulate(sc, controller=compare._CallbackAdapter(lqr.LqrController(), sc, PythonController))
+    py = simulate(sc, controller=controllers.python_callback(lqr.LqrController(), sc, PythonController))
     return c, py
 
 
@@ -73,7 +73,7 @@ def test_c_defaults_equal_the_gains_file():
 
 def test_compare_runs_the_c_controller():
     sc = load_scenario(BENCH / "hover-noise-0.toml")
-    assert isinstance(compare._sim_controller("lqr", sc), LqrControl)
+    assert isinstance(controllers.build("lqr", sc)[1], LqrControl)
 
 
 def test_bad_gains_are_refused():

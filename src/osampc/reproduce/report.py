@@ -14,7 +14,7 @@ import math
 import re
 from pathlib import Path
 
-from .runner import load_certificates, load_poles, load_summaries
+from .results import load_certificates, load_poles, load_summaries
 
 FIGURES = {
     "fig2": "fig2_altitude_payload", "fig3": "fig3_attitude_mission",

@@ -25,6 +25,8 @@ from ..metrics import json_safe, summarize
 from ..scenario import Scenario, load_scenario, parse_scenario
 from ..simulate import run_to_csv
 from . import numbers as N
+from . import report as R
+from .results import load_certificates, load_poles, load_summaries  # noqa: F401 (API)
 from .poles import closed_loop_poles
 
 # (run name, scenario file). paper-fig6-feasible is derived in code from paper-fig6 (below).
@@ -167,8 +169,6 @@ def run_all(out: Path, scenario_dir: Path | None = None) -> dict[str, Run]:
 def reproduce(out: str | Path = "results/reproduce", scenario_dir: str | Path | None = None,
               figures: bool = True, docs: str | Path | None = None) -> dict:
     """Everything of `osampc reproduce`; returns paths and timings."""
-    from . import report as R
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -187,20 +187,3 @@ def reproduce(out: str | Path = "results/reproduce", scenario_dir: str | Path | 
     return {"out": out, "report_md": paths["md"], "report_html": paths["html"],
             "figures": figs, "timings": timings}
 
-
-def load_summaries(out: str | Path) -> dict[str, dict]:
-    """Every OUT/runs/NAME/summary.json, by NAME."""
-    runs = {}
-    for p in sorted((Path(out) / "runs").glob("*/summary.json")):
-        runs[p.parent.name] = json.loads(p.read_text(encoding="utf-8"))
-    return runs
-
-
-def load_poles(out: str | Path) -> dict:
-    """OUT/poles.json (closed-loop poles, poles.py)."""
-    return json.loads((Path(out) / "poles.json").read_text(encoding="utf-8"))
-
-
-def load_certificates(out: str | Path) -> dict[str, dict]:
-    return {p.stem: json.loads(p.read_text(encoding="utf-8"))
-            for p in sorted((Path(out) / "certificate").glob("*.json"))}
