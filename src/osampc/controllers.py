@@ -70,10 +70,10 @@ def _pid(sc):
     return sc, PidControl()
 
 
-def _se3(variant: str):
+def _se3(variant: str, name: str):
     def build(sc):
         from .baselines.se3 import Se3Control  # noqa: PLC0415
-        return sc, Se3Control(variant)
+        return sc, Se3Control(variant, name=name)
     return build
 
 
@@ -106,9 +106,9 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
     ControllerSpec("pid", C_LOOP, "cascaded PID with anti-windup",
                    "`baselines/gains/pid.toml`", _pid),
     ControllerSpec("se3", C_LOOP, "geometric SE(3), Lee et al. 2010 (no integral)",
-                   "`baselines/gains/se3.toml`", _se3("se3")),
+                   "`baselines/gains/se3.toml`", _se3("se3", "se3")),
     ControllerSpec("se3-integral", C_LOOP, "SE(3) with an altitude integral",
-                   "`baselines/gains/se3.toml`", _se3("se3_integral")),
+                   "`baselines/gains/se3.toml`", _se3("se3_integral", "se3-integral")),
     ControllerSpec("lqr", C_LOOP, "LQR with altitude integral on the hover linearisation",
                    "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py`",
                    _lqr),
@@ -163,9 +163,9 @@ def python_callback(ctl, sc, base):
     return Adapter()
 
 
-def markdown_table() -> str:
-    """The controller table of docs/benchmarks.md (and `osampc controllers --markdown`)."""
+def markdown_table(names=NAMES) -> str:
+    """The controller table of README.md, docs/benchmarks.md, `osampc controllers --markdown`."""
     lines = ["| controller | loop | what | tuning |", "|---|---|---|---|"]
     lines += [f"| {s.name} | {s.loop} | {s.description} | {s.needs} |"
-              for s in REGISTRY.values()]
+              for s in (REGISTRY[n] for n in names)]
     return "\n".join(lines)

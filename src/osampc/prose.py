@@ -40,5 +40,8 @@ def environment() -> jinja2.Environment:
     return env
 
 
-def render(name: str, **context) -> str:
-    return environment().get_template(name).render(**context)
+def render(name: str, filters: dict | None = None, **context) -> str:
+    """Template `name` of osampc/templates filled with context (extra filters by name)."""
+    env = environment()
+    env.filters.update(filters or {})
+    return env.get_template(name).render(**context)

@@ -2,7 +2,7 @@
 exactly as sim/src/sim.c and sim/src/plant_paper.c do (fixed-step RK4 at
 dt_plant, zero-order hold of U over plant_steps_per_tick steps, the ground rule
 of plant_paper.c, wind SPEC §1c, payload L(t)), driven by a controller with the
-interface of osampc.compare's docstring.
+Python-controller interface of osampc.controllers' docstring.
 
 Why it exists: an independent statement of the paper plant in Python, which
 must match the C loop bit for bit (test_compare_baselines.py). It only knows
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from osampc import _native as nat
-from osampc.compare import osa_scenario
+from osampc.controllers import osa_scenario
 from osampc.params import osa_params
 from osampc.scenario import Scenario
 

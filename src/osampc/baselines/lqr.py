@@ -40,7 +40,7 @@ clamped to the scenario's U box [U_min, U_max]. Anti-windup as OSA's
 (docs/decisions.md): e_zi is not integrated on a tick where U1 sits at a
 bound and the error would push it further in.
 
-Where it runs: the benchmark ("lqr" of osampc.compare) runs this law in C, in
+Where it runs: the benchmark ("lqr" of osampc.controllers) runs this law in C, in
 the simulator's loop: baselines/src/lqr.c, installed by lqr_c.LqrControl with
 this module's gains. LqrController below is the same law in Python, the
 readable reference: tests/python/test_lqr_c.py checks that both give the same
@@ -256,7 +256,7 @@ def load_gains(path: Path | None = None) -> dict:
 
 class LqrController:
     """The LQR law of the module docstring in Python, for the Python-controller
-    interface of osampc.compare (run through compare._CallbackAdapter). The reference
+    interface of osampc.controllers (run through controllers.python_callback). The reference
     for the C implementation (baselines/src/lqr.c, lqr_c.LqrControl), which is what
     the benchmark runs; status bits as the C one's."""
 

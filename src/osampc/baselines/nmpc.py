@@ -180,8 +180,8 @@ def _build(m, alpha, beta, Q, Rw, P, w_hover, N, dt0, dt):
 
 
 class NmpcController:
-    """NMPC of the module docstring, for the controller interface of osampc.compare
-    (python_controller)."""
+    """NMPC of the module docstring, for the Python-controller interface of
+    osampc.controllers (the registry's "nmpc")."""
 
     name = "nmpc"
 

@@ -142,7 +142,7 @@ def render_doc(rows: list[dict], results: Path) -> str:
         "benchmarks.md.j2", results=str(results), meta=meta, rows=rows,
         n_bad=sum(1 for r in rows if r["status"] != "ok"),
         total_wall_s=sum(meta.get("run_wall_s", {}).values()),
-        controllers=[c for c in controllers.REGISTRY.values() if c.name in controllers.BENCHMARK],
+        controller_table=controllers.markdown_table(controllers.BENCHMARK),
         scenarios=scenarios, verdicts=verdicts(rows),
         f=findings(rows, period if period is not None else math.nan),
         tie_percent=100 * TIE_RELATIVE, rotor_tolerance=ROTOR_LIMIT_TOLERANCE,
