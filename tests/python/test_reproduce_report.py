@@ -167,3 +167,31 @@ def test_figures_are_written(tmp_path):
         assert (tmp_path / "figures" / f"{stem}.svg").exists()
     R.write_report(tmp_path)
     assert (tmp_path / "report.html").read_text().count("data:image/png;base64,") == len(R.FIGURES)
+
+
+def test_report_comparison_words_follow_the_numbers(out, tmp_path):
+    """The verdicts of the prose are decided from the files: flip the numbers, the words flip."""
+    md = (out / "report.md").read_text()
+    assert "**We get:** it cannot." in md and "the bound is very conservative" in md
+    assert "The simulated error stays inside the bound" in md
+    work = tmp_path / "copy"
+    shutil.copytree(out, work)
+    p = work / "runs" / "paper-fig6" / "summary.json"
+    s = json.loads(p.read_text())
+    s["reproduction"]["scenario_numbers"]["margin_N"] = 0.5
+    p.write_text(json.dumps(s))
+    p = work / "runs" / "paper-mission-feasible" / "summary.json"
+    s = json.loads(p.read_text())
+    s["payload_releases"][0]["delivered"] = False
+    p.write_text(json.dumps(s))
+    p = work / "certificate" / "paper-mission-feasible.json"
+    c = json.loads(p.read_text())
+    c["check"]["inside"] = False
+    c["check"]["ratio_bound_over_max"] = 1.5
+    p.write_text(json.dumps(c))
+    R.write_report(work)
+    md = (work / "report.md").read_text()
+    assert "**We get:** it can." in md and "0.50 N less than U1_max" in md
+    assert "The simulated error leaves the bound" in md
+    assert "the bound is close to the simulated error" in md
+    assert "blue) misses the target with" in md
