@@ -39,14 +39,9 @@ static inline int bl_inputs_finite(const osa_measurement *m, const osa_setpoint 
     return bl_fin(sp->yaw);
 }
 
+/* osa_vehicle_check, and g > 0: the baselines divide by g (tilt feed-forward, integral limit). */
 static inline int bl_vehicle_ok(const osa_vehicle *v) {
-    int k;
-    if (!(v->mass > OSA_R(0.0)) || !bl_fin(v->mass)) return 0;
-    for (k = 0; k < 3; k++)
-        if (!(v->inertia[k] > OSA_R(0.0)) || !bl_fin(v->inertia[k])) return 0;
-    if (!(v->arm_length > OSA_R(0.0)) || !bl_fin(v->arm_length)) return 0;
-    if (!(v->gravity > OSA_R(0.0)) || !bl_fin(v->gravity)) return 0;
-    return 1;
+    return osa_vehicle_check(v) == OSA_VEHICLE_OK && v->gravity > OSA_R(0.0);
 }
 
 static inline int bl_box_ok(const osa_real lo[4], const osa_real hi[4]) {

@@ -139,12 +139,7 @@ int osa_params_check(const osa_params *p)
     const osa_vehicle *v = &p->model;
     osa_real L[4][4];
     int i;
-    if (!(v->mass > 0 && v->inertia[0] > 0 && v->inertia[1] > 0 && v->inertia[2] > 0 &&
-          v->thrust_factor > 0 && v->drag_factor > 0 && v->rotor_inertia >= 0 &&
-          v->arm_length > 0 && v->gravity >= 0 && all_finite(&v->mass, 1) &&
-          all_finite(v->inertia, 3) && all_finite(&v->thrust_factor, 1) &&
-          all_finite(&v->drag_factor, 1) && all_finite(&v->rotor_inertia, 1) &&
-          all_finite(&v->arm_length, 1) && all_finite(&v->gravity, 1)))
+    if (osa_vehicle_check(v) != OSA_VEHICLE_OK)
         return 1;
     for (i = 0; i < 4; i++)
         if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return 2;
@@ -170,16 +165,25 @@ int osa_params_check(const osa_params *p)
 /* The set the command lives in. Box mode: [U_min, U_max]. Rotor mode: the
  * rotor limits are the constraints and U = A w with w in its box, whose
  * per-component range is this (U_min/U_max are not used: clipping U after the
- * rotor QP would leave the rotor box again). */
-static void command_box(const osa_params *p, osa_real lo[4], osa_real hi[4])
+ * rotor QP would leave the rotor box again). The thrust row is alpha for
+ * every rotor of every layout; the others are summed over the mixer's row. */
+static void command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
 {
-    int i;
+    const osa_params *p = &c->p;
+    int i, k;
     if (p->constraints == OSA_CONSTRAINTS_ROTOR) {
         osa_real wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
-        osa_real a = p->model.thrust_factor, b = p->model.drag_factor;
-        lo[0] = OSA_R(4.0) * a * wl;         hi[0] = OSA_R(4.0) * a * wh;
-        lo[1] = lo[2] = -a * (wh - wl);      hi[1] = hi[2] = a * (wh - wl);
-        lo[3] = -OSA_R(2.0) * b * (wh - wl); hi[3] = OSA_R(2.0) * b * (wh - wl);
+        osa_real a = p->model.thrust_factor;
+        lo[0] = OSA_R(4.0) * a * wl;
+        hi[0] = OSA_R(4.0) * a * wh;
+        for (k = 1; k < 4; k++) {
+            lo[k] = hi[k] = OSA_R(0.0);
+            for (i = 0; i < OSA_N_ROTORS; i++) {
+                osa_real A = c->mixer.A[k][i];
+                lo[k] += A * (A > OSA_R(0.0) ? wl : wh);
+                hi[k] += A * (A > OSA_R(0.0) ? wh : wl);
+            }
+        }
     } else {
         for (i = 0; i < 4; i++) {
             lo[i] = p->U_min[i];
@@ -210,7 +214,7 @@ void osa_reset(osa_controller *c, const osa_real pos[3], osa_real yaw)
     osa_ref_filter_init(&c->ref[3], p->ref_zeta[3], p->ref_omega[3], osa_isfinite(yaw) ? yaw : OSA_R(0.0));
     c->e_z0 = OSA_R(0.0);
     osa_real lo[4], hi[4];
-    command_box(p, lo, hi);
+    command_box(c, lo, hi);
     c->U_last[0] = c->params_bad ? OSA_R(0.0) : clamp(p->model.mass * p->model.gravity, lo[0], hi[0]);
     for (i = 1; i < 4; i++) c->U_last[i] = c->params_bad ? OSA_R(0.0) : clamp(OSA_R(0.0), lo[i], hi[i]);
     osa_mixer_inverse(&c->mixer, c->U_last, w_sq);
@@ -255,7 +259,7 @@ static unsigned safe_command(osa_controller *c, osa_output *out, unsigned status
 {
     osa_real lo[4], hi[4];
     int i;
-    command_box(&c->p, lo, hi);
+    command_box(c, lo, hi);
     for (i = 0; i < 4; i++) {
         osa_real u = (i == 0) ? c->U_last[0] : OSA_R(0.0);
         if (c->params_bad) u = OSA_R(0.0);
@@ -314,7 +318,7 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
      * clamped to what the constraints allow. */
     {
         osa_real Hz = p->R[0][0], gz = OSA_R(0.0), lo[4], hi[4];
-        command_box(p, lo, hi);
+        command_box(c, lo, hi);
         for (i = 0; i < 2; i++)
             for (j = 0; j < 2; j++) {
                 Hz += B[i][0] * p->Qbar[i][j] * B[j][0];
@@ -384,7 +388,7 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
         osa_real a2 = (v->inertia[2] - v->inertia[0]) / v->inertia[1];
         osa_real a3 = (v->inertia[0] - v->inertia[1]) / v->inertia[2];
         osa_real e[3], de[3], f[3], ddref[3], G[3];
-        Omega_r = osa_mixer_net_rotor_speed(c->omega_last);
+        Omega_r = osa_mixer_net_rotor_speed(v->rotor, c->omega_last);
         e[0] = phi - phi_ref;                    de[0] = dphi;
         e[1] = theta - theta_ref;                de[1] = dtheta;
         e[2] = wrap_angle(psi - psi_ref);        de[2] = dpsi - c->ref[3].rate;

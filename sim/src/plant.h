@@ -26,8 +26,21 @@ void osa_sim_wind_ctx_force(const osa_sim_wind_ctx *w, double t, double F[3]);
 /* A ctx of kind (NONE or PAPER only: no parameters, no state). */
 osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind);
 
+/* The simulator is double by design and shares the core's rotor table and
+ * mixer derivation, so it needs the double build of the core. */
+typedef char osa_sim_needs_double_core[sizeof(osa_real) == sizeof(double) ? 1 : -1];
+
 /* --- shared plant helpers (plant_paper.c) --- */
-/* Inverse mixer of SPEC §1 in double: w_sq = (w1^2..w4^2) for U (may be < 0). */
+/* The inverse mixer of a vehicle's rotor table (mixer.h), derived once and
+ * reused over many plant steps: w_sq = N_inv (U1/alpha, U2/alpha, U3/alpha, U4/beta)
+ * = (w1^2..w4^2) for U (may be < 0). */
+typedef struct {
+    double N_inv[4][4];                /* inverse of the unit mixer N */
+    double thrust_factor, drag_factor; /* alpha, beta of the vehicle */
+} osa_sim_mixer;
+void osa_sim_mixer_init(osa_sim_mixer *mx, const osa_sim_vehicle *v);
+void osa_sim_mixer_apply(const osa_sim_mixer *mx, const double U[4], double w_sq[4]);
+/* Both at once, for a single command. */
 void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]);
 /* Weight carried at time t [N]: payload (WEIGHT) or payload * g (MASS), 0 after release. */
 double osa_sim_payload_weight(const osa_sim_vehicle *v, double t);
@@ -55,11 +68,15 @@ void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
 /* Commanded rotor speeds of U: inverse mixer, w^2 < 0 -> 0, clamped to [omega_min, omega_max]. */
 void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]);
 
-/* Same steps with a wind ctx (the osa_wind_kind forms above wrap these). */
-void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
-                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
-void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
-                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+/* Same steps with a wind ctx and v's inverse mixer (the forms above wrap these). */
+void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                            const osa_sim_wind_ctx *wind, int ground, double t, double dt,
+                            const double U[4], double x[OSA_SIM_NSTATE]);
+void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                            const osa_sim_wind_ctx *wind, int ground, double t, double dt,
+                            const double U[4], double x[OSA_SIM_NSTATE]);
+/* osa_sim_rotor_excess with v's inverse mixer. */
+double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]);
 
 /* --- dispatch (sim.c) --- */
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind,

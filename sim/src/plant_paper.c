@@ -4,16 +4,40 @@
 #include <math.h>
 #include "plant.h"
 
+void osa_sim_mixer_init(osa_sim_mixer *mx, const osa_sim_vehicle *v) {
+    double N[4][4];
+    osa_mixer_unit_rows(v->rotor, v->arm_length, N);
+    osa_mixer_invert(N, mx->N_inv);
+    mx->thrust_factor = v->thrust_factor;
+    mx->drag_factor = v->drag_factor;
+}
+
+/* Each row sums the collective terms (thrust and yaw) first, then roll and
+ * pitch: for the plus layout, whose N_inv holds only 0, +-1/4 and +-1/2
+ * (exact), this is the paper's closed form bit for bit, w1 = ((S - D)/2 -
+ * U3/alpha)/2 with S = U1/alpha, D = U4/beta, and so on. */
+void osa_sim_mixer_apply(const osa_sim_mixer *mx, const double U[4], double w_sq[4]) {
+    const double (*Ni)[4] = mx->N_inv;
+    double u[4];
+    int i;
+    u[0] = U[0] / mx->thrust_factor;
+    u[1] = U[1] / mx->thrust_factor;
+    u[2] = U[2] / mx->thrust_factor;
+    u[3] = U[3] / mx->drag_factor;
+    for (i = 0; i < 4; i++) w_sq[i] = Ni[i][0] * u[0] + Ni[i][3] * u[3] + Ni[i][1] * u[1] + Ni[i][2] * u[2];
+}
+
 void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]) {
-    /* Inverts U1 = a(w1+w2+w3+w4), U2 = a(w4-w2), U3 = a(w3-w1),
-     * U4 = b(-w1+w2-w3+w4) (SPEC §1): w1+w3 = (S-D)/2, w2+w4 = (S+D)/2. */
-    double S = U[0] / v->thrust_factor, D = U[3] / v->drag_factor;
-    double s13 = 0.5 * (S - D), s24 = 0.5 * (S + D);
-    double d31 = U[2] / v->thrust_factor, d42 = U[1] / v->thrust_factor;
-    w_sq[0] = 0.5 * (s13 - d31);
-    w_sq[2] = 0.5 * (s13 + d31);
-    w_sq[1] = 0.5 * (s24 - d42);
-    w_sq[3] = 0.5 * (s24 + d42);
+    osa_sim_mixer mx;
+    osa_sim_mixer_init(&mx, v);
+    osa_sim_mixer_apply(&mx, U, w_sq);
+}
+
+void osa_sim_mixer_inverse_n(const osa_sim_vehicle *v, size_t n, const double *U, double *w_sq) {
+    osa_sim_mixer mx;
+    size_t k;
+    osa_sim_mixer_init(&mx, v);
+    for (k = 0; k < n; k++) osa_sim_mixer_apply(&mx, U + 4 * k, w_sq + 4 * k);
 }
 
 double osa_sim_payload_weight(const osa_sim_vehicle *v, double t) {
@@ -33,10 +57,10 @@ void osa_sim_euler_to_R(double phi, double theta, double psi, double R[3][3]) {
 }
 
 /* Rotor speeds of the held command: inverse mixer, w^2 < 0 -> 0 (§1a has no limits). */
-static void paper_rotors(const osa_sim_vehicle *v, const double U[4], double om[4]) {
+static void paper_rotors(const osa_sim_mixer *mx, const double U[4], double om[4]) {
     double w[4];
     int i;
-    osa_sim_mixer_inverse(v, U, w);
+    osa_sim_mixer_apply(mx, U, w);
     for (i = 0; i < 4; i++) om[i] = w[i] > 0.0 ? sqrt(w[i]) : 0.0;
 }
 
@@ -81,8 +105,10 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
                            double dx[OSA_SIM_NSTATE]) {
     double om[4];
     osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
-    paper_rotors(v, U, om);
-    paper_rhs(v, &w, t, osa_sim_payload_weight(v, t), U, om[0] - om[1] + om[2] - om[3], x, dx);
+    osa_sim_mixer mx;
+    osa_sim_mixer_init(&mx, v);
+    paper_rotors(&mx, U, om);
+    paper_rhs(v, &w, t, osa_sim_payload_weight(v, t), U, osa_mixer_net_rotor_speed(v->rotor, om), x, dx);
 }
 
 /* Ground rule (both plants, §1b), decided once per step from the state at
@@ -96,18 +122,21 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
 void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                           double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
     osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
-    osa_plant_paper_step_w(v, &w, ground, t, dt, U, x);
+    osa_sim_mixer mx;
+    osa_sim_mixer_init(&mx, v);
+    osa_plant_paper_step_w(v, &mx, &w, ground, t, dt, U, x);
 }
 
-void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
-                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                            const osa_sim_wind_ctx *wind, int ground, double t, double dt,
+                            const double U[4], double x[OSA_SIM_NSTATE]) {
     double om[4], Omega_r, L, k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE], k3[OSA_SIM_NSTATE],
         k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE];
     int k;
 
-    paper_rotors(v, U, om);
+    paper_rotors(mx, U, om);
     for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om[k];
-    Omega_r = om[0] - om[1] + om[2] - om[3];
+    Omega_r = osa_mixer_net_rotor_speed(v->rotor, om);
     L = osa_sim_payload_weight(v, t); /* held over the step: a release is a step boundary */
 
     paper_rhs(v, wind, t, L, U, Omega_r, x, k1);

@@ -1,12 +1,9 @@
 /* Plant "rigid", SPEC §1b: Newton-Euler rigid body with a unit quaternion
  * (body->world), body rates, rotor speeds with first-order lag and limits,
- * forces and torques per rotor from the rotor table (r x F, spin reaction). */
+ * forces and torques per rotor from the vehicle's rotor table (r x F, spin
+ * reaction), Omega_r from its spins. */
 #include <math.h>
 #include "plant.h"
-
-/* SPEC §1 rotor table: position in arm lengths (body x fwd, y left), spin +1 CCW. */
-static const double rotor_xy[4][2] = { { 1.0, 0.0 }, { 0.0, -1.0 }, { -1.0, 0.0 }, { 0.0, 1.0 } };
-static const double rotor_spin[4] = { 1.0, -1.0, 1.0, -1.0 };
 
 /* Mass properties of what is attached at a given time. The state's position
  * and velocity are always those of the vehicle's own CoG (no jump at
@@ -56,10 +53,11 @@ static void cross(const double a[3], const double b[3], double c[3]) {
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]) {
+static void rotor_command(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4],
+                          double omega[4]) {
     double w[4];
     int i;
-    osa_sim_mixer_inverse(v, U, w);
+    osa_sim_mixer_apply(mx, U, w);
     for (i = 0; i < 4; i++) {
         double o = w[i] > 0.0 ? sqrt(w[i]) : 0.0;
         if (o > v->omega_max) o = v->omega_max;
@@ -68,11 +66,17 @@ void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], 
     }
 }
 
+void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]) {
+    osa_sim_mixer mx;
+    osa_sim_mixer_init(&mx, v);
+    rotor_command(v, &mx, U, omega);
+}
+
 static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_sim_wind_ctx *wind,
                       double t_wind, const double om_cmd[4], const double x[OSA_SIM_NSTATE],
                       double dx[OSA_SIM_NSTATE]) {
     const double *q = x + OSA_S_A0, *W = x + OSA_S_R0;
-    double R[3][3], F[3], Fb[3], T = 0.0, tau[3] = { 0.0, 0.0, 0.0 }, Omega_r = 0.0;
+    double R[3][3], F[3], Fb[3], T = 0.0, tau[3] = { 0.0, 0.0, 0.0 }, Omega_r;
     double rhoF[3], tw[3], JW[3], gyr[3], h[3], c[3], acc[3];
     int i, k;
 
@@ -86,16 +90,16 @@ static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_
     for (i = 0; i < 4; i++) {
         double om = x[OSA_S_W1 + i], f = v->thrust_factor * om * om;
         double r[3], Fi[3] = { 0.0, 0.0, 0.0 }, ti[3];
-        r[0] = v->arm_length * rotor_xy[i][0];
-        r[1] = v->arm_length * rotor_xy[i][1];
+        r[0] = v->rotor[i].x;
+        r[1] = v->rotor[i].y;
         r[2] = -p->cz;
         Fi[2] = f;
         cross(r, Fi, ti);
         for (k = 0; k < 3; k++) tau[k] += ti[k];
-        tau[2] -= rotor_spin[i] * v->drag_factor * om * om;
+        tau[2] -= (double)v->rotor[i].spin * v->drag_factor * om * om;
         T += f;
-        Omega_r += rotor_spin[i] * om;
     }
+    Omega_r = osa_mixer_net_rotor_speed(v->rotor, x + OSA_S_W1);
     /* Wind at rho_F, relative to the CoG. */
     rhoF[0] = 0.0; rhoF[1] = 0.0; rhoF[2] = -v->wind_arm - p->cz;
     cross(rhoF, Fb, tw);
@@ -152,18 +156,21 @@ void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
 void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                           double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
     osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
-    osa_plant_rigid_step_w(v, &w, ground, t, dt, U, x);
+    osa_sim_mixer mx;
+    osa_sim_mixer_init(&mx, v);
+    osa_plant_rigid_step_w(v, &mx, &w, ground, t, dt, U, x);
 }
 
-void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
-                            double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                            const osa_sim_wind_ctx *wind, int ground, double t, double dt,
+                            const double U[4], double x[OSA_SIM_NSTATE]) {
     rigid_props p;
     double om_cmd[4], k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE], k3[OSA_SIM_NSTATE],
         k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE], qn;
     int k, first = 0, contact;
 
     rigid_props_at(v, t, &p); /* held over the step: a release is a step boundary */
-    osa_plant_rigid_rotor_command(v, U, om_cmd);
+    rotor_command(v, mx, U, om_cmd);
     if (!(v->motor_tau > 0.0))
         for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om_cmd[k]; /* instantaneous motors */
 

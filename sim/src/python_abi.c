@@ -23,6 +23,11 @@ typedef struct {
 #define ABI_FIELD(T, F) { #T, #F, offsetof(T, F), sizeof(((T *)0)->F) }
 
 static const osa_abi_entry abi_table[] = {
+    ABI_TYPE(osa_rotor),
+    ABI_FIELD(osa_rotor, x),
+    ABI_FIELD(osa_rotor, y),
+    ABI_FIELD(osa_rotor, spin),
+
     ABI_TYPE(osa_vehicle),
     ABI_FIELD(osa_vehicle, mass),
     ABI_FIELD(osa_vehicle, inertia),
@@ -31,6 +36,7 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_vehicle, rotor_inertia),
     ABI_FIELD(osa_vehicle, arm_length),
     ABI_FIELD(osa_vehicle, gravity),
+    ABI_FIELD(osa_vehicle, rotor),
 
     ABI_TYPE(osa_mixer),
     ABI_FIELD(osa_mixer, A),
@@ -111,6 +117,7 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_sim_vehicle, wind_scale),
     ABI_FIELD(osa_sim_vehicle, initial_pos),
     ABI_FIELD(osa_sim_vehicle, initial_yaw),
+    ABI_FIELD(osa_sim_vehicle, rotor),
 
     ABI_TYPE(osa_sim_wind_params),
     ABI_FIELD(osa_sim_wind_params, gust_amplitude),

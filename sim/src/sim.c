@@ -73,16 +73,26 @@ void osa_plant_init_state(osa_plant_kind kind, const osa_sim_vehicle *v, int gro
 
 static int is_fin(double a) { return isfinite(a) ? 1 : 0; }
 
-static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind) {
+/* The physical description of a simulator vehicle as the core's osa_vehicle,
+ * for the one validator osa_vehicle_check. */
+static void vehicle_body(const osa_sim_vehicle *v, osa_vehicle *b) {
     int k;
-    if (!(v->mass > 0.0) || !is_fin(v->mass)) return 0;
-    for (k = 0; k < 3; k++)
-        if (!(v->inertia[k] > 0.0) || !is_fin(v->inertia[k])) return 0;
-    if (!(v->thrust_factor > 0.0) || !is_fin(v->thrust_factor)) return 0;
-    if (!(v->drag_factor > 0.0) || !is_fin(v->drag_factor)) return 0;
-    if (!(v->rotor_inertia >= 0.0) || !is_fin(v->rotor_inertia)) return 0;
-    if (!(v->arm_length > 0.0) || !is_fin(v->arm_length)) return 0;
-    if (!is_fin(v->gravity) || !is_fin(v->wind_arm) || !is_fin(v->payload_arm)) return 0;
+    b->mass = v->mass;
+    for (k = 0; k < 3; k++) b->inertia[k] = v->inertia[k];
+    b->thrust_factor = v->thrust_factor;
+    b->drag_factor = v->drag_factor;
+    b->rotor_inertia = v->rotor_inertia;
+    b->arm_length = v->arm_length;
+    b->gravity = v->gravity;
+    for (k = 0; k < OSA_N_ROTORS; k++) b->rotor[k] = v->rotor[k];
+}
+
+static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind) {
+    osa_vehicle body;
+    int k;
+    vehicle_body(v, &body);
+    if (osa_vehicle_check(&body) != OSA_VEHICLE_OK) return 0;
+    if (!is_fin(v->wind_arm) || !is_fin(v->payload_arm)) return 0;
     if (!is_fin(v->wind_scale) || !is_fin(v->initial_yaw)) return 0;
     for (k = 0; k < 3; k++)
         if (!is_fin(v->initial_pos[k])) return 0;
@@ -198,12 +208,18 @@ int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng)
  * (w = A^-1 U of the TRUE vehicle) from [omega_min, omega_max]; 0 inside.
  * A command needing w_i < 0 is sqrt|w_i| + omega_min below the range. */
 double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]) {
+    osa_sim_mixer mx;
+    osa_sim_mixer_init(&mx, v);
+    return osa_sim_rotor_excess_m(v, &mx, U);
+}
+
+double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]) {
     double w[4], worst = 0.0;
     int k;
     if (!(v->omega_max > 0.0) || !is_fin(v->omega_max)) return 0.0;
     for (k = 0; k < 4; k++)
         if (!is_fin(U[k])) return INFINITY;
-    osa_sim_mixer_inverse(v, U, w);
+    osa_sim_mixer_apply(mx, U, w);
     for (k = 0; k < 4; k++) {
         double o = w[k] >= 0.0 ? sqrt(w[k]) : -sqrt(-w[k]), e = 0.0;
         if (o > v->omega_max) e = o - v->omega_max;
@@ -226,6 +242,21 @@ static const double *setpoint_at(const osa_sim_config *cfg, double t) {
     return cfg->setpoint_value + 4 * k;
 }
 
+/* Whether a and b have the same inverse mixer (rotor table, l, alpha, beta):
+ * the vehicles of a batch usually do, so it is derived once per run call. */
+static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b) {
+    int k;
+    if (a == b) return 1;
+    if (a->arm_length != b->arm_length || a->thrust_factor != b->thrust_factor ||
+        a->drag_factor != b->drag_factor)
+        return 0;
+    for (k = 0; k < OSA_N_ROTORS; k++)
+        if (a->rotor[k].x != b->rotor[k].x || a->rotor[k].y != b->rotor[k].y ||
+            a->rotor[k].spin != b->rotor[k].spin)
+            return 0;
+    return 1;
+}
+
 static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
     const size_t n = s ? s->n : 0;
     const double dtp = s ? s->cfg.dt_plant : 0.0;
@@ -233,6 +264,8 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
     const double period = (double)steps * dtp;
     const int turbulence = s ? s->cfg.wind == OSA_WIND_TURBULENCE : 0;
     long tk;
+    osa_sim_mixer mx;
+    const osa_sim_vehicle *mx_of = NULL; /* the vehicle mx was derived from */
     if (!s || !s->state || !s->u_hold || !s->rng || !s->veh) return OSA_SIM_E_NULL;
     if (!s->ctrl && !s->control) return OSA_SIM_E_NULL;
     if (n_ticks < 0) return OSA_SIM_E_TICKS;
@@ -252,6 +285,10 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
             unsigned status;
             int k, j;
 
+            if (!mx_of || !same_mixer(mx_of, v)) {
+                osa_sim_mixer_init(&mx, v);
+                mx_of = v;
+            }
             for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = s->state[(size_t)k * n + i];
             osa_plant_euler(s->cfg.plant, x, e, er);
             for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
@@ -300,16 +337,16 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
                 row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
                 row[OSA_L_EZ0] = (double)out.e_z0;
                 row[OSA_L_STATUS] = (double)status;
-                row[OSA_L_ROTOR_EXCESS] = osa_sim_rotor_excess(v, U);
+                row[OSA_L_ROTOR_EXCESS] = osa_sim_rotor_excess_m(v, &mx, U);
             }
 
             for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
             for (j = 0; j < steps; j++) {
                 const double tj = t + (double)j * dtp;
                 if (s->cfg.plant == OSA_PLANT_RIGID)
-                    osa_plant_rigid_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
+                    osa_plant_rigid_step_w(v, &mx, &wind, s->cfg.ground, tj, dtp, U, x);
                 else
-                    osa_plant_paper_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
+                    osa_plant_paper_step_w(v, &mx, &wind, s->cfg.ground, tj, dtp, U, x);
                 if (turbulence)
                     osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i, wind.held);
             }

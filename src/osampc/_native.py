@@ -106,6 +106,7 @@ LOG_INDEX = {name: k for k, name in enumerate(LOG_COLUMNS)}
 # Enum values (osa.h, sim.h).
 CONSTRAINTS_BOX, CONSTRAINTS_ROTOR = 0, 1
 PLANT_PAPER, PLANT_RIGID = 0, 1
+LAYOUTS = {"plus": 0, "x": 1}  # osa_layout (vehicle.h)
 PAYLOAD_WEIGHT, PAYLOAD_MASS = 0, 1
 WIND_NONE, WIND_PAPER, WIND_GUST, WIND_TURBULENCE = 0, 1, 2, 3
 
@@ -136,11 +137,15 @@ def _arr(t, *dims):
 
 # --- struct mirrors (field order and types exactly as in the headers) -------
 
+class OsaRotor(C.Structure):
+    _fields_ = [("x", real), ("y", real), ("spin", C.c_int)]
+
+
 class OsaVehicle(C.Structure):
     _fields_ = [
         ("mass", real), ("inertia", _arr(real, 3)), ("thrust_factor", real),
         ("drag_factor", real), ("rotor_inertia", real), ("arm_length", real),
-        ("gravity", real),
+        ("gravity", real), ("rotor", _arr(OsaRotor, 4)),
     ]
 
 
@@ -210,6 +215,7 @@ class OsaSimVehicle(C.Structure):
         ("payload_kind", enum), ("payload", C.c_double),
         ("payload_release_time", C.c_double), ("wind_scale", C.c_double),
         ("initial_pos", _arr(C.c_double, 3)), ("initial_yaw", C.c_double),
+        ("rotor", _arr(OsaRotor, 4)),
     ]
 
 
@@ -303,7 +309,7 @@ class OsaLqrController(C.Structure):
 
 
 MIRRORS = {
-    "osa_vehicle": OsaVehicle, "osa_mixer": OsaMixer, "osa_ref_filter": OsaRefFilter,
+    "osa_rotor": OsaRotor, "osa_vehicle": OsaVehicle, "osa_mixer": OsaMixer, "osa_ref_filter": OsaRefFilter,
     "osa_params": OsaParams, "osa_measurement": OsaMeasurement, "osa_setpoint": OsaSetpoint,
     "osa_output": OsaOutput, "osa_controller": OsaController,
     "osa_sim_vehicle": OsaSimVehicle, "osa_sim_wind_params": OsaSimWindParams,
@@ -392,7 +398,11 @@ _proto("osa_update", C.c_uint, _P(OsaController), _P(OsaMeasurement), _P(OsaSetp
 _proto("osa_mixer_init", None, _P(OsaMixer), _P(OsaVehicle))
 _proto("osa_mixer_forward", None, _P(OsaMixer), _P(real), _P(real))
 _proto("osa_mixer_inverse", None, _P(OsaMixer), _P(real), _P(real))
-_proto("osa_mixer_net_rotor_speed", real, _P(real))
+_proto("osa_mixer_net_rotor_speed", real, _P(OsaRotor), _P(real))
+_proto("osa_rotor_layout", None, enum, real, _P(OsaRotor))
+_proto("osa_vehicle_check", enum, _P(OsaVehicle))
+_proto("osa_sim_mixer_inverse_n", None, _P(OsaSimVehicle), C.c_size_t, _P(C.c_double),
+       _P(C.c_double))
 _proto("osa_sim_init", C.c_int, _P(OsaSim), _P(OsaSimConfig), C.c_size_t, _P(OsaSimVehicle),
        _P(OsaController), _P(C.c_double), _P(C.c_double), _P(C.c_uint64), C.c_uint64)
 _proto("osa_sim_run", C.c_int, _P(OsaSim), C.c_long, _P(C.c_double))
@@ -507,8 +517,24 @@ def mixer_inverse(mx: OsaMixer, U) -> np.ndarray:
     return as_numpy(out)
 
 
-def net_rotor_speed(omega) -> float:
-    return float(lib.osa_mixer_net_rotor_speed(_real_array(omega, 4)))
+def net_rotor_speed(vehicle: OsaVehicle, omega) -> float:
+    return float(lib.osa_mixer_net_rotor_speed(vehicle.rotor, _real_array(omega, 4)))
+
+
+def set_layout(vehicle: OsaVehicle | OsaSimVehicle, layout: str) -> None:
+    """vehicle.rotor = the rotor table of layout ("plus" or "x") at vehicle.arm_length."""
+    lib.osa_rotor_layout(LAYOUTS[layout], vehicle.arm_length, vehicle.rotor)
+
+
+def sim_mixer_inverse(vehicle: OsaSimVehicle, U) -> np.ndarray:
+    """w = omega^2 (n, 4) that commands U (n, 4) need from vehicle's rotors, as the plants
+    compute it (osa_sim_mixer_inverse_n); may be negative."""
+    U = np.ascontiguousarray(np.atleast_2d(np.asarray(U, dtype=np.float64)))
+    w = np.empty_like(U)
+    dp = C.POINTER(C.c_double)
+    lib.osa_sim_mixer_inverse_n(C.byref(vehicle), U.shape[0], U.ctypes.data_as(dp),
+                                w.ctypes.data_as(dp))
+    return w
 
 
 def sim_wind(kind: int, t: float) -> np.ndarray:

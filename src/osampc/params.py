@@ -52,6 +52,7 @@ def osa_params(sc: Scenario) -> nat.OsaParams:
     m.rotor_inertia = sc.model_value("rotor_inertia")
     m.arm_length = sc.model_value("arm_length")
     m.gravity = sc.model_value("gravity")
+    nat.set_layout(m, sc.model_value("layout"))
 
     ctl = sc.controller
     att, alt, pos, ref = ctl.attitude, ctl.altitude, ctl.position, ctl.reference
@@ -109,6 +110,7 @@ def osa_sim_vehicle(sc: Scenario) -> nat.OsaSimVehicle:
     sv.rotor_inertia = v.rotor_inertia
     sv.arm_length = v.arm_length
     sv.gravity = v.gravity
+    nat.set_layout(sv, v.layout)
     sv.wind_arm = v.wind_arm
     sv.payload_arm = v.payload_arm
     sv.motor_tau = v.motor_tau

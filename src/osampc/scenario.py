@@ -82,6 +82,7 @@ class VehicleModel(_Table):
     rotor_inertia: NonNegative | None = None
     arm_length: Positive | None = None
     gravity: Positive | None = None
+    layout: Literal["plus", "x"] | None = None
 
 
 class Vehicle(_Table):
@@ -93,6 +94,10 @@ class Vehicle(_Table):
     rotor_inertia: NonNegative = 6e-5
     arm_length: Positive = 0.23
     gravity: Positive = G_DEFAULT
+    # Rotor layout (core/include/osampc/vehicle.h), every hub at arm_length from the centre:
+    # "plus" the paper's OS4 (1 front, 2 right, 3 back, 4 left), "x" the Crazyflie's
+    # (1 front-right, 2 back-right, 3 back-left, 4 front-left); 1 and 3 spin CCW in both.
+    layout: Literal["plus", "x"] = "plus"
     wind_arm: NonNegative = 0.01       # epsilon: rho_F = (0, 0, -wind_arm)
     payload_arm: NonNegative = 0.0     # varepsilon: rho = (0, 0, -payload_arm)
     motor_tau: Annotated[float, Field(ge=0, le=10)] = 0.0   # rigid plant motor lag [s]

@@ -1,5 +1,6 @@
 /* The OS4 quadrotor as a simulator vehicle, shared by the sim and baseline
- * tests: the paper's mass, inertia, rotor and wind constants, a weight
+ * tests: the paper's mass, inertia, rotor and wind constants, the plus
+ * rotor layout, a weight
  * payload of 0 that is never released, all other fields 0. The motor time
  * constant and the rotor speed limit are the test's; it sets anything else
  * (initial position, a different inertia) after the call. */
@@ -19,6 +20,7 @@ static void os4_vehicle(osa_sim_vehicle *v, double motor_tau, double omega_max) 
     v->motor_tau = motor_tau; v->omega_min = 0.0; v->omega_max = omega_max;
     v->payload_kind = OSA_PAYLOAD_WEIGHT; v->payload = 0.0;
     v->payload_release_time = INFINITY; v->wind_scale = 1.0;
+    osa_rotor_layout(OSA_LAYOUT_PLUS, v->arm_length, v->rotor);
 }
 
 #endif

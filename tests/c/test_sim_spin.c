@@ -15,6 +15,7 @@ static void body(osa_sim_vehicle *v, double g) {
     v->omega_min = 0.0; v->omega_max = 400.0; v->motor_tau = 0.0;
     v->payload_kind = OSA_PAYLOAD_WEIGHT; v->payload = 0.0;
     v->payload_release_time = INFINITY; v->wind_scale = 1.0;
+    osa_rotor_layout(OSA_LAYOUT_PLUS, v->arm_length, v->rotor);
 }
 
 static void momentum(const osa_sim_vehicle *v, const double *x, double L[3], double *E) {

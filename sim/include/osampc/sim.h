@@ -90,6 +90,8 @@ typedef struct {                 /* the true vehicle: what the plant integrates 
     double wind_scale;           /* multiplies the wind model's force (1 = as specified) */
     double initial_pos[3];       /* start at rest here, level, yaw initial_yaw */
     double initial_yaw;
+    osa_rotor rotor[OSA_N_ROTORS]; /* the rotor table (vehicle.h): hub positions [m], spins;
+                                      both plants derive their mixer and Omega_r from it */
 } osa_sim_vehicle;
 
 typedef struct {
@@ -143,7 +145,7 @@ typedef struct {
 #define OSA_SIM_E_DT        (-3)  /* dt_plant not > 0 or not finite */
 #define OSA_SIM_E_STEPS     (-4)  /* plant_steps_per_tick < 1 */
 #define OSA_SIM_E_SETPOINTS (-5)  /* n_setpoints < 1, NULL arrays, non-finite, or times not sorted */
-#define OSA_SIM_E_VEHICLE   (-6)  /* a vehicle has a non-positive mass/inertia/alpha/beta/l, bad limits, ... */
+#define OSA_SIM_E_VEHICLE   (-6)  /* a vehicle fails osa_vehicle_check, or has bad limits, payload, ... */
 #define OSA_SIM_E_CONFIG    (-7)  /* unknown plant or wind kind, negative or non-finite noise_sigma */
 #define OSA_SIM_E_TICKS     (-8)  /* osa_sim_run: n_ticks < 0 */
 #define OSA_SIM_E_WIND      (-9)  /* gust/turbulence parameters invalid, or turbulence without buffers */
@@ -194,6 +196,9 @@ void osa_sim_wind_gust(const osa_sim_wind_params *p, double t, double F[3]);
 /* Turbulence: stationary start F ~ N(0, sigma^2), then one exact step of dt. */
 void osa_sim_turbulence_init(const osa_sim_wind_params *p, uint64_t rng[4], double F[3]);
 void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t rng[4], double F[3]);
+/* Inverse mixer of vehicle v's rotor table for n commands U[4 k .. 4 k + 3]:
+ * w_sq[4 k + i] = omega_i^2 that rotor i needs (may be < 0), as the plants compute it. */
+void osa_sim_mixer_inverse_n(const osa_sim_vehicle *v, size_t n, const double *U, double *w_sq);
 /* Rotor-limit excess of a command U for vehicle v [rad/s] (the OSA_L_ROTOR_EXCESS column). */
 double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]);
 
