@@ -1,6 +1,6 @@
 """Metrics of the controller benchmark (issue 5) that metrics.py does not have.
-Pure numpy on plain arrays, tested on synthetic signals with known answers
-(tests/python/test_compare_metrics.py).
+Numpy on plain arrays (the rotor speeds from the C inverse mixer), tested on
+synthetic signals with known answers (tests/python/test_compare_metrics.py).
 
 Definitions (one sample per controller tick, period dt):
 - iae(e, dt)                 integral of |e| dt (rectangle rule, as the held command).
@@ -15,11 +15,12 @@ Definitions (one sample per controller tick, period dt):
 - fraction_any_at_bound(U, lo, hi)
                              fraction of ticks where some component of U is at its bound
                              (within 1e-9 * max(1, |bound|), as metrics.fraction_at_bound).
-- rotor_violations(U, alpha, beta, omega_min, omega_max)
+- rotor_violations(U, vehicle)
                              fraction of ticks whose command U needs, through the inverse mixer
-                             of SPEC §1, some w_i = omega_i^2 outside [omega_min^2, omega_max^2]
-                             (relative tolerance 1e-6 on the upper limit, 1e-6 omega_max^2 absolute
-                             on the lower): the plant cannot deliver that U.
+                             of the vehicle's rotor table (osa_sim_vehicle, the plants' own, via
+                             the binding), some w_i = omega_i^2 outside [omega_min^2, omega_max^2]
+                             of that vehicle (relative tolerance 1e-6 on the upper limit,
+                             1e-6 omega_max^2 absolute on the lower): the plant cannot deliver that U.
 """
 
 from __future__ import annotations
@@ -72,21 +73,17 @@ def fraction_any_at_bound(U: np.ndarray, lo, hi) -> float:
     return float(np.mean(np.any(at, axis=1)))
 
 
-def inverse_mixer(U: np.ndarray, alpha: float, beta: float) -> np.ndarray:
-    """w = omega^2 (n, 4) of commands U (n, 4), SPEC §1 (same as plant_paper.c)."""
-    U = np.atleast_2d(np.asarray(U, dtype=np.float64))
-    S, D = U[:, 0] / alpha, U[:, 3] / beta
-    s13, s24 = 0.5 * (S - D), 0.5 * (S + D)
-    d31, d42 = U[:, 2] / alpha, U[:, 1] / alpha
-    return np.stack([0.5 * (s13 - d31), 0.5 * (s24 - d42), 0.5 * (s13 + d31),
-                     0.5 * (s24 + d42)], axis=1)
+def inverse_mixer(U: np.ndarray, vehicle) -> np.ndarray:
+    """w = omega^2 (n, 4) that commands U (n, 4) need from the rotors of vehicle
+    (an osa_sim_vehicle, params.osa_sim_vehicle), as the plants compute it."""
+    from . import _native as nat  # noqa: PLC0415 - the metrics above need no C library
+    return nat.sim_mixer_inverse(vehicle, U)
 
 
-def rotor_violations(U: np.ndarray, alpha: float, beta: float, omega_min: float,
-                     omega_max: float) -> float:
-    w = inverse_mixer(U, alpha, beta)
+def rotor_violations(U: np.ndarray, vehicle) -> float:
+    w = inverse_mixer(U, vehicle)
     if not w.size:
         return math.nan
-    hi = omega_max ** 2
-    bad = (w > hi * (1 + 1e-6)) | (w < omega_min ** 2 - 1e-6 * hi)
+    hi = vehicle.omega_max ** 2
+    bad = (w > hi * (1 + 1e-6)) | (w < vehicle.omega_min ** 2 - 1e-6 * hi)
     return float(np.mean(np.any(bad, axis=1)))

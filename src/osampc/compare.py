@@ -195,9 +195,8 @@ def compute_metrics(sc, cols: dict, compute_s: np.ndarray | None) -> dict:
     m["effort_U1"] = mt.effort(U[:, 0], dt)
     m["effort_U234"] = mt.effort(U[:, 1:], dt)
     m["at_bound"] = 100.0 * bm.fraction_any_at_bound(U, sc.controller.U_min, sc.controller.U_max)
-    v = sc.vehicle
-    m["rotor_viol"] = 100.0 * bm.rotor_violations(U, v.thrust_factor, v.drag_factor,
-                                                   v.omega_min, v.omega_max)
+    from .params import osa_sim_vehicle  # noqa: PLC0415
+    m["rotor_viol"] = 100.0 * bm.rotor_violations(U, osa_sim_vehicle(sc))
     if compute_s is not None and compute_s.size:
         m["t_med_us"] = float(np.median(compute_s) * 1e6)
         m["t_max_us"] = float(np.max(compute_s) * 1e6)

@@ -73,7 +73,7 @@ def test_rotor_violation_metric_agrees_with_the_simulator_column():
     sc = load_scenario(ROOT / "scenarios" / "bench" / "hover-noise-paper.toml")
     cols = simulate(sc).columns(0)
     U = np.stack([cols[f"U{i}"] for i in range(1, 5)], axis=1)
-    v = sc.vehicle
-    mine = bm.rotor_violations(U, v.thrust_factor, v.drag_factor, v.omega_min, v.omega_max)
+    from osampc.params import osa_sim_vehicle
+    mine = bm.rotor_violations(U, osa_sim_vehicle(sc))
     theirs = float(np.mean(cols["rotor_excess"] > 0))
     assert mine == pytest.approx(theirs, abs=2e-3)

@@ -43,18 +43,28 @@ def test_fraction_any_at_bound():
     assert bm.fraction_any_at_bound(U, lo, hi) == pytest.approx(3 / 4)
 
 
+def _paper_vehicle(omega_max):
+    """The plants' OS4 (plus layout, the paper's alpha and beta) with rotor limits [0, omega_max]."""
+    from osampc.params import osa_sim_vehicle
+    from osampc.scenario import Scenario
+    sc = Scenario(setpoints=[{"t": 0.0}], vehicle={"omega_min": 0.0, "omega_max": omega_max})
+    return osa_sim_vehicle(sc)
+
+
 def test_inverse_mixer_and_rotor_violations():
     alpha, beta = 3.13e-5, 7.5e-7
+    vehicle = _paper_vehicle(346.2)
+    assert (vehicle.thrust_factor, vehicle.drag_factor) == (alpha, beta)
     w = np.array([[1e5, 2e5, 3e5, 4e5]])
     A = np.array([[alpha] * 4, [0, -alpha, 0, alpha], [-alpha, 0, alpha, 0],
                   [-beta, beta, -beta, beta]])
     U = (A @ w.T).T
-    np.testing.assert_allclose(bm.inverse_mixer(U, alpha, beta), w, rtol=1e-12)
+    np.testing.assert_allclose(bm.inverse_mixer(U, vehicle), w, rtol=1e-12)
     # hover thrust 6.3765 N with the paper's full yaw torque 0.15 N m leaves rotors 1 and 3 at
     # w = (S - D)/4 = 930 rad^2/s^2: a pitch "force" of 0.1 N (w3 - w1 = 3195) drives w1 below 0.
     # A thrust 1 % above 4 alpha omega_max^2 is out of range too.
     Uh = np.array([[6.3765, 0.0, 0.0, 0.0], [6.3765, 0.0, 0.1, 0.15],
                    [6.3765, 0.0, 0.0, 0.15], [4 * alpha * 346.2 ** 2 * 1.01, 0.0, 0.0, 0.0]])
-    w = bm.inverse_mixer(Uh, alpha, beta)
+    w = bm.inverse_mixer(Uh, vehicle)
     assert w[1, 0] < 0 < w[2, 0]
-    assert bm.rotor_violations(Uh, alpha, beta, 0.0, 346.2) == pytest.approx(2 / 4)
+    assert bm.rotor_violations(Uh, vehicle) == pytest.approx(2 / 4)

@@ -18,6 +18,7 @@ import pytest
 
 from osampc import bench_metrics as bm
 from osampc import compare
+from osampc.params import osa_sim_vehicle
 from osampc.scenario import load_scenario
 
 import casadi  # noqa: F401  (a test dependency: pyproject [test]; fail loudly if missing)
@@ -63,7 +64,7 @@ def test_nmpc_respects_the_rotor_limits_in_every_step():
     assert r.status == "ok", r.status
     a, v = r.arrays, sc.vehicle
     U = np.stack([a[f"U{i}"] for i in range(1, 5)], axis=1)
-    w = bm.inverse_mixer(U, v.thrust_factor, v.drag_factor)
+    w = bm.inverse_mixer(U, osa_sim_vehicle(sc))
     hi = v.omega_max ** 2
     assert np.all(w >= -1e-6 * hi)
     assert np.all(w <= hi * (1 + 1e-6))
