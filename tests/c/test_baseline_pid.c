@@ -17,6 +17,11 @@ int main(void) {
 
     osa_pid_params_default(&p);
     CHECK(osa_pid_params_check(&p) == 0, "defaults valid");
+    {   /* the shared vehicle validator: a singular rotor table is a bad model (group 1) */
+        osa_pid_params q = p;
+        q.model.rotor[1] = q.model.rotor[3];
+        CHECK(osa_pid_params_check(&q) == 1, "coincident rotors rejected");
+    }
     CHECK_NEAR(p.att_kp[0], 270.71067811865476, 1e-3, "attitude kp = (1 + 2 zeta c) wn^2");
     CHECK_NEAR(p.alt_ki, 5.6568542494923815, 1e-5, "altitude ki = c wn^3");
 

@@ -111,6 +111,14 @@ int main(void)
         osa_init(&c, &p);
         CHECK(osa_update(&c, &m, &sp, OSA_R(0.01), &out) & OSA_STATUS_BAD_PARAMS, "bad params flagged");
         for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with bad params");
+        /* A rotor table with no yaw authority (all four CCW): the one vehicle validator
+         * rejects it as group 1, and the controller still commands something finite. */
+        osa_params_default(&p);
+        for (i = 0; i < 4; i++) p.model.rotor[i].spin = 1;
+        CHECK(osa_params_check(&p) == 1, "singular rotor table is group 1");
+        osa_init(&c, &p);
+        CHECK(osa_update(&c, &m, &sp, OSA_R(0.01), &out) & OSA_STATUS_BAD_PARAMS, "bad table flagged");
+        for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with a bad table");
     }
     printf("%ld calls, %ld with non-finite input\n", calls, nonfinite_flagged);
     return check_summary("test_core_robust");

@@ -170,6 +170,11 @@ int main(void) {
         CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_CONFIG, "sigma");
         memcpy(bv, veh, sizeof bv); bv[2].mass = 0.0;
         CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "mass");
+        memcpy(bv, veh, sizeof bv); /* all four CCW: no yaw authority, singular mixer */
+        for (k = 0; k < 4; k++) bv[1].rotor[k].spin = 1;
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "rotor table");
+        memcpy(bv, veh, sizeof bv); bv[0].gravity = -9.81;
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "gravity");
         memcpy(bv, veh, sizeof bv); bv[1].omega_max = 0.0;
         CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "omega_max");
         CHECK(osa_sim_init(&A.s, &c, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == 0, "valid");
