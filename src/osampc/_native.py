@@ -309,7 +309,8 @@ class OsaLqrController(C.Structure):
 
 
 MIRRORS = {
-    "osa_rotor": OsaRotor, "osa_vehicle": OsaVehicle, "osa_mixer": OsaMixer, "osa_ref_filter": OsaRefFilter,
+    "osa_rotor": OsaRotor,
+    "osa_vehicle": OsaVehicle, "osa_mixer": OsaMixer, "osa_ref_filter": OsaRefFilter,
     "osa_params": OsaParams, "osa_measurement": OsaMeasurement, "osa_setpoint": OsaSetpoint,
     "osa_output": OsaOutput, "osa_controller": OsaController,
     "osa_sim_vehicle": OsaSimVehicle, "osa_sim_wind_params": OsaSimWindParams,
