@@ -401,6 +401,7 @@ _proto("osa_mixer_forward", None, _P(OsaMixer), _P(real), _P(real))
 _proto("osa_mixer_inverse", None, _P(OsaMixer), _P(real), _P(real))
 _proto("osa_mixer_net_rotor_speed", real, _P(OsaRotor), _P(real))
 _proto("osa_rotor_layout", None, enum, real, _P(OsaRotor))
+_proto("osa_mixer_unit_rows", None, _P(OsaRotor), real, _P(_arr(real, 4)))
 _proto("osa_vehicle_check", enum, _P(OsaVehicle))
 _proto("osa_sim_mixer_inverse_n", None, _P(OsaSimVehicle), C.c_size_t, _P(C.c_double),
        _P(C.c_double))
@@ -520,6 +521,13 @@ def mixer_inverse(mx: OsaMixer, U) -> np.ndarray:
 
 def net_rotor_speed(vehicle: OsaVehicle, omega) -> float:
     return float(lib.osa_mixer_net_rotor_speed(vehicle.rotor, _real_array(omega, 4)))
+
+
+def mixer_unit_rows(vehicle: OsaVehicle) -> np.ndarray:
+    """N (4 x 4) of vehicle's rotor table, U = diag(alpha, alpha, alpha, beta) N w (mixer.h)."""
+    out = _arr(real, 4, 4)()
+    lib.osa_mixer_unit_rows(vehicle.rotor, vehicle.arm_length, out)
+    return np.array([[float(out[i][j]) for j in range(4)] for i in range(4)]) + 0.0  # no -0.0
 
 
 def set_layout(vehicle: OsaVehicle | OsaSimVehicle, layout: str) -> None:

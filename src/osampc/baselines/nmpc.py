@@ -111,7 +111,17 @@ def weights(m) -> dict:
     return {"Q": q[perm], "R": r0, "P": P, "K": np.asarray(K)[:, perm], "poles": np.asarray(E)}
 
 
-def _build(m, alpha, beta, Q, Rw, P, w_hover, N, dt0, dt):
+def _mixer(sc) -> tuple[np.ndarray, np.ndarray]:
+    """(coefficients (alpha, alpha, alpha, beta), unit rows N) of the controller model's rotor
+    table: U = diag(coefficients) N w, from the C core (mixer.h)."""
+    from .. import _native as nat  # noqa: PLC0415
+    from ..params import osa_params  # noqa: PLC0415
+    model = osa_params(sc).model
+    alpha, beta = sc.model_value("thrust_factor"), sc.model_value("drag_factor")
+    return np.array([alpha, alpha, alpha, beta]), nat.mixer_unit_rows(model)
+
+
+def _build(m, coef, Nrows, Q, Rw, P, w_hover, N, dt0, dt):
     import casadi as ca  # noqa: PLC0415
     M, g = m.mass, m.gravity
     Ix, Iy, Iz = m.inertia
@@ -119,10 +129,11 @@ def _build(m, alpha, beta, Q, Rw, P, w_hover, N, dt0, dt):
     x = ca.SX.sym("x", 12)
     w = ca.SX.sym("w", 4)
     dz = ca.SX.sym("dz")
-    U1 = alpha * (w[0] + w[1] + w[2] + w[3])
-    U2 = alpha * (w[3] - w[1])
-    U3 = alpha * (w[2] - w[0])
-    U4 = beta * (-w[0] + w[1] - w[2] + w[3])
+    # U_k = coef_k sum_j N_kj w_j over the rotors that act on U_k (for the plus table
+    # alpha (w4 - w2) and so on, as written in the paper).
+    U1, U2, U3, U4 = (float(coef[k]) * sum(float(Nrows[k, j]) * w[j] for j in range(4)
+                                           if Nrows[k, j] != 0.0)
+                      for k in range(4))
     phi, th, psi = x[6], x[7], x[8]
     dphi, dth, dpsi = x[9], x[10], x[11]
     cf, sf, ct, st, cp, sp = ca.cos(phi), ca.sin(phi), ca.cos(th), ca.sin(th), ca.cos(psi), ca.sin(psi)
@@ -164,8 +175,7 @@ def _build(m, alpha, beta, Q, Rw, P, w_hover, N, dt0, dt):
         gs.append(X[:, k + 1] - F(X[:, k], W[:, k], d, hk))
     eN = X[:, N] - Xr[:, N]
     J += ca.mtimes([eN.T, ca.DM(P), eN]) / dt
-    A = np.array([[alpha] * 4, [0, -alpha, 0, alpha], [-alpha, 0, alpha, 0],
-                  [-beta, beta, -beta, beta]])
+    A = coef[:, None] * Nrows
     for k in range(N):
         gs.append(ca.mtimes(ca.DM(A), W[:, k]))
     z = ca.vertcat(ca.reshape(X, -1, 1), ca.reshape(Wn, -1, 1))
@@ -192,21 +202,20 @@ class NmpcController:
     def reset(self, sc) -> None:
         m = _nominal(sc)
         self.m = m
-        alpha, beta = sc.model_value("thrust_factor"), sc.model_value("drag_factor")
-        self.alpha = alpha
+        coef, Nrows = _mixer(sc)
+        alpha = self.alpha = float(coef[0])
         om_max = sc.vehicle.omega_max if sc.controller.omega_max is None else sc.controller.omega_max
         om_min = sc.vehicle.omega_min if sc.controller.omega_min is None else sc.controller.omega_min
         self.w_lo, self.w_hi = om_min ** 2, om_max ** 2
         self.U_min, self.U_max = np.array(sc.controller.U_min), np.array(sc.controller.U_max)
         dt0 = sc.simulation.dt_control if self.first is None else self.first
-        key = (m, alpha, beta, dt0, self.N, self.dt)
+        key = (m, tuple(coef), Nrows.tobytes(), dt0, self.N, self.dt)
         if key not in self._cache:
             wt = weights(m)
-            A = np.array([[alpha] * 4, [0, -alpha, 0, alpha], [-alpha, 0, alpha, 0],
-                          [-beta, beta, -beta, beta]])
+            A = coef[:, None] * Nrows
             Rw = A.T @ np.diag(wt["R"]) @ A
             w_h = np.full(4, m.mass * m.gravity / (4 * alpha))
-            solver, A = _build(m, alpha, beta, wt["Q"], Rw, wt["P"], w_h, self.N, dt0, self.dt)
+            solver, A = _build(m, coef, Nrows, wt["Q"], Rw, wt["P"], w_h, self.N, dt0, self.dt)
             self._cache[key] = (solver, A, w_h, wt)
         self.solver, self.A, self.w_h, self.wt = self._cache[key]
         self.Ainv = np.linalg.inv(self.A)
