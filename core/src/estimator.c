@@ -259,13 +259,13 @@ static int inputs_usable(const osa_measurement *m, const osa_real U[4], osa_real
 
 /* Omega_r of the gyroscopic term from the rotor speeds U needs (as the
  * paper's plant: inverse mixer, w^2 < 0 taken as a stopped rotor). */
-static osa_real net_rotor_speed(const osa_mixer *mx, const osa_real U[4])
+static osa_real net_rotor_speed(const osa_mixer *mx, const osa_rotor rotor[OSA_N_ROTORS], const osa_real U[4])
 {
     osa_real w_sq[4], omega[4];
     int i;
     osa_mixer_inverse(mx, U, w_sq);
     for (i = 0; i < 4; i++) omega[i] = w_sq[i] > OSA_R(0.0) ? osa_sqrt(w_sq[i]) : OSA_R(0.0);
-    return osa_mixer_net_rotor_speed(omega);
+    return osa_mixer_net_rotor_speed(rotor, omega);
 }
 
 unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const osa_real U[4],
@@ -287,7 +287,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             euler[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_POS];
             rate[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_VEL];
         }
-        osa_model_accel(&e->p.model, U, euler, rate, net_rotor_speed(&e->mixer, U), acc);
+        osa_model_accel(&e->p.model, U, euler, rate, net_rotor_speed(&e->mixer, e->p.model.rotor, U), acc);
         if (dt != e->step[0].dt)
             for (c = 0; c < OSA_N_CHANNELS; c++) osa_kf_channel_discretise(&e->model[c], dt, &e->step[c]);
         for (c = 0; c < OSA_N_CHANNELS; c++) {

@@ -1,6 +1,6 @@
 """Metrics of the controller benchmark (issue 5) that metrics.py does not have.
-Pure numpy on plain arrays, tested on synthetic signals with known answers
-(tests/python/test_compare_metrics.py).
+Numpy on plain arrays (the rotor speeds from the C inverse mixer), tested on
+synthetic signals with known answers (tests/python/test_compare_metrics.py).
 
 Definitions (one sample per controller tick, period dt):
 - iae(e, dt)                 integral of |e| dt (rectangle rule, as the held command).
@@ -15,9 +15,11 @@ Definitions (one sample per controller tick, period dt):
 - fraction_any_at_bound(U, lo, hi)
                              fraction of ticks where some component of U is at its bound
                              (within 1e-9 * max(1, |bound|), as metrics.fraction_at_bound).
-- inverse_mixer(U, alpha, beta)
-                             w = omega^2 of the rotors that a command U needs. The rotor-limit
-                             violation is metrics.rotor_limit_violations (one definition).
+- inverse_mixer(U, vehicle)
+                             w = omega^2 of the rotors that a command U needs, through the
+                             inverse mixer of the vehicle's rotor table (the plants' own, via the
+                             binding). The rotor-limit violation is
+                             metrics.rotor_limit_violations (one definition).
 """
 
 from __future__ import annotations
@@ -70,12 +72,9 @@ def fraction_any_at_bound(U: np.ndarray, lo, hi) -> float:
     return float(np.mean(np.any(at, axis=1)))
 
 
-def inverse_mixer(U: np.ndarray, alpha: float, beta: float) -> np.ndarray:
-    """w = omega^2 (n, 4) of commands U (n, 4), SPEC §1 (same as plant_paper.c)."""
-    U = np.atleast_2d(np.asarray(U, dtype=np.float64))
-    S, D = U[:, 0] / alpha, U[:, 3] / beta
-    s13, s24 = 0.5 * (S - D), 0.5 * (S + D)
-    d31, d42 = U[:, 2] / alpha, U[:, 1] / alpha
-    return np.stack([0.5 * (s13 - d31), 0.5 * (s24 - d42), 0.5 * (s13 + d31),
-                     0.5 * (s24 + d42)], axis=1)
+def inverse_mixer(U: np.ndarray, vehicle) -> np.ndarray:
+    """w = omega^2 (n, 4) that commands U (n, 4) need from the rotors of vehicle
+    (an osa_sim_vehicle, params.osa_sim_vehicle), as the plants compute it."""
+    from . import _native as nat  # noqa: PLC0415 - the metrics above need no C library
+    return nat.sim_mixer_inverse(vehicle, U)
 

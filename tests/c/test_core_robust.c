@@ -118,9 +118,28 @@ static void invalid_params(void)
     for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with bad params");
 }
 
+/* A rotor table with no yaw authority (all four CCW): the one vehicle validator
+ * rejects it as group 1, and the controller still commands something finite. */
+static void singular_rotor_table(void)
+{
+    osa_params p;
+    osa_controller c;
+    osa_measurement m = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
+    osa_setpoint sp = { { 0, 0, 1 }, 0 };
+    osa_output out;
+    int i;
+    osa_params_default(&p);
+    for (i = 0; i < 4; i++) p.model.rotor[i].spin = 1;
+    CHECK(osa_params_check(&p) == 1, "singular rotor table is group 1");
+    osa_init(&c, &p);
+    CHECK(osa_update(&c, &m, &sp, OSA_R(0.01), &out) & OSA_STATUS_BAD_PARAMS, "bad table flagged");
+    for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with a bad table");
+}
+
 static const check_case cases[] = {
     CASE(random_params_and_inputs),
     CASE(invalid_params),
+    CASE(singular_rotor_table),
 };
 
 int main(void) { return check_run("test_core_robust", cases, CHECK_NCASES(cases)); }

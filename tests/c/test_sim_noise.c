@@ -177,6 +177,7 @@ static void argument_validation(void) {
         double bad_t[2] = { 1.0, 0.5 };
         osa_sim_config b;
         osa_sim_vehicle bv[NV];
+        int k;
         config(&c, OSA_PLANT_RIGID, 0.0);
         CHECK(osa_sim_init(&A.s, &c, 0, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_N, "n = 0");
         CHECK(osa_sim_init(&A.s, &c, NV, veh, A.ctrl, NULL, A.u, A.rng, 1) == OSA_SIM_E_NULL, "NULL");
@@ -192,6 +193,11 @@ static void argument_validation(void) {
         CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_CONFIG, "sigma");
         memcpy(bv, veh, sizeof bv); bv[2].mass = 0.0;
         CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "mass");
+        memcpy(bv, veh, sizeof bv); /* all four CCW: no yaw authority, singular mixer */
+        for (k = 0; k < 4; k++) bv[1].rotor[k].spin = 1;
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "rotor table");
+        memcpy(bv, veh, sizeof bv); bv[0].gravity = -9.81;
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "gravity");
         memcpy(bv, veh, sizeof bv); bv[1].omega_max = 0.0;
         CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "omega_max");
         CHECK(osa_sim_init(&A.s, &c, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == 0, "valid");
