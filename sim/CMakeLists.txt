@@ -5,6 +5,7 @@ add_library(osampc_sim STATIC
   src/plant_paper.c
   src/plant_rigid.c
   src/sim.c
+  src/run_metrics.c
   src/qp_batch.c
 )
 target_include_directories(osampc_sim PUBLIC include)

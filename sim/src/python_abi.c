@@ -131,6 +131,14 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_sim_config, setpoint_value),
     ABI_FIELD(osa_sim_config, wind_params),
 
+    ABI_TYPE(osa_run_metrics_settings),
+    ABI_FIELD(osa_run_metrics_settings, U_min),
+    ABI_FIELD(osa_run_metrics_settings, U_max),
+    ABI_FIELD(osa_run_metrics_settings, recovery_window),
+    ABI_FIELD(osa_run_metrics_settings, recovery_band),
+    ABI_FIELD(osa_run_metrics_settings, rotor_tolerance),
+    ABI_FIELD(osa_run_metrics_settings, takeoff_height),
+
     ABI_TYPE(osa_sim),
     ABI_FIELD(osa_sim, cfg),
     ABI_FIELD(osa_sim, n),
@@ -146,6 +154,7 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_sim, seed),
     ABI_FIELD(osa_sim, wind_state),
     ABI_FIELD(osa_sim, wind_rng),
+    ABI_FIELD(osa_sim, metrics),
 
     ABI_TYPE(osa_pid_params),
     ABI_FIELD(osa_pid_params, model),
@@ -233,3 +242,4 @@ int osa_abi_real_size(void) { return (int)sizeof(osa_real); }
 int osa_abi_enum_size(void) { return (int)sizeof(osa_plant_kind); }
 int osa_abi_sim_nstate(void) { return OSA_SIM_NSTATE; }
 int osa_abi_log_ncols(void) { return OSA_L_NCOLS; }
+int osa_abi_run_metrics_count(void) { return OSA_RM_COUNT; }

@@ -151,6 +151,7 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
     s->seed = seed;
     s->wind_state = 0;
     s->wind_rng = 0;
+    s->metrics = 0;
     for (i = 0; i < n; i++) {
         double x[OSA_SIM_NSTATE], U[4];
         osa_real pos[3];
@@ -178,18 +179,43 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
 /* Turbulence streams use indices with the top bit set: never a vehicle's noise stream. */
 #define WIND_STREAM_TAG 0x8000000000000000ull
 
+/* Vehicle i's turbulence stream from (seed, index | tag), and its stationary start. */
+static void seed_wind(osa_sim *s, size_t i, uint64_t seed, uint64_t index) {
+    double F[3] = { 0.0, 0.0, 0.0 };
+    int k;
+    osa_sim_rng_seed(s->wind_rng + 4 * i, seed, index | WIND_STREAM_TAG);
+    if (s->cfg.wind == OSA_WIND_TURBULENCE)
+        osa_sim_turbulence_init(&s->cfg.wind_params, s->wind_rng + 4 * i, F);
+    for (k = 0; k < 3; k++) s->wind_state[(size_t)k * s->n + i] = F[k];
+}
+
 int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng) {
     size_t i;
     if (!s || !wind_state || !wind_rng) return OSA_SIM_E_NULL;
     s->wind_state = wind_state;
     s->wind_rng = wind_rng;
-    for (i = 0; i < s->n; i++) {
-        double F[3] = { 0.0, 0.0, 0.0 };
-        int k;
-        osa_sim_rng_seed(wind_rng + 4 * i, s->seed, (uint64_t)i | WIND_STREAM_TAG);
-        if (s->cfg.wind == OSA_WIND_TURBULENCE)
-            osa_sim_turbulence_init(&s->cfg.wind_params, wind_rng + 4 * i, F);
-        for (k = 0; k < 3; k++) wind_state[(size_t)k * s->n + i] = F[k];
+    for (i = 0; i < s->n; i++) seed_wind(s, i, s->seed, (uint64_t)i);
+    return 0;
+}
+
+int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed) {
+    if (!s || !s->rng) return OSA_SIM_E_NULL;
+    if (i >= s->n) return OSA_SIM_E_N;
+    osa_sim_rng_seed(s->rng + 4 * i, seed, 0);
+    if (s->wind_state && s->wind_rng) seed_wind(s, i, seed, 0);
+    return 0;
+}
+
+int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_settings *settings) {
+    size_t i;
+    if (!s) return OSA_SIM_E_NULL;
+    if (m && !settings) return OSA_SIM_E_NULL;
+    s->metrics = m;
+    for (i = 0; m && i < s->n; i++) {
+        const osa_sim_vehicle *v = &s->veh[i];
+        osa_run_metrics_init(&m[i], settings, s->cfg.n_setpoints, s->cfg.setpoint_time,
+                             s->cfg.setpoint_value, v->payload, v->payload_release_time,
+                             v->omega_max);
     }
     return 0;
 }
@@ -244,7 +270,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
         size_t i;
         for (i = 0; i < n; i++) {
             const osa_sim_vehicle *v = &s->veh[i];
-            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4], t0 = 0.0;
+            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4], t0 = 0.0, excess = 0.0;
             osa_measurement m;
             osa_setpoint spt;
             osa_output out;
@@ -278,6 +304,9 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
             for (k = 0; k < 3; k++)
                 wind.held[k] = turbulence ? s->wind_state[(size_t)k * n + i] : 0.0;
 
+            if (rows || s->metrics) excess = osa_sim_rotor_excess(v, U);
+            if (s->metrics)
+                osa_run_metrics_tick(&s->metrics[i], t, period, x + OSA_S_X, e, &out, U, excess);
             if (rows) {
                 double *row = rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
                 double F[3];
@@ -300,7 +329,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
                 row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
                 row[OSA_L_EZ0] = (double)out.e_z0;
                 row[OSA_L_STATUS] = (double)status;
-                row[OSA_L_ROTOR_EXCESS] = osa_sim_rotor_excess(v, U);
+                row[OSA_L_ROTOR_EXCESS] = excess;
             }
 
             for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];

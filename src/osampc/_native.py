@@ -246,6 +246,15 @@ class OsaSim(C.Structure):
         ("rng", C.POINTER(C.c_uint64)),
         ("control", C.c_void_p), ("control_ctx", C.c_void_p), ("seed", C.c_uint64),
         ("wind_state", C.POINTER(C.c_double)), ("wind_rng", C.POINTER(C.c_uint64)),
+        ("metrics", C.c_void_p),  # osa_run_metrics[n], opaque here (run_metrics.h)
+    ]
+
+
+class OsaRunMetricsSettings(C.Structure):
+    _fields_ = [
+        ("U_min", _arr(C.c_double, 4)), ("U_max", _arr(C.c_double, 4)),
+        ("recovery_window", C.c_double), ("recovery_band", C.c_double),
+        ("rotor_tolerance", C.c_double), ("takeoff_height", C.c_double),
     ]
 
 
@@ -308,6 +317,7 @@ MIRRORS = {
     "osa_output": OsaOutput, "osa_controller": OsaController,
     "osa_sim_vehicle": OsaSimVehicle, "osa_sim_wind_params": OsaSimWindParams,
     "osa_sim_config": OsaSimConfig, "osa_sim": OsaSim,
+    "osa_run_metrics_settings": OsaRunMetricsSettings,
     "osa_pid_params": OsaPidParams, "osa_pid_controller": OsaPidController,
     "osa_se3_params": OsaSe3Params, "osa_se3_controller": OsaSe3Controller,
     "osa_lqr_params": OsaLqrParams, "osa_lqr_controller": OsaLqrController,
@@ -405,6 +415,15 @@ _proto("osa_sim_turbulence_init", None, _P(OsaSimWindParams), _P(C.c_uint64), _P
 _proto("osa_sim_turbulence_step", None, _P(OsaSimWindParams), C.c_double, _P(C.c_uint64),
        _P(C.c_double))
 _proto("osa_sim_rotor_excess", C.c_double, _P(OsaSimVehicle), _P(C.c_double))
+_proto("osa_sim_seed_vehicle", C.c_int, _P(OsaSim), C.c_size_t, C.c_uint64)
+_proto("osa_sim_set_metrics", C.c_int, _P(OsaSim), C.c_void_p, _P(OsaRunMetricsSettings))
+_proto("osa_run_metrics_values_n", None, C.c_void_p, C.c_size_t, _P(C.c_double))
+_proto("osa_run_metrics_name", C.c_char_p, C.c_int)
+_proto("osa_run_metrics_size", C.c_size_t)
+_proto("osa_abi_run_metrics_count", C.c_int)
+# Names of the per-run metrics, in the order of run_metrics.h's OSA_RM_* (from the library).
+RUN_METRICS = tuple(lib.osa_run_metrics_name(k).decode()
+                    for k in range(lib.osa_abi_run_metrics_count()))
 for _b, _S, _Cc in (("pid", OsaPidParams, OsaPidController),
                     ("se3", OsaSe3Params, OsaSe3Controller),
                     ("lqr", OsaLqrParams, OsaLqrController)):

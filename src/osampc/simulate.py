@@ -108,15 +108,21 @@ class Simulator:
     installs itself (a C baseline from osampc.baselines, a PythonController)."""
 
     def __init__(self, sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
-                 controller: Controller | None = None):
+                 controller: Controller | None = None, vehicles: list | None = None):
+        """vehicles: None = n copies of sc's vehicle; else one osa_sim_vehicle per vehicle
+        (params.osa_sim_vehicle of each vehicle's own scenario; the config and the
+        controller are sc's)."""
         if n_vehicles < 1:
             raise ValueError("n_vehicles must be >= 1")
+        if vehicles is not None and len(vehicles) != n_vehicles:
+            raise ValueError(f"{len(vehicles)} vehicles given for n_vehicles = {n_vehicles}")
         self.scenario = sc
         self.n = n_vehicles
         self.seed = sc.simulation.seed if seed is None else int(seed)
         self.params = osa_params(sc)
-        one = osa_sim_vehicle(sc)
-        self.vehicles = (nat.OsaSimVehicle * self.n)(*([one] * self.n))
+        if vehicles is None:
+            vehicles = [osa_sim_vehicle(sc)] * self.n
+        self.vehicles = (nat.OsaSimVehicle * self.n)(*vehicles)
         self.controllers = (nat.OsaController * self.n)()
         for i in range(self.n):
             nat.lib.osa_init(C.byref(self.controllers[i]), C.byref(self.params))
@@ -169,6 +175,29 @@ class Simulator:
                 return nat.STATUS_BITS["NUMERIC"]
         cb = self.keep(nat.CONTROL_FN(trampoline))
         self.set_c_controller(C.cast(cb, C.c_void_p).value, None)
+
+    def seed_vehicle(self, vehicle: int, seed: int) -> None:
+        """Vehicle's noise (and turbulence) from seed alone: it flies as vehicle 0 of
+        Simulator(sc, seed=seed) does, wherever it sits in the batch. Before the first run."""
+        rc = nat.lib.osa_sim_seed_vehicle(C.byref(self.sim), int(vehicle), C.c_uint64(int(seed)))
+        if rc != 0:
+            raise SimulationError(f"osa_sim_seed_vehicle failed (code {rc})")
+
+    def enable_run_metrics(self, settings: nat.OsaRunMetricsSettings) -> None:
+        """Per-run metrics accumulated in C at every later tick (run_metrics.h); read them
+        with run_metrics()."""
+        self._metrics = np.zeros(self.n * nat.lib.osa_run_metrics_size(), dtype=np.uint8)
+        self._metrics_settings = settings
+        rc = nat.lib.osa_sim_set_metrics(C.byref(self.sim), self._metrics.ctypes.data,
+                                         C.byref(settings))
+        if rc != 0:  # pragma: no cover - only NULL pointers fail
+            raise SimulationError(f"osa_sim_set_metrics failed (code {rc})")
+
+    def run_metrics(self) -> np.ndarray:
+        """(n, len(_native.RUN_METRICS)): the metrics so far, columns named by RUN_METRICS."""
+        out = np.empty((self.n, len(nat.RUN_METRICS)), dtype=np.float64)
+        nat.lib.osa_run_metrics_values_n(self._metrics.ctypes.data, self.n, _dptr(out))
+        return out
 
     @property
     def t(self) -> float:

@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "osampc/osa.h"
+#include "osampc/run_metrics.h"
 
 typedef enum { OSA_PLANT_PAPER = 0, OSA_PLANT_RIGID = 1 } osa_plant_kind;
 typedef enum { OSA_PAYLOAD_WEIGHT = 0, OSA_PAYLOAD_MASS = 1 } osa_payload_kind;
@@ -135,6 +136,8 @@ typedef struct {
     /* Turbulence (OSA_WIND_TURBULENCE only): caller-owned, see osa_sim_set_wind_buffers. */
     double *wind_state;          /* [3 * n], component-major: current turbulence force [N] */
     uint64_t *wind_rng;          /* [4 * n]: the turbulence noise stream of each vehicle */
+    /* Per-run metrics: caller-owned [n], see osa_sim_set_metrics; NULL = off. */
+    osa_run_metrics *metrics;
 } osa_sim;
 
 /* Negative return codes of osa_sim_init / osa_sim_run. */
@@ -175,6 +178,19 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
  * from the stationary distribution. Call after osa_sim_init, before the
  * first osa_sim_run. Returns 0 or OSA_SIM_E_NULL. */
 int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng);
+
+/* Per-run metrics (run_metrics.h): wires the caller's m[n] in and initialises
+ * m[i] for vehicle i (its payload, release time, omega_max) and the setpoints
+ * of the config; every later tick updates them. m = NULL turns them off.
+ * Returns 0, or OSA_SIM_E_NULL (s NULL, or m given without settings). */
+int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_settings *settings);
+
+/* Reseeds vehicle i's noise stream (and its turbulence stream and initial
+ * turbulence force, if the wind buffers are set) from (seed, 0): vehicle i
+ * then sees exactly the noise that vehicle 0 of a simulation seeded with seed
+ * sees, wherever it sits in the batch. Call after osa_sim_set_wind_buffers,
+ * before the first osa_sim_run. Returns 0, or OSA_SIM_E_NULL / OSA_SIM_E_N. */
+int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed);
 
 /* Runs n_ticks controller ticks for all vehicles. If log is not NULL it
  * receives n_ticks * n rows of OSA_L_NCOLS doubles, row (k * n + i) for
