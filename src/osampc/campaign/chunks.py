@@ -64,8 +64,7 @@ def _fault(values: np.ndarray) -> str:
     return ""
 
 
-def fly(campaign: Campaign, controller: str, scenarios, seeds,
-        rotor_tolerance: float = ROTOR_TOLERANCE) -> np.ndarray:
+def fly(controller: str, scenarios, seeds, rotor_tolerance: float = ROTOR_TOLERANCE) -> np.ndarray:
     """(n, len(METRICS)): each scenario's vehicle flown by controller in one C call, vehicle
     i with noise seed seeds[i]; the config and the controller are scenarios[0]'s."""
     sc, ctl = controller_for(controller, scenarios[0])
@@ -95,7 +94,7 @@ def run_chunk(campaign: Campaign, runs: list[int],
     cols: dict[str, list] = {f.name: [] for f in schema(campaign)}
     for controller in campaign.spec.controllers:
         try:
-            values = fly(campaign, controller, scenarios, seeds, rotor_tolerance)
+            values = fly(controller, scenarios, seeds, rotor_tolerance)
             faults = [_fault(v) for v in values]
         except Exception as exc:  # noqa: BLE001 - a failing controller is a fault, not a stop
             values = np.full((len(runs), len(METRICS)), np.nan)
