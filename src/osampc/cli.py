@@ -143,6 +143,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_reproduce_commands(sub)
     add_compare_commands(sub)
+    from .campaign.cli import add_commands as add_campaign_commands  # issue 9: osampc campaign
+
+    add_campaign_commands(sub)
     return parser
 
 

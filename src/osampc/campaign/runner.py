@@ -153,11 +153,14 @@ def run_campaign(campaign: Campaign, out: Path, scheduler: str | None = None,
 
 
 def _run_pool(campaign, tasks, store, _scheduler, workers, rotor_tolerance) -> bool:
+    import multiprocessing  # noqa: PLC0415
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait  # noqa: PLC0415
     if not tasks:
         return False
     workers = workers or os.cpu_count() or 1
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)))
+    # spawn: fresh workers, no fork of a process running the progress bar's thread
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)),
+                               mp_context=multiprocessing.get_context("spawn"))
     pending = {pool.submit(run_chunk, campaign, runs, rotor_tolerance): k for k, runs in tasks}
     try:
         while pending:
