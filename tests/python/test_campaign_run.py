@@ -175,3 +175,26 @@ def test_resume_of_a_complete_campaign_writes_nothing(tmp_path):
     again = run_campaign(c, tmp_path / "out", workers=1, resume=True)
     assert (again.written, again.skipped) == (0, first.chunks)
     assert np.isfinite(read_dataset(tmp_path / "out").column("metric.rmse_z").to_numpy()).all()
+
+
+def test_ctrl_c_stops_cleanly_and_keeps_the_chunks(tmp_path):
+    path = write_campaign(tmp_path, draws=24, chunk=1)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(_cli(path, "--out", out, "--workers", "1"), start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(list((out / "runs").glob("chunk-*.parquet"))) >= 4:
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)           # Ctrl-C reaches the CLI
+    text, _ = proc.communicate(timeout=300)
+    done = len(list((out / "runs").glob("chunk-*.parquet")))
+    assert proc.returncode == 130, text
+    assert "Continue with --resume" in text and 0 < done < 24, (done, text)
+    res = subprocess.run(_cli(path, "--out", out, "--resume"), capture_output=True, text=True,
+                         timeout=600)
+    assert res.returncode == 0, res.stdout + res.stderr
+    run_campaign(load_campaign(path), tmp_path / "whole", workers=1)
+    assert same_bits(read_dataset(out), read_dataset(tmp_path / "whole"))
