@@ -73,7 +73,7 @@ def cmd_campaign(args, console) -> int:
             outcome = run_campaign(campaign, args.out, args.scheduler, args.workers, args.resume,
                                    on_chunk=lambda rows: bar.advance(task, rows),
                                    on_start=on_start)
-        except (ResumeError, CampaignError) as exc:
+        except (ResumeError, CampaignError, ValueError) as exc:
             bar.stop()
             console.print(f"[bold red]error[/bold red]: {str(exc).splitlines()[0]}", markup=True)
             return EXIT_INVALID

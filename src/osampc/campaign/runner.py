@@ -122,6 +122,8 @@ def run_campaign(campaign: Campaign, out: Path, scheduler: str | None = None,
     chunks written stay; Outcome.interrupted says so."""
     start = time.perf_counter()
     out = Path(out)
+    if scheduler not in (None, "local") and not str(scheduler).startswith("tcp://"):
+        raise ValueError(f"--scheduler: 'local' or tcp://HOST:PORT, not {scheduler!r}")
     _check_resume(out, campaign, resume)
     chunks = plan_chunks(campaign)
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
@@ -186,10 +188,8 @@ def _run_dask(campaign, tasks, store, scheduler, workers, rotor_tolerance) -> bo
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                processes=True, dashboard_address=None)
         client = Client(cluster)
-    elif scheduler.startswith("tcp://"):
-        client = Client(scheduler)
     else:
-        raise ValueError(f"--scheduler: 'local' or tcp://HOST:PORT, not {scheduler!r}")
+        client = Client(scheduler)
     futures = {}
     try:
         for k, runs in tasks:
