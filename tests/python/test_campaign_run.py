@@ -113,6 +113,11 @@ def test_chunk_size_and_workers_do_not_change_the_dataset(tmp_path):
     # and a run alone in its chunk
     single = run_chunk(c, [7])
     assert same_bits(single, a.filter(pc.equal(a.column("run"), 7)))
+    # runs of different noise (a config field) cannot share a C call
+    noise = {r: draw(c, r).params["noise.variance"] for r in range(c.draws)}
+    mixed = [min(r for r in noise if noise[r] == 0.0), min(r for r in noise if noise[r] > 0.0)]
+    with pytest.raises(ValueError, match="must share the drawn config"):
+        run_chunk(c, mixed)
 
 
 def test_dask_local_cluster_gives_the_pool_dataset(tmp_path):

@@ -35,14 +35,18 @@ METRICS = nat.RUN_METRICS
 _INDEX = {name: k for k, name in enumerate(METRICS)}
 
 
+def _shared_key(campaign: Campaign, d) -> tuple:
+    """The drawn values a C call must share (config and controller paths)."""
+    return tuple(d.params[p.path] for p in campaign.spec.parameter if not is_per_vehicle(p.path))
+
+
 def plan_chunks(campaign: Campaign) -> list[list[int]]:
     """The runs of each chunk, in a fixed order (validates every drawn scenario)."""
-    shared = [p.path for p in campaign.spec.parameter if not is_per_vehicle(p.path)]
     groups: dict[tuple, list[int]] = {}
     for run in range(campaign.draws):
         d = draw(campaign, run)
         scenario_of(campaign, d)
-        groups.setdefault(tuple(d.params[p] for p in shared), []).append(run)
+        groups.setdefault(_shared_key(campaign, d), []).append(run)
     size = campaign.spec.chunk
     return [runs[k:k + size] for runs in groups.values() for k in range(0, len(runs), size)]
 
@@ -88,6 +92,9 @@ def run_chunk(campaign: Campaign, runs: list[int],
               rotor_tolerance: float = ROTOR_TOLERANCE) -> pa.Table:
     """Rows (run, controller) of one chunk: every controller flies the same draws."""
     draws = [draw(campaign, r) for r in runs]
+    if len({_shared_key(campaign, d) for d in draws}) > 1:
+        raise ValueError("runs of one chunk must share the drawn config and controller "
+                         "fields (plan_chunks groups them)")
     scenarios = [scenario_of(campaign, d) for d in draws]
     seeds = [d.seed for d in draws]
     tolerance = np.array([s.payload.delivery_tolerance for s in scenarios])

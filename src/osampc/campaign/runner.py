@@ -169,16 +169,15 @@ def _run_pool(campaign, tasks, store, _scheduler, workers, rotor_tolerance) -> b
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for f in done:
                 store(pending.pop(f), f.result())
-        pool.shutdown()
         return False
     except KeyboardInterrupt:
-        for f in pending:
-            f.cancel()
-        pool.shutdown(wait=True, cancel_futures=True)
+        pool.shutdown(wait=True, cancel_futures=True)  # the running chunks end (or are interrupted)
         for f, k in pending.items():  # chunks that finished while stopping are kept
             if f.done() and not f.cancelled() and f.exception() is None:
                 store(k, f.result())
         return True
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_dask(campaign, tasks, store, scheduler, workers, rotor_tolerance) -> bool:

@@ -29,7 +29,7 @@ import hashlib
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal, Union, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -112,6 +112,8 @@ class Choice(_Parameter):
 
 Parameter = Annotated[Union[Fixed, Uniform, Normal, TruncatedNormal, Choice],
                       Field(discriminator="distribution")]
+DISTRIBUTIONS = tuple(get_args(m.model_fields["distribution"].annotation)[0]
+                      for m in (Fixed, Uniform, Normal, TruncatedNormal, Choice))
 
 
 class CampaignSpec(_Table):
@@ -179,9 +181,7 @@ def _format_errors(exc: ValidationError) -> list[str]:
     lines = []
     for err in exc.errors():
         loc = [str(k) if not isinstance(k, int) else f"[{k}]" for k in err["loc"]]
-        # drop the discriminator tag pydantic adds to union locations
-        loc = [k for k in loc if k not in ("fixed", "uniform", "normal", "truncated_normal",
-                                           "choice")]
+        loc = [k for k in loc if k not in DISTRIBUTIONS]  # pydantic's union tag
         path = ".".join(loc).replace(".[", "[") or "(top level)"
         msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
