@@ -35,7 +35,7 @@ def write_campaign(tmp_path: Path, draws=10, chunk=3, extra="") -> Path:
     path = tmp_path / "campaign.toml"
     path.write_text(f'''base = "base.toml"
 draws = {draws}
-seed = 99
+seed = 3
 controllers = ["osa-integral", "pid"]
 chunk = {chunk}
 
@@ -96,8 +96,9 @@ def test_rows_are_the_draws_flown_by_every_controller(tmp_path):
     assert set(t.column_names) >= {f"metric.{m}" for m in nat.RUN_METRICS}
     meta = json.loads((tmp_path / "out" / "campaign.json").read_text(encoding="utf-8"))
     assert meta["campaign_text"] == c.text and meta["base_text"] == c.base_text
-    assert (meta["seed"], meta["draws"], meta["reference"]) == (99, 10, "osa-integral")
+    assert (meta["seed"], meta["draws"], meta["reference"]) == (3, 10, "osa-integral")
     # noise.variance is shared by a C call: each chunk holds one value of it
+    assert set(t.column("param.noise.variance").to_pylist()) == {0.0, 1e-4}
     for k in range(out.chunks):
         import pyarrow.parquet as pq
         chunk = pq.read_table(chunk_path(tmp_path / "out", k))
