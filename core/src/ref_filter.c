@@ -1,7 +1,13 @@
 /* Second-order reference filter, SPEC §2d:
  *   r'' = w^2 (target - r) - 2 zeta w r'
- * integrated with one RK4 step per tick (error O((w dt)^5), 3e-9 for the
- * paper's w = 2 rad/s at 100 Hz). */
+ * advanced over each tick by its exact discretisation (the target is held
+ * over the tick). With e = r - target and A = [0 1; -w^2 -2 zeta w],
+ *   [e; r'](t + dt) = expm(A dt) [e; r'](t),
+ *   expm(A dt) = e^(s dt) [C I + S (A - s I)],  s = -zeta w,
+ * where C, S are cos(nu dt), sin(nu dt)/nu for zeta < 1 (nu = w sqrt(1 - zeta^2)),
+ * cosh(mu dt), sinh(mu dt)/mu for zeta > 1 (mu = w sqrt(zeta^2 - 1)) and 1, dt
+ * at zeta = 1. Every branch is bounded for any w dt > 0, so the filter has no
+ * stability limit (one RK4 step per tick diverged once w dt > 2.785). */
 #include "osampc/ref_filter.h"
 
 void osa_ref_filter_init(osa_ref_filter *f, osa_real zeta, osa_real omega, osa_real value)
@@ -12,31 +18,55 @@ void osa_ref_filter_init(osa_ref_filter *f, osa_real zeta, osa_real omega, osa_r
     f->rate = OSA_R(0.0);
 }
 
-static osa_real accel(osa_real zeta, osa_real omega, osa_real target, osa_real r, osa_real v)
-{
-    return omega * omega * (target - r) - OSA_R(2.0) * zeta * omega * v;
-}
-
 osa_real osa_ref_filter_accel(const osa_ref_filter *f, osa_real target)
 {
     if (f->omega <= OSA_R(0.0)) return OSA_R(0.0);
-    return accel(f->zeta, f->omega, target, f->value, f->rate);
+    return f->omega * f->omega * (target - f->value) - OSA_R(2.0) * f->zeta * f->omega * f->rate;
+}
+
+/* e^(s dt) C and e^(s dt) S of the header comment, for zeta >= 0, w > 0, dt >= 0. */
+static void decay_terms(osa_real zeta, osa_real w, osa_real dt, osa_real *Cs, osa_real *Ss)
+{
+    if (zeta < OSA_R(1.0)) {
+        osa_real nu = w * osa_sqrt((OSA_R(1.0) - zeta) * (OSA_R(1.0) + zeta));
+        osa_real y = nu * dt, E = osa_exp(-zeta * w * dt);
+        *Cs = E * osa_cos(y);
+        *Ss = (y > OSA_R(0.0)) ? E * osa_sin(y) / nu : E * dt; /* sin(y)/nu -> dt as nu -> 0 */
+    } else if (zeta > OSA_R(1.0)) {
+        osa_real root = osa_sqrt((zeta - OSA_R(1.0)) * (zeta + OSA_R(1.0)));
+        osa_real mu = w * root, x = mu * dt;
+        if (x <= OSA_R(20.0)) {
+            /* cosh and sinh through expm1: no cancellation for small mu dt */
+            osa_real E = osa_exp(-zeta * w * dt);
+            osa_real ep = osa_expm1(x), en = osa_expm1(-x);
+            *Cs = E * (OSA_R(1.0) + OSA_R(0.5) * (ep + en));
+            *Ss = (x > OSA_R(0.0)) ? E * OSA_R(0.5) * (ep - en) / mu : E * dt;
+        } else {
+            /* the two real eigenvalues, the slow one written without cancellation;
+             * e^(s dt) cosh would overflow times underflow here */
+            osa_real a = osa_exp(-w * dt / (zeta + root)), b = osa_exp(-w * dt * (zeta + root));
+            *Cs = OSA_R(0.5) * (a + b);
+            *Ss = OSA_R(0.5) * (a - b) / mu;
+        }
+    } else {
+        osa_real E = osa_exp(-w * dt);
+        *Cs = E;
+        *Ss = E * dt;
+    }
 }
 
 void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt)
 {
-    osa_real r = f->value, v = f->rate, z = f->zeta, w = f->omega;
-    osa_real k1r, k1v, k2r, k2v, k3r, k3v, k4r, k4v, hdt;
-    if (w <= OSA_R(0.0)) { /* pass-through: the reference jumps to the target */
+    osa_real zw, e, v, Cs, Ss;
+    if (f->omega <= OSA_R(0.0)) { /* pass-through: the reference jumps to the target */
         f->value = target;
         f->rate = OSA_R(0.0);
         return;
     }
-    hdt = OSA_R(0.5) * dt;
-    k1r = v;               k1v = accel(z, w, target, r, v);
-    k2r = v + hdt * k1v;   k2v = accel(z, w, target, r + hdt * k1r, v + hdt * k1v);
-    k3r = v + hdt * k2v;   k3v = accel(z, w, target, r + hdt * k2r, v + hdt * k2v);
-    k4r = v + dt * k3v;    k4v = accel(z, w, target, r + dt * k3r, v + dt * k3v);
-    f->value = r + dt / OSA_R(6.0) * (k1r + OSA_R(2.0) * k2r + OSA_R(2.0) * k3r + k4r);
-    f->rate = v + dt / OSA_R(6.0) * (k1v + OSA_R(2.0) * k2v + OSA_R(2.0) * k3v + k4v);
+    zw = f->zeta * f->omega;
+    e = f->value - target;
+    v = f->rate;
+    decay_terms(f->zeta, f->omega, dt, &Cs, &Ss);
+    f->value = target + Cs * e + Ss * (zw * e + v);
+    f->rate = Cs * v - Ss * (f->omega * f->omega * e + zw * v);
 }

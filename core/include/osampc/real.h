@@ -14,6 +14,8 @@ typedef float osa_real;
 #define osa_sqrt sqrtf
 #define osa_sin sinf
 #define osa_cos cosf
+#define osa_exp expf
+#define osa_expm1 expm1f
 #define osa_asin asinf
 #define osa_fabs fabsf
 #define osa_fmod fmodf
@@ -26,6 +28,8 @@ typedef double osa_real;
 #define osa_sqrt sqrt
 #define osa_sin sin
 #define osa_cos cos
+#define osa_exp exp
+#define osa_expm1 expm1
 #define osa_asin asin
 #define osa_fabs fabs
 #define osa_fmod fmod
