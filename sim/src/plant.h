@@ -29,6 +29,12 @@ osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind);
 /* --- shared plant helpers (plant_paper.c) --- */
 /* Inverse mixer of SPEC §1 in double: w_sq = (w1^2..w4^2) for U (may be < 0). */
 void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]);
+/* A plant step that starts within this of the release time counts as starting at it
+ * [s]: step times are k * dt_plant in floating point, a few ulps off the decimal
+ * release time a user writes (ulp(1e6 s) = 1.2e-10 s), and no plant step is this short. */
+#define OSA_SIM_RELEASE_TOL 1e-9
+/* 1 while the payload is carried at time t: t < payload_release_time - OSA_SIM_RELEASE_TOL. */
+int osa_sim_payload_attached(const osa_sim_vehicle *v, double t);
 /* Weight carried at time t [N]: payload (WEIGHT) or payload * g (MASS), 0 after release. */
 double osa_sim_payload_weight(const osa_sim_vehicle *v, double t);
 /* Rotation body->world of ZYX Euler angles, R = Rz(psi) Ry(theta) Rx(phi), row-major. */

@@ -16,8 +16,12 @@ void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w
     w_sq[3] = 0.5 * (s24 + d42);
 }
 
+int osa_sim_payload_attached(const osa_sim_vehicle *v, double t) {
+    return t < v->payload_release_time - OSA_SIM_RELEASE_TOL;
+}
+
 double osa_sim_payload_weight(const osa_sim_vehicle *v, double t) {
-    if (!(t < v->payload_release_time)) return 0.0;
+    if (!osa_sim_payload_attached(v, t)) return 0.0;
     return v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload;
 }
 

@@ -24,7 +24,7 @@ typedef struct {
 } rigid_props;
 
 static int mass_attached(const osa_sim_vehicle *v, double t) {
-    return v->payload_kind == OSA_PAYLOAD_MASS && v->payload > 0.0 && t < v->payload_release_time;
+    return v->payload_kind == OSA_PAYLOAD_MASS && v->payload > 0.0 && osa_sim_payload_attached(v, t);
 }
 
 static void rigid_props_at(const osa_sim_vehicle *v, double t, rigid_props *p) {

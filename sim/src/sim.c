@@ -305,7 +305,9 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
 
             for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
             for (j = 0; j < steps; j++) {
-                const double tj = t + (double)j * dtp;
+                /* from the integer step count: t + j dtp lands below k dtp (a release
+                 * at 0.035 s acted one step late) */
+                const double tj = (double)(s->tick * steps + j) * dtp;
                 if (s->cfg.plant == OSA_PLANT_RIGID)
                     osa_plant_rigid_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
                 else
