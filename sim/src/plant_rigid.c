@@ -136,6 +136,37 @@ static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_
         for (i = 0; i < 4; i++) dx[OSA_S_W1 + i] = (om_cmd[i] - x[OSA_S_W1 + i]) / v->motor_tau;
 }
 
+/* Motor lag w' = (w_cmd - w) / tau_m with w_cmd held over the step, solved
+ * exactly: w(s) = w_cmd + (w(0) - w_cmd) e^(-s / tau_m). No stability limit on
+ * dt / tau_m (RK4 at dt_plant diverged once tau_m < dt / 2.785), and the rotor
+ * state stays in [omega_min, omega_max], a convex combination of two speeds
+ * inside it (clamped as well against round-off). tau_m = 0: instantaneous
+ * motors. Fills the speeds at the step's middle and end; sets x's rotors to the
+ * start value. */
+static double clamp_rotor(const osa_sim_vehicle *v, double om) {
+    if (om > v->omega_max) om = v->omega_max;
+    if (om < v->omega_min) om = v->omega_min;
+    return om;
+}
+
+static void rotor_lag_exact(const osa_sim_vehicle *v, double dt, const double om_cmd[4],
+                            double x[OSA_SIM_NSTATE], double om_half[4], double om_end[4]) {
+    int k;
+    if (!(v->motor_tau > 0.0)) {
+        for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om_half[k] = om_end[k] = om_cmd[k];
+        return;
+    }
+    {
+        const double decay_half = exp(-0.5 * dt / v->motor_tau), decay = exp(-dt / v->motor_tau);
+        for (k = 0; k < 4; k++) {
+            const double gap = clamp_rotor(v, x[OSA_S_W1 + k]) - om_cmd[k];
+            x[OSA_S_W1 + k] = om_cmd[k] + gap;
+            om_half[k] = clamp_rotor(v, om_cmd[k] + gap * decay_half);
+            om_end[k] = clamp_rotor(v, om_cmd[k] + gap * decay);
+        }
+    }
+}
+
 void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
                            const double U[4], const double x[OSA_SIM_NSTATE],
                            double dx[OSA_SIM_NSTATE]) {
@@ -158,14 +189,13 @@ void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
 void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, int ground,
                             double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
     rigid_props p;
-    double om_cmd[4], k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE], k3[OSA_SIM_NSTATE],
-        k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE], qn;
+    double om_cmd[4], om_half[4], om_end[4], k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE],
+        k3[OSA_SIM_NSTATE], k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE], qn;
     int k, first = 0, contact;
 
     rigid_props_at(v, t, &p); /* held over the step: a release is a step boundary */
     osa_plant_rigid_rotor_command(v, U, om_cmd);
-    if (!(v->motor_tau > 0.0))
-        for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om_cmd[k]; /* instantaneous motors */
+    rotor_lag_exact(v, dt, om_cmd, x, om_half, om_end);
 
     rigid_rhs(v, &p, wind, t, om_cmd, x, k1);
     contact = ground && x[OSA_S_Z] <= 0.0 && x[OSA_S_VZ] <= 0.0 && k1[OSA_S_VZ] <= 0.0;
@@ -176,14 +206,18 @@ void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wi
         first = OSA_S_W1; /* only the rotors move */
         rigid_rhs(v, &p, wind, t, om_cmd, x, k1);
     }
-    for (k = 0; k < OSA_SIM_NSTATE; k++) xs[k] = k < first ? x[k] : x[k] + 0.5 * dt * k1[k];
+    /* RK4 on the body; the rotor slots carry the exact lag at each stage's time */
+    for (k = 0; k < OSA_S_W1; k++) xs[k] = k < first ? x[k] : x[k] + 0.5 * dt * k1[k];
+    for (k = 0; k < 4; k++) xs[OSA_S_W1 + k] = om_half[k];
     rigid_rhs(v, &p, wind, t + 0.5 * dt, om_cmd, xs, k2);
-    for (k = 0; k < OSA_SIM_NSTATE; k++) xs[k] = k < first ? x[k] : x[k] + 0.5 * dt * k2[k];
+    for (k = 0; k < OSA_S_W1; k++) xs[k] = k < first ? x[k] : x[k] + 0.5 * dt * k2[k];
     rigid_rhs(v, &p, wind, t + 0.5 * dt, om_cmd, xs, k3);
-    for (k = 0; k < OSA_SIM_NSTATE; k++) xs[k] = k < first ? x[k] : x[k] + dt * k3[k];
+    for (k = 0; k < OSA_S_W1; k++) xs[k] = k < first ? x[k] : x[k] + dt * k3[k];
+    for (k = 0; k < 4; k++) xs[OSA_S_W1 + k] = om_end[k];
     rigid_rhs(v, &p, wind, t + dt, om_cmd, xs, k4);
-    for (k = first; k < OSA_SIM_NSTATE; k++)
+    for (k = first; k < OSA_S_W1; k++)
         x[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
+    for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om_end[k];
 
     qn = sqrt(x[OSA_S_A0] * x[OSA_S_A0] + x[OSA_S_A1] * x[OSA_S_A1] +
               x[OSA_S_A2] * x[OSA_S_A2] + x[OSA_S_A3] * x[OSA_S_A3]);
