@@ -151,6 +151,7 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
     s->seed = seed;
     s->wind_state = 0;
     s->wind_rng = 0;
+    s->faults = 0;
     for (i = 0; i < n; i++) {
         double x[OSA_SIM_NSTATE], U[4];
         osa_real pos[3];
@@ -192,6 +193,49 @@ int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng)
         for (k = 0; k < 3; k++) wind_state[(size_t)k * s->n + i] = F[k];
     }
     return 0;
+}
+
+int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults) {
+    size_t i;
+    if (!s || !faults) return OSA_SIM_E_NULL;
+    s->faults = faults;
+    for (i = 0; i < s->n; i++) {
+        faults[i].kind = OSA_SIM_FAULT_NONE;
+        faults[i].time = 0.0;
+    }
+    return 0;
+}
+
+/* Where a plant state stands against the envelope of sim.h. */
+static osa_sim_fault_kind envelope_check(const double x[OSA_SIM_NSTATE]) {
+    int k;
+    for (k = 0; k < OSA_SIM_NSTATE; k++)
+        if (!is_fin(x[k])) return OSA_SIM_FAULT_NONFINITE;
+    for (k = 0; k < 3; k++) {
+        if (fabs(x[OSA_S_VX + k]) > OSA_SIM_ENVELOPE_SPEED) return OSA_SIM_FAULT_SPEED;
+        if (fabs(x[OSA_S_X + k]) > OSA_SIM_ENVELOPE_POSITION) return OSA_SIM_FAULT_POSITION;
+        if (fabs(x[OSA_S_R0 + k]) > OSA_SIM_ENVELOPE_RATE) return OSA_SIM_FAULT_RATE;
+    }
+    return OSA_SIM_FAULT_NONE;
+}
+
+/* A stopped vehicle's log row: its frozen state, no command, no references. */
+static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA_SIM_NSTATE],
+                        double *row) {
+    const osa_sim_vehicle *v = &s->veh[i];
+    double e[3], er[3];
+    int k;
+    osa_plant_euler(s->cfg.plant, x, e, er);
+    for (k = 0; k < OSA_L_NCOLS; k++) row[k] = 0.0;
+    row[OSA_L_T] = t;
+    for (k = 0; k < 3; k++) {
+        row[OSA_L_X + k] = x[OSA_S_X + k];
+        row[OSA_L_VX + k] = x[OSA_S_VX + k];
+        row[OSA_L_PHI + k] = e[k];
+        row[OSA_L_PHI_DOT + k] = er[k];
+    }
+    for (k = 0; k < 4; k++) row[OSA_L_W1 + k] = x[OSA_S_W1 + k];
+    row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
 }
 
 /* max_i distance of the signed rotor speed sgn(w_i) sqrt|w_i| needed by U
@@ -249,10 +293,15 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
             osa_setpoint spt;
             osa_output out;
             osa_sim_wind_ctx wind;
+            osa_sim_fault_kind fault;
             unsigned status;
             int k, j;
 
             for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = s->state[(size_t)k * n + i];
+            if (s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE) {
+                if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
+                continue;
+            }
             osa_plant_euler(s->cfg.plant, x, e, er);
             for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
             for (k = 0; k < 3; k++) {
@@ -272,6 +321,13 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
             }
             if (control_ns) control_ns[(size_t)tk * n + i] = now_ns() - t0;
             for (k = 0; k < 4; k++) U[k] = (double)out.U[k];
+            if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
+                if (!s->faults) return OSA_SIM_E_FAULT;
+                s->faults[i].kind = OSA_SIM_FAULT_COMMAND;
+                s->faults[i].time = t;
+                if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
+                continue;
+            }
 
             wind.kind = s->cfg.wind;
             wind.p = &s->cfg.wind_params;
@@ -314,6 +370,14 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
                     osa_plant_paper_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
                 if (turbulence)
                     osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i, wind.held);
+            }
+            fault = envelope_check(x);
+            if (fault != OSA_SIM_FAULT_NONE) {
+                /* the state at the tick's start stays: the last one inside the envelope */
+                if (!s->faults) return OSA_SIM_E_FAULT;
+                s->faults[i].kind = fault;
+                s->faults[i].time = t + period;
+                continue;
             }
             if (turbulence)
                 for (k = 0; k < 3; k++) s->wind_state[(size_t)k * n + i] = wind.held[k];

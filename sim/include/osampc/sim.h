@@ -116,6 +116,30 @@ typedef struct {
 typedef unsigned (*osa_sim_control_fn)(void *ctx, size_t vehicle, const osa_measurement *m,
                                        const osa_setpoint *sp, osa_real dt, osa_output *out);
 
+/* Why the simulator stopped a vehicle (checked once per tick: the command, and the
+ * state after the tick's plant steps).
+ * The envelope is far outside any flight of a quadrotor of this class (top
+ * speeds ~ 40 m/s, racing body rates ~ 35 rad/s), so leaving it means the
+ * simulation, not the vehicle, went wrong: most often a plant step too large
+ * for the dynamics, or a command the plant cannot take. */
+#define OSA_SIM_ENVELOPE_SPEED 100.0    /* |velocity component| [m/s] */
+#define OSA_SIM_ENVELOPE_POSITION 1e4   /* |position component| [m] */
+#define OSA_SIM_ENVELOPE_RATE 100.0     /* |angular rate component| [rad/s] */
+typedef enum {
+    OSA_SIM_FAULT_NONE = 0,
+    OSA_SIM_FAULT_NONFINITE = 1, /* a state component became NaN or infinite */
+    OSA_SIM_FAULT_SPEED = 2,     /* a velocity component beyond OSA_SIM_ENVELOPE_SPEED */
+    OSA_SIM_FAULT_POSITION = 3,  /* a position component beyond OSA_SIM_ENVELOPE_POSITION */
+    OSA_SIM_FAULT_RATE = 4,      /* an angular rate beyond OSA_SIM_ENVELOPE_RATE */
+    OSA_SIM_FAULT_COMMAND = 5    /* the controller returned a non-finite command */
+} osa_sim_fault_kind;
+
+typedef struct {
+    osa_sim_fault_kind kind;     /* OSA_SIM_FAULT_NONE while the vehicle flies */
+    double time;                 /* end of the tick in which it left the envelope, or the
+                                    tick of the non-finite command [s] */
+} osa_sim_fault;
+
 typedef struct {
     osa_sim_config cfg;
     size_t n;                    /* number of vehicles */
@@ -135,6 +159,8 @@ typedef struct {
     /* Turbulence (OSA_WIND_TURBULENCE only): caller-owned, see osa_sim_set_wind_buffers. */
     double *wind_state;          /* [3 * n], component-major: current turbulence force [N] */
     uint64_t *wind_rng;          /* [4 * n]: the turbulence noise stream of each vehicle */
+    /* Faults: caller-owned [n], see osa_sim_set_fault_buffer; NULL after init. */
+    osa_sim_fault *faults;
 } osa_sim;
 
 /* Negative return codes of osa_sim_init / osa_sim_run. */
@@ -147,6 +173,7 @@ typedef struct {
 #define OSA_SIM_E_CONFIG    (-7)  /* unknown plant or wind kind, negative or non-finite noise_sigma */
 #define OSA_SIM_E_TICKS     (-8)  /* osa_sim_run: n_ticks < 0 */
 #define OSA_SIM_E_WIND      (-9)  /* gust/turbulence parameters invalid, or turbulence without buffers */
+#define OSA_SIM_E_FAULT     (-10) /* osa_sim_run: a vehicle left the envelope and no fault buffer is set */
 
 /* Wires the caller's arrays in, puts every vehicle at rest at its initial
  * position, resets its controller there, seeds vehicle i's noise stream
@@ -175,6 +202,14 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
  * from the stationary distribution. Call after osa_sim_init, before the
  * first osa_sim_run. Returns 0 or OSA_SIM_E_NULL. */
 int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng);
+
+/* Fault buffer: wires faults[n] in and clears it. With it, a vehicle whose
+ * state leaves the envelope during a tick is put back to its state at the
+ * start of that tick and stopped there (no more controller calls or plant
+ * steps; its log rows repeat that state with zero command and references), its fault recorded; the other vehicles go on. Without it,
+ * osa_sim_run returns OSA_SIM_E_FAULT at the first such tick. Returns 0 or
+ * OSA_SIM_E_NULL. */
+int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults);
 
 /* Runs n_ticks controller ticks for all vehicles. If log is not NULL it
  * receives n_ticks * n rows of OSA_L_NCOLS doubles, row (k * n + i) for
