@@ -34,14 +34,14 @@ static void continuous(long double zeta, long double w, long double t, long doub
     }
 }
 
-int main(void)
+static const double zetas[] = { 0.05, 0.3, 0.7071, 0.999999, 1.0, 1.000001, 1.5, 5.0 };
+static const double dts[] = { 1e-3, 1e-2 };
+
+/* One step from a generic state, w dt over eight decades. */
+static void one_step_equals_the_continuous_solution(void)
 {
-    static const double zetas[] = { 0.05, 0.3, 0.7071, 0.999999, 1.0, 1.000001, 1.5, 5.0 };
-    static const double dts[] = { 1e-3, 1e-2 };
     double worst = 0;
     int iz, id, k;
-
-    /* One step from a generic state, w dt over eight decades. */
     for (iz = 0; iz < (int)(sizeof zetas / sizeof zetas[0]); iz++)
         for (id = 0; id < 2; id++)
             for (k = -40; k <= 40; k++) {
@@ -69,8 +69,12 @@ int main(void)
                       zetas[iz], w * dt, err_e, err_v);
             }
     printf("worst error of one step over w dt in [1e-4, 1e4]: %.3g of the state's scale\n", worst);
+}
 
-    /* Exactness: n steps of dt/n equal one step of dt (one RK4 step does not). */
+/* Exactness: n steps of dt/n equal one step of dt (one RK4 step does not). */
+static void steps_compose(void)
+{
+    int iz;
     for (iz = 0; iz < (int)(sizeof zetas / sizeof zetas[0]); iz++) {
         osa_ref_filter a, b;
         int n;
@@ -81,10 +85,14 @@ int main(void)
         CHECK_NEAR(a.value, b.value, 50 * ROUND, "semigroup: value");
         CHECK_NEAR(a.rate, b.rate, 50 * ROUND * 40, "semigroup: rate");
     }
+}
 
-    /* Any omega the scenario schema allows (up to 1000 rad/s) passes a step with
-     * zeta >= 1 without overshoot, at 100 Hz and 1 kHz, and is where the continuous
-     * filter is after 20 s; RK4 diverged above 278 rad/s. */
+/* Any omega the scenario schema allows (up to 1000 rad/s) passes a step with
+ * zeta >= 1 without overshoot, at 100 Hz and 1 kHz, and is where the continuous
+ * filter is after 20 s; RK4 diverged above 278 rad/s. */
+static void steps_pass_without_overshoot(void)
+{
+    int id;
     {
         static const double omegas[] = { 0.5, 2.0, 100.0, 278.0, 290.0, 1000.0 };
         static const double zs[] = { 1.0, 1.2, 3.0 };
@@ -113,5 +121,12 @@ int main(void)
                     }
                 }
     }
-    return check_summary("test_core_ref_filter");
 }
+
+static const check_case cases[] = {
+    CASE(one_step_equals_the_continuous_solution),
+    CASE(steps_compose),
+    CASE(steps_pass_without_overshoot),
+};
+
+int main(void) { return check_run("test_core_ref_filter", cases, CHECK_NCASES(cases)); }

@@ -55,16 +55,14 @@ static int run(osa_plant_kind plant, size_t n, double *log, osa_sim_fault *fault
     return rc;
 }
 
-int main(void) {
-    static const osa_plant_kind plants[] = { OSA_PLANT_PAPER, OSA_PLANT_RIGID };
-    int ip;
-    for (ip = 0; ip < 2; ip++) {
+static void stopped_vehicles_and_the_others(osa_plant_kind plant) {
+    {
         osa_sim_fault faults[NV];
         size_t k;
         int finite = 1;
-        CHECK(run(plants[ip], NV, rows, NULL) == OSA_SIM_E_FAULT, "no fault buffer: the run refuses");
-        CHECK(run(plants[ip], NV, rows, faults) == 0, "run with the fault buffer");
-        CHECK(run(plants[ip], 1, alone, NULL) == 0, "vehicle 0 alone");
+        CHECK(run(plant, NV, rows, NULL) == OSA_SIM_E_FAULT, "no fault buffer: the run refuses");
+        CHECK(run(plant, NV, rows, faults) == 0, "run with the fault buffer");
+        CHECK(run(plant, 1, alone, NULL) == 0, "vehicle 0 alone");
         CHECK(faults[0].kind == OSA_SIM_FAULT_NONE, "vehicle 0 flies on");
         CHECK(faults[1].kind == OSA_SIM_FAULT_COMMAND, "NaN command: kind %d", faults[1].kind);
         CHECK_NEAR(faults[1].time, 0.50, 1e-12, "NaN command: stopped at tick 50");
@@ -83,5 +81,11 @@ int main(void) {
         CHECK(rows[(60 * NV + 1) * OSA_L_NCOLS + OSA_L_Z] == rows[(50 * NV + 1) * OSA_L_NCOLS + OSA_L_Z],
               "vehicle 1 frozen");
     }
-    return check_summary("test_sim_faults");
 }
+
+static void paper_plant(void) { stopped_vehicles_and_the_others(OSA_PLANT_PAPER); }
+static void rigid_plant(void) { stopped_vehicles_and_the_others(OSA_PLANT_RIGID); }
+
+static const check_case cases[] = { CASE(paper_plant), CASE(rigid_plant) };
+
+int main(void) { return check_run("test_sim_faults", cases, CHECK_NCASES(cases)); }

@@ -7,11 +7,11 @@
 #include "check.h"
 #include "sim_vehicle.h"
 
-int main(void) {
-    osa_sim_vehicle v;
-    const double dt = 1e-3;
-    int e, j, n;
+static const double dt = 1e-3;
 
+static void lag_equals_the_continuous_solution(void) {
+    osa_sim_vehicle v;
+    int e, j, n;
     for (e = -30; e <= 30; e++) {
         double tau = dt * pow(10.0, e / 10.0);
         double x[OSA_SIM_NSTATE] = { 0 }, U[4], w_cmd = 0.0, w0 = 100.0, worst = 0.0;
@@ -38,8 +38,12 @@ int main(void) {
               dt / tau, worst);
         CHECK(x[OSA_S_Z] == 0.0, "stays on the ground");
     }
+}
 
-    /* tau_m = 0.35 ms at dt = 1 ms in free flight: finite, inside the rotor box */
+/* tau_m = 0.35 ms at dt = 1 ms in free flight: finite, inside the rotor box */
+static void lag_far_below_the_step_stays_in_the_rotor_box(void) {
+    osa_sim_vehicle v;
+    int j, n;
     {
         double x[OSA_SIM_NSTATE] = { 0 }, U[4] = { 8.0, 0.1, -0.1, 0.01 };
         os4_vehicle(&v, 0.35e-3, 346.0);
@@ -53,5 +57,11 @@ int main(void) {
             for (j = 0; j < OSA_SIM_NSTATE; j++) CHECK(isfinite(x[j]), "state %d finite", j);
         }
     }
-    return check_summary("test_sim_motor_lag");
 }
+
+static const check_case cases[] = {
+    CASE(lag_equals_the_continuous_solution),
+    CASE(lag_far_below_the_step_stays_in_the_rotor_box),
+};
+
+int main(void) { return check_run("test_sim_motor_lag", cases, CHECK_NCASES(cases)); }

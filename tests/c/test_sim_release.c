@@ -49,8 +49,8 @@ static double vz_after_release_tick(osa_plant_kind plant, long release_us, long 
     return state[OSA_S_VZ];
 }
 
-int main(void) {
-    /* on plant steps (the decimal values of issue 15), between them, on ticks */
+/* on plant steps (the decimal values of issue 15), between them, on ticks */
+static void release_acts_at_the_first_step_at_or_after_its_time(void) {
     static const long release_us[] = { 35000, 1161000, 1165000, 30000, 35500, 35001, 39999, 7000, 40000 };
     static const osa_plant_kind plants[] = { OSA_PLANT_PAPER, OSA_PLANT_RIGID };
     int ip, ir;
@@ -66,5 +66,8 @@ int main(void) {
                 fprintf(stderr, "  release at %ld us: %ld released steps expected, vz says %.3f\n",
                         release_us[ir], released_steps, vz / (L_N / 0.65 * DTP));
         }
-    return check_summary("test_sim_release");
 }
+
+static const check_case cases[] = { CASE(release_acts_at_the_first_step_at_or_after_its_time) };
+
+int main(void) { return check_run("test_sim_release", cases, CHECK_NCASES(cases)); }
