@@ -117,23 +117,37 @@ static inline unsigned bl_bad_params(osa_output *out) {
     return out->status;
 }
 
-static inline unsigned bl_nonfinite_input(const osa_ref_filter ref[4], const osa_real U_last[4],
-                                          const osa_real lo[4], const osa_real hi[4], osa_output *out) {
+/* The filters advanced to t + dt towards the set-point, the yaw the short way:
+ * on every tick with a finite set-point and a valid dt, also when the
+ * measurement is not finite (as OSA's, docs/decisions.md "Faults"). */
+static inline void bl_advance_refs(osa_ref_filter ref[4], const osa_setpoint *sp, osa_real dt) {
+    osa_real target[4];
+    int k;
+    if (!bl_fin(dt) || !(dt > OSA_R(0.0)) || !bl_fin(sp->yaw)) return;
+    for (k = 0; k < 3; k++)
+        if (!bl_fin(sp->pos[k])) return;
+    osa_ref_targets(ref, sp->pos, sp->yaw, target);
+    for (k = 0; k < 4; k++) osa_ref_filter_step(&ref[k], target[k], dt);
+}
+
+static inline unsigned bl_nonfinite_input(osa_ref_filter ref[4], const osa_real U_last[4],
+                                          const osa_real lo[4], const osa_real hi[4],
+                                          const osa_setpoint *sp, osa_real dt, osa_output *out) {
     int k;
     bl_safe_command(U_last, lo, hi, out);
     for (k = 0; k < 3; k++) out->ref_pos[k] = ref[k].value;
     out->ref_euler[2] = ref[3].value;
     out->status = OSA_STATUS_NONFINITE_INPUT;
+    bl_advance_refs(ref, sp, dt);
     return out->status;
 }
 
 /* The filters' references (value r, rate rv, acceleration ra) towards the
- * set-point target = (x, y, z, psi). */
+ * set-point target = (x, y, z, psi), the yaw the short way (osa_ref_targets). */
 static inline void bl_read_refs(const osa_ref_filter ref[4], const osa_setpoint *sp, osa_real target[4],
                                 osa_real r[4], osa_real rv[4], osa_real ra[4]) {
     int k;
-    for (k = 0; k < 3; k++) target[k] = sp->pos[k];
-    target[3] = sp->yaw;
+    osa_ref_targets(ref, sp->pos, sp->yaw, target);
     for (k = 0; k < 4; k++) {
         r[k] = ref[k].value;
         rv[k] = ref[k].rate;

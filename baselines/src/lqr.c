@@ -73,7 +73,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     if (c->params_bad) return bl_bad_params(out);
     if (!bl_inputs_finite(m, sp, dt)) {
         out->e_z0 = c->e_zi;
-        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, out);
+        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, sp, dt, out);
     }
     bl_read_refs(c->ref, sp, target, r, rv, ra);
 
@@ -138,7 +138,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     out->e_z0 = c->e_zi;
     out->status = status;
     for (i = 0; i < 4; i++) c->U_last[i] = U[i];
-    for (i = 0; i < 4; i++) osa_ref_filter_step(&c->ref[i], target[i], dt);
+    bl_advance_refs(c->ref, sp, dt);
     return status;
 }
 

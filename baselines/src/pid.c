@@ -86,7 +86,7 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
     if (c->params_bad) return bl_bad_params(out);
     if (!bl_inputs_finite(m, sp, dt)) {
         out->e_z0 = c->i_z;
-        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, out);
+        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, sp, dt, out);
     }
     bl_read_refs(c->ref, sp, target, r, rv, ra);
 
@@ -176,7 +176,7 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
     out->e_z0 = c->i_z;
     out->status = status;
     for (k = 0; k < 4; k++) c->U_last[k] = U[k];
-    for (k = 0; k < 4; k++) osa_ref_filter_step(&c->ref[k], target[k], dt);
+    bl_advance_refs(c->ref, sp, dt);
     return status;
 }
 

@@ -76,7 +76,7 @@ unsigned osa_se3_update(osa_se3_controller *c, const osa_measurement *m, const o
 
     memset(out, 0, sizeof *out);
     if (c->params_bad) return bl_bad_params(out);
-    if (!bl_inputs_finite(m, sp, dt)) return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, out);
+    if (!bl_inputs_finite(m, sp, dt)) return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, sp, dt, out);
     bl_read_refs(c->ref, sp, target, r, rv, ra);
 
     /* Desired force A = M (-kx ex - kv ev - ki int ex + g e3 + a_d). */
@@ -175,7 +175,7 @@ unsigned osa_se3_update(osa_se3_controller *c, const osa_measurement *m, const o
     out->ref_euler[2] = bl_atan2(Rd[1][0], Rd[0][0]);
     out->e_z0 = c->i_pos[2];
     out->status = status;
-    for (k = 0; k < 4; k++) osa_ref_filter_step(&c->ref[k], target[k], dt);
+    bl_advance_refs(c->ref, sp, dt);
     return status;
 }
 

@@ -225,13 +225,13 @@ static unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_r
 }
 
 /* Fills the reference part of out from the filters' current state. */
-static void read_references(const osa_controller *c, const osa_setpoint *sp, int sp_ok, osa_output *out)
+static void read_references(const osa_controller *c, const osa_real target[4], int sp_ok, osa_output *out)
 {
     int i;
     for (i = 0; i < 3; i++) {
         out->ref_pos[i] = c->ref[i].value;
         out->ref_vel[i] = c->ref[i].rate;
-        out->ref_acc[i] = sp_ok ? osa_ref_filter_accel(&c->ref[i], sp->pos[i]) : OSA_R(0.0);
+        out->ref_acc[i] = sp_ok ? osa_ref_filter_accel(&c->ref[i], target[i]) : OSA_R(0.0);
     }
     out->ref_euler[0] = out->ref_euler[1] = OSA_R(0.0);
     out->ref_euler[2] = c->ref[3].value;
@@ -271,10 +271,15 @@ static int setpoint_finite(const osa_setpoint *sp)
     return all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
 }
 
+static int dt_valid(osa_real dt)
+{
+    return osa_isfinite(dt) && dt > 0;
+}
+
 static int measurement_and_dt_valid(const osa_measurement *m, osa_real dt)
 {
     return all_finite(m->pos, 3) && all_finite(m->vel, 3) && all_finite(m->euler, 3) &&
-           all_finite(m->euler_rate, 3) && osa_isfinite(dt) && dt > 0;
+           all_finite(m->euler_rate, 3) && dt_valid(dt);
 }
 
 /* Step 2. Altitude rows (eq. 7 and 19): the Taylor expansion in h up to the
@@ -403,7 +408,7 @@ static unsigned attitude_references(const osa_params *p, const osa_measurement *
  * The references from the position loop are taken at rest (their rates are
  * not known); yaw's rate and acceleration come from its filter, and its error
  * is wrapped. Omega_r from the rotor speeds of the last command. */
-static void attitude_rows(const osa_controller *c, const osa_measurement *m, const osa_setpoint *sp, int sp_ok,
+static void attitude_rows(const osa_controller *c, const osa_measurement *m, const osa_real target[4], int sp_ok,
                           const osa_output *out, prediction *pr)
 {
     const osa_params *p = &c->p;
@@ -419,7 +424,7 @@ static void attitude_rows(const osa_controller *c, const osa_measurement *m, con
     e[1] = m->euler[1] - out->ref_euler[1];                  de[1] = dtheta;
     e[2] = osa_wrap_angle(m->euler[2] - out->ref_euler[2]);  de[2] = dpsi - c->ref[3].rate;
     ddref[0] = ddref[1] = OSA_R(0.0);
-    ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], sp->yaw) : OSA_R(0.0);
+    ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], target[3]) : OSA_R(0.0);
     f[0] = dtheta * dpsi * a1 - v->rotor_inertia / v->inertia[0] * dtheta * Omega_r;
     f[1] = dphi * dpsi * a2 + v->rotor_inertia / v->inertia[1] * dphi * Omega_r;
     f[2] = dphi * dtheta * a3;
@@ -584,33 +589,29 @@ static void store_command(osa_controller *c, const osa_real U[4], const osa_real
 }
 
 /* Step 7. The references move to t + dt towards the set-point. */
-static void advance_references(osa_controller *c, const osa_setpoint *sp, osa_real dt)
+static void advance_references(osa_controller *c, const osa_real target[4], osa_real dt)
 {
     int i;
-    for (i = 0; i < 3; i++) osa_ref_filter_step(&c->ref[i], sp->pos[i], dt);
-    osa_ref_filter_step(&c->ref[3], sp->yaw, dt);
+    for (i = 0; i < 4; i++) osa_ref_filter_step(&c->ref[i], target[i], dt);
 }
 
-/* One tick, the steps of docs/design.md "Controller core": the references
- * at t, the altitude rows and from them the thrust, the position law and from
- * it the attitude references, the attitude rows, the QP and its constrained
- * solution, the integral, the outputs, the references advanced to t + dt. */
-unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpoint *sp,
-                    osa_real dt, osa_output *out)
+/* Steps 1 to 6: the command of this tick, or the safe command. */
+static unsigned command_of_tick(osa_controller *c, const osa_measurement *m, const osa_real target[4],
+                                int sp_ok, osa_real dt, osa_output *out)
 {
     prediction pr = { { OSA_R(0.0) }, { { OSA_R(0.0) } } };
     osa_real H[4][4], g[4], Ufree[4], U[4], F;
-    int sp_ok = setpoint_finite(sp), diagonal;
+    int diagonal;
     unsigned status = 0;
 
-    read_references(c, sp, sp_ok, out);
+    read_references(c, target, sp_ok, out);
     if (c->params_bad) return safe_command(c, out, OSA_STATUS_BAD_PARAMS);
     if (!sp_ok || !measurement_and_dt_valid(m, dt)) return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
 
     status |= altitude_rows(c, m, out, &pr);
     F = thrust_for_position_loop(&c->p, &pr);
     status |= attitude_references(&c->p, m, F, out);
-    attitude_rows(c, m, sp, sp_ok, out, &pr);
+    attitude_rows(c, m, target, sp_ok, out, &pr);
 
     quadratic_form(&c->p, &pr, H, g);
     if (!all_finite(&H[0][0], 16) || !all_finite(g, 4)) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
@@ -622,7 +623,26 @@ unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpo
     status |= integrate_altitude_error(c, U, Ufree, m->pos[2] - out->ref_pos[2], dt, status);
     status |= rotor_speeds(c, U, out->omega);
     store_command(c, U, Ufree, status, out);
+    return status;
+}
 
-    advance_references(c, sp, dt);
+/* One tick, the steps of docs/design.md "Controller core": the references
+ * at t, the altitude rows and from them the thrust, the position law and from
+ * it the attitude references, the attitude rows, the QP and its constrained
+ * solution, the integral, the outputs, the references advanced to t + dt.
+ * The references follow the mission in time whatever the sensors do: they
+ * advance on every tick with a finite set-point and a valid dt, also when the
+ * measurement is not finite and the vehicle gets the safe command
+ * (docs/decisions.md, "Faults"). */
+unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpoint *sp,
+                    osa_real dt, osa_output *out)
+{
+    osa_real target[4];
+    int sp_ok = setpoint_finite(sp);
+    unsigned status;
+
+    osa_ref_targets(c->ref, sp->pos, sp->yaw, target);
+    status = command_of_tick(c, m, target, sp_ok, dt, out);
+    if (sp_ok && dt_valid(dt) && !c->params_bad) advance_references(c, target, dt);
     return status;
 }

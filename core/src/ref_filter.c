@@ -9,6 +9,7 @@
  * at zeta = 1. Every branch is bounded for any w dt > 0, so the filter has no
  * stability limit (one RK4 step per tick diverged once w dt > 2.785). */
 #include "osampc/ref_filter.h"
+#include "osampc/angle.h"
 
 void osa_ref_filter_init(osa_ref_filter *f, osa_real zeta, osa_real omega, osa_real value)
 {
@@ -69,4 +70,13 @@ void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt)
     decay_terms(f->zeta, f->omega, dt, &Cs, &Ss);
     f->value = target + Cs * e + Ss * (zw * e + v);
     f->rate = Cs * v - Ss * (f->omega * f->omega * e + zw * v);
+}
+
+void osa_ref_targets(const osa_ref_filter ref[4], const osa_real pos[3], osa_real yaw, osa_real target[4])
+{
+    int i;
+    osa_real turn = yaw - ref[3].value;
+    for (i = 0; i < 3; i++) target[i] = pos[i];
+    /* yaw itself when it is within half a turn (no rounding of a set-point that needs no wrap) */
+    target[3] = (turn > OSA_PI || turn <= -OSA_PI) ? ref[3].value + osa_wrap_angle(turn) : yaw;
 }

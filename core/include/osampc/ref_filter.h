@@ -16,7 +16,13 @@ typedef struct {
 void osa_ref_filter_init(osa_ref_filter *f, osa_real zeta, osa_real omega, osa_real value);
 /* Acceleration of the reference for the given target, at the current state. */
 osa_real osa_ref_filter_accel(const osa_ref_filter *f, osa_real target);
-/* Advances the filter by dt toward target (one RK4 step; the input is held). */
+/* Advances the filter by dt toward target (exact for the held target: no limit on omega dt). */
 void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt);
+
+/* The targets of a controller's four filters (x, y, z, psi) for a set-point
+ * (pos, yaw): the yaw target is the representative of yaw (mod 2 pi) nearest
+ * the yaw filter's value, so the reference turns the short way across +-pi
+ * and goes on turning past it (a mission may circle). */
+void osa_ref_targets(const osa_ref_filter ref[4], const osa_real pos[3], osa_real yaw, osa_real target[4]);
 
 #endif
