@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from osampc import bench_metrics as bm
+from osampc.metrics import ROTOR_LIMIT_TOLERANCE, rotor_limit_violations
 
 
 def test_iae_of_a_constant_and_a_sine():
@@ -43,18 +44,41 @@ def test_fraction_any_at_bound():
     assert bm.fraction_any_at_bound(U, lo, hi) == pytest.approx(3 / 4)
 
 
+def _paper_vehicle(omega_max):
+    """The plants' OS4 (plus layout, the paper's alpha and beta) with rotor limits [0, omega_max]."""
+    from osampc.params import osa_sim_vehicle
+    from osampc.scenario import Scenario
+    sc = Scenario(setpoints=[{"t": 0.0}], vehicle={"omega_min": 0.0, "omega_max": omega_max})
+    return osa_sim_vehicle(sc)
+
+
 def test_inverse_mixer_and_rotor_violations():
     alpha, beta = 3.13e-5, 7.5e-7
+    vehicle = _paper_vehicle(346.2)
+    assert (vehicle.thrust_factor, vehicle.drag_factor) == (alpha, beta)
     w = np.array([[1e5, 2e5, 3e5, 4e5]])
     A = np.array([[alpha] * 4, [0, -alpha, 0, alpha], [-alpha, 0, alpha, 0],
                   [-beta, beta, -beta, beta]])
     U = (A @ w.T).T
-    np.testing.assert_allclose(bm.inverse_mixer(U, alpha, beta), w, rtol=1e-12)
+    np.testing.assert_allclose(bm.inverse_mixer(U, vehicle), w, rtol=1e-12)
     # hover thrust 6.3765 N with the paper's full yaw torque 0.15 N m leaves rotors 1 and 3 at
     # w = (S - D)/4 = 930 rad^2/s^2: a pitch "force" of 0.1 N (w3 - w1 = 3195) drives w1 below 0.
     # A thrust 1 % above 4 alpha omega_max^2 is out of range too.
     Uh = np.array([[6.3765, 0.0, 0.0, 0.0], [6.3765, 0.0, 0.1, 0.15],
                    [6.3765, 0.0, 0.0, 0.15], [4 * alpha * 346.2 ** 2 * 1.01, 0.0, 0.0, 0.0]])
-    w = bm.inverse_mixer(Uh, alpha, beta)
+    w = bm.inverse_mixer(Uh, vehicle)
     assert w[1, 0] < 0 < w[2, 0]
-    assert bm.rotor_violations(Uh, alpha, beta, 0.0, 346.2) == pytest.approx(2 / 4)
+    # the distance of the signed rotor speed from [0, omega_max], as the log's rotor_excess
+    omega = np.sign(w) * np.sqrt(np.abs(w))
+    excess = np.max(np.maximum(np.maximum(omega - 346.2, 0.0 - omega), 0.0), axis=1)
+    assert np.mean(rotor_limit_violations(excess, 346.2)) == pytest.approx(2 / 4)
+
+
+def test_rotor_limit_violation_tolerance():
+    """Round-off at the bound is not a violation: the tolerance is 1e-6 omega_max."""
+    omega_max = 346.2
+    tol = ROTOR_LIMIT_TOLERANCE * omega_max
+    assert ROTOR_LIMIT_TOLERANCE == 1e-6
+    excess = np.array([0.0, 2.7e-6, 0.999 * tol, 1.001 * tol, 1.0])
+    np.testing.assert_array_equal(rotor_limit_violations(excess, omega_max),
+                                  [False, False, False, True, True])

@@ -17,6 +17,7 @@ typedef float osa_real;
 #define osa_exp expf
 #define osa_expm1 expm1f
 #define osa_asin asinf
+#define osa_atan2 atan2f
 #define osa_fabs fabsf
 #define osa_fmod fmodf
 #define osa_isfinite(x) isfinite(x)
@@ -31,6 +32,7 @@ typedef double osa_real;
 #define osa_exp exp
 #define osa_expm1 expm1
 #define osa_asin asin
+#define osa_atan2 atan2
 #define osa_fabs fabs
 #define osa_fmod fmod
 #define osa_isfinite(x) isfinite(x)
