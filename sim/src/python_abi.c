@@ -153,6 +153,7 @@ static const osa_abi_entry abi_table[] = {
     ABI_FIELD(osa_sim, seed),
     ABI_FIELD(osa_sim, wind_state),
     ABI_FIELD(osa_sim, wind_rng),
+    ABI_FIELD(osa_sim, faults),
 
     ABI_TYPE(osa_pid_params),
     ABI_FIELD(osa_pid_params, model),

@@ -252,6 +252,7 @@ class OsaSim(C.Structure):
         ("rng", C.POINTER(C.c_uint64)),
         ("control", C.c_void_p), ("control_ctx", C.c_void_p), ("seed", C.c_uint64),
         ("wind_state", C.POINTER(C.c_double)), ("wind_rng", C.POINTER(C.c_uint64)),
+        ("faults", C.c_void_p),
     ]
 
 

@@ -27,6 +27,18 @@ AXES = ("x", "y", "z", "phi", "theta", "psi")
 ROTOR_LIMIT_TOLERANCE = 1e-6
 
 
+def wrap_angle(a: np.ndarray) -> np.ndarray:
+    """Angles to (-pi, pi], each unchanged where it is already there (the arithmetic
+    of osa_wrap_angle, core/include/osampc/angle.h)."""
+    a = np.array(a, dtype=np.float64)
+    out = (a > math.pi) | (a <= -math.pi)
+    if np.any(out):
+        w = np.fmod(a[out] + math.pi, 2.0 * math.pi)
+        w = np.where(w <= 0.0, w + 2.0 * math.pi, w)
+        a[out] = w - math.pi
+    return a
+
+
 def rmse(err: np.ndarray) -> float:
     err = np.asarray(err, dtype=np.float64)
     return float(np.sqrt(np.mean(err * err))) if err.size else math.nan
@@ -129,6 +141,8 @@ def summarize(cols: dict[str, np.ndarray], sc, feasibility: dict | None = None) 
     errors = {}
     for axis in AXES:
         e = cols[axis] - cols[f"{axis}_ref"]
+        if axis == "psi":
+            e = wrap_angle(e)   # the yaw reference may leave (-pi, pi] (model.md §2d)
         errors[axis] = {"rmse": rmse(e), "max_abs": max_abs(e)}
     out["tracking_error"] = errors
 
