@@ -40,8 +40,12 @@ void osa_sim_mixer_inverse_n(const osa_sim_vehicle *v, size_t n, const double *U
     for (k = 0; k < n; k++) osa_sim_mixer_apply(&mx, U + 4 * k, w_sq + 4 * k);
 }
 
+int osa_sim_payload_attached(const osa_sim_vehicle *v, double t) {
+    return t < v->payload_release_time - OSA_SIM_RELEASE_TOL;
+}
+
 double osa_sim_payload_weight(const osa_sim_vehicle *v, double t) {
-    if (!(t < v->payload_release_time)) return 0.0;
+    if (!osa_sim_payload_attached(v, t)) return 0.0;
     return v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload;
 }
 

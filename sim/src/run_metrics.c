@@ -3,6 +3,7 @@
 #include <math.h>
 #include <string.h>
 #include "osampc/run_metrics.h"
+#include "osampc/angle.h"
 
 /* The time tolerances of metrics.summarize / bench_metrics (ticks are k * dt). */
 #define T_EPS 1e-9
@@ -67,6 +68,7 @@ void osa_run_metrics_tick(osa_run_metrics *m, double t, double dt, const double 
     for (k = 0; k < 3; k++) {
         e[k] = pos[k] - (double)out->ref_pos[k];
         e[3 + k] = euler[k] - (double)out->ref_euler[k];
+        if (k == 2) e[5] = osa_wrap_angle(e[5]); /* the yaw reference may leave (-pi, pi] */
     }
     for (k = 0; k < 6; k++) {
         if (!isfinite(e[k])) m->non_finite = 1;

@@ -253,6 +253,7 @@ class OsaSim(C.Structure):
         ("control", C.c_void_p), ("control_ctx", C.c_void_p), ("seed", C.c_uint64),
         ("wind_state", C.POINTER(C.c_double)), ("wind_rng", C.POINTER(C.c_uint64)),
         ("metrics", C.c_void_p),  # osa_run_metrics[n], opaque here (run_metrics.h)
+        ("faults", C.c_void_p),
     ]
 
 
