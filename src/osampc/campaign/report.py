@@ -1,0 +1,275 @@
+"""summary.json, report.html and worst/ of a campaign directory, from the
+dataset alone (DIR/runs/ and DIR/campaign.json): `osampc campaign-report DIR`.
+
+  DIR/summary.json   per controller and metric: mean and p5/p50/p95/p99 with
+                     bootstrap 95 % intervals; the paired comparison against the
+                     reference controller; the success rate with Wilson's interval;
+                     the worst runs
+  DIR/report.html    the same as tables, ECDF and violin plots (self-contained)
+  DIR/worst/         the 10 worst runs of each controller as scenario files, each
+                     with the `osampc run` command that replays it
+
+Statistics: stats.py. Every file is written under a temporary name and renamed
+into place, so an interrupted report leaves the previous one whole.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import io
+import json
+import math
+import os
+import shlex
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from . import stats
+
+# The metric that decides delivery (|z - z_target| at the release) and ranks the
+# worst runs; where a campaign has no release, RANK_FALLBACK ranks them.
+DELIVERY_ERROR = "metric.delivered_err"
+RANK_FALLBACK = "metric.rmse_z"
+N_WORST = 10
+# the metrics plotted (those of them present in the dataset)
+PLOTTED = ("metric.delivered_err", "metric.rmse_z", "metric.drop_dev", "metric.rotor_viol")
+
+
+class CampaignReportError(RuntimeError):
+    """The directory is not a campaign's (no dataset, no campaign.json)."""
+
+
+# --- reading -----------------------------------------------------------------------
+
+def load_dataset(out: Path) -> dict[str, np.ndarray]:
+    """DIR/runs/*.parquet as numpy columns, rows sorted by (run, controller)."""
+    import pyarrow.dataset as ds  # noqa: PLC0415
+
+    runs = Path(out) / "runs"
+    files = sorted(p for p in runs.glob("*.parquet")) if runs.is_dir() else []
+    if not files:
+        raise CampaignReportError(f"{out}: no dataset (expected Parquet files in {runs})")
+    table = ds.dataset([str(p) for p in files], format="parquet").to_table()
+    cols = {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
+    order = np.lexsort((cols["controller"].astype(str), cols["run"]))
+    return {k: v[order] for k, v in cols.items()}
+
+
+def load_campaign(out: Path) -> dict:
+    path = Path(out) / "campaign.json"
+    if not path.is_file():
+        raise CampaignReportError(f"{out}: no campaign.json")
+    return json.loads(path.read_text())
+
+
+def metric_names(cols: dict) -> list[str]:
+    return sorted(k for k in cols if k.startswith("metric."))
+
+
+def _per_controller(cols: dict, controller: str, name: str, runs: np.ndarray) -> np.ndarray:
+    """Values of a metric for the controller, aligned on the given run indices (NaN if absent)."""
+    sel = cols["controller"].astype(str) == controller
+    by_run = dict(zip(cols["run"][sel].tolist(), cols[name][sel].astype(np.float64).tolist()))
+    return np.array([by_run.get(int(r), math.nan) for r in runs], dtype=np.float64)
+
+
+# --- summary -----------------------------------------------------------------------
+
+def _rng(campaign: dict, salt: str) -> np.random.Generator:
+    """A bootstrap generator of its own per (campaign seed, salt): the summary is
+    the same whatever order it is computed in."""
+    digest = hashlib.sha256(f"{campaign.get('seed', 0)}/{salt}".encode()).digest()
+    return np.random.default_rng(int.from_bytes(digest[:8], "little"))
+
+
+def rank_metric(cols: dict) -> str:
+    if DELIVERY_ERROR in cols and np.any(np.isfinite(cols[DELIVERY_ERROR].astype(np.float64))):
+        return DELIVERY_ERROR
+    return RANK_FALLBACK
+
+
+def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) -> dict:
+    controllers = list(dict.fromkeys(campaign.get("controllers") or sorted(set(cols["controller"].astype(str)))))
+    reference = campaign.get("reference") or controllers[0]
+    runs = np.unique(cols["run"])
+    names = metric_names(cols)
+    values = {c: {m: _per_controller(cols, c, m, runs) for m in names} for c in controllers}
+    out: dict = {
+        "campaign": {k: campaign.get(k) for k in ("sha256", "version", "seed", "draws", "controllers",
+                                                   "reference")},
+        "n_runs": int(runs.size),
+        "controllers": controllers,
+        "reference": reference,
+        "definitions": stats.__doc__.split("Definitions", 1)[-1].strip(),
+        "metrics": {}, "paired": {}, "success": {}, "worst": {},
+    }
+    # one set of resamples of the runs serves every controller and metric: the
+    # bootstrap of a paired difference resamples pairs
+    resamples = stats.Resamples(runs.size, _rng(campaign, "bootstrap"), n_resamples)
+    for c in controllers:
+        out["metrics"][c] = {m: stats.distribution(values[c][m], resamples) for m in names}
+        if c != reference:
+            out["paired"][c] = {m: stats.paired(values[c][m], values[reference][m], resamples)
+                                for m in names}
+        if DELIVERY_ERROR in cols:
+            err = values[c][DELIVERY_ERROR]
+            delivered = _delivered(cols, c, runs)
+            has_release = np.isfinite(err)
+            out["success"][c] = stats.success(delivered[has_release])
+    return out
+
+
+def _delivered(cols: dict, controller: str, runs: np.ndarray) -> np.ndarray:
+    sel = cols["controller"].astype(str) == controller
+    by_run = dict(zip(cols["run"][sel].tolist(), cols["delivered"][sel].astype(bool).tolist()))
+    return np.array([by_run.get(int(r), False) for r in runs], dtype=bool)
+
+
+# --- worst runs ----------------------------------------------------------------------
+
+def worst_runs(cols: dict, campaign: dict, out: Path, n: int = N_WORST) -> dict:
+    """The n worst runs of each controller by |rank metric|, written as scenario
+    files under out/worst/<controller>/ with the command that replays each."""
+    from .parameters import scenario_with  # noqa: PLC0415
+
+    import tomllib  # noqa: PLC0415
+    import tomli_w  # noqa: PLC0415
+
+    metric = rank_metric(cols)
+    base = tomllib.loads(campaign["base_scenario_text"])
+    params = [k for k in cols if k.startswith("param.")]
+    result = {}
+    for c in dict.fromkeys(cols["controller"].astype(str)):
+        sel = np.flatnonzero(cols["controller"].astype(str) == c)
+        score = np.abs(cols[metric][sel].astype(np.float64))
+        score = np.where(np.isfinite(score), score, np.inf)  # a failed run is worst
+        picked = sel[np.argsort(-score, kind="stable")[:n]]
+        entries = []
+        for row in picked:
+            run = int(cols["run"][row])
+            drawn = {p[len("param."):]: _python(cols[p][row]) for p in params}
+            doc = scenario_with(base, drawn)
+            doc.setdefault("simulation", {})["seed"] = int(cols["seed"][row])
+            path = Path(out) / "worst" / c / f"run{run:06d}.toml"
+            write_atomic(path, tomli_w.dumps(doc).encode())
+            entries.append({
+                "run": run, "metric": metric, "value": _python(cols[metric][row]),
+                "fault": str(cols["fault"][row]) if "fault" in cols else "",
+                "scenario": str(path.relative_to(out)),
+                "command": f"osampc run {shlex.quote(str(path))} --controller {shlex.quote(c)}",
+            })
+        result[c] = entries
+    return result
+
+
+def _python(x):
+    if isinstance(x, np.generic):
+        x = x.item()
+    return x
+
+
+# --- figures -------------------------------------------------------------------------
+
+def _png(fig) -> str:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+def figures(cols: dict, controllers: list[str]) -> list[dict]:
+    """ECDF and violin plot of each plotted metric, as embedded PNGs."""
+    import matplotlib  # noqa: PLC0415
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: PLC0415
+
+    runs = np.unique(cols["run"])
+    out = []
+    for m in PLOTTED:
+        if m not in cols:
+            continue
+        data = [np.abs(_per_controller(cols, c, m, runs)) if m == DELIVERY_ERROR else
+                _per_controller(cols, c, m, runs) for c in controllers]
+        data = [d[np.isfinite(d)] for d in data]
+        if not any(d.size for d in data):
+            continue
+        label = m[len("metric."):] + (" (absolute)" if m == DELIVERY_ERROR else "")
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+        for c, d in zip(controllers, data):
+            if d.size:
+                xs = np.sort(d)
+                a1.step(xs, np.arange(1, xs.size + 1) / xs.size, where="post", label=c)
+        a1.set_xlabel(label)
+        a1.set_ylabel("fraction of runs ≤ x")
+        a1.set_title(f"ECDF of {label}")
+        a1.grid(alpha=0.3)
+        a1.legend(fontsize=8)
+        shown = [(c, d) for c, d in zip(controllers, data) if d.size]
+        a2.violinplot([d for _, d in shown], showmedians=True)
+        a2.set_xticks(range(1, len(shown) + 1), [c for c, _ in shown], rotation=30, ha="right")
+        a2.set_ylabel(label)
+        a2.set_title(f"{label} per controller")
+        a2.grid(alpha=0.3, axis="y")
+        out.append({"metric": m, "title": label, "png": _png(fig)})
+        plt.close(fig)
+    return out
+
+
+# --- writing -------------------------------------------------------------------------
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """data to path through a temporary file in the same directory, then a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _json_safe(obj):
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_report(out: Path, n_resamples: int = stats.N_RESAMPLES) -> Path:
+    """Rebuilds summary.json, worst/ and report.html of the campaign directory out."""
+    from jinja2 import Environment, PackageLoader, select_autoescape  # noqa: PLC0415
+
+    out = Path(out)
+    cols = load_dataset(out)
+    campaign = load_campaign(out)
+    summary = summarize(cols, campaign, n_resamples)
+    summary["worst"] = worst_runs(cols, campaign, out)
+    write_atomic(out / "summary.json", json.dumps(_json_safe(summary), indent=2).encode())
+    env = Environment(loader=PackageLoader("osampc", "templates"), autoescape=select_autoescape(["html"]))
+    env.filters["num"] = _num
+    html = env.get_template("campaign_report.html.j2").render(
+        s=summary, figures=figures(cols, summary["controllers"]), metric_label=_metric_label)
+    write_atomic(out / "report.html", html.encode())
+    return out / "report.html"
+
+
+def _metric_label(name: str) -> str:
+    return name[len("metric."):] if name.startswith("metric.") else name
+
+
+def _num(x, digits: int = 4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "—"
+    if isinstance(x, (int, np.integer)) and not isinstance(x, bool):
+        return str(x)
+    return f"{x:.{digits}g}"

@@ -1,0 +1,110 @@
+"""campaign-report from a dataset alone: summary.json's numbers are the
+statistics of the dataset's columns, the worst runs are the largest, each
+written as a valid scenario with its drawn parameters and noise seed, and a
+second build gives the same summary (the bootstrap is seeded)."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from osampc.campaign import report
+from osampc.scenario import load_scenario
+
+BASE = Path(__file__).resolve().parents[2] / "scenarios" / "bench" / "payload-drop.toml"
+CONTROLLERS = ("osa-integral", "lqr", "pid")
+
+
+def _dataset(out: Path, n_runs: int = 240, chunk: int = 80) -> dict:
+    rng = np.random.default_rng(11)
+    weight = rng.uniform(4.0, 8.0, n_runs)
+    seeds = rng.integers(0, 2**63, n_runs, dtype=np.uint64)
+    shift = {"osa-integral": 0.0, "lqr": -0.004, "pid": 0.02}
+    rows = []
+    for c in CONTROLLERS:
+        err = rng.normal(shift[c], 0.01, n_runs)
+        err[5] = np.nan if c == "pid" else err[5]     # a failed run
+        rows.append({"run": np.arange(n_runs, dtype=np.int64), "controller": np.array([c] * n_runs),
+                     "seed": seeds, "param.payload.weight_N": weight,
+                     "metric.delivered_err": err, "metric.rmse_z": np.abs(err) + rng.uniform(0, 0.05, n_runs),
+                     "metric.drop_dev": 0.3 + 0.05 * weight + rng.normal(0, 0.01, n_runs),
+                     "delivered": np.abs(err) <= 0.05, "fault": np.array([""] * n_runs)})
+    cols = {k: np.concatenate([r[k] for r in rows]) for k in rows[0]}
+    (out / "runs").mkdir(parents=True)
+    for start in range(0, n_runs, chunk):
+        sel = (cols["run"] >= start) & (cols["run"] < start + chunk)
+        pq.write_table(pa.table({k: v[sel] for k, v in cols.items()}), out / "runs" / f"chunk-{start:06d}.parquet")
+    (out / "campaign.json").write_text(json.dumps({
+        "sha256": "0" * 64, "version": "test", "seed": 5, "draws": n_runs,
+        "controllers": list(CONTROLLERS), "reference": "osa-integral",
+        "campaign_text": "", "base_scenario_text": BASE.read_text()}))
+    return cols
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    out = tmp_path_factory.mktemp("campaign")
+    cols = _dataset(out)
+    report.write_report(out, n_resamples=300)
+    return out, cols, json.loads((out / "summary.json").read_text())
+
+
+def test_summary_numbers_are_the_datasets(built):
+    out, cols, s = built
+    assert s["n_runs"] == 240 and s["controllers"] == list(CONTROLLERS)
+    for c in CONTROLLERS:
+        for m in ("metric.delivered_err", "metric.rmse_z", "metric.drop_dev"):
+            v = cols[m][cols["controller"] == c]
+            v = v[np.isfinite(v)]
+            d = s["metrics"][c][m]
+            assert d["n"] == v.size
+            assert d["mean"]["value"] == pytest.approx(v.mean(), rel=1e-13)
+            assert d["p99"]["value"] == pytest.approx(np.percentile(v, 99), rel=1e-13)
+        sel = (cols["controller"] == c) & np.isfinite(cols["metric.delivered_err"])
+        assert s["success"][c]["delivered"] == int(cols["delivered"][sel].sum())
+        assert s["success"][c]["n"] == int(sel.sum())
+    # lqr's delivery error is lower than the reference's in most runs (shifted by -4 mm)
+    w = s["paired"]["lqr"]["metric.delivered_err"]["win_rate"]
+    assert w["ci95"][0] > 0.5
+    assert "osa-integral" not in s["paired"]
+
+
+def test_worst_runs_are_replayable_scenarios(built):
+    out, cols, s = built
+    for c in CONTROLLERS:
+        sel = cols["controller"] == c
+        score = np.abs(cols["metric.delivered_err"][sel])
+        score = np.where(np.isfinite(score), score, np.inf)
+        expect = cols["run"][sel][np.argsort(-score, kind="stable")[:10]]
+        worst = s["worst"][c]
+        assert [w["run"] for w in worst] == expect.tolist()
+        for w in worst:
+            path = out / w["scenario"]
+            sc = load_scenario(path)        # a valid scenario
+            doc = tomllib.loads(path.read_text())
+            k = int(np.flatnonzero(sel & (cols["run"] == w["run"]))[0])
+            assert doc["payload"]["weight_N"] == cols["param.payload.weight_N"][k]
+            assert sc.simulation.seed == int(cols["seed"][k])
+            assert w["command"] == f"osampc run {path} --controller {c}"
+    assert s["worst"]["pid"][0]["run"] == 5   # the failed run ranks worst
+
+
+def test_report_html_and_rebuild(built):
+    out, _, s = built
+    html = (out / "report.html").read_text()
+    for c in CONTROLLERS:
+        assert c in html
+    assert html.count("data:image/png;base64,") >= 3
+    report.write_report(out, n_resamples=300)
+    assert json.loads((out / "summary.json").read_text()) == s
+
+
+def test_not_a_campaign_directory(tmp_path):
+    with pytest.raises(report.CampaignReportError, match="no dataset"):
+        report.write_report(tmp_path)
