@@ -66,12 +66,17 @@ def test_summary_numbers_are_the_datasets(built):
             assert d["n"] == v.size
             assert d["mean"]["value"] == pytest.approx(v.mean(), rel=1e-13)
             assert d["p99"]["value"] == pytest.approx(np.percentile(v, 99), rel=1e-13)
-        sel = (cols["controller"] == c) & np.isfinite(cols["metric.delivered_err"])
+        sel = cols["controller"] == c
         assert s["success"][c]["delivered"] == int(cols["delivered"][sel].sum())
-        assert s["success"][c]["n"] == int(sel.sum())
-    # lqr's delivery error is lower than the reference's in most runs (shifted by -4 mm)
-    w = s["paired"]["lqr"]["metric.delivered_err"]["win_rate"]
-    assert w["ci95"][0] > 0.5
+        assert s["success"][c]["n"] == 240       # pid's failed run counts, as not delivered
+    assert s["success"]["pid"]["delivered"] <= 239
+    # paired on magnitudes: pid's delivery errors (centred at +2 cm) are larger than the
+    # reference's (centred at 0) in most runs; lqr's (centred at -4 mm) in more than half
+    assert s["paired"]["pid"]["metric.delivered_err"]["win_rate"]["ci95"][1] < 0.5
+    sel_ref, sel_pid = cols["controller"] == "osa-integral", cols["controller"] == "pid"
+    d = np.abs(cols["metric.delivered_err"][sel_pid]) - np.abs(cols["metric.delivered_err"][sel_ref])
+    assert s["paired"]["pid"]["metric.delivered_err"]["median_difference"]["value"] == pytest.approx(
+        np.nanmedian(d), rel=1e-13)
     assert "osa-integral" not in s["paired"]
 
 

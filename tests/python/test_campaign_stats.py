@@ -65,20 +65,21 @@ def test_bootstrap_mean_interval_covers_the_true_mean():
 
 def test_paired_counts_and_shift():
     rng = np.random.default_rng(7)
-    ref = rng.normal(size=3000)
-    ctl = ref - 0.2 + 0.05 * rng.normal(size=3000)   # better by 0.2 in every run but a few
-    ctl[:10] = ref[:10]                               # ten ties
+    ref = rng.normal(size=3000)                       # signed errors: compared by magnitude
+    ctl = np.sign(ref) * np.maximum(np.abs(ref) - 0.2, 0) + 0.01 * rng.normal(size=3000)
+    ctl[:10] = -ref[:10]                              # ten ties (same magnitude)
     ref[10] = np.nan                                  # one pair left out
     p = stats.paired(ctl, ref, stats.Resamples(ref.size, np.random.default_rng(8), 500))
-    d = (ctl - ref)[np.isfinite(ctl - ref)]
+    d = np.abs(ctl) - np.abs(ref)
+    d = d[np.isfinite(d)]
     assert p["n_pairs"] == d.size == 2999
     w = p["win_rate"]
     assert (w["wins"], w["losses"], w["ties"]) == (int(np.sum(d < 0)), int(np.sum(d > 0)), 10)
     assert w["value"] == pytest.approx(w["wins"] / (w["wins"] + w["losses"]))
     assert w["ci95"][0] > 0.5
     lo, hi = p["median_difference"]["ci95"]
-    assert lo <= np.median(d) <= hi
-    assert lo <= -0.19 and hi >= -0.21 and hi < 0
+    assert p["median_difference"]["value"] == pytest.approx(np.median(d), rel=1e-15)
+    assert lo <= np.median(d) <= hi < 0
 
 
 def test_success_rate():

@@ -114,11 +114,9 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
         if c != reference:
             out["paired"][c] = {m: stats.paired(values[c][m], values[reference][m], resamples)
                                 for m in names}
-        if DELIVERY_ERROR in cols:
-            err = values[c][DELIVERY_ERROR]
-            delivered = _delivered(cols, c, runs)
-            has_release = np.isfinite(err)
-            out["success"][c] = stats.success(delivered[has_release])
+        if DELIVERY_ERROR in cols and np.any(np.isfinite(cols[DELIVERY_ERROR].astype(np.float64))):
+            # every run counts: one that failed before its release did not deliver
+            out["success"][c] = stats.success(_delivered(cols, c, runs))
     return out
 
 

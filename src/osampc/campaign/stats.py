@@ -13,12 +13,15 @@ Definitions (docs/decisions.md, "Campaign statistics"):
   percentiles and the median, exactly (the bootstrap distribution of an
   order statistic is binomial, quantile_interval), with no resampling error.
 - Paired comparisons pair the two controllers' rows of the same run (same
-  drawn parameters, same noise); lower is better for every metric. A win is
-  a run where the controller's value is strictly lower than the reference's,
-  a loss strictly higher; ties (equal values) are left out of the win rate
-  and counted apart. The win rate's interval is Wilson's score interval.
-- The success rate (delivered within the scenario's tolerance) has a Wilson
-  score interval.
+  drawn parameters, same noise); a smaller magnitude is better for every
+  metric (errors, effort, violations; a signed error such as the delivery
+  error counts by its size). A win is a run where the controller's |value| is
+  strictly below the reference's, a loss strictly above; ties (equal values)
+  are left out of the win rate and counted apart. The win rate's interval is
+  Wilson's score interval. The median paired difference is of |value|.
+- The success rate (delivered within the scenario's tolerance) counts every
+  run of the campaign, a failed run (no delivery error) as not delivered, and
+  has a Wilson score interval.
 """
 
 from __future__ import annotations
@@ -114,11 +117,11 @@ def distribution(values, resamples: Resamples, confidence: float = CONFIDENCE) -
 
 
 def paired(values, reference, resamples: Resamples, confidence: float = CONFIDENCE) -> dict:
-    """A controller against the reference on the same runs (lower is better):
-    median of the paired difference (controller - reference) with its bootstrap
-    interval, and the win rate with Wilson's interval."""
-    a = np.asarray(values, dtype=np.float64)
-    b = np.asarray(reference, dtype=np.float64)
+    """A controller against the reference on the same runs (smaller |value| is
+    better): median of the paired difference |controller| - |reference| with
+    its bootstrap interval, and the win rate with Wilson's interval."""
+    a = np.abs(np.asarray(values, dtype=np.float64))
+    b = np.abs(np.asarray(reference, dtype=np.float64))
     d = a - b
     mask = np.isfinite(a) & np.isfinite(b)
     dd = d[mask]
