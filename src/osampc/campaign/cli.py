@@ -1,13 +1,13 @@
 """`osampc campaign CAMPAIGN.toml --out DIR [--runs N] [--scheduler local|tcp://HOST:PORT]
 [--workers K] [--resume]`: runs a campaign with a progress bar, then writes its
-report (osampc.campaign.report.write_report, when that module is there).
+report (osampc.campaign.report.write_report). `osampc campaign-report DIR`
+rebuilds the report from the dataset alone.
 
 Exit codes: 0 done; 2 invalid campaign file, or DIR refuses this campaign (one
 line says why); 130 stopped by Ctrl-C (the chunks written are kept: --resume)."""
 
 from __future__ import annotations
 
-import importlib.util
 import time
 
 EXIT_OK, EXIT_INVALID, EXIT_INTERRUPTED = 0, 2, 130
@@ -28,6 +28,22 @@ def add_commands(subparsers) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue DIR: skip the chunks already written")
     p.set_defaults(func=cmd_campaign)
+    r = subparsers.add_parser(
+        "campaign-report", help="rebuild DIR/summary.json, DIR/report.html and DIR/worst/ from "
+        "a campaign's dataset alone")
+    r.add_argument("out", metavar="DIR", help="a campaign's output directory")
+    r.set_defaults(func=cmd_campaign_report)
+
+
+def cmd_campaign_report(args, console) -> int:
+    from .report import CampaignReportError, write_report  # noqa: PLC0415 (pyarrow on demand)
+    try:
+        path = write_report(args.out)
+    except CampaignReportError as exc:
+        console.print(f"[bold red]error[/bold red]: {exc}", highlight=False)
+        return EXIT_INVALID
+    console.print(f"Report: {path}, {args.out}/summary.json, {args.out}/worst/", highlight=False)
+    return EXIT_OK
 
 
 def _progress(console):
@@ -88,8 +104,7 @@ def cmd_campaign(args, console) -> int:
         return EXIT_INTERRUPTED
     console.print(f"Done in {wall:.1f} s: {written}; dataset {args.out}/runs/ (Parquet), "
                   f"{args.out}/campaign.json", highlight=False)
-    if importlib.util.find_spec("osampc.campaign.report") is not None:
-        from . import report  # noqa: PLC0415 (the statistics and report.html)
-        report.write_report(args.out)
-        console.print(f"Report: {args.out}/report.html, {args.out}/summary.json", highlight=False)
+    from . import report  # noqa: PLC0415 (the statistics and report.html)
+    report.write_report(args.out)
+    console.print(f"Report: {args.out}/report.html, {args.out}/summary.json", highlight=False)
     return EXIT_OK
