@@ -14,5 +14,8 @@
 #include "osampc/pid.h"
 #include "osampc/se3.h"
 #include "osampc/lqr.h"
+#include "osampc/run_metrics.h"
+#include "osampc/estimator.h"
+#include "osampc/attitude_filter.h"
 
 #endif

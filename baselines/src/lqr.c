@@ -51,14 +51,6 @@ void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw) {
         for (k = 0; k < 4; k++) c->U_last[k] = bl_clamp(c->U_last[k], p->U_min[k], p->U_max[k]);
 }
 
-/* (a + pi) mod 2 pi - pi with the sign rule of Python's %, as lqr.py's _wrap (the same
- * value as bl_wrap up to rounding; written out so the two laws agree to the last bit). */
-static osa_real lqr_wrap(osa_real a) {
-    osa_real r = osa_fmod(a + BL_PI, OSA_R(2.0) * BL_PI);
-    if (r < OSA_R(0.0)) r += OSA_R(2.0) * BL_PI;
-    return r - BL_PI;
-}
-
 unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const osa_setpoint *sp,
                         osa_real dt, osa_output *out) {
     const osa_lqr_params *p = &c->p;
@@ -72,7 +64,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     if (c->params_bad) return bl_bad_params(out);
     if (!bl_inputs_finite(m, sp, dt)) {
         out->e_z0 = c->e_zi;
-        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, out);
+        return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, sp, dt, out);
     }
     bl_read_refs(c->ref, sp, target, r, rv, ra);
 
@@ -94,7 +86,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     e[2] = m->pos[2] - r[2];
     e[3] = m->euler[0] - phi_ff;
     e[4] = m->euler[1] - theta_ff;
-    e[5] = lqr_wrap(m->euler[2] - r[3]);
+    e[5] = osa_wrap_angle(m->euler[2] - r[3]);
     e[6] = cp * evx + sp_ * evy;
     e[7] = -sp_ * evx + cp * evy;
     e[8] = m->vel[2] - rv[2];
@@ -137,7 +129,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     out->e_z0 = c->e_zi;
     out->status = status;
     for (i = 0; i < 4; i++) c->U_last[i] = U[i];
-    for (i = 0; i < 4; i++) osa_ref_filter_step(&c->ref[i], target[i], dt);
+    bl_advance_refs(c->ref, sp, dt);
     return status;
 }
 

@@ -73,16 +73,26 @@ void osa_plant_init_state(osa_plant_kind kind, const osa_sim_vehicle *v, int gro
 
 static int is_fin(double a) { return isfinite(a) ? 1 : 0; }
 
-static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind) {
+/* The physical description of a simulator vehicle as the core's osa_vehicle,
+ * for the one validator osa_vehicle_check. */
+static void vehicle_body(const osa_sim_vehicle *v, osa_vehicle *b) {
     int k;
-    if (!(v->mass > 0.0) || !is_fin(v->mass)) return 0;
-    for (k = 0; k < 3; k++)
-        if (!(v->inertia[k] > 0.0) || !is_fin(v->inertia[k])) return 0;
-    if (!(v->thrust_factor > 0.0) || !is_fin(v->thrust_factor)) return 0;
-    if (!(v->drag_factor > 0.0) || !is_fin(v->drag_factor)) return 0;
-    if (!(v->rotor_inertia >= 0.0) || !is_fin(v->rotor_inertia)) return 0;
-    if (!(v->arm_length > 0.0) || !is_fin(v->arm_length)) return 0;
-    if (!is_fin(v->gravity) || !is_fin(v->wind_arm) || !is_fin(v->payload_arm)) return 0;
+    b->mass = v->mass;
+    for (k = 0; k < 3; k++) b->inertia[k] = v->inertia[k];
+    b->thrust_factor = v->thrust_factor;
+    b->drag_factor = v->drag_factor;
+    b->rotor_inertia = v->rotor_inertia;
+    b->arm_length = v->arm_length;
+    b->gravity = v->gravity;
+    for (k = 0; k < OSA_N_ROTORS; k++) b->rotor[k] = v->rotor[k];
+}
+
+static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind) {
+    osa_vehicle body;
+    int k;
+    vehicle_body(v, &body);
+    if (osa_vehicle_check(&body) != OSA_VEHICLE_OK) return 0;
+    if (!is_fin(v->wind_arm) || !is_fin(v->payload_arm)) return 0;
     if (!is_fin(v->wind_scale) || !is_fin(v->initial_yaw)) return 0;
     for (k = 0; k < 3; k++)
         if (!is_fin(v->initial_pos[k])) return 0;
@@ -151,6 +161,8 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
     s->seed = seed;
     s->wind_state = 0;
     s->wind_rng = 0;
+    s->metrics = 0;
+    s->faults = 0;
     for (i = 0; i < n; i++) {
         double x[OSA_SIM_NSTATE], U[4];
         osa_real pos[3];
@@ -178,32 +190,106 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
 /* Turbulence streams use indices with the top bit set: never a vehicle's noise stream. */
 #define WIND_STREAM_TAG 0x8000000000000000ull
 
+/* Vehicle i's turbulence stream from (seed, index | tag), and its stationary start. */
+static void seed_wind(osa_sim *s, size_t i, uint64_t seed, uint64_t index) {
+    double F[3] = { 0.0, 0.0, 0.0 };
+    int k;
+    osa_sim_rng_seed(s->wind_rng + 4 * i, seed, index | WIND_STREAM_TAG);
+    if (s->cfg.wind == OSA_WIND_TURBULENCE)
+        osa_sim_turbulence_init(&s->cfg.wind_params, s->wind_rng + 4 * i, F);
+    for (k = 0; k < 3; k++) s->wind_state[(size_t)k * s->n + i] = F[k];
+}
+
 int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng) {
     size_t i;
     if (!s || !wind_state || !wind_rng) return OSA_SIM_E_NULL;
     s->wind_state = wind_state;
     s->wind_rng = wind_rng;
-    for (i = 0; i < s->n; i++) {
-        double F[3] = { 0.0, 0.0, 0.0 };
-        int k;
-        osa_sim_rng_seed(wind_rng + 4 * i, s->seed, (uint64_t)i | WIND_STREAM_TAG);
-        if (s->cfg.wind == OSA_WIND_TURBULENCE)
-            osa_sim_turbulence_init(&s->cfg.wind_params, wind_rng + 4 * i, F);
-        for (k = 0; k < 3; k++) wind_state[(size_t)k * s->n + i] = F[k];
+    for (i = 0; i < s->n; i++) seed_wind(s, i, s->seed, (uint64_t)i);
+    return 0;
+}
+
+int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed) {
+    if (!s || !s->rng) return OSA_SIM_E_NULL;
+    if (i >= s->n) return OSA_SIM_E_N;
+    osa_sim_rng_seed(s->rng + 4 * i, seed, 0);
+    if (s->wind_state && s->wind_rng) seed_wind(s, i, seed, 0);
+    return 0;
+}
+
+int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_settings *settings) {
+    size_t i;
+    if (!s) return OSA_SIM_E_NULL;
+    if (m && !settings) return OSA_SIM_E_NULL;
+    s->metrics = m;
+    for (i = 0; m && i < s->n; i++) {
+        const osa_sim_vehicle *v = &s->veh[i];
+        osa_run_metrics_init(&m[i], settings, s->cfg.n_setpoints, s->cfg.setpoint_time,
+                             s->cfg.setpoint_value, v->payload, v->payload_release_time,
+                             v->omega_max);
     }
     return 0;
+}
+
+int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults) {
+    size_t i;
+    if (!s || !faults) return OSA_SIM_E_NULL;
+    s->faults = faults;
+    for (i = 0; i < s->n; i++) {
+        faults[i].kind = OSA_SIM_FAULT_NONE;
+        faults[i].time = 0.0;
+    }
+    return 0;
+}
+
+/* Where a plant state stands against the envelope of sim.h. */
+static osa_sim_fault_kind envelope_check(const double x[OSA_SIM_NSTATE]) {
+    int k;
+    for (k = 0; k < OSA_SIM_NSTATE; k++)
+        if (!is_fin(x[k])) return OSA_SIM_FAULT_NONFINITE;
+    for (k = 0; k < 3; k++) {
+        if (fabs(x[OSA_S_VX + k]) > OSA_SIM_ENVELOPE_SPEED) return OSA_SIM_FAULT_SPEED;
+        if (fabs(x[OSA_S_X + k]) > OSA_SIM_ENVELOPE_POSITION) return OSA_SIM_FAULT_POSITION;
+        if (fabs(x[OSA_S_R0 + k]) > OSA_SIM_ENVELOPE_RATE) return OSA_SIM_FAULT_RATE;
+    }
+    return OSA_SIM_FAULT_NONE;
+}
+
+/* A stopped vehicle's log row: its frozen state, no command, no references. */
+static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA_SIM_NSTATE],
+                        double *row) {
+    const osa_sim_vehicle *v = &s->veh[i];
+    double e[3], er[3];
+    int k;
+    osa_plant_euler(s->cfg.plant, x, e, er);
+    for (k = 0; k < OSA_L_NCOLS; k++) row[k] = 0.0;
+    row[OSA_L_T] = t;
+    for (k = 0; k < 3; k++) {
+        row[OSA_L_X + k] = x[OSA_S_X + k];
+        row[OSA_L_VX + k] = x[OSA_S_VX + k];
+        row[OSA_L_PHI + k] = e[k];
+        row[OSA_L_PHI_DOT + k] = er[k];
+    }
+    for (k = 0; k < 4; k++) row[OSA_L_W1 + k] = x[OSA_S_W1 + k];
+    row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
 }
 
 /* max_i distance of the signed rotor speed sgn(w_i) sqrt|w_i| needed by U
  * (w = A^-1 U of the TRUE vehicle) from [omega_min, omega_max]; 0 inside.
  * A command needing w_i < 0 is sqrt|w_i| + omega_min below the range. */
 double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]) {
+    osa_sim_mixer mx;
+    osa_sim_mixer_init(&mx, v);
+    return osa_sim_rotor_excess_m(v, &mx, U);
+}
+
+double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]) {
     double w[4], worst = 0.0;
     int k;
     if (!(v->omega_max > 0.0) || !is_fin(v->omega_max)) return 0.0;
     for (k = 0; k < 4; k++)
         if (!is_fin(U[k])) return INFINITY;
-    osa_sim_mixer_inverse(v, U, w);
+    osa_sim_mixer_apply(mx, U, w);
     for (k = 0; k < 4; k++) {
         double o = w[k] >= 0.0 ? sqrt(w[k]) : -sqrt(-w[k]), e = 0.0;
         if (o > v->omega_max) e = o - v->omega_max;
@@ -226,6 +312,21 @@ static const double *setpoint_at(const osa_sim_config *cfg, double t) {
     return cfg->setpoint_value + 4 * k;
 }
 
+/* Whether a and b have the same inverse mixer (rotor table, l, alpha, beta):
+ * the vehicles of a batch usually do, so it is derived once per run call. */
+static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b) {
+    int k;
+    if (a == b) return 1;
+    if (a->arm_length != b->arm_length || a->thrust_factor != b->thrust_factor ||
+        a->drag_factor != b->drag_factor)
+        return 0;
+    for (k = 0; k < OSA_N_ROTORS; k++)
+        if (a->rotor[k].x != b->rotor[k].x || a->rotor[k].y != b->rotor[k].y ||
+            a->rotor[k].spin != b->rotor[k].spin)
+            return 0;
+    return 1;
+}
+
 static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
     const size_t n = s ? s->n : 0;
     const double dtp = s ? s->cfg.dt_plant : 0.0;
@@ -233,6 +334,8 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
     const double period = (double)steps * dtp;
     const int turbulence = s ? s->cfg.wind == OSA_WIND_TURBULENCE : 0;
     long tk;
+    osa_sim_mixer mx;
+    const osa_sim_vehicle *mx_of = NULL; /* the vehicle mx was derived from */
     if (!s || !s->state || !s->u_hold || !s->rng || !s->veh) return OSA_SIM_E_NULL;
     if (!s->ctrl && !s->control) return OSA_SIM_E_NULL;
     if (n_ticks < 0) return OSA_SIM_E_TICKS;
@@ -244,15 +347,24 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
         size_t i;
         for (i = 0; i < n; i++) {
             const osa_sim_vehicle *v = &s->veh[i];
-            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4], t0 = 0.0;
+            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4], t0 = 0.0, excess = 0.0;
             osa_measurement m;
             osa_setpoint spt;
             osa_output out;
             osa_sim_wind_ctx wind;
+            osa_sim_fault_kind fault;
             unsigned status;
             int k, j;
 
+            if (!mx_of || !same_mixer(mx_of, v)) {
+                osa_sim_mixer_init(&mx, v);
+                mx_of = v;
+            }
             for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = s->state[(size_t)k * n + i];
+            if (s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE) {
+                if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
+                continue;
+            }
             osa_plant_euler(s->cfg.plant, x, e, er);
             for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
             for (k = 0; k < 3; k++) {
@@ -272,12 +384,22 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
             }
             if (control_ns) control_ns[(size_t)tk * n + i] = now_ns() - t0;
             for (k = 0; k < 4; k++) U[k] = (double)out.U[k];
+            if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
+                if (!s->faults) return OSA_SIM_E_FAULT;
+                s->faults[i].kind = OSA_SIM_FAULT_COMMAND;
+                s->faults[i].time = t;
+                if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
+                continue;
+            }
 
             wind.kind = s->cfg.wind;
             wind.p = &s->cfg.wind_params;
             for (k = 0; k < 3; k++)
                 wind.held[k] = turbulence ? s->wind_state[(size_t)k * n + i] : 0.0;
 
+            if (rows || s->metrics) excess = osa_sim_rotor_excess_m(v, &mx, U);
+            if (s->metrics)
+                osa_run_metrics_tick(&s->metrics[i], t, period, x + OSA_S_X, e, &out, U, excess);
             if (rows) {
                 double *row = rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
                 double F[3];
@@ -300,18 +422,28 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
                 row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
                 row[OSA_L_E_Z0] = (double)out.e_z0;
                 row[OSA_L_STATUS] = (double)status;
-                row[OSA_L_ROTOR_EXCESS] = osa_sim_rotor_excess(v, U);
+                row[OSA_L_ROTOR_EXCESS] = excess;
             }
 
             for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
             for (j = 0; j < steps; j++) {
-                const double tj = t + (double)j * dtp;
+                /* from the integer step count: t + j dtp lands below k dtp (a release
+                 * at 0.035 s acted one step late) */
+                const double tj = (double)(s->tick * steps + j) * dtp;
                 if (s->cfg.plant == OSA_PLANT_RIGID)
-                    osa_plant_rigid_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
+                    osa_plant_rigid_step_w(v, &mx, &wind, s->cfg.ground, tj, dtp, U, x);
                 else
-                    osa_plant_paper_step_w(v, &wind, s->cfg.ground, tj, dtp, U, x);
+                    osa_plant_paper_step_w(v, &mx, &wind, s->cfg.ground, tj, dtp, U, x);
                 if (turbulence)
                     osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i, wind.held);
+            }
+            fault = envelope_check(x);
+            if (fault != OSA_SIM_FAULT_NONE) {
+                /* the state at the tick's start stays: the last one inside the envelope */
+                if (!s->faults) return OSA_SIM_E_FAULT;
+                s->faults[i].kind = fault;
+                s->faults[i].time = t + period;
+                continue;
             }
             if (turbulence)
                 for (k = 0; k < 3; k++) s->wind_state[(size_t)k * n + i] = wind.held[k];

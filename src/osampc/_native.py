@@ -10,6 +10,9 @@ names from them and adds a few thin helpers:
   REAL_IS_DOUBLE  whether the core was built with osa_real = double
   LOG_COLUMNS     the log's column names, from the OSA_L_* enum of sim.h
   STATUS_BITS     the OSA_STATUS_* bits of osa.h, by name without the prefix
+  LAYOUTS         the rotor layouts of vehicle.h (osa_layout), by lower-case name
+  RUN_METRICS     the per-run metrics of run_metrics.h, by the names C gives them
+  SIM_FAULTS      the simulator's fault kinds (osa_sim_fault_kind), value -> name
 """
 
 from __future__ import annotations
@@ -58,6 +61,10 @@ LOG_NCOLS = lib.OSA_L_NCOLS
 LOG_COLUMNS = tuple(_log_column_name(n) for n, v in constants("OSA_L_").items() if v < LOG_NCOLS)
 LOG_INDEX = {name: k for k, name in enumerate(LOG_COLUMNS)}
 STATUS_BITS = {n.removeprefix("OSA_STATUS_"): v for n, v in constants("OSA_STATUS_").items()}
+LAYOUTS = {name.removeprefix("OSA_LAYOUT_").lower(): v for v, name in enum_names("osa_layout").items()}
+RUN_METRICS = tuple(ffi.string(lib.osa_run_metrics_name(k)).decode() for k in range(lib.OSA_RM_COUNT))
+SIM_FAULTS = {v: name.removeprefix("OSA_SIM_FAULT_").lower()
+              for v, name in enum_names("osa_sim_fault_kind").items()}
 
 
 def new(ctype: str, n: int | None = None):
@@ -123,6 +130,28 @@ class Controller:
     @property
     def e_z0(self) -> float:
         return float(self.c.e_z0)
+
+
+def set_layout(vehicle, layout: str) -> None:
+    """vehicle.rotor = the rotor table of layout ("plus" or "x") at vehicle.arm_length
+    (osa_rotor_layout); vehicle an osa_vehicle * or osa_sim_vehicle *."""
+    lib.osa_rotor_layout(LAYOUTS[layout], vehicle.arm_length, vehicle.rotor)
+
+
+def mixer_unit_rows(vehicle) -> np.ndarray:
+    """N (4 x 4) of vehicle's rotor table, U = diag(alpha, alpha, alpha, beta) N w (mixer.h)."""
+    out = ffi.new("osa_real[4][4]")
+    lib.osa_mixer_unit_rows(vehicle.rotor, vehicle.arm_length, out)
+    return as_numpy(out) + 0.0  # no -0.0
+
+
+def sim_mixer_inverse(vehicle, U) -> np.ndarray:
+    """w = omega^2 (n, 4) that commands U (n, 4) need from vehicle's rotors, as the plants
+    compute it (osa_sim_mixer_inverse_n); may be negative."""
+    U = np.ascontiguousarray(np.atleast_2d(np.asarray(U, dtype=np.float64)))
+    w = np.empty_like(U)
+    lib.osa_sim_mixer_inverse_n(vehicle, U.shape[0], double_ptr(U), double_ptr(w))
+    return w
 
 
 def _floats(values, n: int) -> list[float]:

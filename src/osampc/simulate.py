@@ -20,6 +20,7 @@ from typing import Callable
 import numpy as np
 
 from . import _native as nat
+from .errors import OsampcError
 from .params import osa_params, osa_sim_config, osa_sim_vehicle
 from .scenario import Scenario
 
@@ -33,7 +34,7 @@ LOG_BYTES_LIMIT = 4 * 2**30
 CSV_FLOAT_FORMAT = "%.12g"
 
 
-class SimulationError(RuntimeError):
+class SimulationError(OsampcError, RuntimeError):
     pass
 
 
@@ -108,18 +109,24 @@ class Simulator:
     installs itself (a C baseline from osampc.baselines, a PythonController)."""
 
     def __init__(self, sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
-                 controller: Controller | None = None):
+                 controller: Controller | None = None, vehicles: list | None = None):
+        """vehicles: None = n copies of sc's vehicle; else one osa_sim_vehicle per vehicle
+        (params.osa_sim_vehicle of each vehicle's own scenario; the config and the
+        controller are sc's)."""
         if n_vehicles < 1:
             raise ValueError("n_vehicles must be >= 1")
+        if vehicles is not None and len(vehicles) != n_vehicles:
+            raise ValueError(f"{len(vehicles)} vehicles given for n_vehicles = {n_vehicles}")
         self.scenario = sc
         self.n = n_vehicles
         self.seed = sc.simulation.seed if seed is None else int(seed)
         self.params = osa_params(sc)
-        one = osa_sim_vehicle(sc)
+        if vehicles is None:
+            vehicles = [osa_sim_vehicle(sc)] * self.n
         self.vehicles = nat.new("osa_sim_vehicle", self.n)
         self.controllers = nat.new("osa_controller", self.n)
         for i in range(self.n):
-            self.vehicles[i] = one[0]
+            self.vehicles[i] = vehicles[i][0]
             nat.lib.osa_init(self.controllers + i, self.params)
         self.config = osa_sim_config(sc)  # keeps the setpoint arrays alive
         self.state = np.zeros(nat.SIM_NSTATE * self.n, dtype=np.float64)
@@ -141,6 +148,9 @@ class Simulator:
             self.sim, nat.double_ptr(self.wind_state), nat.uint64_ptr(self.wind_rng))
         if rc != 0:  # pragma: no cover - only NULL pointers fail
             raise SimulationError(f"osa_sim_set_wind_buffers failed (code {rc})")
+        # a vehicle that leaves the envelope is stopped and reported, the others fly on
+        self._faults = nat.new("osa_sim_fault", self.n)
+        nat.lib.osa_sim_set_fault_buffer(self.sim, self._faults)
         self.controller = controller if controller is not None else OsaControl()
         self.controller.install(self)
 
@@ -170,6 +180,35 @@ class Simulator:
                 self._callback_error = exc
             out.U = [0.0] * 4
             return nat.STATUS_BITS["NUMERIC"]
+
+    def seed_vehicle(self, vehicle: int, seed: int) -> None:
+        """Vehicle's noise (and turbulence) from seed alone: it flies as vehicle 0 of
+        Simulator(sc, seed=seed) does, wherever it sits in the batch. Before the first run."""
+        rc = nat.lib.osa_sim_seed_vehicle(self.sim, int(vehicle), int(seed))
+        if rc != 0:
+            raise SimulationError(f"osa_sim_seed_vehicle failed (code {rc})")
+
+    def enable_run_metrics(self, settings) -> None:
+        """Per-run metrics accumulated in C at every later tick (run_metrics.h); settings an
+        osa_run_metrics_settings * (nat.new); read them with run_metrics()."""
+        self._metrics = nat.new("osa_run_metrics", self.n)
+        self._metrics_settings = settings
+        rc = nat.lib.osa_sim_set_metrics(self.sim, self._metrics, settings)
+        if rc != 0:  # pragma: no cover - only NULL pointers fail
+            raise SimulationError(f"osa_sim_set_metrics failed (code {rc})")
+
+    def run_metrics(self) -> np.ndarray:
+        """(n, len(_native.RUN_METRICS)): the metrics so far, columns named by RUN_METRICS."""
+        out = np.empty((self.n, len(nat.RUN_METRICS)), dtype=np.float64)
+        nat.lib.osa_run_metrics_values_n(self._metrics, self.n, nat.double_ptr(out))
+        return out
+
+    def faults(self) -> list[dict]:
+        """The vehicles the simulator stopped (sim.h, osa_sim_set_fault_buffer): vehicle,
+        kind (nat.SIM_FAULTS) and the time [s]."""
+        return [{"vehicle": i, "kind": nat.SIM_FAULTS[self._faults[i].kind],
+                 "time_s": float(self._faults[i].time)}
+                for i in range(self.n) if self._faults[i].kind != nat.lib.OSA_SIM_FAULT_NONE]
 
     @property
     def t(self) -> float:

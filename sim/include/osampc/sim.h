@@ -13,6 +13,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "osampc/osa.h"
+#include "osampc/run_metrics.h"
 
 typedef enum { OSA_PLANT_PAPER = 0, OSA_PLANT_RIGID = 1 } osa_plant_kind;
 typedef enum { OSA_PAYLOAD_WEIGHT = 0, OSA_PAYLOAD_MASS = 1 } osa_payload_kind;
@@ -90,6 +91,8 @@ typedef struct {                 /* the true vehicle: what the plant integrates 
     double wind_scale;           /* multiplies the wind model's force (1 = as specified) */
     double initial_pos[3];       /* start at rest here, level, yaw initial_yaw */
     double initial_yaw;
+    osa_rotor rotor[OSA_N_ROTORS]; /* the rotor table (vehicle.h): hub positions [m], spins;
+                                      both plants derive their mixer and Omega_r from it */
 } osa_sim_vehicle;
 
 typedef struct {
@@ -116,6 +119,30 @@ typedef struct {
 typedef unsigned (*osa_sim_control_fn)(void *ctx, size_t vehicle, const osa_measurement *m,
                                        const osa_setpoint *sp, osa_real dt, osa_output *out);
 
+/* Why the simulator stopped a vehicle (checked once per tick: the command, and the
+ * state after the tick's plant steps).
+ * The envelope is far outside any flight of a quadrotor of this class (top
+ * speeds ~ 40 m/s, racing body rates ~ 35 rad/s), so leaving it means the
+ * simulation, not the vehicle, went wrong: most often a plant step too large
+ * for the dynamics, or a command the plant cannot take. */
+#define OSA_SIM_ENVELOPE_SPEED 100.0    /* |velocity component| [m/s] */
+#define OSA_SIM_ENVELOPE_POSITION 1e4   /* |position component| [m] */
+#define OSA_SIM_ENVELOPE_RATE 100.0     /* |angular rate component| [rad/s] */
+typedef enum {
+    OSA_SIM_FAULT_NONE = 0,
+    OSA_SIM_FAULT_NONFINITE = 1, /* a state component became NaN or infinite */
+    OSA_SIM_FAULT_SPEED = 2,     /* a velocity component beyond OSA_SIM_ENVELOPE_SPEED */
+    OSA_SIM_FAULT_POSITION = 3,  /* a position component beyond OSA_SIM_ENVELOPE_POSITION */
+    OSA_SIM_FAULT_RATE = 4,      /* an angular rate beyond OSA_SIM_ENVELOPE_RATE */
+    OSA_SIM_FAULT_COMMAND = 5    /* the controller returned a non-finite command */
+} osa_sim_fault_kind;
+
+typedef struct {
+    osa_sim_fault_kind kind;     /* OSA_SIM_FAULT_NONE while the vehicle flies */
+    double time;                 /* end of the tick in which it left the envelope, or the
+                                    tick of the non-finite command [s] */
+} osa_sim_fault;
+
 typedef struct {
     osa_sim_config cfg;
     size_t n;                    /* number of vehicles */
@@ -135,6 +162,10 @@ typedef struct {
     /* Turbulence (OSA_WIND_TURBULENCE only): caller-owned, see osa_sim_set_wind_buffers. */
     double *wind_state;          /* [3 * n], component-major: current turbulence force [N] */
     uint64_t *wind_rng;          /* [4 * n]: the turbulence noise stream of each vehicle */
+    /* Per-run metrics: caller-owned [n], see osa_sim_set_metrics; NULL = off. */
+    osa_run_metrics *metrics;
+    /* Faults: caller-owned [n], see osa_sim_set_fault_buffer; NULL after init. */
+    osa_sim_fault *faults;
 } osa_sim;
 
 /* Negative return codes of osa_sim_init / osa_sim_run. */
@@ -143,10 +174,11 @@ typedef struct {
 #define OSA_SIM_E_DT        (-3)  /* dt_plant not > 0 or not finite */
 #define OSA_SIM_E_STEPS     (-4)  /* plant_steps_per_tick < 1 */
 #define OSA_SIM_E_SETPOINTS (-5)  /* n_setpoints < 1, NULL arrays, non-finite, or times not sorted */
-#define OSA_SIM_E_VEHICLE   (-6)  /* a vehicle has a non-positive mass/inertia/alpha/beta/l, bad limits, ... */
+#define OSA_SIM_E_VEHICLE   (-6)  /* a vehicle fails osa_vehicle_check, or has bad limits, payload, ... */
 #define OSA_SIM_E_CONFIG    (-7)  /* unknown plant or wind kind, negative or non-finite noise_sigma */
 #define OSA_SIM_E_TICKS     (-8)  /* osa_sim_run: n_ticks < 0 */
 #define OSA_SIM_E_WIND      (-9)  /* gust/turbulence parameters invalid, or turbulence without buffers */
+#define OSA_SIM_E_FAULT     (-10) /* osa_sim_run: a vehicle left the envelope and no fault buffer is set */
 
 /* Wires the caller's arrays in, puts every vehicle at rest at its initial
  * position, resets its controller there, seeds vehicle i's noise stream
@@ -176,6 +208,26 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
  * first osa_sim_run. Returns 0 or OSA_SIM_E_NULL. */
 int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng);
 
+/* Per-run metrics (run_metrics.h): wires the caller's m[n] in and initialises
+ * m[i] for vehicle i (its payload, release time, omega_max) and the setpoints
+ * of the config; every later tick updates them. m = NULL turns them off.
+ * Returns 0, or OSA_SIM_E_NULL (s NULL, or m given without settings). */
+int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_settings *settings);
+
+/* Reseeds vehicle i's noise stream (and its turbulence stream and initial
+ * turbulence force, if the wind buffers are set) from (seed, 0): vehicle i
+ * then sees exactly the noise that vehicle 0 of a simulation seeded with seed
+ * sees, wherever it sits in the batch. Call after osa_sim_set_wind_buffers,
+ * before the first osa_sim_run. Returns 0, or OSA_SIM_E_NULL / OSA_SIM_E_N. */
+int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed);
+/* Fault buffer: wires faults[n] in and clears it. With it, a vehicle whose
+ * state leaves the envelope during a tick is put back to its state at the
+ * start of that tick and stopped there (no more controller calls or plant
+ * steps; its log rows repeat that state with zero command and references), its fault recorded; the other vehicles go on. Without it,
+ * osa_sim_run returns OSA_SIM_E_FAULT at the first such tick. Returns 0 or
+ * OSA_SIM_E_NULL. */
+int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults);
+
 /* Runs n_ticks controller ticks for all vehicles. If log is not NULL it
  * receives n_ticks * n rows of OSA_L_NCOLS doubles, row (k * n + i) for
  * tick k of this call and vehicle i. Returns 0 or a negative error code. */
@@ -197,6 +249,9 @@ void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t r
 /* Seeds one xoshiro256** noise stream st from (seed, index) through splitmix64
  * (vehicle i's measurement noise is stream (seed, i)). */
 void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index);
+/* Inverse mixer of vehicle v's rotor table for n commands U[4 k .. 4 k + 3]:
+ * w_sq[4 k + i] = omega_i^2 that rotor i needs (may be < 0), as the plants compute it. */
+void osa_sim_mixer_inverse_n(const osa_sim_vehicle *v, size_t n, const double *U, double *w_sq);
 /* Rotor-limit excess of a command U for vehicle v [rad/s] (the OSA_L_ROTOR_EXCESS column). */
 double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]);
 
