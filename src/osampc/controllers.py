@@ -5,7 +5,7 @@ and the controller table of docs/benchmarks.md read this table; a name means the
 controller everywhere. Each entry says which loop the controller runs in:
 
 - "C": a C controller the simulator calls directly (OSA and the C baselines).
-- "Python": a Python object called back from the C loop every tick through ctypes
+- "Python": a Python object called back from the C loop every tick through a cffi callback
   (python_callback below; slower, and its compute time includes the call).
 
 A Python controller implements (duck-typed):

@@ -14,7 +14,7 @@ import pytest
 
 from osampc import _native as nat
 from osampc import bench_metrics as bm
-from osampc import compare
+from osampc.compare.metrics import RECOVERY_WINDOW
 from osampc.campaign import chunks
 from osampc.campaign.controllers import controller_for
 from osampc.metrics import summarize
@@ -60,7 +60,7 @@ def expected(sc, cols) -> dict:
         out["release_error"] = rel["error_to_target_m"]
         rt = sc.payload.release_time      # the window as compare.compute_metrics sets it
         changes = [p.t for p in sc.setpoints if p.t > rt + 1e-9]
-        t1 = min([rt + compare.RECOVERY_WINDOW] + changes)
+        t1 = min([rt + RECOVERY_WINDOW] + changes)
         out["drop_dev"] = bm.max_deviation_after(t, z - cols["z_ref"], rt, t1)
         rec = bm.recovery_time(t, z, rel["z_target"], rt, t1, 0.02 * abs(rel["z_target"]))
         out["recovery_s"] = math.nan if rec is None else rec

@@ -16,7 +16,8 @@ import numpy as np
 import pyarrow as pa
 
 from .. import _native as nat
-from .. import compare
+from ..compare.metrics import RECOVERY_WINDOW
+from ..compare.run import DIVERGED_M
 from ..params import osa_sim_vehicle
 from ..simulate import Simulator
 from .controllers import controller_for
@@ -67,7 +68,7 @@ def _fault(values: np.ndarray, stopped: dict | None = None) -> str:
         return f"stopped at t = {stopped['time_s']:.3f} s: {stopped['kind']}"
     if values[_INDEX["non_finite"]] != 0:
         return "non-finite state"
-    if values[_INDEX["max_pos_err"]] > compare.DIVERGED_M:
+    if values[_INDEX["max_pos_err"]] > DIVERGED_M:
         return f"diverged (position error {values[_INDEX['max_pos_err']]:.3g} m)"
     return ""
 
@@ -85,7 +86,7 @@ def fly(controller: str, scenarios, seeds, rotor_tolerance: float = ROTOR_TOLERA
     settings = nat.new("osa_run_metrics_settings")
     settings.U_min = list(sc.controller.U_min)
     settings.U_max = list(sc.controller.U_max)
-    settings.recovery_window = compare.RECOVERY_WINDOW
+    settings.recovery_window = RECOVERY_WINDOW
     settings.recovery_band = RECOVERY_BAND
     settings.rotor_tolerance = rotor_tolerance
     settings.takeoff_height = TAKEOFF_HEIGHT
