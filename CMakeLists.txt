@@ -18,9 +18,24 @@ option(OSA_BUILD_TESTS "Build the C tests" ON)
 
 add_compile_options(-Wall -Wextra -Werror)
 
+# Sanitizers (docs/fuzzing.md): ASan + UBSan, undefined behaviour is fatal.
+option(OSA_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OSA_FUZZ "Build the libFuzzer harnesses of fuzz/ (clang; implies OSA_SANITIZE)" OFF)
+if(OSA_SANITIZE OR OSA_FUZZ)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
+if(OSA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(baselines)
+if(OSA_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # The library the Python package loads with ctypes (plain C ABI).
 add_library(osampc_c SHARED sim/src/python_abi.c)

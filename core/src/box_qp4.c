@@ -62,8 +62,9 @@
  *
  * H is used through its symmetric part (H + H')/2, which defines the same
  * objective. Bounds must be finite: an infinite bound is a non-finite input.
- * A finite problem whose scaled data overflow (|H| |c| > OSA_REAL_MAX) is also
- * reported as OSA_QP_NONFINITE_INPUT, with the same safe point. */
+ * A finite problem whose scaled data overflow (|H| |c| > OSA_REAL_MAX), or whose
+ * solution does in the scaled variables, is also reported as
+ * OSA_QP_NONFINITE_INPUT, with the same safe point. */
 #include "osampc/box_qp4.h"
 
 /* Every hot loop here has a fixed trip count of 4: let GCC unroll them at
@@ -398,6 +399,17 @@ static void dual_tolerances(scaled_qp *q) {
     }
 }
 
+/* Every row of the gradient r = Hs z + gs within its dual tolerance. */
+static int stationary(const scaled_qp *q, const osa_real z[NQ]) {
+    int i, j, ok = 1;
+    for (i = 0; i < NQ; i++) {
+        osa_real ri = q->g[i];
+        for (j = 0; j < NQ; j++) ri += q->H[i][j] * z[j];
+        ok &= osa_fabs(ri) <= q->told[i];
+    }
+    return ok;
+}
+
 /* Fast path on the padded scaled problem: 1 if (st, z) passed the KKT check;
  * -1 if Hs is not (numerically) positive definite; 0 if not decided. */
 static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work) {
@@ -419,10 +431,13 @@ static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work) {
         st[i] = 0;
         inside &= osa_fabs(z[i]) - q->b[i] <= q->tolp[i];
     }
-    /* All free and inside: that is the whole KKT check (r = 0 by the solve,
-     * backward stable). */
-    if (inside) return 1;
     dual_tolerances(q);
+    /* All free and inside: the KKT check is stationarity, row by row. The
+     * solve is backward stable only normwise: a row whose gradient terms are
+     * tiny next to another row's (scaled |g| 1e42 beside 1e91, found by
+     * fuzz/fuzz_box_qp.c) can be far from stationary, and then the
+     * enumeration decides. */
+    if (inside) return stationary(q, z) ? 1 : 0;
     if (dual_active_set(q, L, z, st, work)) return 1;
     {
         /* rounding in the updates: the set's point, directly */
@@ -444,7 +459,8 @@ static void safe_point(int n, const osa_real lo[NQ], const osa_real hi[NQ], osa_
     for (i = 0; i < n; i++) {
         int flo = osa_isfinite(lo[i]), fhi = osa_isfinite(hi[i]);
         osa_real v = OSA_R(0.0);
-        if (flo && fhi) v = OSA_R(0.5) * lo[i] + OSA_R(0.5) * hi[i];
+        if (flo && fhi) v = clampr(OSA_R(0.5) * lo[i] + OSA_R(0.5) * hi[i], lo[i], hi[i]); /* halving a
+                                                          denormal rounds it to 0: clamp (fuzz_box_qp.c) */
         else if (flo && v < lo[i]) v = lo[i];
         else if (fhi && v > hi[i]) v = hi[i];
         x[i] = v;
@@ -602,6 +618,13 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N], 
         if (state[i] < 0) x[i] = lo[i];
         else if (state[i] > 0) x[i] = hi[i];
         else x[i] = clampr(c[i] + s[i] * z[i], lo[i], hi[i]);
+        /* finite data whose solution overflows in the scaled variables (|g| ~ 1e303
+         * with H ~ 1e-9, fuzz_rotor_qp.c): reported like scaled data that overflow */
+        if (!osa_isfinite(x[i])) {
+            safe_point(n, lo, hi, x);
+            fill_info(info, n, lo, hi, x, work);
+            return OSA_QP_NONFINITE_INPUT;
+        }
     }
     fill_info(info, n, lo, hi, x, work);
     return convex ? OSA_QP_OK : OSA_QP_NOT_CONVEX;

@@ -119,11 +119,38 @@ static int symmetric_psd_diag(const osa_real *m, int n, int pd)
     return 1;
 }
 
+static void command_box(const osa_params *p, osa_real lo[4], osa_real hi[4]);
+
+/* The rotor speeds w = A^-1 U of every command U in the box [lo, hi] are
+ * finite: sum_j |A^-1_ij| max(|lo_j|, |hi_j|) < inf for every rotor i. An
+ * alpha or beta near the underflow threshold, or bounds near the overflow
+ * one, would otherwise give inf - inf = NaN rotor speeds (found by
+ * fuzz/fuzz_osa_update.c). */
+static int rotor_speeds_finite(const osa_mixer *mx, const osa_real lo[4], const osa_real hi[4])
+{
+    int i, j;
+    if (!all_finite(lo, 4) || !all_finite(hi, 4)) return 0;
+    for (i = 0; i < 4; i++) {
+        osa_real s = OSA_R(0.0);
+        for (j = 0; j < 4; j++) {
+            osa_real b = osa_fabs(lo[j]) > osa_fabs(hi[j]) ? osa_fabs(lo[j]) : osa_fabs(hi[j]);
+            s += osa_fabs(mx->A_inv[i][j]) * b;
+        }
+        if (!osa_isfinite(s)) return 0;
+    }
+    return 1;
+}
+
 /* Field groups, in order: 1 model, 2 h, 3 Qbar, 4 R, 5 integral_limit,
  * 6 h_pos/Q_pos/R_pos, 7 max_tilt, 8 reference filters, 9 U bounds,
- * 10 rotor limits, 11 constraints mode. */
+ * 10 rotor limits, 11 constraints mode. Besides each field's own range, the
+ * derived quantities the safe command needs must be finite: the hover thrust
+ * M g and the mixer inverse (group 1), the rotor speeds of the command set
+ * (group 9 in box mode, 10 in rotor mode, with the rotor command box). */
 int osa_params_check(const osa_params *p)
 {
+    osa_mixer mx;
+    osa_real lo[4], hi[4];
     const osa_vehicle *v = &p->model;
     osa_real L[4][4];
     int i;
@@ -134,6 +161,8 @@ int osa_params_check(const osa_params *p)
           all_finite(&v->drag_factor, 1) && all_finite(&v->rotor_inertia, 1) &&
           all_finite(&v->arm_length, 1) && all_finite(&v->gravity, 1)))
         return 1;
+    osa_mixer_init(&mx, v);
+    if (!osa_isfinite(v->mass * v->gravity) || !all_finite(&mx.A_inv[0][0], 16)) return 1;
     for (i = 0; i < 4; i++)
         if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return 2;
     if (!symmetric_psd_diag((const osa_real *)(const void *)p->Qbar, 5, 0)) return 3;
@@ -152,6 +181,8 @@ int osa_params_check(const osa_params *p)
             return 9;
     if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max)) return 10;
     if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR) return 11;
+    command_box(p, lo, hi);
+    if (!rotor_speeds_finite(&mx, lo, hi)) return p->constraints == OSA_CONSTRAINTS_ROTOR ? 10 : 9;
     return 0;
 }
 
@@ -219,7 +250,9 @@ static unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_r
     osa_mixer_inverse(&c->mixer, U, w_sq);
     for (i = 0; i < 4; i++) {
         if (w_sq[i] < lo - tol || w_sq[i] > hi + tol) status = OSA_STATUS_ROTOR_LIMITED;
-        omega[i] = osa_sqrt(clamp(w_sq[i], lo, hi));
+        /* clamped again after the root: omega_min^2 may round (or underflow) so
+         * that its root lies below omega_min (fuzz_osa_update.c) */
+        omega[i] = clamp(osa_sqrt(clamp(w_sq[i], lo, hi)), p->omega_min, p->omega_max);
     }
     return status;
 }
@@ -583,12 +616,22 @@ static void store_command(osa_controller *c, const osa_real U[4], const osa_real
     out->status = status;
 }
 
-/* Step 7. The references move to t + dt towards the set-point. */
+/* Step 7. The references move to t + dt towards the set-point. A step
+ * that overflows (a finite set-point near OSA_REAL_MAX) is not taken: the
+ * reference holds, instead of turning NaN for every later tick
+ * (fuzz/fuzz_osa_update.c). */
+static void step_reference(osa_ref_filter *f, osa_real target, osa_real dt)
+{
+    osa_ref_filter next = *f;
+    osa_ref_filter_step(&next, target, dt);
+    if (osa_isfinite(next.value) && osa_isfinite(next.rate)) *f = next;
+}
+
 static void advance_references(osa_controller *c, const osa_setpoint *sp, osa_real dt)
 {
     int i;
-    for (i = 0; i < 3; i++) osa_ref_filter_step(&c->ref[i], sp->pos[i], dt);
-    osa_ref_filter_step(&c->ref[3], sp->yaw, dt);
+    for (i = 0; i < 3; i++) step_reference(&c->ref[i], sp->pos[i], dt);
+    step_reference(&c->ref[3], sp->yaw, dt);
 }
 
 /* One tick, the steps of docs/design.md "Controller core": the references
