@@ -38,7 +38,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         double mu = fuzz_real(&in, 1e-3), d[OSA_QP_MAX_N];
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++) M[i][j] = fuzz_real(&in, i == j ? 1.0 : 0.5);
-        for (i = 0; i < n; i++) d[i] = ldexp(1.0, (int)(fuzz_byte(&in) % 65u) - 32);
+        for (i = 0; i < n; i++) d[i] = ldexp(1.0, (int)((fuzz_byte(&in) + 32u) % 65u) - 32); /* byte 0: 1 */
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++) {
                 double s = i == j ? mu : 0.0;

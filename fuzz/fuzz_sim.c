@@ -102,21 +102,26 @@ static void read_valid(fuzz_input *in, sim_input *s)
     }
 }
 
-/* Everything from the bytes, no domain respected. */
+/* An integer field: nominal + the byte as a signed offset. */
+static int int_field(fuzz_input *in, int nominal) { return nominal + (int)(int8_t)fuzz_byte(in); }
+
+/* Everything from the bytes, no domain respected (all bytes 0: the nominal,
+ * valid configuration). */
 static void read_raw(fuzz_input *in, sim_input *s)
 {
     osa_sim_config *c = &s->cfg;
     size_t i;
     int k;
     memset(c, 0, sizeof *c);
-    c->plant = (osa_plant_kind)((int)fuzz_byte(in) - 2);
-    c->ground = (int)fuzz_byte(in);
-    c->wind = (osa_wind_kind)((int)fuzz_byte(in) - 2);
-    s->n = fuzz_byte(in) % (MAX_VEH + 1u); /* 0 is invalid */
+    c->plant = (osa_plant_kind)int_field(in, OSA_PLANT_PAPER);
+    c->ground = int_field(in, 0);
+    c->wind = (osa_wind_kind)int_field(in, OSA_WIND_NONE);
+    s->n = (size_t)((1u + fuzz_byte(in)) % (MAX_VEH + 1u)); /* 0 is invalid */
     c->dt_plant = fuzz_real(in, 1e-3);
-    c->plant_steps_per_tick = (int)fuzz_byte(in) % 24 - 2;
+    c->plant_steps_per_tick = int_field(in, 1) % 24;
     for (k = 0; k < 12; k++) c->noise_sigma[k] = fuzz_real(in, 1e-2);
-    c->n_setpoints = (int)(fuzz_byte(in) % (MAX_SP + 2u)) - 1;
+    c->n_setpoints = int_field(in, 1);
+    if (c->n_setpoints > MAX_SP) c->n_setpoints = MAX_SP; /* the arrays' length */
     for (k = 0; k < MAX_SP; k++) {
         int j;
         s->sp_time[k] = fuzz_real(in, 2e-3 * k);
@@ -144,7 +149,7 @@ static void read_raw(fuzz_input *in, sim_input *s)
         v->motor_tau = fuzz_real(in, v->motor_tau);
         v->omega_min = fuzz_real(in, v->omega_min);
         v->omega_max = fuzz_real(in, v->omega_max);
-        v->payload_kind = (osa_payload_kind)((int)fuzz_byte(in) - 1);
+        v->payload_kind = (osa_payload_kind)int_field(in, OSA_PAYLOAD_WEIGHT);
         v->payload = fuzz_real(in, v->payload);
         v->payload_release_time = fuzz_real(in, v->payload_release_time);
         v->wind_scale = fuzz_real(in, v->wind_scale);
@@ -153,18 +158,18 @@ static void read_raw(fuzz_input *in, sim_input *s)
     }
 }
 
-/* One field of a valid configuration put outside its domain; returns the
- * code osa_sim_init must give. */
-static int corrupt(fuzz_input *in, sim_input *s)
+/* One field of a valid configuration put outside its domain, chosen by the
+ * bytes vi (vehicle), which (field) and b (value); returns the code
+ * osa_sim_init must give. */
+static int corrupt(unsigned vi, unsigned which, unsigned b, sim_input *s)
 {
     static const double bad_pos[] = { 0.0, -1.0, NAN, INFINITY }; /* for fields that must be > 0 and finite */
     static const double bad_fin[] = { NAN, INFINITY, -INFINITY }; /* for fields that must be finite */
     osa_sim_config *c = &s->cfg;
-    osa_sim_vehicle *v = &s->veh[fuzz_byte(in) % s->n];
-    unsigned which = fuzz_byte(in) % 24u, b = fuzz_byte(in);
+    osa_sim_vehicle *v = &s->veh[vi % s->n];
     double bp = bad_pos[b % 4u], bf = bad_fin[b % 3u];
     int k = (int)(b % 3u);
-    switch (which) {
+    switch (which % 24u) {
     case 0: c->dt_plant = bp; return OSA_SIM_E_DT;
     case 1: c->plant_steps_per_tick = -(int)(b % 3u); return OSA_SIM_E_STEPS;
     case 2: c->plant = (osa_plant_kind)(2 + (int)(b % 3u)); return OSA_SIM_E_CONFIG;
@@ -229,16 +234,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     double state[OSA_SIM_NSTATE * MAX_VEH], u_hold[4 * MAX_VEH], wind_state[3 * MAX_VEH];
     double log[MAX_TICKS * MAX_VEH * OSA_L_NCOLS];
     uint64_t rng[4 * MAX_VEH], wind_rng[4 * MAX_VEH];
-    unsigned kind = fuzz_byte(&in) % 4u;
+    unsigned kind = fuzz_byte(&in) % 4u, vi = 0, which = 0, b = 0;
     int expected = 0, null_arg = 0, rc, ticks;
     size_t i, nv;
 
+    if (kind == 1 || kind == 2) { /* the corruption first: seeds stay valid whatever follows */
+        vi = fuzz_byte(&in);
+        which = fuzz_byte(&in);
+        b = fuzz_byte(&in);
+    }
     if (kind == 3) read_raw(&in, &s);
     else read_valid(&in, &s);
     nv = s.n;
     if (kind == 1 || kind == 2) {
-        expected = corrupt(&in, &s);
-        if (expected == 1) { expected = OSA_SIM_E_NULL; null_arg = 1 + (int)(fuzz_byte(&in) % 5u); }
+        expected = corrupt(vi, which, b, &s);
+        if (expected == 1) { expected = OSA_SIM_E_NULL; null_arg = 1 + (int)(b % 5u); }
     }
     ticks = 1 + (int)(fuzz_byte(&in) % MAX_TICKS);
     for (i = 0; i < MAX_VEH; i++) {

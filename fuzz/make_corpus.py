@@ -1,0 +1,95 @@
+"""Writes the committed seed corpus of the libFuzzer harnesses, fuzz/corpus/<harness>/.
+
+Each seed is a hand-made valid input in the byte layout of its harness (the
+comment at the top of each fuzz/fuzz_*.c and fuzz/fuzz_input.h): the header
+bytes choose the case, and the real fields that follow are (op, mag) pairs,
+where (0, 0) is a field's nominal value. The fuzzer starts from these and
+keeps what it finds in build-fuzz/corpus/ (never in the repository).
+
+    python3 fuzz/make_corpus.py        # rewrites fuzz/corpus/
+"""
+from pathlib import Path
+import shutil
+import struct
+
+CORPUS = Path(__file__).resolve().parent / "corpus"
+
+# fuzz_input.h: op 3 gives (mag - 128) / 16, op 5 a special value (mag % 8:
+# 0, -0, NaN, +inf, -inf, DBL_MAX, a denormal, 1e-300), op 1 a scaling 2^((mag-128)/8).
+NAN, INF, DBL_MAX = (5, 2), (5, 3), (5, 5)
+ZERO = (5, 0)
+
+# fuzz_osa_update.c: real fields of osa_params in the order they are read
+# (vehicle 9, h 4, Qbar upper triangle 15, R upper triangle 10, integral_limit,
+# h_pos, Q_pos 4, R_pos 4, max_tilt, ref_zeta 4, ref_omega 4, U bounds 8,
+# omega_min, omega_max), then per tick 12 measurement + 4 setpoint + dt.
+OSA_HEADER = 4
+OSA_PARAM_REALS = 9 + 4 + 15 + 10 + 1 + 1 + 4 + 4 + 1 + 4 + 4 + 8 + 2
+OSA_TICK_REALS = 12 + 4 + 1
+OSA_R01 = 9 + 4 + 15 + 1  # R[0][1], the second entry of R's upper triangle
+
+
+def osa_input(ticks=8, mode=0, law=0, switches=3, params=None, tick0=None):
+    """ticks 1..8; mode 0 box / 1 rotor; law 0 (2b) / 1 (2a); switches bit 0 integral,
+    bit 1 anti-windup; params / tick0: {real index: (op, mag)}."""
+    b = bytearray([ticks - 1, mode, law, switches])
+    b += bytes(2 * (OSA_PARAM_REALS + ticks * OSA_TICK_REALS))
+    for i, (op, mag) in (params or {}).items():
+        b[OSA_HEADER + 2 * i: OSA_HEADER + 2 * i + 2] = bytes([op, mag])
+    base = OSA_HEADER + 2 * OSA_PARAM_REALS
+    for i, (op, mag) in (tick0 or {}).items():
+        b[base + 2 * i: base + 2 * i + 2] = bytes([op, mag])
+    return bytes(b)
+
+
+def seeds():
+    yield "fuzz_osa_update", "box-law2b", osa_input()
+    yield "fuzz_osa_update", "rotor-law2b", osa_input(mode=1)
+    yield "fuzz_osa_update", "box-law2a-no-integral", osa_input(law=1, switches=0)
+    yield "fuzz_osa_update", "rotor-coupled-R", osa_input(mode=1, params={OSA_R01: (3, 129)})
+    yield "fuzz_osa_update", "nan-measurement", osa_input(tick0={0: NAN})
+    yield "fuzz_osa_update", "huge-setpoint", osa_input(tick0={14: DBL_MAX})
+    yield "fuzz_osa_update", "bad-params-mass-0", osa_input(params={0: ZERO})
+    yield "fuzz_osa_update", "upside-down", osa_input(tick0={6: (3, 128 + 50)})  # phi = 3.1 rad
+
+    # fuzz_box_qp.c: byte 0 gives n = 1 + b % 4 (b % 32 == 31: an invalid n), byte 1 the form of H.
+    for n in range(1, 5):
+        for form, name in enumerate(("gram", "symmetric", "general", "diagonal")):
+            yield "fuzz_box_qp", f"n{n}-{name}", bytes([n - 1, form]) + bytes(80)
+    # form 0 reads mu, M (n * n) as pairs and the 4 scale bytes, then g: |g| = 512 puts x on its bounds
+    yield "fuzz_box_qp", "n4-active-bounds", bytes([3, 0]) + bytes(2 * 17 + 4) + bytes([1, 200] * 4) + bytes(16)
+    yield "fuzz_box_qp", "invalid-n", bytes([31])
+
+    # fuzz_rotor_qp.c: no header; all nominal is the OS4 near hover.
+    yield "fuzz_rotor_qp", "hover", bytes(40)
+    yield "fuzz_rotor_qp", "coupled", bytes(12) + bytes([3, 130]) + bytes(26)
+    yield "fuzz_rotor_qp", "thrust-demand-high", bytes(14) + bytes([1, 200]) + bytes(24)
+    # alpha, beta, R (4), coupling, g_U (4), omega_min, omega_max: omega_min = 100.0 as a raw double
+    yield "fuzz_rotor_qp", "omega-min-100", bytes(22) + bytes([4]) + struct.pack("<d", 100.0) + bytes(2)
+
+    # fuzz_sim.c: byte 0 kind (0 valid, 1 valid + one corruption, 3 raw; raw bytes 0 are the
+    # nominal valid configuration), byte 1 the
+    # switches of a valid configuration (bit 0 rigid, 1 ground, 2-3 wind, 4 two vehicles);
+    # 0x80 bytes are the nominal values of a valid configuration.
+    for sw, name in ((0, "paper"), (1, "rigid"), (2, "paper-ground"), (1 | 4, "rigid-wind-paper"),
+                     (8, "paper-gust"), (1 | 12, "rigid-turbulence"), (16, "paper-two-vehicles")):
+        yield "fuzz_sim", f"valid-{name}", bytes([0, sw]) + bytes([0x80] * 160)
+    # kind 1: vehicle, field (12: mass), value (0: mass = 0) come first
+    yield "fuzz_sim", "corrupt-mass", bytes([1, 0, 12, 0, 0]) + bytes([0x80] * 160)
+    yield "fuzz_sim", "corrupt-turbulence-tau", bytes([1, 0, 11, 4, 1]) + bytes([0x80] * 160)
+    yield "fuzz_sim", "raw-nominal", bytes([3]) + bytes(300)
+
+
+def main():
+    shutil.rmtree(CORPUS, ignore_errors=True)
+    count = 0
+    for harness, name, data in seeds():
+        d = CORPUS / harness
+        d.mkdir(parents=True, exist_ok=True)
+        (d / name).write_bytes(data)
+        count += 1
+    print(f"{count} seeds in {CORPUS}")
+
+
+if __name__ == "__main__":
+    main()
