@@ -25,14 +25,15 @@ DEMO_SCENARIO := scenarios/paper-mission-feasible.toml
 DEMO_OUT      := results/paper-mission-feasible
 REPRO_OUT     := results/reproduce
 
-.PHONY: demo test test-c test-c-float test-embedded test-python bench-table venv clean
+.PHONY: demo test test-c test-c-float test-c-sanitize test-embedded test-python bench-table venv clean \
+	fuzz fuzz-build
 
 demo: $(STAMP)
 	$(VENV)/bin/osampc run $(DEMO_SCENARIO) --out $(DEMO_OUT)
 	@echo "Results are in $(DEMO_OUT)/ (timeseries.csv, summary.json)"
 	$(VENV)/bin/osampc reproduce --out $(REPRO_OUT)
 
-test: $(STAMP) test-c test-c-float test-embedded test-python
+test: $(STAMP) test-c test-c-float test-c-sanitize test-embedded test-python
 
 venv: $(STAMP)
 
@@ -57,6 +58,23 @@ test-c-float:
 	cmake --build build-float -j $(JOBS) --target $(FLOAT_TARGETS)
 	ctest --test-dir build-float --output-on-failure
 
+# Every C test under AddressSanitizer and UndefinedBehaviorSanitizer (docs/fuzzing.md).
+test-c-sanitize:
+	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOSA_SANITIZE=ON
+	cmake --build build-asan -j $(JOBS)
+	ctest --test-dir build-asan --output-on-failure
+
+# libFuzzer harnesses of fuzz/, FUZZ_SECONDS each (docs/fuzzing.md). Needs clang (Debian: clang llvm).
+FUZZ_SECONDS ?= 60
+FUZZ_HARNESSES := $(basename $(notdir $(wildcard fuzz/fuzz_*.c)))
+fuzz-build:
+	cmake -S . -B build-fuzz -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOSA_FUZZ=ON \
+	      -DOSA_BUILD_TESTS=OFF
+	cmake --build build-fuzz -j $(JOBS) --target $(FUZZ_HARNESSES)
+
+fuzz: fuzz-build
+	fuzz/run.sh $(FUZZ_SECONDS) build-fuzz $(FUZZ_HARNESSES)
+
 # The core as firmware: Cortex-M4F float build, no globals, float libm only (core/embedded_check.sh).
 # Needs arm-none-eabi-gcc (Debian: gcc-arm-none-eabi); .ci/run installs it.
 test-embedded:
@@ -72,4 +90,4 @@ bench-table: $(STAMP)
 	$(PY) -m osampc.compare --write-doc --results results/bench
 
 clean:
-	rm -rf build build-float build-py results
+	rm -rf build build-float build-asan build-fuzz build-py results

@@ -168,11 +168,12 @@ static void check_output(const osa_controller *c, int params_bad, const osa_outp
         double w[4], wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
         double a = p->model.thrust_factor, b = p->model.drag_factor;
         double ratio = a > b ? a / b : b / a;
-        double amax = 0.0, tol;
+        double amax = 0.0, rel, tol;
         int j;
         for (i = 0; i < 4; i++)
             for (j = 0; j < 4; j++) amax = fabs(c->mixer.A_inv[i][j]) > amax ? fabs(c->mixer.A_inv[i][j]) : amax;
-        tol = ROTOR_TOL_EPS * DBL_EPSILON * wh * ratio + 16.0 * 4.9406564584124654e-324 * amax;
+        rel = wh * ratio; /* NaN when wh underflows to 0 and the ratio overflows: then 0 */
+        tol = (rel > 0.0 ? ROTOR_TOL_EPS * DBL_EPSILON * rel : 0.0) + 16.0 * 4.9406564584124654e-324 * amax;
         osa_mixer_inverse(&c->mixer, out->U, w);
         for (i = 0; i < 4; i++)
             FUZZ_ASSERT(w[i] >= wl - tol && w[i] <= wh + tol,

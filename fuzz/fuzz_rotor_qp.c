@@ -12,10 +12,10 @@
  * the mixer inverse into the rotor box within the round-off of A^-1 A
  * (4 * 4 eps relative, times the row scaling max(alpha,beta)/min(alpha,beta),
  * with a factor 64 of margin: 1024 eps; plus 16 units of the smallest
- * subnormal times max |A^-1| for subnormal U), for vehicles whose mixer inverse
- * is finite (osa_params_check rejects the others). */
+ * subnormal times max |A^-1| for subnormal U), for the vehicles and rotor
+ * limits that osa_params_check accepts in rotor mode. */
 #include "qp_check.h"
-#include "osampc/mixer.h"
+#include "osampc/osa.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -26,7 +26,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     double omin, omax, coupling;
     osa_qp_info info;
     osa_qp_status st;
-    int i, j, k, inverse_finite;
+    osa_params p;
+    int i, j, k;
 
     osa_vehicle_default(&v);
     v.thrust_factor = fuzz_real(&in, v.thrust_factor);
@@ -58,18 +59,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     qp_check_both(4, Hw, gw, lo, hi);
 
     st = osa_box_qp4_solve(4, Hw, gw, lo, hi, w, &info);
-    /* the mixer check, for the vehicles osa_params_check accepts: positive
-     * alpha, beta with a finite mixer inverse */
-    inverse_finite = v.thrust_factor > 0.0 && v.drag_factor > 0.0;
-    for (i = 0; i < 4; i++)
-        for (j = 0; j < 4; j++) inverse_finite &= isfinite(mx.A_inv[i][j]) && isfinite(mx.A[i][j]);
-    if (st == OSA_QP_OK && inverse_finite) {
+    /* the mixer check, for the vehicles and rotor limits osa_params_check
+     * accepts in rotor mode (finite mixer inverse, finite rotor command box) */
+    osa_params_default(&p);
+    p.model = v;
+    p.constraints = OSA_CONSTRAINTS_ROTOR;
+    p.omega_min = omin;
+    p.omega_max = omax;
+    if (st == OSA_QP_OK && osa_params_check(&p) == 0) {
         double a = v.thrust_factor, b = v.drag_factor, ratio = a > b ? a / b : b / a;
-        double amax = 0.0, tol;
+        double amax = 0.0, rel, tol;
         for (i = 0; i < 4; i++)
             for (j = 0; j < 4; j++) amax = fabs(mx.A_inv[i][j]) > amax ? fabs(mx.A_inv[i][j]) : amax;
         /* relative round-off, and the absolute one of subnormal U (omega_max ~ 1e-155) */
-        tol = KKT_TOL_EPS * DBL_EPSILON * hi[0] * ratio + 16.0 * 4.9406564584124654e-324 * amax;
+        rel = hi[0] * ratio; /* NaN when hi underflows to 0 and the ratio overflows: then 0 */
+        tol = (rel > 0.0 ? KKT_TOL_EPS * DBL_EPSILON * rel : 0.0) + 16.0 * 4.9406564584124654e-324 * amax;
         osa_mixer_forward(&mx, w, U);
         osa_mixer_inverse(&mx, U, wb);
         for (i = 0; i < 4; i++)

@@ -65,6 +65,7 @@
  * A finite problem whose scaled data overflow (|H| |c| > OSA_REAL_MAX), or whose
  * solution does in the scaled variables, is also reported as
  * OSA_QP_NONFINITE_INPUT, with the same safe point. */
+#include <float.h>
 #include "osampc/box_qp4.h"
 
 /* Every hot loop here has a fixed trip count of 4: let GCC unroll them at
@@ -74,6 +75,14 @@
 #endif
 
 #define NQ OSA_QP_MAX_N
+/* A subnormal diagonal entry has too few bits to scale by: H with one is
+ * treated as not positive definite (an exactly singular H of subnormal
+ * entries looked definite after scaling, fuzz/fuzz_rotor_qp.c). */
+#ifdef OSA_SINGLE
+#define REAL_MIN_NORMAL FLT_MIN
+#else
+#define REAL_MIN_NORMAL DBL_MIN
+#endif
 #define DUAL_MAX_STEPS (OSA_QP_FAST_MAX_ITER - 2)
 
 /* KKT tolerance in scaled units, relative to the problem scale: tight enough
@@ -536,7 +545,7 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N], 
             Hs[i][j] = Hs[j][i] = v;
             diagonal &= v == OSA_R(0.0);
         }
-        convex &= Hs[i][i] > OSA_R(0.0);
+        convex &= Hs[i][i] >= REAL_MIN_NORMAL;
     }
 
     if (diagonal && convex) {

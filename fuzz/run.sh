@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Runs libFuzzer harnesses for a given time each and prints one summary line
+# per harness (docs/fuzzing.md):
+#   fuzz/run.sh [--keep-going] SECONDS BUILD_DIR HARNESS...
+# Each harness fuzzes BUILD_DIR/corpus/<harness> (what it finds is kept there,
+# never in the repository), seeded from fuzz/corpus/<harness>. A violated
+# contract or a sanitizer report is a crash: its input is written to
+# BUILD_DIR/artifacts/<harness>-crash-*, the harness's log to
+# BUILD_DIR/logs/<harness>.log. Without --keep-going the first crash ends the
+# run with status 1 (CI); with it the harness is restarted for the time left
+# (long runs), and the crashes are counted.
+set -euo pipefail
+keep_going=0
+if [[ "${1:-}" == "--keep-going" ]]; then keep_going=1; shift; fi
+seconds=$1 build=$2
+shift 2
+src="$(cd "$(dirname "$0")" && pwd)"
+mkdir -p "$build/artifacts" "$build/logs"
+status=0
+for h in "$@"; do
+  corpus="$build/corpus/$h" log="$build/logs/$h.log"
+  mkdir -p "$corpus"
+  : > "$log"
+  start=$(date +%s) end=$(( $(date +%s) + seconds )) execs=0 crashes=0
+  while :; do
+    left=$(( end - $(date +%s) ))
+    (( left > 0 )) || break
+    rc=0
+    "$build/fuzz/$h" "$corpus" "$src/corpus/$h" -max_total_time="$left" -print_final_stats=1 \
+      -artifact_prefix="$build/artifacts/$h-" >>"$log" 2>&1 || rc=$?
+    n=$(grep 'stat::number_of_executed_units' "$log" | tail -1 | awk '{print $2}')
+    execs=$(( execs + ${n:-0} ))
+    sed -i 's/stat::number_of_executed_units/stat::counted_executed_units/' "$log"
+    if (( rc != 0 )); then
+      crashes=$(( crashes + 1 ))
+      (( keep_going )) || break
+    fi
+  done
+  last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
+  cov=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<<"$last") ft=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<<"$last")
+  printf '%-16s %6ss  executions %12d  cov %5s  ft %6s  corpus %6d files  crashes %d\n' "$h" \
+    "$(( $(date +%s) - start ))" "$execs" "${cov:--}" "${ft:--}" "$(ls "$corpus" | wc -l)" "$crashes"
+  if (( crashes > 0 )); then
+    status=1
+    grep -E 'contract violated|runtime error|ERROR: AddressSanitizer' "$log" | sort | uniq -c | head -5 || true
+  fi
+done
+exit $status

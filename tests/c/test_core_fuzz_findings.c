@@ -1,0 +1,184 @@
+/* The inputs on which fuzz/ found the core breaking its contract, one case
+ * each (docs/fuzzing.md, "Findings"); every case fails on the core before
+ * the fix it names. The QP cases use magnitudes only double can hold. */
+#include <float.h>
+#include <string.h>
+#include "check.h"
+#include "osampc/osa.h"
+#include "osampc/box_qp4.h"
+
+#ifdef OSA_SINGLE
+#define REAL_TRUE_MAX FLT_MAX
+#define REAL_MIN_NORMAL FLT_MIN
+#else
+#define REAL_TRUE_MAX DBL_MAX
+#define REAL_MIN_NORMAL DBL_MIN
+#endif
+
+static void hover(osa_measurement *m, osa_setpoint *sp)
+{
+    memset(m, 0, sizeof *m);
+    memset(sp, 0, sizeof *sp);
+    m->pos[2] = OSA_R(1.0);
+    sp->pos[2] = OSA_R(2.0);
+}
+
+/* osa_params_check: M g overflows (the safe command's hover thrust was inf). */
+static void params_hover_thrust_overflow_rejected(void)
+{
+    osa_params p;
+    osa_params_default(&p);
+    p.model.mass = REAL_TRUE_MAX;
+    CHECK(osa_params_check(&p) == 1, "mass %g: group %d", (double)p.model.mass, osa_params_check(&p));
+}
+
+/* osa_params_check: alpha or beta so small that the mixer inverse overflows
+ * (rotor speeds were NaN). */
+static void params_mixer_inverse_overflow_rejected(void)
+{
+    osa_params p;
+    osa_params_default(&p);
+    p.model.thrust_factor = REAL_MIN_NORMAL / OSA_R(64.0);
+    CHECK(osa_params_check(&p) == 1, "alpha %g: group %d", (double)p.model.thrust_factor, osa_params_check(&p));
+    osa_params_default(&p);
+    p.model.drag_factor = REAL_MIN_NORMAL / OSA_R(64.0);
+    CHECK(osa_params_check(&p) == 1, "beta %g: group %d", (double)p.model.drag_factor, osa_params_check(&p));
+}
+
+/* osa_params_check: a U box whose rotor speeds overflow (group 9), and in
+ * rotor mode a rotor box whose thrust overflows (group 10). */
+static void params_command_set_overflow_rejected(void)
+{
+    osa_params p;
+    osa_params_default(&p);
+    p.U_max[0] = REAL_TRUE_MAX / OSA_R(2.0);
+    CHECK(osa_params_check(&p) == 9, "U_max[0] %g: group %d", (double)p.U_max[0], osa_params_check(&p));
+    osa_params_default(&p);
+    p.constraints = OSA_CONSTRAINTS_ROTOR;
+    p.omega_max = osa_sqrt(REAL_TRUE_MAX) / OSA_R(2.0);
+    CHECK(osa_params_check(&p) == 10, "omega_max %g: group %d", (double)p.omega_max, osa_params_check(&p));
+    osa_params_default(&p);
+    CHECK(osa_params_check(&p) == 0, "the defaults: group %d", osa_params_check(&p));
+}
+
+/* rotor_speeds: omega_min^2 underflows to 0, and a command needing w_i < 0
+ * got omega_i = sqrt(0) = 0 < omega_min; now clamped after the root. */
+static void rotor_speeds_inside_limits_after_the_root(void)
+{
+    osa_params p;
+    osa_controller c;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    int i;
+    osa_params_default(&p);
+    p.omega_min = REAL_MIN_NORMAL / OSA_R(4.0); /* its square underflows to 0 */
+    p.U_min[1] = OSA_R(-30.0);
+    p.U_max[1] = OSA_R(30.0); /* room for a roll command needing w_i < 0 */
+    osa_init(&c, &p);
+    hover(&m, &sp);
+    m.euler[0] = OSA_R(0.5);
+    osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+    CHECK(out.status & OSA_STATUS_ROTOR_LIMITED, "the command needs w_i < 0: status 0x%x", out.status);
+    for (i = 0; i < 4; i++)
+        CHECK(out.omega[i] >= p.omega_min && out.omega[i] <= p.omega_max, "omega[%d] = %g outside [%g, %g]", i,
+              (double)out.omega[i], (double)p.omega_min, (double)p.omega_max);
+}
+
+/* advance_references: a finite set-point near the overflow threshold made
+ * the reference filter's state inf, then NaN for every later tick (safe
+ * command forever, e_z0 NaN). Now that step is not taken. */
+static void huge_setpoint_does_not_poison_the_references(void)
+{
+    osa_params p;
+    osa_controller c;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    int t, i;
+    osa_params_default(&p);
+    osa_init(&c, &p);
+    hover(&m, &sp);
+    osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+    sp.pos[2] = REAL_TRUE_MAX;
+    osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+    CHECK(out.status & OSA_STATUS_NUMERIC, "the huge set-point's tick: safe command, status 0x%x", out.status);
+    sp.pos[2] = OSA_R(2.0);
+    for (t = 0; t < 3; t++) osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+    CHECK(!(out.status & (OSA_STATUS_NUMERIC | OSA_STATUS_NONFINITE_INPUT)), "status 0x%x", out.status);
+    for (i = 0; i < 3; i++)
+        CHECK(osa_isfinite(out.ref_pos[i]) && osa_isfinite(out.ref_vel[i]), "ref %d: %g %g", i,
+              (double)out.ref_pos[i], (double)out.ref_vel[i]);
+    CHECK(osa_isfinite(out.e_z0), "e_z0 = %g", (double)out.e_z0);
+    CHECK(out.U[0] > OSA_R(0.0), "U1 = %g: flying again", (double)out.U[0]);
+}
+
+#ifndef OSA_SINGLE
+/* Box QP fast path: the unconstrained minimiser passed the "inside" test,
+ * but the solve is only normwise backward stable: row 1 (gradient terms
+ * ~1e35) was far from stationary next to rows of 1e91. The exhaustive
+ * solver's answer is the reference. */
+static void qp_fast_path_checks_every_row(void)
+{
+    const osa_real H[4][4] = {
+        { 7.1228994903459446e-15, 4.0371048163524468e-15, 1.2341661197669406e+84, 1.6663391419470708e+31 },
+        { 4.0371048163524468e-15, 2.1317250638237676e-14, 6.9484181117326247e-15, 5.4602601003321616e+35 },
+        { 1.2341661197669406e+84, 6.9484181117326247e-15, 4.2873311752351836e+182, -2.2932486417533532e+82 },
+        { 1.6663391419470708e+31, 5.4602601003321616e+35, -2.2932486417533532e+82, 8.3920189068953073e+85 } };
+    const osa_real g[4] = { -0.009290680585958758, 1.0, 35733.757383975164, 1.0 };
+    const osa_real lo[4] = { -60096.776975461333, -8.0, -1.0, -1.0 };
+    const osa_real hi[4] = { 1.0, 1.0, 0.022097086912079612, 0.0 };
+    osa_real x[4], xe[4], r1;
+    osa_qp_info info;
+    int i;
+    CHECK(osa_box_qp4_solve(4, H, g, lo, hi, x, &info) == OSA_QP_OK, "fast: status");
+    CHECK(osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, xe, &info) == OSA_QP_OK, "exhaustive: status");
+    for (i = 0; i < 4; i++) CHECK_NEAR(x[i], xe[i], 1e-9 * (fabs(lo[i]) + fabs(hi[i])), "x vs exhaustive");
+    r1 = g[1] + H[1][0] * x[0] + H[1][1] * x[1] + H[1][2] * x[2] + H[1][3] * x[3];
+    CHECK(x[1] == lo[1] && r1 >= 0.0, "x1 = %g at its lower bound needs r1 >= 0: %g", x[1], r1);
+}
+
+/* Box QP safe point: the midpoint of a subnormal box [d, d] rounded to 0,
+ * outside the box. */
+static void qp_safe_point_inside_a_subnormal_box(void)
+{
+    const osa_real d = 4.9406564584124654e-324;
+    osa_real H[4][4] = { { 2, 0.5, 0, 0 }, { 0.5, 2, 0, 0 }, { 0, 0, 1, 0 }, { 0, 0, 0, 1 } };
+    osa_real g[4] = { NAN, 1, 1, 1 }, lo[4] = { -1, d, -1, -1 }, hi[4] = { 1, d, 1, 1 }, x[4];
+    osa_qp_info info;
+    CHECK(osa_box_qp4_solve(4, H, g, lo, hi, x, &info) == OSA_QP_NONFINITE_INPUT, "status");
+    CHECK(x[1] == d, "x1 = %g, box [%g, %g]", x[1], lo[1], hi[1]);
+}
+
+/* Box QP: finite data (rotor mode, H ~ 1e-9, g ~ 5.6e303) whose minimiser
+ * overflows in the scaled variables: x was NaN with status OK. */
+static void qp_overflowing_solution_reported(void)
+{
+    const osa_real a = 1.0292370000000001e-09, b = 4.842200000000001e-11, c = -9.3014300000000019e-10;
+    const osa_real H[4][4] = { { a, b, c, b }, { b, a, b, c }, { c, b, a, b }, { b, c, b, a } };
+    const osa_real g[4] = { 5.6267795121190479e+303, 5.6267795121190479e+303, 5.6267795121190479e+303,
+                            5.6267795121190479e+303 };
+    const osa_real lo[4] = { 0, 0, 0, 0 }, hi[4] = { 95852.16, 95852.16, 95852.16, 95852.16 };
+    osa_real x[4];
+    osa_qp_info info;
+    osa_qp_status st = osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+    int i;
+    CHECK(st == OSA_QP_NONFINITE_INPUT || st == OSA_QP_OK, "status %d", (int)st);
+    for (i = 0; i < 4; i++) CHECK(osa_isfinite(x[i]) && x[i] >= lo[i] && x[i] <= hi[i], "x[%d] = %g", i, x[i]);
+}
+#endif
+
+static const check_case cases[] = {
+    CASE(params_hover_thrust_overflow_rejected),
+    CASE(params_mixer_inverse_overflow_rejected),
+    CASE(params_command_set_overflow_rejected),
+    CASE(rotor_speeds_inside_limits_after_the_root),
+    CASE(huge_setpoint_does_not_poison_the_references),
+#ifndef OSA_SINGLE
+    CASE(qp_fast_path_checks_every_row),
+    CASE(qp_safe_point_inside_a_subnormal_box),
+    CASE(qp_overflowing_solution_reported),
+#endif
+};
+
+int main(void) { return check_run("test_core_fuzz_findings", cases, CHECK_NCASES(cases)); }
