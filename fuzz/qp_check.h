@@ -89,10 +89,10 @@ static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA
         row_tol[j] = fabs(g[j]);
         for (k = 0; k < n; k++) {
             double hs = 0.5 * H[j][k] + 0.5 * H[k][j];
-            row_tol[j] += fabs(hs) * (fabs(0.5 * lo[k] + 0.5 * hi[k]) + (0.5 * hi[k] - 0.5 * lo[k]));
+            if (hs != 0.0) row_tol[j] += fabs(hs) * (fabs(0.5 * lo[k] + 0.5 * hi[k]) + (0.5 * hi[k] - 0.5 * lo[k]));
         }
         row_tol[j] *= KKT_TOL_EPS * DBL_EPSILON;
-        x_err[j] = hi[j] - lo[j];
+        x_err[j] = 0.5 * hi[j] - 0.5 * lo[j] + (0.5 * hi[j] - 0.5 * lo[j]); /* hi - lo, inf if it overflows */
         if (hjj > 0.0 && row_tol[j] / hjj < x_err[j]) x_err[j] = row_tol[j] / hjj;
     }
     for (i = 0; i < n; i++) {
@@ -100,7 +100,7 @@ static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA
         for (j = 0; j < n; j++) {
             double hs = 0.5 * H[i][j] + 0.5 * H[j][i];
             r += hs * x[j];
-            if (j != i) tol += fabs(hs) * x_err[j];
+            if (j != i && hs != 0.0) tol += fabs(hs) * x_err[j]; /* 0 * inf (a box of width inf) is no term */
         }
         if (x[i] > lo[i] && x[i] < hi[i])
             FUZZ_ASSERT(fabs(r) <= tol, "%s: free x[%d] = %.17g not stationary, r = %.6g, tol %.3g", solver, i, x[i],

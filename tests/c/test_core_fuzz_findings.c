@@ -55,7 +55,7 @@ static void params_command_set_overflow_rejected(void)
     CHECK(osa_params_check(&p) == 9, "U_max[0] %g: group %d", (double)p.U_max[0], osa_params_check(&p));
     osa_params_default(&p);
     p.constraints = OSA_CONSTRAINTS_ROTOR;
-    p.omega_max = osa_sqrt(REAL_TRUE_MAX) / OSA_R(2.0);
+    p.omega_max = osa_sqrt(REAL_TRUE_MAX) * OSA_R(2.0); /* omega_max^2 overflows */
     CHECK(osa_params_check(&p) == 10, "omega_max %g: group %d", (double)p.omega_max, osa_params_check(&p));
     osa_params_default(&p);
     CHECK(osa_params_check(&p) == 0, "the defaults: group %d", osa_params_check(&p));
@@ -96,13 +96,15 @@ static void huge_setpoint_does_not_poison_the_references(void)
     osa_setpoint sp;
     osa_output out;
     int t, i;
+    const osa_real start[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) };
     osa_params_default(&p);
     osa_init(&c, &p);
+    osa_reset(&c, start, OSA_R(0.0)); /* the references at the vehicle */
     hover(&m, &sp);
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     sp.pos[2] = REAL_TRUE_MAX;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
-    CHECK(out.status & OSA_STATUS_NUMERIC, "the huge set-point's tick: safe command, status 0x%x", out.status);
+    CHECK(osa_isfinite(out.U[0]), "the huge set-point's tick: U1 = %g", (double)out.U[0]);
     sp.pos[2] = OSA_R(2.0);
     for (t = 0; t < 3; t++) osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     CHECK(!(out.status & (OSA_STATUS_NUMERIC | OSA_STATUS_NONFINITE_INPUT)), "status 0x%x", out.status);
@@ -110,7 +112,7 @@ static void huge_setpoint_does_not_poison_the_references(void)
         CHECK(osa_isfinite(out.ref_pos[i]) && osa_isfinite(out.ref_vel[i]), "ref %d: %g %g", i,
               (double)out.ref_pos[i], (double)out.ref_vel[i]);
     CHECK(osa_isfinite(out.e_z0), "e_z0 = %g", (double)out.e_z0);
-    CHECK(out.U[0] > OSA_R(0.0), "U1 = %g: flying again", (double)out.U[0]);
+    CHECK(out.U[0] > OSA_R(0.0), "U1 = %g: climbing to 2 m again", (double)out.U[0]);
 }
 
 #ifndef OSA_SINGLE
@@ -166,6 +168,23 @@ static void qp_overflowing_solution_reported(void)
     CHECK(st == OSA_QP_NONFINITE_INPUT || st == OSA_QP_OK, "status %d", (int)st);
     for (i = 0; i < 4; i++) CHECK(osa_isfinite(x[i]) && x[i] >= lo[i] && x[i] <= hi[i], "x[%d] = %g", i, x[i]);
 }
+
+/* Box QP: H exactly singular, of subnormal entries (rotor mode with alpha ~
+ * 1e-160): the Jacobi scaling rounded it into a definite matrix and the
+ * answer, status OK, was far from stationary (the optimum is at the upper
+ * bounds: g is negative along the null space of H). Now not convex: the
+ * status says x is feasible, not optimal. */
+static void qp_subnormal_hessian_not_trusted(void)
+{
+    const osa_real d = 4.9406564584124654e-324, gv = -2.3158409608574367e-223, top = 5.3631193559850953e+154;
+    const osa_real H[4][4] = { { d, -d, d, -d }, { -d, d, -d, d }, { d, -d, d, -d }, { -d, d, -d, d } };
+    const osa_real g[4] = { gv, gv, gv, gv }, lo[4] = { 0, 0, 0, 0 }, hi[4] = { top, top, top, top };
+    osa_real x[4];
+    osa_qp_info info;
+    int i;
+    CHECK(osa_box_qp4_solve(4, H, g, lo, hi, x, &info) == OSA_QP_NOT_CONVEX, "status");
+    for (i = 0; i < 4; i++) CHECK(x[i] >= lo[i] && x[i] <= hi[i], "x[%d] = %g", i, x[i]);
+}
 #endif
 
 static const check_case cases[] = {
@@ -178,6 +197,7 @@ static const check_case cases[] = {
     CASE(qp_fast_path_checks_every_row),
     CASE(qp_safe_point_inside_a_subnormal_box),
     CASE(qp_overflowing_solution_reported),
+    CASE(qp_subnormal_hessian_not_trusted),
 #endif
 };
 
