@@ -5,6 +5,9 @@ add_library(osampc_core STATIC
   src/ref_filter.c
   src/box_qp4.c
   src/osa.c
+  src/model.c
+  src/estimator.c
+  src/attitude_filter.c
 )
 target_include_directories(osampc_core PUBLIC include)
 if(OSA_SINGLE)
