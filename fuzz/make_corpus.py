@@ -52,6 +52,18 @@ def seeds():
     yield "fuzz_osa_update", "bad-params-mass-0", osa_input(params={0: ZERO})
     yield "fuzz_osa_update", "upside-down", osa_input(tick0={6: (3, 128 + 50)})  # phi = 3.1 rad
 
+    # fuzz_estimator.c: byte 0 gives the ticks (1 + b % 8) and, bit 3 clear, a reset; then the
+    # params (9 vehicle, 12 sigmas, 4 intensities, 2 initial sigmas), the reset measurement
+    # (12), per tick measurement (12), U (4), dt.
+    est_params = 9 + 12 + 4 + 2
+    yield "fuzz_estimator", "hover", bytes([7]) + bytes(2 * (est_params + 12 + 8 * 17))
+    yield "fuzz_estimator", "no-reset", bytes([7 | 8]) + bytes(2 * (est_params + 8 * 17))
+    tick0 = 1 + 2 * (est_params + 12)
+    yield "fuzz_estimator", "nan-measurement", (bytes([7]) + bytes(tick0 - 1) + bytes([5, 2])
+                                                + bytes(2 * 8 * 17))
+    yield "fuzz_estimator", "payload-thrust", (bytes([7]) + bytes(tick0 - 1 + 2 * 12) + bytes([1, 140])
+                                               + bytes(2 * 8 * 17))
+
     # fuzz_box_qp.c: byte 0 gives n = 1 + b % 4 (b % 32 == 31: an invalid n), byte 1 the form of H.
     for n in range(1, 5):
         for form, name in enumerate(("gram", "symmetric", "general", "diagonal")):

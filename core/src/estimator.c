@@ -163,6 +163,17 @@ int osa_estimator_params_check(const osa_estimator_params *p)
 
 static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel);
 
+static int channel_finite(const osa_kf_channel *c)
+{
+    int i, j;
+    for (i = 0; i < 3; i++) {
+        if (!osa_isfinite(c->x[i])) return 0;
+        for (j = 0; j < 3; j++)
+            if (!osa_isfinite(c->P[i][j])) return 0;
+    }
+    return 1;
+}
+
 void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
 {
     int c;
@@ -294,9 +305,12 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             osa_real zp, zv;
             channel_measurement(m, c, &zp, &zv);
             osa_kf_channel_predict(&e->ch[c], &e->step[c], acc[c]);
-            if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv)) {
+            if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv) || !channel_finite(&e->ch[c])) {
                 /* Covariance lost positivity (only reachable through
-                 * rounding): restart the channel at the measurement. */
+                 * rounding), or the state or covariance overflowed (a
+                 * finite but absurd model: I_x = 1e308 makes a2 = -inf and
+                 * 0 * inf = NaN, fuzz/fuzz_estimator.c): restart the
+                 * channel at the measurement. */
                 restart_channel(e, c, zp, zv);
                 status |= OSA_EST_STATUS_NUMERIC;
             }

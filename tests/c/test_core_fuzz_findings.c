@@ -6,6 +6,7 @@
 #include "check.h"
 #include "osampc/osa.h"
 #include "osampc/box_qp4.h"
+#include "osampc/estimator.h"
 
 #ifdef OSA_SINGLE
 #define REAL_TRUE_MAX FLT_MAX
@@ -115,6 +116,32 @@ static void huge_setpoint_does_not_poison_the_references(void)
     CHECK(out.U[0] > OSA_R(0.0), "U1 = %g: climbing to 2 m again", (double)out.U[0]);
 }
 
+/* Estimator: a finite but absurd model (I_x at the overflow threshold)
+ * makes a2 = (I_z - I_x)/I_y = -inf, and 0 * inf = NaN reached the theta
+ * channel's estimate with status 0. Now the channel restarts at the
+ * measurement (OSA_EST_STATUS_NUMERIC). */
+static void estimator_overflowing_model_stays_finite(void)
+{
+    osa_estimator_params p;
+    osa_estimator e;
+    osa_estimate est;
+    osa_measurement m;
+    osa_setpoint unused;
+    const osa_real U[4] = { OSA_R(6.3765), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
+    int t;
+    osa_estimator_params_default(&p);
+    p.model.inertia[0] = REAL_TRUE_MAX;
+    CHECK(osa_estimator_params_check(&p) == 0, "params accepted: %d", osa_estimator_params_check(&p));
+    osa_estimator_init(&e, &p);
+    hover(&m, &unused);
+    osa_estimator_reset(&e, &m);
+    for (t = 0; t < 3; t++) osa_estimator_update(&e, &m, U, OSA_R(0.01), &est);
+    CHECK(osa_isfinite(est.state.euler[1]) && osa_isfinite(est.state.euler_rate[1]) && osa_isfinite(est.torque[1]),
+          "theta channel: %g %g %g, status 0x%x", (double)est.state.euler[1], (double)est.state.euler_rate[1],
+          (double)est.torque[1], est.status);
+    CHECK(est.status & OSA_EST_STATUS_NUMERIC, "status 0x%x", est.status);
+}
+
 #ifndef OSA_SINGLE
 /* Box QP fast path: the unconstrained minimiser passed the "inside" test,
  * but the solve is only normwise backward stable: row 1 (gradient terms
@@ -193,6 +220,7 @@ static const check_case cases[] = {
     CASE(params_command_set_overflow_rejected),
     CASE(rotor_speeds_inside_limits_after_the_root),
     CASE(huge_setpoint_does_not_poison_the_references),
+    CASE(estimator_overflowing_model_stays_finite),
 #ifndef OSA_SINGLE
     CASE(qp_fast_path_checks_every_row),
     CASE(qp_safe_point_inside_a_subnormal_box),
