@@ -11,7 +11,9 @@
  *    Asserts: osa_sim_init returns 0 for the valid configuration and exactly
  *    the expected code for the corrupted one; a valid one then runs 1..4
  *    ticks: osa_sim_run returns 0, the tick count advances, every logged
- *    command U is finite (the core's contract).
+ *    command U is finite (the core's contract); with the simulator's fault
+ *    buffer (where sim.h has one) no vehicle is stopped for a non-finite
+ *    command.
  *  - kind % 4 = 3  "raw": every real field straight from the bytes
  *    (fuzz_input.h: NaN, inf, huge, negative ...), enums and counts too.
  *    Asserts: osa_sim_init returns 0 or one of the documented codes; if 0,
@@ -234,6 +236,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     double state[OSA_SIM_NSTATE * MAX_VEH], u_hold[4 * MAX_VEH], wind_state[3 * MAX_VEH];
     double log[MAX_TICKS * MAX_VEH * OSA_L_NCOLS];
     uint64_t rng[4 * MAX_VEH], wind_rng[4 * MAX_VEH];
+#ifdef OSA_SIM_E_FAULT
+    osa_sim_fault faults[MAX_VEH];
+#endif
     unsigned kind = fuzz_byte(&in) % 4u, vi = 0, which = 0, b = 0;
     int expected = 0, null_arg = 0, rc, ticks;
     size_t i, nv;
@@ -271,9 +276,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     if (s.cfg.wind == OSA_WIND_TURBULENCE)
         FUZZ_ASSERT(osa_sim_set_wind_buffers(&sim, wind_state, wind_rng) == 0, "wind buffers refused");
+#ifdef OSA_SIM_E_FAULT
+    /* With the simulator's fault buffer (sim.h, numerics branch): a vehicle
+     * leaving the envelope is stopped, not an error; OSA never gives it a
+     * non-finite command. */
+    FUZZ_ASSERT(osa_sim_set_fault_buffer(&sim, faults) == 0, "fault buffer refused");
+#endif
     memset(log, 0xff, sizeof log);
     rc = osa_sim_run(&sim, ticks, log);
     FUZZ_ASSERT(rc == 0, "osa_sim_run returned %d", rc);
+#ifdef OSA_SIM_E_FAULT
+    for (i = 0; i < nv; i++)
+        FUZZ_ASSERT(faults[i].kind >= OSA_SIM_FAULT_NONE && faults[i].kind <= OSA_SIM_FAULT_RATE,
+                    "vehicle %zu: fault %d", i, (int)faults[i].kind);
+#endif
     FUZZ_ASSERT(sim.tick == ticks, "%ld ticks done of %d", sim.tick, ticks);
     for (i = 0; i < (size_t)ticks * nv; i++) {
         int k;
