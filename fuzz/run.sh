@@ -26,9 +26,16 @@ for h in "$@"; do
     left=$(( end - $(date +%s) ))
     (( left > 0 )) || break
     rc=0
-    "$build/fuzz/$h" "$corpus" "$src/corpus/$h" -max_total_time="$left" -print_final_stats=1 \
+    seeds=()
+    [[ -d "$src/corpus/$h" ]] && seeds=("$src/corpus/$h")
+    "$build/fuzz/$h" "$corpus" "${seeds[@]}" -max_total_time="$left" -print_final_stats=1 \
       -artifact_prefix="$build/artifacts/$h-" >>"$log" 2>&1 || rc=$?
-    n=$(grep 'stat::number_of_executed_units' "$log" | tail -1 | awk '{print $2}')
+    n=$( (grep 'stat::number_of_executed_units' "$log" || true) | tail -1 | awk '{print $2}')
+    if [[ -z "$n" ]]; then
+      echo "$h: the harness did not run (see $log)"
+      status=1
+      break
+    fi
     execs=$(( execs + ${n:-0} ))
     sed -i 's/stat::number_of_executed_units/stat::counted_executed_units/' "$log"
     if (( rc != 0 )); then
