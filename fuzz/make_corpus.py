@@ -64,6 +64,17 @@ def seeds():
     yield "fuzz_estimator", "payload-thrust", (bytes([7]) + bytes(tick0 - 1 + 2 * 12) + bytes([1, 140])
                                                + bytes(2 * 8 * 17))
 
+    # fuzz_attitude_filter.c: 7 params and the reset quaternion (4) as pairs, then up to 16
+    # operations: a byte (0 predict: gyro 3 + dt; 1 accelerometer: f_m 3 + a_world 3; 2 yaw),
+    # then its inputs as pairs.
+    att_head = bytes(2 * (7 + 4))
+    att_len = (4, 6, 1)
+    yield "fuzz_attitude_filter", "gyro-only", att_head + b"".join(bytes([0]) + bytes(8) for _ in range(16))
+    yield "fuzz_attitude_filter", "gyro-accel-yaw", att_head + b"".join(
+        bytes([k % 3]) + bytes(2 * att_len[k % 3]) for k in range(16))
+    yield "fuzz_attitude_filter", "spinning", att_head + b"".join(
+        bytes([0, 3, 160, 0, 0, 0, 0, 0, 0]) for _ in range(16))  # 2 rad/s about x
+
     # fuzz_box_qp.c: byte 0 gives n = 1 + b % 4 (b % 32 == 31: an invalid n), byte 1 the form of H.
     for n in range(1, 5):
         for form, name in enumerate(("gram", "symmetric", "general", "diagonal")):

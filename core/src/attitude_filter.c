@@ -90,8 +90,10 @@ int osa_att_params_check(const osa_att_params *p)
 {
     const osa_real *v = &p->sigma_gyro;
     int i;
+    /* the filter works with the squares (variances): they must be finite too
+     * (sigma0_angle = 1e200 gave P = inf, fuzz/fuzz_attitude_filter.c) */
     for (i = 0; i < 7; i++)
-        if (!(v[i] > OSA_R(0.0)) || !osa_isfinite(v[i])) return i + 1;
+        if (!(v[i] > OSA_R(0.0)) || !osa_isfinite(v[i] * v[i])) return i + 1;
     return 0;
 }
 

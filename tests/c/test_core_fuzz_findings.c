@@ -1,12 +1,14 @@
-/* The inputs on which fuzz/ found the core breaking its contract, one case
- * each (docs/fuzzing.md, "Findings"); every case fails on the core before
- * the fix it names. The QP cases use magnitudes only double can hold. */
+/* The inputs on which fuzz/ found the core (controller, QP, estimator,
+ * attitude filter) breaking its contract, one case each (docs/fuzzing.md,
+ * "Findings"); every case fails on the core before the fix it names. The QP
+ * cases use magnitudes only double can hold. */
 #include <float.h>
 #include <string.h>
 #include "check.h"
 #include "osampc/osa.h"
 #include "osampc/box_qp4.h"
 #include "osampc/estimator.h"
+#include "osampc/attitude_filter.h"
 
 #ifdef OSA_SINGLE
 #define REAL_TRUE_MAX FLT_MAX
@@ -142,6 +144,20 @@ static void estimator_overflowing_model_stays_finite(void)
     CHECK(est.status & OSA_EST_STATUS_NUMERIC, "status 0x%x", est.status);
 }
 
+/* Attitude filter: a sigma whose square overflows (sigma0_angle = 1e200 in
+ * double, 1e20 in float) was accepted, and the covariance was inf from the
+ * reset on. */
+static void attitude_filter_variance_overflow_rejected(void)
+{
+    osa_att_params p;
+    osa_att_params_default(&p);
+    p.sigma0_angle = osa_sqrt(REAL_TRUE_MAX) * OSA_R(2.0);
+    CHECK(osa_att_params_check(&p) == 5, "sigma0_angle %g: field %d", (double)p.sigma0_angle,
+          osa_att_params_check(&p));
+    osa_att_params_default(&p);
+    CHECK(osa_att_params_check(&p) == 0, "the defaults: field %d", osa_att_params_check(&p));
+}
+
 #ifndef OSA_SINGLE
 /* Box QP fast path: the unconstrained minimiser passed the "inside" test,
  * but the solve is only normwise backward stable: row 1 (gradient terms
@@ -221,6 +237,7 @@ static const check_case cases[] = {
     CASE(rotor_speeds_inside_limits_after_the_root),
     CASE(huge_setpoint_does_not_poison_the_references),
     CASE(estimator_overflowing_model_stays_finite),
+    CASE(attitude_filter_variance_overflow_rejected),
 #ifndef OSA_SINGLE
     CASE(qp_fast_path_checks_every_row),
     CASE(qp_safe_point_inside_a_subnormal_box),
