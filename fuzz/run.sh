@@ -45,7 +45,7 @@ for h in "$@"; do
   done
   last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
   cov=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<<"$last") ft=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<<"$last")
-  printf '%-16s %6ss  executions %12d  cov %5s  ft %6s  corpus %6d files  crashes %d\n' "$h" \
+  printf '%-22s %6ss  executions %12d  cov %5s  ft %6s  corpus %6d files  crashes %d\n' "$h" \
     "$(( $(date +%s) - start ))" "$execs" "${cov:--}" "${ft:--}" "$(ls "$corpus" | wc -l)" "$crashes"
   if (( crashes > 0 )); then
     status=1
