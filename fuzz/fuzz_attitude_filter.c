@@ -18,6 +18,28 @@
 #include "fuzz_input.h"
 #include "osampc/attitude_filter.h"
 
+static const osa_att_params *att_case;
+static struct {
+    int op, n;
+    double in[7];
+} att_ops[16];
+static int att_nops;
+static double att_q0[4];
+
+static void att_dump(void)
+{
+    const double *v = &att_case->sigma_gyro;
+    int i, k;
+    fprintf(stderr, "params: check %d =", osa_att_params_check(att_case));
+    for (i = 0; i < 7; i++) fprintf(stderr, " %.17g", v[i]);
+    fprintf(stderr, "\nreset q0 = %.17g %.17g %.17g %.17g\n", att_q0[0], att_q0[1], att_q0[2], att_q0[3]);
+    for (k = 0; k < att_nops; k++) {
+        fprintf(stderr, "op %d (%s):", k, att_ops[k].op == 0 ? "predict" : att_ops[k].op == 1 ? "accel" : "yaw");
+        for (i = 0; i < att_ops[k].n; i++) fprintf(stderr, " %.17g", att_ops[k].in[i]);
+        fprintf(stderr, "\n");
+    }
+}
+
 static void check_state(const osa_att_filter *f, const char *op, int step)
 {
     double n2 = 0.0;
@@ -61,9 +83,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     p.sigma0_angle = fuzz_real(&in, p.sigma0_angle);
     p.sigma0_bias = fuzz_real(&in, p.sigma0_bias);
     p.gravity = fuzz_real(&in, p.gravity);
+    att_case = &p;
+    fuzz_dump = att_dump;
     osa_att_init(&f, &p);
     bad = osa_att_params_check(&p) != 0;
     for (i = 0; i < 4; i++) q0[i] = fuzz_real(&in, i == 0 ? 1.0 : 0.0);
+    for (i = 0; i < 4; i++) att_q0[i] = q0[i];
+    att_nops = 0;
     osa_att_reset(&f, q0);
     if (!bad) check_state(&f, "reset", 0);
     for (step = 0; step < 16 && in.pos < in.size; step++) {
@@ -92,6 +118,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             name = "yaw";
             st = osa_att_correct_yaw(&f, psi);
         }
+        att_ops[step].op = (int)op;
+        att_ops[step].n = n_inputs;
+        memcpy(att_ops[step].in, inputs, sizeof inputs);
+        att_nops = step + 1;
         if (bad) {
             FUZZ_ASSERT(st & OSA_ATT_STATUS_BAD_PARAMS, "%s %d: params rejected, status 0x%x", name, step, st);
             continue;

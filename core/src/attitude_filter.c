@@ -122,17 +122,35 @@ void osa_att_reset(osa_att_filter *f, const osa_real q0[4])
     }
 }
 
+/* An update whose result is not finite (parameters at the edge of their
+ * range: sigma0_bias = 1e136 makes P overflow, then q NaN,
+ * fuzz/fuzz_attitude_filter.c) is undone: the estimate before it is kept,
+ * with OSA_ATT_STATUS_NUMERIC. */
+static unsigned undo_if_not_finite(osa_att_filter *f, const osa_att_filter *before, unsigned status)
+{
+    int i, j, ok = 1;
+    for (i = 0; i < 4; i++) ok &= osa_isfinite(f->q[i]);
+    for (i = 0; i < 3; i++) ok &= osa_isfinite(f->bias[i]) && osa_isfinite(f->omega[i]);
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) ok &= osa_isfinite(f->P[i][j]);
+    if (ok) return status;
+    *f = *before;
+    return status | OSA_ATT_STATUS_NUMERIC;
+}
+
 /* ---------- prediction ---------- */
 
 unsigned osa_att_predict(osa_att_filter *f, const osa_real omega_m[3], osa_real dt)
 {
     const osa_real sg2 = f->p.sigma_gyro * f->p.sigma_gyro, sb2 = f->p.sigma_bias_walk * f->p.sigma_bias_walk;
     osa_real w[3], r[3], dq[4], A[3][3], Phi[6][6], FP[6][6];
+    osa_att_filter before;
     int i, j, k;
     if (f->params_bad) return OSA_ATT_STATUS_BAD_PARAMS;
     if (!finite_bounded(omega_m, 3, OSA_ATT_MAX_RATE) || !osa_isfinite(dt) || !(dt > OSA_R(0.0)) ||
         dt > OSA_ATT_MAX_DT)
         return OSA_ATT_STATUS_BAD_INPUT;
+    before = *f;
 
     for (i = 0; i < 3; i++) {
         w[i] = omega_m[i] - f->bias[i];
@@ -171,7 +189,7 @@ unsigned osa_att_predict(osa_att_filter *f, const osa_real omega_m[3], osa_real 
     }
     for (i = 0; i < 6; i++)
         for (j = 0; j < i; j++) f->P[i][j] = f->P[j][i];
-    return 0;
+    return undo_if_not_finite(f, &before, 0);
 }
 
 /* ---------- corrections ---------- */
@@ -213,11 +231,13 @@ static void inject(osa_att_filter *f, const osa_real dx[6])
 unsigned osa_att_correct_accel(osa_att_filter *f, const osa_real f_m[3], const osa_real a_world[3])
 {
     osa_real R[3][3], g_w[3], v[3], H[3][6], dx[6] = { OSA_R(0.0) }, r = f->p.sigma_accel * f->p.sigma_accel;
+    osa_att_filter before;
     int i, j, k;
     unsigned status = 0;
     if (f->params_bad) return OSA_ATT_STATUS_BAD_PARAMS;
     if (!finite_bounded(f_m, 3, OSA_ATT_MAX_ACCEL) || !finite_bounded(a_world, 3, OSA_ATT_MAX_ACCEL))
         return OSA_ATT_STATUS_BAD_INPUT;
+    before = *f;
     quat_to_R(f->q, R);
     g_w[0] = a_world[0];
     g_w[1] = a_world[1];
@@ -244,15 +264,17 @@ unsigned osa_att_correct_accel(osa_att_filter *f, const osa_real f_m[3], const o
     for (i = 0; i < 3; i++)
         if (scalar_update(f, H[i], f->innov_accel[i], r, dx)) status = OSA_ATT_STATUS_NUMERIC;
     inject(f, dx);
-    return status;
+    return undo_if_not_finite(f, &before, status);
 }
 
 unsigned osa_att_correct_yaw(osa_att_filter *f, osa_real psi_m)
 {
     osa_real R[3][3], h[6] = { OSA_R(0.0) }, dx[6] = { OSA_R(0.0) }, n2, y;
     const osa_real pi = OSA_R(3.14159265358979323846);
+    osa_att_filter before;
     if (f->params_bad) return OSA_ATT_STATUS_BAD_PARAMS;
     if (!osa_isfinite(psi_m) || osa_fabs(psi_m) > OSA_R(1e3)) return OSA_ATT_STATUS_BAD_INPUT;
+    before = *f;
     quat_to_R(f->q, R);
     n2 = R[0][0] * R[0][0] + R[1][0] * R[1][0];
     if (!(n2 > OSA_R(1e-6))) return OSA_ATT_STATUS_NUMERIC; /* pitch at +-90 deg: no yaw */
@@ -264,9 +286,10 @@ unsigned osa_att_correct_yaw(osa_att_filter *f, osa_real psi_m)
     y = osa_fmod(y + pi, OSA_R(2.0) * pi);
     if (y < OSA_R(0.0)) y += OSA_R(2.0) * pi;
     y -= pi;
-    if (scalar_update(f, h, y, f->p.sigma_yaw * f->p.sigma_yaw, dx)) return OSA_ATT_STATUS_NUMERIC;
+    if (scalar_update(f, h, y, f->p.sigma_yaw * f->p.sigma_yaw, dx))
+        return undo_if_not_finite(f, &before, OSA_ATT_STATUS_NUMERIC);
     inject(f, dx);
-    return 0;
+    return undo_if_not_finite(f, &before, 0);
 }
 
 /* ---------- for the controller ---------- */

@@ -1,7 +1,7 @@
 /* The inputs on which fuzz/ found the core (controller, QP, estimator,
  * attitude filter) breaking its contract, one case each (docs/fuzzing.md,
  * "Findings"); every case fails on the core before the fix it names. The QP
- * cases use magnitudes only double can hold. */
+ * cases and the second attitude case use magnitudes only double can hold. */
 #include <float.h>
 #include <string.h>
 #include "check.h"
@@ -159,6 +159,33 @@ static void attitude_filter_variance_overflow_rejected(void)
 }
 
 #ifndef OSA_SINGLE
+/* Attitude filter: sigma0 = 8e136 (its square finite), sigma_accel = 7e-307
+ * (its square 0), gravity 1e-257: the first accelerometer update overflowed
+ * and made q NaN. Now an update whose
+ * result is not finite is undone (OSA_ATT_STATUS_NUMERIC). */
+static void attitude_filter_overflowing_update_undone(void)
+{
+    osa_att_params p;
+    osa_att_filter f;
+    const osa_real q0[4] = { 1.0, 0.0, 0.0, 4.8581693092756794e-63 };
+    const osa_real fm[3] = { 0.0, 0.0, 1.794329000541038e-216 }, aw[3] = { -6.8125, 0.0, 0.0 };
+    unsigned st;
+    int i, finite = 1;
+    osa_att_params_default(&p);
+    p.sigma_gyro = 1.331573486328125e-09;
+    p.sigma_accel = 7.4539977071015445e-307; /* its square underflows to 0 */
+    p.sigma0_angle = p.sigma0_bias = 8.2454865162444373e+136;
+    p.gravity = 1.3008529632199211e-257;
+    CHECK(osa_att_params_check(&p) == 0, "params accepted: field %d", osa_att_params_check(&p));
+    osa_att_init(&f, &p);
+    osa_att_reset(&f, q0);
+    st = osa_att_correct_accel(&f, fm, aw);
+    for (i = 0; i < 4; i++) finite &= osa_isfinite(f.q[i]);
+    for (i = 0; i < 6; i++) finite &= osa_isfinite(f.P[i][i]);
+    CHECK(finite, "q = (%g %g %g %g), P00 = %g", f.q[0], f.q[1], f.q[2], f.q[3], f.P[0][0]);
+    CHECK(st & OSA_ATT_STATUS_NUMERIC, "status 0x%x", st);
+}
+
 /* Box QP fast path: the unconstrained minimiser passed the "inside" test,
  * but the solve is only normwise backward stable: row 1 (gradient terms
  * ~1e35) was far from stationary next to rows of 1e91. The exhaustive
@@ -239,6 +266,7 @@ static const check_case cases[] = {
     CASE(estimator_overflowing_model_stays_finite),
     CASE(attitude_filter_variance_overflow_rejected),
 #ifndef OSA_SINGLE
+    CASE(attitude_filter_overflowing_update_undone),
     CASE(qp_fast_path_checks_every_row),
     CASE(qp_safe_point_inside_a_subnormal_box),
     CASE(qp_overflowing_solution_reported),
