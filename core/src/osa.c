@@ -119,14 +119,43 @@ static int symmetric_psd_diag(const osa_real *m, int n, int pd)
     return 1;
 }
 
-/* The field groups are checked in the order of osa_params_fault (osa.h). */
+static void command_box_of(const osa_params *p, const osa_mixer *mx, osa_real lo[4], osa_real hi[4]);
+
+/* The rotor speeds w = A^-1 U of every command U in the box [lo, hi] are
+ * finite: sum_j |A^-1_ij| max(|lo_j|, |hi_j|) < inf for every rotor i. An
+ * alpha or beta near the underflow threshold, or bounds near the overflow
+ * one, would otherwise give inf - inf = NaN rotor speeds (found by
+ * fuzz/fuzz_osa_update.c). */
+static int rotor_speeds_finite(const osa_mixer *mx, const osa_real lo[4], const osa_real hi[4])
+{
+    int i, j;
+    if (!all_finite(lo, 4) || !all_finite(hi, 4)) return 0;
+    for (i = 0; i < 4; i++) {
+        osa_real s = OSA_R(0.0);
+        for (j = 0; j < 4; j++) {
+            osa_real b = osa_fabs(lo[j]) > osa_fabs(hi[j]) ? osa_fabs(lo[j]) : osa_fabs(hi[j]);
+            s += osa_fabs(mx->A_inv[i][j]) * b;
+        }
+        if (!osa_isfinite(s)) return 0;
+    }
+    return 1;
+}
+
+/* The field groups are checked in the order of osa_params_fault (osa.h).
+ * Besides each field's own range, the derived quantities the safe command
+ * needs must be finite: the hover thrust M g and the mixer inverse (the
+ * model), the rotor speeds of the command set (the U box in box mode, the
+ * rotor limits in rotor mode, with the rotor command box). */
 osa_params_fault osa_params_check(const osa_params *p)
 {
     const osa_vehicle *v = &p->model;
-    osa_real L[4][4];
+    osa_mixer mx;
+    osa_real L[4][4], lo[4], hi[4];
     int i;
     if (osa_vehicle_check(v) != OSA_VEHICLE_OK)
         return OSA_PARAMS_BAD_MODEL;
+    osa_mixer_init(&mx, v);
+    if (!osa_isfinite(v->mass * v->gravity) || !all_finite(&mx.A_inv[0][0], 16)) return OSA_PARAMS_BAD_MODEL;
     for (i = 0; i < 4; i++)
         if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return OSA_PARAMS_BAD_HORIZON;
     if (!symmetric_psd_diag((const osa_real *)(const void *)p->Qbar, 5, 0)) return OSA_PARAMS_BAD_QBAR;
@@ -145,6 +174,9 @@ osa_params_fault osa_params_check(const osa_params *p)
             return OSA_PARAMS_BAD_U_BOX;
     if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max)) return OSA_PARAMS_BAD_ROTOR_LIMITS;
     if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR) return OSA_PARAMS_BAD_CONSTRAINTS;
+    command_box_of(p, &mx, lo, hi);
+    if (!rotor_speeds_finite(&mx, lo, hi))
+        return p->constraints == OSA_CONSTRAINTS_ROTOR ? OSA_PARAMS_BAD_ROTOR_LIMITS : OSA_PARAMS_BAD_U_BOX;
     return OSA_PARAMS_OK;
 }
 
@@ -153,9 +185,8 @@ osa_params_fault osa_params_check(const osa_params *p)
  * per-component range is this (U_min/U_max are not used: clipping U after the
  * rotor QP would leave the rotor box again). The thrust row is alpha for
  * every rotor of every layout; the others are summed over the mixer's row. */
-static void command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
+static void command_box_of(const osa_params *p, const osa_mixer *mx, osa_real lo[4], osa_real hi[4])
 {
-    const osa_params *p = &c->p;
     int i, k;
     if (p->constraints == OSA_CONSTRAINTS_ROTOR) {
         osa_real wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
@@ -165,7 +196,7 @@ static void command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
         for (k = 1; k < 4; k++) {
             lo[k] = hi[k] = OSA_R(0.0);
             for (i = 0; i < OSA_N_ROTORS; i++) {
-                osa_real A = c->mixer.A[k][i];
+                osa_real A = mx->A[k][i];
                 lo[k] += A * (A > OSA_R(0.0) ? wl : wh);
                 hi[k] += A * (A > OSA_R(0.0) ? wh : wl);
             }
@@ -176,6 +207,11 @@ static void command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
             hi[i] = p->U_max[i];
         }
     }
+}
+
+static void command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
+{
+    command_box_of(&c->p, &c->mixer, lo, hi);
 }
 
 /* ---------- life cycle ---------- */
@@ -221,7 +257,9 @@ static unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_r
     osa_mixer_inverse(&c->mixer, U, w_sq);
     for (i = 0; i < 4; i++) {
         if (w_sq[i] < lo - tol || w_sq[i] > hi + tol) status = OSA_STATUS_ROTOR_LIMITED;
-        omega[i] = osa_sqrt(clamp(w_sq[i], lo, hi));
+        /* clamped again after the root: omega_min^2 may round (or underflow) so
+         * that its root lies below omega_min (fuzz_osa_update.c) */
+        omega[i] = clamp(osa_sqrt(clamp(w_sq[i], lo, hi)), p->omega_min, p->omega_max);
     }
     return status;
 }
@@ -591,11 +629,21 @@ static void store_command(osa_controller *c, const osa_real U[4], const osa_real
     out->status = status;
 }
 
-/* Step 7. The references move to t + dt towards the set-point. */
+/* Step 7. The references move to t + dt towards the set-point. A step
+ * that overflows (a finite set-point near OSA_REAL_MAX) is not taken: the
+ * reference holds, instead of turning NaN for every later tick
+ * (fuzz/fuzz_osa_update.c). */
+static void step_reference(osa_ref_filter *f, osa_real target, osa_real dt)
+{
+    osa_ref_filter next = *f;
+    osa_ref_filter_step(&next, target, dt);
+    if (osa_isfinite(next.value) && osa_isfinite(next.rate)) *f = next;
+}
+
 static void advance_references(osa_controller *c, const osa_real target[4], osa_real dt)
 {
     int i;
-    for (i = 0; i < 4; i++) osa_ref_filter_step(&c->ref[i], target[i], dt);
+    for (i = 0; i < 4; i++) step_reference(&c->ref[i], target[i], dt);
 }
 
 /* Steps 1 to 6: the command of this tick, or the safe command. */
