@@ -35,6 +35,7 @@ demo: $(STAMP)
 test: $(STAMP) test-c test-c-float test-embedded test-python
 test: test-qemu
 test: test-install
+test: test-crazyflie
 
 venv: $(STAMP)
 
@@ -85,6 +86,14 @@ test-install:
 	cmake --build build -j $(JOBS) --target osampc_core osampc_baselines
 	cmake --build build-float -j $(JOBS) --target osampc_core osampc_baselines
 	tests/consumer/run.sh build/install-test
+
+# The Crazyflie out-of-tree controller (firmware/crazyflie/check.sh): its sources cross-compiled for
+# the STM32F405 with the firmware's flags, and flown in the simulator on the host, against the
+# firmware's interface headers at CRAZYFLIE_BASE (default: the vendored copy beside the repository).
+CRAZYFLIE_BASE ?= $(or $(shell git rev-parse --show-toplevel 2>/dev/null),$(CURDIR))/../shared/vendor/crazyflie-firmware
+.PHONY: test-crazyflie
+test-crazyflie:
+	firmware/crazyflie/check.sh "$(CRAZYFLIE_BASE)" build/crazyflie
 
 test-python: $(STAMP)
 	$(PY) -m pytest -q tests/python

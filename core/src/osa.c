@@ -543,13 +543,18 @@ static int constrained_command(const osa_controller *c, const osa_real H[4][4], 
 }
 
 /* Step 6. Saturation flags: the applied U differs from the free optimum,
- * |U_i - U_free,i| > 1e-6 (1 + |U_free,i|), because a bound holds it. */
+ * |U_i - U_free,i| > tol (1 + |U_free,i|), because a bound holds it.
+ * tol = max(1e-6, 1024 eps): in float the rotor QP's U = A w is only within
+ * ~100 eps of U_free even when no bound is active (KKT_TOL of box_qp4.c), and
+ * a flag set by rounding would hold the integral for ever (decisions.md). */
 static unsigned saturation_flags(const osa_real U[4], const osa_real Ufree[4])
 {
+    const osa_real rel = OSA_R(1024.0) * OSA_REAL_EPS > OSA_R(1e-6) ? OSA_R(1024.0) * OSA_REAL_EPS
+                                                                     : OSA_R(1e-6);
     unsigned status = 0;
     int i;
     for (i = 0; i < 4; i++) {
-        osa_real tol = OSA_R(1e-6) * (OSA_R(1.0) + osa_fabs(Ufree[i]));
+        osa_real tol = rel * (OSA_R(1.0) + osa_fabs(Ufree[i]));
         if (osa_fabs(U[i] - Ufree[i]) > tol) status |= (OSA_STATUS_SAT_U1 << i);
     }
     return status;
