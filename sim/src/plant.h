@@ -25,11 +25,13 @@ void osa_sim_wind_ctx_force(const osa_sim_wind_ctx *w, double t, double F[3]);
 /* A ctx of kind (NONE or PAPER only: no parameters, no state). */
 osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind);
 
-/* The simulator is double by design and shares the core's rotor table and
- * mixer derivation, so it needs the double build of the core. */
-typedef char osa_sim_needs_double_core[sizeof(osa_real) == sizeof(double) ? 1 : -1];
+/* The simulator is double by design; it shares the core's rotor table and
+ * mixer derivation, which are the float core's where the simulator is linked
+ * with it (the QEMU recorder of tests/embedded flies the float core). */
 
 /* --- shared plant helpers (plant_paper.c) --- */
+/* Omega_r of the gyroscopic term from the rotor table (osa_mixer_net_rotor_speed). */
+double osa_sim_net_rotor_speed(const osa_sim_vehicle *v, const double omega[4]);
 /* The inverse mixer of a vehicle's rotor table (mixer.h), derived once and
  * reused over many plant steps: w_sq = N_inv (U1/alpha, U2/alpha, U3/alpha, U4/beta)
  * = (w1^2..w4^2) for U (may be < 0). */

@@ -5,9 +5,12 @@
 #include "plant.h"
 
 void osa_sim_mixer_init(osa_sim_mixer *mx, const osa_sim_vehicle *v) {
-    double N[4][4];
+    osa_real N[4][4], N_inv[4][4]; /* the core's type (double, but for the QEMU recorder) */
+    int i, j;
     osa_mixer_unit_rows(v->rotor, v->arm_length, N);
-    osa_mixer_invert(N, mx->N_inv);
+    osa_mixer_invert(N, N_inv);
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) mx->N_inv[i][j] = (double)N_inv[i][j];
     mx->thrust_factor = v->thrust_factor;
     mx->drag_factor = v->drag_factor;
 }
@@ -25,6 +28,13 @@ void osa_sim_mixer_apply(const osa_sim_mixer *mx, const double U[4], double w_sq
     u[2] = U[2] / mx->thrust_factor;
     u[3] = U[3] / mx->drag_factor;
     for (i = 0; i < 4; i++) w_sq[i] = Ni[i][0] * u[0] + Ni[i][3] * u[3] + Ni[i][1] * u[1] + Ni[i][2] * u[2];
+}
+
+double osa_sim_net_rotor_speed(const osa_sim_vehicle *v, const double omega[4]) {
+    osa_real om[4];
+    int i;
+    for (i = 0; i < 4; i++) om[i] = (osa_real)omega[i];
+    return (double)osa_mixer_net_rotor_speed(v->rotor, om);
 }
 
 void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]) {
@@ -108,7 +118,7 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
     osa_sim_mixer mx;
     osa_sim_mixer_init(&mx, v);
     paper_rotors(&mx, U, om);
-    paper_rhs(v, &w, t, osa_sim_payload_weight(v, t), U, osa_mixer_net_rotor_speed(v->rotor, om), x, dx);
+    paper_rhs(v, &w, t, osa_sim_payload_weight(v, t), U, osa_sim_net_rotor_speed(v, om), x, dx);
 }
 
 /* Ground rule (both plants, §1b), decided once per step from the state at
@@ -136,7 +146,7 @@ void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
 
     paper_rotors(mx, U, om);
     for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om[k];
-    Omega_r = osa_mixer_net_rotor_speed(v->rotor, om);
+    Omega_r = osa_sim_net_rotor_speed(v, om);
     L = osa_sim_payload_weight(v, t); /* held over the step: a release is a step boundary */
 
     paper_rhs(v, wind, t, L, U, Omega_r, x, k1);

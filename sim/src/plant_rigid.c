@@ -99,7 +99,7 @@ static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_
         tau[2] -= (double)v->rotor[i].spin * v->drag_factor * om * om;
         T += f;
     }
-    Omega_r = osa_mixer_net_rotor_speed(v->rotor, x + OSA_S_W1);
+    Omega_r = osa_sim_net_rotor_speed(v, x + OSA_S_W1);
     /* Wind at rho_F, relative to the CoG. */
     rhoF[0] = 0.0; rhoF[1] = 0.0; rhoF[2] = -v->wind_arm - p->cz;
     cross(rhoF, Fb, tw);
