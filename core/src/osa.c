@@ -214,6 +214,11 @@ static void command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
     command_box_of(&c->p, &c->mixer, lo, hi);
 }
 
+void osa_command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
+{
+    command_box(c, lo, hi);
+}
+
 /* ---------- life cycle ---------- */
 
 void osa_init(osa_controller *c, const osa_params *p)

@@ -81,10 +81,16 @@ def cmd_run(args, console: Console) -> int:
         "wall_time_s": wall,
     }
     summary.update(summarize(result.columns(0), sc_run, report.to_dict()))
+    summary["faults"] = result.faults
     summary_path = out_dir / "summary.json"
     summary_path.write_text(json.dumps(json_safe(summary), indent=2) + "\n", encoding="utf-8")
     _print_summary(console, summary)
     console.print(f"Results: {csv_path} and {summary_path}", highlight=False)
+    if result.faults:
+        from .simulate import describe_fault  # noqa: PLC0415
+        err = Console(stderr=True, soft_wrap=True, highlight=False)
+        err.print(f"[bold red]error[/bold red]: {describe_fault(result.faults[0])}")
+        return EXIT_FAILURE
     return EXIT_OK
 
 

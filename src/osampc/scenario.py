@@ -256,11 +256,15 @@ class Reference(_Table):
 
 
 Bound = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
+# How far (relative to its range) a U bound may lie inside the rotor box's image in rotor
+# mode: the files round the image to 4-5 digits.
+ROTOR_BOX_SLACK = 1e-3
 
 
 class Controller(_Table):
     # "box": U_min <= U <= U_max (the paper, eq. 22); "rotor": the exact QP over
-    # w = omega^2 in [omega_min^2, omega_max^2] (SPEC §2e), then the U box as a last clamp.
+    # w = omega^2 in [omega_min^2, omega_max^2] (SPEC §2e), the rotor box alone: a U box
+    # given with it must contain the rotor box's image (Scenario._check_rotor_mode_bounds).
     constraints: Literal["box", "rotor"] = (
         "rotor" if _C.constraints == nat.lib.OSA_CONSTRAINTS_ROTOR else "box")
     # Paper bounds, SPEC §2e.
@@ -313,7 +317,35 @@ class Scenario(_Table):
         if self.payload.kind == "mass" and self.simulation.plant != "rigid":
             raise ValueError('payload.kind = "mass" needs simulation.plant = "rigid" '
                              "(the paper plant only knows a weight L(t), SPEC §1a)")
+        self._check_rotor_mode_bounds()
         return self
+
+    def _check_rotor_mode_bounds(self) -> None:
+        """In rotor mode the rotor box is the constraint set (osa.h); a U box written in the
+        file must not cut its image, or the file would promise a bound the core does not
+        honour (docs/decisions.md, "U bounds in rotor mode")."""
+        ctl = self.controller
+        given = {"U_min", "U_max"} & ctl.model_fields_set
+        if ctl.constraints != "rotor" or not given:
+            return
+        from .params import osa_params  # noqa: PLC0415 (params imports this module)
+        c = nat.new("osa_controller")
+        nat.lib.osa_init(c, osa_params(self))
+        lo, hi = nat.ffi.new("osa_real[4]"), nat.ffi.new("osa_real[4]")
+        nat.lib.osa_command_box(c, lo, hi)
+        for k in range(4):
+            slack = ROTOR_BOX_SLACK * (hi[k] - lo[k])
+            if "U_max" in given and ctl.U_max[k] < hi[k] - slack:
+                raise ValueError(
+                    f"controller.U_max[{k}] = {ctl.U_max[k]:g} cuts the rotor box, whose image "
+                    f"reaches {hi[k]:.6g}: with constraints = \"rotor\" the rotor limits are the "
+                    "constraint set; set the rotor limits instead, or use constraints = \"box\"")
+            if "U_min" in given and ctl.U_min[k] > lo[k] + slack:
+                raise ValueError(
+                    f"controller.U_min[{k}] = {ctl.U_min[k]:g} cuts the rotor box, whose image "
+                    f"reaches down to {lo[k]:.6g}: with constraints = \"rotor\" the rotor limits "
+                    "are the constraint set; set the rotor limits instead, or use "
+                    "constraints = \"box\"")
 
     # --- derived values used by params, feasibility and metrics ---
 

@@ -34,6 +34,25 @@ LOG_BYTES_LIMIT = 4 * 2**30
 CSV_FLOAT_FORMAT = "%.12g"
 
 
+# Why the simulator stops a vehicle (sim.h), in words, and the likely cause.
+FAULT_CAUSES = {
+    "nonfinite": "its state became non-finite: most likely a plant step too large for the "
+                 "dynamics (simulation.dt_plant) or a vehicle parameter out of scale",
+    "speed": "its speed left the envelope (100 m/s): most likely a plant step too large for "
+             "the dynamics (simulation.dt_plant), or a command the vehicle cannot take",
+    "position": "its position left the envelope (10 km): the vehicle ran away",
+    "rate": "its angular rate left the envelope (100 rad/s): most likely a plant step too "
+            "large for the attitude dynamics (simulation.dt_plant), or a torque out of scale",
+    "command": "the controller returned a non-finite command",
+}
+
+
+def describe_fault(fault: dict) -> str:
+    """One line for a fault of Simulator.faults()."""
+    cause = FAULT_CAUSES.get(fault["kind"], fault["kind"])
+    return f"vehicle {fault['vehicle']} stopped at t = {fault['time_s']:.3f} s: {cause}"
+
+
 class SimulationError(OsampcError, RuntimeError):
     pass
 
@@ -253,6 +272,7 @@ class RunResult:
     columns_names: tuple = field(default=nat.LOG_COLUMNS)
     control_ns: np.ndarray | None = None  # (n_ticks, n_vehicles): controller call time [ns]
     controller: str = "osa"
+    faults: list = field(default_factory=list)  # the vehicles the simulator stopped (Simulator.faults)
 
     def column(self, name: str, vehicle: int = 0) -> np.ndarray:
         return self.log[:, vehicle, nat.LOG_INDEX[name]]
@@ -291,7 +311,7 @@ def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
         if on_chunk is not None:
             on_chunk(chunk)
     return RunResult(sc, sim.seed, log, time.perf_counter() - start, control_ns=ns,
-                     controller=str(sim.controller))
+                     controller=str(sim.controller), faults=sim.faults())
 
 
 class CsvLog:

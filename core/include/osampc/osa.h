@@ -127,6 +127,10 @@ typedef enum {
 osa_params_fault osa_params_check(const osa_params *p);
 
 void osa_init(osa_controller *c, const osa_params *p);
+/* The set the command lives in: box mode [U_min, U_max]; rotor mode the
+ * per-component range of U = A w over the rotor box (U_min/U_max are not
+ * used there: the rotor box is the constraint set). After osa_init. */
+void osa_command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4]);
 /* Integral to zero, reference filters at rest at pos / yaw, hover-level last command. */
 void osa_reset(osa_controller *c, const osa_real pos[3], osa_real yaw);
 /* One controller tick: reference filters are read at time t, then advanced by dt. */
