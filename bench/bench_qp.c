@@ -54,7 +54,7 @@ static double now_ns(void) {
     return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
 }
 
-/* U-space H_U from OSA weights (SPEC §2a/2e); coupled = dense weights. */
+/* U-space H_U from OSA weights (model.md §2a/2e); coupled = dense weights. */
 static void weights(double HU[4][4], int coupled) {
     const osa_vehicle *v = &defaults.model;
     const double M = v->mass, l = v->arm_length, Ix = v->inertia[0], Iz = v->inertia[2];

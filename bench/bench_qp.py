@@ -3,7 +3,7 @@
 Problem sets, each of box problems (U-space, diagonal and coupled weights) and
 rotor problems (w = omega^2 in [omega_min^2, omega_max^2], Hw = A'HA, gw = A'g):
   random     the generators of bench/bench_qp.c (random weights, demands, limits);
-  flight     the OSA law of SPEC §2a/2b/2e at random plausible flight states with
+  flight     the OSA law of model.md §2a/2b/2e at random plausible flight states with
              the paper's gains (attitude h = 0.1, Q = 1e2, R = 1e-2; altitude
              h = 0.5, q_z = 1e2 on the integral, r_z = 1e-2), OS4 parameters,
              omega_max = 346 rad/s; a fraction are aggressive (large errors,
@@ -89,7 +89,7 @@ def random_sets(rng, K):
 
 
 def flight_sets(rng, K, aggressive=0.25, coupling=0.2):
-    """H_U, g_U of the OSA step (SPEC §2a/2b/2e, as core/src/osa.c builds them) at random
+    """H_U, g_U of the OSA step (model.md §2a/2b/2e, as core/src/osa.c builds them) at random
     flight states. Nominal: hover or cruise with small errors. Aggressive (a fraction):
     large altitude/attitude errors (steps of metres, roll demands to 0.5 rad), fast rates,
     payload up to 8 N held by the integral state."""

@@ -23,7 +23,7 @@ INERTIA = nat.as_numpy(_V.inertia)
 
 
 def paper_plant_derivative(s: np.ndarray, U: np.ndarray) -> np.ndarray:
-    """SPEC §1a for state rows (x y z vx vy vz phi theta psi dphi dtheta dpsi) x N."""
+    """model.md §1a for state rows (x y z vx vy vz phi theta psi dphi dtheta dpsi) x N."""
     phi, theta, psi = s[6], s[7], s[8]
     dphi, dtheta, dpsi = s[9], s[10], s[11]
     ix, iy, iz = INERTIA

@@ -1,4 +1,4 @@
-/* libFuzzer harness: the rotor QP of rotor mode (SPEC §2e, osa.c rotor_qp),
+/* libFuzzer harness: the rotor QP of rotor mode (model.md §2e, osa.c rotor_qp),
  * the box QP in w = omega^2 space: minimise 1/2 w'(A'HA)w + (A'g)'w over
  * [omega_min^2, omega_max^2]^4, U = A w, with A the mixer of a vehicle.
  *

@@ -105,7 +105,7 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
     U[0] = bl_clamp(Uf[0], p->U_min[0], p->U_max[0]);
     F = U[0];
 
-    /* Position PD(+I) -> attitude references (exact inversion of SPEC §1a with F). */
+    /* Position PD(+I) -> attitude references (exact inversion of model.md §1a with F). */
     ex = m->pos[0] - r[0];
     ey = m->pos[1] - r[1];
     a[0] = ra[0] - p->pos_kp[0] * ex - p->pos_kd[0] * (m->vel[0] - rv[0]) - p->pos_ki[0] * c->i_pos[0];

@@ -1,4 +1,4 @@
-/* Exact box-constrained QP for n <= 4 (SPEC §2e), see box_qp4.h.
+/* Exact box-constrained QP for n <= 4 (model.md §2e), see box_qp4.h.
  *
  * Method. The problem is first scaled: x = c + s.*z with c the box centre and
  * s_i = 1/sqrt(H_ii), so the scaled Hessian Hs has a unit diagonal and the box

@@ -1,4 +1,4 @@
-/* The mixer and everything else derived from the rotor table (SPEC §1);
+/* The mixer and everything else derived from the rotor table (model.md §1);
  * the derivation is in mixer.h. */
 #include "osampc/mixer.h"
 

@@ -1,4 +1,4 @@
-/* The controller's prediction model (SPEC §1a, §2a), see model.h. */
+/* The controller's prediction model (model.md §1a, §2a), see model.h. */
 #include "osampc/model.h"
 
 /* f and G from the cosines of phi and theta (the trig is computed once per call). */

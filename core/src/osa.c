@@ -1,8 +1,8 @@
-/* The OSA cascade of SPEC §2, one tick: altitude -> position -> attitude.
+/* The OSA cascade of model.md §2, one tick: altitude -> position -> attitude.
  *
  * Everything is written as one quadratic programme over U,
  *     e_bar(t+h) = c + B U,   minimise 1/2 |c + B U|^2_Qbar + 1/2 |U|^2_R,
- * with e_bar = (e_z0, e_z, e_phi, e_theta, e_psi) (SPEC §2e) and each row
+ * with e_bar = (e_z0, e_z, e_phi, e_theta, e_psi) (model.md §2e) and each row
  * predicted with its own channel's h by the Taylor expansion of eq. 7/19:
  *     e_z0(t+h) = e_z0 + h e_z + h^2/2 de_z + h^3/6 (f_z + G_z U1 - ddz_ref)
  *     e_i(t+h)  = e_i + h de_i + h^2/2 (f_i + G_i U_i - ddZ_ref,i)
@@ -95,7 +95,7 @@ void osa_params_default(osa_params *p)
     p->ref_omega[2] = OSA_R(0.5);                   /* omega_z */
     p->ref_omega[3] = OSA_R(2.0);                   /* yaw: ours, as fast as x-y */
 
-    /* SPEC §2e: the paper's bounds, from a 3 N per-rotor limit. */
+    /* model.md §2e: the paper's bounds, from a 3 N per-rotor limit. */
     p->constraints = OSA_CONSTRAINTS_BOX;
     p->U_min[0] = OSA_R(0.0);  p->U_max[0] = OSA_R(12.0);
     p->U_min[1] = OSA_R(-3.0); p->U_max[1] = OSA_R(3.0);
@@ -372,7 +372,7 @@ static osa_real thrust_for_position_loop(const osa_controller *c, const predicti
     return clamp(-gz / Hz, lo[0], hi[0]);
 }
 
-/* Step 3. Position law (eq. 15-17 with the h^2/2 on Z3_ref, SPEC §2c): with
+/* Step 3. Position law (eq. 15-17 with the h^2/2 on Z3_ref, model.md §2c): with
  * the thrust F fixed, the x-y error is linear in V = (sin theta, sin phi)
  * (small-angle form, yaw psi):
  *     e_p(t+h) = c_p + B_p V,  c_p = e_p + h de_p - h^2/2 ddp_ref,
@@ -450,7 +450,7 @@ static unsigned attitude_references(const osa_params *p, const osa_measurement *
  *     f_phi   = dtheta dpsi a1 - (J_r / I_x) dtheta Omega_r,   G_phi   = l / I_x,
  *     f_theta = dphi dpsi a2 + (J_r / I_y) dphi Omega_r,       G_theta = l / I_y,
  *     f_psi   = dphi dtheta a3,                                 G_psi   = 1 / I_z,
- * a1 = (I_y - I_z)/I_x, a2 = (I_z - I_x)/I_y, a3 = (I_x - I_y)/I_z (SPEC §2a).
+ * a1 = (I_y - I_z)/I_x, a2 = (I_z - I_x)/I_y, a3 = (I_x - I_y)/I_z (model.md §2a).
  * The references from the position loop are taken at rest (their rates are
  * not known); yaw's rate and acceleration come from its filter, and its error
  * is wrapped. Omega_r from the rotor speeds of the last command. */
@@ -537,7 +537,7 @@ static int free_optimum(const osa_real H[4][4], const osa_real g[4], int diagona
     return all_finite(Ufree, 4);
 }
 
-/* Step 5, rotor mode (SPEC §2e). The rotor limits as the constraints: over
+/* Step 5, rotor mode (model.md §2e). The rotor limits as the constraints: over
  * w = omega^2 in [omega_min^2, omega_max^2]^4 with U = A w (the mixer),
  *     minimise 1/2 w' (A'HA) w + (A'g)' w,
  * then U = A w. Returns 0 if the QP fails. */

@@ -1,4 +1,4 @@
-/* Second-order reference filter, SPEC §2d:
+/* Second-order reference filter, model.md §2d:
  *   r'' = w^2 (target - r) - 2 zeta w r'
  * advanced over each tick by its exact discretisation (the target is held
  * over the tick). With e = r - target and A = [0 1; -w^2 -2 zeta w],

@@ -2,7 +2,7 @@
 #include "osampc/vehicle.h"
 #include "osampc/mixer.h"
 
-/* SPEC §1: Bouabdallah's OS4, the values of the paper's simulations. */
+/* model.md §1: Bouabdallah's OS4, the values of the paper's simulations. */
 void osa_vehicle_default(osa_vehicle *v)
 {
     v->mass = OSA_R(0.65);

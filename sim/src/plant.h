@@ -1,5 +1,5 @@
 /* Internal interface of the simulator: noise streams, the two plants and
- * their RK4 steps (SPEC §1a-1c). Exposed so that tests can drive a plant
+ * their RK4 steps (model.md §1a-1c). Exposed so that tests can drive a plant
  * without the controller. All double precision, no allocation. */
 #ifndef OSAMPC_SIM_PLANT_H
 #define OSAMPC_SIM_PLANT_H
@@ -52,7 +52,7 @@ int osa_sim_payload_attached(const osa_sim_vehicle *v, double t);
 /* Weight carried at time t [N]: payload (WEIGHT) or payload * g (MASS), 0 after release. */
 double osa_sim_payload_weight(const osa_sim_vehicle *v, double t);
 
-/* --- plant "paper", SPEC §1a (plant_paper.c) --- */
+/* --- plant "paper", model.md §1a (plant_paper.c) --- */
 /* Free-flight derivative (no ground), U applied directly. Fills dx[OSA_SIM_NSTATE];
  * the rotor slots' derivative is 0 (they hold the command's speeds). */
 void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
@@ -62,7 +62,7 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
 void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                           double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 
-/* --- plant "rigid", SPEC §1b (plant_rigid.c) --- */
+/* --- plant "rigid", model.md §1b (plant_rigid.c) --- */
 /* Free-flight derivative at time t (payload attached iff t < release time),
  * rotor speeds taken from x; their lag toward the command of U (tau_m > 0). */
 void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,

@@ -1,4 +1,4 @@
-/* Plant "paper", SPEC §1a: the Euler-angle model of the paper's simulations,
+/* Plant "paper", model.md §1a: the Euler-angle model of the paper's simulations,
  * U applied directly, plus the payload weight L(t), wind (§1c) and ground.
  * Also the helpers both plants share (inverse mixer, payload, Euler R). */
 #include <math.h>

@@ -1,4 +1,4 @@
-/* Plant "rigid", SPEC §1b: Newton-Euler rigid body with a unit quaternion
+/* Plant "rigid", model.md §1b: Newton-Euler rigid body with a unit quaternion
  * (body->world), body rates, rotor speeds with first-order lag and limits,
  * forces and torques per rotor from the vehicle's rotor table (r x F, spin
  * reaction), Omega_r from its spins. */

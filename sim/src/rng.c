@@ -1,4 +1,4 @@
-/* Measurement-noise streams (SPEC §1c): xoshiro256** (Blackman & Vigna),
+/* Measurement-noise streams (model.md §1c): xoshiro256** (Blackman & Vigna),
  * one per vehicle, state in caller-owned words; normals by Box-Muller. */
 #include <math.h>
 #include "plant.h"

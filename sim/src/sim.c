@@ -1,4 +1,4 @@
-/* The N-vehicle loop (SPEC §1-§1c): per controller tick, noisy measurement
+/* The N-vehicle loop (model.md §1-§1c): per controller tick, noisy measurement
  * -> controller (osa_update, or the installed osa_sim_control_fn) -> log row
  * (true state) -> zero-order hold of U over plant_steps_per_tick RK4 steps. */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime under -std=c99 */

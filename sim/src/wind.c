@@ -1,4 +1,4 @@
-/* Wind forces, world frame [N]: SPEC §1c ("paper"), and the benchmark models
+/* Wind forces, world frame [N]: model.md §1c ("paper"), and the benchmark models
  * of issue 5: a 1 - cos gust and hover turbulence (white noise through a
  * first-order filter, discretised exactly). */
 #include <math.h>

@@ -1,4 +1,4 @@
-"""Stability certificate of the attitude/altitude loop (SPEC §2f, paper section III.B).
+"""Stability certificate of the attitude/altitude loop (model.md §2f, paper section III.B).
 
 Error dynamics of sub-system Pi1, one block per channel c in (z, phi, theta, psi), each with
 its own horizon h_c:
@@ -11,13 +11,13 @@ its own horizon h_c:
         d/dt de_z = -(6k/h^3) (e_z0 + h e_z + (h^2/2) de_z) + w_z
 
 k is the loop gain that the control weight R leaves: with R = 0 it is 1 and the 2a block is
-SPEC's Lambda(h) = [[0, I4], [-(2/h^2) I4, -(2/h) I4]] exactly (a test checks it). With the
+model.md's Lambda(h) = [[0, I4], [-(2/h^2) I4, -(2/h) I4]] exactly (a test checks it). With the
 paper's R = 1e-2 I the law is U = -(k/b)(...) with b the input gain of the one-step prediction:
 
     2a:  b = (h^2/2) G_c,      k = q b^2 / (q b^2 + r)
     2b:  b = h^3 / (6 M),      k = q_z b^2 / (q_z b^2 + r_z)      (level attitude, cos phi cos theta = 1)
 
-The input enters the acceleration rows with gain 1 (SPEC's B_h = [0; I4], not the paper's
+The input enters the acceleration rows with gain 1 (model.md's B_h = [0; I4], not the paper's
 [0; -(2/h^2) I4]); measurement noise delta on the error and delta_dot on its rate enter through
 the law's own gains, so that per channel
 
@@ -40,7 +40,7 @@ Not included (written in `notes`): the gyroscopic remainder (1 - k) f and the ra
 f (below 1 rad/s^2 here), the jitter of phi_ref/theta_ref that the position loop passes down, and
 any saturation of U: the certificate is for the unsaturated loop.
 
-Lyapunov bound (SPEC §2f): Lambda^T S + S Lambda = -T with T = I (our choice: SPEC leaves T free;
+Lyapunov bound (model.md §2f): Lambda^T S + S Lambda = -T with T = I (our choice: the paper leaves T free;
 I makes lambda_min(T) = 1 and is the textbook choice, not the best one; see `theta` and the
 per-channel numbers for how conservative it is). With ||B u|| <= ||B|| gamma_max,
 
@@ -86,7 +86,7 @@ def channel_block(h: float, k: float = 1.0, integral: bool = False) -> np.ndarra
 
 
 def spec_lambda(h: float | list[float]) -> np.ndarray:
-    """SPEC §2f's Lambda(h) = [[0, I4], [-(2/h^2) I4, -(2/h) I4]], E = (e1; e2), h per channel."""
+    """model.md §2f's Lambda(h) = [[0, I4], [-(2/h^2) I4, -(2/h) I4]], E = (e1; e2), h per channel."""
     hs = np.broadcast_to(np.asarray(h, dtype=np.float64), (4,))
     Z, I = np.zeros((4, 4)), np.eye(4)
     return np.block([[Z, I], [np.diag(-2.0 / hs**2), np.diag(-2.0 / hs)]])
@@ -102,7 +102,7 @@ def lyapunov_S(Lam: np.ndarray, T: np.ndarray | None = None) -> np.ndarray:
 
 def bound_from_theta(theta: float, lam_min_S: float, lam_max_S: float, lam_min_T: float,
                      gamma_max: float, B_norm: float = 1.0) -> float:
-    """sqrt(vartheta / (lambda_min(S) nu)) of SPEC §2f for a given theta in (0, 1)."""
+    """sqrt(vartheta / (lambda_min(S) nu)) of model.md §2f for a given theta in (0, 1)."""
     nu = (1.0 - theta) * lam_min_T / lam_max_S
     vartheta = lam_max_S**2 * gamma_max**2 * B_norm**2 / (theta * lam_min_T)
     return math.sqrt(vartheta / (lam_min_S * nu))
@@ -110,7 +110,7 @@ def bound_from_theta(theta: float, lam_min_S: float, lam_max_S: float, lam_min_T
 
 def ultimate_bound(Lam: np.ndarray, B: np.ndarray, gamma_max: float,
                    T: np.ndarray | None = None, theta: float = 0.5) -> dict:
-    """Every number of the SPEC §2f bound for Edot = Lam E + B u, ||u|| <= gamma_max."""
+    """Every number of the model.md §2f bound for Edot = Lam E + B u, ||u|| <= gamma_max."""
     n = Lam.shape[0]
     T = np.eye(n) if T is None else np.asarray(T, dtype=np.float64)
     eig_L = np.linalg.eigvals(Lam)
@@ -142,7 +142,7 @@ def l1_peak_bound(A: np.ndarray, B: np.ndarray, u_max: np.ndarray, t_end: float 
                   n: int = 4000) -> np.ndarray:
     """Componentwise peak-to-peak bound: |E_i(t)| <= sum_j int_0^inf |(e^{A s} B)_ij| ds u_max_j
     as t -> inf, for |u_j| <= u_max_j. Exact worst case of the linear system (not Lyapunov);
-    shown beside the SPEC bound to say how conservative that is."""
+    shown beside the model.md bound to say how conservative that is."""
     ev = np.linalg.eigvals(A)
     slow = float(np.min(-ev.real))
     t_end = t_end if t_end is not None else 30.0 / slow
@@ -190,7 +190,7 @@ def _wind_max(sc: Scenario) -> tuple[float, float]:
     """(max |F_z|, max ||F||) of the scenario's wind over the run [N]."""
     if sc.wind.model == "none" or sc.wind.scale == 0:
         return 0.0, 0.0
-    from .feasibility import wind_force_paper  # same formula as osa_sim_wind (SPEC §1c)
+    from .feasibility import wind_force_paper  # same formula as osa_sim_wind (model.md §1c)
     t = np.arange(0.0, sc.simulation.duration + 1e-12, 1e-3)
     F = sc.wind.scale * wind_force_paper(t)
     return float(np.max(np.abs(F[:, 2]))), float(np.max(np.linalg.norm(F, axis=1)))
@@ -221,7 +221,7 @@ class ChannelBound:
     noise_gain: tuple       # (gain on delta, gain on delta_dot) into the acceleration row
     w_max: float            # bound on the acceleration-row input
     u_max: list             # bounds on every input row of this block (e_z0 row first for 2b)
-    lyapunov: dict = field(default_factory=dict)   # the SPEC bound of this block alone
+    lyapunov: dict = field(default_factory=dict)   # the model.md bound of this block alone
     l1_bound: list = field(default_factory=list)   # componentwise peak bound of this block
 
     def to_dict(self) -> dict:
@@ -272,7 +272,7 @@ def _gain_k(q: float, r: float, b: float) -> float:
 
 def certificate(sc: Scenario, theta: float = 0.5, n_sigma: float = N_SIGMA,
                 name: str | None = None) -> Certificate:
-    """SPEC §2f certificate of a scenario from its payload, wind and noise (module docstring)."""
+    """model.md §2f certificate of a scenario from its payload, wind and noise (module docstring)."""
     v, ctl = sc.vehicle, sc.controller
     att, alt = ctl.attitude, ctl.altitude
     M_model = sc.model_value("mass")

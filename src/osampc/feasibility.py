@@ -1,4 +1,4 @@
-"""Feasibility of a scenario before any run (SPEC §4, issue 2).
+"""Feasibility of a scenario before any run (model.md §4, issue 2).
 
 The paper's mission asks for a hover that its own bounds forbid: with the
 6 N payload the weight is M g + L = 12.38 N but U1_max = 12 N. This module
@@ -6,7 +6,7 @@ says so in plain words from the scenario alone (no simulation, no C library):
 
   1. hover thrust with the heaviest payload, M g + L, against U1_max;
   2. the same in the wind's worst case: M g + L(t) - F_z(t), maximised over the
-     run with the payload carried until its release (F_z of SPEC §1c, z up, so
+     run with the payload carried until its release (F_z of model.md §1c, z up, so
      a negative F_z pushes the vehicle down and adds to the thrust needed);
   3. and 4. the rotor speed each of these thrusts needs at hover,
      omega = sqrt(U1 / (4 alpha)), against the plant's omega_max.
@@ -26,7 +26,7 @@ from .scenario import Scenario
 
 
 def wind_force_paper(t: np.ndarray | float) -> np.ndarray:
-    """SPEC §1c wind, world frame [N], shape (..., 3). Same formula as osa_sim_wind."""
+    """model.md §1c wind, world frame [N], shape (..., 3). Same formula as osa_sim_wind."""
     t = np.asarray(t, dtype=np.float64)
     step = np.where(t >= 0.0, 1.0, 0.0) - np.where(t - 4.0 >= 0.0, 1.0, 0.0)  # v(t) - v(t-4)
     Fx = 0.5 * step + 0.01 * np.sin(np.pi * t / 10.0)

@@ -1,4 +1,4 @@
-"""A plain numpy statement of one OSA tick (SPEC §2), independent of the C core.
+"""A plain numpy statement of one OSA tick (model.md §2), independent of the C core.
 
 It exists to check the C core on shared vectors (tests/python/test_osa_reference.py)
 and as the reference the controller benchmark is measured against. It covers the
@@ -22,7 +22,7 @@ _L = nat.lib
 
 @dataclass
 class ReferenceGains:
-    """The paper's gains and bounds (SPEC §3) and the OS4 model (SPEC §1)."""
+    """The paper's gains and bounds (model.md §3) and the OS4 model (model.md §1)."""
 
     mass: float = _C.model.mass
     inertia: tuple[float, float, float] = tuple(_C.model.inertia)

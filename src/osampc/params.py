@@ -1,8 +1,8 @@
 """Scenario -> C structs: osa_params (controller), osa_sim_vehicle (true plant),
-osa_sim_config (simulator). Defaults are the paper's (SPEC §1, §3) through
+osa_sim_config (simulator). Defaults are the paper's (model.md §1, §3) through
 the scenario models; here only the mapping lives.
 
-Controller weights (SPEC §2a/2b/2e): Qbar is 5x5 over
+Controller weights (model.md §2a/2b/2e): Qbar is 5x5 over
 e_bar = (e_z0, e_z, e_phi, e_theta, e_psi).
   law 2a (integral off): Qbar[1][1] = q_z
   law 2b (integral on):  Qbar[0][0] = q_z, Qbar[1][1] = 0
@@ -100,7 +100,7 @@ def osa_params(sc: Scenario):
 
 
 def osa_sim_vehicle(sc: Scenario):
-    """The true plant (SPEC §1), the payload and the wind scale of one vehicle."""
+    """The true plant (model.md §1), the payload and the wind scale of one vehicle."""
     v = sc.vehicle
     sv = nat.new("osa_sim_vehicle")
     sv.mass = v.mass

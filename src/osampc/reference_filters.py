@@ -1,4 +1,4 @@
-"""The reference filters of SPEC §2d in Python: the same arithmetic as
+"""The reference filters of model.md §2d in Python: the same arithmetic as
 core/src/ref_filter.c, for the Python baselines (LQR, NMPC) and for the
 reference every benchmark metric is computed against (osampc.compare)."""
 
@@ -15,7 +15,7 @@ if TYPE_CHECKING:
 
 
 class RefFilter:
-    """SPEC §2d: r'' = w^2 (target - r) - 2 zeta w r', advanced over each tick by
+    """model.md §2d: r'' = w^2 (target - r) - 2 zeta w r', advanced over each tick by
     its exact discretisation with the target held (the same arithmetic as
     core/src/ref_filter.c)."""
 

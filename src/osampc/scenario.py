@@ -5,7 +5,7 @@ every number has its allowed range in Field(gt/ge/lt/le). load_scenario()
 turns pydantic's errors into a ScenarioError whose lines name the field by
 its dotted path (e.g. ``controller.altitude.h``) and the allowed range.
 
-Defaults are the paper's (SPEC §1 vehicle, SPEC §3 gains and bounds), so a
+Defaults are the paper's (model.md §1 vehicle, model.md §3 gains and bounds), so a
 scenario only has to state what it changes. They are read at import time from
 the C core's osa_params_default / osa_vehicle_default (through the binding),
 the one place they are written; the schema adds only what the core has no
@@ -55,9 +55,9 @@ class _Table(BaseModel):
 class Simulation(_Table):
     plant: Literal["paper", "rigid"] = "paper"
     duration: Annotated[float, Field(gt=0, le=1e5)] = 10.0
-    # SPEC §1b: 10 ms for "paper" (as in the paper), 1 ms for "rigid"; None = that default.
+    # model.md §1b: 10 ms for "paper" (as in the paper), 1 ms for "rigid"; None = that default.
     dt_plant: Annotated[float, Field(gt=0, le=1.0)] | None = None
-    dt_control: Annotated[float, Field(gt=0, le=1.0)] = 0.01  # 100 Hz (SPEC §1b)
+    dt_control: Annotated[float, Field(gt=0, le=1.0)] = 0.01  # 100 Hz (model.md §1b)
     ground: bool = True
     seed: Annotated[int, Field(ge=0, le=2**64 - 1)] = 0
 
@@ -95,7 +95,7 @@ class VehicleModel(_Table):
 
 
 class Vehicle(_Table):
-    """The true plant (SPEC §1 table; Bouabdallah's OS4)."""
+    """The true plant (model.md §1 table; Bouabdallah's OS4)."""
     mass: Annotated[float, Field(gt=0, le=1e4)] = _VEHICLE.mass
     inertia: tuple[Positive, Positive, Positive] = tuple(_VEHICLE.inertia)
     thrust_factor: Positive = _VEHICLE.thrust_factor
@@ -125,8 +125,8 @@ class Vehicle(_Table):
 
 class Payload(_Table):
     kind: Literal["weight", "mass"] = "weight"
-    weight_N: Weight | None = None          # kind = "weight": L [N] (SPEC §1a)
-    mass_kg: PositiveWeight | None = None   # kind = "mass": attached mass (rigid plant, SPEC §1b)
+    weight_N: Weight | None = None          # kind = "weight": L [N] (model.md §1a)
+    mass_kg: PositiveWeight | None = None   # kind = "mass": attached mass (rigid plant, model.md §1b)
     release_time: NonNegative | None = None  # [s]; omitted = carried to the end
     delivery_tolerance: Annotated[float, Field(gt=0, le=100)] = 0.05  # [m], for summary.json
 
@@ -156,7 +156,7 @@ TurbSigma = Annotated[float, Field(ge=0, le=1e3, allow_inf_nan=False)]
 class Wind(_Table):
     """Wind force on the vehicle, world frame [N], times ``scale``.
 
-    model = "paper": the gusts of SPEC §1c.
+    model = "paper": the gusts of model.md §1c.
     model = "gust": 1 - cos gust F(t) = A/2 (1 - cos(2 pi (t - t0)/D)) on [t0, t0 + D]
         (A = gust_amplitude [N] per axis, t0 = gust_start [s], D = gust_duration [s]).
     model = "turbulence": per axis white noise through 1/(tau s + 1), stationary std
@@ -187,7 +187,7 @@ class Wind(_Table):
 
 
 class Noise(_Table):
-    """Measurement noise, SPEC §1c: independent N(0, sigma^2) per signal and sample.
+    """Measurement noise, model.md §1c: independent N(0, sigma^2) per signal and sample.
 
     Either ``variance`` or ``sigma`` for every signal, optionally overridden per
     group by ``position``, ``velocity``, ``angles``, ``rates`` (each a sigma)."""
@@ -216,14 +216,14 @@ class Noise(_Table):
 
 
 class Attitude(_Table):
-    """Attitude OSA, SPEC §2a; paper: h = 0.1, Q = 1e2 I, R = 1e-2 I."""
+    """Attitude OSA, model.md §2a; paper: h = 0.1, Q = 1e2 I, R = 1e-2 I."""
     h: Annotated[float, Field(gt=0, le=10)] = _C.h[nat.lib.OSA_PHI]
     Q: tuple[NonNegative, NonNegative, NonNegative] = _diag(_C.Qbar, nat.lib.OSA_EBAR_PHI, 3)
     R: tuple[Positive, Positive, Positive] = _diag(_C.R, nat.lib.OSA_PHI, 3)
 
 
 class Altitude(_Table):
-    """Altitude OSA, SPEC §2a (integral = false) or §2b (integral = true)."""
+    """Altitude OSA, model.md §2a (integral = false) or §2b (integral = true)."""
     h: Annotated[float, Field(gt=0, le=10)] = _C.h[nat.lib.OSA_Z]
     # The C default is law 2b: q_z on the integral e_z0.
     q: NonNegative = _C.Qbar[nat.lib.OSA_EBAR_ZI][nat.lib.OSA_EBAR_ZI]
@@ -234,7 +234,7 @@ class Altitude(_Table):
 
 
 class Position(_Table):
-    """Position OSA, SPEC §2c; paper: h = 1, Q_p = 1e2 I, R_p = 1e-2 I."""
+    """Position OSA, model.md §2c; paper: h = 1, Q_p = 1e2 I, R_p = 1e-2 I."""
     h: Annotated[float, Field(gt=0, le=10)] = _C.h_pos
     Q: tuple[NonNegative, NonNegative] = _diag(_C.Q_pos, 0, 2)
     R: tuple[Positive, Positive] = _diag(_C.R_pos, 0, 2)
@@ -243,7 +243,7 @@ class Position(_Table):
 
 
 class Reference(_Table):
-    """Second-order reference filters, SPEC §2d. omega <= 0 is not allowed here
+    """Second-order reference filters, model.md §2d. omega <= 0 is not allowed here
     (the C core would pass the step through; use a large omega for that)."""
     # Filter order in osa_params: x, y, z, psi.
     zeta_xy: Positive = _C.ref_zeta[0]
@@ -263,11 +263,11 @@ ROTOR_BOX_SLACK = 1e-3
 
 class Controller(_Table):
     # "box": U_min <= U <= U_max (the paper, eq. 22); "rotor": the exact QP over
-    # w = omega^2 in [omega_min^2, omega_max^2] (SPEC §2e), the rotor box alone: a U box
+    # w = omega^2 in [omega_min^2, omega_max^2] (model.md §2e), the rotor box alone: a U box
     # given with it must contain the rotor box's image (Scenario._check_rotor_mode_bounds).
     constraints: Literal["box", "rotor"] = (
         "rotor" if _C.constraints == nat.lib.OSA_CONSTRAINTS_ROTOR else "box")
-    # Paper bounds, SPEC §2e.
+    # Paper bounds, model.md §2e.
     U_min: tuple[Bound, Bound, Bound, Bound] = tuple(_C.U_min)
     U_max: tuple[Bound, Bound, Bound, Bound] = tuple(_C.U_max)
     # Rotor limits the controller assumes; default = [vehicle] omega_min/max.
@@ -316,7 +316,7 @@ class Scenario(_Table):
                 raise ValueError(f"setpoints: times must increase strictly (got {a} then {b})")
         if self.payload.kind == "mass" and self.simulation.plant != "rigid":
             raise ValueError('payload.kind = "mass" needs simulation.plant = "rigid" '
-                             "(the paper plant only knows a weight L(t), SPEC §1a)")
+                             "(the paper plant only knows a weight L(t), model.md §1a)")
         self._check_rotor_mode_bounds()
         return self
 

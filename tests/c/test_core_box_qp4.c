@@ -162,7 +162,7 @@ static void rand_spd(problem *p, int kind) {
         for (j = 0; j < i; j++) p->H[i][j] = p->H[j][i]; /* exactly symmetric */
 }
 
-/* Rotor mode (SPEC §1, §2e): U = A w, H_w = A' H_U A, g_w = A' g_U, w in
+/* Rotor mode (model.md §1, §2e): U = A w, H_w = A' H_U A, g_w = A' g_U, w in
  * [wmin^2, wmax^2]; H_U from random OSA weights (diagonal or coupled). */
 static void rand_rotor(problem *p) {
     const double al = 3.13e-5, be = 7.5e-7, M = 0.65, l = 0.23, Ix = 7.5e-3, Iz = 13.3e-3;

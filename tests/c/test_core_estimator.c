@@ -3,7 +3,7 @@
  *     the filter's own assumed noises (discretised here independently, by
  *     Van Loan's matrix exponential), over 100 seeds, the run-averaged NEES
  *     and NIS lie in their chi-square 95 % bands;
- *  2. physics: a quadrotor of SPEC §1a (integrated here by RK4) flown by
+ *  2. physics: a quadrotor of model.md §1a (integrated here by RK4) flown by
  *     osa_update on the estimate, the paper's noise on every measured
  *     component, a 6 N payload until t = 8 s: the z force estimate reaches
  *     -6 N within 5 % in at most 2 s and 0 within 2 s of the drop, and away
@@ -183,7 +183,7 @@ static void test_consistency(void)
 
 typedef struct { double pos[3], vel[3], eul[3], rate[3]; } truth;
 
-/* SPEC §1a with the payload weight L, no wind; Omega_r of U's rotor speeds. */
+/* model.md §1a with the payload weight L, no wind; Omega_r of U's rotor speeds. */
 static void plant_rhs(const osa_vehicle *v, double L, const double U[4], const truth *x, truth *dx)
 {
     double M = (double)v->mass, Ix = (double)v->inertia[0], Iy = (double)v->inertia[1], Iz = (double)v->inertia[2];
@@ -207,7 +207,7 @@ static void plant_rhs(const osa_vehicle *v, double L, const double U[4], const t
 }
 
 /* osa_model_accel (the estimator's and the controller's model) against the
- * plant written here from SPEC §1a, at random states and commands. */
+ * plant written here from model.md §1a, at random states and commands. */
 static void test_model_against_plant(void)
 {
     osa_vehicle v;
@@ -241,7 +241,7 @@ static void test_model_against_plant(void)
             worst = fmax(worst, fabs((double)acc[OSA_CH_PHI + i] - dx.rate[i]) / (1.0 + fabs(dx.rate[i])));
         }
     }
-    printf("model acceleration against the plant of SPEC 1a: worst relative difference %.2e\n", worst);
+    printf("model acceleration against the plant of model.md 1a: worst relative difference %.2e\n", worst);
     CHECK(worst < (sizeof(osa_real) == 4 ? 1e-5 : 1e-12), "osa_model_accel differs from the plant by %.2e", worst);
 }
 

@@ -1,4 +1,4 @@
-/* One controller tick against the closed forms of SPEC §2: law 2a (eq. 8),
+/* One controller tick against the closed forms of model.md §2: law 2a (eq. 8),
  * law 2b (eq. 19), the position law (eq. 17 with the h^2/2 fixed), the
  * saturation of §2e, and the reference filter's analytic step response. */
 #include "check.h"
@@ -116,7 +116,7 @@ static void position_first_tick(osa_controller *c, osa_measurement *m, osa_setpo
     osa_update(c, m, sp, OSA_R(0.01), out);
 }
 
-/* Position law (SPEC §2c), psi != 0. */
+/* Position law (model.md §2c), psi != 0. */
 static void position_law_with_yaw(void)
 {
     osa_controller c;

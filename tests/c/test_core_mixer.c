@@ -1,6 +1,6 @@
 /* The mixer against physics, for any planar rotor table: each U component
  * produced by speeding one rotor must equal r x F and the spin's reaction
- * (SPEC §1), and the mixer and its inverse must round-trip. Layouts: the
+ * (model.md §1), and the mixer and its inverse must round-trip. Layouts: the
  * paper's plus, the X of the Crazyflie (also against the firmware's
  * published force-torque power distribution), and an asymmetric, rotated
  * one. The one vehicle validator rejects degenerate tables. */
@@ -77,7 +77,7 @@ static void test_plus(void)
     const osa_rotor *table;
     osa_vehicle_default(&v);
     table = v.rotor;
-    /* Positions of SPEC §1: 1 front (+x), 2 right (-y), 3 back (-x), 4 left (+y) at l;
+    /* Positions of model.md §1: 1 front (+x), 2 right (-y), 3 back (-x), 4 left (+y) at l;
      * 1 and 3 counter-clockwise. */
     CHECK(table[0].x > 0 && table[1].y < 0 && table[2].x < 0 && table[3].y > 0, "rotor positions");
     CHECK(table[0].spin == 1 && table[1].spin == -1 && table[2].spin == 1 && table[3].spin == -1, "spins");
@@ -85,7 +85,7 @@ static void test_plus(void)
           "plus hubs at l");
     check_physics(&v, "plus");
     osa_mixer_init(&mx, &v);
-    /* The explicit rows of SPEC §1 (eq. 3, with the paper's row 3 sign fixed). */
+    /* The explicit rows of model.md §1 (eq. 3, with the paper's row 3 sign fixed). */
     {
         osa_real w_sq[4] = { OSA_R(1.0e5), OSA_R(2.0e5), OSA_R(3.0e5), OSA_R(4.0e5) }, U[4];
         osa_real a = v.thrust_factor, b = v.drag_factor;

@@ -1,5 +1,5 @@
 /* The reference filter's discretisation against the continuous solution
- * (SPEC §2d): r'' = w^2 (u - r) - 2 zeta w r' with u held over the tick.
+ * (model.md §2d): r'' = w^2 (u - r) - 2 zeta w r' with u held over the tick.
  * The reference solution is computed here independently, by the eigen
  * decomposition in long double complex arithmetic (distinct roots) or the
  * repeated-root formula (zeta = 1), so it shares no code with the filter. */

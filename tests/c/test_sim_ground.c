@@ -1,4 +1,4 @@
-/* Ground plane (SPEC §1a, §1b), both plants: resting with zero thrust or
+/* Ground plane (model.md §1a, §1b), both plants: resting with zero thrust or
  * thrust below the weight, the vehicle neither sinks (z stays exactly 0)
  * nor moves nor rotates; above the weight it lifts off; a landing is
  * inelastic; a payload weight keeps it down until it is released. */

@@ -1,5 +1,5 @@
 /* Hover with exactly M g of thrust and no torque stays put in both plants
- * (SPEC §1a, §1b): position drift < 1e-9 m over 10 s. */
+ * (model.md §1a, §1b): position drift < 1e-9 m over 10 s. */
 #include <string.h>
 #include "check.h"
 #include "sim_vehicle.h"

@@ -1,4 +1,4 @@
-/* Closed loop through osa_sim_run with the real controller (SPEC §1, §3):
+/* Closed loop through osa_sim_run with the real controller (model.md §1, §3):
  * a take-off from the ground to 1 m settles in both plants; with the fig6
  * payload (8 N, weight 14.38 N > U1_max 11.8 N) the vehicle stays exactly on
  * the ground (z == 0, never below) until the drop, then climbs; the log's

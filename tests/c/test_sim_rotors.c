@@ -1,8 +1,8 @@
-/* Rotor signs at plant level (SPEC §1 table): from hover, speeding up one
+/* Rotor signs at plant level (model.md §1 table): from hover, speeding up one
  * rotor gives a body angular acceleration J^-1 (r_i x F_i + yaw reaction),
  * with the reaction -beta w^2 for CCW rotors (1, 3), +beta w^2 for CW (2, 4).
  * The paper plant, fed U from the mixer formulas, agrees; the gyroscopic
- * term has the sign of SPEC §1a; the inverse mixer inverts the forward one. */
+ * term has the sign of model.md §1a; the inverse mixer inverts the forward one. */
 #include <string.h>
 #include "check.h"
 #include "sim_vehicle.h"
@@ -12,7 +12,7 @@ static void os4(osa_sim_vehicle *v) {
     v->inertia[1] = 8.1e-3;
 }
 
-/* SPEC §1 mixer written out, U = A w. */
+/* model.md §1 mixer written out, U = A w. */
 static void forward(const osa_sim_vehicle *v, const double w[4], double U[4]) {
     double a = v->thrust_factor, b = v->drag_factor;
     U[0] = a * (w[0] + w[1] + w[2] + w[3]);
@@ -98,7 +98,7 @@ static void gyroscopic_term(void) {
     int j;
     os4(&v);
     /* Gyroscopic term: rolling at p with net rotor speed Omega_r gives
-     * q' = +J_r p Omega_r / Iy and, pitching at q, p' = -J_r q Omega_r / Ix (SPEC §1a). */
+     * q' = +J_r p Omega_r / Iy and, pitching at q, p' = -J_r q Omega_r / Ix (model.md §1a). */
     {
         double x[OSA_SIM_NSTATE] = { 0 }, dx[OSA_SIM_NSTATE], xp[OSA_SIM_NSTATE] = { 0 }, dxp[OSA_SIM_NSTATE];
         double om[4] = { 250.0, 200.0, 250.0, 200.0 }, w2[4], U[4], Omr = 100.0;

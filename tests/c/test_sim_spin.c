@@ -1,4 +1,4 @@
-/* Rigid plant, torque-free motion (SPEC §1b): rotors off, J_r = 0, no wind.
+/* Rigid plant, torque-free motion (model.md §1b): rotors off, J_r = 0, no wind.
  * An asymmetric body spinning about a non-principal axis must conserve its
  * world-frame angular momentum R J Omega and kinetic energy 1/2 Omega' J Omega;
  * in free fall z(t) = z0 - g t^2 / 2 (exact for RK4). dt_plant = 1e-4 s. */

@@ -1,4 +1,4 @@
-/* Translational dynamics (SPEC §1a) at a tilted attitude, with wind:
+/* Translational dynamics (model.md §1a) at a tilted attitude, with wind:
  * the paper plant matches the formulas written out here, and the rigid
  * plant (quaternion from R = Rz(psi) Ry(theta) Rx(phi)) agrees with it.
  * Also: Euler angles and rates of the rigid plant, the wind torque
@@ -58,7 +58,7 @@ static void rigid_tilted(const osa_sim_vehicle *v, double xr[OSA_SIM_NSTATE], do
     osa_plant_rigid_deriv(v, OSA_WIND_PAPER, t, U, xr, dxr);
 }
 
-/* SPEC §1c at t = 1.3 */
+/* model.md §1c at t = 1.3 */
 static void paper_wind_forces(void) {
     double F[3];
     osa_sim_wind(OSA_WIND_PAPER, t, F);

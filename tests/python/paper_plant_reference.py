@@ -1,7 +1,7 @@
-"""A closed loop in Python, test code: the plant "paper" of SPEC §1a, stepped
+"""A closed loop in Python, test code: the plant "paper" of model.md §1a, stepped
 exactly as sim/src/sim.c and sim/src/plant_paper.c do (fixed-step RK4 at
 dt_plant, zero-order hold of U over plant_steps_per_tick steps, the ground rule
-of plant_paper.c, wind SPEC §1c, payload L(t)), driven by a controller with the
+of plant_paper.c, wind model.md §1c, payload L(t)), driven by a controller with the
 Python-controller interface of osampc.controllers' docstring.
 
 Why it exists: an independent statement of the paper plant in Python, which
@@ -50,7 +50,7 @@ class OsaTick:
 
 
 def wind_paper(t: float) -> tuple[float, float, float]:
-    """SPEC §1c (same as sim/src/wind.c)."""
+    """model.md §1c (same as sim/src/wind.c)."""
     gust = 0.5 * ((1.0 if t >= 0.0 else 0.0) - (1.0 if t - 4.0 >= 0.0 else 0.0))
     s4 = 0.1 * math.sin(4.0 * math.pi * t)
     return (gust + 0.01 * math.sin(math.pi * t / 10.0), gust + s4,
@@ -70,7 +70,7 @@ def wind_function(sc: Scenario):
 
 
 class PaperPlant:
-    """SPEC §1a with the ground rule and payload of plant_paper.c; state layout of sim.h."""
+    """model.md §1a with the ground rule and payload of plant_paper.c; state layout of sim.h."""
 
     def __init__(self, sc: Scenario):
         if sc.simulation.plant != "paper":

@@ -5,7 +5,7 @@ shared library in a temporary directory, together with a small batch wrapper
 written here (the repo core has no batch entry point), once in double and once
 with -DOSA_SINGLE. 100,000 random feasible problems (general SPD n = 1..4,
 badly scaled and ill-conditioned ones, and rotor-mode problems in
-w = omega^2, SPEC §1/§2e) are checked by their KKT conditions; a subset is
+w = omega^2, model.md §1/§2e) are checked by their KKT conditions; a subset is
 compared with daqp and quadprog.
 
 References are given the problem in box-centred, range-scaled variables
@@ -147,7 +147,7 @@ MIXER = np.array([[ALPHA, ALPHA, ALPHA, ALPHA],
 
 def family_rotor(rng, K, wide):
     """H_w = A' H_U A, g_w = A' g_U, w in [wmin^2, wmax^2]; H_U from random OSA
-    weights (h, q, r per channel as in SPEC §2a, coupled in half the cases)."""
+    weights (h, q, r per channel as in model.md §2a, coupled in half the cases)."""
     M, l, Ix, Iz = 0.65, 0.23, 7.5e-3, 13.3e-3
     G = np.stack([np.cos(rng.uniform(-0.3, 0.3, K)) / M, np.full(K, l / Ix),
                   np.full(K, l / Ix), np.full(K, 1 / Iz)], axis=1)

@@ -1,4 +1,4 @@
-"""Stability certificate (SPEC §2f, osampc.certificate) against mathematics."""
+"""Stability certificate (model.md §2f, osampc.certificate) against mathematics."""
 
 import math
 from pathlib import Path
@@ -16,7 +16,7 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
 
 def _spec_order(h):
-    """Block-diagonal (per channel, (e, de)) -> SPEC's (e1; e2) ordering."""
+    """Block-diagonal (per channel, (e, de)) -> model.md's (e1; e2) ordering."""
     blocks = scipy.linalg.block_diag(*[channel_block(hi) for hi in h])
     P = np.zeros((8, 8))
     for c in range(4):
@@ -42,7 +42,7 @@ def test_blocks_hurwitz_and_lyapunov_residual(h, k):
 
 
 def test_integral_block_poles_match_spec():
-    # SPEC §2b: for h = 0.5 (r_z -> 0, k = 1) the poles are -3.19 and -1.40 +- 3.61j.
+    # model.md §2b: for h = 0.5 (r_z -> 0, k = 1) the poles are -3.19 and -1.40 +- 3.61j.
     ev = sorted(np.linalg.eigvals(channel_block(0.5, 1.0, True)), key=lambda z: z.imag)
     assert ev[1].real == pytest.approx(-3.19, abs=0.01) and abs(ev[1].imag) < 1e-9
     assert ev[0].real == pytest.approx(-1.40, abs=0.01)

@@ -1,5 +1,5 @@
 """The paper's scenarios end to end, checked against what the equations say
-(SPEC §2a/2b steady state, §3 scenarios, §4 infeasibility), not against our
+(model.md §2a/2b steady state, §3 scenarios, §4 infeasibility), not against our
 own earlier outputs."""
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def _at(result, column: str, t: float, vehicle: int = 0) -> float:
 
 def test_fig2_steady_state_error_before_the_drop_is_the_analytic_one():
     """Law 2a (eq. 8) at rest with payload L: e = -(h^2/(2k))((1 - k) g + L/M),
-    k = q b^2/(q b^2 + r), b = (h^2/2)/M (SPEC §2a with R > 0)."""
+    k = q b^2/(q b^2 + r), b = (h^2/2)/M (model.md §2a with R > 0)."""
     sc, r = _run("paper-fig2")
     h, q, rz = sc.controller.altitude.h, sc.controller.altitude.q, sc.controller.altitude.r
     payload = sc.payload.weight_N

@@ -1,6 +1,6 @@
 """Closed-loop poles of each OSA channel, found by linearising the simulated
 closed loop (plant "paper" + the C controller) about hover (osampc.linearise),
-against the poles the laws of SPEC §2a/§2b/§2c imply.
+against the poles the laws of model.md §2a/§2b/§2c imply.
 
 The controller runs at 1 kHz here: the laws are continuous-time, and a
 sampled loop's poles differ from them by O(|s| T) (5 % for the attitude at
@@ -70,7 +70,7 @@ def _match(simulated, expected, rel):
 
 
 def _k(h, gain, q=1e2, r=1e-2):
-    """R > 0 scales the R = 0 law by k = q b^2 / (q b^2 + r), b = (h^2/2) G (SPEC §2a)."""
+    """R > 0 scales the R = 0 law by k = q b^2 / (q b^2 + r), b = (h^2/2) G (model.md §2a)."""
     b = h**2 / 2 * gain
     return q * b**2 / (q * b**2 + r)
 
@@ -100,7 +100,7 @@ def test_altitude_with_integral_action(lin_integral):
 
 
 def test_altitude_integral_poles_of_the_spec_as_r_goes_to_zero(tmp_path):
-    """SPEC §2b: for h = 0.5 and r_z -> 0 the poles are -3.19 and -1.40 +- 3.61j."""
+    """model.md §2b: for h = 0.5 and r_z -> 0 the poles are -3.19 and -1.40 +- 3.61j."""
     lin = _linearise(tmp_path, integral=True, r_z=1e-9)
     _match(lin.poles([Z, VZ, EZ0]), [-3.19, -1.40 + 3.61j, -1.40 - 3.61j], 0.02)
 
@@ -112,7 +112,7 @@ def test_altitude_without_integral(tmp_path):
 
 
 def test_position_cascade(lin_integral):
-    """Position law (SPEC §2c) closed around the attitude loop: with
+    """Position law (model.md §2c) closed around the attitude loop: with
     x'' = g theta, theta'' = -a (theta - theta_ref) - b theta',
     theta_ref = -kappa (e_x + h_p e_x'), the characteristic polynomial is
     s^4 + b s^3 + a s^2 + g a kappa h_p s + g a kappa. Its slow pair is not

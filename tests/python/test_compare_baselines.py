@@ -6,7 +6,7 @@ Thresholds:
   |position error| < 5 cm throughout (OSA's law 2b with r_z = 1e-2 starts with 91 % of the
   hover thrust until its integral builds up: a 3.4 cm dip), < 1 mm over the last 5 s (but
   for law 2a, whose steady error with r_z = 1e-2 is 3 mm).
-- feasible mission (scenarios/bench/mission-feasible.toml: wind and noise of SPEC §1c, 6 N
+- feasible mission (scenarios/bench/mission-feasible.toml: wind and noise of model.md §1c, 6 N
   payload dropped at 20 s, U1 <= 15 N), 40 s: finite; position error (to the filtered
   reference) below 2 m throughout (the reference leaves while the loaded vehicle is still
   on the ground; law 2a and the published SE(3) law, which have no integral, sag about 1.5 m

@@ -1,4 +1,4 @@
-"""The constrained OSA step (SPEC §2e, issue 4): box clipping against the
+"""The constrained OSA step (model.md §2e, issue 4): box clipping against the
 rotor-space QP, and anti-windup under saturated thrust."""
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ def _with_constraints(sc, mode: str):
 
 
 def _commanded_rotor_speed_squares(result) -> np.ndarray:
-    """w = A^-1 U of every logged command, from the rotor table of SPEC §1."""
+    """w = A^-1 U of every logged command, from the rotor table of model.md §1."""
     U = np.stack([result.column(f"U{i}") for i in range(1, 5)])
     A = np.array([[ALPHA] * 4,
                   [0, -ALPHA, 0, ALPHA],

@@ -1,6 +1,6 @@
 """The C core against an independent numpy statement of the law, on shared
 vectors, and its guarantee under hypothesis: finite U inside the bounds
-whatever it is fed (SPEC §2, issue 2)."""
+whatever it is fed (model.md §2, issue 2)."""
 
 from __future__ import annotations
 

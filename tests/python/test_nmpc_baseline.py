@@ -2,7 +2,7 @@
 
 - nominal hover, 2 s: |position error| < 5 mm;
 - feasible paper mission, first 4 s (take-off towards (-1, -1, 4) in the wind gust of
-  SPEC §1c with the 6 N payload and the paper's noise): position error below 2 m (the
+  model.md §1c with the 6 N payload and the paper's noise): position error below 2 m (the
   reference leaves while the loaded vehicle is still on the ground; about 1.6 m at 2 s), and
   back below 0.6 m by 4 s;
 - the whole feasible mission (40 s of flight, 30 to 90 s of wall time), thresholds as

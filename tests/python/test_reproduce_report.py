@@ -98,7 +98,7 @@ def test_poles_of_the_simulated_loop_against_the_design(out):
     by_rate = P["summary"]["attitude_rel_diff_by_rate"]
     assert 0.02 < by_rate[0]["max_rel_diff_to_law"] < 0.1
     assert by_rate[1]["max_rel_diff_to_law"] < 0.01
-    spec_2b = [complex(*z) for z in ch["altitude_2b"]["spec_R0"]]  # SPEC §2b: h = 0.5, r_z -> 0
+    spec_2b = [complex(*z) for z in ch["altitude_2b"]["spec_R0"]]  # model.md §2b: h = 0.5, r_z -> 0
     assert spec_2b == pytest.approx([-3.19, -1.40 - 3.61j, -1.40 + 3.61j], abs=0.01)
     assert 0.1 < P["summary"]["position_pair_offset_to_spec_R0"] < 0.2
     assert P["summary"]["time_scale_ratio"] == pytest.approx(10.0)

@@ -1,4 +1,4 @@
-"""The rigid plant (SPEC §1b) through the whole loop: an attached payload mass
+"""The rigid plant (model.md §1b) through the whole loop: an attached payload mass
 is carried and released, and the thrust the integral finds is the weight the
 plant really has, before and after the release."""
 

@@ -1,7 +1,7 @@
 /* Linear state feedback about hover (the LQR baseline of issue 5), the law of
  * src/osampc/baselines/lqr.py in the C loop:
  *
- *   references: the filters of SPEC §2d (as OSA): r, r', r'' of x, y, z, psi;
+ *   references: the filters of model.md §2d (as OSA): r, r', r'' of x, y, z, psi;
  *   attitude feed-forward from the reference acceleration rotated into the
  *   measured yaw frame (x'' = g theta, y'' = -g phi about hover):
  *     ax_b =  cos(psi) x''_r + sin(psi) y''_r,  ay_b = -sin(psi) x''_r + cos(psi) y''_r

@@ -1,7 +1,7 @@
 /* Cascaded PID with anti-windup, the classic Bouabdallah structure (issue 5):
  *
  *   position PD(+I) -> acceleration demand a_xy -> attitude references
- *   (phi_ref, theta_ref) through the exact inversion of SPEC §1a's
+ *   (phi_ref, theta_ref) through the exact inversion of model.md §1a's
  *   translational equations with the applied thrust, tilt-limited;
  *   altitude PID -> U1 = M (g + a_z) / (cos phi cos theta);
  *   attitude PID per axis -> U2 = Ix a_phi / l, U3 = Iy a_theta / l, U4 = Iz a_psi.

@@ -1,5 +1,5 @@
 /* Exact solver for the small dense box-constrained QP of the constrained
- * OSA step (SPEC §2e):
+ * OSA step (model.md §2e):
  *
  *     minimise  1/2 x' H x + g' x    subject to  lo <= x <= hi,   x in R^n, n <= 4
  *

@@ -1,4 +1,4 @@
-/* Rotor mixer: U = A w with w = (w1^2, ..., w4^2), SPEC §1, derived from the
+/* Rotor mixer: U = A w with w = (w1^2, ..., w4^2), model.md §1, derived from the
  * vehicle's rotor table (vehicle.h) for any planar layout.
  *
  * A rotor at r_i = (x_i, y_i, 0) with thrust f_i = alpha w_i along body +z

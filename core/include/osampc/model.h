@@ -1,4 +1,4 @@
-/* The controller's prediction model, SPEC §1a without payload and wind:
+/* The controller's prediction model, model.md §1a without payload and wind:
  * the acceleration of every channel from the command U, the attitude and its
  * rates. Written once here for the estimator (and for osa.c's f and G). */
 #ifndef OSAMPC_MODEL_H
@@ -11,7 +11,7 @@
 /* Channels of the model, in this order everywhere in the estimator. */
 enum { OSA_CH_X = 0, OSA_CH_Y, OSA_CH_Z, OSA_CH_PHI, OSA_CH_THETA, OSA_CH_PSI, OSA_N_CHANNELS };
 
-/* SPEC §2a: Z1'' = f + G U for Z1 = (z, phi, theta, psi):
+/* model.md §2a: Z1'' = f + G U for Z1 = (z, phi, theta, psi):
  *   f = (-g, th' ps' a1 - (Jr/Ix) th' Or, ph' ps' a2 + (Jr/Iy) ph' Or, ph' th' a3),
  *   G = (cos(phi) cos(theta) / M, l/Ix, l/Iy, 1/Iz),
  * a1 = (Iy - Iz)/Ix, a2 = (Iz - Ix)/Iy, a3 = (Ix - Iy)/Iz, Or = Omega_r. */

@@ -1,4 +1,4 @@
-/* The OSA cascade (SPEC §2): one-step-ahead predictive control of a
+/* The OSA cascade (model.md §2): one-step-ahead predictive control of a
  * quadrotor, altitude -> position -> attitude within one tick.
  *
  * Flight-controller module style: the caller owns every struct;
@@ -19,7 +19,7 @@
 
 /* Index of the channels of sub-system Pi1 (Z1 = (z, phi, theta, psi)). */
 enum { OSA_Z = 0, OSA_PHI = 1, OSA_THETA = 2, OSA_PSI = 3 };
-/* Index of the extended error e_bar = (e_z0, e_z, e_phi, e_theta, e_psi), SPEC §2e. */
+/* Index of the extended error e_bar = (e_z0, e_z, e_phi, e_theta, e_psi), model.md §2e. */
 enum { OSA_EBAR_ZI = 0, OSA_EBAR_Z = 1, OSA_EBAR_PHI = 2, OSA_EBAR_THETA = 3, OSA_EBAR_PSI = 4 };
 
 typedef enum {
@@ -30,7 +30,7 @@ typedef enum {
 typedef struct {
     osa_vehicle model;        /* the nominal model the controller believes in */
 
-    /* Sub-system Pi1, SPEC §2a/2b/2e. One prediction horizon per channel
+    /* Sub-system Pi1, model.md §2a/2b/2e. One prediction horizon per channel
      * (z, phi, theta, psi); the integral state e_z0 uses h[OSA_Z]. */
     osa_real h[4];            /* [s] */
     osa_real Qbar[5][5];      /* weight on e_bar(t+h), symmetric >= 0. Law 2a: Qbar[1][1] = q_z;
@@ -40,17 +40,17 @@ typedef struct {
     int anti_windup;          /* 1: conditional integration while U1 is saturated */
     osa_real integral_limit;  /* |e_z0| <= integral_limit [m s] (a last-resort clamp) */
 
-    /* Sub-system Pi2, SPEC §2c. */
+    /* Sub-system Pi2, model.md §2c. */
     osa_real h_pos;           /* [s] */
     osa_real Q_pos[2][2];     /* symmetric >= 0 */
     osa_real R_pos[2][2];     /* symmetric > 0 */
     osa_real max_tilt;        /* |V_i| <= sin(max_tilt) [rad], 0 < max_tilt < pi/2 */
 
-    /* Reference filters, SPEC §2d, for x, y, z, psi. */
+    /* Reference filters, model.md §2d, for x, y, z, psi. */
     osa_real ref_zeta[4];
     osa_real ref_omega[4];    /* [rad/s]; <= 0 passes the setpoint through */
 
-    /* Constraints, SPEC §2e. */
+    /* Constraints, model.md §2e. */
     osa_constraint_mode constraints;
     osa_real U_min[4], U_max[4];  /* box mode: the bounds of U. Rotor mode: not used, the
                                      command is U = A w with every w_i in the rotor box */
@@ -104,7 +104,7 @@ typedef struct {
     unsigned params_bad;      /* nonzero: osa_params_check failed at init */
 } osa_controller;
 
-/* The paper's gains and bounds (SPEC §3), OS4 model, law 2b (integral on),
+/* The paper's gains and bounds (model.md §3), OS4 model, law 2b (integral on),
  * anti-windup on, box constraints at the paper's U_min/U_max. */
 void osa_params_default(osa_params *p);
 /* What osa_params_check found: OSA_PARAMS_OK, or the first field group that is

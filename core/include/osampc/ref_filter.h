@@ -1,4 +1,4 @@
-/* Second-order reference filter w^2 / (s^2 + 2 zeta w s + w^2), SPEC §2d.
+/* Second-order reference filter w^2 / (s^2 + 2 zeta w s + w^2), model.md §2d.
  * Turns a step (or a waypoint sequence) into a smooth reference with its
  * velocity and acceleration, which the OSA laws use as Z_ref, dZ_ref, ddZ_ref. */
 #ifndef OSAMPC_REF_FILTER_H

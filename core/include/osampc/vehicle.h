@@ -1,4 +1,4 @@
-/* Vehicle model parameters as the controller knows them (SPEC.md §1).
+/* Vehicle model parameters as the controller knows them (model.md §1).
  * All SI: kg, m, s, N, rad.
  *
  * The rotor table (rotor[]) is the one place where rotor positions and spin
@@ -38,7 +38,7 @@ typedef struct {
     osa_rotor rotor[OSA_N_ROTORS]; /* the rotor table, rotor order 1..4 (index 0..3) */
 } osa_vehicle;
 
-/* Bouabdallah's OS4, the paper's values (SPEC §1), plus layout. */
+/* Bouabdallah's OS4, the paper's values (model.md §1), plus layout. */
 void osa_vehicle_default(osa_vehicle *v);
 
 /* Rotor table of a layout with every hub at arm_length from the centre. */

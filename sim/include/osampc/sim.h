@@ -1,4 +1,4 @@
-/* Quadrotor-with-payload simulator (SPEC §1a-1c): N vehicles per call,
+/* Quadrotor-with-payload simulator (model.md §1a-1c): N vehicles per call,
  * each with its own controller (OSA by default, or any osa_sim_control_fn:
  * the C baselines, a Python callback), fixed-step RK4 with zero-order hold
  * of the command between controller ticks.
@@ -19,7 +19,7 @@ typedef enum { OSA_PLANT_PAPER = 0, OSA_PLANT_RIGID = 1 } osa_plant_kind;
 typedef enum { OSA_PAYLOAD_WEIGHT = 0, OSA_PAYLOAD_MASS = 1 } osa_payload_kind;
 typedef enum {
     OSA_WIND_NONE = 0,
-    OSA_WIND_PAPER = 1,      /* SPEC §1c */
+    OSA_WIND_PAPER = 1,      /* model.md §1c */
     OSA_WIND_GUST = 2,       /* 1 - cos gust, osa_sim_wind_params.gust_* */
     OSA_WIND_TURBULENCE = 3  /* white noise through a first-order filter, .turb_* */
 } osa_wind_kind;
@@ -238,7 +238,7 @@ int osa_sim_run(osa_sim *s, long n_ticks, double *log);
  * around it), entry (k * n + i). The log is the same as osa_sim_run's. */
 int osa_sim_run_timed(osa_sim *s, long n_ticks, double *log, double *control_ns);
 
-/* The wind force of SPEC §1c at time t, world frame [N] (F = 0 for OSA_WIND_NONE
+/* The wind force of model.md §1c at time t, world frame [N] (F = 0 for OSA_WIND_NONE
  * and for the kinds that need parameters or state: GUST, TURBULENCE). */
 void osa_sim_wind(osa_wind_kind kind, double t, double F[3]);
 /* The 1 - cos gust of p at time t, world frame [N]. */

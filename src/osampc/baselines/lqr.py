@@ -1,6 +1,6 @@
 """LQR baseline with integral action on altitude (issue 5).
 
-Model: the hover linearisation of plant "paper" (SPEC §1a) at x = y = 0,
+Model: the hover linearisation of plant "paper" (model.md §1a) at x = y = 0,
 z = z0, level, psi = 0, U = U_h = (M g, 0, 0, 0), with the controller's
 nominal model (no payload, no wind):
 
@@ -15,13 +15,13 @@ Design procedure (the one `python -m osampc.baselines.lqr --write` runs):
 1. Bryson's rule for the starting weights: Q_ii = 1 / s_i^2 with the largest
    acceptable deviations s = 0.1 m (x, y, z), 0.1 rad (angles), 0.5 m/s or
    rad/s (rates), 0.1 m s (e_zi); R_jj = 1 / u_j^2 with u = (M g, 3, 3, 0.15)
-   (the hover thrust and the half-widths of the paper's U box, SPEC §2e).
+   (the hover thrust and the half-widths of the paper's U box, model.md §2e).
 2. The linear model is block-decoupled: (x, theta, x', theta') with dU3,
    (y, phi, y', phi') with dU2, (z, z', e_zi) with dU1, (psi, psi') with dU4.
    Each block's state weights are multiplied by factors c_k = p_k^2 (p_k free,
    so a weight can go to 0) found by least squares (scipy least_squares) so
    that the block's closed-loop characteristic polynomial equals the one of
-   OSA's poles (SPEC §2a-2c, R -> 0):
+   OSA's poles (model.md §2a-2c, R -> 0):
      attitude h = 0.1: -(1 +- j)/0.1 = -10 +- 10j   (phi, theta, psi)
      position h = 1:   -(1 +- j)/1   = -1 +- 1j     (x, y: the slow pair of the
                        x-theta chain; its fast pair is the attitude pair)
@@ -31,7 +31,7 @@ Design procedure (the one `python -m osampc.baselines.lqr --write` runs):
 3. control.lqr(A, B, Q, R) on the full 13-state model gives K; the test checks
    that eig(A - B K) equals the target poles.
 
-Control law (each tick, with the scenario's reference filters of SPEC §2d, as
+Control law (each tick, with the scenario's reference filters of model.md §2d, as
 OSA has): e = s - s_ref with s_ref = filtered position, its rate, yaw
 reference, and attitude feed-forward phi_ff, theta_ff from the reference
 acceleration (x''_ref = g theta_ff, y''_ref = -g phi_ff, rotated by psi);
@@ -78,7 +78,7 @@ INPUTS = ("dU1", "dU2", "dU3", "dU4")
 # Bryson's rule (step 1): largest acceptable deviations.
 BRYSON_STATE = (0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.1)
 _OSA = nat.params_default()   # the OS4 model, the paper's U box and OSA's horizons (C core)
-# OSA's horizons (SPEC §3 gains).
+# OSA's horizons (model.md §3 gains).
 H_ATT, H_ALT, H_POS = _OSA.h[nat.lib.OSA_PHI], _OSA.h[nat.lib.OSA_Z], _OSA.h_pos
 
 # OSA_STATUS_* bits of core/include/osampc/osa.h that the law reports (SAT_U1..U4 consecutive).
@@ -99,7 +99,7 @@ BLOCKS = {
 
 @dataclass(frozen=True)
 class Nominal:
-    """The controller's nominal model (SPEC §1 table; osa_vehicle_default)."""
+    """The controller's nominal model (model.md §1 table; osa_vehicle_default)."""
     mass: float = _OSA.model.mass
     inertia: tuple[float, float, float] = tuple(_OSA.model.inertia)
     arm_length: float = _OSA.model.arm_length
@@ -128,7 +128,7 @@ def osa_pair(h: float) -> np.ndarray:
 
 
 def osa_integral_poles(h: float) -> np.ndarray:
-    """Poles of law 2b with r_z -> 0 (SPEC §2b)."""
+    """Poles of law 2b with r_z -> 0 (model.md §2b)."""
     return np.roots([h ** 3 / 6, h ** 2 / 2, h, 1.0])
 
 

@@ -5,10 +5,10 @@ Problem (solved every controller tick, Python controller callback):
     min   sum_{k=0}^{N-1} |X_k - Xref_k|_Q^2 + |w_k - w_h|_Rw^2  +  |X_N - Xref_N|_P^2
     s.t.  X_0 = measured state
           X_{k+1} = RK4(f, X_k, w_k, dt_k)          multiple shooting, one RK4 step per interval
-          0 <= w_k <= omega_max^2                   rotor limits on w = omega^2 (SPEC §2e)
-          U_min <= A w_k <= U_max                   the scenario's U box, U = A w (SPEC §1 mixer)
+          0 <= w_k <= omega_max^2                   rotor limits on w = omega^2 (model.md §2e)
+          U_min <= A w_k <= U_max                   the scenario's U box, U = A w (model.md §1 mixer)
 
-- Model f: plant "paper" (SPEC §1a) with the controller's nominal parameters, the
+- Model f: plant "paper" (model.md §1a) with the controller's nominal parameters, the
   payload and wind unknown, plus an estimated vertical disturbance acceleration
   d_z (below) held over the horizon: z'' = c(phi)c(theta) U1/M - g + d_z. The
   gyroscopic term J_r Omega_r is left out (Omega_r needs sqrt(w), not smooth at
@@ -39,7 +39,7 @@ Problem (solved every controller tick, Python controller callback):
   the ground and the vehicle never takes off again).
 - The input cost is on w - w_ss, w_ss the hover rotor speeds with the estimated
   disturbance (U1 = M (g - d_z)): offset-free tracking of z.
-- References: the scenario's second-order filters (SPEC §2d), as OSA; over the
+- References: the scenario's second-order filters (model.md §2d), as OSA; over the
   horizon the filter is propagated with the current setpoint held.
 
 solve_times (seconds, one per tick) are recorded by the controller itself;

@@ -8,8 +8,8 @@ read; tests/python/test_baselines_tuning.py checks that all three equal what thi
 module computes (so the C defaults are these numbers bit for bit):
 
 1. OSA's closed loop per channel, with R = 0, is e'' = -(2/h^2) e - (2/h) e'
-   (SPEC §2a): poles -(1 +- j)/h, i.e. omega_n = sqrt(2)/h, zeta = 1/sqrt(2).
-   OSA's horizons (SPEC §3): attitude h = 0.1 s (omega_n = 14.1 rad/s),
+   (model.md §2a): poles -(1 +- j)/h, i.e. omega_n = sqrt(2)/h, zeta = 1/sqrt(2).
+   OSA's horizons (model.md §3): attitude h = 0.1 s (omega_n = 14.1 rad/s),
    altitude h = 0.5 s (2.83 rad/s), position h = 1 s (1.41 rad/s).
 2. Every baseline loop is written in the acceleration domain about hover
    (the vehicle's M, I, l enter only in the law, U2 = Ix a_phi / l, ...), so
@@ -51,7 +51,7 @@ from pathlib import Path
 
 from .. import _native as nat
 
-# OSA's horizons (SPEC §3), the vehicle (SPEC §1 table, OS4) and the paper's U box:
+# OSA's horizons (model.md §3), the vehicle (model.md §1 table, OS4) and the paper's U box:
 # the C core's defaults.
 _OSA = nat.params_default()
 H_ATTITUDE = _OSA.h[nat.lib.OSA_PHI]

@@ -77,7 +77,7 @@ def add_commands(subparsers) -> None:
                    help="also write the report's narrative to FILE (e.g. docs/reproduction.md)")
     p.add_argument("--no-figures", action="store_true", help="runs and report only")
     p.set_defaults(func=cmd_reproduce)
-    b = subparsers.add_parser("bound", help="stability certificate (SPEC §2f) of a scenario")
+    b = subparsers.add_parser("bound", help="stability certificate (model.md §2f) of a scenario")
     b.add_argument("scenario", help="scenario TOML file")
     b.add_argument("--theta", type=float, default=0.5,
                    help="theta in (0, 1) of the bound (default 1/2, the minimiser)")

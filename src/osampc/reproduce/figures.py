@@ -327,7 +327,7 @@ def fig_certificate(runs, out: Path, certs: dict) -> Path:
         t = run.cols["t"]
         ax.semilogy(t, np.maximum(nE, 1e-6), color=C_MAIN, lw=0.7, label=f"‖E(t)‖ simulated, {name}")
         ax.axhline(cert["ultimate_bound"], color="#b2182b", lw=1.3,
-                   label=f"SPEC §2f bound, T = I ({cert['ultimate_bound']:.3g})")
+                   label=f"ultimate bound (docs/model.md §2f), T = I ({cert['ultimate_bound']:.3g})")
         ax.axhline(cert["per_channel_bound_rss"], color="#b2182b", ls="--", lw=1.0,
                    label=f"same, per channel, RSS ({cert['per_channel_bound_rss']:.3g})")
         ax.axhline(cert["l1_peak_bound_norm"], color="#2b8c3e", ls="-.", lw=1.1,

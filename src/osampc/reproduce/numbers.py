@@ -103,7 +103,7 @@ def loaded_hover(t: np.ndarray, z: np.ndarray, z_ref: np.ndarray, z_target: floa
 
 
 def hover_thrust(sc: Scenario) -> dict:
-    """The vertical force balance of the scenario (SPEC §4), numbers only."""
+    """The vertical force balance of the scenario (model.md §4), numbers only."""
     v = sc.vehicle
     Mg = v.mass * v.gravity
     L = sc.payload_weight

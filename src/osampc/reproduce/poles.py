@@ -1,7 +1,7 @@
-"""Closed-loop poles of the reproduction: the design of SPEC §2a–2c against the simulated loop.
+"""Closed-loop poles of the reproduction: the design of model.md §2a–2c against the simulated loop.
 
-For the paper's controller (the [controller] of a paper scenario, SPEC §3) and each channel:
-  - the SPEC's R = 0 poles: -(1 ± j)/h (law 2a), the roots of
+For the paper's controller (the [controller] of a paper scenario, model.md §3) and each channel:
+  - model.md's R = 0 poles: -(1 ± j)/h (law 2a), the roots of
     (h³/6)s³ + (h²/2)s² + h s + 1 (law 2b, r_z -> 0), -(1 ± j)/h_p (position);
   - the poles the law implies with the paper's R: each law is the R = 0 law scaled by
     k = q b²/(q b² + r), b = (h²/2) G (2a), b = h³/(6 M) (2b); the position law closed around
@@ -27,7 +27,7 @@ EPS = 1e-6                   # central-difference step
 
 
 def second_order(h: float, k: float = 1.0) -> np.ndarray:
-    """e'' = -k (2/h²) e - k (2/h) e': -(1 ± j)/h for k = 1 (SPEC §2a)."""
+    """e'' = -k (2/h²) e - k (2/h) e': -(1 ± j)/h for k = 1 (model.md §2a)."""
     return np.roots([1.0, 2.0 * k / h, 2.0 * k / h**2])
 
 

@@ -185,7 +185,7 @@ def tables(S: dict, C: dict, P: dict) -> dict[str, str]:
             ["bound / max ‖E‖", f(ck["ratio_bound_over_max"], ".4g")],
         ])
         T["certificate"][name] = channels + "\n\n" + whole
-    hdr = ["channel", "states", "SPEC, R = 0", "law with the paper's R", "k"]
+    hdr = ["channel", "states", "model.md, R = 0", "law with the paper's R", "k"]
     for hz in P["rates_hz"]:
         hdr += [f"simulated, {f(hz, 'g')} Hz", f"Δ at {f(hz, 'g')} Hz"]
     rows = []

@@ -1,4 +1,4 @@
-"""`osampc reproduce`: run every paper scenario (SPEC §3), the windup pair and the
+"""`osampc reproduce`: run every paper scenario (model.md §3), the windup pair and the
 certificate, write OUT/runs/NAME/{timeseries.csv, summary.json}, OUT/certificate/NAME.json,
 the closed-loop poles of the paper's controller (poles.py) to OUT/poles.json, then the figures
 (figures.py) and the report (report.py).
@@ -40,7 +40,7 @@ SCENARIO_FILES = (
     ("windup-aw-on", "windup-aw-on.toml"),
 )
 
-# Feasible variant of Fig. 6 (SPEC §4 asks for one beside each infeasible run): the 8 N payload
+# Feasible variant of Fig. 6 (model.md §4 asks for one beside each infeasible run): the 8 N payload
 # needs M g + L = 14.38 N, 16.48 N in the wind's worst case (F_z down to -2.1 N); U1_max = 17 N
 # is the next round number above, omega_max = sqrt(17 / 4 / 3.13e-5) = 368.5 rad/s goes with it.
 FIG6_FEASIBLE_U1_MAX = 17.0
