@@ -38,6 +38,7 @@ test: test-qemu
 test: test-install
 test: test-c-sanitize
 test: test-crazyflie
+test: format-check
 
 venv: $(STAMP)
 
@@ -125,3 +126,13 @@ bench-table: $(STAMP)
 
 clean:
 	rm -rf build build-float build-asan build-fuzz build-py results
+
+# C formatting (.clang-format; clang-format pinned in the test extra). format-check is
+# part of make test; `make format` rewrites the sources.
+C_SOURCES = $(shell git ls-files '*.c' '*.h' 2>/dev/null)
+.PHONY: format format-check
+format: $(STAMP)
+	$(VENV)/bin/clang-format -i $(C_SOURCES)
+format-check: $(STAMP)
+	$(VENV)/bin/clang-format --dry-run --Werror $(C_SOURCES)
+	@echo "format-check: $(words $(C_SOURCES)) C files as .clang-format has them"

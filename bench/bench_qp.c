@@ -26,9 +26,9 @@
 #include "osampc/box_qp4.h"
 #include "osampc/osa.h"
 
-#define P 4000
+#define P    4000
 #define REPS 200
-#define NQ OSA_QP_MAX_N
+#define NQ   OSA_QP_MAX_N
 
 typedef struct {
     osa_real H[NQ][NQ], g[NQ], lo[NQ], hi[NQ];
@@ -41,24 +41,27 @@ static osa_params defaults; /* osa_params_default, set in main */
 static osa_mixer mixer;     /* osa_mixer_init of the default vehicle */
 
 static uint64_t lcg = 2024u;
-static double urand(void) {
+static double urand(void)
+{
     lcg = lcg * 6364136223846793005ULL + 1442695040888963407ULL;
     return (double)(lcg >> 11) * (1.0 / 9007199254740992.0);
 }
 static double uni(double a, double b) { return a + (b - a) * urand(); }
 static double logu(double a, double b) { return exp(uni(log(a), log(b))); }
 
-static double now_ns(void) {
+static double now_ns(void)
+{
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
 }
 
 /* U-space H_U from OSA weights (model.md §2a/2e); coupled = dense weights. */
-static void weights(double HU[4][4], int coupled) {
+static void weights(double HU[4][4], int coupled)
+{
     const osa_vehicle *v = &defaults.model;
     const double M = v->mass, l = v->arm_length, Ix = v->inertia[0], Iz = v->inertia[2];
-    double G[4] = {1.0 / M, l / Ix, l / Ix, 1.0 / Iz}, D[4], C[4][4], Mx[4][4];
+    double G[4] = { 1.0 / M, l / Ix, l / Ix, 1.0 / Iz }, D[4], C[4][4], Mx[4][4];
     int i, j, k;
     for (i = 0; i < 4; i++) {
         double h = i == 0 ? uni(0.2, 1.0) : uni(0.05, 0.2);
@@ -74,9 +77,10 @@ static void weights(double HU[4][4], int coupled) {
         }
 }
 
-static void make_box(prob *p, int coupled) {
+static void make_box(prob *p, int coupled)
+{
     const osa_real *Umin = defaults.U_min, *Umax = defaults.U_max;
-    double HU[4][4], Ud[4] = {uni(0, 20), uni(-5, 5), uni(-5, 5), uni(-0.3, 0.3)};
+    double HU[4][4], Ud[4] = { uni(0, 20), uni(-5, 5), uni(-5, 5), uni(-0.3, 0.3) };
     int i, j;
     weights(HU, coupled);
     for (i = 0; i < 4; i++) {
@@ -91,9 +95,10 @@ static void make_box(prob *p, int coupled) {
     }
 }
 
-static void make_rotor(prob *p) {
-    const osa_real (*A)[4] = mixer.A;
-    double HU[4][4], Ud[4] = {uni(0, 20), uni(-4, 4), uni(-4, 4), uni(-0.3, 0.3)}, gU[4];
+static void make_rotor(prob *p)
+{
+    const osa_real(*A)[4] = mixer.A;
+    double HU[4][4], Ud[4] = { uni(0, 20), uni(-4, 4), uni(-4, 4), uni(-0.3, 0.3) }, gU[4];
     double wmin = uni(0, 100), wmax = uni(300, 400);
     int i, j, k, m;
     weights(HU, urand() < 0.5);
@@ -119,7 +124,8 @@ static void make_rotor(prob *p) {
 }
 
 /* Reference: unconstrained solve by a plain 4x4 Cholesky (no scaling, no checks). */
-static void chol_solve4(const osa_real H[NQ][NQ], const osa_real g[NQ], osa_real x[NQ]) {
+static void chol_solve4(const osa_real H[NQ][NQ], const osa_real g[NQ], osa_real x[NQ])
+{
     osa_real L[4][4], y[4];
     int i, j, k;
     for (j = 0; j < 4; j++) {
@@ -153,8 +159,9 @@ typedef struct {
 /* Per problem: BATCHES batches of REPS/BATCHES solves, the fastest batch
  * counts (filters timer interrupts out of the worst-problem figure). */
 #define BATCHES 5
-static result run(int reference) {
-    result r = {0, 0, 0, 0, 0};
+static result run(int reference)
+{
+    result r = { 0, 0, 0, 0, 0 };
     int p, k, b;
     for (p = 0; p < nprob; p++) {
         osa_real x[NQ];
@@ -164,9 +171,11 @@ static result run(int reference) {
         for (b = 0; b < BATCHES; b++) {
             double t0 = now_ns(), t;
             for (k = 0; k < REPS / BATCHES; k++) {
-                if (reference) chol_solve4((const osa_real(*)[NQ])probs[p].H, probs[p].g, x);
-                else osa_box_qp4_solve(4, (const osa_real(*)[NQ])probs[p].H, probs[p].g, probs[p].lo,
-                                       probs[p].hi, x, &info);
+                if (reference)
+                    chol_solve4((const osa_real(*)[NQ])probs[p].H, probs[p].g, x);
+                else
+                    osa_box_qp4_solve(4, (const osa_real(*)[NQ])probs[p].H, probs[p].g, probs[p].lo,
+                                      probs[p].hi, x, &info);
                 acc += (double)x[k & 3];
             }
             t = (now_ns() - t0) / (REPS / BATCHES);
@@ -182,15 +191,18 @@ static result run(int reference) {
     return r;
 }
 
-static void report(const char *name, result r, double ref) {
-    printf("%-26s %7.1f ns/solve (x%5.2f ref)  worst problem %7.1f ns (x%5.1f)  sets mean %.2f max %d,"
-           " enumerated %.1f%%\n",
-           name, r.mean_ns, r.mean_ns / ref, r.worst_ns, r.worst_ns / ref, r.mean_sets, r.worst_sets,
-           r.fallback);
+static void report(const char *name, result r, double ref)
+{
+    printf(
+        "%-26s %7.1f ns/solve (x%5.2f ref)  worst problem %7.1f ns (x%5.1f)  sets mean %.2f max %d,"
+        " enumerated %.1f%%\n",
+        name, r.mean_ns, r.mean_ns / ref, r.worst_ns, r.worst_ns / ref, r.mean_sets, r.worst_sets,
+        r.fallback);
 }
 
 /* Problems from a file of bench_qp.py; 0 on error. */
-static int load(const char *path) {
+static int load(const char *path)
+{
     FILE *f = fopen(path, "rb");
     int32_t count = 0;
     int p, i, j, ok = 1;
@@ -211,7 +223,8 @@ static int load(const char *path) {
     return ok;
 }
 
-int main(int argc, char **argv) {
+int main(int argc, char **argv)
+{
     result box_diag, box_dense, rotor, ref;
     int p, pass;
     osa_params_default(&defaults);
@@ -228,8 +241,8 @@ int main(int argc, char **argv) {
                 r = run(0);
                 rf = run(1);
             }
-            printf("%s %.2f %.2f %.3f %d %.3f %.2f %.2f\n", argv[a], r.mean_ns, r.worst_ns, r.mean_sets,
-                   r.worst_sets, r.fallback, rf.mean_ns, rf.worst_ns);
+            printf("%s %.2f %.2f %.3f %d %.3f %.2f %.2f\n", argv[a], r.mean_ns, r.worst_ns,
+                   r.mean_sets, r.worst_sets, r.fallback, rf.mean_ns, rf.worst_ns);
         }
         return 0;
     }
@@ -244,8 +257,8 @@ int main(int argc, char **argv) {
         rotor = run(0);
         ref = run(1);
     }
-    printf("%-26s %7.1f ns/solve             worst problem %7.1f ns\n", "reference 4x4 Cholesky", ref.mean_ns,
-           ref.worst_ns);
+    printf("%-26s %7.1f ns/solve             worst problem %7.1f ns\n", "reference 4x4 Cholesky",
+           ref.mean_ns, ref.worst_ns);
     report("box, diagonal H (U)", box_diag, ref.mean_ns);
     report("box, coupled weights (U)", box_dense, ref.mean_ns);
     report("rotor (w = omega^2)", rotor, ref.mean_ns);

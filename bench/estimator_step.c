@@ -110,7 +110,9 @@ int main(int argc, char **argv)
         for (k = 0; k < n; k++) {
             const osa_measurement *m = &meas[k & (N_INPUTS - 1)];
             osa_real f_m[3];
-            f_m[0] = m->euler[1]; f_m[1] = m->euler[0]; f_m[2] = OSA_R(9.81) + m->vel[2];
+            f_m[0] = m->euler[1];
+            f_m[1] = m->euler[0];
+            f_m[2] = OSA_R(9.81) + m->vel[2];
             osa_att_predict(&af, m->euler_rate, OSA_R(0.002));
             osa_att_correct_accel(&af, f_m, a_world);
             sink += af.q[1];

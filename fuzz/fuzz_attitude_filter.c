@@ -32,9 +32,13 @@ static void att_dump(void)
     int i, k;
     fprintf(stderr, "params: check %d =", osa_att_params_check(att_case));
     for (i = 0; i < 7; i++) fprintf(stderr, " %.17g", v[i]);
-    fprintf(stderr, "\nreset q0 = %.17g %.17g %.17g %.17g\n", att_q0[0], att_q0[1], att_q0[2], att_q0[3]);
+    fprintf(stderr, "\nreset q0 = %.17g %.17g %.17g %.17g\n", att_q0[0], att_q0[1], att_q0[2],
+            att_q0[3]);
     for (k = 0; k < att_nops; k++) {
-        fprintf(stderr, "op %d (%s):", k, att_ops[k].op == 0 ? "predict" : att_ops[k].op == 1 ? "accel" : "yaw");
+        fprintf(stderr, "op %d (%s):", k,
+                att_ops[k].op == 0   ? "predict"
+                : att_ops[k].op == 1 ? "accel"
+                                     : "yaw");
         for (i = 0; i < att_ops[k].n; i++) fprintf(stderr, " %.17g", att_ops[k].in[i]);
         fprintf(stderr, "\n");
     }
@@ -50,13 +54,16 @@ static void check_state(const osa_att_filter *f, const char *op, int step)
         n2 += f->q[i] * f->q[i];
     }
     FUZZ_ASSERT(fabs(sqrt(n2) - 1.0) <= 1e-9, "%s %d: |q| = %.17g", op, step, sqrt(n2));
-    for (i = 0; i < 3; i++) FUZZ_ASSERT(isfinite(f->bias[i]), "%s %d: bias[%d] = %g", op, step, i, f->bias[i]);
+    for (i = 0; i < 3; i++)
+        FUZZ_ASSERT(isfinite(f->bias[i]), "%s %d: bias[%d] = %g", op, step, i, f->bias[i]);
     for (i = 0; i < 6; i++)
-        for (j = 0; j < 6; j++) FUZZ_ASSERT(isfinite(f->P[i][j]), "%s %d: P[%d][%d] = %g", op, step, i, j, f->P[i][j]);
+        for (j = 0; j < 6; j++)
+            FUZZ_ASSERT(isfinite(f->P[i][j]), "%s %d: P[%d][%d] = %g", op, step, i, j, f->P[i][j]);
     osa_att_euler(f->q, f->omega, e, er);
     for (i = 0; i < 3; i++)
-        FUZZ_ASSERT(isfinite(e[i]) && isfinite(er[i]), "%s %d: euler[%d] = %g, rate %g (omega %g %g %g)", op, step,
-                    i, e[i], er[i], f->omega[0], f->omega[1], f->omega[2]);
+        FUZZ_ASSERT(isfinite(e[i]) && isfinite(er[i]),
+                    "%s %d: euler[%d] = %g, rate %g (omega %g %g %g)", op, step, i, e[i], er[i],
+                    f->omega[0], f->omega[1], f->omega[2]);
 }
 
 static int all_finite(const double *v, int n)
@@ -123,14 +130,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         memcpy(att_ops[step].in, inputs, sizeof inputs);
         att_nops = step + 1;
         if (bad) {
-            FUZZ_ASSERT(st & OSA_ATT_STATUS_BAD_PARAMS, "%s %d: params rejected, status 0x%x", name, step, st);
+            FUZZ_ASSERT(st & OSA_ATT_STATUS_BAD_PARAMS, "%s %d: params rejected, status 0x%x", name,
+                        step, st);
             continue;
         }
-        FUZZ_ASSERT(!(st & OSA_ATT_STATUS_BAD_PARAMS), "%s %d: params accepted, status 0x%x", name, step, st);
+        FUZZ_ASSERT(!(st & OSA_ATT_STATUS_BAD_PARAMS), "%s %d: params accepted, status 0x%x", name,
+                    step, st);
         if (!all_finite(inputs, n_inputs))
-            FUZZ_ASSERT(st & OSA_ATT_STATUS_BAD_INPUT, "%s %d: non-finite input, status 0x%x", name, step, st);
+            FUZZ_ASSERT(st & OSA_ATT_STATUS_BAD_INPUT, "%s %d: non-finite input, status 0x%x", name,
+                        step, st);
         if (st & OSA_ATT_STATUS_BAD_INPUT)
-            FUZZ_ASSERT(!memcmp(f.q, before.q, sizeof f.q) && !memcmp(f.bias, before.bias, sizeof f.bias) &&
+            FUZZ_ASSERT(!memcmp(f.q, before.q, sizeof f.q) &&
+                            !memcmp(f.bias, before.bias, sizeof f.bias) &&
                             !memcmp(f.P, before.P, sizeof f.P),
                         "%s %d: bad input, the estimate moved", name, step);
         check_state(&f, name, step);

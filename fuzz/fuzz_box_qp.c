@@ -19,45 +19,52 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fuzz_input in = { data, size, 0 };
     unsigned nb = fuzz_byte(&in), form = fuzz_byte(&in) % 4u;
     int n = 1 + (int)(nb % 4u), i, j, k;
-    double H[OSA_QP_MAX_N][OSA_QP_MAX_N], M[OSA_QP_MAX_N][OSA_QP_MAX_N], g[OSA_QP_MAX_N], lo[OSA_QP_MAX_N],
-        hi[OSA_QP_MAX_N], x[OSA_QP_MAX_N];
+    double H[OSA_QP_MAX_N][OSA_QP_MAX_N], M[OSA_QP_MAX_N][OSA_QP_MAX_N], g[OSA_QP_MAX_N],
+        lo[OSA_QP_MAX_N], hi[OSA_QP_MAX_N], x[OSA_QP_MAX_N];
     osa_qp_info info;
 
     if (nb % 32u == 31u) { /* invalid n: nothing may be read or written past x[3] */
         n = (nb & 32u) ? 5 : 0;
         memset(H, 0, sizeof H);
         memset(g, 0, sizeof g);
-        for (i = 0; i < OSA_QP_MAX_N; i++) { lo[i] = -1.0; hi[i] = 1.0; H[i][i] = 1.0; }
-        FUZZ_ASSERT(osa_box_qp4_solve(n, H, g, lo, hi, x, &info) == OSA_QP_BAD_BOUNDS, "n = %d accepted", n);
-        FUZZ_ASSERT(osa_box_qp4_solve_exhaustive(n, H, g, lo, hi, x, &info) == OSA_QP_BAD_BOUNDS, "n = %d accepted", n);
+        for (i = 0; i < OSA_QP_MAX_N; i++) {
+            lo[i] = -1.0;
+            hi[i] = 1.0;
+            H[i][i] = 1.0;
+        }
+        FUZZ_ASSERT(osa_box_qp4_solve(n, H, g, lo, hi, x, &info) == OSA_QP_BAD_BOUNDS,
+                    "n = %d accepted", n);
+        FUZZ_ASSERT(osa_box_qp4_solve_exhaustive(n, H, g, lo, hi, x, &info) == OSA_QP_BAD_BOUNDS,
+                    "n = %d accepted", n);
         return 0;
     }
     memset(H, 0, sizeof H);
     switch (form) {
-    case 0: {
-        double mu = fuzz_real(&in, 1e-3), d[OSA_QP_MAX_N];
-        for (i = 0; i < n; i++)
-            for (j = 0; j < n; j++) M[i][j] = fuzz_real(&in, i == j ? 1.0 : 0.5);
-        for (i = 0; i < n; i++) d[i] = ldexp(1.0, (int)((fuzz_byte(&in) + 32u) % 65u) - 32); /* byte 0: 1 */
-        for (i = 0; i < n; i++)
-            for (j = 0; j < n; j++) {
-                double s = i == j ? mu : 0.0;
-                for (k = 0; k < n; k++) s += M[i][k] * M[j][k];
-                H[i][j] = d[i] * s * d[j];
-            }
-        break;
-    }
-    case 1:
-        for (i = 0; i < n; i++)
-            for (j = i; j < n; j++) H[i][j] = H[j][i] = fuzz_real(&in, i == j ? 2.0 : 0.5);
-        break;
-    case 2:
-        for (i = 0; i < n; i++)
-            for (j = 0; j < n; j++) H[i][j] = fuzz_real(&in, i == j ? 2.0 : 0.5);
-        break;
-    default:
-        for (i = 0; i < n; i++) H[i][i] = fuzz_real(&in, 2.0);
-        break;
+        case 0: {
+            double mu = fuzz_real(&in, 1e-3), d[OSA_QP_MAX_N];
+            for (i = 0; i < n; i++)
+                for (j = 0; j < n; j++) M[i][j] = fuzz_real(&in, i == j ? 1.0 : 0.5);
+            for (i = 0; i < n; i++)
+                d[i] = ldexp(1.0, (int)((fuzz_byte(&in) + 32u) % 65u) - 32); /* byte 0: 1 */
+            for (i = 0; i < n; i++)
+                for (j = 0; j < n; j++) {
+                    double s = i == j ? mu : 0.0;
+                    for (k = 0; k < n; k++) s += M[i][k] * M[j][k];
+                    H[i][j] = d[i] * s * d[j];
+                }
+            break;
+        }
+        case 1:
+            for (i = 0; i < n; i++)
+                for (j = i; j < n; j++) H[i][j] = H[j][i] = fuzz_real(&in, i == j ? 2.0 : 0.5);
+            break;
+        case 2:
+            for (i = 0; i < n; i++)
+                for (j = 0; j < n; j++) H[i][j] = fuzz_real(&in, i == j ? 2.0 : 0.5);
+            break;
+        default:
+            for (i = 0; i < n; i++) H[i][i] = fuzz_real(&in, 2.0);
+            break;
     }
     for (i = 0; i < n; i++) g[i] = fuzz_real(&in, 1.0);
     for (i = 0; i < n; i++) {

@@ -97,7 +97,8 @@ static int measurement_usable(const osa_measurement *m)
 {
     int k, ok = 1;
     for (k = 0; k < 3; k++)
-        ok &= usable(m->pos[k]) && usable(m->vel[k]) && usable(m->euler[k]) && usable(m->euler_rate[k]);
+        ok &= usable(m->pos[k]) && usable(m->vel[k]) && usable(m->euler[k]) &&
+              usable(m->euler_rate[k]);
     return ok;
 }
 
@@ -121,8 +122,8 @@ static void check_estimate(const osa_estimate *e, const char *when, int tick)
     int k;
     flatten(e, v);
     for (k = 0; k < 18; k++)
-        FUZZ_ASSERT(isfinite(v[k]) && fabs(v[k]) <= OSA_EST_MAX_STATE, "%s %d: component %d = %.17g, status 0x%x",
-                    when, tick, k, v[k], e->status);
+        FUZZ_ASSERT(isfinite(v[k]) && fabs(v[k]) <= OSA_EST_MAX_STATE,
+                    "%s %d: component %d = %.17g, status 0x%x", when, tick, k, v[k], e->status);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -147,7 +148,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         read_measurement(&in, &m0);
         est_case.m0 = m0;
         st = osa_estimator_reset(&e, &m0);
-        FUZZ_ASSERT(!!(st & OSA_EST_STATUS_BAD_INPUT) == !measurement_usable(&m0), "reset: status 0x%x", st);
+        FUZZ_ASSERT(!!(st & OSA_EST_STATUS_BAD_INPUT) == !measurement_usable(&m0),
+                    "reset: status 0x%x", st);
     }
     osa_estimator_estimate(&e, &est);
     if (!params_bad) check_estimate(&est, "after reset", 0);
@@ -170,17 +172,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         memset(&est, 0xff, sizeof est);
         st = osa_estimator_update(&e, &m, U, dt, &est);
         FUZZ_ASSERT(st == est.status, "tick %d: returned 0x%x, out.status 0x%x", t, st, est.status);
-        FUZZ_ASSERT(!!(st & OSA_EST_STATUS_BAD_PARAMS) == params_bad, "tick %d: status 0x%x, params_check %d", t, st,
-                    params_bad);
+        FUZZ_ASSERT(!!(st & OSA_EST_STATUS_BAD_PARAMS) == params_bad,
+                    "tick %d: status 0x%x, params_check %d", t, st, params_bad);
         if (!params_bad)
-            FUZZ_ASSERT(!!(st & OSA_EST_STATUS_BAD_INPUT) == !inputs_ok, "tick %d: status 0x%x, inputs usable %d", t,
-                        st, inputs_ok);
-        if (params_bad) continue; /* frozen: whatever init made of the bad params, only finiteness is not promised */
+            FUZZ_ASSERT(!!(st & OSA_EST_STATUS_BAD_INPUT) == !inputs_ok,
+                        "tick %d: status 0x%x, inputs usable %d", t, st, inputs_ok);
+        if (params_bad)
+            continue; /* frozen: whatever init made of the bad params, only finiteness is not
+                         promised */
         check_estimate(&est, "tick", t);
         if (st & OSA_EST_STATUS_BAD_INPUT) {
             flatten(&est, after);
             for (k = 0; k < 18; k++)
-                FUZZ_ASSERT(after[k] == before[k], "tick %d: bad input, component %d moved %.17g -> %.17g", t, k,
+                FUZZ_ASSERT(after[k] == before[k],
+                            "tick %d: bad input, component %d moved %.17g -> %.17g", t, k,
                             before[k], after[k]);
         }
     }

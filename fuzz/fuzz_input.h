@@ -27,29 +27,32 @@ typedef struct {
     size_t size, pos;
 } fuzz_input;
 
-static unsigned fuzz_byte(fuzz_input *in)
-{
-    return in->pos < in->size ? in->data[in->pos++] : 0u;
-}
+static unsigned fuzz_byte(fuzz_input *in) { return in->pos < in->size ? in->data[in->pos++] : 0u; }
 
 static double fuzz_real(fuzz_input *in, double nominal)
 {
-    static const double special[8] = { 0.0, -0.0, NAN, INFINITY, -INFINITY, DBL_MAX, 4.9e-324, 1e-300 };
+    static const double special[8] = { 0.0,       -0.0,    NAN,      INFINITY,
+                                       -INFINITY, DBL_MAX, 4.9e-324, 1e-300 };
     unsigned op = fuzz_byte(in) % 8u, mag = fuzz_byte(in);
     switch (op) {
-    case 1: return nominal * exp2(((double)mag - 128.0) / 8.0);
-    case 2: return -nominal * exp2(((double)mag - 128.0) / 8.0);
-    case 3: return ((double)mag - 128.0) / 16.0;
-    case 4: {
-        uint8_t raw[8] = { (uint8_t)mag };
-        double v;
-        int k;
-        for (k = 1; k < 8; k++) raw[k] = (uint8_t)fuzz_byte(in);
-        memcpy(&v, raw, sizeof v);
-        return v;
-    }
-    case 5: return special[mag % 8u];
-    default: return nominal;
+        case 1:
+            return nominal * exp2(((double)mag - 128.0) / 8.0);
+        case 2:
+            return -nominal * exp2(((double)mag - 128.0) / 8.0);
+        case 3:
+            return ((double)mag - 128.0) / 16.0;
+        case 4: {
+            uint8_t raw[8] = { (uint8_t)mag };
+            double v;
+            int k;
+            for (k = 1; k < 8; k++) raw[k] = (uint8_t)fuzz_byte(in);
+            memcpy(&v, raw, sizeof v);
+            return v;
+        }
+        case 5:
+            return special[mag % 8u];
+        default:
+            return nominal;
     }
 }
 
@@ -59,14 +62,15 @@ static void (*fuzz_dump)(void);
 
 /* A violated contract: print what and where, then abort so that libFuzzer
  * reports the input as a crash and keeps it. */
-#define FUZZ_ASSERT(cond, ...) do { \
-    if (!(cond)) { \
-        fprintf(stderr, "%s:%d: contract violated: %s: ", __FILE__, __LINE__, #cond); \
-        fprintf(stderr, __VA_ARGS__); \
-        fprintf(stderr, "\n"); \
-        if (fuzz_dump) fuzz_dump(); \
-        abort(); \
-    } \
-} while (0)
+#define FUZZ_ASSERT(cond, ...)                                                                     \
+    do {                                                                                           \
+        if (!(cond)) {                                                                             \
+            fprintf(stderr, "%s:%d: contract violated: %s: ", __FILE__, __LINE__, #cond);          \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fprintf(stderr, "\n");                                                                 \
+            if (fuzz_dump) fuzz_dump();                                                            \
+            abort();                                                                               \
+        }                                                                                          \
+    } while (0)
 
 #endif

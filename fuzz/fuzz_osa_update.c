@@ -123,8 +123,8 @@ static void osa_dump(void)
     const osa_params *p = osa_case.p;
     const osa_controller *c = osa_case.c;
     int t, i;
-    fprintf(stderr, "params: check %d, constraints %d, integral %d, anti_windup %d\n", osa_params_check(p),
-            (int)p->constraints, p->integral, p->anti_windup);
+    fprintf(stderr, "params: check %d, constraints %d, integral %d, anti_windup %d\n",
+            osa_params_check(p), (int)p->constraints, p->integral, p->anti_windup);
     print_reals("model", &p->model.mass, 9);
     print_reals("h", p->h, 4);
     print_reals("Qbar", &p->Qbar[0][0], 25);
@@ -154,16 +154,18 @@ static void check_output(const osa_controller *c, int params_bad, const osa_outp
     int i;
     FUZZ_ASSERT(!!(out->status & OSA_STATUS_BAD_PARAMS) == params_bad,
                 "tick %d: status 0x%x, osa_params_check %d", tick, out->status, params_bad);
-    for (i = 0; i < 4; i++) FUZZ_ASSERT(isfinite(out->U[i]), "tick %d: U[%d] = %g", tick, i, out->U[i]);
+    for (i = 0; i < 4; i++)
+        FUZZ_ASSERT(isfinite(out->U[i]), "tick %d: U[%d] = %g", tick, i, out->U[i]);
     if (params_bad) {
-        for (i = 0; i < 4; i++) FUZZ_ASSERT(out->U[i] == 0.0, "tick %d: bad params, U[%d] = %g", tick, i, out->U[i]);
+        for (i = 0; i < 4; i++)
+            FUZZ_ASSERT(out->U[i] == 0.0, "tick %d: bad params, U[%d] = %g", tick, i, out->U[i]);
         return;
     }
     if (p->constraints == OSA_CONSTRAINTS_BOX) {
         for (i = 0; i < 4; i++)
             FUZZ_ASSERT(p->U_min[i] <= out->U[i] && out->U[i] <= p->U_max[i],
-                        "tick %d: box mode, U[%d] = %.17g outside [%.17g, %.17g], status 0x%x", tick, i,
-                        out->U[i], p->U_min[i], p->U_max[i], out->status);
+                        "tick %d: box mode, U[%d] = %.17g outside [%.17g, %.17g], status 0x%x",
+                        tick, i, out->U[i], p->U_min[i], p->U_max[i], out->status);
     } else {
         double w[4], wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
         double a = p->model.thrust_factor, b = p->model.drag_factor;
@@ -171,19 +173,23 @@ static void check_output(const osa_controller *c, int params_bad, const osa_outp
         double amax = 0.0, rel, tol;
         int j;
         for (i = 0; i < 4; i++)
-            for (j = 0; j < 4; j++) amax = fabs(c->mixer.A_inv[i][j]) > amax ? fabs(c->mixer.A_inv[i][j]) : amax;
+            for (j = 0; j < 4; j++)
+                amax = fabs(c->mixer.A_inv[i][j]) > amax ? fabs(c->mixer.A_inv[i][j]) : amax;
         rel = wh * ratio; /* NaN when wh underflows to 0 and the ratio overflows: then 0 */
-        tol = (rel > 0.0 ? ROTOR_TOL_EPS * DBL_EPSILON * rel : 0.0) + 16.0 * 4.9406564584124654e-324 * amax;
+        tol = (rel > 0.0 ? ROTOR_TOL_EPS * DBL_EPSILON * rel : 0.0) +
+              16.0 * 4.9406564584124654e-324 * amax;
         osa_mixer_inverse(&c->mixer, out->U, w);
         for (i = 0; i < 4; i++)
-            FUZZ_ASSERT(w[i] >= wl - tol && w[i] <= wh + tol,
-                        "tick %d: rotor mode, w[%d] = %.17g outside [%.17g, %.17g] (tol %.3g), status 0x%x",
-                        tick, i, w[i], wl, wh, tol, out->status);
+            FUZZ_ASSERT(
+                w[i] >= wl - tol && w[i] <= wh + tol,
+                "tick %d: rotor mode, w[%d] = %.17g outside [%.17g, %.17g] (tol %.3g), status 0x%x",
+                tick, i, w[i], wl, wh, tol, out->status);
     }
     for (i = 0; i < 4; i++)
-        FUZZ_ASSERT(isfinite(out->omega[i]) && out->omega[i] >= p->omega_min && out->omega[i] <= p->omega_max,
-                    "tick %d: omega[%d] = %.17g outside [%.17g, %.17g]", tick, i, out->omega[i], p->omega_min,
-                    p->omega_max);
+        FUZZ_ASSERT(isfinite(out->omega[i]) && out->omega[i] >= p->omega_min &&
+                        out->omega[i] <= p->omega_max,
+                    "tick %d: omega[%d] = %.17g outside [%.17g, %.17g]", tick, i, out->omega[i],
+                    p->omega_min, p->omega_max);
     if (!(out->status & (OSA_STATUS_NONFINITE_INPUT | OSA_STATUS_NUMERIC))) {
         for (i = 0; i < 4; i++)
             FUZZ_ASSERT(isfinite(out->U_free[i]), "tick %d: U_free[%d] = %g, status 0x%x", tick, i,
@@ -226,7 +232,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         osa_case.ticks = t + 1;
         memset(&out, 0xff, sizeof out); /* every field the contract speaks of must be written */
         status = osa_update(&c, &m, &sp, dt, &out);
-        FUZZ_ASSERT(status == out.status, "tick %d: returned 0x%x, out.status 0x%x", t, status, out.status);
+        FUZZ_ASSERT(status == out.status, "tick %d: returned 0x%x, out.status 0x%x", t, status,
+                    out.status);
         check_output(&c, params_bad, &out, t);
     }
     return 0;

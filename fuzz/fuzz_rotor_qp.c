@@ -70,16 +70,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         double a = v.thrust_factor, b = v.drag_factor, ratio = a > b ? a / b : b / a;
         double amax = 0.0, rel, tol;
         for (i = 0; i < 4; i++)
-            for (j = 0; j < 4; j++) amax = fabs(mx.A_inv[i][j]) > amax ? fabs(mx.A_inv[i][j]) : amax;
+            for (j = 0; j < 4; j++)
+                amax = fabs(mx.A_inv[i][j]) > amax ? fabs(mx.A_inv[i][j]) : amax;
         /* relative round-off, and the absolute one of subnormal U (omega_max ~ 1e-155) */
         rel = hi[0] * ratio; /* NaN when hi underflows to 0 and the ratio overflows: then 0 */
-        tol = (rel > 0.0 ? KKT_TOL_EPS * DBL_EPSILON * rel : 0.0) + 16.0 * 4.9406564584124654e-324 * amax;
+        tol = (rel > 0.0 ? KKT_TOL_EPS * DBL_EPSILON * rel : 0.0) +
+              16.0 * 4.9406564584124654e-324 * amax;
         osa_mixer_forward(&mx, w, U);
         osa_mixer_inverse(&mx, U, wb);
         for (i = 0; i < 4; i++)
             FUZZ_ASSERT(wb[i] >= lo[i] - tol && wb[i] <= hi[i] + tol,
-                        "w = A^-1 A w: w[%d] = %.17g -> %.17g outside [%.17g, %.17g] (tol %.3g)", i, w[i], wb[i],
-                        lo[i], hi[i], tol);
+                        "w = A^-1 A w: w[%d] = %.17g -> %.17g outside [%.17g, %.17g] (tol %.3g)", i,
+                        w[i], wb[i], lo[i], hi[i], tol);
     }
     return 0;
 }

@@ -23,14 +23,20 @@
 #include "fuzz_input.h"
 #include "osampc/sim.h"
 
-#define MAX_VEH 2
-#define MAX_SP 4
+#define MAX_VEH   2
+#define MAX_SP    4
 #define MAX_TICKS 4
 
 /* A value inside the domain of a field: nominal scaled by 2^(-4..4) (positive
  * fields) or shifted by (mag - 128) / 16 (signed fields), from one byte. */
-static double pos_real(fuzz_input *in, double nominal) { return nominal * exp2(((double)fuzz_byte(in) - 128.0) / 32.0); }
-static double any_real(fuzz_input *in, double nominal) { return nominal + ((double)fuzz_byte(in) - 128.0) / 16.0; }
+static double pos_real(fuzz_input *in, double nominal)
+{
+    return nominal * exp2(((double)fuzz_byte(in) - 128.0) / 32.0);
+}
+static double any_real(fuzz_input *in, double nominal)
+{
+    return nominal + ((double)fuzz_byte(in) - 128.0) / 16.0;
+}
 
 typedef struct {
     osa_sim_config cfg;
@@ -43,12 +49,23 @@ static void os4(osa_sim_vehicle *v)
 {
     memset(v, 0, sizeof *v);
     v->mass = 0.65;
-    v->inertia[0] = 7.5e-3; v->inertia[1] = 7.5e-3; v->inertia[2] = 13.3e-3;
-    v->thrust_factor = 3.13e-5; v->drag_factor = 7.5e-7; v->rotor_inertia = 6e-5;
-    v->arm_length = 0.23; v->gravity = 9.81; v->wind_arm = 0.01; v->payload_arm = 0.05;
-    v->motor_tau = 0.02; v->omega_min = 0.0; v->omega_max = 400.0;
-    v->payload_kind = OSA_PAYLOAD_WEIGHT; v->payload = 0.5;
-    v->payload_release_time = 0.002; v->wind_scale = 1.0;
+    v->inertia[0] = 7.5e-3;
+    v->inertia[1] = 7.5e-3;
+    v->inertia[2] = 13.3e-3;
+    v->thrust_factor = 3.13e-5;
+    v->drag_factor = 7.5e-7;
+    v->rotor_inertia = 6e-5;
+    v->arm_length = 0.23;
+    v->gravity = 9.81;
+    v->wind_arm = 0.01;
+    v->payload_arm = 0.05;
+    v->motor_tau = 0.02;
+    v->omega_min = 0.0;
+    v->omega_max = 400.0;
+    v->payload_kind = OSA_PAYLOAD_WEIGHT;
+    v->payload = 0.5;
+    v->payload_release_time = 0.002;
+    v->wind_scale = 1.0;
     v->initial_pos[2] = 1.0;
 }
 
@@ -69,7 +86,8 @@ static void read_valid(fuzz_input *in, sim_input *s)
     c->n_setpoints = 1 + (int)(fuzz_byte(in) % MAX_SP);
     for (k = 0; k < c->n_setpoints; k++) {
         int j;
-        s->sp_time[k] = k == 0 ? 0.0 : s->sp_time[k - 1] + pos_real(in, 2e-3) * (fuzz_byte(in) & 1u);
+        s->sp_time[k] =
+            k == 0 ? 0.0 : s->sp_time[k - 1] + pos_real(in, 2e-3) * (fuzz_byte(in) & 1u);
         for (j = 0; j < 4; j++) s->sp_value[4 * k + j] = any_real(in, j == 2 ? 2.0 : 0.0);
     }
     c->setpoint_time = s->sp_time;
@@ -78,7 +96,8 @@ static void read_valid(fuzz_input *in, sim_input *s)
     c->wind_params.gust_start = any_real(in, 0.0);
     c->wind_params.gust_duration = pos_real(in, 2e-3);
     c->wind_params.turb_tau = pos_real(in, 0.5);
-    for (k = 0; k < 3; k++) c->wind_params.turb_sigma[k] = (fuzz_byte(in) & 1u) ? pos_real(in, 0.1) : 0.0;
+    for (k = 0; k < 3; k++)
+        c->wind_params.turb_sigma[k] = (fuzz_byte(in) & 1u) ? pos_real(in, 0.1) : 0.0;
     for (i = 0; i < s->n; i++) {
         osa_sim_vehicle *v = &s->veh[i];
         unsigned vb = fuzz_byte(in);
@@ -165,66 +184,135 @@ static void read_raw(fuzz_input *in, sim_input *s)
  * osa_sim_init must give. */
 static int corrupt(unsigned vi, unsigned which, unsigned b, sim_input *s)
 {
-    static const double bad_pos[] = { 0.0, -1.0, NAN, INFINITY }; /* for fields that must be > 0 and finite */
-    static const double bad_fin[] = { NAN, INFINITY, -INFINITY }; /* for fields that must be finite */
+    static const double bad_pos[] = { 0.0, -1.0, NAN,
+                                      INFINITY }; /* for fields that must be > 0 and finite */
+    static const double bad_fin[] = { NAN, INFINITY,
+                                      -INFINITY }; /* for fields that must be finite */
     osa_sim_config *c = &s->cfg;
     osa_sim_vehicle *v = &s->veh[vi % s->n];
     double bp = bad_pos[b % 4u], bf = bad_fin[b % 3u];
     int k = (int)(b % 3u);
     switch (which % 24u) {
-    case 0: c->dt_plant = bp; return OSA_SIM_E_DT;
-    case 1: c->plant_steps_per_tick = -(int)(b % 3u); return OSA_SIM_E_STEPS;
-    case 2: c->plant = (osa_plant_kind)(2 + (int)(b % 3u)); return OSA_SIM_E_CONFIG;
-    case 3: c->wind = (osa_wind_kind)(b & 1u ? -1 : 4 + (int)(b % 5u)); return OSA_SIM_E_CONFIG;
-    case 4: c->noise_sigma[b % 12u] = (b & 16u) ? -1e-3 : bf; return OSA_SIM_E_CONFIG;
-    case 5: c->n_setpoints = -(int)(b % 2u); return OSA_SIM_E_SETPOINTS;
-    case 6: if (b & 1u) c->setpoint_time = NULL; else c->setpoint_value = NULL; return OSA_SIM_E_SETPOINTS;
-    case 7: s->sp_time[b % (unsigned)c->n_setpoints] = bf; return OSA_SIM_E_SETPOINTS;
-    case 8:
-        if (c->n_setpoints < 2) { s->sp_value[b % 4u] = bf; return OSA_SIM_E_SETPOINTS; }
-        s->sp_time[1] = s->sp_time[0] - 1e-3; /* not sorted */
-        return OSA_SIM_E_SETPOINTS;
-    case 9: s->sp_value[b % (4u * (unsigned)c->n_setpoints)] = bf; return OSA_SIM_E_SETPOINTS;
-    case 10:
-        c->wind = OSA_WIND_GUST;
-        if (b & 4u) c->wind_params.gust_duration = bp;
-        else if (b & 8u) c->wind_params.gust_start = bf;
-        else c->wind_params.gust_amplitude[k] = bf;
-        return OSA_SIM_E_WIND;
-    case 11:
-        c->wind = OSA_WIND_TURBULENCE;
-        if (b & 4u) c->wind_params.turb_tau = bp;
-        else c->wind_params.turb_sigma[k] = (b & 8u) ? -0.1 : bf;
-        return OSA_SIM_E_WIND;
-    case 12: v->mass = bp; return OSA_SIM_E_VEHICLE;
-    case 13: v->inertia[k] = bp; return OSA_SIM_E_VEHICLE;
-    case 14: if (b & 4u) v->thrust_factor = bp; else v->drag_factor = bp; return OSA_SIM_E_VEHICLE;
-    case 15: if (b & 4u) v->arm_length = bp; else v->rotor_inertia = (b & 8u) ? -1e-5 : bf; return OSA_SIM_E_VEHICLE;
-    case 16:
-        if (b & 4u) v->gravity = bf;
-        else if (b & 8u) v->wind_arm = bf;
-        else if (b & 16u) v->payload_arm = bf;
-        else v->wind_scale = bf;
-        return OSA_SIM_E_VEHICLE;
-    case 17: if (b & 4u) v->initial_pos[k] = bf; else v->initial_yaw = bf; return OSA_SIM_E_VEHICLE;
-    case 18: v->payload_kind = (osa_payload_kind)(b & 4u ? -1 : 2); return OSA_SIM_E_VEHICLE;
-    case 19: if (b & 4u) v->payload = (b & 8u) ? -0.1 : bf; else v->payload_release_time = NAN; return OSA_SIM_E_VEHICLE;
-    case 20:
-        c->plant = OSA_PLANT_RIGID;
-        if (b & 4u) v->motor_tau = (b & 8u) ? -0.01 : bf;
-        else if (b & 8u) v->omega_max = bp;
-        else if (b & 16u) v->omega_min = (b & 32u) ? -1.0 : NAN;
-        else v->omega_min = v->omega_max * 2.0; /* min > max */
-        return OSA_SIM_E_VEHICLE;
-    case 21: s->n = 0; return OSA_SIM_E_N;
-    default: return 1; /* 22, 23: the NULL pointers, handled by the caller */
+        case 0:
+            c->dt_plant = bp;
+            return OSA_SIM_E_DT;
+        case 1:
+            c->plant_steps_per_tick = -(int)(b % 3u);
+            return OSA_SIM_E_STEPS;
+        case 2:
+            c->plant = (osa_plant_kind)(2 + (int)(b % 3u));
+            return OSA_SIM_E_CONFIG;
+        case 3:
+            c->wind = (osa_wind_kind)(b & 1u ? -1 : 4 + (int)(b % 5u));
+            return OSA_SIM_E_CONFIG;
+        case 4:
+            c->noise_sigma[b % 12u] = (b & 16u) ? -1e-3 : bf;
+            return OSA_SIM_E_CONFIG;
+        case 5:
+            c->n_setpoints = -(int)(b % 2u);
+            return OSA_SIM_E_SETPOINTS;
+        case 6:
+            if (b & 1u)
+                c->setpoint_time = NULL;
+            else
+                c->setpoint_value = NULL;
+            return OSA_SIM_E_SETPOINTS;
+        case 7:
+            s->sp_time[b % (unsigned)c->n_setpoints] = bf;
+            return OSA_SIM_E_SETPOINTS;
+        case 8:
+            if (c->n_setpoints < 2) {
+                s->sp_value[b % 4u] = bf;
+                return OSA_SIM_E_SETPOINTS;
+            }
+            s->sp_time[1] = s->sp_time[0] - 1e-3; /* not sorted */
+            return OSA_SIM_E_SETPOINTS;
+        case 9:
+            s->sp_value[b % (4u * (unsigned)c->n_setpoints)] = bf;
+            return OSA_SIM_E_SETPOINTS;
+        case 10:
+            c->wind = OSA_WIND_GUST;
+            if (b & 4u)
+                c->wind_params.gust_duration = bp;
+            else if (b & 8u)
+                c->wind_params.gust_start = bf;
+            else
+                c->wind_params.gust_amplitude[k] = bf;
+            return OSA_SIM_E_WIND;
+        case 11:
+            c->wind = OSA_WIND_TURBULENCE;
+            if (b & 4u)
+                c->wind_params.turb_tau = bp;
+            else
+                c->wind_params.turb_sigma[k] = (b & 8u) ? -0.1 : bf;
+            return OSA_SIM_E_WIND;
+        case 12:
+            v->mass = bp;
+            return OSA_SIM_E_VEHICLE;
+        case 13:
+            v->inertia[k] = bp;
+            return OSA_SIM_E_VEHICLE;
+        case 14:
+            if (b & 4u)
+                v->thrust_factor = bp;
+            else
+                v->drag_factor = bp;
+            return OSA_SIM_E_VEHICLE;
+        case 15:
+            if (b & 4u)
+                v->arm_length = bp;
+            else
+                v->rotor_inertia = (b & 8u) ? -1e-5 : bf;
+            return OSA_SIM_E_VEHICLE;
+        case 16:
+            if (b & 4u)
+                v->gravity = bf;
+            else if (b & 8u)
+                v->wind_arm = bf;
+            else if (b & 16u)
+                v->payload_arm = bf;
+            else
+                v->wind_scale = bf;
+            return OSA_SIM_E_VEHICLE;
+        case 17:
+            if (b & 4u)
+                v->initial_pos[k] = bf;
+            else
+                v->initial_yaw = bf;
+            return OSA_SIM_E_VEHICLE;
+        case 18:
+            v->payload_kind = (osa_payload_kind)(b & 4u ? -1 : 2);
+            return OSA_SIM_E_VEHICLE;
+        case 19:
+            if (b & 4u)
+                v->payload = (b & 8u) ? -0.1 : bf;
+            else
+                v->payload_release_time = NAN;
+            return OSA_SIM_E_VEHICLE;
+        case 20:
+            c->plant = OSA_PLANT_RIGID;
+            if (b & 4u)
+                v->motor_tau = (b & 8u) ? -0.01 : bf;
+            else if (b & 8u)
+                v->omega_max = bp;
+            else if (b & 16u)
+                v->omega_min = (b & 32u) ? -1.0 : NAN;
+            else
+                v->omega_min = v->omega_max * 2.0; /* min > max */
+            return OSA_SIM_E_VEHICLE;
+        case 21:
+            s->n = 0;
+            return OSA_SIM_E_N;
+        default:
+            return 1; /* 22, 23: the NULL pointers, handled by the caller */
     }
 }
 
 static int is_code(int rc)
 {
-    return rc == OSA_SIM_E_NULL || rc == OSA_SIM_E_N || rc == OSA_SIM_E_DT || rc == OSA_SIM_E_STEPS ||
-           rc == OSA_SIM_E_SETPOINTS || rc == OSA_SIM_E_VEHICLE || rc == OSA_SIM_E_CONFIG || rc == OSA_SIM_E_WIND;
+    return rc == OSA_SIM_E_NULL || rc == OSA_SIM_E_N || rc == OSA_SIM_E_DT ||
+           rc == OSA_SIM_E_STEPS || rc == OSA_SIM_E_SETPOINTS || rc == OSA_SIM_E_VEHICLE ||
+           rc == OSA_SIM_E_CONFIG || rc == OSA_SIM_E_WIND;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -248,12 +336,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         which = fuzz_byte(&in);
         b = fuzz_byte(&in);
     }
-    if (kind == 3) read_raw(&in, &s);
-    else read_valid(&in, &s);
+    if (kind == 3)
+        read_raw(&in, &s);
+    else
+        read_valid(&in, &s);
     nv = s.n;
     if (kind == 1 || kind == 2) {
         expected = corrupt(vi, which, b, &s);
-        if (expected == 1) { expected = OSA_SIM_E_NULL; null_arg = 1 + (int)(b % 5u); }
+        if (expected == 1) {
+            expected = OSA_SIM_E_NULL;
+            null_arg = 1 + (int)(b % 5u);
+        }
     }
     ticks = 1 + (int)(fuzz_byte(&in) % MAX_TICKS);
     for (i = 0; i < MAX_VEH; i++) {
@@ -265,17 +358,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         osa_init(&ctrl[i], &p);
     }
     rc = osa_sim_init(null_arg == 1 ? NULL : &sim, &s.cfg, s.n, null_arg == 2 ? NULL : s.veh, ctrl,
-                      null_arg == 3 ? NULL : state, null_arg == 4 ? NULL : u_hold, null_arg == 5 ? NULL : rng,
-                      (uint64_t)fuzz_byte(&in));
+                      null_arg == 3 ? NULL : state, null_arg == 4 ? NULL : u_hold,
+                      null_arg == 5 ? NULL : rng, (uint64_t)fuzz_byte(&in));
     if (kind == 3) {
         FUZZ_ASSERT(rc == 0 || is_code(rc), "raw configuration: osa_sim_init returned %d", rc);
         if (rc != 0) return 0;
     } else {
-        FUZZ_ASSERT(rc == expected, "osa_sim_init returned %d, expected %d (kind %u)", rc, expected, kind);
+        FUZZ_ASSERT(rc == expected, "osa_sim_init returned %d, expected %d (kind %u)", rc, expected,
+                    kind);
         if (rc != 0) return 0;
     }
     if (s.cfg.wind == OSA_WIND_TURBULENCE)
-        FUZZ_ASSERT(osa_sim_set_wind_buffers(&sim, wind_state, wind_rng) == 0, "wind buffers refused");
+        FUZZ_ASSERT(osa_sim_set_wind_buffers(&sim, wind_state, wind_rng) == 0,
+                    "wind buffers refused");
 #ifdef OSA_SIM_E_FAULT
     /* With the simulator's fault buffer (sim.h, numerics branch): a vehicle
      * leaving the envelope is stopped, not an error; OSA never gives it a
@@ -294,8 +389,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     for (i = 0; i < (size_t)ticks * nv; i++) {
         int k;
         for (k = 0; k < 4; k++)
-            FUZZ_ASSERT(isfinite(log[i * OSA_L_NCOLS + OSA_L_U1 + k]), "row %zu: U%d = %g", i, k + 1,
-                        log[i * OSA_L_NCOLS + OSA_L_U1 + k]);
+            FUZZ_ASSERT(isfinite(log[i * OSA_L_NCOLS + OSA_L_U1 + k]), "row %zu: U%d = %g", i,
+                        k + 1, log[i * OSA_L_NCOLS + OSA_L_U1 + k]);
     }
     return 0;
 }

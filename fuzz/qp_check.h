@@ -44,15 +44,17 @@ static void qp_dump(void)
     for (i = 0; i < qp_case.n; i++) {
         fprintf(stderr, "H[%d] =", i);
         for (j = 0; j < qp_case.n; j++) fprintf(stderr, " %.17g", qp_case.H[i][j]);
-        fprintf(stderr, "   g = %.17g   [%.17g, %.17g]\n", qp_case.g[i], qp_case.lo[i], qp_case.hi[i]);
+        fprintf(stderr, "   g = %.17g   [%.17g, %.17g]\n", qp_case.g[i], qp_case.lo[i],
+                qp_case.hi[i]);
     }
 }
 
 static int qp_pow3(int n) { return n <= 0 ? 1 : 3 * qp_pow3(n - 1); }
 
 static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA_QP_MAX_N],
-                     const double g[OSA_QP_MAX_N], const double lo[OSA_QP_MAX_N], const double hi[OSA_QP_MAX_N],
-                     osa_qp_status st, const double x[OSA_QP_MAX_N], const osa_qp_info *info)
+                     const double g[OSA_QP_MAX_N], const double lo[OSA_QP_MAX_N],
+                     const double hi[OSA_QP_MAX_N], osa_qp_status st, const double x[OSA_QP_MAX_N],
+                     const osa_qp_info *info)
 {
     int i, j, k, finite = 1, bounds_ok = 1;
     double row_tol[OSA_QP_MAX_N], x_err[OSA_QP_MAX_N];
@@ -61,9 +63,11 @@ static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA
         for (j = 0; j < n; j++) finite &= isfinite(H[i][j]) ? 1 : 0;
         if (isfinite(lo[i]) && isfinite(hi[i])) bounds_ok &= lo[i] <= hi[i];
     }
-    for (i = 0; i < n; i++) FUZZ_ASSERT(isfinite(x[i]), "%s: x[%d] = %g, status %d", solver, i, x[i], (int)st);
+    for (i = 0; i < n; i++)
+        FUZZ_ASSERT(isfinite(x[i]), "%s: x[%d] = %g, status %d", solver, i, x[i], (int)st);
     if (!finite)
-        FUZZ_ASSERT(st == OSA_QP_NONFINITE_INPUT, "%s: non-finite input, status %d", solver, (int)st);
+        FUZZ_ASSERT(st == OSA_QP_NONFINITE_INPUT, "%s: non-finite input, status %d", solver,
+                    (int)st);
     else if (!bounds_ok)
         FUZZ_ASSERT(st == OSA_QP_BAD_BOUNDS, "%s: lo > hi, status %d", solver, (int)st);
     else
@@ -74,12 +78,16 @@ static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA
                 "%s: n = %d, %d iterations", solver, n, info->iterations);
     if (st == OSA_QP_BAD_BOUNDS) return;
     for (i = 0; i < n; i++) {
-        if (st == OSA_QP_NONFINITE_INPUT && !(isfinite(lo[i]) && isfinite(hi[i]) && lo[i] <= hi[i])) continue;
-        FUZZ_ASSERT(lo[i] <= x[i] && x[i] <= hi[i], "%s: x[%d] = %.17g outside [%.17g, %.17g], status %d", solver,
-                    i, x[i], lo[i], hi[i], (int)st);
-        FUZZ_ASSERT(info->active[i] == (x[i] <= lo[i] ? -1 : x[i] >= hi[i] ? 1 : 0),
-                    "%s: active[%d] = %d for x = %.17g in [%.17g, %.17g]", solver, i, info->active[i], x[i], lo[i],
-                    hi[i]);
+        if (st == OSA_QP_NONFINITE_INPUT && !(isfinite(lo[i]) && isfinite(hi[i]) && lo[i] <= hi[i]))
+            continue;
+        FUZZ_ASSERT(lo[i] <= x[i] && x[i] <= hi[i],
+                    "%s: x[%d] = %.17g outside [%.17g, %.17g], status %d", solver, i, x[i], lo[i],
+                    hi[i], (int)st);
+        FUZZ_ASSERT(info->active[i] == (x[i] <= lo[i]   ? -1
+                                        : x[i] >= hi[i] ? 1
+                                                        : 0),
+                    "%s: active[%d] = %d for x = %.17g in [%.17g, %.17g]", solver, i,
+                    info->active[i], x[i], lo[i], hi[i]);
     }
     if (st != OSA_QP_OK) return;
     /* e_j: the row tolerance; d_j: how far x_j may be off when row j holds it
@@ -89,10 +97,13 @@ static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA
         row_tol[j] = fabs(g[j]);
         for (k = 0; k < n; k++) {
             double hs = 0.5 * H[j][k] + 0.5 * H[k][j];
-            if (hs != 0.0) row_tol[j] += fabs(hs) * (fabs(0.5 * lo[k] + 0.5 * hi[k]) + (0.5 * hi[k] - 0.5 * lo[k]));
+            if (hs != 0.0)
+                row_tol[j] +=
+                    fabs(hs) * (fabs(0.5 * lo[k] + 0.5 * hi[k]) + (0.5 * hi[k] - 0.5 * lo[k]));
         }
         row_tol[j] *= KKT_TOL_EPS * DBL_EPSILON;
-        x_err[j] = 0.5 * hi[j] - 0.5 * lo[j] + (0.5 * hi[j] - 0.5 * lo[j]); /* hi - lo, inf if it overflows */
+        x_err[j] = 0.5 * hi[j] - 0.5 * lo[j] +
+                   (0.5 * hi[j] - 0.5 * lo[j]); /* hi - lo, inf if it overflows */
         if (hjj > 0.0 && row_tol[j] / hjj < x_err[j]) x_err[j] = row_tol[j] / hjj;
     }
     for (i = 0; i < n; i++) {
@@ -100,21 +111,25 @@ static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA
         for (j = 0; j < n; j++) {
             double hs = 0.5 * H[i][j] + 0.5 * H[j][i];
             r += hs * x[j];
-            if (j != i && hs != 0.0) tol += fabs(hs) * x_err[j]; /* 0 * inf (a box of width inf) is no term */
+            if (j != i && hs != 0.0)
+                tol += fabs(hs) * x_err[j]; /* 0 * inf (a box of width inf) is no term */
         }
         if (x[i] > lo[i] && x[i] < hi[i])
-            FUZZ_ASSERT(fabs(r) <= tol, "%s: free x[%d] = %.17g not stationary, r = %.6g, tol %.3g", solver, i, x[i],
-                        r, tol);
+            FUZZ_ASSERT(fabs(r) <= tol, "%s: free x[%d] = %.17g not stationary, r = %.6g, tol %.3g",
+                        solver, i, x[i], r, tol);
         else if (x[i] <= lo[i] && x[i] < hi[i])
-            FUZZ_ASSERT(r >= -tol, "%s: x[%d] at its lower bound with r = %.6g < -tol %.3g", solver, i, r, tol);
+            FUZZ_ASSERT(r >= -tol, "%s: x[%d] at its lower bound with r = %.6g < -tol %.3g", solver,
+                        i, r, tol);
         else if (x[i] >= hi[i] && x[i] > lo[i])
-            FUZZ_ASSERT(r <= tol, "%s: x[%d] at its upper bound with r = %.6g > tol %.3g", solver, i, r, tol);
+            FUZZ_ASSERT(r <= tol, "%s: x[%d] at its upper bound with r = %.6g > tol %.3g", solver,
+                        i, r, tol);
     }
 }
 
 /* Both solvers on one problem, each checked. */
-static void qp_check_both(int n, const double H[OSA_QP_MAX_N][OSA_QP_MAX_N], const double g[OSA_QP_MAX_N],
-                          const double lo[OSA_QP_MAX_N], const double hi[OSA_QP_MAX_N])
+static void qp_check_both(int n, const double H[OSA_QP_MAX_N][OSA_QP_MAX_N],
+                          const double g[OSA_QP_MAX_N], const double lo[OSA_QP_MAX_N],
+                          const double hi[OSA_QP_MAX_N])
 {
     double x[OSA_QP_MAX_N];
     osa_qp_info info;

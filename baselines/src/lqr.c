@@ -7,7 +7,8 @@
 /* baselines/gains/lqr.toml [gains] K, generated into lqr_gains.h by lqr.py --write. */
 static const osa_real LQR_K_DEFAULT[OSA_LQR_NU][OSA_LQR_NX] = BL_LQR_K;
 
-void osa_lqr_params_default(osa_lqr_params *p) {
+void osa_lqr_params_default(osa_lqr_params *p)
+{
     int i, j;
     osa_params osa;
     memset(p, 0, sizeof *p);
@@ -20,7 +21,8 @@ void osa_lqr_params_default(osa_lqr_params *p) {
     p->i_limit = osa.integral_limit;
 }
 
-int osa_lqr_params_check(const osa_lqr_params *p) {
+int osa_lqr_params_check(const osa_lqr_params *p)
+{
     int i, j;
     if (!bl_vehicle_ok(&p->model)) return 1;
     for (i = 0; i < OSA_LQR_NU; i++) {
@@ -34,14 +36,16 @@ int osa_lqr_params_check(const osa_lqr_params *p) {
     return 0;
 }
 
-void osa_lqr_init(osa_lqr_controller *c, const osa_lqr_params *p) {
+void osa_lqr_init(osa_lqr_controller *c, const osa_lqr_params *p)
+{
     const osa_real zero[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
     c->p = *p;
     c->params_bad = (unsigned)osa_lqr_params_check(p);
     osa_lqr_reset(c, zero, OSA_R(0.0));
 }
 
-void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw) {
+void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw)
+{
     const osa_lqr_params *p = &c->p;
     int k;
     bl_reset_refs(c->ref, p->ref_zeta, p->ref_omega, pos, yaw);
@@ -52,7 +56,8 @@ void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw) {
 }
 
 unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const osa_setpoint *sp,
-                        osa_real dt, osa_output *out) {
+                        osa_real dt, osa_output *out)
+{
     const osa_lqr_params *p = &c->p;
     const osa_vehicle *mv = &p->model;
     unsigned status = 0;
@@ -110,7 +115,8 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
             out->status = OSA_STATUS_NUMERIC;
             return out->status;
         }
-        if ((U[i] >= p->U_max[i] && Uf[i] >= p->U_max[i]) || (U[i] <= p->U_min[i] && Uf[i] <= p->U_min[i]))
+        if ((U[i] >= p->U_max[i] && Uf[i] >= p->U_max[i]) ||
+            (U[i] <= p->U_min[i] && Uf[i] <= p->U_min[i]))
             status |= OSA_STATUS_SAT_U1 << i;
     }
 
@@ -119,8 +125,10 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
         osa_real push = -p->K[0][12] * ez;
         held = (Uf[0] > U[0] && push > OSA_R(0.0)) || (Uf[0] < U[0] && push < OSA_R(0.0));
     }
-    if (held) status |= OSA_STATUS_INTEGRAL_HELD;
-    else c->e_zi = bl_clamp(c->e_zi + ez * dt, -p->i_limit, p->i_limit);
+    if (held)
+        status |= OSA_STATUS_INTEGRAL_HELD;
+    else
+        c->e_zi = bl_clamp(c->e_zi + ez * dt, -p->i_limit, p->i_limit);
 
     bl_write_output(U, Uf, r, rv, ra, out);
     out->ref_euler[0] = phi_ff;
@@ -134,6 +142,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
 }
 
 unsigned osa_lqr_sim_control(void *ctx, size_t vehicle, const osa_measurement *m,
-                             const osa_setpoint *sp, osa_real dt, osa_output *out) {
+                             const osa_setpoint *sp, osa_real dt, osa_output *out)
+{
     return osa_lqr_update((osa_lqr_controller *)ctx + vehicle, m, sp, dt, out);
 }

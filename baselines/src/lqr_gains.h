@@ -6,11 +6,22 @@
 
 #include "osampc/real.h"
 
-#define BL_LQR_K { \
-    { OSA_R(0.0), OSA_R(0.0), OSA_R(16.05257571), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(4.568188746), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(28.20430603) }, \
-    { OSA_R(0.0), OSA_R(-1.329610424), OSA_R(0.0), OSA_R(7.891304348), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(-1.462571467), OSA_R(0.0), OSA_R(0.7173913043), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) }, \
-    { OSA_R(1.329610424), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(7.891304348), OSA_R(0.0), OSA_R(1.462571467), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.7173913043), OSA_R(0.0), OSA_R(0.0) }, \
-    { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(2.66), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.266), OSA_R(0.0) } \
-}
+#define BL_LQR_K                                                                                   \
+    {                                                                                              \
+        { OSA_R(0.0), OSA_R(0.0), OSA_R(16.05257571), OSA_R(0.0),         OSA_R(0.0),              \
+          OSA_R(0.0), OSA_R(0.0), OSA_R(0.0),         OSA_R(4.568188746), OSA_R(0.0),              \
+          OSA_R(0.0), OSA_R(0.0), OSA_R(28.20430603) },                                            \
+            { OSA_R(0.0), OSA_R(-1.329610424), OSA_R(0.0), OSA_R(7.891304348),                     \
+              OSA_R(0.0), OSA_R(0.0),          OSA_R(0.0), OSA_R(-1.462571467),                    \
+              OSA_R(0.0), OSA_R(0.7173913043), OSA_R(0.0), OSA_R(0.0),                             \
+              OSA_R(0.0) },                                                                        \
+            { OSA_R(1.329610424),  OSA_R(0.0),         OSA_R(0.0), OSA_R(0.0), OSA_R(7.891304348), \
+              OSA_R(0.0),          OSA_R(1.462571467), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0),         \
+              OSA_R(0.7173913043), OSA_R(0.0),         OSA_R(0.0) },                               \
+        {                                                                                          \
+            OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(2.66), OSA_R(0.0),   \
+                OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.266), OSA_R(0.0)           \
+        }                                                                                          \
+    }
 
 #endif

@@ -6,7 +6,8 @@
 
 /* The gains are those of src/osampc/baselines/tuning.py (OSA's bandwidths), generated
  * into tuned_gains.h; the rest is OSA's defaults. */
-void osa_pid_params_default(osa_pid_params *p) {
+void osa_pid_params_default(osa_pid_params *p)
+{
     const osa_real pos_kp[2] = BL_PID_POSITION_KP, pos_kd[2] = BL_PID_POSITION_KD,
                    pos_ki[2] = BL_PID_POSITION_KI;
     const osa_real att_kp[3] = BL_PID_ATTITUDE_KP, att_kd[3] = BL_PID_ATTITUDE_KD,
@@ -15,18 +16,27 @@ void osa_pid_params_default(osa_pid_params *p) {
     osa_params osa;
     memset(p, 0, sizeof *p);
     bl_common_defaults(&osa, &p->model, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
-    for (k = 0; k < 2; k++) { p->pos_kp[k] = pos_kp[k]; p->pos_kd[k] = pos_kd[k]; p->pos_ki[k] = pos_ki[k]; }
+    for (k = 0; k < 2; k++) {
+        p->pos_kp[k] = pos_kp[k];
+        p->pos_kd[k] = pos_kd[k];
+        p->pos_ki[k] = pos_ki[k];
+    }
     p->alt_kp = BL_PID_ALTITUDE_KP;
     p->alt_kd = BL_PID_ALTITUDE_KD;
     p->alt_ki = BL_PID_ALTITUDE_KI;
-    for (k = 0; k < 3; k++) { p->att_kp[k] = att_kp[k]; p->att_kd[k] = att_kd[k]; p->att_ki[k] = att_ki[k]; }
+    for (k = 0; k < 3; k++) {
+        p->att_kp[k] = att_kp[k];
+        p->att_kd[k] = att_kd[k];
+        p->att_ki[k] = att_ki[k];
+    }
     p->pos_i_limit = BL_PID_POSITION_I_LIMIT;
     p->alt_i_limit = BL_PID_ALTITUDE_I_LIMIT;
     p->att_i_limit = BL_PID_ATTITUDE_I_LIMIT;
     p->max_tilt = osa.max_tilt;
 }
 
-int osa_pid_params_check(const osa_pid_params *p) {
+int osa_pid_params_check(const osa_pid_params *p)
+{
     int k;
     if (!bl_vehicle_ok(&p->model)) return 1;
     for (k = 0; k < 2; k++)
@@ -47,14 +57,16 @@ int osa_pid_params_check(const osa_pid_params *p) {
     return bl_check_limits(p->max_tilt, p->ref_zeta, p->ref_omega, p->U_min, p->U_max);
 }
 
-void osa_pid_init(osa_pid_controller *c, const osa_pid_params *p) {
+void osa_pid_init(osa_pid_controller *c, const osa_pid_params *p)
+{
     const osa_real zero[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
     c->p = *p;
     c->params_bad = (unsigned)osa_pid_params_check(p);
     osa_pid_reset(c, zero, OSA_R(0.0));
 }
 
-void osa_pid_reset(osa_pid_controller *c, const osa_real pos[3], osa_real yaw) {
+void osa_pid_reset(osa_pid_controller *c, const osa_real pos[3], osa_real yaw)
+{
     const osa_pid_params *p = &c->p;
     int k;
     bl_reset_refs(c->ref, p->ref_zeta, p->ref_omega, pos, yaw);
@@ -67,7 +79,8 @@ void osa_pid_reset(osa_pid_controller *c, const osa_real pos[3], osa_real yaw) {
 /* Conditional integration: advance i by e dt unless the output u (increasing
  * in -i, i.e. u = ... - ki i) is held at a bound and e pushes further into it. */
 static void integrate(osa_real *i, osa_real e, osa_real dt, int at_hi, int at_lo, osa_real limit,
-                      unsigned *status) {
+                      unsigned *status)
+{
     /* u decreases with i; e < 0 drives i down, u up: blocked at the upper bound. */
     if ((at_hi && e < OSA_R(0.0)) || (at_lo && e > OSA_R(0.0))) {
         *status |= OSA_STATUS_INTEGRAL_HELD;
@@ -77,7 +90,8 @@ static void integrate(osa_real *i, osa_real e, osa_real dt, int at_hi, int at_lo
 }
 
 unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const osa_setpoint *sp,
-                        osa_real dt, osa_output *out) {
+                        osa_real dt, osa_output *out)
+{
     const osa_pid_params *p = &c->p;
     const osa_vehicle *mv = &p->model;
     unsigned status = 0;
@@ -108,8 +122,10 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
     /* Position PD(+I) -> attitude references (exact inversion of model.md §1a with F). */
     ex = m->pos[0] - r[0];
     ey = m->pos[1] - r[1];
-    a[0] = ra[0] - p->pos_kp[0] * ex - p->pos_kd[0] * (m->vel[0] - rv[0]) - p->pos_ki[0] * c->i_pos[0];
-    a[1] = ra[1] - p->pos_kp[1] * ey - p->pos_kd[1] * (m->vel[1] - rv[1]) - p->pos_ki[1] * c->i_pos[1];
+    a[0] =
+        ra[0] - p->pos_kp[0] * ex - p->pos_kd[0] * (m->vel[0] - rv[0]) - p->pos_ki[0] * c->i_pos[0];
+    a[1] =
+        ra[1] - p->pos_kp[1] * ey - p->pos_kd[1] * (m->vel[1] - rv[1]) - p->pos_ki[1] * c->i_pos[1];
     cp = osa_cos(m->euler[2]);
     sp_ = osa_sin(m->euler[2]);
     if (F > OSA_R(1e-6) * mv->mass * mv->gravity) {
@@ -119,8 +135,8 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
         ux = uy = OSA_R(0.0);
         status |= OSA_STATUS_NO_THRUST;
     }
-    Vx = ux * cp + uy * sp_;  /* cos(phi) sin(theta) */
-    Vy = ux * sp_ - uy * cp;  /* sin(phi) */
+    Vx = ux * cp + uy * sp_; /* cos(phi) sin(theta) */
+    Vy = ux * sp_ - uy * cp; /* sin(phi) */
     nV = osa_sqrt(Vx * Vx + Vy * Vy);
     smax = osa_sin(p->max_tilt);
     if (nV > smax) {
@@ -146,9 +162,12 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
         e_att[k] = e;
         {
             osa_real acc = ff - p->att_kp[k] * e - p->att_kd[k] * ed - p->att_ki[k] * c->i_att[k];
-            if (k == 0) Uf[1] = mv->inertia[0] * acc / mv->arm_length;
-            else if (k == 1) Uf[2] = mv->inertia[1] * acc / mv->arm_length;
-            else Uf[3] = mv->inertia[2] * acc;
+            if (k == 0)
+                Uf[1] = mv->inertia[0] * acc / mv->arm_length;
+            else if (k == 1)
+                Uf[2] = mv->inertia[1] * acc / mv->arm_length;
+            else
+                Uf[3] = mv->inertia[2] * acc;
         }
     }
     for (k = 1; k < 4; k++) U[k] = bl_clamp(Uf[k], p->U_min[k], p->U_max[k]);
@@ -164,7 +183,8 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
     }
 
     /* Integrators (anti-windup by conditional integration, then clamp). */
-    if (p->alt_ki > OSA_R(0.0)) integrate(&c->i_z, ez, dt, sat_hi[0], sat_lo[0], p->alt_i_limit, &status);
+    if (p->alt_ki > OSA_R(0.0))
+        integrate(&c->i_z, ez, dt, sat_hi[0], sat_lo[0], p->alt_i_limit, &status);
     for (k = 0; k < 2; k++)
         if (p->pos_ki[k] > OSA_R(0.0)) {
             int held = (status & OSA_STATUS_TILT_LIMITED) ? 1 : 0;
@@ -172,7 +192,8 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
         }
     for (k = 0; k < 3; k++)
         if (p->att_ki[k] > OSA_R(0.0))
-            integrate(&c->i_att[k], e_att[k], dt, sat_hi[k + 1], sat_lo[k + 1], p->att_i_limit, &status);
+            integrate(&c->i_att[k], e_att[k], dt, sat_hi[k + 1], sat_lo[k + 1], p->att_i_limit,
+                      &status);
 
     bl_write_output(U, Uf, r, rv, ra, out);
     for (k = 0; k < 3; k++) out->ref_euler[k] = ang_ref[k];
@@ -184,6 +205,7 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
 }
 
 unsigned osa_pid_sim_control(void *ctx, size_t vehicle, const osa_measurement *m,
-                             const osa_setpoint *sp, osa_real dt, osa_output *out) {
+                             const osa_setpoint *sp, osa_real dt, osa_output *out)
+{
     return osa_pid_update((osa_pid_controller *)ctx + vehicle, m, sp, dt, out);
 }

@@ -10,9 +10,9 @@
  * After each correction the error is moved into q and b and reset to 0. */
 #include "osampc/attitude_filter.h"
 
-#define OSA_ATT_MAX_RATE  OSA_R(1e3)  /* |omega_m| [rad/s] beyond this is bad input */
-#define OSA_ATT_MAX_ACCEL OSA_R(1e4)  /* |f_m|, |a_world| [m/s^2] */
-#define OSA_ATT_MAX_DT    OSA_R(1.0)  /* [s] */
+#define OSA_ATT_MAX_RATE  OSA_R(1e3) /* |omega_m| [rad/s] beyond this is bad input */
+#define OSA_ATT_MAX_ACCEL OSA_R(1e4) /* |f_m|, |a_world| [m/s^2] */
+#define OSA_ATT_MAX_DT    OSA_R(1.0) /* [s] */
 
 /* ---------- quaternions (w, x, y, z) ---------- */
 
@@ -23,7 +23,10 @@ static void quat_mul(const osa_real a[4], const osa_real b[4], osa_real c[4])
     r[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
     r[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
     r[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-    c[0] = r[0]; c[1] = r[1]; c[2] = r[2]; c[3] = r[3];
+    c[0] = r[0];
+    c[1] = r[1];
+    c[2] = r[2];
+    c[3] = r[3];
 }
 
 /* Normalises q; returns 0 (and leaves q) if its norm is not usable. */
@@ -42,7 +45,9 @@ static void quat_exp(const osa_real r[3], osa_real q[4])
     osa_real a = osa_sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
     osa_real s = a > OSA_R(1e-6) ? osa_sin(OSA_R(0.5) * a) / a : OSA_R(0.5) - a * a / OSA_R(48.0);
     q[0] = osa_cos(OSA_R(0.5) * a);
-    q[1] = s * r[0]; q[2] = s * r[1]; q[3] = s * r[2];
+    q[1] = s * r[0];
+    q[2] = s * r[1];
+    q[3] = s * r[2];
 }
 
 /* R(q), body -> world. */
@@ -142,7 +147,8 @@ static unsigned undo_if_not_finite(osa_att_filter *f, const osa_att_filter *befo
 
 unsigned osa_att_predict(osa_att_filter *f, const osa_real omega_m[3], osa_real dt)
 {
-    const osa_real sg2 = f->p.sigma_gyro * f->p.sigma_gyro, sb2 = f->p.sigma_bias_walk * f->p.sigma_bias_walk;
+    const osa_real sg2 = f->p.sigma_gyro * f->p.sigma_gyro,
+                   sb2 = f->p.sigma_bias_walk * f->p.sigma_bias_walk;
     osa_real w[3], r[3], dq[4], A[3][3], Phi[6][6], FP[6][6];
     osa_att_filter before;
     int i, j, k;
@@ -197,7 +203,8 @@ unsigned osa_att_predict(osa_att_filter *f, const osa_real omega_m[3], osa_real 
 /* One scalar measurement with row h (6), innovation y (of the prior), variance
  * r, into the running error estimate dx: the sequential form of the batch
  * update (same linearisation point). Returns 0, or 1 if not positive. */
-static int scalar_update(osa_att_filter *f, const osa_real h[6], osa_real y, osa_real r, osa_real dx[6])
+static int scalar_update(osa_att_filter *f, const osa_real h[6], osa_real y, osa_real r,
+                         osa_real dx[6])
 {
     osa_real Ph[6], s = r, K[6], resid = y;
     int i, j;
@@ -230,12 +237,14 @@ static void inject(osa_att_filter *f, const osa_real dx[6])
 
 unsigned osa_att_correct_accel(osa_att_filter *f, const osa_real f_m[3], const osa_real a_world[3])
 {
-    osa_real R[3][3], g_w[3], v[3], H[3][6], dx[6] = { OSA_R(0.0) }, r = f->p.sigma_accel * f->p.sigma_accel;
+    osa_real R[3][3], g_w[3], v[3], H[3][6], dx[6] = { OSA_R(0.0) },
+                                             r = f->p.sigma_accel * f->p.sigma_accel;
     osa_att_filter before;
     int i, j, k;
     unsigned status = 0;
     if (f->params_bad) return OSA_ATT_STATUS_BAD_PARAMS;
-    if (!finite_bounded(f_m, 3, OSA_ATT_MAX_ACCEL) || !finite_bounded(a_world, 3, OSA_ATT_MAX_ACCEL))
+    if (!finite_bounded(f_m, 3, OSA_ATT_MAX_ACCEL) ||
+        !finite_bounded(a_world, 3, OSA_ATT_MAX_ACCEL))
         return OSA_ATT_STATUS_BAD_INPUT;
     before = *f;
     quat_to_R(f->q, R);
@@ -246,9 +255,12 @@ unsigned osa_att_correct_accel(osa_att_filter *f, const osa_real f_m[3], const o
     for (i = 0; i < 3; i++)
         for (j = 0; j < 6; j++) H[i][j] = OSA_R(0.0);
     /* [v]x */
-    H[0][1] = -v[2]; H[0][2] = v[1];
-    H[1][0] = v[2];  H[1][2] = -v[0];
-    H[2][0] = -v[1]; H[2][1] = v[0];
+    H[0][1] = -v[2];
+    H[0][2] = v[1];
+    H[1][0] = v[2];
+    H[1][2] = -v[0];
+    H[2][0] = -v[1];
+    H[2][1] = v[0];
     /* Innovation and its covariance H P H' + r I for NIS (the prior's). */
     for (i = 0; i < 3; i++) {
         f->innov_accel[i] = f_m[i] - v[i];
@@ -294,7 +306,8 @@ unsigned osa_att_correct_yaw(osa_att_filter *f, osa_real psi_m)
 
 /* ---------- for the controller ---------- */
 
-void osa_att_euler(const osa_real q[4], const osa_real omega[3], osa_real euler[3], osa_real euler_rate[3])
+void osa_att_euler(const osa_real q[4], const osa_real omega[3], osa_real euler[3],
+                   osa_real euler_rate[3])
 {
     osa_real R[3][3], s, cphi, sphi, ctheta, ttheta;
     const osa_real cmin = OSA_R(1.7453e-3); /* cos(89.9 deg) */

@@ -111,14 +111,16 @@ typedef struct {
 
 static osa_real rmax(osa_real a, osa_real b) { return a > b ? a : b; }
 
-static osa_real clampr(osa_real v, osa_real lo, osa_real hi) {
+static osa_real clampr(osa_real v, osa_real lo, osa_real hi)
+{
     if (v < lo) v = lo;
     if (v > hi) v = hi;
     return v;
 }
 
 /* Cholesky of the principal block given by mask; 0 if a pivot is <= piv. */
-static int factor_block(const scaled_qp *q, int mask, factor *f) {
+static int factor_block(const scaled_qp *q, int mask, factor *f)
+{
     int i, j, k;
     f->m = 0;
     for (i = 0; i < q->n; i++)
@@ -140,8 +142,9 @@ static int factor_block(const scaled_qp *q, int mask, factor *f) {
 
 /* Point of the set `state` (free variables = f's block), its gradient r and
  * KKT violation (primal excess of free variables, wrong-signed multipliers). */
-static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ],
-                         osa_real z[NQ], osa_real r[NQ]) {
+static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ], osa_real z[NQ],
+                         osa_real r[NQ])
+{
     int i, j, k, n = q->n, m = f->m;
     osa_real y[NQ], v = OSA_R(0.0);
     for (i = 0; i < n; i++) z[i] = (osa_real)state[i] * q->b[i];
@@ -178,7 +181,8 @@ static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ
 }
 
 /* Objective of z clamped to the box (the clamped point is what is returned). */
-static osa_real objective_clamped(const scaled_qp *q, const osa_real z[NQ]) {
+static osa_real objective_clamped(const scaled_qp *q, const osa_real z[NQ])
+{
     int i, j;
     osa_real zc[NQ], f = OSA_R(0.0);
     for (i = 0; i < q->n; i++) zc[i] = clampr(z[i], -q->b[i], q->b[i]);
@@ -190,10 +194,12 @@ static osa_real objective_clamped(const scaled_qp *q, const osa_real z[NQ]) {
     return f;
 }
 
-static void state_from_code(int n, int freemask, int code, int state[NQ]) {
+static void state_from_code(int n, int freemask, int code, int state[NQ])
+{
     int i;
     for (i = 0; i < n; i++) {
-        if (freemask & (1 << i)) state[i] = 0;
+        if (freemask & (1 << i))
+            state[i] = 0;
         else {
             state[i] = (code & 1) ? 1 : -1;
             code >>= 1;
@@ -205,7 +211,8 @@ static void state_from_code(int n, int freemask, int code, int state[NQ]) {
  * sets, else the least violating; non-convex: best objective over all clamped
  * candidates whose free block is positive definite. */
 static void enumerate(const scaled_qp *q, int convex, int best_state[NQ], osa_real best_z[NQ],
-                      int *work) {
+                      int *work)
+{
     int n = q->n, freemask, code, i, have_ok = 0, have_any = 0;
     osa_real best_f = OSA_R(0.0), least_v = OSA_R(0.0), least_f = OSA_R(0.0);
     int least_state[NQ];
@@ -226,7 +233,10 @@ static void enumerate(const scaled_qp *q, int convex, int best_state[NQ], osa_re
                 if (!have_ok || obj < best_f) {
                     have_ok = 1;
                     best_f = obj;
-                    for (i = 0; i < n; i++) { best_state[i] = state[i]; best_z[i] = z[i]; }
+                    for (i = 0; i < n; i++) {
+                        best_state[i] = state[i];
+                        best_z[i] = z[i];
+                    }
                 }
             } else if (!have_ok) {
                 /* fallback ranking: convex by violation, non-convex by objective */
@@ -235,24 +245,30 @@ static void enumerate(const scaled_qp *q, int convex, int best_state[NQ], osa_re
                     have_any = 1;
                     least_v = v;
                     least_f = obj;
-                    for (i = 0; i < n; i++) { least_state[i] = state[i]; least_z[i] = z[i]; }
+                    for (i = 0; i < n; i++) {
+                        least_state[i] = state[i];
+                        least_z[i] = z[i];
+                    }
                 }
             }
         }
     }
     if (!have_ok) {
         /* freemask 0 always factors, so have_any is set */
-        for (i = 0; i < n; i++) { best_state[i] = least_state[i]; best_z[i] = least_z[i]; }
+        for (i = 0; i < n; i++) {
+            best_state[i] = least_state[i];
+            best_z[i] = least_z[i];
+        }
     }
 }
-
 
 /* ---- fast path: fixed 4x4 code on the padded scaled problem ---- */
 
 /* LDL' factorisation of the full (padded) scaled Hessian, no square roots:
  * L unit lower below the diagonal, 1/D_jj on it. 0 if a pivot is <= piv
  * (the pivots are those of the Cholesky factorisation, squared). */
-static int ldl4(const osa_real A[NQ][NQ], osa_real L[NQ][NQ], osa_real piv) {
+static int ldl4(const osa_real A[NQ][NQ], osa_real L[NQ][NQ], osa_real piv)
+{
     osa_real W[NQ][NQ]; /* W[i][j] = L_ij D_jj */
     int i, j, k;
     for (j = 0; j < NQ; j++) {
@@ -277,14 +293,18 @@ static int ldl4(const osa_real A[NQ][NQ], osa_real L[NQ][NQ], osa_real piv) {
  * scale, what a backward-stable solve of the free block gives: a looser
  * residual would let an updated point sit up to KKT_TOL * (condition) away
  * from the exact one, beyond what the data determine. */
-static int kkt_pass(const scaled_qp *q, const int st[NQ], const osa_real z[NQ], osa_real r[NQ]) {
+static int kkt_pass(const scaled_qp *q, const int st[NQ], const osa_real z[NQ], osa_real r[NQ])
+{
     int i, j, ok = 1;
     for (i = 0; i < NQ; i++) {
         osa_real ri = q->g[i];
         for (j = 0; j < NQ; j++) ri += q->H[i][j] * z[j];
         r[i] = ri;
-        if (st[i] == 0) ok &= (osa_fabs(z[i]) - q->b[i] <= q->tolp[i]) & (osa_fabs(ri) * STAT_DIV <= q->told[i]);
-        else ok &= (osa_real)st[i] * ri <= q->told[i];
+        if (st[i] == 0)
+            ok &=
+                (osa_fabs(z[i]) - q->b[i] <= q->tolp[i]) & (osa_fabs(ri) * STAT_DIV <= q->told[i]);
+        else
+            ok &= (osa_real)st[i] * ri <= q->told[i];
     }
     return ok;
 }
@@ -292,7 +312,8 @@ static int kkt_pass(const scaled_qp *q, const int st[NQ], const osa_real z[NQ], 
 /* Symmetric sweep of T on k (Goodnight): with the bounds A swept, T holds
  * -K_AA^-1, K_FA K_AA^-1 and K_FF - K_FA K_AA^-1 K_AF (the inverse of the
  * free block of Hs). inverse = 1 undoes a sweep. One division, fixed size. */
-static void sweep(osa_real T[NQ][NQ], int k, int inverse) {
+static void sweep(osa_real T[NQ][NQ], int k, int inverse)
+{
     osa_real d = T[k][k], id = OSA_R(1.0) / d, col[NQ];
     int i, j;
     for (i = 0; i < NQ; i++) col[i] = T[i][k];
@@ -307,7 +328,8 @@ static void sweep(osa_real T[NQ][NQ], int k, int inverse) {
  * it terminated (no bound violated beyond tolerance) and the result passed
  * the KKT check, 0 otherwise (cap, breakdown, rounding). */
 static int dual_active_set(const scaled_qp *q, const osa_real L[NQ][NQ], osa_real z[NQ], int st[NQ],
-                           int *work) {
+                           int *work)
+{
     osa_real Li[NQ][NQ], T[NQ][NQ], u[NQ], fr[NQ];
     int steps = 0, i, j, k;
     /* Li = L^-1 (unit lower), T = K = Li' D^-1 Li = Hs^-1 */
@@ -399,7 +421,8 @@ static int dual_active_set(const scaled_qp *q, const osa_real L[NQ][NQ], osa_rea
  * |g_i| + sum_j |H_ij| b_j (a global scale would let a variable with a wide
  * scaled box swamp the others); only the constrained paths need them.
  * sc = 0: zero-width boxes and zero gradient, any sign is exact. */
-static void dual_tolerances(scaled_qp *q) {
+static void dual_tolerances(scaled_qp *q)
+{
     int i, j;
     for (i = 0; i < NQ; i++) {
         osa_real sc = osa_fabs(q->g[i]);
@@ -409,7 +432,8 @@ static void dual_tolerances(scaled_qp *q) {
 }
 
 /* Every row of the gradient r = Hs z + gs within its dual tolerance. */
-static int stationary(const scaled_qp *q, const osa_real z[NQ]) {
+static int stationary(const scaled_qp *q, const osa_real z[NQ])
+{
     int i, j, ok = 1;
     for (i = 0; i < NQ; i++) {
         osa_real ri = q->g[i];
@@ -421,7 +445,8 @@ static int stationary(const scaled_qp *q, const osa_real z[NQ]) {
 
 /* Fast path on the padded scaled problem: 1 if (st, z) passed the KKT check;
  * -1 if Hs is not (numerically) positive definite; 0 if not decided. */
-static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work) {
+static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work)
+{
     osa_real L[NQ][NQ], y[NQ];
     int i, k, inside = 1;
     if (!ldl4(q->H, L, q->piv)) return -1;
@@ -463,38 +488,46 @@ static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work) {
 
 /* Safe point for bad input: box midpoint where the bounds allow, else 0 moved
  * into whatever finite bound exists. */
-static void safe_point(int n, const osa_real lo[NQ], const osa_real hi[NQ], osa_real x[NQ]) {
+static void safe_point(int n, const osa_real lo[NQ], const osa_real hi[NQ], osa_real x[NQ])
+{
     int i;
     for (i = 0; i < n; i++) {
         int flo = osa_isfinite(lo[i]), fhi = osa_isfinite(hi[i]);
         osa_real v = OSA_R(0.0);
-        if (flo && fhi) v = clampr(OSA_R(0.5) * lo[i] + OSA_R(0.5) * hi[i], lo[i], hi[i]); /* halving a
-                                                          denormal rounds it to 0: clamp (fuzz_box_qp.c) */
-        else if (flo && v < lo[i]) v = lo[i];
-        else if (fhi && v > hi[i]) v = hi[i];
+        if (flo && fhi)
+            v = clampr(OSA_R(0.5) * lo[i] + OSA_R(0.5) * hi[i], lo[i], hi[i]); /* halving a
+                                              denormal rounds it to 0: clamp (fuzz_box_qp.c) */
+        else if (flo && v < lo[i])
+            v = lo[i];
+        else if (fhi && v > hi[i])
+            v = hi[i];
         x[i] = v;
     }
 }
 
 static void fill_info(osa_qp_info *info, int n, const osa_real lo[NQ], const osa_real hi[NQ],
-                      const osa_real x[NQ], int work) {
+                      const osa_real x[NQ], int work)
+{
     int i;
     if (!info) return;
     info->iterations = work;
     for (i = 0; i < NQ; i++) {
         int a = 0;
         if (i < n) {
-            if (x[i] <= lo[i]) a = -1;
-            else if (x[i] >= hi[i]) a = 1;
+            if (x[i] <= lo[i])
+                a = -1;
+            else if (x[i] >= hi[i])
+                a = 1;
         }
         info->active[i] = a;
     }
 }
 
-
-static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N], const osa_real g[OSA_QP_MAX_N],
-                           const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
-                           osa_real x[OSA_QP_MAX_N], osa_qp_info *info, int exhaustive) {
+static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
+                           const osa_real g[OSA_QP_MAX_N], const osa_real lo[OSA_QP_MAX_N],
+                           const osa_real hi[OSA_QP_MAX_N], osa_real x[OSA_QP_MAX_N],
+                           osa_qp_info *info, int exhaustive)
+{
     scaled_qp q;
     osa_real Hs[NQ][NQ], gp[NQ], lp[NQ], hp[NQ], s[NQ], c[NQ], z[NQ], f4[NQ], fin;
     int state[NQ], i, j, work = 0, diagonal = 1, convex = 1, bad = 0;
@@ -624,9 +657,12 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N], 
 
     /* Back to x; bound values are copied, not recomputed, so they are exact. */
     for (i = 0; i < n; i++) {
-        if (state[i] < 0) x[i] = lo[i];
-        else if (state[i] > 0) x[i] = hi[i];
-        else x[i] = clampr(c[i] + s[i] * z[i], lo[i], hi[i]);
+        if (state[i] < 0)
+            x[i] = lo[i];
+        else if (state[i] > 0)
+            x[i] = hi[i];
+        else
+            x[i] = clampr(c[i] + s[i] * z[i], lo[i], hi[i]);
         /* finite data whose solution overflows in the scaled variables (|g| ~ 1e303
          * with H ~ 1e-9, fuzz_rotor_qp.c): reported like scaled data that overflow */
         if (!osa_isfinite(x[i])) {
@@ -640,15 +676,18 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N], 
 }
 
 osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
-                                const osa_real g[OSA_QP_MAX_N],
-                                const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
-                                osa_real x[OSA_QP_MAX_N], osa_qp_info *info) {
+                                const osa_real g[OSA_QP_MAX_N], const osa_real lo[OSA_QP_MAX_N],
+                                const osa_real hi[OSA_QP_MAX_N], osa_real x[OSA_QP_MAX_N],
+                                osa_qp_info *info)
+{
     return solve(n, H, g, lo, hi, x, info, 0);
 }
 
 osa_qp_status osa_box_qp4_solve_exhaustive(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
                                            const osa_real g[OSA_QP_MAX_N],
-                                           const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
-                                           osa_real x[OSA_QP_MAX_N], osa_qp_info *info) {
+                                           const osa_real lo[OSA_QP_MAX_N],
+                                           const osa_real hi[OSA_QP_MAX_N],
+                                           osa_real x[OSA_QP_MAX_N], osa_qp_info *info)
+{
     return solve(n, H, g, lo, hi, x, info, 1);
 }

@@ -70,7 +70,8 @@ void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_step *s, osa
     c->P[2][1] = c->P[1][2];
 }
 
-int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real z_pos, osa_real z_vel)
+int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real z_pos,
+                           osa_real z_vel)
 {
     osa_real S00 = c->P[0][0] + m->r_pos, S01 = c->P[0][1], S11 = c->P[1][1] + m->r_vel;
     osa_real det = S00 * S11 - S01 * S01, nu[2], Si00, Si01, Si11, K[3][2], Pn[3][3];
@@ -80,7 +81,9 @@ int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa
     if (m->wrap) nu[0] = osa_wrap_angle(nu[0]);
     nu[1] = z_vel - c->x[1];
     det = OSA_R(1.0) / det;
-    Si00 = S11 * det;  Si01 = -S01 * det;  Si11 = S00 * det;
+    Si00 = S11 * det;
+    Si01 = -S01 * det;
+    Si11 = S00 * det;
     /* K = P H' S^-1, H = [I2 0] so P H' is the first two columns of P. */
     for (i = 0; i < 3; i++) {
         K[i][0] = c->P[i][0] * Si00 + c->P[i][1] * Si01;
@@ -109,8 +112,10 @@ osa_real osa_kf_channel_nis(const osa_kf_channel *c)
 {
     osa_real det = c->S[0][0] * c->S[1][1] - c->S[0][1] * c->S[1][0];
     if (!(det > OSA_R(0.0))) return OSA_R(0.0);
-    return (c->S[1][1] * c->innov[0] * c->innov[0] - OSA_R(2.0) * c->S[0][1] * c->innov[0] * c->innov[1] +
-            c->S[0][0] * c->innov[1] * c->innov[1]) / det;
+    return (c->S[1][1] * c->innov[0] * c->innov[0] -
+            OSA_R(2.0) * c->S[0][1] * c->innov[0] * c->innov[1] +
+            c->S[0][0] * c->innov[1] * c->innov[1]) /
+           det;
 }
 
 /* ---------- parameters ---------- */
@@ -187,7 +192,8 @@ void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
         m->q_accel = rot ? p->q_accel_rot : p->q_accel_trans;
         m->q_dist = rot ? p->q_torque : p->q_force;
         m->r_pos = rot ? p->sigma_euler[k] * p->sigma_euler[k] : p->sigma_pos[k] * p->sigma_pos[k];
-        m->r_vel = rot ? p->sigma_euler_rate[k] * p->sigma_euler_rate[k] : p->sigma_vel[k] * p->sigma_vel[k];
+        m->r_vel = rot ? p->sigma_euler_rate[k] * p->sigma_euler_rate[k]
+                       : p->sigma_vel[k] * p->sigma_vel[k];
         m->wrap = c == OSA_CH_PSI;
     }
     for (c = 0; c < OSA_N_CHANNELS; c++) {
@@ -208,10 +214,7 @@ static void channel_measurement(const osa_measurement *m, int c, osa_real *z_pos
     }
 }
 
-static int usable(osa_real v)
-{
-    return osa_isfinite(v) && osa_fabs(v) <= OSA_EST_MAX_ABS_INPUT;
-}
+static int usable(osa_real v) { return osa_isfinite(v) && osa_fabs(v) <= OSA_EST_MAX_ABS_INPUT; }
 
 static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel)
 {
@@ -234,8 +237,14 @@ unsigned osa_estimator_reset(osa_estimator *e, const osa_measurement *m)
     for (c = 0; c < OSA_N_CHANNELS; c++) {
         osa_real zp, zv;
         channel_measurement(m, c, &zp, &zv);
-        if (!usable(zp)) { zp = OSA_R(0.0); status = OSA_EST_STATUS_BAD_INPUT; }
-        if (!usable(zv)) { zv = OSA_R(0.0); status = OSA_EST_STATUS_BAD_INPUT; }
+        if (!usable(zp)) {
+            zp = OSA_R(0.0);
+            status = OSA_EST_STATUS_BAD_INPUT;
+        }
+        if (!usable(zv)) {
+            zv = OSA_R(0.0);
+            status = OSA_EST_STATUS_BAD_INPUT;
+        }
         restart_channel(e, c, zp, zv);
     }
     return status;
@@ -261,7 +270,8 @@ static int inputs_usable(const osa_measurement *m, const osa_real U[4], osa_real
 {
     int i;
     for (i = 0; i < 3; i++)
-        if (!usable(m->pos[i]) || !usable(m->vel[i]) || !usable(m->euler[i]) || !usable(m->euler_rate[i]))
+        if (!usable(m->pos[i]) || !usable(m->vel[i]) || !usable(m->euler[i]) ||
+            !usable(m->euler_rate[i]))
             return 0;
     for (i = 0; i < 4; i++)
         if (!usable(U[i])) return 0;
@@ -270,7 +280,8 @@ static int inputs_usable(const osa_measurement *m, const osa_real U[4], osa_real
 
 /* Omega_r of the gyroscopic term from the rotor speeds U needs (as the
  * paper's plant: inverse mixer, w^2 < 0 taken as a stopped rotor). */
-static osa_real net_rotor_speed(const osa_mixer *mx, const osa_rotor rotor[OSA_N_ROTORS], const osa_real U[4])
+static osa_real net_rotor_speed(const osa_mixer *mx, const osa_rotor rotor[OSA_N_ROTORS],
+                                const osa_real U[4])
 {
     osa_real w_sq[4], omega[4];
     int i;
@@ -298,14 +309,17 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             euler[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_POS];
             rate[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_VEL];
         }
-        osa_model_accel(&e->p.model, U, euler, rate, net_rotor_speed(&e->mixer, e->p.model.rotor, U), acc);
+        osa_model_accel(&e->p.model, U, euler, rate,
+                        net_rotor_speed(&e->mixer, e->p.model.rotor, U), acc);
         if (dt != e->step[0].dt)
-            for (c = 0; c < OSA_N_CHANNELS; c++) osa_kf_channel_discretise(&e->model[c], dt, &e->step[c]);
+            for (c = 0; c < OSA_N_CHANNELS; c++)
+                osa_kf_channel_discretise(&e->model[c], dt, &e->step[c]);
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_real zp, zv;
             channel_measurement(m, c, &zp, &zv);
             osa_kf_channel_predict(&e->ch[c], &e->step[c], acc[c]);
-            if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv) || !channel_finite(&e->ch[c])) {
+            if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv) ||
+                !channel_finite(&e->ch[c])) {
                 /* Covariance lost positivity (only reachable through
                  * rounding), or the state or covariance overflowed (a
                  * finite but absurd model: I_x = 1e308 makes a2 = -inf and

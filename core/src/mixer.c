@@ -58,7 +58,8 @@ osa_real osa_mixer_invert(const osa_real M[4][4], osa_real out[4][4])
 
 void osa_mixer_init(osa_mixer *mx, const osa_vehicle *v)
 {
-    const osa_real coef[4] = { v->thrust_factor, v->thrust_factor, v->thrust_factor, v->drag_factor };
+    const osa_real coef[4] = { v->thrust_factor, v->thrust_factor, v->thrust_factor,
+                               v->drag_factor };
     osa_real N[4][4];
     int i, k;
     osa_mixer_unit_rows(v->rotor, v->arm_length, N);

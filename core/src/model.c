@@ -2,8 +2,8 @@
 #include "osampc/model.h"
 
 /* f and G from the cosines of phi and theta (the trig is computed once per call). */
-static void f_G_of(const osa_vehicle *v, osa_real cos_phi, osa_real cos_theta, const osa_real euler_rate[3],
-                   osa_real Omega_r, osa_real f[4], osa_real G[4])
+static void f_G_of(const osa_vehicle *v, osa_real cos_phi, osa_real cos_theta,
+                   const osa_real euler_rate[3], osa_real Omega_r, osa_real f[4], osa_real G[4])
 {
     /* Written term for term as osa.c's prediction, so that osa.c can call
      * this and keep its results bit for bit. */

@@ -97,10 +97,14 @@ void osa_params_default(osa_params *p)
 
     /* model.md §2e: the paper's bounds, from a 3 N per-rotor limit. */
     p->constraints = OSA_CONSTRAINTS_BOX;
-    p->U_min[0] = OSA_R(0.0);  p->U_max[0] = OSA_R(12.0);
-    p->U_min[1] = OSA_R(-3.0); p->U_max[1] = OSA_R(3.0);
-    p->U_min[2] = OSA_R(-3.0); p->U_max[2] = OSA_R(3.0);
-    p->U_min[3] = OSA_R(-0.15); p->U_max[3] = OSA_R(0.15);
+    p->U_min[0] = OSA_R(0.0);
+    p->U_max[0] = OSA_R(12.0);
+    p->U_min[1] = OSA_R(-3.0);
+    p->U_max[1] = OSA_R(3.0);
+    p->U_min[2] = OSA_R(-3.0);
+    p->U_max[2] = OSA_R(3.0);
+    p->U_min[3] = OSA_R(-0.15);
+    p->U_max[3] = OSA_R(0.15);
     p->omega_min = OSA_R(0.0);
     p->omega_max = osa_sqrt(OSA_R(3.0) / p->model.thrust_factor);
 }
@@ -119,7 +123,8 @@ static int symmetric_psd_diag(const osa_real *m, int n, int pd)
     return 1;
 }
 
-static void command_box_of(const osa_params *p, const osa_mixer *mx, osa_real lo[4], osa_real hi[4]);
+static void command_box_of(const osa_params *p, const osa_mixer *mx, osa_real lo[4],
+                           osa_real hi[4]);
 
 /* The rotor speeds w = A^-1 U of every command U in the box [lo, hi] are
  * finite: sum_j |A^-1_ij| max(|lo_j|, |hi_j|) < inf for every rotor i. An
@@ -152,31 +157,40 @@ osa_params_fault osa_params_check(const osa_params *p)
     osa_mixer mx;
     osa_real L[4][4], lo[4], hi[4];
     int i;
-    if (osa_vehicle_check(v) != OSA_VEHICLE_OK)
-        return OSA_PARAMS_BAD_MODEL;
+    if (osa_vehicle_check(v) != OSA_VEHICLE_OK) return OSA_PARAMS_BAD_MODEL;
     osa_mixer_init(&mx, v);
-    if (!osa_isfinite(v->mass * v->gravity) || !all_finite(&mx.A_inv[0][0], 16)) return OSA_PARAMS_BAD_MODEL;
+    if (!osa_isfinite(v->mass * v->gravity) || !all_finite(&mx.A_inv[0][0], 16))
+        return OSA_PARAMS_BAD_MODEL;
     for (i = 0; i < 4; i++)
         if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return OSA_PARAMS_BAD_HORIZON;
-    if (!symmetric_psd_diag((const osa_real *)(const void *)p->Qbar, 5, 0)) return OSA_PARAMS_BAD_QBAR;
-    if (!symmetric_psd_diag((const osa_real *)(const void *)p->R, 4, 1) || !cholesky(4, p->R, L)) return OSA_PARAMS_BAD_R;
-    if (!(p->integral_limit > 0) || !osa_isfinite(p->integral_limit)) return OSA_PARAMS_BAD_INTEGRAL_LIMIT;
-    if (!(p->h_pos > 0) || !osa_isfinite(p->h_pos) || !symmetric_psd_diag((const osa_real *)(const void *)p->Q_pos, 2, 0) ||
+    if (!symmetric_psd_diag((const osa_real *)(const void *)p->Qbar, 5, 0))
+        return OSA_PARAMS_BAD_QBAR;
+    if (!symmetric_psd_diag((const osa_real *)(const void *)p->R, 4, 1) || !cholesky(4, p->R, L))
+        return OSA_PARAMS_BAD_R;
+    if (!(p->integral_limit > 0) || !osa_isfinite(p->integral_limit))
+        return OSA_PARAMS_BAD_INTEGRAL_LIMIT;
+    if (!(p->h_pos > 0) || !osa_isfinite(p->h_pos) ||
+        !symmetric_psd_diag((const osa_real *)(const void *)p->Q_pos, 2, 0) ||
         !symmetric_psd_diag((const osa_real *)(const void *)p->R_pos, 2, 1) ||
         !(p->R_pos[0][0] * p->R_pos[1][1] > p->R_pos[0][1] * p->R_pos[1][0]))
         return OSA_PARAMS_BAD_POSITION;
     if (!(p->max_tilt > 0 && p->max_tilt < OSA_PI / 2)) return OSA_PARAMS_BAD_MAX_TILT;
     for (i = 0; i < 4; i++)
-        if (!(p->ref_zeta[i] > 0) || !osa_isfinite(p->ref_zeta[i]) || !osa_isfinite(p->ref_omega[i]))
+        if (!(p->ref_zeta[i] > 0) || !osa_isfinite(p->ref_zeta[i]) ||
+            !osa_isfinite(p->ref_omega[i]))
             return OSA_PARAMS_BAD_REF_FILTER;
     for (i = 0; i < 4; i++)
-        if (!all_finite(&p->U_min[i], 1) || !all_finite(&p->U_max[i], 1) || !(p->U_min[i] <= p->U_max[i]))
+        if (!all_finite(&p->U_min[i], 1) || !all_finite(&p->U_max[i], 1) ||
+            !(p->U_min[i] <= p->U_max[i]))
             return OSA_PARAMS_BAD_U_BOX;
-    if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max)) return OSA_PARAMS_BAD_ROTOR_LIMITS;
-    if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR) return OSA_PARAMS_BAD_CONSTRAINTS;
+    if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max))
+        return OSA_PARAMS_BAD_ROTOR_LIMITS;
+    if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR)
+        return OSA_PARAMS_BAD_CONSTRAINTS;
     command_box_of(p, &mx, lo, hi);
     if (!rotor_speeds_finite(&mx, lo, hi))
-        return p->constraints == OSA_CONSTRAINTS_ROTOR ? OSA_PARAMS_BAD_ROTOR_LIMITS : OSA_PARAMS_BAD_U_BOX;
+        return p->constraints == OSA_CONSTRAINTS_ROTOR ? OSA_PARAMS_BAD_ROTOR_LIMITS
+                                                       : OSA_PARAMS_BAD_U_BOX;
     return OSA_PARAMS_OK;
 }
 
@@ -238,14 +252,18 @@ void osa_reset(osa_controller *c, const osa_real pos[3], osa_real yaw)
     for (i = 0; i < 3; i++)
         osa_ref_filter_init(&c->ref[i], p->ref_zeta[i], p->ref_omega[i],
                             osa_isfinite(pos[i]) ? pos[i] : OSA_R(0.0));
-    osa_ref_filter_init(&c->ref[3], p->ref_zeta[3], p->ref_omega[3], osa_isfinite(yaw) ? yaw : OSA_R(0.0));
+    osa_ref_filter_init(&c->ref[3], p->ref_zeta[3], p->ref_omega[3],
+                        osa_isfinite(yaw) ? yaw : OSA_R(0.0));
     c->e_z0 = OSA_R(0.0);
     osa_real lo[4], hi[4];
     command_box(c, lo, hi);
-    c->U_last[0] = c->params_bad ? OSA_R(0.0) : clamp(p->model.mass * p->model.gravity, lo[0], hi[0]);
-    for (i = 1; i < 4; i++) c->U_last[i] = c->params_bad ? OSA_R(0.0) : clamp(OSA_R(0.0), lo[i], hi[i]);
+    c->U_last[0] =
+        c->params_bad ? OSA_R(0.0) : clamp(p->model.mass * p->model.gravity, lo[0], hi[0]);
+    for (i = 1; i < 4; i++)
+        c->U_last[i] = c->params_bad ? OSA_R(0.0) : clamp(OSA_R(0.0), lo[i], hi[i]);
     osa_mixer_inverse(&c->mixer, c->U_last, w_sq);
-    for (i = 0; i < 4; i++) c->omega_last[i] = w_sq[i] > OSA_R(0.0) ? osa_sqrt(w_sq[i]) : OSA_R(0.0);
+    for (i = 0; i < 4; i++)
+        c->omega_last[i] = w_sq[i] > OSA_R(0.0) ? osa_sqrt(w_sq[i]) : OSA_R(0.0);
 }
 
 /* ---------- one tick ---------- */
@@ -270,7 +288,8 @@ static unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_r
 }
 
 /* Fills the reference part of out from the filters' current state. */
-static void read_references(const osa_controller *c, const osa_real target[4], int sp_ok, osa_output *out)
+static void read_references(const osa_controller *c, const osa_real target[4], int sp_ok,
+                            osa_output *out)
 {
     int i;
     for (i = 0; i < 3; i++) {
@@ -291,8 +310,10 @@ static unsigned safe_command(osa_controller *c, osa_output *out, unsigned status
     command_box(c, lo, hi);
     for (i = 0; i < 4; i++) {
         osa_real u = (i == 0) ? c->U_last[0] : OSA_R(0.0);
-        if (c->params_bad) u = OSA_R(0.0);
-        else u = clamp(u, lo[i], hi[i]);
+        if (c->params_bad)
+            u = OSA_R(0.0);
+        else
+            u = clamp(u, lo[i], hi[i]);
         out->U[i] = u;
         out->U_free[i] = u;
         out->omega[i] = c->omega_last[i];
@@ -316,10 +337,7 @@ static int setpoint_finite(const osa_setpoint *sp)
     return all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
 }
 
-static int dt_valid(osa_real dt)
-{
-    return osa_isfinite(dt) && dt > 0;
-}
+static int dt_valid(osa_real dt) { return osa_isfinite(dt) && dt > 0; }
 
 static int measurement_and_dt_valid(const osa_measurement *m, osa_real dt)
 {
@@ -334,8 +352,8 @@ static int measurement_and_dt_valid(const osa_measurement *m, osa_real dt)
  *     e_z(t+h)  = e_z + h de_z + h^2/2 (-g - ddz_ref + G_z U1).
  * cos(phi) cos(theta) <= 0 (upside down) leaves the thrust no authority over
  * z: flagged. */
-static unsigned altitude_rows(const osa_controller *c, const osa_measurement *m, const osa_output *out,
-                              prediction *pr)
+static unsigned altitude_rows(const osa_controller *c, const osa_measurement *m,
+                              const osa_output *out, prediction *pr)
 {
     const osa_params *p = &c->p;
     const osa_vehicle *v = &p->model;
@@ -379,15 +397,17 @@ static osa_real thrust_for_position_loop(const osa_controller *c, const predicti
  *     B_p = (h^2/2)(F/M) Upsilon(psi),  Upsilon = [cos psi, sin psi; sin psi, -cos psi],
  * and V = -H_p^-1 g_p with H_p = B_p' Q_pos B_p + R_pos, g_p = B_p' Q_pos c_p
  * (2x2, by the explicit inverse; V = 0 if H_p is not invertible). */
-static void position_law(const osa_params *p, const osa_measurement *m, const osa_output *out, osa_real F,
-                         osa_real V[2])
+static void position_law(const osa_params *p, const osa_measurement *m, const osa_output *out,
+                         osa_real F, osa_real V[2])
 {
     osa_real hp = p->h_pos, b = hp * hp / OSA_R(2.0) * F / p->model.mass;
     osa_real sps = osa_sin(m->euler[2]), cps = osa_cos(m->euler[2]);
     osa_real Bp[2][2], Hp[2][2], gp[2], cp[2], det;
     int i, j, k, l;
-    Bp[0][0] = b * cps;  Bp[0][1] = b * sps;
-    Bp[1][0] = b * sps;  Bp[1][1] = -b * cps;
+    Bp[0][0] = b * cps;
+    Bp[0][1] = b * sps;
+    Bp[1][0] = b * sps;
+    Bp[1][1] = -b * cps;
     for (i = 0; i < 2; i++)
         cp[i] = (m->pos[i] - out->ref_pos[i]) + hp * (m->vel[i] - out->ref_vel[i]) -
                 hp * hp / OSA_R(2.0) * out->ref_acc[i];
@@ -430,7 +450,8 @@ static unsigned limit_tilt(osa_real max_tilt, osa_real V[2])
 /* Step 3. The attitude references phi_ref = arcsin V_2, theta_ref = arcsin V_1
  * into out->ref_euler (psi_ref is the yaw filter's, set by read_references).
  * F <= 0 has no authority over x-y: level attitude. */
-static unsigned attitude_references(const osa_params *p, const osa_measurement *m, osa_real F, osa_output *out)
+static unsigned attitude_references(const osa_params *p, const osa_measurement *m, osa_real F,
+                                    osa_output *out)
 {
     osa_real V[2] = { OSA_R(0.0), OSA_R(0.0) };
     unsigned status = 0;
@@ -454,8 +475,9 @@ static unsigned attitude_references(const osa_params *p, const osa_measurement *
  * The references from the position loop are taken at rest (their rates are
  * not known); yaw's rate and acceleration come from its filter, and its error
  * is wrapped. Omega_r from the rotor speeds of the last command. */
-static void attitude_rows(const osa_controller *c, const osa_measurement *m, const osa_real target[4], int sp_ok,
-                          const osa_output *out, prediction *pr)
+static void attitude_rows(const osa_controller *c, const osa_measurement *m,
+                          const osa_real target[4], int sp_ok, const osa_output *out,
+                          prediction *pr)
 {
     const osa_params *p = &c->p;
     const osa_vehicle *v = &p->model;
@@ -466,9 +488,12 @@ static void attitude_rows(const osa_controller *c, const osa_measurement *m, con
     osa_real Omega_r = osa_mixer_net_rotor_speed(v->rotor, c->omega_last);
     osa_real e[3], de[3], f[3], ddref[3], G[3];
     int i;
-    e[0] = m->euler[0] - out->ref_euler[0];                  de[0] = dphi;
-    e[1] = m->euler[1] - out->ref_euler[1];                  de[1] = dtheta;
-    e[2] = osa_wrap_angle(m->euler[2] - out->ref_euler[2]);  de[2] = dpsi - c->ref[3].rate;
+    e[0] = m->euler[0] - out->ref_euler[0];
+    de[0] = dphi;
+    e[1] = m->euler[1] - out->ref_euler[1];
+    de[1] = dtheta;
+    e[2] = osa_wrap_angle(m->euler[2] - out->ref_euler[2]);
+    de[2] = dpsi - c->ref[3].rate;
     ddref[0] = ddref[1] = OSA_R(0.0);
     ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], target[3]) : OSA_R(0.0);
     f[0] = dtheta * dpsi * a1 - v->rotor_inertia / v->inertia[0] * dtheta * Omega_r;
@@ -488,7 +513,8 @@ static void attitude_rows(const osa_controller *c, const osa_measurement *m, con
  *     H = B' Qbar B + R,  g = B' Qbar c.
  * B is sparse (one entry per row but the altitude's two): zero terms are
  * skipped, which changes no sum. */
-static void quadratic_form(const osa_params *p, const prediction *pr, osa_real H[4][4], osa_real g[4])
+static void quadratic_form(const osa_params *p, const prediction *pr, osa_real H[4][4],
+                           osa_real g[4])
 {
     int i, j, k, l;
     for (i = 0; i < 4; i++) {
@@ -520,7 +546,8 @@ static int is_diagonal(const osa_real H[4][4])
  * U_i = -g_i / H_ii, when the weights do not couple the channels (the paper's
  * case), by Cholesky otherwise. Returns 0 if H is not positive definite or
  * the result is not finite. */
-static int free_optimum(const osa_real H[4][4], const osa_real g[4], int diagonal, osa_real Ufree[4])
+static int free_optimum(const osa_real H[4][4], const osa_real g[4], int diagonal,
+                        osa_real Ufree[4])
 {
     int i;
     if (diagonal) {
@@ -541,20 +568,23 @@ static int free_optimum(const osa_real H[4][4], const osa_real g[4], int diagona
  * w = omega^2 in [omega_min^2, omega_max^2]^4 with U = A w (the mixer),
  *     minimise 1/2 w' (A'HA) w + (A'g)' w,
  * then U = A w. Returns 0 if the QP fails. */
-static int rotor_qp(const osa_controller *c, const osa_real H[4][4], const osa_real g[4], osa_real U[4])
+static int rotor_qp(const osa_controller *c, const osa_real H[4][4], const osa_real g[4],
+                    osa_real U[4])
 {
     const osa_params *p = &c->p;
-    const osa_real (*A)[4] = c->mixer.A;
+    const osa_real(*A)[4] = c->mixer.A;
     osa_real HA[4][4], Hw[4][4], gw[4], lo[4], hi[4], w[4];
     osa_qp_info info;
     int i, j;
     for (i = 0; i < 4; i++)
         for (j = 0; j < 4; j++)
-            HA[i][j] = H[i][0] * A[0][j] + H[i][1] * A[1][j] + H[i][2] * A[2][j] + H[i][3] * A[3][j];
+            HA[i][j] =
+                H[i][0] * A[0][j] + H[i][1] * A[1][j] + H[i][2] * A[2][j] + H[i][3] * A[3][j];
     for (i = 0; i < 4; i++) {
         gw[i] = A[0][i] * g[0] + A[1][i] * g[1] + A[2][i] * g[2] + A[3][i] * g[3];
         for (j = 0; j < 4; j++)
-            Hw[i][j] = A[0][i] * HA[0][j] + A[1][i] * HA[1][j] + A[2][i] * HA[2][j] + A[3][i] * HA[3][j];
+            Hw[i][j] =
+                A[0][i] * HA[0][j] + A[1][i] * HA[1][j] + A[2][i] * HA[2][j] + A[3][i] * HA[3][j];
         lo[i] = p->omega_min * p->omega_min;
         hi[i] = p->omega_max * p->omega_max;
     }
@@ -566,8 +596,8 @@ static int rotor_qp(const osa_controller *c, const osa_real H[4][4], const osa_r
 /* Step 5, box mode (eq. 22): U in [U_min, U_max]. With diagonal H the QP is
  * separable and its exact solution is U_free clipped; coupled weights need
  * the box QP. Returns 0 if the QP fails. */
-static int box_command(const osa_params *p, const osa_real H[4][4], const osa_real g[4], int diagonal,
-                       const osa_real Ufree[4], osa_real U[4])
+static int box_command(const osa_params *p, const osa_real H[4][4], const osa_real g[4],
+                       int diagonal, const osa_real Ufree[4], osa_real U[4])
 {
     int i;
     osa_qp_info info;
@@ -580,11 +610,12 @@ static int box_command(const osa_params *p, const osa_real H[4][4], const osa_re
 
 /* Step 5. The constrained command of the mode in use; 0 if it failed or is
  * not finite. */
-static int constrained_command(const osa_controller *c, const osa_real H[4][4], const osa_real g[4], int diagonal,
-                               const osa_real Ufree[4], osa_real U[4])
+static int constrained_command(const osa_controller *c, const osa_real H[4][4], const osa_real g[4],
+                               int diagonal, const osa_real Ufree[4], osa_real U[4])
 {
-    int ok = c->p.constraints == OSA_CONSTRAINTS_ROTOR ? rotor_qp(c, H, g, U)
-                                                       : box_command(&c->p, H, g, diagonal, Ufree, U);
+    int ok = c->p.constraints == OSA_CONSTRAINTS_ROTOR
+                 ? rotor_qp(c, H, g, U)
+                 : box_command(&c->p, H, g, diagonal, Ufree, U);
     return ok && all_finite(U, 4);
 }
 
@@ -595,8 +626,8 @@ static int constrained_command(const osa_controller *c, const osa_real H[4][4], 
  * a flag set by rounding would hold the integral for ever (decisions.md). */
 static unsigned saturation_flags(const osa_real U[4], const osa_real Ufree[4])
 {
-    const osa_real rel = OSA_R(1024.0) * OSA_REAL_EPS > OSA_R(1e-6) ? OSA_R(1024.0) * OSA_REAL_EPS
-                                                                     : OSA_R(1e-6);
+    const osa_real rel =
+        OSA_R(1024.0) * OSA_REAL_EPS > OSA_R(1e-6) ? OSA_R(1024.0) * OSA_REAL_EPS : OSA_R(1e-6);
     unsigned status = 0;
     int i;
     for (i = 0; i < 4; i++) {
@@ -611,8 +642,9 @@ static unsigned saturation_flags(const osa_real U[4], const osa_real Ufree[4])
  * below (above) its free value, an error that would raise (lower) the demand
  * further is not integrated. Needs no tuning and works whichever constraint
  * (box or rotor) holds U1. status: the flags so far (SAT_U1). */
-static unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4], const osa_real Ufree[4],
-                                         osa_real e_z, osa_real dt, unsigned status)
+static unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4],
+                                         const osa_real Ufree[4], osa_real e_z, osa_real dt,
+                                         unsigned status)
 {
     const osa_params *p = &c->p;
     if (!p->integral) return 0u;
@@ -625,8 +657,8 @@ static unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4],
 
 /* Step 6. The command into out and into the controller's memory: U_last is
  * the basis of the next safe command, omega_last of the next Omega_r. */
-static void store_command(osa_controller *c, const osa_real U[4], const osa_real Ufree[4], unsigned status,
-                          osa_output *out)
+static void store_command(osa_controller *c, const osa_real U[4], const osa_real Ufree[4],
+                          unsigned status, osa_output *out)
 {
     int i;
     for (i = 0; i < 4; i++) {
@@ -657,8 +689,8 @@ static void advance_references(osa_controller *c, const osa_real target[4], osa_
 }
 
 /* Steps 1 to 6: the command of this tick, or the safe command. */
-static unsigned command_of_tick(osa_controller *c, const osa_measurement *m, const osa_real target[4],
-                                int sp_ok, osa_real dt, osa_output *out)
+static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
+                                const osa_real target[4], int sp_ok, osa_real dt, osa_output *out)
 {
     prediction pr = { { OSA_R(0.0) }, { { OSA_R(0.0) } } };
     osa_real H[4][4], g[4], Ufree[4], U[4], F;
@@ -667,7 +699,8 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m, con
 
     read_references(c, target, sp_ok, out);
     if (c->params_bad) return safe_command(c, out, OSA_STATUS_BAD_PARAMS);
-    if (!sp_ok || !measurement_and_dt_valid(m, dt)) return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
+    if (!sp_ok || !measurement_and_dt_valid(m, dt))
+        return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
 
     status |= altitude_rows(c, m, out, &pr);
     F = thrust_for_position_loop(c, &pr);
@@ -675,7 +708,8 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m, con
     attitude_rows(c, m, target, sp_ok, out, &pr);
 
     quadratic_form(&c->p, &pr, H, g);
-    if (!all_finite(&H[0][0], 16) || !all_finite(g, 4)) return safe_command(c, out, status | OSA_STATUS_NUMERIC);
+    if (!all_finite(&H[0][0], 16) || !all_finite(g, 4))
+        return safe_command(c, out, status | OSA_STATUS_NUMERIC);
     diagonal = is_diagonal(H);
     if (!free_optimum(H, g, diagonal, Ufree) || !constrained_command(c, H, g, diagonal, Ufree, U))
         return safe_command(c, out, status | OSA_STATUS_NUMERIC);

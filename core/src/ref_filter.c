@@ -72,7 +72,8 @@ void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt)
     f->rate = Cs * v - Ss * (f->omega * f->omega * e + zw * v);
 }
 
-void osa_ref_targets(const osa_ref_filter ref[4], const osa_real pos[3], osa_real yaw, osa_real target[4])
+void osa_ref_targets(const osa_ref_filter ref[4], const osa_real pos[3], osa_real yaw,
+                     osa_real target[4])
 {
     int i;
     osa_real turn = yaw - ref[3].value;

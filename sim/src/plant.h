@@ -59,8 +59,8 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
                            const double U[4], const double x[OSA_SIM_NSTATE],
                            double dx[OSA_SIM_NSTATE]);
 /* One RK4 step of dt from time t with U held, with the ground rule if ground != 0. */
-void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
-                          double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground, double t,
+                          double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 
 /* --- plant "rigid", model.md §1b (plant_rigid.c) --- */
 /* Free-flight derivative at time t (payload attached iff t < release time),
@@ -68,8 +68,8 @@ void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
 void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
                            const double U[4], const double x[OSA_SIM_NSTATE],
                            double dx[OSA_SIM_NSTATE]);
-void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
-                          double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground, double t,
+                          double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 /* Commanded rotor speeds of U: inverse mixer, w^2 < 0 -> 0, clamped to [omega_min, omega_max]. */
 void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]);
 
@@ -84,11 +84,11 @@ void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
 double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]);
 
 /* --- dispatch (sim.c) --- */
-void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind,
-                    int ground, double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
+void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
+                    double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 /* Euler angles (phi, theta, psi) and their rates from a plant state. */
-void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE],
-                     double euler[3], double euler_rate[3]);
+void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE], double euler[3],
+                     double euler_rate[3]);
 /* Vehicle at rest at initial_pos, level, yaw initial_yaw; rotors and U_hold as in sim.c. */
 void osa_plant_init_state(osa_plant_kind kind, const osa_sim_vehicle *v, int ground,
                           double x[OSA_SIM_NSTATE], double U_hold[4]);

@@ -4,7 +4,8 @@
 #include <math.h>
 #include "plant.h"
 
-void osa_sim_mixer_init(osa_sim_mixer *mx, const osa_sim_vehicle *v) {
+void osa_sim_mixer_init(osa_sim_mixer *mx, const osa_sim_vehicle *v)
+{
     osa_real N[4][4], N_inv[4][4]; /* the core's type (double, but for the QEMU recorder) */
     int i, j;
     osa_mixer_unit_rows(v->rotor, v->arm_length, N);
@@ -19,7 +20,8 @@ void osa_sim_mixer_init(osa_sim_mixer *mx, const osa_sim_vehicle *v) {
  * pitch: for the plus layout, whose N_inv holds only 0, +-1/4 and +-1/2
  * (exact), this is the paper's closed form bit for bit, w1 = ((S - D)/2 -
  * U3/alpha)/2 with S = U1/alpha, D = U4/beta, and so on. */
-void osa_sim_mixer_apply(const osa_sim_mixer *mx, const double U[4], double w_sq[4]) {
+void osa_sim_mixer_apply(const osa_sim_mixer *mx, const double U[4], double w_sq[4])
+{
     const double (*Ni)[4] = mx->N_inv;
     double u[4];
     int i;
@@ -27,47 +29,62 @@ void osa_sim_mixer_apply(const osa_sim_mixer *mx, const double U[4], double w_sq
     u[1] = U[1] / mx->thrust_factor;
     u[2] = U[2] / mx->thrust_factor;
     u[3] = U[3] / mx->drag_factor;
-    for (i = 0; i < 4; i++) w_sq[i] = Ni[i][0] * u[0] + Ni[i][3] * u[3] + Ni[i][1] * u[1] + Ni[i][2] * u[2];
+    for (i = 0; i < 4; i++)
+        w_sq[i] = Ni[i][0] * u[0] + Ni[i][3] * u[3] + Ni[i][1] * u[1] + Ni[i][2] * u[2];
 }
 
-double osa_sim_net_rotor_speed(const osa_sim_vehicle *v, const double omega[4]) {
+double osa_sim_net_rotor_speed(const osa_sim_vehicle *v, const double omega[4])
+{
     osa_real om[4];
     int i;
     for (i = 0; i < 4; i++) om[i] = (osa_real)omega[i];
     return (double)osa_mixer_net_rotor_speed(v->rotor, om);
 }
 
-void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4]) {
+void osa_sim_mixer_inverse(const osa_sim_vehicle *v, const double U[4], double w_sq[4])
+{
     osa_sim_mixer mx;
     osa_sim_mixer_init(&mx, v);
     osa_sim_mixer_apply(&mx, U, w_sq);
 }
 
-void osa_sim_mixer_inverse_n(const osa_sim_vehicle *v, size_t n, const double *U, double *w_sq) {
+void osa_sim_mixer_inverse_n(const osa_sim_vehicle *v, size_t n, const double *U, double *w_sq)
+{
     osa_sim_mixer mx;
     size_t k;
     osa_sim_mixer_init(&mx, v);
     for (k = 0; k < n; k++) osa_sim_mixer_apply(&mx, U + 4 * k, w_sq + 4 * k);
 }
 
-int osa_sim_payload_attached(const osa_sim_vehicle *v, double t) {
+int osa_sim_payload_attached(const osa_sim_vehicle *v, double t)
+{
     return t < v->payload_release_time - OSA_SIM_RELEASE_TOL;
 }
 
-double osa_sim_payload_weight(const osa_sim_vehicle *v, double t) {
+double osa_sim_payload_weight(const osa_sim_vehicle *v, double t)
+{
     if (!osa_sim_payload_attached(v, t)) return 0.0;
     return v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload;
 }
 
 /* R = Rz(psi) Ry(theta) Rx(phi) from the cosines and sines of the angles. */
-static void rotation_of(double cf, double sf, double ct, double st, double cp, double sp, double R[3][3]) {
-    R[0][0] = cp * ct; R[0][1] = cp * st * sf - sp * cf; R[0][2] = cp * st * cf + sp * sf;
-    R[1][0] = sp * ct; R[1][1] = sp * st * sf + cp * cf; R[1][2] = sp * st * cf - cp * sf;
-    R[2][0] = -st;     R[2][1] = ct * sf;                R[2][2] = ct * cf;
+static void rotation_of(double cf, double sf, double ct, double st, double cp, double sp,
+                        double R[3][3])
+{
+    R[0][0] = cp * ct;
+    R[0][1] = cp * st * sf - sp * cf;
+    R[0][2] = cp * st * cf + sp * sf;
+    R[1][0] = sp * ct;
+    R[1][1] = sp * st * sf + cp * cf;
+    R[1][2] = sp * st * cf - cp * sf;
+    R[2][0] = -st;
+    R[2][1] = ct * sf;
+    R[2][2] = ct * cf;
 }
 
 /* Rotor speeds of the held command: inverse mixer, w^2 < 0 -> 0 (§1a has no limits). */
-static void paper_rotors(const osa_sim_mixer *mx, const double U[4], double om[4]) {
+static void paper_rotors(const osa_sim_mixer *mx, const double U[4], double om[4])
+{
     double w[4];
     int i;
     osa_sim_mixer_apply(mx, U, w);
@@ -75,9 +92,10 @@ static void paper_rotors(const osa_sim_mixer *mx, const double U[4], double om[4
 }
 
 /* §1a right-hand side; wind at t_wind, payload weight L held by the caller. */
-static void paper_rhs(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, double t_wind, double L,
-                      const double U[4], double Omega_r, const double x[OSA_SIM_NSTATE],
-                      double dx[OSA_SIM_NSTATE]) {
+static void paper_rhs(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, double t_wind,
+                      double L, const double U[4], double Omega_r, const double x[OSA_SIM_NSTATE],
+                      double dx[OSA_SIM_NSTATE])
+{
     const double M = v->mass, Ix = v->inertia[0], Iy = v->inertia[1], Iz = v->inertia[2];
     const double Jr = v->rotor_inertia, l = v->arm_length;
     double phi = x[OSA_S_A0], th = x[OSA_S_A1], psi = x[OSA_S_A2];
@@ -105,14 +123,17 @@ static void paper_rhs(const osa_sim_vehicle *v, const osa_sim_wind_ctx *wind, do
     dx[OSA_S_A0] = dphi;
     dx[OSA_S_A1] = dth;
     dx[OSA_S_A2] = dpsi;
-    dx[OSA_S_R0] = dth * dpsi * (Iy - Iz) / Ix - (Jr / Ix) * dth * Omega_r + (l / Ix) * U[1] + tau[0] / Ix;
-    dx[OSA_S_R1] = dphi * dpsi * (Iz - Ix) / Iy + (Jr / Iy) * dphi * Omega_r + (l / Iy) * U[2] + tau[1] / Iy;
+    dx[OSA_S_R0] =
+        dth * dpsi * (Iy - Iz) / Ix - (Jr / Ix) * dth * Omega_r + (l / Ix) * U[1] + tau[0] / Ix;
+    dx[OSA_S_R1] =
+        dphi * dpsi * (Iz - Ix) / Iy + (Jr / Iy) * dphi * Omega_r + (l / Iy) * U[2] + tau[1] / Iy;
     dx[OSA_S_R2] = dphi * dth * (Ix - Iy) / Iz + U[3] / Iz + tau[2] / Iz;
 }
 
 void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
                            const double U[4], const double x[OSA_SIM_NSTATE],
-                           double dx[OSA_SIM_NSTATE]) {
+                           double dx[OSA_SIM_NSTATE])
+{
     double om[4];
     osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
     osa_sim_mixer mx;
@@ -129,8 +150,9 @@ void osa_plant_paper_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
  *    attitude and rates unchanged (rotor states still evolve);
  *  - otherwise a free RK4 step; if it ends below z = 0 the landing is
  *    inelastic: z = 0, vz = 0 (the next step then decides contact). */
-void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
-                          double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground, double t,
+                          double dt, const double U[4], double x[OSA_SIM_NSTATE])
+{
     osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
     osa_sim_mixer mx;
     osa_sim_mixer_init(&mx, v);
@@ -139,7 +161,8 @@ void osa_plant_paper_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
 
 void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
                             const osa_sim_wind_ctx *wind, int ground, double t, double dt,
-                            const double U[4], double x[OSA_SIM_NSTATE]) {
+                            const double U[4], double x[OSA_SIM_NSTATE])
+{
     double om[4], Omega_r, L, k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE], k3[OSA_SIM_NSTATE],
         k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE];
     int k;

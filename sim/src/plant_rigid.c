@@ -14,19 +14,24 @@
  * inertia about c by parallel axes, J = I + M m_L/(M + m_L) (|rho|^2 1 - rho rho^T),
  * i.e. Ix, Iy grow by the reduced mass times eps^2, Iz unchanged (point mass). */
 typedef struct {
-    double m;        /* mass [kg] */
-    double J[3];     /* principal inertia about the CoG [kg m^2] */
-    double cz;       /* CoG offset from the vehicle's own CoG along body z [m] */
-    double L;        /* extra weight force [N] (payload WEIGHT) */
+    double m;    /* mass [kg] */
+    double J[3]; /* principal inertia about the CoG [kg m^2] */
+    double cz;   /* CoG offset from the vehicle's own CoG along body z [m] */
+    double L;    /* extra weight force [N] (payload WEIGHT) */
 } rigid_props;
 
-static int mass_attached(const osa_sim_vehicle *v, double t) {
-    return v->payload_kind == OSA_PAYLOAD_MASS && v->payload > 0.0 && osa_sim_payload_attached(v, t);
+static int mass_attached(const osa_sim_vehicle *v, double t)
+{
+    return v->payload_kind == OSA_PAYLOAD_MASS && v->payload > 0.0 &&
+           osa_sim_payload_attached(v, t);
 }
 
-static void rigid_props_at(const osa_sim_vehicle *v, double t, rigid_props *p) {
+static void rigid_props_at(const osa_sim_vehicle *v, double t, rigid_props *p)
+{
     p->m = v->mass;
-    p->J[0] = v->inertia[0]; p->J[1] = v->inertia[1]; p->J[2] = v->inertia[2];
+    p->J[0] = v->inertia[0];
+    p->J[1] = v->inertia[1];
+    p->J[2] = v->inertia[2];
     p->cz = 0.0;
     p->L = 0.0;
     if (mass_attached(v, t)) {
@@ -40,21 +45,30 @@ static void rigid_props_at(const osa_sim_vehicle *v, double t, rigid_props *p) {
     }
 }
 
-static void quat_to_R(const double *q, double R[3][3]) {
+static void quat_to_R(const double *q, double R[3][3])
+{
     double w = q[0], x = q[1], y = q[2], z = q[3];
-    R[0][0] = 1 - 2 * (y * y + z * z); R[0][1] = 2 * (x * y - w * z);     R[0][2] = 2 * (x * z + w * y);
-    R[1][0] = 2 * (x * y + w * z);     R[1][1] = 1 - 2 * (x * x + z * z); R[1][2] = 2 * (y * z - w * x);
-    R[2][0] = 2 * (x * z - w * y);     R[2][1] = 2 * (y * z + w * x);     R[2][2] = 1 - 2 * (x * x + y * y);
+    R[0][0] = 1 - 2 * (y * y + z * z);
+    R[0][1] = 2 * (x * y - w * z);
+    R[0][2] = 2 * (x * z + w * y);
+    R[1][0] = 2 * (x * y + w * z);
+    R[1][1] = 1 - 2 * (x * x + z * z);
+    R[1][2] = 2 * (y * z - w * x);
+    R[2][0] = 2 * (x * z - w * y);
+    R[2][1] = 2 * (y * z + w * x);
+    R[2][2] = 1 - 2 * (x * x + y * y);
 }
 
-static void cross(const double a[3], const double b[3], double c[3]) {
+static void cross(const double a[3], const double b[3], double c[3])
+{
     c[0] = a[1] * b[2] - a[2] * b[1];
     c[1] = a[2] * b[0] - a[0] * b[2];
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
 static void rotor_command(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4],
-                          double omega[4]) {
+                          double omega[4])
+{
     double w[4];
     int i;
     osa_sim_mixer_apply(mx, U, w);
@@ -66,7 +80,8 @@ static void rotor_command(const osa_sim_vehicle *v, const osa_sim_mixer *mx, con
     }
 }
 
-void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]) {
+void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4])
+{
     osa_sim_mixer mx;
     osa_sim_mixer_init(&mx, v);
     rotor_command(v, &mx, U, omega);
@@ -74,7 +89,8 @@ void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], 
 
 static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_sim_wind_ctx *wind,
                       double t_wind, const double om_cmd[4], const double x[OSA_SIM_NSTATE],
-                      double dx[OSA_SIM_NSTATE]) {
+                      double dx[OSA_SIM_NSTATE])
+{
     const double *q = x + OSA_S_A0, *W = x + OSA_S_R0;
     double R[3][3], F[3], Fb[3], T = 0.0, tau[3] = { 0.0, 0.0, 0.0 }, Omega_r;
     double rhoF[3], tw[3], JW[3], gyr[3], h[3], c[3], acc[3];
@@ -101,17 +117,20 @@ static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_
     }
     Omega_r = osa_sim_net_rotor_speed(v, x + OSA_S_W1);
     /* Wind at rho_F, relative to the CoG. */
-    rhoF[0] = 0.0; rhoF[1] = 0.0; rhoF[2] = -v->wind_arm - p->cz;
+    rhoF[0] = 0.0;
+    rhoF[1] = 0.0;
+    rhoF[2] = -v->wind_arm - p->cz;
     cross(rhoF, Fb, tw);
     /* Omega x J Omega and the rotors' gyroscopic term Omega x (0, 0, J_r Omega_r). */
     for (k = 0; k < 3; k++) JW[k] = p->J[k] * W[k];
     cross(W, JW, gyr);
-    h[0] = 0.0; h[1] = 0.0; h[2] = v->rotor_inertia * Omega_r;
+    h[0] = 0.0;
+    h[1] = 0.0;
+    h[2] = v->rotor_inertia * Omega_r;
     cross(W, h, c);
 
     for (k = 0; k < OSA_SIM_NSTATE; k++) dx[k] = 0.0;
-    for (k = 0; k < 3; k++)
-        dx[OSA_S_R0 + k] = (tau[k] - gyr[k] - c[k] + tw[k]) / p->J[k];
+    for (k = 0; k < 3; k++) dx[OSA_S_R0 + k] = (tau[k] - gyr[k] - c[k] + tw[k]) / p->J[k];
     /* Acceleration of the combined CoG, then of the vehicle point (c = (0, 0, cz)). */
     acc[0] = (R[0][2] * T + F[0]) / p->m;
     acc[1] = (R[1][2] * T + F[1]) / p->m;
@@ -123,7 +142,8 @@ static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_
         cross(W, cv, wc);
         cross(W, wc, a2);
         for (k = 0; k < 3; k++)
-            acc[k] -= R[k][0] * (a1[0] + a2[0]) + R[k][1] * (a1[1] + a2[1]) + R[k][2] * (a1[2] + a2[2]);
+            acc[k] -=
+                R[k][0] * (a1[0] + a2[0]) + R[k][1] * (a1[1] + a2[1]) + R[k][2] * (a1[2] + a2[2]);
     }
     dx[OSA_S_X] = x[OSA_S_VX];
     dx[OSA_S_Y] = x[OSA_S_VY];
@@ -147,14 +167,16 @@ static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_
  * inside it (clamped as well against round-off). tau_m = 0: instantaneous
  * motors. Fills the speeds at the step's middle and end; sets x's rotors to the
  * start value. */
-static double clamp_rotor(const osa_sim_vehicle *v, double om) {
+static double clamp_rotor(const osa_sim_vehicle *v, double om)
+{
     if (om > v->omega_max) om = v->omega_max;
     if (om < v->omega_min) om = v->omega_min;
     return om;
 }
 
 static void rotor_lag_exact(const osa_sim_vehicle *v, double dt, const double om_cmd[4],
-                            double x[OSA_SIM_NSTATE], double om_half[4], double om_end[4]) {
+                            double x[OSA_SIM_NSTATE], double om_half[4], double om_end[4])
+{
     int k;
     if (!(v->motor_tau > 0.0)) {
         for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om_half[k] = om_end[k] = om_cmd[k];
@@ -173,7 +195,8 @@ static void rotor_lag_exact(const osa_sim_vehicle *v, double dt, const double om
 
 void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double t,
                            const double U[4], const double x[OSA_SIM_NSTATE],
-                           double dx[OSA_SIM_NSTATE]) {
+                           double dx[OSA_SIM_NSTATE])
+{
     rigid_props p;
     double om_cmd[4];
     osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
@@ -184,8 +207,9 @@ void osa_plant_rigid_deriv(const osa_sim_vehicle *v, osa_wind_kind wind, double 
 
 /* Ground rule: as in plant_paper.c (contact decided from the state at the
  * step start; in contact only the rotor states evolve). */
-void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
-                          double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int ground, double t,
+                          double dt, const double U[4], double x[OSA_SIM_NSTATE])
+{
     osa_sim_wind_ctx w = osa_sim_wind_ctx_of(wind);
     osa_sim_mixer mx;
     osa_sim_mixer_init(&mx, v);
@@ -194,7 +218,8 @@ void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
 
 void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
                             const osa_sim_wind_ctx *wind, int ground, double t, double dt,
-                            const double U[4], double x[OSA_SIM_NSTATE]) {
+                            const double U[4], double x[OSA_SIM_NSTATE])
+{
     rigid_props p;
     double om_cmd[4], om_half[4], om_end[4], k1[OSA_SIM_NSTATE], k2[OSA_SIM_NSTATE],
         k3[OSA_SIM_NSTATE], k4[OSA_SIM_NSTATE], xs[OSA_SIM_NSTATE], qn;
@@ -226,8 +251,8 @@ void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
         x[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
     for (k = 0; k < 4; k++) x[OSA_S_W1 + k] = om_end[k];
 
-    qn = sqrt(x[OSA_S_A0] * x[OSA_S_A0] + x[OSA_S_A1] * x[OSA_S_A1] +
-              x[OSA_S_A2] * x[OSA_S_A2] + x[OSA_S_A3] * x[OSA_S_A3]);
+    qn = sqrt(x[OSA_S_A0] * x[OSA_S_A0] + x[OSA_S_A1] * x[OSA_S_A1] + x[OSA_S_A2] * x[OSA_S_A2] +
+              x[OSA_S_A3] * x[OSA_S_A3]);
     if (qn > 0.0)
         for (k = 0; k < 4; k++) x[OSA_S_A0 + k] /= qn;
     if (ground && x[OSA_S_Z] < 0.0) {

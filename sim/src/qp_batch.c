@@ -5,14 +5,15 @@
 #include "osampc/box_qp4.h"
 
 int osa_box_qp4_solve_batch(size_t count, int n, const double *H, const double *g, const double *lo,
-                            const double *hi, double *x, int *status, int *iterations) {
+                            const double *hi, double *x, int *status, int *iterations)
+{
     size_t k, nn;
     int i, j, bad = 0;
     if (n < 1 || n > OSA_QP_MAX_N || (count > 0 && (!H || !g || !lo || !hi || !x))) return -1;
     nn = (size_t)n;
     for (k = 0; k < count; k++) {
-        osa_real Hr[OSA_QP_MAX_N][OSA_QP_MAX_N], gr[OSA_QP_MAX_N], lr[OSA_QP_MAX_N], hr[OSA_QP_MAX_N],
-            xr[OSA_QP_MAX_N];
+        osa_real Hr[OSA_QP_MAX_N][OSA_QP_MAX_N], gr[OSA_QP_MAX_N], lr[OSA_QP_MAX_N],
+            hr[OSA_QP_MAX_N], xr[OSA_QP_MAX_N];
         const double *Hk = H + k * nn * nn;
         osa_qp_info info;
         osa_qp_status st;

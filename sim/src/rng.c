@@ -3,7 +3,8 @@
 #include <math.h>
 #include "plant.h"
 
-static uint64_t splitmix64(uint64_t *x) {
+static uint64_t splitmix64(uint64_t *x)
+{
     uint64_t z = (*x += 0x9E3779B97F4A7C15ull);
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
@@ -12,7 +13,8 @@ static uint64_t splitmix64(uint64_t *x) {
 
 static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
-void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index) {
+void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index)
+{
     /* Mix seed and index through separate splitmix64 outputs so that vehicle
      * i+1's stream is not a shifted copy of vehicle i's. */
     uint64_t a = seed, b = index ^ 0x6A09E667F3BCC909ull;
@@ -22,7 +24,8 @@ void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index) {
     if ((st[0] | st[1] | st[2] | st[3]) == 0) st[0] = 1; /* all-zero is a fixed point */
 }
 
-uint64_t osa_sim_rng_next(uint64_t st[4]) {
+uint64_t osa_sim_rng_next(uint64_t st[4])
+{
     const uint64_t result = rotl(st[1] * 5, 7) * 9;
     const uint64_t t = st[1] << 17;
     st[2] ^= st[0];
@@ -34,12 +37,14 @@ uint64_t osa_sim_rng_next(uint64_t st[4]) {
     return result;
 }
 
-double osa_sim_rng_uniform(uint64_t st[4]) {
+double osa_sim_rng_uniform(uint64_t st[4])
+{
     /* (k + 1) 2^-53 with k in [0, 2^53): never 0, so log() below is finite. */
     return ((double)(osa_sim_rng_next(st) >> 11) + 1.0) * (1.0 / 9007199254740992.0);
 }
 
-void osa_sim_rng_normal2(uint64_t st[4], double z[2]) {
+void osa_sim_rng_normal2(uint64_t st[4], double z[2])
+{
     const double two_pi = 6.283185307179586476925286766559;
     double u1 = osa_sim_rng_uniform(st);
     double u2 = osa_sim_rng_uniform(st);

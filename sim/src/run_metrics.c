@@ -6,29 +6,52 @@
 #include "osampc/angle.h"
 
 /* The time tolerances of metrics.summarize / bench_metrics (ticks are k * dt). */
-#define T_EPS 1e-9
+#define T_EPS        1e-9
 #define SETPOINT_EPS 1e-12
 
 static const char *const names[OSA_RM_COUNT] = {
-    "rmse_x", "rmse_y", "rmse_z", "rmse_phi", "rmse_theta", "rmse_psi",
-    "max_x", "max_y", "max_z", "max_phi", "max_theta", "max_psi",
-    "release_error", "drop_dev", "recovery_s",
-    "effort_U1", "effort_U2", "effort_U3", "effort_U4",
-    "at_bound_U1", "at_bound_U2", "at_bound_U3", "at_bound_U4", "at_bound_any",
-    "rotor_viol", "max_rotor_excess",
-    "min_altitude", "ground_ticks", "ground_after_takeoff",
-    "max_pos_err", "non_finite", "ticks",
+    "rmse_x",
+    "rmse_y",
+    "rmse_z",
+    "rmse_phi",
+    "rmse_theta",
+    "rmse_psi",
+    "max_x",
+    "max_y",
+    "max_z",
+    "max_phi",
+    "max_theta",
+    "max_psi",
+    "release_error",
+    "drop_dev",
+    "recovery_s",
+    "effort_U1",
+    "effort_U2",
+    "effort_U3",
+    "effort_U4",
+    "at_bound_U1",
+    "at_bound_U2",
+    "at_bound_U3",
+    "at_bound_U4",
+    "at_bound_any",
+    "rotor_viol",
+    "max_rotor_excess",
+    "min_altitude",
+    "ground_ticks",
+    "ground_after_takeoff",
+    "max_pos_err",
+    "non_finite",
+    "ticks",
 };
 
-const char *osa_run_metrics_name(int k) {
-    return (k >= 0 && k < OSA_RM_COUNT) ? names[k] : 0;
-}
+const char *osa_run_metrics_name(int k) { return (k >= 0 && k < OSA_RM_COUNT) ? names[k] : 0; }
 
 size_t osa_run_metrics_size(void) { return sizeof(osa_run_metrics); }
 
-int osa_run_metrics_init(osa_run_metrics *m, const osa_run_metrics_settings *s,
-                         int n_setpoints, const double *setpoint_time, const double *setpoint_value,
-                         double payload, double release_time, double omega_max) {
+int osa_run_metrics_init(osa_run_metrics *m, const osa_run_metrics_settings *s, int n_setpoints,
+                         const double *setpoint_time, const double *setpoint_value, double payload,
+                         double release_time, double omega_max)
+{
     int k;
     if (!m || !s || n_setpoints < 1 || !setpoint_time || !setpoint_value) return -1;
     memset(m, 0, sizeof *m);
@@ -52,17 +75,20 @@ int osa_run_metrics_init(osa_run_metrics *m, const osa_run_metrics_settings *s,
     return 0;
 }
 
-static void track_max(double *acc, double a) {
+static void track_max(double *acc, double a)
+{
     if (a > *acc) *acc = a;
 }
 
-static int at_bound(double u, double lo, double hi) {
+static int at_bound(double u, double lo, double hi)
+{
     return u <= lo + 1e-9 * fmax(1.0, fabs(lo)) || u >= hi - 1e-9 * fmax(1.0, fabs(hi));
 }
 
 void osa_run_metrics_tick(osa_run_metrics *m, double t, double dt, const double pos[3],
                           const double euler[3], const osa_output *out, const double U[4],
-                          double rotor_excess) {
+                          double rotor_excess)
+{
     double e[6], pos_err = 0.0;
     int k, any = 0;
     for (k = 0; k < 3; k++) {
@@ -102,8 +128,10 @@ void osa_run_metrics_tick(osa_run_metrics *m, double t, double dt, const double 
         }
         if (t < m->window_end - T_EPS) {
             const int inside = fabs(pos[2] - m->z_target) <= m->band_abs;
-            if (m->window_ticks == 0) m->drop_dev = fabs(e[2]);
-            else track_max(&m->drop_dev, fabs(e[2]));
+            if (m->window_ticks == 0)
+                m->drop_dev = fabs(e[2]);
+            else
+                track_max(&m->drop_dev, fabs(e[2]));
             if (inside && (!m->window_last_inside || m->window_ticks == 0)) m->recovered_at = t;
             if (!inside) m->ever_outside = 1;
             m->window_last_inside = inside;
@@ -113,7 +141,8 @@ void osa_run_metrics_tick(osa_run_metrics *m, double t, double dt, const double 
     m->ticks++;
 }
 
-void osa_run_metrics_values(const osa_run_metrics *m, double v[OSA_RM_COUNT]) {
+void osa_run_metrics_values(const osa_run_metrics *m, double v[OSA_RM_COUNT])
+{
     const double n = (double)m->ticks;
     int k;
     for (k = 0; k < OSA_RM_COUNT; k++) v[k] = NAN;
@@ -143,7 +172,8 @@ void osa_run_metrics_values(const osa_run_metrics *m, double v[OSA_RM_COUNT]) {
     v[OSA_RM_TICKS] = n;
 }
 
-void osa_run_metrics_values_n(const osa_run_metrics *m, size_t n, double *out) {
+void osa_run_metrics_values_n(const osa_run_metrics *m, size_t n, double *out)
+{
     size_t i;
     if (!m || !out) return;
     for (i = 0; i < n; i++) osa_run_metrics_values(&m[i], out + i * OSA_RM_COUNT);

@@ -7,16 +7,17 @@
 #include <time.h>
 #include "plant.h"
 
-void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind,
-                    int ground, double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]) {
+void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
+                    double t, double dt, const double U[4], double x[OSA_SIM_NSTATE])
+{
     if (kind == OSA_PLANT_RIGID)
         osa_plant_rigid_step(v, wind, ground, t, dt, U, x);
     else
         osa_plant_paper_step(v, wind, ground, t, dt, U, x);
 }
 
-void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE],
-                     double e[3], double er[3]) {
+void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE], double e[3], double er[3])
+{
     if (kind == OSA_PLANT_RIGID) {
         /* ZYX angles of R = Rz(psi) Ry(theta) Rx(phi); rates from body rates. */
         double w = x[OSA_S_A0], qx = x[OSA_S_A1], qy = x[OSA_S_A2], qz = x[OSA_S_A3];
@@ -27,14 +28,20 @@ void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE],
         e[0] = atan2(2.0 * (w * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy));
         e[1] = asin(s);
         e[2] = atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz));
-        cf = cos(e[0]); sf = sin(e[0]); ct = cos(e[1]);
+        cf = cos(e[0]);
+        sf = sin(e[0]);
+        ct = cos(e[1]);
         if (fabs(ct) < 1e-12) ct = ct < 0.0 ? -1e-12 : 1e-12; /* gimbal lock: keep finite */
         er[1] = q * cf - r * sf;
         er[2] = (q * sf + r * cf) / ct;
         er[0] = p + er[2] * sin(e[1]);
     } else {
-        e[0] = x[OSA_S_A0]; e[1] = x[OSA_S_A1]; e[2] = x[OSA_S_A2];
-        er[0] = x[OSA_S_R0]; er[1] = x[OSA_S_R1]; er[2] = x[OSA_S_R2];
+        e[0] = x[OSA_S_A0];
+        e[1] = x[OSA_S_A1];
+        e[2] = x[OSA_S_A2];
+        er[0] = x[OSA_S_R0];
+        er[1] = x[OSA_S_R1];
+        er[2] = x[OSA_S_R2];
     }
 }
 
@@ -43,7 +50,8 @@ void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE],
  * the hover speed of the full weight (so a mid-air start does not drop
  * during the first tick's hold). */
 void osa_plant_init_state(osa_plant_kind kind, const osa_sim_vehicle *v, int ground,
-                          double x[OSA_SIM_NSTATE], double U_hold[4]) {
+                          double x[OSA_SIM_NSTATE], double U_hold[4])
+{
     int k;
     double psi = v->initial_yaw;
     for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = 0.0;
@@ -75,7 +83,8 @@ static int is_fin(double a) { return isfinite(a) ? 1 : 0; }
 
 /* The physical description of a simulator vehicle as the core's osa_vehicle,
  * for the one validator osa_vehicle_check. */
-static void vehicle_body(const osa_sim_vehicle *v, osa_vehicle *b) {
+static void vehicle_body(const osa_sim_vehicle *v, osa_vehicle *b)
+{
     int k;
     b->mass = v->mass;
     for (k = 0; k < 3; k++) b->inertia[k] = v->inertia[k];
@@ -87,7 +96,8 @@ static void vehicle_body(const osa_sim_vehicle *v, osa_vehicle *b) {
     for (k = 0; k < OSA_N_ROTORS; k++) b->rotor[k] = v->rotor[k];
 }
 
-static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind) {
+static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind)
+{
     osa_vehicle body;
     int k;
     vehicle_body(v, &body);
@@ -108,9 +118,9 @@ static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind) {
     return 1;
 }
 
-int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
-                 const osa_sim_vehicle *veh, osa_controller *ctrl,
-                 double *state, double *u_hold, uint64_t *rng, uint64_t seed) {
+int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_vehicle *veh,
+                 osa_controller *ctrl, double *state, double *u_hold, uint64_t *rng, uint64_t seed)
+{
     size_t i;
     int k;
     if (!s || !cfg || !veh || !state || !u_hold || !rng) return OSA_SIM_E_NULL;
@@ -136,7 +146,8 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
     }
     for (k = 0; k < 12; k++)
         if (!(cfg->noise_sigma[k] >= 0.0) || !is_fin(cfg->noise_sigma[k])) return OSA_SIM_E_CONFIG;
-    if (cfg->n_setpoints < 1 || !cfg->setpoint_time || !cfg->setpoint_value) return OSA_SIM_E_SETPOINTS;
+    if (cfg->n_setpoints < 1 || !cfg->setpoint_time || !cfg->setpoint_value)
+        return OSA_SIM_E_SETPOINTS;
     for (k = 0; k < cfg->n_setpoints; k++) {
         int j;
         if (!is_fin(cfg->setpoint_time[k])) return OSA_SIM_E_SETPOINTS;
@@ -176,14 +187,16 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
     return 0;
 }
 
-void osa_sim_set_controller(osa_sim *s, osa_sim_control_fn fn, void *ctx) {
+void osa_sim_set_controller(osa_sim *s, osa_sim_control_fn fn, void *ctx)
+{
     if (!s) return;
     s->control = fn;
     s->control_ctx = ctx;
 }
 
 unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m,
-                             const osa_setpoint *sp, osa_real dt, osa_output *out) {
+                             const osa_setpoint *sp, osa_real dt, osa_output *out)
+{
     return osa_update((osa_controller *)ctx + vehicle, m, sp, dt, out);
 }
 
@@ -191,7 +204,8 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
 #define WIND_STREAM_TAG 0x8000000000000000ull
 
 /* Vehicle i's turbulence stream from (seed, index | tag), and its stationary start. */
-static void seed_wind(osa_sim *s, size_t i, uint64_t seed, uint64_t index) {
+static void seed_wind(osa_sim *s, size_t i, uint64_t seed, uint64_t index)
+{
     double F[3] = { 0.0, 0.0, 0.0 };
     int k;
     osa_sim_rng_seed(s->wind_rng + 4 * i, seed, index | WIND_STREAM_TAG);
@@ -200,7 +214,8 @@ static void seed_wind(osa_sim *s, size_t i, uint64_t seed, uint64_t index) {
     for (k = 0; k < 3; k++) s->wind_state[(size_t)k * s->n + i] = F[k];
 }
 
-int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng) {
+int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng)
+{
     size_t i;
     if (!s || !wind_state || !wind_rng) return OSA_SIM_E_NULL;
     s->wind_state = wind_state;
@@ -209,7 +224,8 @@ int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng)
     return 0;
 }
 
-int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed) {
+int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed)
+{
     if (!s || !s->rng) return OSA_SIM_E_NULL;
     if (i >= s->n) return OSA_SIM_E_N;
     osa_sim_rng_seed(s->rng + 4 * i, seed, 0);
@@ -217,7 +233,8 @@ int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed) {
     return 0;
 }
 
-int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_settings *settings) {
+int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_settings *settings)
+{
     size_t i;
     if (!s) return OSA_SIM_E_NULL;
     if (m && !settings) return OSA_SIM_E_NULL;
@@ -231,7 +248,8 @@ int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_se
     return 0;
 }
 
-int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults) {
+int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults)
+{
     size_t i;
     if (!s || !faults) return OSA_SIM_E_NULL;
     s->faults = faults;
@@ -243,7 +261,8 @@ int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults) {
 }
 
 /* Where a plant state stands against the envelope of sim.h. */
-static osa_sim_fault_kind envelope_check(const double x[OSA_SIM_NSTATE]) {
+static osa_sim_fault_kind envelope_check(const double x[OSA_SIM_NSTATE])
+{
     int k;
     for (k = 0; k < OSA_SIM_NSTATE; k++)
         if (!is_fin(x[k])) return OSA_SIM_FAULT_NONFINITE;
@@ -257,7 +276,8 @@ static osa_sim_fault_kind envelope_check(const double x[OSA_SIM_NSTATE]) {
 
 /* A stopped vehicle's log row: its frozen state, no command, no references. */
 static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA_SIM_NSTATE],
-                        double *row) {
+                        double *row)
+{
     const osa_sim_vehicle *v = &s->veh[i];
     double e[3], er[3];
     int k;
@@ -277,13 +297,15 @@ static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA
 /* max_i distance of the signed rotor speed sgn(w_i) sqrt|w_i| needed by U
  * (w = A^-1 U of the TRUE vehicle) from [omega_min, omega_max]; 0 inside.
  * A command needing w_i < 0 is sqrt|w_i| + omega_min below the range. */
-double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4]) {
+double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4])
+{
     osa_sim_mixer mx;
     osa_sim_mixer_init(&mx, v);
     return osa_sim_rotor_excess_m(v, &mx, U);
 }
 
-double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]) {
+double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4])
+{
     double w[4], worst = 0.0;
     int k;
     if (!(v->omega_max > 0.0) || !is_fin(v->omega_max)) return 0.0;
@@ -292,21 +314,25 @@ double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
     osa_sim_mixer_apply(mx, U, w);
     for (k = 0; k < 4; k++) {
         double o = w[k] >= 0.0 ? sqrt(w[k]) : -sqrt(-w[k]), e = 0.0;
-        if (o > v->omega_max) e = o - v->omega_max;
-        else if (o < v->omega_min) e = v->omega_min - o;
+        if (o > v->omega_max)
+            e = o - v->omega_max;
+        else if (o < v->omega_min)
+            e = v->omega_min - o;
         if (e > worst) worst = e;
     }
     return worst;
 }
 
-static double now_ns(void) {
+static double now_ns(void)
+{
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
 }
 
 /* Setpoint k holds for t >= setpoint_time[k]; before the first time, k = 0. */
-static const double *setpoint_at(const osa_sim_config *cfg, double t) {
+static const double *setpoint_at(const osa_sim_config *cfg, double t)
+{
     int k = 0;
     while (k + 1 < cfg->n_setpoints && t >= cfg->setpoint_time[k + 1]) k++;
     return cfg->setpoint_value + 4 * k;
@@ -314,7 +340,8 @@ static const double *setpoint_at(const osa_sim_config *cfg, double t) {
 
 /* Whether a and b have the same inverse mixer (rotor table, l, alpha, beta):
  * the vehicles of a batch usually do, so it is derived once per run call. */
-static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b) {
+static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
+{
     int k;
     if (a == b) return 1;
     if (a->arm_length != b->arm_length || a->thrust_factor != b->thrust_factor ||
@@ -327,7 +354,8 @@ static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b) {
     return 1;
 }
 
-static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
+static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
+{
     const size_t n = s ? s->n : 0;
     const double dtp = s ? s->cfg.dt_plant : 0.0;
     const int steps = s ? s->cfg.plant_steps_per_tick : 0;
@@ -366,7 +394,8 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
                 continue;
             }
             osa_plant_euler(s->cfg.plant, x, e, er);
-            for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
+            for (k = 0; k < 12; k += 2)
+                osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
             for (k = 0; k < 3; k++) {
                 m.pos[k] = (osa_real)(x[OSA_S_X + k] + s->cfg.noise_sigma[k] * z[k]);
                 m.vel[k] = (osa_real)(x[OSA_S_VX + k] + s->cfg.noise_sigma[3 + k] * z[3 + k]);
@@ -435,7 +464,8 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
                 else
                     osa_plant_paper_step_w(v, &mx, &wind, s->cfg.ground, tj, dtp, U, x);
                 if (turbulence)
-                    osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i, wind.held);
+                    osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i,
+                                            wind.held);
             }
             fault = envelope_check(x);
             if (fault != OSA_SIM_FAULT_NONE) {
@@ -457,6 +487,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
 
 int osa_sim_run(osa_sim *s, long n_ticks, double *rows) { return sim_run(s, n_ticks, rows, 0); }
 
-int osa_sim_run_timed(osa_sim *s, long n_ticks, double *rows, double *control_ns) {
+int osa_sim_run_timed(osa_sim *s, long n_ticks, double *rows, double *control_ns)
+{
     return sim_run(s, n_ticks, rows, control_ns);
 }

@@ -7,7 +7,8 @@
 /* Unit step with v(0) = 1. */
 static double unit_step(double t) { return t >= 0.0 ? 1.0 : 0.0; }
 
-void osa_sim_wind(osa_wind_kind kind, double t, double F[3]) {
+void osa_sim_wind(osa_wind_kind kind, double t, double F[3])
+{
     const double pi = 3.14159265358979323846;
     if (kind != OSA_WIND_PAPER) {
         F[0] = F[1] = F[2] = 0.0;
@@ -22,7 +23,8 @@ void osa_sim_wind(osa_wind_kind kind, double t, double F[3]) {
     }
 }
 
-void osa_sim_wind_gust(const osa_sim_wind_params *p, double t, double F[3]) {
+void osa_sim_wind_gust(const osa_sim_wind_params *p, double t, double F[3])
+{
     const double two_pi = 6.283185307179586476925286766559;
     double s = t - p->gust_start, shape = 0.0;
     int k;
@@ -31,7 +33,8 @@ void osa_sim_wind_gust(const osa_sim_wind_params *p, double t, double F[3]) {
     for (k = 0; k < 3; k++) F[k] = p->gust_amplitude[k] * shape;
 }
 
-void osa_sim_turbulence_init(const osa_sim_wind_params *p, uint64_t rng[4], double F[3]) {
+void osa_sim_turbulence_init(const osa_sim_wind_params *p, uint64_t rng[4], double F[3])
+{
     double z[4];
     int k;
     osa_sim_rng_normal2(rng, z);
@@ -39,7 +42,8 @@ void osa_sim_turbulence_init(const osa_sim_wind_params *p, uint64_t rng[4], doub
     for (k = 0; k < 3; k++) F[k] = p->turb_sigma[k] * z[k];
 }
 
-void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t rng[4], double F[3]) {
+void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t rng[4], double F[3])
+{
     const double a = exp(-dt / p->turb_tau);
     const double b = sqrt(1.0 - a * a); /* keeps the variance stationary */
     double z[4];
@@ -49,7 +53,8 @@ void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t r
     for (k = 0; k < 3; k++) F[k] = a * F[k] + p->turb_sigma[k] * b * z[k];
 }
 
-osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind) {
+osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind)
+{
     osa_sim_wind_ctx w;
     w.kind = kind;
     w.p = 0;
@@ -57,20 +62,23 @@ osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind) {
     return w;
 }
 
-void osa_sim_wind_ctx_force(const osa_sim_wind_ctx *w, double t, double F[3]) {
+void osa_sim_wind_ctx_force(const osa_sim_wind_ctx *w, double t, double F[3])
+{
     switch (w->kind) {
-    case OSA_WIND_GUST:
-        if (w->p) {
-            osa_sim_wind_gust(w->p, t, F);
+        case OSA_WIND_GUST:
+            if (w->p) {
+                osa_sim_wind_gust(w->p, t, F);
+                return;
+            }
+            break;
+        case OSA_WIND_TURBULENCE:
+            F[0] = w->held[0];
+            F[1] = w->held[1];
+            F[2] = w->held[2];
             return;
-        }
-        break;
-    case OSA_WIND_TURBULENCE:
-        F[0] = w->held[0]; F[1] = w->held[1]; F[2] = w->held[2];
-        return;
-    default:
-        osa_sim_wind(w->kind, t, F);
-        return;
+        default:
+            osa_sim_wind(w->kind, t, F);
+            return;
     }
     F[0] = F[1] = F[2] = 0.0;
 }

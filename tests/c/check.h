@@ -18,21 +18,22 @@
 static int check_failures = 0;
 static int check_count = 0;
 
-#define CHECK(cond, ...) do { \
-    check_count++; \
-    if (!(cond)) { \
-        check_failures++; \
-        fflush(stdout); \
-        fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond); \
-        fprintf(stderr, __VA_ARGS__); \
-        fprintf(stderr, "\n"); \
-        fflush(stderr); \
-    } \
-} while (0)
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        check_count++;                                                                             \
+        if (!(cond)) {                                                                             \
+            check_failures++;                                                                      \
+            fflush(stdout);                                                                        \
+            fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond);               \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fprintf(stderr, "\n");                                                                 \
+            fflush(stderr);                                                                        \
+        }                                                                                          \
+    } while (0)
 
-#define CHECK_NEAR(a, b, tol, what) \
-    CHECK(fabs((double)(a) - (double)(b)) <= (double)(tol), "%s: %.12g vs %.12g (tol %.3g)", \
-          what, (double)(a), (double)(b), (double)(tol))
+#define CHECK_NEAR(a, b, tol, what)                                                                \
+    CHECK(fabs((double)(a) - (double)(b)) <= (double)(tol), "%s: %.12g vs %.12g (tol %.3g)", what, \
+          (double)(a), (double)(b), (double)(tol))
 
 typedef struct {
     const char *name;
@@ -40,7 +41,7 @@ typedef struct {
 } check_case;
 
 /* A table entry named after its function. */
-#define CASE(fn) { #fn, fn }
+#define CASE(fn)            { #fn, fn }
 #define CHECK_NCASES(table) ((int)(sizeof(table) / sizeof((table)[0])))
 
 static int check_run(const char *file, const check_case *cases, int n)

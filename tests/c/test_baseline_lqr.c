@@ -8,14 +8,16 @@
 
 static osa_lqr_params p;
 
-static void start(void *c, const osa_real pos[3]) {
+static void start(void *c, const osa_real pos[3])
+{
     osa_lqr_init(c, &p);
     osa_lqr_reset(c, pos, 0);
 }
 
 /* At rest on the reference (setpoint = start), x off by 0.1 m, yaw 0.5 rad (also the
  * yaw reference): U = U_hover - K e with e = (0.1 cos 0.5, -0.1 sin 0.5, 0, ...). */
-static void one_tick_by_hand(void) {
+static void one_tick_by_hand(void)
+{
     static osa_lqr_controller c;
     const osa_real pos[3] = { 1.0, 2.0, 3.0 };
     osa_measurement m;
@@ -47,7 +49,8 @@ static void one_tick_by_hand(void) {
 /* Far below the setpoint with U1_max under the hover thrust: U1 is clamped at its upper
  * bound and the integral would push it further up, so e_zi is held (status bit); without
  * anti-windup it winds down (e_z < 0). */
-static void anti_windup_holds_the_integral(void) {
+static void anti_windup_holds_the_integral(void)
+{
     static osa_lqr_controller c;
     const osa_real pos[3] = { 0.0, 0.0, 0.0 };
     osa_lqr_params q;
@@ -66,7 +69,8 @@ static void anti_windup_holds_the_integral(void) {
     memset(&sp, 0, sizeof sp);
     sp.pos[2] = (osa_real)2.0;
     for (t = 0; t < 200; t++) st = osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &out);
-    CHECK((st & OSA_STATUS_INTEGRAL_HELD) && (st & OSA_STATUS_SAT_U1), "held while U1 clamped (%u)", st);
+    CHECK((st & OSA_STATUS_INTEGRAL_HELD) && (st & OSA_STATUS_SAT_U1), "held while U1 clamped (%u)",
+          st);
     CHECK(out.U[0] == (osa_real)5.0 && out.U_free[0] > (osa_real)5.0, "U1 at the bound");
     CHECK(c.e_zi == 0 && out.e_z0 == 0, "integral held at 0");
     q.anti_windup = 0;
@@ -79,7 +83,8 @@ static void anti_windup_holds_the_integral(void) {
 /* The controller the shared cases run (ctx of osa_lqr_sim_control). */
 static osa_lqr_controller ctl;
 
-static void defaults_are_the_gains_file(void) {
+static void defaults_are_the_gains_file(void)
+{
     osa_lqr_params_default(&p);
     CHECK(osa_lqr_params_check(&p) == 0, "defaults valid");
     CHECK_NEAR(p.K[0][2], 16.05257571, 1e-6, "K z (gains file)");
@@ -89,18 +94,21 @@ static void defaults_are_the_gains_file(void) {
     CHECK_NEAR(p.U_hover[0], 0.65 * 9.81, 1e-5, "U_hover = M g");
 }
 
-static void hover_settles_in_both_plants(void) {
+static void hover_settles_in_both_plants(void)
+{
     osa_lqr_params_default(&p);
     bt_hover(osa_lqr_sim_control, &ctl, start);
 }
 
-static void fuzzed_inputs_give_finite_in_box_U(void) {
+static void fuzzed_inputs_give_finite_in_box_U(void)
+{
     osa_lqr_params_default(&p);
     osa_lqr_init(&ctl, &p);
     bt_fuzz(osa_lqr_sim_control, &ctl, p.U_min, p.U_max);
 }
 
-static void bad_params_give_the_safe_command(void) {
+static void bad_params_give_the_safe_command(void)
+{
     osa_lqr_params bad;
     osa_lqr_params_default(&p);
     bad = p;
@@ -115,12 +123,9 @@ static void bad_params_give_the_safe_command(void) {
 }
 
 static const check_case cases[] = {
-    CASE(defaults_are_the_gains_file),
-    CASE(one_tick_by_hand),
-    CASE(anti_windup_holds_the_integral),
-    CASE(hover_settles_in_both_plants),
-    CASE(fuzzed_inputs_give_finite_in_box_U),
-    CASE(bad_params_give_the_safe_command),
+    CASE(defaults_are_the_gains_file),        CASE(one_tick_by_hand),
+    CASE(anti_windup_holds_the_integral),     CASE(hover_settles_in_both_plants),
+    CASE(fuzzed_inputs_give_finite_in_box_U), CASE(bad_params_give_the_safe_command),
 };
 
 int main(void) { return check_run("test_baseline_lqr", cases, CHECK_NCASES(cases)); }

@@ -6,7 +6,8 @@
 
 static osa_pid_params p;
 
-static void start(void *c, const osa_real pos[3]) {
+static void start(void *c, const osa_real pos[3])
+{
     osa_pid_init(c, &p);
     osa_pid_reset(c, pos, 0);
 }
@@ -14,10 +15,11 @@ static void start(void *c, const osa_real pos[3]) {
 /* The controller the shared cases run (ctx of osa_pid_sim_control). */
 static osa_pid_controller ctl;
 
-static void default_gains(void) {
+static void default_gains(void)
+{
     osa_pid_params_default(&p);
     CHECK(osa_pid_params_check(&p) == 0, "defaults valid");
-    {   /* the shared vehicle validator: a singular rotor table is a bad model (group 1) */
+    { /* the shared vehicle validator: a singular rotor table is a bad model (group 1) */
         osa_pid_params q = p;
         q.model.rotor[1] = q.model.rotor[3];
         CHECK(osa_pid_params_check(&q) == 1, "coincident rotors rejected");
@@ -26,18 +28,21 @@ static void default_gains(void) {
     CHECK_NEAR(p.alt_ki, 5.6568542494923815, 1e-5, "altitude ki = c wn^3");
 }
 
-static void hover_settles_in_both_plants(void) {
+static void hover_settles_in_both_plants(void)
+{
     osa_pid_params_default(&p);
     bt_hover(osa_pid_sim_control, &ctl, start);
 }
 
-static void fuzzed_inputs_give_finite_in_box_U(void) {
+static void fuzzed_inputs_give_finite_in_box_U(void)
+{
     osa_pid_params_default(&p);
     osa_pid_init(&ctl, &p);
     bt_fuzz(osa_pid_sim_control, &ctl, p.U_min, p.U_max);
 }
 
-static void bad_params_give_the_safe_command(void) {
+static void bad_params_give_the_safe_command(void)
+{
     osa_pid_params bad;
     osa_pid_params_default(&p);
     bad = p;

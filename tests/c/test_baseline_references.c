@@ -28,7 +28,8 @@ static osa_pid_controller pid_c[2];
 static osa_se3_controller se3_c[2];
 static osa_lqr_controller lqr_c[2];
 
-static void osa_start(void *ctx, const osa_real pos[3], osa_real yaw) {
+static void osa_start(void *ctx, const osa_real pos[3], osa_real yaw)
+{
     osa_params p;
     int i;
     osa_params_default(&p);
@@ -37,7 +38,8 @@ static void osa_start(void *ctx, const osa_real pos[3], osa_real yaw) {
         osa_reset((osa_controller *)ctx + i, pos, yaw);
     }
 }
-static void pid_start(void *ctx, const osa_real pos[3], osa_real yaw) {
+static void pid_start(void *ctx, const osa_real pos[3], osa_real yaw)
+{
     osa_pid_params p;
     int i;
     osa_pid_params_default(&p);
@@ -46,7 +48,8 @@ static void pid_start(void *ctx, const osa_real pos[3], osa_real yaw) {
         osa_pid_reset((osa_pid_controller *)ctx + i, pos, yaw);
     }
 }
-static void se3_start(void *ctx, const osa_real pos[3], osa_real yaw) {
+static void se3_start(void *ctx, const osa_real pos[3], osa_real yaw)
+{
     osa_se3_params p;
     int i;
     osa_se3_params_default(&p);
@@ -55,7 +58,8 @@ static void se3_start(void *ctx, const osa_real pos[3], osa_real yaw) {
         osa_se3_reset((osa_se3_controller *)ctx + i, pos, yaw);
     }
 }
-static void lqr_start(void *ctx, const osa_real pos[3], osa_real yaw) {
+static void lqr_start(void *ctx, const osa_real pos[3], osa_real yaw)
+{
     osa_lqr_params p;
     int i;
     osa_lqr_params_default(&p);
@@ -80,7 +84,8 @@ static const controller_kind kinds[] = {
 static void *const contexts[] = { osa_c, pid_c, se3_c, lqr_c };
 
 /* A measurement at rest at pos with yaw psi. */
-static osa_measurement at_rest(const osa_real pos[3], osa_real psi) {
+static osa_measurement at_rest(const osa_real pos[3], osa_real psi)
+{
     osa_measurement m;
     memset(&m, 0, sizeof m);
     memcpy(m.pos, pos, sizeof m.pos);
@@ -89,7 +94,8 @@ static osa_measurement at_rest(const osa_real pos[3], osa_real psi) {
 }
 
 /* Yaw reference after n ticks toward yaw_sp; lo/hi: its range on the way. */
-static double run_yaw(int k, osa_real yaw_sp, int n, double *lo, double *hi) {
+static double run_yaw(int k, osa_real yaw_sp, int n, double *lo, double *hi)
+{
     const osa_real pos[3] = { 0, 0, 1 };
     osa_setpoint sp = { { 0, 0, 1 }, 0 };
     osa_output out;
@@ -109,7 +115,8 @@ static double run_yaw(int k, osa_real yaw_sp, int n, double *lo, double *hi) {
     return (double)kinds[k].refs(0)[3].value;
 }
 
-static void yaw_turns_the_short_way(void) {
+static void yaw_turns_the_short_way(void)
+{
     const osa_real pos[3] = { 0, 0, 1 };
     const double short_turn = TWO_PI - 6.0; /* 3.0 -> -3.0 + 2 pi */
     int k;
@@ -118,16 +125,18 @@ static void yaw_turns_the_short_way(void) {
         kinds[k].start(contexts[k], pos, OSA_R(3.0));
         end = run_yaw(k, OSA_R(-3.0), 1000, &lo, &hi);
         CHECK(lo >= 3.0 - 1e-6 && hi <= 3.0 + short_turn + 1e-6,
-              "%s: 3.0 -> -3.0 rad: the reference stays in [3.0, 3.0 + 0.283], went [%g, %g]", kinds[k].name, lo,
-              hi);
+              "%s: 3.0 -> -3.0 rad: the reference stays in [3.0, 3.0 + 0.283], went [%g, %g]",
+              kinds[k].name, lo, hi);
         CHECK_NEAR(end, 3.0 + short_turn, 1e-3, kinds[k].name);
         end = run_yaw(k, OSA_R(3.0), 1000, &lo, &hi);
-        CHECK(lo >= 3.0 - 1e-6 && hi <= 3.0 + short_turn + 1e-6, "%s: and back: [%g, %g]", kinds[k].name, lo, hi);
+        CHECK(lo >= 3.0 - 1e-6 && hi <= 3.0 + short_turn + 1e-6, "%s: and back: [%g, %g]",
+              kinds[k].name, lo, hi);
         CHECK_NEAR(end, 3.0, 1e-3, kinds[k].name);
     }
 }
 
-static void a_mission_circles_twice(void) {
+static void a_mission_circles_twice(void)
+{
     const osa_real pos[3] = { 0, 0, 1 };
     int k, leg;
     for (k = 0; k < 4; k++) {
@@ -147,7 +156,8 @@ static void a_mission_circles_twice(void) {
     }
 }
 
-static void references_run_on_through_a_fault(void) {
+static void references_run_on_through_a_fault(void)
+{
     const osa_real pos[3] = { 0, 0, 0 };
     const osa_setpoint sp = { { 1.0, -0.5, 2.0 }, 0.4 };
     int k, t;
@@ -163,10 +173,12 @@ static void references_run_on_through_a_fault(void) {
             memset(&faulty, 0, sizeof faulty);
             kinds[k].fn(contexts[k], 0, &m, &sp, OSA_R(0.01), &good);
             held |= kinds[k].fn(contexts[k], 1, &bad, &sp, OSA_R(0.01), &faulty);
-            if (memcmp(kinds[k].refs(0), kinds[k].refs(1), 4 * sizeof(osa_ref_filter)) != 0) same = 0;
+            if (memcmp(kinds[k].refs(0), kinds[k].refs(1), 4 * sizeof(osa_ref_filter)) != 0)
+                same = 0;
         }
         CHECK(held & OSA_STATUS_NONFINITE_INPUT, "%s: the fault was seen", kinds[k].name);
-        CHECK(same, "%s: references equal those of the controller with good measurements", kinds[k].name);
+        CHECK(same, "%s: references equal those of the controller with good measurements",
+              kinds[k].name);
         CHECK((double)kinds[k].refs(1)[2].value > 0.3, "%s: z_ref moved on (%g)", kinds[k].name,
               (double)kinds[k].refs(1)[2].value);
     }

@@ -6,7 +6,8 @@
 
 static osa_se3_params p;
 
-static void start(void *c, const osa_real pos[3]) {
+static void start(void *c, const osa_real pos[3])
+{
     osa_se3_init(c, &p);
     osa_se3_reset(c, pos, 0);
 }
@@ -14,7 +15,8 @@ static void start(void *c, const osa_real pos[3]) {
 /* The controller the shared cases run (ctx of osa_se3_sim_control). */
 static osa_se3_controller ctl;
 
-static void default_gains(void) {
+static void default_gains(void)
+{
     osa_se3_params_default(&p);
     CHECK(osa_se3_params_check(&p) == 0, "defaults valid");
     CHECK_NEAR(p.kR[0], 200.0, 1e-3, "k_R = 2 / h^2");
@@ -23,18 +25,21 @@ static void default_gains(void) {
     CHECK_NEAR(p.kv[0], 2.0, 1e-5, "k_v,xy = 2 / h_p");
 }
 
-static void hover_settles_in_both_plants(void) {
+static void hover_settles_in_both_plants(void)
+{
     osa_se3_params_default(&p);
     bt_hover(osa_se3_sim_control, &ctl, start);
 }
 
-static void fuzzed_inputs_give_finite_in_box_U(void) {
+static void fuzzed_inputs_give_finite_in_box_U(void)
+{
     osa_se3_params_default(&p);
     osa_se3_init(&ctl, &p);
     bt_fuzz(osa_se3_sim_control, &ctl, p.U_min, p.U_max);
 }
 
-static void bad_params_give_the_safe_command(void) {
+static void bad_params_give_the_safe_command(void)
+{
     osa_se3_params bad;
     osa_se3_params_default(&p);
     bad = p;

@@ -67,10 +67,14 @@ static void odd_multiples_of_pi(void)
     osa_real r3 = osa_wrap_angle(OSA_R(3.0) * OSA_PI), rm3 = osa_wrap_angle(-OSA_R(3.0) * OSA_PI);
     CHECK(r3 > -OSA_PI && r3 <= OSA_PI, "3 pi -> %.17g in range", (double)r3);
     CHECK(rm3 > -OSA_PI && rm3 <= OSA_PI, "-3 pi -> %.17g in range", (double)rm3);
-    CHECK(circle_distance((double)r3, 3.0 * (double)OSA_PI) <= 16.0 * EPS, "3 pi is pi on the circle");
-    CHECK(circle_distance((double)rm3, -3.0 * (double)OSA_PI) <= 16.0 * EPS, "-3 pi is pi on the circle");
-    CHECK_NEAR(osa_wrap_angle(OSA_R(2.0) * OSA_PI + OSA_R(0.5)), 0.5, 8.0 * EPS * 7.0, "2 pi + 0.5");
-    CHECK_NEAR(osa_wrap_angle(-OSA_R(2.0) * OSA_PI - OSA_R(0.5)), -0.5, 8.0 * EPS * 7.0, "-2 pi - 0.5");
+    CHECK(circle_distance((double)r3, 3.0 * (double)OSA_PI) <= 16.0 * EPS,
+          "3 pi is pi on the circle");
+    CHECK(circle_distance((double)rm3, -3.0 * (double)OSA_PI) <= 16.0 * EPS,
+          "-3 pi is pi on the circle");
+    CHECK_NEAR(osa_wrap_angle(OSA_R(2.0) * OSA_PI + OSA_R(0.5)), 0.5, 8.0 * EPS * 7.0,
+               "2 pi + 0.5");
+    CHECK_NEAR(osa_wrap_angle(-OSA_R(2.0) * OSA_PI - OSA_R(0.5)), -0.5, 8.0 * EPS * 7.0,
+               "-2 pi - 0.5");
 }
 
 static void non_finite_stays_non_finite(void)

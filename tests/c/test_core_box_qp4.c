@@ -16,36 +16,37 @@
  * h = 0.1, q = 1e2, r = 1e-2, cond(DHD) = 457); in double they span decades
  * (cond up to ~1e7, yaw is weak in w-space: beta/alpha = 0.024). */
 #ifdef OSA_SINGLE
-#define TOL 1e-4   /* fraction of the box range / of the gradient scale */
+#define TOL          1e-4 /* fraction of the box range / of the gradient scale */
 #define MAX_LOG_COND 4.0
-#define HZ_LO 0.3
-#define HZ_HI 0.7
-#define HA_LO 0.07
-#define HA_HI 0.15
-#define Q_LO 30.0
-#define Q_HI 300.0
-#define R_LO 3e-3
-#define R_HI 3e-2
-#define CPL 0.2
+#define HZ_LO        0.3
+#define HZ_HI        0.7
+#define HA_LO        0.07
+#define HA_HI        0.15
+#define Q_LO         30.0
+#define Q_HI         300.0
+#define R_LO         3e-3
+#define R_HI         3e-2
+#define CPL          0.2
 #else
-#define TOL 1e-9
+#define TOL          1e-9
 #define MAX_LOG_COND 8.0
-#define HZ_LO 0.2
-#define HZ_HI 1.0
-#define HA_LO 0.05
-#define HA_HI 0.2
-#define Q_LO 1.0
-#define Q_HI 1e3
-#define R_LO 1e-3
-#define R_HI 1e-1
-#define CPL 0.4
+#define HZ_LO        0.2
+#define HZ_HI        1.0
+#define HA_LO        0.05
+#define HA_HI        0.2
+#define Q_LO         1.0
+#define Q_HI         1e3
+#define R_LO         1e-3
+#define R_HI         1e-1
+#define CPL          0.4
 #endif
 
 #define NMAX OSA_QP_MAX_N
 
 /* ---- seeded LCG (Knuth MMIX constants) ---- */
 static uint64_t lcg_state = 12345u;
-static double urand(void) { /* [0, 1) */
+static double urand(void)
+{ /* [0, 1) */
     lcg_state = lcg_state * 6364136223846793005ULL + 1442695040888963407ULL;
     return (double)(lcg_state >> 11) * (1.0 / 9007199254740992.0);
 }
@@ -62,7 +63,8 @@ typedef struct {
     osa_real H[NMAX][NMAX], g[NMAX], lo[NMAX], hi[NMAX];
 } rproblem;
 
-static void to_real(const problem *p, rproblem *r, problem *seen) {
+static void to_real(const problem *p, rproblem *r, problem *seen)
+{
     int i, j;
     memset(r, 0, sizeof *r);
     *seen = *p;
@@ -81,7 +83,8 @@ static void to_real(const problem *p, rproblem *r, problem *seen) {
 }
 
 /* Random orthogonal Q by Gram-Schmidt of a random matrix. */
-static void rand_orth(int n, double Q[NMAX][NMAX]) {
+static void rand_orth(int n, double Q[NMAX][NMAX])
+{
     int i, j, k;
     for (;;) {
         int ok = 1;
@@ -104,7 +107,8 @@ static void rand_orth(int n, double Q[NMAX][NMAX]) {
 }
 
 /* g from a target unconstrained minimiser that lands inside or outside the box. */
-static void set_g_from_target(problem *p, double spread) {
+static void set_g_from_target(problem *p, double spread)
+{
     int i, j;
     double t[NMAX];
     for (i = 0; i < p->n; i++) {
@@ -117,7 +121,8 @@ static void set_g_from_target(problem *p, double spread) {
     }
 }
 
-static void rand_box(problem *p, double unit) {
+static void rand_box(problem *p, double unit)
+{
     int i;
     for (i = 0; i < p->n; i++) {
         double u = unit * logu(1e-2, 1e2);
@@ -129,7 +134,8 @@ static void rand_box(problem *p, double unit) {
 
 /* kind 0: M'M + mu I, 1: prescribed spectrum (ill-conditioned); both then
  * badly row/column scaled by a random diagonal. */
-static void rand_spd(problem *p, int kind) {
+static void rand_spd(problem *p, int kind)
+{
     int n = p->n, i, j, k;
     double D[NMAX];
     if (kind == 0) {
@@ -164,9 +170,12 @@ static void rand_spd(problem *p, int kind) {
 
 /* Rotor mode (model.md §1, §2e): U = A w, H_w = A' H_U A, g_w = A' g_U, w in
  * [wmin^2, wmax^2]; H_U from random OSA weights (diagonal or coupled). */
-static void rand_rotor(problem *p) {
+static void rand_rotor(problem *p)
+{
     const double al = 3.13e-5, be = 7.5e-7, M = 0.65, l = 0.23, Ix = 7.5e-3, Iz = 13.3e-3;
-    double A[4][4] = {{al, al, al, al}, {0, -al, 0, al}, {-al, 0, al, 0}, {-be, be, -be, be}};
+    double A[4][4] = {
+        { al, al, al, al }, { 0, -al, 0, al }, { -al, 0, al, 0 }, { -be, be, -be, be }
+    };
     double G[4], hU[4][4], Ud[4], gU[4], wmin, wmax, D[4];
     int i, j, k, m;
     p->n = 4;
@@ -224,7 +233,8 @@ static void rand_rotor(problem *p) {
 
 /* KKT in original coordinates; returns the worst residual relative to the
  * scale of the terms (stationarity/sign) or to the range (feasibility). */
-static double kkt_residual(const problem *p, const osa_real xr[NMAX]) {
+static double kkt_residual(const problem *p, const osa_real xr[NMAX])
+{
     int i, j, n = p->n;
     double x[NMAX], worst = 0;
     for (i = 0; i < n; i++) x[i] = (double)xr[i];
@@ -238,10 +248,14 @@ static double kkt_residual(const problem *p, const osa_real xr[NMAX]) {
         }
         if (sc == 0) sc = 1;
         if (x[i] < p->lo[i] || x[i] > p->hi[i] || !isfinite(x[i])) return INFINITY;
-        if (x[i] <= p->lo[i] + d && x[i] >= p->hi[i] - d) e = 0; /* (nearly) fixed */
-        else if (x[i] <= p->lo[i] + d) e = -r / sc;              /* multiplier r >= 0 */
-        else if (x[i] >= p->hi[i] - d) e = r / sc;               /* multiplier r <= 0 */
-        else e = fabs(r) / sc;                                    /* free: r = 0 */
+        if (x[i] <= p->lo[i] + d && x[i] >= p->hi[i] - d)
+            e = 0; /* (nearly) fixed */
+        else if (x[i] <= p->lo[i] + d)
+            e = -r / sc; /* multiplier r >= 0 */
+        else if (x[i] >= p->hi[i] - d)
+            e = r / sc; /* multiplier r <= 0 */
+        else
+            e = fabs(r) / sc; /* free: r = 0 */
         if (e > worst) worst = e;
     }
     return worst;
@@ -250,7 +264,8 @@ static double kkt_residual(const problem *p, const osa_real xr[NMAX]) {
 static double max_kkt = 0, sum_iter = 0;
 static int max_iter = 0, n_solved = 0, n_enum = 0;
 
-static void solve_and_check(const problem *p, const char *what, int idx) {
+static void solve_and_check(const problem *p, const char *what, int idx)
+{
     rproblem r;
     problem seen;
     osa_real x[NMAX];
@@ -262,8 +277,8 @@ static void solve_and_check(const problem *p, const char *what, int idx) {
     res = kkt_residual(&seen, x);
     CHECK(st == OSA_QP_OK, "%s #%d: status %d", what, idx, (int)st);
     CHECK(res <= TOL, "%s #%d (n=%d): KKT residual %.3g", what, idx, p->n, res);
-    CHECK(info.iterations >= 1 && info.iterations <= OSA_QP_MAX_ITER, "%s #%d: iterations %d beyond the bound %d",
-          what, idx, info.iterations, OSA_QP_MAX_ITER);
+    CHECK(info.iterations >= 1 && info.iterations <= OSA_QP_MAX_ITER,
+          "%s #%d: iterations %d beyond the bound %d", what, idx, info.iterations, OSA_QP_MAX_ITER);
     if (res > max_kkt) max_kkt = res;
     if (info.iterations > max_iter) max_iter = info.iterations;
     if (info.iterations > OSA_QP_FAST_MAX_ITER) n_enum++;
@@ -271,7 +286,8 @@ static void solve_and_check(const problem *p, const char *what, int idx) {
     n_solved++;
 }
 
-static void test_random_convex(void) {
+static void test_random_convex(void)
+{
     int t, kind;
     for (kind = 0; kind < 2; kind++)
         for (t = 0; t < 20000; t++) {
@@ -295,7 +311,8 @@ static void test_random_convex(void) {
 }
 
 /* Objective in double at x (the data the solver saw). */
-static double objective(const problem *p, const osa_real x[NMAX]) {
+static double objective(const problem *p, const osa_real x[NMAX])
+{
     int i, j;
     double f = 0;
     for (i = 0; i < p->n; i++) {
@@ -311,7 +328,8 @@ static double objective(const problem *p, const osa_real x[NMAX]) {
  * the same point to 1e-7 of the range (in float a few of these problems are
  * not determined to 1e-3 of the range by float data, see the Python
  * cross-check's sensitivity); and the work bound of both. */
-static void test_fast_vs_exhaustive(void) {
+static void test_fast_vs_exhaustive(void)
+{
     int t, i, worst_it = 0, n_fast_enum = 0;
     double worst_dev = 0, worst_obj = 0, dev_tol = 1e-7;
     for (t = 0; t < 40000; t++) {
@@ -331,41 +349,53 @@ static void test_fast_vs_exhaustive(void) {
             set_g_from_target(&p, 3.0);
         }
         to_real(&p, &r, &seen);
-        CHECK(osa_box_qp4_solve(p.n, (const osa_real(*)[NMAX])r.H, r.g, r.lo, r.hi, xf, &inf_f) == OSA_QP_OK,
+        CHECK(osa_box_qp4_solve(p.n, (const osa_real(*)[NMAX])r.H, r.g, r.lo, r.hi, xf, &inf_f) ==
+                  OSA_QP_OK,
               "fast #%d status", t);
-        CHECK(osa_box_qp4_solve_exhaustive(p.n, (const osa_real(*)[NMAX])r.H, r.g, r.lo, r.hi, xe, &inf_e) ==
-                  OSA_QP_OK, "exhaustive #%d status", t);
+        CHECK(osa_box_qp4_solve_exhaustive(p.n, (const osa_real(*)[NMAX])r.H, r.g, r.lo, r.hi, xe,
+                                           &inf_e) == OSA_QP_OK,
+              "exhaustive #%d status", t);
         for (i = 0; i < p.n; i++) {
-            double range = seen.hi[i] - seen.lo[i], d = fabs((double)xf[i] - (double)xe[i]), sc = fabs(seen.g[i]);
+            double range = seen.hi[i] - seen.lo[i], d = fabs((double)xf[i] - (double)xe[i]),
+                   sc = fabs(seen.g[i]);
             for (j = 0; j < p.n; j++) sc += fabs(seen.H[i][j]) * fabs((double)xe[j]);
             scale += sc * range;
             if (range > 0 && d / range > dev) dev = d / range;
             if (range == 0) CHECK(xf[i] == xe[i], "zero-width #%d", t);
         }
         dobj = fabs(objective(&seen, xf) - objective(&seen, xe)) / (scale > 0 ? scale : 1.0);
-        CHECK(dobj <= TOL, "fast vs exhaustive #%d (n=%d): objective differs by %.3g of its scale", t, p.n, dobj);
+        CHECK(dobj <= TOL, "fast vs exhaustive #%d (n=%d): objective differs by %.3g of its scale",
+              t, p.n, dobj);
         if (sizeof(osa_real) == 8)
             CHECK(dev <= dev_tol, "fast vs exhaustive #%d (n=%d): |dx|/range %.3g", t, p.n, dev);
         if (dev > worst_dev) worst_dev = dev;
         if (dobj > worst_obj) worst_obj = dobj;
-        CHECK(inf_f.iterations >= 1 && inf_f.iterations <= OSA_QP_MAX_ITER, "fast #%d: %d iterations", t,
-              inf_f.iterations);
-        CHECK(p.n == 1 || (inf_e.iterations > OSA_QP_FAST_MAX_ITER && inf_e.iterations <= OSA_QP_MAX_ITER),
+        CHECK(inf_f.iterations >= 1 && inf_f.iterations <= OSA_QP_MAX_ITER,
+              "fast #%d: %d iterations", t, inf_f.iterations);
+        CHECK(p.n == 1 ||
+                  (inf_e.iterations > OSA_QP_FAST_MAX_ITER && inf_e.iterations <= OSA_QP_MAX_ITER),
               "exhaustive #%d: %d iterations", t, inf_e.iterations);
-        if (inf_f.iterations > OSA_QP_FAST_MAX_ITER) n_fast_enum++;
-        else if (inf_f.iterations > worst_it) worst_it = inf_f.iterations;
+        if (inf_f.iterations > OSA_QP_FAST_MAX_ITER)
+            n_fast_enum++;
+        else if (inf_f.iterations > worst_it)
+            worst_it = inf_f.iterations;
     }
     /* The rotor and random SPD families never need the enumeration. */
-    CHECK(n_fast_enum == 0, "fast path fell back to the enumeration on %d well-posed problems", n_fast_enum);
-    printf("fast vs exhaustive: 40000 problems, max objective difference %.3g of its scale (tol %.1g), "
+    CHECK(n_fast_enum == 0, "fast path fell back to the enumeration on %d well-posed problems",
+          n_fast_enum);
+    printf("fast vs exhaustive: 40000 problems, max objective difference %.3g of its scale (tol "
+           "%.1g), "
            "max |dx|/range %.3g, fast-path work max %d (bound %d), %d enumerated\n",
            worst_obj, TOL, worst_dev, worst_it, OSA_QP_FAST_MAX_ITER, n_fast_enum);
 }
 
 /* Unconstrained optimum strictly inside: must equal H^-1 (-g) (rotor scale). */
-static void test_interior(void) {
-    osa_real H[NMAX][NMAX] = {{4, 1, 0, 0}, {1, 3, 0.5, 0}, {0, 0.5, 2, 0.25}, {0, 0, 0.25, 1}};
-    osa_real xs[NMAX] = {0.1, -0.2, 0.3, -0.4}, g[NMAX], lo[NMAX], hi[NMAX], x[NMAX];
+static void test_interior(void)
+{
+    osa_real H[NMAX][NMAX] = {
+        { 4, 1, 0, 0 }, { 1, 3, 0.5, 0 }, { 0, 0.5, 2, 0.25 }, { 0, 0, 0.25, 1 }
+    };
+    osa_real xs[NMAX] = { 0.1, -0.2, 0.3, -0.4 }, g[NMAX], lo[NMAX], hi[NMAX], x[NMAX];
     osa_qp_info info;
     int i, j;
     for (i = 0; i < 4; i++) {
@@ -374,7 +404,8 @@ static void test_interior(void) {
         lo[i] = -1;
         hi[i] = 1;
     }
-    CHECK(osa_box_qp4_solve(4, (const osa_real(*)[NMAX])H, g, lo, hi, x, &info) == OSA_QP_OK, "interior");
+    CHECK(osa_box_qp4_solve(4, (const osa_real(*)[NMAX])H, g, lo, hi, x, &info) == OSA_QP_OK,
+          "interior");
     for (i = 0; i < 4; i++) {
         CHECK_NEAR(x[i], xs[i], 10 * TOL, "interior x");
         CHECK(info.active[i] == 0, "interior active %d", info.active[i]);
@@ -382,7 +413,8 @@ static void test_interior(void) {
     CHECK(info.iterations == 1, "interior: one set examined, got %d", info.iterations);
 }
 
-static void test_diagonal_exact(void) {
+static void test_diagonal_exact(void)
+{
     int t, i;
     for (t = 0; t < 5000; t++) {
         osa_real H[NMAX][NMAX], g[NMAX], lo[NMAX], hi[NMAX], x[NMAX];
@@ -408,7 +440,9 @@ static void test_diagonal_exact(void) {
     }
 }
 
-static int finite_in_box(int n, const osa_real x[NMAX], const osa_real lo[NMAX], const osa_real hi[NMAX]) {
+static int finite_in_box(int n, const osa_real x[NMAX], const osa_real lo[NMAX],
+                         const osa_real hi[NMAX])
+{
     int i;
     for (i = 0; i < n; i++) {
         if (!isfinite(x[i])) return 0;
@@ -420,56 +454,75 @@ static int finite_in_box(int n, const osa_real x[NMAX], const osa_real lo[NMAX],
     return 1;
 }
 
-static void test_bad_inputs(void) {
+static void test_bad_inputs(void)
+{
     const osa_real inf = (osa_real)INFINITY, nan = (osa_real)NAN;
-    osa_real H[NMAX][NMAX] = {{2, 0.5, 0, 0}, {0.5, 2, 0, 0}, {0, 0, 2, 0}, {0, 0, 0, 2}};
-    osa_real g[NMAX] = {1, -1, 1, -1}, lo[NMAX] = {1, -2, -1, 0}, hi[NMAX] = {3, -1, 1, 0};
+    osa_real H[NMAX][NMAX] = { { 2, 0.5, 0, 0 }, { 0.5, 2, 0, 0 }, { 0, 0, 2, 0 }, { 0, 0, 0, 2 } };
+    osa_real g[NMAX] = { 1, -1, 1, -1 }, lo[NMAX] = { 1, -2, -1, 0 }, hi[NMAX] = { 3, -1, 1, 0 };
     osa_real x[NMAX], H2[NMAX][NMAX], g2[NMAX], lo2[NMAX], hi2[NMAX];
     osa_qp_info info;
     osa_qp_status st;
     int i, t;
 
-#define RESET() do { memcpy(H2, H, sizeof H); memcpy(g2, g, sizeof g); \
-                     memcpy(lo2, lo, sizeof lo); memcpy(hi2, hi, sizeof hi); } while (0)
+#define RESET()                                                                                    \
+    do {                                                                                           \
+        memcpy(H2, H, sizeof H);                                                                   \
+        memcpy(g2, g, sizeof g);                                                                   \
+        memcpy(lo2, lo, sizeof lo);                                                                \
+        memcpy(hi2, hi, sizeof hi);                                                                \
+    } while (0)
 #define SOLVE() osa_box_qp4_solve(4, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, &info)
 
-    RESET(); H2[1][2] = nan;
+    RESET();
+    H2[1][2] = nan;
     st = SOLVE();
     CHECK(st == OSA_QP_NONFINITE_INPUT, "NaN in H: %d", (int)st);
     for (i = 0; i < 4; i++) CHECK(x[i] == OSA_R(0.5) * (lo[i] + hi[i]), "NaN in H: midpoint");
-    RESET(); g2[3] = -inf;
+    RESET();
+    g2[3] = -inf;
     CHECK(SOLVE() == OSA_QP_NONFINITE_INPUT && finite_in_box(4, x, lo2, hi2), "inf in g");
-    RESET(); lo2[0] = -inf; lo2[1] = nan; hi2[2] = inf;
+    RESET();
+    lo2[0] = -inf;
+    lo2[1] = nan;
+    hi2[2] = inf;
     CHECK(SOLVE() == OSA_QP_NONFINITE_INPUT && finite_in_box(4, x, lo2, hi2), "infinite bounds");
     CHECK(x[0] == 0 || x[0] == hi2[0], "lo = -inf: 0 clamped to hi");
     CHECK(x[1] == hi2[1], "lo = NaN, hi < 0: 0 clamped to hi, got %g", (double)x[1]);
     CHECK(x[2] == 0, "hi = inf, lo < 0: 0, got %g", (double)x[2]);
-    RESET(); lo2[2] = 2;
+    RESET();
+    lo2[2] = 2;
     st = SOLVE();
     CHECK(st == OSA_QP_BAD_BOUNDS, "lo > hi: %d", (int)st);
     for (i = 0; i < 4; i++) CHECK(isfinite(x[i]), "lo > hi: finite");
     for (i = 0; i < 4; i++)
         if (i != 2) CHECK(x[i] >= lo2[i] && x[i] <= hi2[i], "lo > hi: others in box");
     RESET();
-    CHECK(osa_box_qp4_solve(0, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, &info) == OSA_QP_BAD_BOUNDS,
+    CHECK(osa_box_qp4_solve(0, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, &info) ==
+              OSA_QP_BAD_BOUNDS,
           "n = 0");
-    CHECK(osa_box_qp4_solve(5, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, &info) == OSA_QP_BAD_BOUNDS,
+    CHECK(osa_box_qp4_solve(5, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, &info) ==
+              OSA_QP_BAD_BOUNDS,
           "n = 5");
     for (i = 0; i < 4; i++) CHECK(x[i] == 0, "bad n: x zeroed");
     RESET();
-    CHECK(osa_box_qp4_solve(2, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, NULL) == OSA_QP_OK, "info NULL");
+    CHECK(osa_box_qp4_solve(2, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, NULL) == OSA_QP_OK,
+          "info NULL");
 
     /* Not convex: zero, negative diagonal, indefinite, singular. */
-    RESET(); memset(H2, 0, sizeof H2);
+    RESET();
+    memset(H2, 0, sizeof H2);
     st = SOLVE();
     CHECK(st == OSA_QP_NOT_CONVEX && finite_in_box(4, x, lo2, hi2), "H = 0: %d", (int)st);
     for (i = 0; i < 4; i++) /* linear objective: the minimising vertex */
         CHECK(x[i] == (g2[i] > 0 ? lo2[i] : hi2[i]), "H = 0: vertex");
-    RESET(); H2[2][2] = -1;
+    RESET();
+    H2[2][2] = -1;
     CHECK(SOLVE() == OSA_QP_NOT_CONVEX && finite_in_box(4, x, lo2, hi2), "negative diagonal");
-    RESET(); H2[0][1] = H2[1][0] = 3;
+    RESET();
+    H2[0][1] = H2[1][0] = 3;
     CHECK(SOLVE() == OSA_QP_NOT_CONVEX && finite_in_box(4, x, lo2, hi2), "indefinite");
-    RESET(); H2[0][1] = H2[1][0] = 2; /* rank-deficient block */
+    RESET();
+    H2[0][1] = H2[1][0] = 2; /* rank-deficient block */
     CHECK(SOLVE() == OSA_QP_NOT_CONVEX && finite_in_box(4, x, lo2, hi2), "singular");
 
     /* Random garbage: huge/tiny magnitudes, random signs, asymmetric H. */
@@ -485,7 +538,8 @@ static void test_bad_inputs(void) {
             if (urand() < 0.2) H2[i][i] = (osa_real)fabs((double)H2[i][i]);
         }
         st = osa_box_qp4_solve(n, (const osa_real(*)[NMAX])H2, g2, lo2, hi2, x, &info);
-        CHECK(finite_in_box(n, x, lo2, hi2), "garbage #%d: status %d, x not finite/in box", t, (int)st);
+        CHECK(finite_in_box(n, x, lo2, hi2), "garbage #%d: status %d, x not finite/in box", t,
+              (int)st);
     }
 
     /* Non-convex random: feasible, and no vertex is better. */
@@ -514,7 +568,8 @@ static void test_bad_inputs(void) {
             for (j = 0; j < n; j++) fx += 0.5 * (double)x[i] * (double)H2[i][j] * (double)x[j];
         }
         CHECK(fx <= best_vertex + 10 * TOL * (1 + fabs(best_vertex)),
-              "non-convex #%d (status %d): f %.9g worse than best vertex %.9g", t, (int)st, fx, best_vertex);
+              "non-convex #%d (status %d): f %.9g worse than best vertex %.9g", t, (int)st, fx,
+              best_vertex);
     }
 #undef RESET
 #undef SOLVE
@@ -522,11 +577,8 @@ static void test_bad_inputs(void) {
 
 /* In this order: the random cases share one generator. */
 static const check_case cases[] = {
-    CASE(test_interior),
-    CASE(test_diagonal_exact),
-    CASE(test_random_convex),
-    CASE(test_fast_vs_exhaustive),
-    CASE(test_bad_inputs),
+    CASE(test_interior),           CASE(test_diagonal_exact), CASE(test_random_convex),
+    CASE(test_fast_vs_exhaustive), CASE(test_bad_inputs),
 };
 
 int main(void) { return check_run("test_core_box_qp4", cases, CHECK_NCASES(cases)); }

@@ -37,15 +37,24 @@ static void expm(int n, const double M[VL][VL], double E[VL][VL])
 {
     double A[VL][VL], term[VL][VL], tmp[VL][VL], norm = 0.0;
     int i, j, k, s = 0;
-    for (i = 0; i < n; i++) for (j = 0; j < n; j++) norm = fmax(norm, fabs(M[i][j]));
-    while (norm * n > 0.5) { norm /= 2.0; s++; }
-    for (i = 0; i < n; i++) for (j = 0; j < n; j++) {
-        A[i][j] = M[i][j] / pow(2.0, s);
-        E[i][j] = term[i][j] = (i == j) ? 1.0 : 0.0;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) norm = fmax(norm, fabs(M[i][j]));
+    while (norm * n > 0.5) {
+        norm /= 2.0;
+        s++;
     }
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) {
+            A[i][j] = M[i][j] / pow(2.0, s);
+            E[i][j] = term[i][j] = (i == j) ? 1.0 : 0.0;
+        }
     for (k = 1; k <= 20; k++) {
         mat_mul(n, term, A, tmp);
-        for (i = 0; i < n; i++) for (j = 0; j < n; j++) { term[i][j] = tmp[i][j] / k; E[i][j] += term[i][j]; }
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) {
+                term[i][j] = tmp[i][j] / k;
+                E[i][j] += term[i][j];
+            }
     }
     for (k = 0; k < s; k++) {
         mat_mul(n, E, E, tmp);
@@ -56,23 +65,31 @@ static void expm(int n, const double M[VL][VL], double E[VL][VL])
 /* Continuous channel x' = A x + e2 a + w, A = [[0,1,0],[0,0,b],[0,0,0]],
  * E[w w'] = diag(0, q_a, q_d) delta: returns Phi, the input vector Gam of a
  * held a, and Qd = int_0^T e^{As} Qc e^{A's} ds (Van Loan 1978). */
-static void discretise(double b, double qa, double qd, double T, double Phi[3][3], double Gam[3], double Qd[3][3])
+static void discretise(double b, double qa, double qd, double T, double Phi[3][3], double Gam[3],
+                       double Qd[3][3])
 {
     double M[VL][VL] = { { 0 } }, E[VL][VL], Ma[VL][VL] = { { 0 } }, Ea[VL][VL];
     int i, j, k;
     /* Van Loan: M = [[-A, Qc], [0, A']] T, e^M = [[., Phi^-1 Qd], [0, Phi']]. */
-    M[0][1] = -T; M[1][2] = -b * T;
-    M[1][4] = qa * T; M[2][5] = qd * T;
-    M[4][3] = T; M[5][4] = b * T;
+    M[0][1] = -T;
+    M[1][2] = -b * T;
+    M[1][4] = qa * T;
+    M[2][5] = qd * T;
+    M[4][3] = T;
+    M[5][4] = b * T;
     expm(6, M, E);
-    for (i = 0; i < 3; i++) for (j = 0; j < 3; j++) Phi[i][j] = E[3 + j][3 + i];
-    for (i = 0; i < 3; i++) for (j = 0; j < 3; j++) {
-        double s = 0.0;
-        for (k = 0; k < 3; k++) s += Phi[i][k] * E[k][3 + j];
-        Qd[i][j] = s;
-    }
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) Phi[i][j] = E[3 + j][3 + i];
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            double s = 0.0;
+            for (k = 0; k < 3; k++) s += Phi[i][k] * E[k][3 + j];
+            Qd[i][j] = s;
+        }
     /* Input: [[A, e2], [0, 0]] T, e^. = [[Phi, Gam], [0, 1]]. */
-    Ma[0][1] = T; Ma[1][2] = b * T; Ma[1][3] = T;
+    Ma[0][1] = T;
+    Ma[1][2] = b * T;
+    Ma[1][3] = T;
     expm(4, Ma, Ea);
     for (i = 0; i < 3; i++) Gam[i] = Ea[i][3];
 }
@@ -107,21 +124,26 @@ static double quad_inv3(const double P[3][3], const double e[3])
 
 /* ---------- 1. NEES / NIS over 100 seeds ---------- */
 
-#define N_RUNS 100
+#define N_RUNS  100
 #define N_STEPS 300
 
-static void consistency(const char *name, const osa_kf_channel_model *m, double sigma0_dist, unsigned seed0)
+static void consistency(const char *name, const osa_kf_channel_model *m, double sigma0_dist,
+                        unsigned seed0)
 {
     const double T = 0.01;
     double Phi[3][3], Gam[3], Qd[3][3], Lq[3][3], nees[N_STEPS] = { 0 }, nis[N_STEPS] = { 0 };
-    double nees_lo = chi2_quantile(0.025, 3.0 * N_RUNS) / N_RUNS, nees_hi = chi2_quantile(0.975, 3.0 * N_RUNS) / N_RUNS;
-    double nis_lo = chi2_quantile(0.025, 2.0 * N_RUNS) / N_RUNS, nis_hi = chi2_quantile(0.975, 2.0 * N_RUNS) / N_RUNS;
+    double nees_lo = chi2_quantile(0.025, 3.0 * N_RUNS) / N_RUNS,
+           nees_hi = chi2_quantile(0.975, 3.0 * N_RUNS) / N_RUNS;
+    double nis_lo = chi2_quantile(0.025, 2.0 * N_RUNS) / N_RUNS,
+           nis_hi = chi2_quantile(0.975, 2.0 * N_RUNS) / N_RUNS;
     double P0[3];
     int run, k, i, j, nees_in = 0, nis_in = 0;
 
     discretise((double)m->gain, (double)m->q_accel, (double)m->q_dist, T, Phi, Gam, Qd);
     chol3(Qd, Lq);
-    P0[0] = (double)m->r_pos; P0[1] = (double)m->r_vel; P0[2] = sigma0_dist * sigma0_dist;
+    P0[0] = (double)m->r_pos;
+    P0[1] = (double)m->r_vel;
+    P0[2] = sigma0_dist * sigma0_dist;
 
     for (run = 0; run < N_RUNS; run++) {
         rng r;
@@ -130,7 +152,10 @@ static void consistency(const char *name, const osa_kf_channel_model *m, double 
         osa_real x0[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) }, P0r[3];
         double x[3];
         rng_seed(&r, seed0 + (unsigned)run);
-        for (i = 0; i < 3; i++) { P0r[i] = (osa_real)P0[i]; x[i] = sqrt(P0[i]) * rng_normal(&r); }
+        for (i = 0; i < 3; i++) {
+            P0r[i] = (osa_real)P0[i];
+            x[i] = sqrt(P0[i]) * rng_normal(&r);
+        }
         osa_kf_channel_init(&c, x0, P0r);
         osa_kf_channel_discretise(m, (osa_real)T, &st);
         for (k = 0; k < N_STEPS; k++) {
@@ -157,11 +182,14 @@ static void consistency(const char *name, const osa_kf_channel_model *m, double 
         nees_in += nees[k] >= nees_lo && nees[k] <= nees_hi;
         nis_in += nis[k] >= nis_lo && nis[k] <= nis_hi;
     }
-    printf("%s: run-averaged NEES in [%.3f, %.3f] at %d of %d steps, NIS in [%.3f, %.3f] at %d of %d\n",
+    printf("%s: run-averaged NEES in [%.3f, %.3f] at %d of %d steps, NIS in [%.3f, %.3f] at %d of "
+           "%d\n",
            name, nees_lo, nees_hi, nees_in, N_STEPS, nis_lo, nis_hi, nis_in, N_STEPS);
     /* Each step is inside with probability 0.95 if the filter is consistent. */
-    CHECK(nees_in >= 0.90 * N_STEPS, "%s: NEES inside its 95 %% band at only %d of %d steps", name, nees_in, N_STEPS);
-    CHECK(nis_in >= 0.90 * N_STEPS, "%s: NIS inside its 95 %% band at only %d of %d steps", name, nis_in, N_STEPS);
+    CHECK(nees_in >= 0.90 * N_STEPS, "%s: NEES inside its 95 %% band at only %d of %d steps", name,
+          nees_in, N_STEPS);
+    CHECK(nis_in >= 0.90 * N_STEPS, "%s: NIS inside its 95 %% band at only %d of %d steps", name,
+          nis_in, N_STEPS);
 }
 
 static void test_consistency(void)
@@ -181,28 +209,39 @@ static void test_consistency(void)
 
 /* ---------- 2. closed loop on the paper's plant ---------- */
 
-typedef struct { double pos[3], vel[3], eul[3], rate[3]; } truth;
+typedef struct {
+    double pos[3], vel[3], eul[3], rate[3];
+} truth;
 
 /* model.md §1a with the payload weight L, no wind; Omega_r of U's rotor speeds. */
 static void plant_rhs(const osa_vehicle *v, double L, const double U[4], const truth *x, truth *dx)
 {
-    double M = (double)v->mass, Ix = (double)v->inertia[0], Iy = (double)v->inertia[1], Iz = (double)v->inertia[2];
-    double a = (double)v->thrust_factor, b = (double)v->drag_factor, Jr = (double)v->rotor_inertia, l = (double)v->arm_length;
+    double M = (double)v->mass, Ix = (double)v->inertia[0], Iy = (double)v->inertia[1],
+           Iz = (double)v->inertia[2];
+    double a = (double)v->thrust_factor, b = (double)v->drag_factor, Jr = (double)v->rotor_inertia,
+           l = (double)v->arm_length;
     double cf = cos(x->eul[0]), sf = sin(x->eul[0]), ct = cos(x->eul[1]), st = sin(x->eul[1]);
     double cp = cos(x->eul[2]), sp = sin(x->eul[2]);
     /* rotor speeds: w1+w3 = (S-D)/2, w2+w4 = (S+D)/2, w3-w1 = U3/a, w4-w2 = U2/a */
     double S = U[0] / a, D = U[3] / b, w[4], om[4], Or;
     int i;
-    w[0] = 0.25 * (S - D) - 0.5 * U[2] / a;  w[2] = 0.25 * (S - D) + 0.5 * U[2] / a;
-    w[1] = 0.25 * (S + D) - 0.5 * U[1] / a;  w[3] = 0.25 * (S + D) + 0.5 * U[1] / a;
+    w[0] = 0.25 * (S - D) - 0.5 * U[2] / a;
+    w[2] = 0.25 * (S - D) + 0.5 * U[2] / a;
+    w[1] = 0.25 * (S + D) - 0.5 * U[1] / a;
+    w[3] = 0.25 * (S + D) + 0.5 * U[1] / a;
     for (i = 0; i < 4; i++) om[i] = w[i] > 0.0 ? sqrt(w[i]) : 0.0;
     Or = om[0] - om[1] + om[2] - om[3];
-    for (i = 0; i < 3; i++) { dx->pos[i] = x->vel[i]; dx->eul[i] = x->rate[i]; }
+    for (i = 0; i < 3; i++) {
+        dx->pos[i] = x->vel[i];
+        dx->eul[i] = x->rate[i];
+    }
     dx->vel[0] = (cf * st * cp + sf * sp) * U[0] / M;
     dx->vel[1] = (cf * st * sp - sf * cp) * U[0] / M;
     dx->vel[2] = cf * ct * U[0] / M - (double)v->gravity - L / M;
-    dx->rate[0] = x->rate[1] * x->rate[2] * (Iy - Iz) / Ix - Jr / Ix * x->rate[1] * Or + l / Ix * U[1];
-    dx->rate[1] = x->rate[0] * x->rate[2] * (Iz - Ix) / Iy + Jr / Iy * x->rate[0] * Or + l / Iy * U[2];
+    dx->rate[0] =
+        x->rate[1] * x->rate[2] * (Iy - Iz) / Ix - Jr / Ix * x->rate[1] * Or + l / Ix * U[1];
+    dx->rate[1] =
+        x->rate[0] * x->rate[2] * (Iz - Ix) / Iy + Jr / Iy * x->rate[0] * Or + l / Iy * U[2];
     dx->rate[2] = x->rate[0] * x->rate[1] * (Ix - Iy) / Iz + U[3] / Iz;
 }
 
@@ -221,7 +260,8 @@ static void test_model_against_plant(void)
         double U[4], a = (double)v.thrust_factor, b = (double)v.drag_factor, w[4], S, D, Or = 0.0;
         osa_real Ur[4], eu[3], er[3], acc[OSA_N_CHANNELS];
         for (i = 0; i < 3; i++) {
-            x.pos[i] = 0.0; x.vel[i] = 0.0;
+            x.pos[i] = 0.0;
+            x.vel[i] = 0.0;
             x.eul[i] = (rng_uniform(&r) - 0.5) * 2.0;
             x.rate[i] = (rng_uniform(&r) - 0.5) * 6.0;
             eu[i] = (osa_real)x.eul[i];
@@ -229,20 +269,30 @@ static void test_model_against_plant(void)
         }
         U[0] = 12.0 * rng_uniform(&r);
         for (i = 1; i < 4; i++) U[i] = (rng_uniform(&r) - 0.5) * (i == 3 ? 0.3 : 6.0);
-        for (i = 0; i < 4; i++) { Ur[i] = (osa_real)U[i]; U[i] = (double)Ur[i]; }
-        S = U[0] / a; D = U[3] / b;
-        w[0] = 0.25 * (S - D) - 0.5 * U[2] / a;  w[2] = 0.25 * (S - D) + 0.5 * U[2] / a;
-        w[1] = 0.25 * (S + D) - 0.5 * U[1] / a;  w[3] = 0.25 * (S + D) + 0.5 * U[1] / a;
+        for (i = 0; i < 4; i++) {
+            Ur[i] = (osa_real)U[i];
+            U[i] = (double)Ur[i];
+        }
+        S = U[0] / a;
+        D = U[3] / b;
+        w[0] = 0.25 * (S - D) - 0.5 * U[2] / a;
+        w[2] = 0.25 * (S - D) + 0.5 * U[2] / a;
+        w[1] = 0.25 * (S + D) - 0.5 * U[1] / a;
+        w[3] = 0.25 * (S + D) + 0.5 * U[1] / a;
         for (i = 0; i < 4; i++) Or += (i % 2 ? -1.0 : 1.0) * (w[i] > 0.0 ? sqrt(w[i]) : 0.0);
         plant_rhs(&v, 0.0, U, &x, &dx);
         osa_model_accel(&v, Ur, eu, er, (osa_real)Or, acc);
         for (i = 0; i < 3; i++) {
-            worst = fmax(worst, fabs((double)acc[OSA_CH_X + i] - dx.vel[i]) / (1.0 + fabs(dx.vel[i])));
-            worst = fmax(worst, fabs((double)acc[OSA_CH_PHI + i] - dx.rate[i]) / (1.0 + fabs(dx.rate[i])));
+            worst =
+                fmax(worst, fabs((double)acc[OSA_CH_X + i] - dx.vel[i]) / (1.0 + fabs(dx.vel[i])));
+            worst = fmax(worst,
+                         fabs((double)acc[OSA_CH_PHI + i] - dx.rate[i]) / (1.0 + fabs(dx.rate[i])));
         }
     }
-    printf("model acceleration against the plant of model.md 1a: worst relative difference %.2e\n", worst);
-    CHECK(worst < (sizeof(osa_real) == 4 ? 1e-5 : 1e-12), "osa_model_accel differs from the plant by %.2e", worst);
+    printf("model acceleration against the plant of model.md 1a: worst relative difference %.2e\n",
+           worst);
+    CHECK(worst < (sizeof(osa_real) == 4 ? 1e-5 : 1e-12),
+          "osa_model_accel differs from the plant by %.2e", worst);
 }
 
 static void plant_step(const osa_vehicle *v, double L, const double U[4], double h, truth *x)
@@ -276,8 +326,10 @@ static double wrap(double a) { return atan2(sin(a), cos(a)); }
 
 static void test_payload_force(void)
 {
-    const double dt = 0.01, t_drop = 8.0, t_end = 14.0, payload = 6.0, sigma = 0.1, band = 0.05 * payload;
-    static const char *names[12] = { "x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "dphi", "dtheta", "dpsi" };
+    const double dt = 0.01, t_drop = 8.0, t_end = 14.0, payload = 6.0, sigma = 0.1,
+                 band = 0.05 * payload;
+    static const char *names[12] = { "x",   "y",     "z",   "vx",   "vy",     "vz",
+                                     "phi", "theta", "psi", "dphi", "dtheta", "dpsi" };
     osa_params cp;
     osa_controller ctl;
     osa_estimator_params ep;
@@ -288,7 +340,8 @@ static void test_payload_force(void)
     osa_measurement m;
     truth x;
     rng r;
-    double U[4], se_est[12] = { 0 }, se_raw[12] = { 0 }, fx_max = 0.0, fy_max = 0.0, tq_max[3] = { 0 };
+    double U[4], se_est[12] = { 0 }, se_raw[12] = { 0 }, fx_max = 0.0, fy_max = 0.0,
+                 tq_max[3] = { 0 };
     double last_out_on = 0.0, last_out_off = t_drop, vz_drop_max = 0.0;
     osa_real origin[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
     long k, n_ticks = (long)(t_end / dt + 0.5), n_stat = 0;
@@ -299,7 +352,10 @@ static void test_payload_force(void)
     cp.integral = 0;
     cp.Qbar[OSA_EBAR_ZI][OSA_EBAR_ZI] = OSA_R(0.0);
     cp.Qbar[OSA_EBAR_Z][OSA_EBAR_Z] = OSA_R(1e2);
-    for (i = 0; i < 4; i++) { cp.U_min[i] = OSA_R(-1e3); cp.U_max[i] = OSA_R(1e3); }
+    for (i = 0; i < 4; i++) {
+        cp.U_min[i] = OSA_R(-1e3);
+        cp.U_max[i] = OSA_R(1e3);
+    }
     cp.U_min[0] = OSA_R(0.0);
     osa_init(&ctl, &cp);
     osa_reset(&ctl, origin, OSA_R(0.0));
@@ -318,7 +374,8 @@ static void test_payload_force(void)
         unsigned st;
         if (k > 0) measure(&x, sigma, &r, &m);
         for (i = 0; i < 4; i++) Ur[i] = (osa_real)U[i];
-        st = k > 0 ? osa_estimator_update(&est, &m, Ur, (osa_real)dt, &e) : (osa_estimator_estimate(&est, &e), 0u);
+        st = k > 0 ? osa_estimator_update(&est, &m, Ur, (osa_real)dt, &e)
+                   : (osa_estimator_estimate(&est, &e), 0u);
         CHECK(st == 0, "estimator status %x at t = %.2f", st, t);
         /* Fz_hat inside the 5 % band from 2 s after each change on. */
         if (t < t_drop && fabs((double)e.force[2] + payload) > band) last_out_on = t;
@@ -334,7 +391,10 @@ static void test_payload_force(void)
             memcpy(tv, xt, sizeof tv);
             for (i = 0; i < 12; i++) {
                 double de = (double)es[i] - tv[i], dr = (double)me[i] - tv[i];
-                if (i == 8) { de = wrap(de); dr = wrap(dr); }
+                if (i == 8) {
+                    de = wrap(de);
+                    dr = wrap(dr);
+                }
                 se_est[i] += de * de;
                 se_raw[i] += dr * dr;
             }
@@ -344,20 +404,25 @@ static void test_payload_force(void)
         for (i = 0; i < 4; i++) U[i] = (double)out.U[i];
         for (i = 0; i < 10; i++) plant_step(&cp.model, L, U, dt / 10.0, &x);
     }
-    printf("Fz_hat: within 5 %% of -6 N from t = %.2f s on (payload from 0 s), of 0 from t = %.2f s on (drop at %.0f s)\n",
+    printf("Fz_hat: within 5 %% of -6 N from t = %.2f s on (payload from 0 s), of 0 from t = %.2f "
+           "s on (drop at %.0f s)\n",
            last_out_on + dt, last_out_off + dt, t_drop);
-    printf("max |Fx_hat| %.3f N, |Fy_hat| %.3f N, |torque_hat| %.2e %.2e %.2e N m (truth 0), t in [2, 8) and [10, 14) s\n",
+    printf("max |Fx_hat| %.3f N, |Fy_hat| %.3f N, |torque_hat| %.2e %.2e %.2e N m (truth 0), t in "
+           "[2, 8) and [10, 14) s\n",
            fx_max, fy_max, tq_max[0], tq_max[1], tq_max[2]);
     CHECK(last_out_on + dt <= 2.0, "Fz_hat reached -6 N +- 5 %% only at %.2f s", last_out_on + dt);
-    CHECK(last_out_off + dt <= t_drop + 2.0, "Fz_hat back to 0 +- 0.3 N only at %.2f s", last_out_off + dt);
+    CHECK(last_out_off + dt <= t_drop + 2.0, "Fz_hat back to 0 +- 0.3 N only at %.2f s",
+          last_out_off + dt);
     CHECK(x.pos[2] > 3.5, "the vehicle flew on the estimate (z = %.2f m at the end)", x.pos[2]);
-    CHECK(fx_max < band && fy_max < band, "no force on x, y: |Fx_hat| %.3f, |Fy_hat| %.3f N", fx_max, fy_max);
+    CHECK(fx_max < band && fy_max < band, "no force on x, y: |Fx_hat| %.3f, |Fy_hat| %.3f N",
+          fx_max, fy_max);
     printf("worst |vz_hat - vz| in the 2 s after the drop: %.3f m/s\n", vz_drop_max);
     printf("RMSE over [2, 8) s and [10, 14) s, estimate vs raw measurement (sigma %.2f):\n", sigma);
     for (i = 0; i < 12; i++) {
         double re = sqrt(se_est[i] / n_stat), rr = sqrt(se_raw[i] / n_stat);
         printf("  %-7s %.4f  %.4f\n", names[i], re, rr);
-        CHECK(re < 0.5 * rr, "%s: estimate RMSE %.4f not below half the raw %.4f", names[i], re, rr);
+        CHECK(re < 0.5 * rr, "%s: estimate RMSE %.4f not below half the raw %.4f", names[i], re,
+              rr);
     }
 }
 
@@ -386,7 +451,10 @@ static void test_yaw_wrap(void)
     for (k = 1; k <= 300; k++) {
         osa_real innov[2], S[2][2];
         psi_true = wrap(3.1 + 0.2 * 0.01 * k);
-        for (i = 0; i < 3; i++) { m.pos[i] = (osa_real)(0.1 * rng_normal(&r)); m.vel[i] = (osa_real)(0.1 * rng_normal(&r)); }
+        for (i = 0; i < 3; i++) {
+            m.pos[i] = (osa_real)(0.1 * rng_normal(&r));
+            m.vel[i] = (osa_real)(0.1 * rng_normal(&r));
+        }
         m.euler[0] = (osa_real)(0.1 * rng_normal(&r));
         m.euler[1] = (osa_real)(0.1 * rng_normal(&r));
         m.euler[2] = (osa_real)wrap(psi_true + 0.1 * rng_normal(&r));
@@ -400,7 +468,8 @@ static void test_yaw_wrap(void)
         worst_innov = fmax(worst_innov, fabs((double)innov[0]));
         if (k > 50) worst = fmax(worst, fabs(wrap((double)out.state.euler[2] - psi_true)));
     }
-    printf("yaw across pi: worst wrapped error %.3f rad, worst |innovation| %.3f rad\n", worst, worst_innov);
+    printf("yaw across pi: worst wrapped error %.3f rad, worst |innovation| %.3f rad\n", worst,
+           worst_innov);
     CHECK(worst < 0.1, "yaw estimate off by %.3f rad across pi", worst);
     CHECK(worst_innov < 0.6, "yaw innovation not wrapped (%.3f rad)", worst_innov);
 }
@@ -429,7 +498,10 @@ static int estimate_finite(const osa_estimate *o)
     return 1;
 }
 
-static int beyond(osa_real v) { return !isfinite((double)v) || fabs((double)v) > (double)OSA_EST_MAX_ABS_INPUT; }
+static int beyond(osa_real v)
+{
+    return !isfinite((double)v) || fabs((double)v) > (double)OSA_EST_MAX_ABS_INPUT;
+}
 
 static void test_robust(void)
 {
@@ -458,27 +530,34 @@ static void test_robust(void)
             }
             if (tick % 11 == 5) {
                 double u = rng_uniform(&r);
-                dt = u < 0.25 ? (osa_real)NAN : u < 0.5 ? OSA_R(0.0) : u < 0.75 ? OSA_R(-0.01) : OSA_R(1e30);
+                dt = u < 0.25   ? (osa_real)NAN
+                     : u < 0.5  ? OSA_R(0.0)
+                     : u < 0.75 ? OSA_R(-0.01)
+                                : OSA_R(1e30);
                 bad_input = 1;
             }
             osa_estimator_estimate(&e, &before);
             st = osa_estimator_update(&e, &m, U, dt, &out);
-            CHECK(estimate_finite(&out), "non-finite estimate (trial %d tick %d, status %x)", trial, tick, st);
+            CHECK(estimate_finite(&out), "non-finite estimate (trial %d tick %d, status %x)", trial,
+                  tick, st);
             for (c = 0; c < OSA_N_CHANNELS; c++) {
                 osa_real xc[3], P[3][3];
                 osa_estimator_channel(&e, c, xc, P);
-                CHECK(P[0][0] > 0 && P[1][1] > 0 && P[2][2] > 0 && isfinite((double)(P[0][0] + P[1][1] + P[2][2])),
+                CHECK(P[0][0] > 0 && P[1][1] > 0 && P[2][2] > 0 &&
+                          isfinite((double)(P[0][0] + P[1][1] + P[2][2])),
                       "covariance of channel %d not positive", c);
-                CHECK(isfinite((double)osa_kf_channel_nis(&e.ch[c])), "NIS of channel %d not finite", c);
+                CHECK(isfinite((double)osa_kf_channel_nis(&e.ch[c])),
+                      "NIS of channel %d not finite", c);
             }
             if (bad_input) {
                 bad++;
                 if (st & OSA_EST_STATUS_BAD_INPUT) flagged++;
                 CHECK(memcmp(&before.state, &out.state, sizeof out.state) == 0 &&
-                      memcmp(before.force, out.force, sizeof out.force) == 0,
+                          memcmp(before.force, out.force, sizeof out.force) == 0,
                       "rejected input must keep the last estimate");
             } else {
-                CHECK(!(st & OSA_EST_STATUS_BAD_INPUT), "usable input flagged (trial %d tick %d)", trial, tick);
+                CHECK(!(st & OSA_EST_STATUS_BAD_INPUT), "usable input flagged (trial %d tick %d)",
+                      trial, tick);
             }
         }
     }
@@ -503,16 +582,15 @@ static void test_robust(void)
         p.model.mass = OSA_R(-1.0);
         CHECK(osa_estimator_params_check(&p) == 1, "negative mass is group 1");
         osa_estimator_init(&e, &p);
-        CHECK(osa_estimator_update(&e, &m, U, OSA_R(0.01), &out) == OSA_EST_STATUS_BAD_PARAMS, "bad params flagged");
+        CHECK(osa_estimator_update(&e, &m, U, OSA_R(0.01), &out) == OSA_EST_STATUS_BAD_PARAMS,
+              "bad params flagged");
         CHECK(estimate_finite(&out), "bad params: estimate finite");
     }
 }
 
 static const check_case cases[] = {
-    CASE(test_consistency),
-    CASE(test_model_against_plant),
-    CASE(test_payload_force),
-    CASE(test_yaw_wrap),
+    CASE(test_consistency),   CASE(test_model_against_plant),
+    CASE(test_payload_force), CASE(test_yaw_wrap),
     CASE(test_robust),
 };
 

@@ -11,10 +11,10 @@
 #include "osampc/attitude_filter.h"
 
 #ifdef OSA_SINGLE
-#define REAL_TRUE_MAX FLT_MAX
+#define REAL_TRUE_MAX   FLT_MAX
 #define REAL_MIN_NORMAL FLT_MIN
 #else
-#define REAL_TRUE_MAX DBL_MAX
+#define REAL_TRUE_MAX   DBL_MAX
 #define REAL_MIN_NORMAL DBL_MIN
 #endif
 
@@ -32,7 +32,8 @@ static void params_hover_thrust_overflow_rejected(void)
     osa_params p;
     osa_params_default(&p);
     p.model.mass = REAL_TRUE_MAX;
-    CHECK(osa_params_check(&p) == 1, "mass %g: group %d", (double)p.model.mass, osa_params_check(&p));
+    CHECK(osa_params_check(&p) == 1, "mass %g: group %d", (double)p.model.mass,
+          osa_params_check(&p));
 }
 
 /* osa_params_check: alpha or beta so small that the mixer inverse overflows
@@ -42,10 +43,12 @@ static void params_mixer_inverse_overflow_rejected(void)
     osa_params p;
     osa_params_default(&p);
     p.model.thrust_factor = REAL_MIN_NORMAL / OSA_R(64.0);
-    CHECK(osa_params_check(&p) == 1, "alpha %g: group %d", (double)p.model.thrust_factor, osa_params_check(&p));
+    CHECK(osa_params_check(&p) == 1, "alpha %g: group %d", (double)p.model.thrust_factor,
+          osa_params_check(&p));
     osa_params_default(&p);
     p.model.drag_factor = REAL_MIN_NORMAL / OSA_R(64.0);
-    CHECK(osa_params_check(&p) == 1, "beta %g: group %d", (double)p.model.drag_factor, osa_params_check(&p));
+    CHECK(osa_params_check(&p) == 1, "beta %g: group %d", (double)p.model.drag_factor,
+          osa_params_check(&p));
 }
 
 /* osa_params_check: a U box whose rotor speeds overflow (group 9), and in
@@ -55,11 +58,13 @@ static void params_command_set_overflow_rejected(void)
     osa_params p;
     osa_params_default(&p);
     p.U_max[0] = REAL_TRUE_MAX / OSA_R(2.0);
-    CHECK(osa_params_check(&p) == 9, "U_max[0] %g: group %d", (double)p.U_max[0], osa_params_check(&p));
+    CHECK(osa_params_check(&p) == 9, "U_max[0] %g: group %d", (double)p.U_max[0],
+          osa_params_check(&p));
     osa_params_default(&p);
     p.constraints = OSA_CONSTRAINTS_ROTOR;
     p.omega_max = osa_sqrt(REAL_TRUE_MAX) * OSA_R(2.0); /* omega_max^2 overflows */
-    CHECK(osa_params_check(&p) == 10, "omega_max %g: group %d", (double)p.omega_max, osa_params_check(&p));
+    CHECK(osa_params_check(&p) == 10, "omega_max %g: group %d", (double)p.omega_max,
+          osa_params_check(&p));
     osa_params_default(&p);
     CHECK(osa_params_check(&p) == 0, "the defaults: group %d", osa_params_check(&p));
 }
@@ -82,10 +87,12 @@ static void rotor_speeds_inside_limits_after_the_root(void)
     hover(&m, &sp);
     m.euler[0] = OSA_R(0.5);
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
-    CHECK(out.status & OSA_STATUS_ROTOR_LIMITED, "the command needs w_i < 0: status 0x%x", out.status);
+    CHECK(out.status & OSA_STATUS_ROTOR_LIMITED, "the command needs w_i < 0: status 0x%x",
+          out.status);
     for (i = 0; i < 4; i++)
-        CHECK(out.omega[i] >= p.omega_min && out.omega[i] <= p.omega_max, "omega[%d] = %g outside [%g, %g]", i,
-              (double)out.omega[i], (double)p.omega_min, (double)p.omega_max);
+        CHECK(out.omega[i] >= p.omega_min && out.omega[i] <= p.omega_max,
+              "omega[%d] = %g outside [%g, %g]", i, (double)out.omega[i], (double)p.omega_min,
+              (double)p.omega_max);
 }
 
 /* advance_references: a finite set-point near the overflow threshold made
@@ -110,7 +117,8 @@ static void huge_setpoint_does_not_poison_the_references(void)
     CHECK(osa_isfinite(out.U[0]), "the huge set-point's tick: U1 = %g", (double)out.U[0]);
     sp.pos[2] = OSA_R(2.0);
     for (t = 0; t < 3; t++) osa_update(&c, &m, &sp, OSA_R(0.01), &out);
-    CHECK(!(out.status & (OSA_STATUS_NUMERIC | OSA_STATUS_NONFINITE_INPUT)), "status 0x%x", out.status);
+    CHECK(!(out.status & (OSA_STATUS_NUMERIC | OSA_STATUS_NONFINITE_INPUT)), "status 0x%x",
+          out.status);
     for (i = 0; i < 3; i++)
         CHECK(osa_isfinite(out.ref_pos[i]) && osa_isfinite(out.ref_vel[i]), "ref %d: %g %g", i,
               (double)out.ref_pos[i], (double)out.ref_vel[i]);
@@ -133,14 +141,16 @@ static void estimator_overflowing_model_stays_finite(void)
     int t;
     osa_estimator_params_default(&p);
     p.model.inertia[0] = REAL_TRUE_MAX;
-    CHECK(osa_estimator_params_check(&p) == 0, "params accepted: %d", osa_estimator_params_check(&p));
+    CHECK(osa_estimator_params_check(&p) == 0, "params accepted: %d",
+          osa_estimator_params_check(&p));
     osa_estimator_init(&e, &p);
     hover(&m, &unused);
     osa_estimator_reset(&e, &m);
     for (t = 0; t < 3; t++) osa_estimator_update(&e, &m, U, OSA_R(0.01), &est);
-    CHECK(osa_isfinite(est.state.euler[1]) && osa_isfinite(est.state.euler_rate[1]) && osa_isfinite(est.torque[1]),
-          "theta channel: %g %g %g, status 0x%x", (double)est.state.euler[1], (double)est.state.euler_rate[1],
-          (double)est.torque[1], est.status);
+    CHECK(osa_isfinite(est.state.euler[1]) && osa_isfinite(est.state.euler_rate[1]) &&
+              osa_isfinite(est.torque[1]),
+          "theta channel: %g %g %g, status 0x%x", (double)est.state.euler[1],
+          (double)est.state.euler_rate[1], (double)est.torque[1], est.status);
     CHECK(est.status & OSA_EST_STATUS_NUMERIC, "status 0x%x", est.status);
 }
 
@@ -192,11 +202,14 @@ static void attitude_filter_overflowing_update_undone(void)
  * solver's answer is the reference. */
 static void qp_fast_path_checks_every_row(void)
 {
-    const osa_real H[4][4] = {
-        { 7.1228994903459446e-15, 4.0371048163524468e-15, 1.2341661197669406e+84, 1.6663391419470708e+31 },
-        { 4.0371048163524468e-15, 2.1317250638237676e-14, 6.9484181117326247e-15, 5.4602601003321616e+35 },
-        { 1.2341661197669406e+84, 6.9484181117326247e-15, 4.2873311752351836e+182, -2.2932486417533532e+82 },
-        { 1.6663391419470708e+31, 5.4602601003321616e+35, -2.2932486417533532e+82, 8.3920189068953073e+85 } };
+    const osa_real H[4][4] = { { 7.1228994903459446e-15, 4.0371048163524468e-15,
+                                 1.2341661197669406e+84, 1.6663391419470708e+31 },
+                               { 4.0371048163524468e-15, 2.1317250638237676e-14,
+                                 6.9484181117326247e-15, 5.4602601003321616e+35 },
+                               { 1.2341661197669406e+84, 6.9484181117326247e-15,
+                                 4.2873311752351836e+182, -2.2932486417533532e+82 },
+                               { 1.6663391419470708e+31, 5.4602601003321616e+35,
+                                 -2.2932486417533532e+82, 8.3920189068953073e+85 } };
     const osa_real g[4] = { -0.009290680585958758, 1.0, 35733.757383975164, 1.0 };
     const osa_real lo[4] = { -60096.776975461333, -8.0, -1.0, -1.0 };
     const osa_real hi[4] = { 1.0, 1.0, 0.022097086912079612, 0.0 };
@@ -204,8 +217,10 @@ static void qp_fast_path_checks_every_row(void)
     osa_qp_info info;
     int i;
     CHECK(osa_box_qp4_solve(4, H, g, lo, hi, x, &info) == OSA_QP_OK, "fast: status");
-    CHECK(osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, xe, &info) == OSA_QP_OK, "exhaustive: status");
-    for (i = 0; i < 4; i++) CHECK_NEAR(x[i], xe[i], 1e-9 * (fabs(lo[i]) + fabs(hi[i])), "x vs exhaustive");
+    CHECK(osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, xe, &info) == OSA_QP_OK,
+          "exhaustive: status");
+    for (i = 0; i < 4; i++)
+        CHECK_NEAR(x[i], xe[i], 1e-9 * (fabs(lo[i]) + fabs(hi[i])), "x vs exhaustive");
     r1 = g[1] + H[1][0] * x[0] + H[1][1] * x[1] + H[1][2] * x[2] + H[1][3] * x[3];
     CHECK(x[1] == lo[1] && r1 >= 0.0, "x1 = %g at its lower bound needs r1 >= 0: %g", x[1], r1);
 }
@@ -226,17 +241,19 @@ static void qp_safe_point_inside_a_subnormal_box(void)
  * overflows in the scaled variables: x was NaN with status OK. */
 static void qp_overflowing_solution_reported(void)
 {
-    const osa_real a = 1.0292370000000001e-09, b = 4.842200000000001e-11, c = -9.3014300000000019e-10;
+    const osa_real a = 1.0292370000000001e-09, b = 4.842200000000001e-11,
+                   c = -9.3014300000000019e-10;
     const osa_real H[4][4] = { { a, b, c, b }, { b, a, b, c }, { c, b, a, b }, { b, c, b, a } };
-    const osa_real g[4] = { 5.6267795121190479e+303, 5.6267795121190479e+303, 5.6267795121190479e+303,
-                            5.6267795121190479e+303 };
+    const osa_real g[4] = { 5.6267795121190479e+303, 5.6267795121190479e+303,
+                            5.6267795121190479e+303, 5.6267795121190479e+303 };
     const osa_real lo[4] = { 0, 0, 0, 0 }, hi[4] = { 95852.16, 95852.16, 95852.16, 95852.16 };
     osa_real x[4];
     osa_qp_info info;
     osa_qp_status st = osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
     int i;
     CHECK(st == OSA_QP_NONFINITE_INPUT || st == OSA_QP_OK, "status %d", (int)st);
-    for (i = 0; i < 4; i++) CHECK(osa_isfinite(x[i]) && x[i] >= lo[i] && x[i] <= hi[i], "x[%d] = %g", i, x[i]);
+    for (i = 0; i < 4; i++)
+        CHECK(osa_isfinite(x[i]) && x[i] >= lo[i] && x[i] <= hi[i], "x[%d] = %g", i, x[i]);
 }
 
 /* Box QP: H exactly singular, of subnormal entries (rotor mode with alpha ~
@@ -246,9 +263,13 @@ static void qp_overflowing_solution_reported(void)
  * status says x is feasible, not optimal. */
 static void qp_subnormal_hessian_not_trusted(void)
 {
-    const osa_real d = 4.9406564584124654e-324, gv = -2.3158409608574367e-223, top = 5.3631193559850953e+154;
-    const osa_real H[4][4] = { { d, -d, d, -d }, { -d, d, -d, d }, { d, -d, d, -d }, { -d, d, -d, d } };
-    const osa_real g[4] = { gv, gv, gv, gv }, lo[4] = { 0, 0, 0, 0 }, hi[4] = { top, top, top, top };
+    const osa_real d = 4.9406564584124654e-324, gv = -2.3158409608574367e-223,
+                   top = 5.3631193559850953e+154;
+    const osa_real H[4][4] = {
+        { d, -d, d, -d }, { -d, d, -d, d }, { d, -d, d, -d }, { -d, d, -d, d }
+    };
+    const osa_real g[4] = { gv, gv, gv, gv }, lo[4] = { 0, 0, 0, 0 },
+                   hi[4] = { top, top, top, top };
     osa_real x[4];
     osa_qp_info info;
     int i;

@@ -44,23 +44,36 @@ static void law_2a_altitude_and_roll(void)
         osa_real pos0[3] = { 1.0, -1.0, (osa_real)z_ref };
         osa_reset(&c, pos0, 0);
     }
-    m.pos[0] = 1.0; m.pos[1] = -1.0; m.pos[2] = OSA_R(1.7);
-    m.vel[0] = 0;  m.vel[1] = 0;  m.vel[2] = OSA_R(0.4);
-    m.euler[0] = OSA_R(0.02); m.euler[1] = OSA_R(-0.03); m.euler[2] = 0;
-    m.euler_rate[0] = OSA_R(0.5); m.euler_rate[1] = 0; m.euler_rate[2] = 0;
-    sp.pos[0] = 1.0; sp.pos[1] = -1.0; sp.pos[2] = (osa_real)z_ref; sp.yaw = 0;
+    m.pos[0] = 1.0;
+    m.pos[1] = -1.0;
+    m.pos[2] = OSA_R(1.7);
+    m.vel[0] = 0;
+    m.vel[1] = 0;
+    m.vel[2] = OSA_R(0.4);
+    m.euler[0] = OSA_R(0.02);
+    m.euler[1] = OSA_R(-0.03);
+    m.euler[2] = 0;
+    m.euler_rate[0] = OSA_R(0.5);
+    m.euler_rate[1] = 0;
+    m.euler_rate[2] = 0;
+    sp.pos[0] = 1.0;
+    sp.pos[1] = -1.0;
+    sp.pos[2] = (osa_real)z_ref;
+    sp.yaw = 0;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     {
         double h = 0.5, q = 1e2, r = 1e-2, cc = cos(0.02) * cos(-0.03), G = cc / M;
         double e = 1.7 - z_ref, de = 0.4;
-        double U1 = -(h * h / 2) * G * q * (e + h * de + h * h / 2 * (-g)) / (h * h * h * h / 4 * G * G * q + r);
+        double U1 = -(h * h / 2) * G * q * (e + h * de + h * h / 2 * (-g)) /
+                    (h * h * h * h / 4 * G * G * q + r);
         CHECK_NEAR(out.U[0], U1, REL * fabs(U1), "law 2a thrust (eq. 8)");
     }
     {
         /* e_p = 0 so phi_ref = 0; Omega_r = 0 after reset (equal rotor speeds). */
         double h = 0.1, q = 1e2, r = 1e-2, G = 0.23 / 7.5e-3;
         double e = 0.02, de = 0.5, f = 0.0;
-        double U2 = -(h * h / 2) * G * q * (e + h * de + h * h / 2 * f) / (h * h * h * h / 4 * G * G * q + r);
+        double U2 = -(h * h / 2) * G * q * (e + h * de + h * h / 2 * f) /
+                    (h * h * h * h / 4 * G * G * q + r);
         CHECK_NEAR(out.ref_euler[0], 0.0, 1e-12, "phi_ref = 0 at the position reference");
         CHECK_NEAR(out.U[1], U2, REL * fabs(U2), "law 2a roll (eq. 8)");
     }
@@ -81,11 +94,22 @@ static void law_2b_altitude_with_integral(void)
         osa_real pos0[3] = { 0, 0, (osa_real)z_ref };
         osa_reset(&c, pos0, 0);
     }
-    m.pos[0] = 0; m.pos[1] = 0; m.pos[2] = OSA_R(1.7);
-    m.vel[0] = 0;  m.vel[1] = 0;  m.vel[2] = OSA_R(0.4);
-    m.euler[0] = OSA_R(0.02); m.euler[1] = OSA_R(-0.03); m.euler[2] = 0;
-    m.euler_rate[0] = 0; m.euler_rate[1] = 0; m.euler_rate[2] = 0;
-    sp.pos[0] = 0; sp.pos[1] = 0; sp.pos[2] = (osa_real)z_ref; sp.yaw = 0;
+    m.pos[0] = 0;
+    m.pos[1] = 0;
+    m.pos[2] = OSA_R(1.7);
+    m.vel[0] = 0;
+    m.vel[1] = 0;
+    m.vel[2] = OSA_R(0.4);
+    m.euler[0] = OSA_R(0.02);
+    m.euler[1] = OSA_R(-0.03);
+    m.euler[2] = 0;
+    m.euler_rate[0] = 0;
+    m.euler_rate[1] = 0;
+    m.euler_rate[2] = 0;
+    sp.pos[0] = 0;
+    sp.pos[1] = 0;
+    sp.pos[2] = (osa_real)z_ref;
+    sp.yaw = 0;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     {
         double h = 0.5, q = 1e2, r = 1e-2, cc = cos(0.02) * cos(-0.03);
@@ -99,7 +123,8 @@ static void law_2b_altitude_with_integral(void)
 
 /* The position-law cases: law 2a at psi = 0.4, one tick 0.3 m / -0.2 m off
  * the reference. */
-static void position_first_tick(osa_controller *c, osa_measurement *m, osa_setpoint *sp, osa_output *out)
+static void position_first_tick(osa_controller *c, osa_measurement *m, osa_setpoint *sp,
+                                osa_output *out)
 {
     osa_params p;
     law_2a_params(&p);
@@ -108,11 +133,22 @@ static void position_first_tick(osa_controller *c, osa_measurement *m, osa_setpo
         osa_real pos0[3] = { 0, 0, (osa_real)z_ref };
         osa_reset(c, pos0, OSA_R(0.4));
     }
-    m->pos[0] = OSA_R(0.3); m->pos[1] = OSA_R(-0.2); m->pos[2] = (osa_real)z_ref;
-    m->vel[0] = OSA_R(0.1); m->vel[1] = OSA_R(0.05); m->vel[2] = 0;
-    m->euler[0] = 0; m->euler[1] = 0; m->euler[2] = OSA_R(0.4);
-    m->euler_rate[0] = 0; m->euler_rate[1] = 0; m->euler_rate[2] = 0;
-    sp->pos[0] = 0; sp->pos[1] = 0; sp->pos[2] = (osa_real)z_ref; sp->yaw = OSA_R(0.4);
+    m->pos[0] = OSA_R(0.3);
+    m->pos[1] = OSA_R(-0.2);
+    m->pos[2] = (osa_real)z_ref;
+    m->vel[0] = OSA_R(0.1);
+    m->vel[1] = OSA_R(0.05);
+    m->vel[2] = 0;
+    m->euler[0] = 0;
+    m->euler[1] = 0;
+    m->euler[2] = OSA_R(0.4);
+    m->euler_rate[0] = 0;
+    m->euler_rate[1] = 0;
+    m->euler_rate[2] = 0;
+    sp->pos[0] = 0;
+    sp->pos[1] = 0;
+    sp->pos[2] = (osa_real)z_ref;
+    sp->yaw = OSA_R(0.4);
     osa_update(c, m, sp, OSA_R(0.01), out);
 }
 
@@ -132,10 +168,14 @@ static void position_law_with_yaw(void)
         double k = -b * q / (b * b * q + r);
         double V0 = k * (cps * c0 + sps * c1), V1 = k * (sps * c0 - cps * c1);
         double smax = sin(0.6108652381980153), n = sqrt(V0 * V0 + V1 * V1);
-        if (n > smax) { V0 *= smax / n; V1 *= smax / n; }
+        if (n > smax) {
+            V0 *= smax / n;
+            V1 *= smax / n;
+        }
         CHECK_NEAR(out.ref_euler[1], asin(V0), REL * 10, "theta_ref = asin(V1) (eq. 17)");
         CHECK_NEAR(out.ref_euler[0], asin(V1), REL * 10, "phi_ref = asin(V2) (eq. 17)");
-        CHECK(n < smax && !(out.status & OSA_STATUS_TILT_LIMITED), "0.3 m off is within the tilt limit");
+        CHECK(n < smax && !(out.status & OSA_STATUS_TILT_LIMITED),
+              "0.3 m off is within the tilt limit");
     }
 }
 
@@ -147,7 +187,9 @@ static void tilt_limit_keeps_direction(void)
     osa_setpoint sp;
     osa_output out;
     position_first_tick(&c, &m, &sp, &out);
-    m.pos[0] = OSA_R(5.0); m.pos[1] = OSA_R(-5.0); m.vel[0] = m.vel[1] = 0;
+    m.pos[0] = OSA_R(5.0);
+    m.pos[1] = OSA_R(-5.0);
+    m.vel[0] = m.vel[1] = 0;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     {
         double s0 = sin((double)out.ref_euler[1]), s1 = sin((double)out.ref_euler[0]);
@@ -170,16 +212,25 @@ static void box_clips_and_flags(void)
         osa_real pos0[3] = { 0, 0, 0 };
         osa_reset(&c, pos0, 0);
     }
-    m.pos[0] = 0; m.pos[1] = 0; m.pos[2] = OSA_R(-5.0);
+    m.pos[0] = 0;
+    m.pos[1] = 0;
+    m.pos[2] = OSA_R(-5.0);
     m.vel[0] = m.vel[1] = m.vel[2] = 0;
-    m.euler[0] = OSA_R(0.6); m.euler[1] = 0; m.euler[2] = 0;
-    m.euler_rate[0] = 0; m.euler_rate[1] = 0; m.euler_rate[2] = 0;
-    sp.pos[0] = sp.pos[1] = sp.pos[2] = 0; sp.yaw = 0;
+    m.euler[0] = OSA_R(0.6);
+    m.euler[1] = 0;
+    m.euler[2] = 0;
+    m.euler_rate[0] = 0;
+    m.euler_rate[1] = 0;
+    m.euler_rate[2] = 0;
+    sp.pos[0] = sp.pos[1] = sp.pos[2] = 0;
+    sp.yaw = 0;
     osa_update(&c, &m, &sp, OSA_R(0.01), &out);
     CHECK(out.U_free[0] > 12 && out.U[0] == OSA_R(12.0), "U1 clipped to 12 N");
     CHECK(out.U_free[1] < -3 && out.U[1] == OSA_R(-3.0), "U2 clipped to -3 N");
-    CHECK((out.status & OSA_STATUS_SAT_U1) && (out.status & OSA_STATUS_SAT_U2), "saturation flagged");
-    CHECK(out.status & OSA_STATUS_INTEGRAL_HELD, "anti-windup holds e_z0 below the reference at U1_max");
+    CHECK((out.status & OSA_STATUS_SAT_U1) && (out.status & OSA_STATUS_SAT_U2),
+          "saturation flagged");
+    CHECK(out.status & OSA_STATUS_INTEGRAL_HELD,
+          "anti-windup holds e_z0 below the reference at U1_max");
     CHECK(out.e_z0 == 0, "integral not advanced");
 }
 
@@ -197,12 +248,9 @@ static void reference_filter_step_response(void)
 }
 
 static const check_case cases[] = {
-    CASE(law_2a_altitude_and_roll),
-    CASE(law_2b_altitude_with_integral),
-    CASE(position_law_with_yaw),
-    CASE(tilt_limit_keeps_direction),
-    CASE(box_clips_and_flags),
-    CASE(reference_filter_step_response),
+    CASE(law_2a_altitude_and_roll), CASE(law_2b_altitude_with_integral),
+    CASE(position_law_with_yaw),    CASE(tilt_limit_keeps_direction),
+    CASE(box_clips_and_flags),      CASE(reference_filter_step_response),
 };
 
 int main(void) { return check_run("test_core_laws", cases, CHECK_NCASES(cases)); }

@@ -50,8 +50,10 @@ static void check_physics(const osa_vehicle *v, const char *layout)
         F[2] = f;
         cross(r, F, tau);
         CHECK_NEAR(U[0], f, 1e-6 * f, layout);
-        CHECK_NEAR((double)v->arm_length * (double)U[1], tau[0], 1e-6 * f, layout); /* l U2 = (r x F)_x */
-        CHECK_NEAR((double)v->arm_length * (double)U[2], tau[1], 1e-6 * f, layout); /* l U3 = (r x F)_y */
+        CHECK_NEAR((double)v->arm_length * (double)U[1], tau[0], 1e-6 * f,
+                   layout); /* l U2 = (r x F)_x */
+        CHECK_NEAR((double)v->arm_length * (double)U[2], tau[1], 1e-6 * f,
+                   layout); /* l U3 = (r x F)_y */
         /* A CCW rotor (angular velocity +z) drags the airframe the other way. */
         CHECK_NEAR(U[3], -(double)v->rotor[i].spin * (double)v->drag_factor * 1e5, 1e-9, layout);
     }
@@ -63,8 +65,8 @@ static void check_physics(const osa_vehicle *v, const char *layout)
         osa_mixer_inverse(&mx, U, w_sq);
         osa_mixer_forward(&mx, w_sq, U2);
         for (j = 0; j < 4; j++)
-            CHECK(fabs((double)U2[j] - (double)U[j]) <= TOL_ROUND * scale[j], "%s round trip U%d: %.17g vs %.17g",
-                  layout, j + 1, (double)U2[j], (double)U[j]);
+            CHECK(fabs((double)U2[j] - (double)U[j]) <= TOL_ROUND * scale[j],
+                  "%s round trip U%d: %.17g vs %.17g", layout, j + 1, (double)U2[j], (double)U[j]);
     }
     CHECK(osa_vehicle_check(v) == OSA_VEHICLE_OK, "%s: valid table rejected (%d)", layout,
           (int)osa_vehicle_check(v));
@@ -80,8 +82,10 @@ static void test_plus(void)
     /* Positions of model.md §1: 1 front (+x), 2 right (-y), 3 back (-x), 4 left (+y) at l;
      * 1 and 3 counter-clockwise. */
     CHECK(table[0].x > 0 && table[1].y < 0 && table[2].x < 0 && table[3].y > 0, "rotor positions");
-    CHECK(table[0].spin == 1 && table[1].spin == -1 && table[2].spin == 1 && table[3].spin == -1, "spins");
-    CHECK(table[0].x == v.arm_length && table[0].y == 0 && table[1].x == 0 && table[1].y == -v.arm_length,
+    CHECK(table[0].spin == 1 && table[1].spin == -1 && table[2].spin == 1 && table[3].spin == -1,
+          "spins");
+    CHECK(table[0].x == v.arm_length && table[0].y == 0 && table[1].x == 0 &&
+              table[1].y == -v.arm_length,
           "plus hubs at l");
     check_physics(&v, "plus");
     osa_mixer_init(&mx, &v);
@@ -143,8 +147,8 @@ static void test_x(void)
         tau[2] = (double)U[3];
         osa_mixer_inverse(&mx, U, w_sq);
         for (i = 0; i < 4; i++) {
-            double f_cf = (double)U[0] / 4 + s_roll[i] * tau[0] / (4 * a) + s_pitch[i] * tau[1] / (4 * a) +
-                          s_yaw[i] * tau[2] / (4 * k);
+            double f_cf = (double)U[0] / 4 + s_roll[i] * tau[0] / (4 * a) +
+                          s_pitch[i] * tau[1] / (4 * a) + s_yaw[i] * tau[2] / (4 * k);
             CHECK_NEAR((double)v.thrust_factor * (double)w_sq[i], f_cf, TOL_FORCE,
                        "X inverse = Crazyflie power distribution");
         }
@@ -155,7 +159,8 @@ static void test_x(void)
  * symmetry lines, one spin order; and the validator on degenerate tables. */
 static void test_asymmetric_and_degenerate(void)
 {
-    static const double ang_deg[4] = { 17.0, -71.0, 200.0, 115.0 }, radius[4] = { 0.20, 0.27, 0.18, 0.31 };
+    static const double ang_deg[4] = { 17.0, -71.0, 200.0, 115.0 },
+                        radius[4] = { 0.20, 0.27, 0.18, 0.31 };
     osa_vehicle v, bad;
     int i;
     osa_vehicle_default(&v);

@@ -56,7 +56,8 @@ static void one_step_equals_the_continuous_solution(void)
                 e0 = (double)f.value - u;
                 v0 = (double)f.rate;
                 osa_ref_filter_step(&f, (osa_real)u, (osa_real)dt);
-                continuous(zetas[iz], (long double)(osa_real)w, (long double)(osa_real)dt, e0, v0, &e, &v);
+                continuous(zetas[iz], (long double)(osa_real)w, (long double)(osa_real)dt, e0, v0,
+                           &e, &v);
                 /* round-off of the state itself: |e0| + |v0|/w, and the rate's w|e0| + |v0| */
                 scale_e = fabs(e0) + fabs(v0) / w + fabs(u);
                 scale_v = w * fabs(e0) + fabs(v0);
@@ -109,15 +110,15 @@ static void steps_pass_without_overshoot(void)
                         if ((double)f.value > peak) peak = (double)f.value;
                         CHECK(isfinite((double)f.value) && isfinite((double)f.rate), "finite");
                     }
-                    CHECK(peak <= 0.1 * (1 + ROUND), "w %g zeta %g dt %g: peak %.17g > 0.1", omegas[io],
-                          zs[jz], dts[id], peak);
+                    CHECK(peak <= 0.1 * (1 + ROUND), "w %g zeta %g dt %g: peak %.17g > 0.1",
+                          omegas[io], zs[jz], dts[id], peak);
                     {
                         long double e, v;
-                        continuous(zs[jz], (long double)(osa_real)omegas[io], n * (long double)(osa_real)dts[id],
-                                   -0.1L, 0.0L, &e, &v);
+                        continuous(zs[jz], (long double)(osa_real)omegas[io],
+                                   n * (long double)(osa_real)dts[id], -0.1L, 0.0L, &e, &v);
                         CHECK(fabs((double)f.value - (0.1 + (double)e)) <= 0.1 * 100 * ROUND,
-                              "w %g zeta %g dt %g: after %d steps %.17g, continuous %.17g", omegas[io], zs[jz],
-                              dts[id], n, (double)f.value, 0.1 + (double)e);
+                              "w %g zeta %g dt %g: after %d steps %.17g, continuous %.17g",
+                              omegas[io], zs[jz], dts[id], n, (double)f.value, 0.1 + (double)e);
                     }
                 }
     }

@@ -43,7 +43,8 @@ static void random_params_and_inputs(void)
         for (i = 0; i < 5; i++) p.Qbar[i][i] = ordinary(0.0, 1e3);
         if (trial % 3 == 0) { /* coupled weights */
             p.R[0][1] = p.R[1][0] = (osa_real)(0.3 * sqrt((double)(p.R[0][0] * p.R[1][1])));
-            p.Qbar[1][2] = p.Qbar[2][1] = (osa_real)(0.5 * sqrt((double)(p.Qbar[1][1] * p.Qbar[2][2])));
+            p.Qbar[1][2] = p.Qbar[2][1] =
+                (osa_real)(0.5 * sqrt((double)(p.Qbar[1][1] * p.Qbar[2][2])));
         }
         p.integral = trial % 2;
         p.anti_windup = (trial / 2) % 2;
@@ -51,7 +52,8 @@ static void random_params_and_inputs(void)
         p.U_max[0] = ordinary(5.0, 20.0);
         p.omega_max = ordinary(200.0, 500.0);
         osa_init(&c, &p);
-        CHECK(c.params_bad == 0, "random params should be valid (trial %d, group %u)", trial, c.params_bad);
+        CHECK(c.params_bad == 0, "random params should be valid (trial %d, group %u)", trial,
+              c.params_bad);
         for (tick = 0; tick < 50; tick++) {
             osa_measurement m;
             osa_setpoint sp;
@@ -77,10 +79,11 @@ static void random_params_and_inputs(void)
                 nonfinite_flagged++;
             }
             for (i = 0; i < 4; i++) {
-                CHECK(isfinite((double)out.U[i]), "U%d finite (trial %d tick %d, status %x)", i + 1, trial, tick, st);
+                CHECK(isfinite((double)out.U[i]), "U%d finite (trial %d tick %d, status %x)", i + 1,
+                      trial, tick, st);
                 if (p.constraints == OSA_CONSTRAINTS_BOX)
-                    CHECK(out.U[i] >= p.U_min[i] && out.U[i] <= p.U_max[i], "U%d = %g in [%g, %g]", i + 1,
-                          (double)out.U[i], (double)p.U_min[i], (double)p.U_max[i]);
+                    CHECK(out.U[i] >= p.U_min[i] && out.U[i] <= p.U_max[i], "U%d = %g in [%g, %g]",
+                          i + 1, (double)out.U[i], (double)p.U_min[i], (double)p.U_max[i]);
                 CHECK(isfinite((double)out.omega[i]) && out.omega[i] >= p.omega_min &&
                           out.omega[i] <= p.omega_max * OSA_R(1.000001),
                       "omega%d = %g in limits", i + 1, (double)out.omega[i]);
@@ -90,12 +93,14 @@ static void random_params_and_inputs(void)
                 osa_mixer_inverse(&c.mixer, out.U, w_sq);
                 for (i = 0; i < 4; i++)
                     CHECK(w_sq[i] >= lo - OSA_R(1e-5) * hi && w_sq[i] <= hi * OSA_R(1.00001),
-                          "rotor mode: w%d = %g in [%g, %g] (status %x)", i + 1, (double)w_sq[i], (double)lo,
-                          (double)hi, st);
-                CHECK(!(st & OSA_STATUS_ROTOR_LIMITED), "rotor mode never needs speeds out of limits");
+                          "rotor mode: w%d = %g in [%g, %g] (status %x)", i + 1, (double)w_sq[i],
+                          (double)lo, (double)hi, st);
+                CHECK(!(st & OSA_STATUS_ROTOR_LIMITED),
+                      "rotor mode never needs speeds out of limits");
             }
             CHECK(isfinite((double)out.e_z0), "integral finite");
-            CHECK(isfinite((double)out.ref_euler[0]) && isfinite((double)out.ref_euler[1]), "attitude refs finite");
+            CHECK(isfinite((double)out.ref_euler[0]) && isfinite((double)out.ref_euler[1]),
+                  "attitude refs finite");
         }
     }
     printf("%ld calls, %ld with non-finite input\n", calls, nonfinite_flagged);

@@ -9,14 +9,16 @@
 #define NT 400
 #define NV 2
 
-static void os4(osa_sim_vehicle *v) {
+static void os4(osa_sim_vehicle *v)
+{
     os4_vehicle(v, 0.0, 600.0);
     v->initial_pos[2] = 1.0;
 }
 
 static const double spt[1] = { 0.0 }, spv[4] = { 0.2, -0.1, 1.5, 0.0 };
 
-static void config(osa_sim_config *c, osa_wind_kind wind, double sigma) {
+static void config(osa_sim_config *c, osa_wind_kind wind, double sigma)
+{
     int k;
     memset(c, 0, sizeof *c);
     c->plant = OSA_PLANT_PAPER;
@@ -38,7 +40,8 @@ typedef struct {
     uint64_t rng[4 * NV], wrng[4 * NV];
 } world;
 
-static int setup(world *w, const osa_sim_config *c, uint64_t seed) {
+static int setup(world *w, const osa_sim_config *c, uint64_t seed)
+{
     osa_params p;
     int i, rc;
     osa_params_default(&p);
@@ -52,17 +55,22 @@ static int setup(world *w, const osa_sim_config *c, uint64_t seed) {
 }
 
 /* A hover PD written here: altitude and attitude only. */
-typedef struct { int calls; } pd_ctx;
+typedef struct {
+    int calls;
+} pd_ctx;
 static unsigned hover_pd(void *ctx, size_t i, const osa_measurement *m, const osa_setpoint *sp,
-                         osa_real dt, osa_output *out) {
+                         osa_real dt, osa_output *out)
+{
     double az = -8.0 * ((double)m->pos[2] - (double)sp->pos[2]) - 4.0 * (double)m->vel[2];
     int k;
-    (void)dt; (void)i;
+    (void)dt;
+    (void)i;
     ((pd_ctx *)ctx)->calls++;
     out->U[0] = (osa_real)(0.65 * (9.81 + az));
     for (k = 0; k < 3; k++)
-        out->U[k + 1] = (osa_real)((k < 2 ? 7.5e-3 / 0.23 : 13.3e-3) *
-                                   (-200.0 * (double)m->euler[k] - 20.0 * (double)m->euler_rate[k]));
+        out->U[k + 1] =
+            (osa_real)((k < 2 ? 7.5e-3 / 0.23 : 13.3e-3) *
+                       (-200.0 * (double)m->euler[k] - 20.0 * (double)m->euler_rate[k]));
     return 42u;
 }
 
@@ -70,11 +78,13 @@ static double logA[NT * NV * OSA_L_NCOLS], logB[NT * NV * OSA_L_NCOLS], ns[NT * 
 
 static world A, B;
 
-static void osa_through_function_pointer_is_bit_identical(void) {
+static void osa_through_function_pointer_is_bit_identical(void)
+{
     osa_sim_config c;
     size_t k;
     int same = 1;
-    /* 1. OSA via the function pointer == control NULL, bit for bit; timing does not change the log. */
+    /* 1. OSA via the function pointer == control NULL, bit for bit; timing does not change the log.
+     */
     config(&c, OSA_WIND_PAPER, 0.1);
     CHECK(setup(&A, &c, 11) == 0 && setup(&B, &c, 11) == 0, "init");
     osa_sim_set_controller(&B.s, osa_sim_control_osa, B.ctrl);
@@ -83,10 +93,12 @@ static void osa_through_function_pointer_is_bit_identical(void) {
     for (k = 0; k < (size_t)NT * NV * OSA_L_NCOLS; k++)
         if (memcmp(&logA[k], &logB[k], sizeof(double)) != 0) same = 0;
     CHECK(same, "OSA through osa_sim_control_osa gives the same log");
-    for (k = 0; k < (size_t)NT * NV; k++) CHECK(ns[k] >= 0.0 && ns[k] < 1e9, "control time %g ns", ns[k]);
+    for (k = 0; k < (size_t)NT * NV; k++)
+        CHECK(ns[k] >= 0.0 && ns[k] < 1e9, "control time %g ns", ns[k]);
 }
 
-static void rotor_excess_column(void) {
+static void rotor_excess_column(void)
+{
     osa_sim_config c;
     size_t k;
     /* 2. rotor excess column: recomputed from U and the true vehicle, on case 1's run */
@@ -105,11 +117,13 @@ static void rotor_excess_column(void) {
         CHECK(osa_sim_rotor_excess(&A.v[0], hover) == 0.0, "hover is inside");
         CHECK_NEAR(osa_sim_rotor_excess(&A.v[0], big), w - 600.0, 1e-9, "above omega_max");
         /* yaw torque alone: rotors 1, 3 need w^2 = -0.1 / (4 beta) < 0 */
-        CHECK_NEAR(osa_sim_rotor_excess(&A.v[0], yaw), sqrt(0.1 / (4.0 * 7.5e-7)), 1e-9, "negative w^2");
+        CHECK_NEAR(osa_sim_rotor_excess(&A.v[0], yaw), sqrt(0.1 / (4.0 * 7.5e-7)), 1e-9,
+                   "negative w^2");
     }
 }
 
-static void callers_c_controller_hovers(void) {
+static void callers_c_controller_hovers(void)
+{
     osa_sim_config c;
     int i;
     /* 3. a caller's C controller, ctrl = NULL */
@@ -118,7 +132,8 @@ static void callers_c_controller_hovers(void) {
         pd_ctx pc = { 0 };
         config(&c, OSA_WIND_NONE, 0.0);
         for (i = 0; i < NV; i++) os4(&P.v[i]);
-        CHECK(osa_sim_init(&P.s, &c, NV, P.v, NULL, P.state, P.u, P.rng, 1) == 0, "init with ctrl NULL");
+        CHECK(osa_sim_init(&P.s, &c, NV, P.v, NULL, P.state, P.u, P.rng, 1) == 0,
+              "init with ctrl NULL");
         CHECK(osa_sim_run(&P.s, 1, logB) == OSA_SIM_E_NULL, "no controller installed");
         osa_sim_set_controller(&P.s, hover_pd, &pc);
         CHECK(osa_sim_run(&P.s, NT, logB) == 0, "run PD");
@@ -132,37 +147,50 @@ static void callers_c_controller_hovers(void) {
     }
 }
 
-static void gust_has_the_one_minus_cos_shape(void) {
+static void gust_has_the_one_minus_cos_shape(void)
+{
     osa_sim_config c;
     size_t k;
     /* 4. gust: logged force is the exact 1 - cos shape */
     config(&c, OSA_WIND_GUST, 0.0);
-    c.wind_params.gust_amplitude[0] = 2.0; c.wind_params.gust_amplitude[2] = -1.0;
-    c.wind_params.gust_start = 1.0; c.wind_params.gust_duration = 2.0;
+    c.wind_params.gust_amplitude[0] = 2.0;
+    c.wind_params.gust_amplitude[2] = -1.0;
+    c.wind_params.gust_start = 1.0;
+    c.wind_params.gust_duration = 2.0;
     CHECK(setup(&A, &c, 3) == 0, "gust init");
     CHECK(osa_sim_run(&A.s, NT, logA) == 0, "gust run");
     for (k = 0; k < NT; k++) {
         const double *row = logA + k * NV * OSA_L_NCOLS;
-        double t = row[OSA_L_T], sh = (t >= 1.0 && t <= 3.0) ? 0.5 * (1.0 - cos(2.0 * 3.14159265358979323846 * (t - 1.0) / 2.0)) : 0.0;
-        CHECK(fabs(row[OSA_L_FX] - 2.0 * sh) < 1e-12 && fabs(row[OSA_L_FZ] + sh) < 1e-12 && row[OSA_L_FY] == 0.0,
+        double t = row[OSA_L_T],
+               sh = (t >= 1.0 && t <= 3.0)
+                        ? 0.5 * (1.0 - cos(2.0 * 3.14159265358979323846 * (t - 1.0) / 2.0))
+                        : 0.0;
+        CHECK(fabs(row[OSA_L_FX] - 2.0 * sh) < 1e-12 && fabs(row[OSA_L_FZ] + sh) < 1e-12 &&
+                  row[OSA_L_FY] == 0.0,
               "gust shape at t = %g", t);
     }
     c.wind_params.gust_duration = 0.0;
     CHECK(setup(&A, &c, 3) == OSA_SIM_E_WIND, "gust duration 0 rejected");
 }
 
-static void turbulence_reproducible_and_on_its_own_stream(void) {
+static void turbulence_reproducible_and_on_its_own_stream(void)
+{
     osa_sim_config c;
     size_t k;
     int i, j;
     /* 5. turbulence: needs buffers; same seed same log; noise stream unchanged */
     config(&c, OSA_WIND_TURBULENCE, 0.1);
     c.wind_params.turb_tau = 0.5;
-    c.wind_params.turb_sigma[0] = 0.3; c.wind_params.turb_sigma[1] = 0.3; c.wind_params.turb_sigma[2] = 0.1;
+    c.wind_params.turb_sigma[0] = 0.3;
+    c.wind_params.turb_sigma[1] = 0.3;
+    c.wind_params.turb_sigma[2] = 0.1;
     {
         osa_params p;
         osa_params_default(&p);
-        for (i = 0; i < NV; i++) { os4(&B.v[i]); osa_init(&B.ctrl[i], &p); }
+        for (i = 0; i < NV; i++) {
+            os4(&B.v[i]);
+            osa_init(&B.ctrl[i], &p);
+        }
         CHECK(osa_sim_init(&B.s, &c, NV, B.v, B.ctrl, B.state, B.u, B.rng, 5) == 0, "init");
         CHECK(osa_sim_run(&B.s, 1, logB) == OSA_SIM_E_WIND, "turbulence without buffers");
     }

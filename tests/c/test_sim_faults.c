@@ -13,9 +13,12 @@
  * tick 50, vehicle 2 a thrust of 1e6 N at tick 80, vehicle 3 a roll "force" of
  * 1e4 N at tick 120. */
 static unsigned commands(void *ctx, size_t i, const osa_measurement *m, const osa_setpoint *sp,
-                         osa_real dt, osa_output *out) {
+                         osa_real dt, osa_output *out)
+{
     long *tick = ctx;
-    (void)m; (void)sp; (void)dt;
+    (void)m;
+    (void)sp;
+    (void)dt;
     out->U[0] = (osa_real)(0.65 * 9.81);
     out->U[1] = out->U[2] = out->U[3] = 0;
     if (i == 1 && tick[i] >= 50) out->U[0] = (osa_real)NAN;
@@ -27,7 +30,8 @@ static unsigned commands(void *ctx, size_t i, const osa_measurement *m, const os
 
 static double rows[NT * NV * OSA_L_NCOLS], alone[NT * OSA_L_NCOLS];
 
-static int run(osa_plant_kind plant, size_t n, double *log, osa_sim_fault *faults) {
+static int run(osa_plant_kind plant, size_t n, double *log, osa_sim_fault *faults)
+{
     static const double spt[1] = { 0.0 }, spv[4] = { 0.0, 0.0, 1.0, 0.0 };
     static osa_sim_vehicle v[NV];
     static double state[OSA_SIM_NSTATE * NV], u[4 * NV];
@@ -55,7 +59,8 @@ static int run(osa_plant_kind plant, size_t n, double *log, osa_sim_fault *fault
     return rc;
 }
 
-static void stopped_vehicles_and_the_others(osa_plant_kind plant) {
+static void stopped_vehicles_and_the_others(osa_plant_kind plant)
+{
     {
         osa_sim_fault faults[NV];
         size_t k;
@@ -78,7 +83,8 @@ static void stopped_vehicles_and_the_others(osa_plant_kind plant) {
                          OSA_L_NCOLS * sizeof(double)) == 0,
                   "vehicle 0's row %zu equals its run alone", k);
         /* the stopped vehicle stays where it was at the start of the faulty tick */
-        CHECK(rows[(60 * NV + 1) * OSA_L_NCOLS + OSA_L_Z] == rows[(50 * NV + 1) * OSA_L_NCOLS + OSA_L_Z],
+        CHECK(rows[(60 * NV + 1) * OSA_L_NCOLS + OSA_L_Z] ==
+                  rows[(50 * NV + 1) * OSA_L_NCOLS + OSA_L_Z],
               "vehicle 1 frozen");
     }
 }

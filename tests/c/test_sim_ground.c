@@ -6,15 +6,17 @@
 #include "check.h"
 #include "sim_vehicle.h"
 
-static void os4(osa_sim_vehicle *v) {
-    os4_vehicle(v, 0.0, 400.0);
-}
+static void os4(osa_sim_vehicle *v) { os4_vehicle(v, 0.0, 400.0); }
 
-static void level(osa_plant_kind kind, double *x, double px, double py, double z, double psi) {
+static void level(osa_plant_kind kind, double *x, double px, double py, double z, double psi)
+{
     memset(x, 0, OSA_SIM_NSTATE * sizeof *x);
-    x[OSA_S_X] = px; x[OSA_S_Y] = py; x[OSA_S_Z] = z;
+    x[OSA_S_X] = px;
+    x[OSA_S_Y] = py;
+    x[OSA_S_Z] = z;
     if (kind == OSA_PLANT_RIGID) {
-        x[OSA_S_A0] = cos(0.5 * psi); x[OSA_S_A3] = sin(0.5 * psi);
+        x[OSA_S_A0] = cos(0.5 * psi);
+        x[OSA_S_A3] = sin(0.5 * psi);
     } else {
         x[OSA_S_A2] = psi;
     }
@@ -22,7 +24,8 @@ static void level(osa_plant_kind kind, double *x, double px, double py, double z
 
 /* Runs T seconds and reports whether the vehicle stayed exactly in place. */
 static int stays(osa_plant_kind kind, const osa_sim_vehicle *v, const double U[4], double T,
-                 double dt, double *zmax) {
+                 double dt, double *zmax)
+{
     double x[OSA_SIM_NSTATE], e[3], er[3];
     long k, n = (long)(T / dt + 0.5);
     int ok = 1;
@@ -42,15 +45,16 @@ static int stays(osa_plant_kind kind, const osa_sim_vehicle *v, const double U[4
 }
 
 /* Each part below runs on one plant; the cases are its paper and rigid runs. */
-#define ON_BOTH_PLANTS(part) \
-    static void paper_##part(void) { part(OSA_PLANT_PAPER); } \
+#define ON_BOTH_PLANTS(part)                                                                       \
+    static void paper_##part(void) { part(OSA_PLANT_PAPER); }                                      \
     static void rigid_##part(void) { part(OSA_PLANT_RIGID); }
 
 static const char *plant_name(int kind) { return kind == OSA_PLANT_RIGID ? "rigid" : "paper"; }
 static double plant_dt(int kind) { return kind == OSA_PLANT_RIGID ? 1e-3 : 1e-2; }
 
 /* Resting under zero thrust or thrust below the weight; lift-off above it. */
-static void rests_below_weight_lifts_above(int kind) {
+static void rests_below_weight_lifts_above(int kind)
+{
     osa_sim_vehicle v;
     const char *name = plant_name(kind);
     double dt = plant_dt(kind), W, zmax;
@@ -64,15 +68,18 @@ static void rests_below_weight_lifts_above(int kind) {
 
         CHECK(stays((osa_plant_kind)kind, &v, U0, 2.0, dt, &zmax), "%s: zero thrust moved", name);
         CHECK(stays((osa_plant_kind)kind, &v, Ub, 2.0, dt, &zmax), "%s: 0.99 W moved", name);
-        CHECK(stays((osa_plant_kind)kind, &v, Ut, 2.0, dt, &zmax), "%s: 0.99 W with torques moved", name);
-        CHECK(!stays((osa_plant_kind)kind, &v, Ua, 1.0, dt, &zmax), "%s: 1.01 W did not lift", name);
+        CHECK(stays((osa_plant_kind)kind, &v, Ut, 2.0, dt, &zmax), "%s: 0.99 W with torques moved",
+              name);
+        CHECK(!stays((osa_plant_kind)kind, &v, Ua, 1.0, dt, &zmax), "%s: 1.01 W did not lift",
+              name);
         /* lift-off from rest at t = 0: z = (0.01 g) t^2 / 2 */
         CHECK_NEAR(zmax, 0.5 * 0.01 * v.gravity, 1e-9, "lift-off height after 1 s");
     }
 }
 
 /* payload weight 3 N holds it down at 1.2 W until released at 0.5 s */
-static void payload_holds_down_until_release(int kind) {
+static void payload_holds_down_until_release(int kind)
+{
     osa_sim_vehicle v;
     const char *name = plant_name(kind);
     double dt = plant_dt(kind), W, x[OSA_SIM_NSTATE];
@@ -82,7 +89,8 @@ static void payload_holds_down_until_release(int kind) {
     {
         osa_sim_vehicle vp = v;
         double Up[4] = { 1.2 * W, 0, 0, 0 }, t_off = -1.0;
-        vp.payload = 3.0; vp.payload_release_time = 0.5;
+        vp.payload = 3.0;
+        vp.payload_release_time = 0.5;
         level((osa_plant_kind)kind, x, 0, 0, 0, 0);
         for (k = 0; k < (long)(1.0 / dt + 0.5); k++) {
             osa_plant_step((osa_plant_kind)kind, &vp, OSA_WIND_NONE, 1, k * dt, dt, Up, x);
@@ -94,7 +102,8 @@ static void payload_holds_down_until_release(int kind) {
 }
 
 /* landing from 0.5 m with rotors off: inelastic, then rests */
-static void landing_is_inelastic(int kind) {
+static void landing_is_inelastic(int kind)
+{
     osa_sim_vehicle v;
     const char *name = plant_name(kind);
     double dt = plant_dt(kind), U0[4] = { 0, 0, 0, 0 }, x[OSA_SIM_NSTATE];
@@ -110,14 +119,16 @@ static void landing_is_inelastic(int kind) {
 }
 
 /* ground off: the same zero thrust falls through z = 0 */
-static void without_ground_falls_through(int kind) {
+static void without_ground_falls_through(int kind)
+{
     osa_sim_vehicle v;
     const char *name = plant_name(kind);
     double dt = plant_dt(kind), U0[4] = { 0, 0, 0, 0 }, x[OSA_SIM_NSTATE];
     long k;
     os4(&v);
     level((osa_plant_kind)kind, x, 0, 0, 0, 0);
-    for (k = 0; k < 10; k++) osa_plant_step((osa_plant_kind)kind, &v, OSA_WIND_NONE, 0, k * dt, dt, U0, x);
+    for (k = 0; k < 10; k++)
+        osa_plant_step((osa_plant_kind)kind, &v, OSA_WIND_NONE, 0, k * dt, dt, U0, x);
     CHECK(x[OSA_S_Z] < 0.0, "%s: no ground but did not fall", name);
 }
 
@@ -127,14 +138,10 @@ ON_BOTH_PLANTS(landing_is_inelastic)
 ON_BOTH_PLANTS(without_ground_falls_through)
 
 static const check_case cases[] = {
-    CASE(paper_rests_below_weight_lifts_above),
-    CASE(paper_payload_holds_down_until_release),
-    CASE(paper_landing_is_inelastic),
-    CASE(paper_without_ground_falls_through),
-    CASE(rigid_rests_below_weight_lifts_above),
-    CASE(rigid_payload_holds_down_until_release),
-    CASE(rigid_landing_is_inelastic),
-    CASE(rigid_without_ground_falls_through),
+    CASE(paper_rests_below_weight_lifts_above), CASE(paper_payload_holds_down_until_release),
+    CASE(paper_landing_is_inelastic),           CASE(paper_without_ground_falls_through),
+    CASE(rigid_rests_below_weight_lifts_above), CASE(rigid_payload_holds_down_until_release),
+    CASE(rigid_landing_is_inelastic),           CASE(rigid_without_ground_falls_through),
 };
 
 int main(void) { return check_run("test_sim_ground", cases, CHECK_NCASES(cases)); }

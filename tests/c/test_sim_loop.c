@@ -9,15 +9,14 @@
 
 #define NT 3000 /* 30 s at 100 Hz */
 
-static void os4(osa_sim_vehicle *v) {
-    os4_vehicle(v, 0.02, 600.0);
-}
+static void os4(osa_sim_vehicle *v) { os4_vehicle(v, 0.02, 600.0); }
 
 static double rows[NT * 2 * OSA_L_NCOLS];
 
 /* Take-off of a light vehicle and of one on the ground under the fig6 payload,
  * on plant kind (0 paper, 1 rigid). */
-static void take_off_and_drop(int kind) {
+static void take_off_and_drop(int kind)
+{
     const double spt[1] = { 0.0 }, spv[4] = { 0.0, 0.0, 1.0, 0.0 };
     const char *name = kind ? "rigid" : "paper";
     osa_sim_vehicle v[2];
@@ -66,7 +65,6 @@ static void take_off_and_drop(int kind) {
         CHECK(fabs(r0[OSA_L_X]) < 1e-6 && fabs(r0[OSA_L_Y]) < 1e-6, "%s: no wind, no drift", name);
         CHECK(r1[OSA_L_Z] > 0.5, "%s: climbing after drop", name);
     }
-
 }
 
 static void paper_take_off_and_heavy_drop(void) { take_off_and_drop(0); }

@@ -9,7 +9,8 @@
 
 static const double dt = 1e-3;
 
-static void lag_equals_the_continuous_solution(void) {
+static void lag_equals_the_continuous_solution(void)
+{
     osa_sim_vehicle v;
     int e, j, n;
     for (e = -30; e <= 30; e++) {
@@ -34,14 +35,15 @@ static void lag_equals_the_continuous_solution(void) {
                       "tau %g: rotor %d at %g outside the limits", tau, j + 1, x[OSA_S_W1 + j]);
             }
         }
-        CHECK(worst <= 64 * 2.220446049250313e-16, "dt/tau %g: rotor speed %.3g off the continuous lag",
-              dt / tau, worst);
+        CHECK(worst <= 64 * 2.220446049250313e-16,
+              "dt/tau %g: rotor speed %.3g off the continuous lag", dt / tau, worst);
         CHECK(x[OSA_S_Z] == 0.0, "stays on the ground");
     }
 }
 
 /* tau_m = 0.35 ms at dt = 1 ms in free flight: finite, inside the rotor box */
-static void lag_far_below_the_step_stays_in_the_rotor_box(void) {
+static void lag_far_below_the_step_stays_in_the_rotor_box(void)
+{
     osa_sim_vehicle v;
     int j, n;
     {
@@ -52,7 +54,8 @@ static void lag_far_below_the_step_stays_in_the_rotor_box(void) {
         for (n = 0; n < 2000; n++) {
             osa_plant_rigid_step(&v, OSA_WIND_NONE, 0, n * dt, dt, U, x);
             for (j = 0; j < 4; j++)
-                CHECK(isfinite(x[OSA_S_W1 + j]) && x[OSA_S_W1 + j] >= 0.0 && x[OSA_S_W1 + j] <= 346.0,
+                CHECK(isfinite(x[OSA_S_W1 + j]) && x[OSA_S_W1 + j] >= 0.0 &&
+                          x[OSA_S_W1 + j] <= 346.0,
                       "step %d rotor %d: %g", n, j + 1, x[OSA_S_W1 + j]);
             for (j = 0; j < OSA_SIM_NSTATE; j++) CHECK(isfinite(x[j]), "state %d finite", j);
         }

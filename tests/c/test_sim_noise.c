@@ -9,14 +9,13 @@
 #define NV 3
 #define NT 300
 
-static void os4(osa_sim_vehicle *v) {
-    os4_vehicle(v, 0.02, 400.0);
-}
+static void os4(osa_sim_vehicle *v) { os4_vehicle(v, 0.02, 400.0); }
 
 static const double sp_t[2] = { 0.0, 1.0 };
 static const double sp_v[8] = { 0, 0, 1, 0, 0.5, -0.5, 1.5, 0.2 };
 
-static void config(osa_sim_config *c, osa_plant_kind kind, double sigma) {
+static void config(osa_sim_config *c, osa_plant_kind kind, double sigma)
+{
     int k;
     memset(c, 0, sizeof *c);
     c->plant = kind;
@@ -37,7 +36,8 @@ typedef struct {
     uint64_t rng[4 * NV];
 } world;
 
-static int make(world *w, const osa_sim_config *c, const osa_sim_vehicle *veh, uint64_t seed) {
+static int make(world *w, const osa_sim_config *c, const osa_sim_vehicle *veh, uint64_t seed)
+{
     osa_params p;
     int i;
     osa_params_default(&p);
@@ -50,7 +50,8 @@ static double logA[NT * NV * OSA_L_NCOLS], logB[NT * NV * OSA_L_NCOLS];
 static world A, B;
 
 /* The vehicles of the seeded runs: NV at x = 0.1 i, yaw 0.1. */
-static void fleet(osa_sim_vehicle veh[NV]) {
+static void fleet(osa_sim_vehicle veh[NV])
+{
     int i;
     for (i = 0; i < NV; i++) {
         os4(&veh[i]);
@@ -59,7 +60,8 @@ static void fleet(osa_sim_vehicle veh[NV]) {
     }
 }
 
-static void rng_streams_are_distinct(void) {
+static void rng_streams_are_distinct(void)
+{
     int k;
     /* raw streams */
     {
@@ -86,7 +88,8 @@ static void rng_streams_are_distinct(void) {
     }
 }
 
-static void normal_statistics(void) {
+static void normal_statistics(void)
+{
     int k;
     /* normal statistics: 2e5 samples, mean within 5 sigma of 0, variance of 1 */
     {
@@ -96,7 +99,11 @@ static void normal_statistics(void) {
         osa_sim_rng_seed(st, 7, 3);
         for (j = 0; j < n / 2; j++) {
             osa_sim_rng_normal2(st, z);
-            for (k = 0; k < 2; k++) { sum += z[k]; sum2 += z[k] * z[k]; sum4 += z[k] * z[k] * z[k] * z[k]; }
+            for (k = 0; k < 2; k++) {
+                sum += z[k];
+                sum2 += z[k] * z[k];
+                sum4 += z[k] * z[k] * z[k] * z[k];
+            }
         }
         CHECK(fabs(sum / n) < 5.0 / sqrt((double)n), "normal mean %g", sum / n);
         CHECK(fabs(sum2 / n - 1.0) < 5.0 * sqrt(2.0 / n), "normal variance %g", sum2 / n);
@@ -106,7 +113,8 @@ static void normal_statistics(void) {
 
 /* Same seed, same log (also in two halves); the log holds the true state;
  * vehicles get their own noise; another seed another run. */
-static void seeded_runs(osa_plant_kind kind) {
+static void seeded_runs(osa_plant_kind kind)
+{
     osa_sim_vehicle veh[NV];
     osa_sim_config c;
     int i, k;
@@ -120,12 +128,14 @@ static void seeded_runs(osa_plant_kind kind) {
     CHECK(osa_sim_run(&B.s, NT - NT / 2, logB + (size_t)(NT / 2) * NV * OSA_L_NCOLS) == 0, "run");
     CHECK(memcmp(logA, logB, sizeof logA) == 0, "%s: same seed, different logs", name);
     CHECK(memcmp(A.state, B.state, sizeof A.state) == 0, "%s: same seed, different states", name);
-    CHECK(A.s.tick == NT && A.s.t == NT * (c.plant_steps_per_tick * c.dt_plant), "%s: tick/t", name);
+    CHECK(A.s.tick == NT && A.s.t == NT * (c.plant_steps_per_tick * c.dt_plant), "%s: tick/t",
+          name);
     /* the log holds the true state at each tick: the first row is the initial state */
     for (i = 0; i < NV; i++) {
         const double *row = logA + (size_t)i * OSA_L_NCOLS;
         CHECK(row[OSA_L_T] == 0.0 && row[OSA_L_X] == 0.1 * i && row[OSA_L_Z] == 0.0 &&
-                  row[OSA_L_VZ] == 0.0 && row[OSA_L_PHI_DOT] == 0.0 && fabs(row[OSA_L_PSI] - 0.1) < 1e-15,
+                  row[OSA_L_VZ] == 0.0 && row[OSA_L_PHI_DOT] == 0.0 &&
+                  fabs(row[OSA_L_PSI] - 0.1) < 1e-15,
               "%s: first log row is not the true initial state", name);
         CHECK(row[OSA_L_FX] == 0.5 + 0.0 && row[OSA_L_FZ] == 2.0, "%s: wind logged", name);
     }
@@ -140,7 +150,9 @@ static void seeded_runs(osa_plant_kind kind) {
         double diff = 0.0;
         static world C;
         osa_sim_vehicle same[NV];
-        for (i = 0; i < NV; i++) { same[i] = veh[0]; }
+        for (i = 0; i < NV; i++) {
+            same[i] = veh[0];
+        }
         CHECK(make(&C, &c, same, 1234) == 0, "init");
         CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
         for (k = 0; k < OSA_L_NCOLS; k++)
@@ -162,13 +174,13 @@ static void seeded_runs(osa_plant_kind kind) {
         CHECK(osa_sim_run(&C.s, NT, logB) == 0, "run");
         CHECK(memcmp(logA, logB, sizeof logA) != 0, "%s: different seed, same log", name);
     }
-
 }
 
 static void paper_seeded_runs(void) { seeded_runs(OSA_PLANT_PAPER); }
 static void rigid_seeded_runs(void) { seeded_runs(OSA_PLANT_RIGID); }
 
-static void argument_validation(void) {
+static void argument_validation(void)
+{
     osa_sim_vehicle veh[NV];
     osa_sim_config c;
     fleet(veh);
@@ -179,27 +191,48 @@ static void argument_validation(void) {
         osa_sim_vehicle bv[NV];
         int k;
         config(&c, OSA_PLANT_RIGID, 0.0);
-        CHECK(osa_sim_init(&A.s, &c, 0, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_N, "n = 0");
-        CHECK(osa_sim_init(&A.s, &c, NV, veh, A.ctrl, NULL, A.u, A.rng, 1) == OSA_SIM_E_NULL, "NULL");
-        b = c; b.dt_plant = 0.0;
-        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_DT, "dt");
-        b = c; b.plant_steps_per_tick = 0;
-        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_STEPS, "steps");
-        b = c; b.setpoint_time = bad_t;
-        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_SETPOINTS, "sorted");
-        b = c; b.n_setpoints = 0;
-        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_SETPOINTS, "n_sp");
-        b = c; b.noise_sigma[3] = -1.0;
-        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_CONFIG, "sigma");
-        memcpy(bv, veh, sizeof bv); bv[2].mass = 0.0;
-        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "mass");
+        CHECK(osa_sim_init(&A.s, &c, 0, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_N,
+              "n = 0");
+        CHECK(osa_sim_init(&A.s, &c, NV, veh, A.ctrl, NULL, A.u, A.rng, 1) == OSA_SIM_E_NULL,
+              "NULL");
+        b = c;
+        b.dt_plant = 0.0;
+        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_DT,
+              "dt");
+        b = c;
+        b.plant_steps_per_tick = 0;
+        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_STEPS,
+              "steps");
+        b = c;
+        b.setpoint_time = bad_t;
+        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) ==
+                  OSA_SIM_E_SETPOINTS,
+              "sorted");
+        b = c;
+        b.n_setpoints = 0;
+        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) ==
+                  OSA_SIM_E_SETPOINTS,
+              "n_sp");
+        b = c;
+        b.noise_sigma[3] = -1.0;
+        CHECK(osa_sim_init(&A.s, &b, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_CONFIG,
+              "sigma");
+        memcpy(bv, veh, sizeof bv);
+        bv[2].mass = 0.0;
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE,
+              "mass");
         memcpy(bv, veh, sizeof bv); /* all four CCW: no yaw authority, singular mixer */
         for (k = 0; k < 4; k++) bv[1].rotor[k].spin = 1;
-        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "rotor table");
-        memcpy(bv, veh, sizeof bv); bv[0].gravity = -9.81;
-        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "gravity");
-        memcpy(bv, veh, sizeof bv); bv[1].omega_max = 0.0;
-        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE, "omega_max");
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE,
+              "rotor table");
+        memcpy(bv, veh, sizeof bv);
+        bv[0].gravity = -9.81;
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE,
+              "gravity");
+        memcpy(bv, veh, sizeof bv);
+        bv[1].omega_max = 0.0;
+        CHECK(osa_sim_init(&A.s, &c, NV, bv, A.ctrl, A.state, A.u, A.rng, 1) == OSA_SIM_E_VEHICLE,
+              "omega_max");
         CHECK(osa_sim_init(&A.s, &c, NV, veh, A.ctrl, A.state, A.u, A.rng, 1) == 0, "valid");
         CHECK(osa_sim_run(&A.s, -1, NULL) == OSA_SIM_E_TICKS, "n_ticks < 0");
         CHECK(osa_sim_run(&A.s, 0, NULL) == 0, "n_ticks = 0");
@@ -207,11 +240,8 @@ static void argument_validation(void) {
 }
 
 static const check_case cases[] = {
-    CASE(rng_streams_are_distinct),
-    CASE(normal_statistics),
-    CASE(paper_seeded_runs),
-    CASE(rigid_seeded_runs),
-    CASE(argument_validation),
+    CASE(rng_streams_are_distinct), CASE(normal_statistics),   CASE(paper_seeded_runs),
+    CASE(rigid_seeded_runs),        CASE(argument_validation),
 };
 
 int main(void) { return check_run("test_sim_noise", cases, CHECK_NCASES(cases)); }

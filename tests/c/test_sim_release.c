@@ -8,20 +8,26 @@
 #include "check.h"
 #include "sim_vehicle.h"
 
-#define STEPS 10     /* plant steps per tick */
-#define DTP 1e-3     /* plant step [s] */
-#define L_N 2.0      /* payload weight [N] */
+#define STEPS 10   /* plant steps per tick */
+#define DTP   1e-3 /* plant step [s] */
+#define L_N   2.0  /* payload weight [N] */
 
-static unsigned hold_loaded_hover(void *ctx, size_t i, const osa_measurement *m, const osa_setpoint *sp,
-                                  osa_real dt, osa_output *out) {
-    (void)ctx; (void)i; (void)m; (void)sp; (void)dt;
+static unsigned hold_loaded_hover(void *ctx, size_t i, const osa_measurement *m,
+                                  const osa_setpoint *sp, osa_real dt, osa_output *out)
+{
+    (void)ctx;
+    (void)i;
+    (void)m;
+    (void)sp;
+    (void)dt;
     out->U[0] = (osa_real)(0.65 * 9.81 + L_N);
     out->U[1] = out->U[2] = out->U[3] = 0;
     return 0;
 }
 
 /* vz after the tick that contains the release; release given in microseconds. */
-static double vz_after_release_tick(osa_plant_kind plant, long release_us, long *tick_out) {
+static double vz_after_release_tick(osa_plant_kind plant, long release_us, long *tick_out)
+{
     static const double spt[1] = { 0.0 }, spv[4] = { 0.0, 0.0, 1.0, 0.0 };
     osa_sim_config c;
     osa_sim s;
@@ -50,18 +56,22 @@ static double vz_after_release_tick(osa_plant_kind plant, long release_us, long 
 }
 
 /* on plant steps (the decimal values of issue 15), between them, on ticks */
-static void release_acts_at_the_first_step_at_or_after_its_time(void) {
-    static const long release_us[] = { 35000, 1161000, 1165000, 30000, 35500, 35001, 39999, 7000, 40000 };
+static void release_acts_at_the_first_step_at_or_after_its_time(void)
+{
+    static const long release_us[] = { 35000, 1161000, 1165000, 30000, 35500,
+                                       35001, 39999,   7000,    40000 };
     static const osa_plant_kind plants[] = { OSA_PLANT_PAPER, OSA_PLANT_RIGID };
     int ip, ir;
     for (ip = 0; ip < 2; ip++)
         for (ir = 0; ir < (int)(sizeof release_us / sizeof release_us[0]); ir++) {
             long tick = 0, k_release = (release_us[ir] + 999) / 1000; /* first step at or after */
-            long released_steps = (tick = release_us[ir] / (STEPS * 1000), (tick + 1) * STEPS - k_release);
+            long released_steps =
+                (tick = release_us[ir] / (STEPS * 1000), (tick + 1) * STEPS - k_release);
             double vz = vz_after_release_tick(plants[ip], release_us[ir], &tick);
             double expect = L_N / 0.65 * (double)released_steps * DTP;
-            CHECK_NEAR(vz, expect, 1e-9, ip == 0 ? "paper plant: vz after the release tick"
-                                                  : "rigid plant: vz after the release tick");
+            CHECK_NEAR(vz, expect, 1e-9,
+                       ip == 0 ? "paper plant: vz after the release tick"
+                               : "rigid plant: vz after the release tick");
             if (fabs(vz - expect) > 1e-9)
                 fprintf(stderr, "  release at %ld us: %ld released steps expected, vz says %.3f\n",
                         release_us[ir], released_steps, vz / (L_N / 0.65 * DTP));

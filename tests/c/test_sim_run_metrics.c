@@ -7,11 +7,16 @@
 
 #define DT 0.01
 
-static osa_run_metrics_settings settings(void) {
+static osa_run_metrics_settings settings(void)
+{
     osa_run_metrics_settings s;
     int k;
-    for (k = 0; k < 4; k++) { s.U_min[k] = -3.0; s.U_max[k] = 3.0; }
-    s.U_min[0] = 0.0; s.U_max[0] = 15.0;
+    for (k = 0; k < 4; k++) {
+        s.U_min[k] = -3.0;
+        s.U_max[k] = 3.0;
+    }
+    s.U_min[0] = 0.0;
+    s.U_max[0] = 15.0;
     s.recovery_window = 10.0;
     s.recovery_band = 0.02;
     s.rotor_tolerance = 1e-6;
@@ -24,7 +29,8 @@ static const double sp_t[2] = { 0.0, 20.0 };
 static const double sp_v[8] = { 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 1.0, 0.0 };
 static const double release = 15.0;
 
-static void metrics_of_a_synthetic_drop(void) {
+static void metrics_of_a_synthetic_drop(void)
+{
     const double z0 = 0.5, tau = 1.0;
     osa_run_metrics_settings s = settings();
     osa_run_metrics m;
@@ -35,14 +41,15 @@ static void metrics_of_a_synthetic_drop(void) {
     CHECK(osa_run_metrics_init(&m, &s, 2, sp_t, sp_v, 6.0, release, 300.0) == 0, "init");
     for (k = 0; k < n; k++) {
         const double t = (double)k * DT;
-        double pos[3] = { 0.1, -0.2, 4.0 }, euler[3] = { 0.0, 0.0, 0.05 }, U[4] = { 15.0, 0.0, 0.0, 0.0 };
+        double pos[3] = { 0.1, -0.2, 4.0 }, euler[3] = { 0.0, 0.0, 0.05 },
+               U[4] = { 15.0, 0.0, 0.0, 0.0 };
         osa_output out;
         memset(&out, 0, sizeof out);
         out.ref_pos[2] = (osa_real)4.0;
         if (t >= release - 1e-9) pos[2] = 4.0 - z0 * exp(-(t - release) / tau);
-        if (k < 50) pos[2] = 0.0;                   /* on the ground before take-off */
-        if (k >= 2400) pos[2] = 0.0;                /* landed in the last second */
-        if (k % 2) U[0] = 7.0;                      /* at U1_max every other tick */
+        if (k < 50) pos[2] = 0.0;    /* on the ground before take-off */
+        if (k >= 2400) pos[2] = 0.0; /* landed in the last second */
+        if (k % 2) U[0] = 7.0;       /* at U1_max every other tick */
         osa_run_metrics_tick(&m, t, DT, pos, euler, &out, U, k % 4 == 0 ? 1.0 : 0.0);
         if (t >= release - 1e-9 && t < 20.0 - 1e-9) {
             if (first_window < 0) first_window = k;
@@ -75,22 +82,26 @@ static void metrics_of_a_synthetic_drop(void) {
 }
 
 /* no payload: nothing about a release */
-static void no_payload_and_a_nan_state(void) {
+static void no_payload_and_a_nan_state(void)
+{
     osa_run_metrics_settings s = settings();
     osa_run_metrics m;
     double v[OSA_RM_COUNT];
     long k;
     CHECK(osa_run_metrics_init(&m, &s, 2, sp_t, sp_v, 0.0, release, 300.0) == 0, "init");
     {
-        double pos[3] = { 0.0, 0.0, 4.0 }, euler[3] = { 0.0, 0.0, 0.0 }, U[4] = { 6.0, 0.0, 0.0, 0.0 };
+        double pos[3] = { 0.0, 0.0, 4.0 }, euler[3] = { 0.0, 0.0, 0.0 },
+               U[4] = { 6.0, 0.0, 0.0, 0.0 };
         osa_output out;
         memset(&out, 0, sizeof out);
-        for (k = 0; k < 2000; k++) osa_run_metrics_tick(&m, (double)k * DT, DT, pos, euler, &out, U, 0.0);
+        for (k = 0; k < 2000; k++)
+            osa_run_metrics_tick(&m, (double)k * DT, DT, pos, euler, &out, U, 0.0);
         pos[2] = NAN;
         osa_run_metrics_tick(&m, 20.0, DT, pos, euler, &out, U, 0.0);
     }
     osa_run_metrics_values(&m, v);
-    CHECK(isnan(v[OSA_RM_RELEASE_ERROR]) && isnan(v[OSA_RM_DROP_DEV]) && isnan(v[OSA_RM_RECOVERY_S]),
+    CHECK(isnan(v[OSA_RM_RELEASE_ERROR]) && isnan(v[OSA_RM_DROP_DEV]) &&
+              isnan(v[OSA_RM_RECOVERY_S]),
           "no payload, no release metrics");
     CHECK_NEAR(v[OSA_RM_NON_FINITE], 1.0, 0.0, "a NaN state is flagged");
     CHECK(osa_run_metrics_init(0, &s, 2, sp_t, sp_v, 0.0, release, 300.0) == -1, "NULL");

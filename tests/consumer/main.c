@@ -9,7 +9,8 @@
 #include "osampc/pid.h"
 
 static int check_command(const char *who, const osa_real U[4], const osa_real lo[4],
-                         const osa_real hi[4]) {
+                         const osa_real hi[4])
+{
     int k, ok = 1;
     printf("consumer: %s U =", who);
     for (k = 0; k < 4; k++) {
@@ -20,7 +21,8 @@ static int check_command(const char *who, const osa_real U[4], const osa_real lo
     return ok;
 }
 
-int main(void) {
+int main(void)
+{
 #if defined(EXPECT_REAL_float)
     const unsigned expected_size = sizeof(float);
 #elif defined(EXPECT_REAL_double)
@@ -28,13 +30,13 @@ int main(void) {
 #else
 #error "build with EXPECT_REAL_float or EXPECT_REAL_double"
 #endif
-    static const osa_real start[3] = {OSA_R(0.0), OSA_R(0.0), OSA_R(1.0)};
+    static const osa_real start[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) };
     osa_params p;
     osa_controller c;
     osa_pid_params pp;
     osa_pid_controller pid;
-    osa_measurement m = {{OSA_R(0.0), OSA_R(0.0), OSA_R(1.0)}, {0}, {0}, {0}};
-    osa_setpoint sp = {{OSA_R(0.0), OSA_R(0.0), OSA_R(1.0)}, OSA_R(0.0)};
+    osa_measurement m = { { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) }, { 0 }, { 0 }, { 0 } };
+    osa_setpoint sp = { { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) }, OSA_R(0.0) };
     osa_output out;
     unsigned status, bad = OSA_STATUS_NONFINITE_INPUT | OSA_STATUS_NUMERIC | OSA_STATUS_BAD_PARAMS;
     int ok;

@@ -25,9 +25,9 @@
 #include "osampc/sim.h"
 #include "../c/check.h"
 
-#define DT_PLANT 0.001        /* 1 kHz: the stabilizer loop's rate */
-#define PAYLOAD_KG 0.005      /* 5 g, dropped */
-#define MAX_TICKS 30000      /* 30 s at 1 kHz */
+#define DT_PLANT   0.001 /* 1 kHz: the stabilizer loop's rate */
+#define PAYLOAD_KG 0.005 /* 5 g, dropped */
+#define MAX_TICKS  30000 /* 30 s at 1 kHz */
 
 typedef struct {
     long step;                /* stabilizerStep_t of the next call */
@@ -40,7 +40,8 @@ typedef struct {
 static const osa_sim_vehicle *flown; /* the true vehicle of the current flight */
 
 /* Body rates from Euler rates: omega = W^-1 eta_dot (docs/model.md §1b). */
-static void body_rates(const osa_real e[3], const osa_real de[3], double w[3]) {
+static void body_rates(const osa_real e[3], const osa_real de[3], double w[3])
+{
     double cphi = cos(e[0]), sphi = sin(e[0]), cth = cos(e[1]), sth = sin(e[1]);
     w[0] = de[0] - de[2] * sth;
     w[1] = de[1] * cphi + de[2] * sphi * cth;
@@ -49,7 +50,8 @@ static void body_rates(const osa_real e[3], const osa_real de[3], double w[3]) {
 
 /* osa_sim_control_fn: the firmware's view of one stabilizer tick. */
 static unsigned firmware_tick(void *ctx, size_t vehicle, const osa_measurement *m,
-                              const osa_setpoint *sp, osa_real dt, osa_output *out) {
+                              const osa_setpoint *sp, osa_real dt, osa_output *out)
+{
     const double r2d = 180.0 / 3.14159265358979323846;
     flight *f = ctx;
     const osa_sim_vehicle *v = flown;
@@ -58,13 +60,18 @@ static unsigned firmware_tick(void *ctx, size_t vehicle, const osa_measurement *
     setpoint_t setpoint;
     double w[3], force[4], l = v->arm_length, c = v->drag_factor / v->thrust_factor;
     int k;
-    (void)vehicle; (void)dt;
+    (void)vehicle;
+    (void)dt;
 
     memset(&state, 0, sizeof state);
     memset(&sensors, 0, sizeof sensors);
     memset(&setpoint, 0, sizeof setpoint);
-    state.position.x = m->pos[0]; state.position.y = m->pos[1]; state.position.z = m->pos[2];
-    state.velocity.x = m->vel[0]; state.velocity.y = m->vel[1]; state.velocity.z = m->vel[2];
+    state.position.x = m->pos[0];
+    state.position.y = m->pos[1];
+    state.position.z = m->pos[2];
+    state.velocity.x = m->vel[0];
+    state.velocity.y = m->vel[1];
+    state.velocity.z = m->vel[2];
     state.attitude.roll = (float)(m->euler[0] * r2d);
     state.attitude.pitch = (float)(-m->euler[1] * r2d); /* legacy: nose up positive */
     state.attitude.yaw = (float)(m->euler[2] * r2d);
@@ -74,7 +81,9 @@ static unsigned firmware_tick(void *ctx, size_t vehicle, const osa_measurement *
     sensors.gyro.z = (float)(w[2] * r2d);
     setpoint.mode.x = setpoint.mode.y = setpoint.mode.z = modeAbs;
     setpoint.mode.yaw = modeAbs;
-    setpoint.position.x = sp->pos[0]; setpoint.position.y = sp->pos[1]; setpoint.position.z = sp->pos[2];
+    setpoint.position.x = sp->pos[0];
+    setpoint.position.y = sp->pos[1];
+    setpoint.position.z = sp->pos[2];
     setpoint.attitude.yaw = (float)(sp->yaw * r2d);
 
     controllerOutOfTree(&f->control, &setpoint, &sensors, &state, (stabilizerStep_t)f->step);
@@ -108,10 +117,13 @@ static unsigned firmware_tick(void *ctx, size_t vehicle, const osa_measurement *
 }
 
 /* The true Crazyflie: the adapter's constants (one place), X layout, rotor box 0..THRUST_MAX. */
-static void crazyflie(osa_sim_vehicle *v, double payload_kg, double release) {
+static void crazyflie(osa_sim_vehicle *v, double payload_kg, double release)
+{
     memset(v, 0, sizeof *v);
     v->mass = OSA_CF_MASS;
-    v->inertia[0] = OSA_CF_IXX; v->inertia[1] = OSA_CF_IYY; v->inertia[2] = OSA_CF_IZZ;
+    v->inertia[0] = OSA_CF_IXX;
+    v->inertia[1] = OSA_CF_IYY;
+    v->inertia[2] = OSA_CF_IZZ;
     v->thrust_factor = OSA_CF_THRUST_FACTOR;
     v->drag_factor = (double)OSA_CF_THRUST2TORQUE * OSA_CF_THRUST_FACTOR;
     v->rotor_inertia = OSA_CF_ROTOR_INERTIA;
@@ -127,8 +139,9 @@ static void crazyflie(osa_sim_vehicle *v, double payload_kg, double release) {
 }
 
 /* Flies n_ticks from hover at (0, 0, 1); the log rows are OSA_L_NCOLS doubles per tick. */
-static int fly(flight *f, const osa_sim_vehicle *v, int n_sp, const double *sp_t,
-               const double *sp, long n_ticks, double *log) {
+static int fly(flight *f, const osa_sim_vehicle *v, int n_sp, const double *sp_t, const double *sp,
+               long n_ticks, double *log)
+{
     osa_sim_config cfg;
     osa_sim s;
     double state[OSA_SIM_NSTATE], u_hold[4];
@@ -159,7 +172,8 @@ static double *log_buf;
 #define LOG(k, col) log_buf[(long)(k) * OSA_L_NCOLS + (col)]
 
 /* Largest |x - x_target| over the ticks [from, to) of log column col. */
-static double max_abs_error(long from, long to, int col, double target) {
+static double max_abs_error(long from, long to, int col, double target)
+{
     double e = 0.0;
     long k;
     for (k = from; k < to; k++) {
@@ -171,15 +185,17 @@ static double max_abs_error(long from, long to, int col, double target) {
 
 /* The reference of a step of size a at t0 through OSA's critically damped second-order
  * filter (docs/model.md §2d, zeta = 1): a (1 - (1 + w s) e^(-w s)), s = t - t0. */
-static double step_reference(double a, double w, double t0, double t) {
+static double step_reference(double a, double w, double t0, double t)
+{
     double s = t - t0;
     return s <= 0.0 ? 0.0 : a * (1.0 - (1.0 + w * s) * exp(-w * s));
 }
 
 /* Hover: thrust = m g from the four rotor forces, the vehicle stays put. */
-static void hover(void) {
+static void hover(void)
+{
     static flight f;
-    const double t_sp[1] = {0.0}, sp[4] = {0.0, 0.0, 1.0, 0.0};
+    const double t_sp[1] = { 0.0 }, sp[4] = { 0.0, 0.0, 1.0, 0.0 };
     const long n = 10000; /* 10 s */
     osa_sim_vehicle v;
     double mg, thrust = 0.0;
@@ -197,8 +213,8 @@ static void hover(void) {
     CHECK(f.mode_ok, "control mode is not the build's");
     if (FORCE_MODE) {
         double each = mg / 4.0 / OSA_CF_THRUST_MAX; /* every motor a quarter of m g */
-        printf("hover: normalized forces in [%.4f, %.4f], m g / 4 / THRUST_MAX = %.4f\n",
-               f.f_min, f.f_max, each);
+        printf("hover: normalized forces in [%.4f, %.4f], m g / 4 / THRUST_MAX = %.4f\n", f.f_min,
+               f.f_max, each);
         CHECK(f.f_min >= 0.0 && f.f_max <= 1.0, "normalized force outside [0, 1]");
         for (k = 0; k < 4; k++)
             CHECK_NEAR(f.control.normalizedForces[k], each, 2e-3 * each, "hover motor force");
@@ -208,10 +224,11 @@ static void hover(void) {
 /* A 0.5 m step in x, y and z at 1 s: the vehicle follows the reference filters' step
  * response (the paper's omega_p = 2 rad/s, omega_z = 0.5 rad/s, osa_params_default) and
  * settles on the target; the motor forces stay inside [0, 1]. */
-static void step(void) {
+static void step(void)
+{
     static flight f;
-    const double t_sp[2] = {0.0, 1.0};
-    const double sp[8] = {0.0, 0.0, 1.0, 0.0, 0.5, 0.5, 1.5, 0.0};
+    const double t_sp[2] = { 0.0, 1.0 };
+    const double sp[8] = { 0.0, 0.0, 1.0, 0.0, 0.5, 0.5, 1.5, 0.0 };
     const long n = 30000; /* 30 s */
     osa_sim_vehicle v;
     double peak_tilt = 0.0, track_xy = 0.0, track_z = 0.0;
@@ -229,14 +246,16 @@ static void step(void) {
         track_xy = fmax(track_xy, exy);
         track_z = fmax(track_z, ez);
     }
-    printf("step: final position (%.5f, %.5f, %.5f) m, target (0.5, 0.5, 1.5); largest distance from"
-           " the filtered reference x-y %.4f m, z %.4f m; peak tilt %.2f deg\n",
-           LOG(n - 1, OSA_L_X), LOG(n - 1, OSA_L_Y), LOG(n - 1, OSA_L_Z), track_xy, track_z,
-           peak_tilt * 180.0 / 3.14159265358979);
+    printf(
+        "step: final position (%.5f, %.5f, %.5f) m, target (0.5, 0.5, 1.5); largest distance from"
+        " the filtered reference x-y %.4f m, z %.4f m; peak tilt %.2f deg\n",
+        LOG(n - 1, OSA_L_X), LOG(n - 1, OSA_L_Y), LOG(n - 1, OSA_L_Z), track_xy, track_z,
+        peak_tilt * 180.0 / 3.14159265358979);
     CHECK(fabs(LOG(n - 1, OSA_L_X) - 0.5) < 1e-3, "x not at the target");
     CHECK(fabs(LOG(n - 1, OSA_L_Y) - 0.5) < 1e-3, "y not at the target");
     CHECK(fabs(LOG(n - 1, OSA_L_Z) - 1.5) < 1e-3, "z not at the target");
-    CHECK(max_abs_error(n - 1000, n, OSA_L_VX, 0.0) < 1e-3 && max_abs_error(n - 1000, n, OSA_L_VZ, 0.0) < 1e-3,
+    CHECK(max_abs_error(n - 1000, n, OSA_L_VX, 0.0) < 1e-3 &&
+              max_abs_error(n - 1000, n, OSA_L_VZ, 0.0) < 1e-3,
           "not at rest");
     CHECK(track_xy < 0.1, "x-y left the filtered reference by %.3g m", track_xy);
     CHECK(track_z < 0.01, "z left the filtered reference by %.3g m", track_z);
@@ -248,9 +267,10 @@ static void step(void) {
 }
 
 /* 5 g carried at 1 m hover, dropped at 10 s: thrust (m + m_p) g before, m g after. */
-static void payload_drop(void) {
+static void payload_drop(void)
+{
     static flight f;
-    const double t_sp[1] = {0.0}, sp[4] = {0.0, 0.0, 1.0, 0.0}, release = 10.0;
+    const double t_sp[1] = { 0.0 }, sp[4] = { 0.0, 0.0, 1.0, 0.0 }, release = 10.0;
     const long n = 25000, k_rel = (long)(release / DT_PLANT);
     osa_sim_vehicle v;
     double g, before = 0.0, after = 0.0, delivery, z_max = 0.0;
@@ -261,27 +281,30 @@ static void payload_drop(void) {
     CHECK(fly(&f, &v, 1, t_sp, sp, n, log_buf) == 0, "simulation failed");
     for (k = k_rel - 1000; k < k_rel; k++) before += f.thrust[k] / 1000.0;
     for (k = n - 1000; k < n; k++) after += f.thrust[k] / 1000.0;
-    delivery = sqrt(pow(LOG(k_rel - 1, OSA_L_X) - sp[0], 2) + pow(LOG(k_rel - 1, OSA_L_Y) - sp[1], 2)
-                    + pow(LOG(k_rel - 1, OSA_L_Z) - sp[2], 2));
+    delivery =
+        sqrt(pow(LOG(k_rel - 1, OSA_L_X) - sp[0], 2) + pow(LOG(k_rel - 1, OSA_L_Y) - sp[1], 2) +
+             pow(LOG(k_rel - 1, OSA_L_Z) - sp[2], 2));
     for (k = k_rel; k < n; k++) z_max = fmax(z_max, LOG(k, OSA_L_Z) - sp[2]);
-    printf("payload drop: delivery error at release %.3e m; thrust before %.6f N ((m + m_p) g = %.6f),"
-           " after %.6f N (m g = %.6f); peak climb after release %.4f m; final z error %.2e m\n",
-           delivery, before, (v.mass + PAYLOAD_KG) * g, after, v.mass * g, z_max,
-           LOG(n - 1, OSA_L_Z) - sp[2]);
+    printf(
+        "payload drop: delivery error at release %.3e m; thrust before %.6f N ((m + m_p) g = %.6f),"
+        " after %.6f N (m g = %.6f); peak climb after release %.4f m; final z error %.2e m\n",
+        delivery, before, (v.mass + PAYLOAD_KG) * g, after, v.mass * g, z_max,
+        LOG(n - 1, OSA_L_Z) - sp[2]);
     CHECK(LOG(k_rel - 1, OSA_L_PAYLOAD) > 0.0 && LOG(k_rel + 1, OSA_L_PAYLOAD) == 0.0,
           "payload not released at 10 s");
     CHECK(delivery < 1e-3, "delivery error %.3g m", delivery);
-    CHECK(fabs(before - (v.mass + PAYLOAD_KG) * g) <= 2e-3 * (v.mass + PAYLOAD_KG) * g, "thrust with payload");
+    CHECK(fabs(before - (v.mass + PAYLOAD_KG) * g) <= 2e-3 * (v.mass + PAYLOAD_KG) * g,
+          "thrust with payload");
     CHECK(fabs(after - v.mass * g) <= 2e-3 * v.mass * g, "thrust after the drop");
     CHECK(z_max > 0.0 && z_max < 0.1, "climb after the drop %.3g m", z_max);
     CHECK(fabs(LOG(n - 1, OSA_L_Z) - sp[2]) < 1e-3, "no steady state after the drop");
     CHECK(f.mode_ok, "control mode is not the build's");
-    if (FORCE_MODE)
-        CHECK(f.f_min >= 0.0 && f.f_max <= 1.0, "normalized force outside [0, 1]");
+    if (FORCE_MODE) CHECK(f.f_min >= 0.0 && f.f_max <= 1.0, "normalized force outside [0, 1]");
 }
 
 /* Not flying (mode.z disabled): zero command, whatever the state. */
-static void disabled_is_zero(void) {
+static void disabled_is_zero(void)
+{
     control_t control;
     setpoint_t sp;
     state_t state;
@@ -298,15 +321,17 @@ static void disabled_is_zero(void) {
     for (k = 0; k < 4; k++) CHECK(control.normalizedForces[k] == 0.0f, "command not zero");
 }
 
-int main(void) {
-    static const check_case cases[] = {CASE(hover), CASE(step), CASE(payload_drop), CASE(disabled_is_zero)};
+int main(void)
+{
+    static const check_case cases[] = { CASE(hover), CASE(step), CASE(payload_drop),
+                                        CASE(disabled_is_zero) };
     int rc;
     log_buf = malloc(sizeof(double) * OSA_L_NCOLS * MAX_TICKS);
     if (!log_buf) return 2;
     printf("Crazyflie out-of-tree controller, output %s\n",
            FORCE_MODE ? "controlModeForce (rotor QP)" : "controlModeForceTorque (box)");
-    rc = check_run(FORCE_MODE ? "test_crazyflie_force" : "test_crazyflie_force_torque",
-                   cases, CHECK_NCASES(cases));
+    rc = check_run(FORCE_MODE ? "test_crazyflie_force" : "test_crazyflie_force_torque", cases,
+                   CHECK_NCASES(cases));
     free(log_buf);
     return rc;
 }

@@ -12,8 +12,8 @@
 
 #include <stdint.h>
 
-#define INSN_ICOUNT_SHIFT 7         /* must match qemu_test.sh */
-#define INSN_CPU_HZ 168000000u      /* netduinoplus2 SYSCLK */
+#define INSN_ICOUNT_SHIFT 7          /* must match qemu_test.sh */
+#define INSN_CPU_HZ       168000000u /* netduinoplus2 SYSCLK */
 
 void insn_counter_start(void);
 /* SysTick's current value (counts down); inline, so each read is one load. */

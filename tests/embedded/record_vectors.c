@@ -20,7 +20,8 @@ typedef struct {
 
 /* osa_sim_control_fn: run the float core and keep what went in and came out. */
 static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
-                            const osa_setpoint *sp, osa_real dt, osa_output *out) {
+                            const osa_setpoint *sp, osa_real dt, osa_output *out)
+{
     recorder *r = ctx;
     replay_tick *t;
     unsigned status;
@@ -33,8 +34,10 @@ static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
     t = &r->ticks[r->n++];
     status = osa_update(&r->ctrl, m, sp, dt, out);
     for (k = 0; k < 3; k++) {
-        t->pos[k] = m->pos[k]; t->vel[k] = m->vel[k];
-        t->euler[k] = m->euler[k]; t->euler_rate[k] = m->euler_rate[k];
+        t->pos[k] = m->pos[k];
+        t->vel[k] = m->vel[k];
+        t->euler[k] = m->euler[k];
+        t->euler_rate[k] = m->euler_rate[k];
         t->sp_pos[k] = sp->pos[k];
     }
     t->sp_yaw = sp->yaw;
@@ -44,13 +47,15 @@ static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
     return status;
 }
 
-static void fly(int which, recorder *r) {
-    static const double mission_t[3] = {0.0, 10.0, 25.0};
-    static const double mission_sp[3][4] = {{-1.0, -1.0, 4.0, 0.0}, {0.0, 0.0, 4.0, 0.0},
-                                             {0.0, 0.0, 0.5, 0.0}};
-    static const double lateral_t[2] = {0.0, 8.0};
-    static const double lateral_sp[2][4] = {{0.0, 0.0, 2.0, 0.0}, {0.0, 6.0, 2.0, 0.0}};
-    osa_sim_config cfg = {0};
+static void fly(int which, recorder *r)
+{
+    static const double mission_t[3] = { 0.0, 10.0, 25.0 };
+    static const double mission_sp[3][4] = { { -1.0, -1.0, 4.0, 0.0 },
+                                             { 0.0, 0.0, 4.0, 0.0 },
+                                             { 0.0, 0.0, 0.5, 0.0 } };
+    static const double lateral_t[2] = { 0.0, 8.0 };
+    static const double lateral_sp[2][4] = { { 0.0, 0.0, 2.0, 0.0 }, { 0.0, 6.0, 2.0, 0.0 } };
+    osa_sim_config cfg = { 0 };
     osa_sim_vehicle v;
     osa_params p;
     osa_sim s;
@@ -72,7 +77,7 @@ static void fly(int which, recorder *r) {
         cfg.setpoint_time = mission_t;
         cfg.setpoint_value = &mission_sp[0][0];
         n_ticks = 4000; /* 40 s */
-    } else {               /* scenarios/heavy-lateral-rotor.toml */
+    } else {            /* scenarios/heavy-lateral-rotor.toml */
         os4_vehicle(&v, 0.02, 346.2);
         v.payload = 6.5;
         cfg.plant = OSA_PLANT_RIGID;
@@ -104,7 +109,8 @@ static void fly(int which, recorder *r) {
 }
 
 /* %a of the float (exact), as a float literal. */
-static void put_real(FILE *f, osa_real x) {
+static void put_real(FILE *f, osa_real x)
+{
     if (!isfinite(x)) {
         fprintf(stderr, "record_vectors: non-finite value in a vector\n");
         exit(1);
@@ -112,15 +118,17 @@ static void put_real(FILE *f, osa_real x) {
     fprintf(f, "%af,", (double)x);
 }
 
-static void put_reals(FILE *f, const osa_real *x, int n) {
+static void put_reals(FILE *f, const osa_real *x, int n)
+{
     int k;
     fputc('{', f);
     for (k = 0; k < n; k++) put_real(f, x[k]);
     fputs("},", f);
 }
 
-int main(int argc, char **argv) {
-    static const char *names[REPLAY_N_CASES] = {"box", "rotor"};
+int main(int argc, char **argv)
+{
+    static const char *names[REPLAY_N_CASES] = { "box", "rotor" };
     static replay_tick ticks[MAX_TICKS];
     long n_ticks[REPLAY_N_CASES];
     recorder r;
@@ -149,9 +157,13 @@ int main(int argc, char **argv) {
         for (i = 0; i < r.n; i++) {
             const replay_tick *t = &ticks[i];
             fputc('{', f);
-            put_reals(f, t->pos, 3); put_reals(f, t->vel, 3);
-            put_reals(f, t->euler, 3); put_reals(f, t->euler_rate, 3);
-            put_reals(f, t->sp_pos, 3); put_real(f, t->sp_yaw); put_real(f, t->dt);
+            put_reals(f, t->pos, 3);
+            put_reals(f, t->vel, 3);
+            put_reals(f, t->euler, 3);
+            put_reals(f, t->euler_rate, 3);
+            put_reals(f, t->sp_pos, 3);
+            put_real(f, t->sp_yaw);
+            put_real(f, t->dt);
             put_reals(f, t->U, 4);
             fprintf(f, "%uu},\n", t->status);
         }

@@ -18,7 +18,8 @@ void sincosf(float x, float *s, float *c);
 float sinf(float x) { return (float)sin((double)x); }
 float cosf(float x) { return (float)cos((double)x); }
 float asinf(float x) { return (float)asin((double)x); }
-void sincosf(float x, float *s, float *c) {
+void sincosf(float x, float *s, float *c)
+{
     *s = sinf(x);
     *c = cosf(x);
 }

@@ -13,8 +13,8 @@ typedef struct {
     osa_real pos[3], vel[3], euler[3], euler_rate[3]; /* osa_measurement */
     osa_real sp_pos[3], sp_yaw;                       /* osa_setpoint */
     osa_real dt;
-    osa_real U[4];                                    /* out.U */
-    unsigned status;                                  /* return value of osa_update */
+    osa_real U[4];   /* out.U */
+    unsigned status; /* return value of osa_update */
 } replay_tick;
 
 typedef struct {

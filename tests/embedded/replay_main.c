@@ -21,9 +21,10 @@
 #include "insn_counter.h"
 #include "semihosting.h"
 
-#define REPLAY_MAX_ULP 4u
+#define REPLAY_MAX_ULP     4u
 #define REPLAY_MAX_REL_PPB 1000u /* 1e-6 of U_max - U_min, in 1e-9 */
-#define REPLAY_SAT_BITS (OSA_STATUS_SAT_U1 | OSA_STATUS_SAT_U2 | OSA_STATUS_SAT_U3 | OSA_STATUS_SAT_U4)
+#define REPLAY_SAT_BITS                                                                            \
+    (OSA_STATUS_SAT_U1 | OSA_STATUS_SAT_U2 | OSA_STATUS_SAT_U3 | OSA_STATUS_SAT_U4)
 #ifdef REPLAY_REFERENCE_MATH
 #define REPLAY_LIBM "reference libm"
 #else
@@ -32,20 +33,23 @@
 
 /* Distance in units in the last place: floats mapped to integers that are
  * ordered like the floats (-0 and +0 are the same point). */
-static uint32_t ordered(float x) {
+static uint32_t ordered(float x)
+{
     uint32_t u;
     memcpy(&u, &x, sizeof u);
     return (u & 0x80000000u) ? 0x80000000u - (u & 0x7FFFFFFFu) : u + 0x80000000u;
 }
 
-static uint32_t ulp_distance(float a, float b) {
+static uint32_t ulp_distance(float a, float b)
+{
     uint32_t ia = ordered(a), ib = ordered(b);
     return ia > ib ? ia - ib : ib - ia;
 }
 
 #ifndef REPLAY_REFERENCE_MATH
 /* "12.34" for insns / 168 MHz in microseconds. */
-static void write_us(uint32_t insns) {
+static void write_us(uint32_t insns)
+{
     uint32_t us100 = (uint32_t)(((uint64_t)insns * 100000000ull + INSN_CPU_HZ / 2u) / INSN_CPU_HZ);
     semihost_write_uint(us100 / 100u);
     semihost_write(us100 % 100u < 10u ? ".0" : ".");
@@ -53,7 +57,8 @@ static void write_us(uint32_t insns) {
 }
 #endif
 
-static void write_uints(const uint32_t x[4]) {
+static void write_uints(const uint32_t x[4])
+{
     int k;
     for (k = 0; k < 4; k++) {
         semihost_write(" ");
@@ -63,15 +68,16 @@ static void write_uints(const uint32_t x[4]) {
 
 typedef struct {
     uint32_t max_ulp[4];
-    uint32_t max_rel_ppb[4];      /* max |dU_k| / (U_max_k - U_min_k), in 1e-9 */
+    uint32_t max_rel_ppb[4]; /* max |dU_k| / (U_max_k - U_min_k), in 1e-9 */
     long status_mismatches;
-    unsigned status_bits_differ;  /* OR of status ^ recorded status */
-    long saturated;               /* ticks with some U at a bound (as recorded) */
+    unsigned status_bits_differ; /* OR of status ^ recorded status */
+    long saturated;              /* ticks with some U at a bound (as recorded) */
     uint32_t insn_min, insn_max;
     uint64_t insn_sum;
 } replay_stats;
 
-static void replay(const replay_case *rc, int which, replay_stats *st) {
+static void replay(const replay_case *rc, int which, replay_stats *st)
+{
     osa_params p;
     osa_controller c;
     long i;
@@ -90,8 +96,10 @@ static void replay(const replay_case *rc, int which, replay_stats *st) {
         uint32_t start, end, n;
         unsigned status;
         for (k = 0; k < 3; k++) {
-            m.pos[k] = t->pos[k]; m.vel[k] = t->vel[k];
-            m.euler[k] = t->euler[k]; m.euler_rate[k] = t->euler_rate[k];
+            m.pos[k] = t->pos[k];
+            m.vel[k] = t->vel[k];
+            m.euler[k] = t->euler[k];
+            m.euler_rate[k] = t->euler_rate[k];
             sp.pos[k] = t->sp_pos[k];
         }
         sp.yaw = t->sp_yaw;
@@ -117,7 +125,8 @@ static void replay(const replay_case *rc, int which, replay_stats *st) {
     }
 }
 
-static int passed(const replay_stats *st) {
+static int passed(const replay_stats *st)
+{
     int k, ok = 1;
     for (k = 0; k < 4; k++) {
 #ifdef REPLAY_REFERENCE_MATH
@@ -133,7 +142,8 @@ static int passed(const replay_stats *st) {
 #endif
 }
 
-static void report(const replay_case *rc, const replay_stats *st) {
+static void report(const replay_case *rc, const replay_stats *st)
+{
     semihost_write("replay " REPLAY_LIBM " ");
     semihost_write(rc->name);
     semihost_write(": ");
@@ -162,8 +172,8 @@ static void report(const replay_case *rc, const replay_stats *st) {
     semihost_write(": instructions per osa_update min ");
     semihost_write_uint(st->insn_min);
     semihost_write(" mean ");
-    semihost_write_uint((unsigned long)((st->insn_sum + (uint64_t)rc->n_ticks / 2u) /
-                                        (uint64_t)rc->n_ticks));
+    semihost_write_uint(
+        (unsigned long)((st->insn_sum + (uint64_t)rc->n_ticks / 2u) / (uint64_t)rc->n_ticks));
     semihost_write(" max ");
     semihost_write_uint(st->insn_max);
     semihost_write("; at 168 MHz and 1 cycle per instruction >= ");
@@ -174,7 +184,8 @@ static void report(const replay_case *rc, const replay_stats *st) {
 #endif
 }
 
-int main(void) {
+int main(void)
+{
     int which, failed = 0;
     insn_counter_start();
     if (insn_counter_check() != 0) {

@@ -32,21 +32,21 @@
 #define OSA_LQR_NU 4
 
 typedef struct {
-    osa_vehicle model;                    /* nominal model: mass (z''_r feed-forward), gravity
-                                             (attitude feed-forward); the rest is checked only */
-    osa_real K[OSA_LQR_NU][OSA_LQR_NX];   /* U - U_hover = -K (s - s_ref) */
-    osa_real U_hover[4];                  /* the operating point: (M g, 0, 0, 0) */
-    int anti_windup;                      /* 1: conditional integration of e_zi (see above) */
-    osa_real i_limit;                     /* |e_zi| <= i_limit [m s] */
-    osa_real ref_zeta[4], ref_omega[4];   /* reference filters of x, y, z, psi (as OSA) */
-    osa_real U_min[4], U_max[4];          /* output box (as OSA) */
+    osa_vehicle model;                  /* nominal model: mass (z''_r feed-forward), gravity
+                                           (attitude feed-forward); the rest is checked only */
+    osa_real K[OSA_LQR_NU][OSA_LQR_NX]; /* U - U_hover = -K (s - s_ref) */
+    osa_real U_hover[4];                /* the operating point: (M g, 0, 0, 0) */
+    int anti_windup;                    /* 1: conditional integration of e_zi (see above) */
+    osa_real i_limit;                   /* |e_zi| <= i_limit [m s] */
+    osa_real ref_zeta[4], ref_omega[4]; /* reference filters of x, y, z, psi (as OSA) */
+    osa_real U_min[4], U_max[4];        /* output box (as OSA) */
 } osa_lqr_params;
 
 typedef struct {
     osa_lqr_params p;
-    osa_ref_filter ref[4];    /* x, y, z, psi */
-    osa_real e_zi;            /* int e_z [m s] */
-    osa_real U_last[4];       /* last valid command (basis of the safe command) */
+    osa_ref_filter ref[4]; /* x, y, z, psi */
+    osa_real e_zi;         /* int e_z [m s] */
+    osa_real U_last[4];    /* last valid command (basis of the safe command) */
     unsigned params_bad;
 } osa_lqr_controller;
 

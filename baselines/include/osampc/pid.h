@@ -27,32 +27,33 @@
 #include "osampc/osa.h"
 
 typedef struct {
-    osa_vehicle model;        /* nominal model (mass, inertia, arm, gravity are used) */
+    osa_vehicle model; /* nominal model (mass, inertia, arm, gravity are used) */
     osa_real pos_kp[2], pos_kd[2], pos_ki[2]; /* x, y  [1/s^2], [1/s], [1/s^3] */
     osa_real alt_kp, alt_kd, alt_ki;          /* z */
     osa_real att_kp[3], att_kd[3], att_ki[3]; /* phi, theta, psi */
-    osa_real pos_i_limit;     /* |int e_x|, |int e_y| <= [m s] */
-    osa_real alt_i_limit;     /* |int e_z| <= [m s] */
-    osa_real att_i_limit;     /* |int e_angle| <= [rad s] */
-    osa_real max_tilt;        /* |(sin theta_ref cos phi_ref, sin phi_ref)| <= sin(max_tilt) */
+    osa_real pos_i_limit;                     /* |int e_x|, |int e_y| <= [m s] */
+    osa_real alt_i_limit;                     /* |int e_z| <= [m s] */
+    osa_real att_i_limit;                     /* |int e_angle| <= [rad s] */
+    osa_real max_tilt; /* |(sin theta_ref cos phi_ref, sin phi_ref)| <= sin(max_tilt) */
     osa_real ref_zeta[4], ref_omega[4]; /* reference filters of x, y, z, psi (as OSA) */
     osa_real U_min[4], U_max[4];        /* output box (as OSA) */
 } osa_pid_params;
 
 typedef struct {
     osa_pid_params p;
-    osa_ref_filter ref[4];    /* x, y, z, psi */
-    osa_real i_pos[2];        /* int e_x, int e_y [m s] */
-    osa_real i_z;             /* int e_z [m s] */
-    osa_real i_att[3];        /* int e_phi, e_theta, e_psi [rad s] */
-    osa_real U_last[4];       /* last valid command (basis of the safe command) */
+    osa_ref_filter ref[4]; /* x, y, z, psi */
+    osa_real i_pos[2];     /* int e_x, int e_y [m s] */
+    osa_real i_z;          /* int e_z [m s] */
+    osa_real i_att[3];     /* int e_phi, e_theta, e_psi [rad s] */
+    osa_real U_last[4];    /* last valid command (basis of the safe command) */
     unsigned params_bad;
 } osa_pid_controller;
 
 /* OS4 model, paper U box and reference filters, and the gains of
  * baselines/gains/pid.toml (OSA's bandwidths; see src/osampc/baselines/tuning.py). */
 void osa_pid_params_default(osa_pid_params *p);
-/* 0 if usable, else the 1-based index of the first bad group (model, gains, limits, tilt, filters, box). */
+/* 0 if usable, else the 1-based index of the first bad group (model, gains, limits, tilt, filters,
+ * box). */
 int osa_pid_params_check(const osa_pid_params *p);
 void osa_pid_init(osa_pid_controller *c, const osa_pid_params *p);
 void osa_pid_reset(osa_pid_controller *c, const osa_real pos[3], osa_real yaw);

@@ -23,14 +23,14 @@
 #include "osampc/real.h"
 
 typedef struct {
-    osa_real sigma_gyro;       /* gyro white noise density [rad/s/sqrt(Hz)] */
-    osa_real sigma_bias_walk;  /* gyro bias random walk density [rad/s^2/sqrt(Hz)] */
-    osa_real sigma_accel;      /* accelerometer std per sample, including the model error of
-                                  a_world [m/s^2] */
-    osa_real sigma_yaw;        /* yaw measurement std [rad] */
-    osa_real sigma0_angle;     /* initial attitude std per axis [rad] */
-    osa_real sigma0_bias;      /* initial gyro bias std per axis [rad/s] */
-    osa_real gravity;          /* [m/s^2] */
+    osa_real sigma_gyro;      /* gyro white noise density [rad/s/sqrt(Hz)] */
+    osa_real sigma_bias_walk; /* gyro bias random walk density [rad/s^2/sqrt(Hz)] */
+    osa_real sigma_accel;     /* accelerometer std per sample, including the model error of
+                                 a_world [m/s^2] */
+    osa_real sigma_yaw;       /* yaw measurement std [rad] */
+    osa_real sigma0_angle;    /* initial attitude std per axis [rad] */
+    osa_real sigma0_bias;     /* initial gyro bias std per axis [rad/s] */
+    osa_real gravity;         /* [m/s^2] */
 } osa_att_params;
 
 #define OSA_ATT_STATUS_BAD_INPUT  (1u << 0) /* non-finite or out-of-range input: estimate kept */
@@ -39,12 +39,12 @@ typedef struct {
 
 typedef struct {
     osa_att_params p;
-    osa_real q[4];             /* body -> world, (w, x, y, z), unit */
-    osa_real bias[3];          /* gyro bias [rad/s] */
-    osa_real P[6][6];          /* covariance of (dtheta, db) */
-    osa_real omega[3];         /* last bias-corrected body rate [rad/s] */
-    osa_real innov_accel[3];   /* last accelerometer innovation [m/s^2] */
-    osa_real S_accel[3][3];    /* its covariance (NIS = innov' S^-1 innov) */
+    osa_real q[4];           /* body -> world, (w, x, y, z), unit */
+    osa_real bias[3];        /* gyro bias [rad/s] */
+    osa_real P[6][6];        /* covariance of (dtheta, db) */
+    osa_real omega[3];       /* last bias-corrected body rate [rad/s] */
+    osa_real innov_accel[3]; /* last accelerometer innovation [m/s^2] */
+    osa_real S_accel[3][3];  /* its covariance (NIS = innov' S^-1 innov) */
     unsigned params_bad;
 } osa_att_filter;
 
@@ -67,6 +67,7 @@ unsigned osa_att_correct_yaw(osa_att_filter *f, osa_real psi_m);
 /* ZYX Euler angles (phi, theta, psi) of q and their rates from the body
  * rate omega (the controller's osa_measurement fields). |theta| is held
  * below 89.9 deg for the rates. */
-void osa_att_euler(const osa_real q[4], const osa_real omega[3], osa_real euler[3], osa_real euler_rate[3]);
+void osa_att_euler(const osa_real q[4], const osa_real omega[3], osa_real euler[3],
+                   osa_real euler_rate[3]);
 
 #endif

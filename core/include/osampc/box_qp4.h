@@ -16,7 +16,7 @@
  * active-set steps + 1 direct re-evaluation); info.iterations above it means
  * the exhaustive enumeration decided, and adds at most 3^n sets. */
 #define OSA_QP_FAST_MAX_ITER 14
-#define OSA_QP_MAX_ITER (OSA_QP_FAST_MAX_ITER + 81)
+#define OSA_QP_MAX_ITER      (OSA_QP_FAST_MAX_ITER + 81)
 
 typedef enum {
     OSA_QP_OK = 0,
@@ -26,20 +26,21 @@ typedef enum {
 } osa_qp_status;
 
 typedef struct {
-    int iterations;                 /* work done: sets evaluated + dual steps, <= OSA_QP_MAX_ITER */
-    int active[OSA_QP_MAX_N];       /* -1 at lower bound, +1 at upper, 0 free */
+    int iterations;           /* work done: sets evaluated + dual steps, <= OSA_QP_MAX_ITER */
+    int active[OSA_QP_MAX_N]; /* -1 at lower bound, +1 at upper, 0 free */
 } osa_qp_info;
 
 osa_qp_status osa_box_qp4_solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
-                                const osa_real g[OSA_QP_MAX_N],
-                                const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
-                                osa_real x[OSA_QP_MAX_N], osa_qp_info *info);
+                                const osa_real g[OSA_QP_MAX_N], const osa_real lo[OSA_QP_MAX_N],
+                                const osa_real hi[OSA_QP_MAX_N], osa_real x[OSA_QP_MAX_N],
+                                osa_qp_info *info);
 
 /* The same problem by the exhaustive enumeration of all 3^n active sets only
  * (no fast path): the reference the fast path is tested against. */
 osa_qp_status osa_box_qp4_solve_exhaustive(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
                                            const osa_real g[OSA_QP_MAX_N],
-                                           const osa_real lo[OSA_QP_MAX_N], const osa_real hi[OSA_QP_MAX_N],
+                                           const osa_real lo[OSA_QP_MAX_N],
+                                           const osa_real hi[OSA_QP_MAX_N],
                                            osa_real x[OSA_QP_MAX_N], osa_qp_info *info);
 
 #endif

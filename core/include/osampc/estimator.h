@@ -33,12 +33,12 @@
 enum { OSA_KF_POS = 0, OSA_KF_VEL = 1, OSA_KF_DIST = 2 };
 
 typedef struct {
-    osa_real gain;     /* b: acceleration per unit disturbance, 1/M [1/kg] or 1/I [1/(kg m^2)] */
-    osa_real q_accel;  /* intensity of the white acceleration noise on v' [m^2/s^3] or [rad^2/s^3] */
-    osa_real q_dist;   /* intensity of the disturbance random walk [N^2/s] or [N^2 m^2/s] */
-    osa_real r_pos;    /* variance of the measured position (angle) [m^2] or [rad^2] */
-    osa_real r_vel;    /* variance of the measured velocity (rate) [m^2/s^2] or [rad^2/s^2] */
-    int wrap;          /* 1: the position is an angle on (-pi, pi] (yaw) */
+    osa_real gain;    /* b: acceleration per unit disturbance, 1/M [1/kg] or 1/I [1/(kg m^2)] */
+    osa_real q_accel; /* intensity of the white acceleration noise on v' [m^2/s^3] or [rad^2/s^3] */
+    osa_real q_dist;  /* intensity of the disturbance random walk [N^2/s] or [N^2 m^2/s] */
+    osa_real r_pos;   /* variance of the measured position (angle) [m^2] or [rad^2] */
+    osa_real r_vel;   /* variance of the measured velocity (rate) [m^2/s^2] or [rad^2/s^2] */
+    int wrap;         /* 1: the position is an angle on (-pi, pi] (yaw) */
 } osa_kf_channel_model;
 
 typedef struct {
@@ -51,9 +51,9 @@ typedef struct {
 /* The channel model discretised for one tick length dt (computed once per
  * dt: the estimator keeps it while dt does not change). */
 typedef struct {
-    osa_real dt;       /* [s] */
+    osa_real dt;            /* [s] */
     osa_real F01, F02, F12; /* F = [[1, F01, F02], [0, 1, F12], [0, 0, 1]] */
-    osa_real Q[3][3];  /* discrete process noise covariance */
+    osa_real Q[3][3];       /* discrete process noise covariance */
 } osa_kf_channel_step;
 
 void osa_kf_channel_discretise(const osa_kf_channel_model *m, osa_real dt, osa_kf_channel_step *s);
@@ -64,34 +64,39 @@ void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_step *s, osa
 /* Measurement update with (z_pos, z_vel). Returns 0, or 1 if the covariance
  * was not usable (S or P not positive): then the state is kept and P is not
  * changed, the caller decides. */
-int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real z_pos, osa_real z_vel);
+int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real z_pos,
+                           osa_real z_vel);
 /* Normalised innovation squared innov' S^-1 innov of the last correction. */
 osa_real osa_kf_channel_nis(const osa_kf_channel *c);
 
 /* ---------- the six-channel estimator ---------- */
 
 typedef struct {
-    osa_vehicle model;            /* the nominal model (the controller's) */
+    osa_vehicle model; /* the nominal model (the controller's) */
     /* Sensor noise, standard deviation of each measured component. */
     osa_real sigma_pos[3];        /* [m] */
     osa_real sigma_vel[3];        /* [m/s] */
     osa_real sigma_euler[3];      /* [rad] */
     osa_real sigma_euler_rate[3]; /* [rad/s] */
     /* Process noise intensities (the filter's assumptions, docs/estimator.md). */
-    osa_real q_accel_trans;       /* unmodelled acceleration, x y z [m^2/s^3] */
-    osa_real q_accel_rot;         /* unmodelled angular acceleration [rad^2/s^3] */
-    osa_real q_force;             /* random walk of the disturbance force [N^2/s] */
-    osa_real q_torque;            /* random walk of the disturbance torque [N^2 m^2/s] */
+    osa_real q_accel_trans; /* unmodelled acceleration, x y z [m^2/s^3] */
+    osa_real q_accel_rot;   /* unmodelled angular acceleration [rad^2/s^3] */
+    osa_real q_force;       /* random walk of the disturbance force [N^2/s] */
+    osa_real q_torque;      /* random walk of the disturbance torque [N^2 m^2/s] */
     /* Initial uncertainty of the disturbance (position and velocity start at
      * the sensors' sigma). */
-    osa_real sigma0_force;        /* [N] */
-    osa_real sigma0_torque;       /* [N m] */
+    osa_real sigma0_force;  /* [N] */
+    osa_real sigma0_torque; /* [N m] */
 } osa_estimator_params;
 
 /* Status bits returned by osa_estimator_update (0 = nominal). */
-#define OSA_EST_STATUS_BAD_INPUT   (1u << 0) /* measurement, U or dt not finite or out of range: estimate kept */
-#define OSA_EST_STATUS_NUMERIC     (1u << 1) /* a covariance lost positivity: that channel restarted */
-#define OSA_EST_STATUS_BAD_PARAMS  (1u << 2) /* osa_estimator_init got invalid params: estimate frozen */
+#define OSA_EST_STATUS_BAD_INPUT                                                                   \
+    (1u << 0) /* measurement, U or dt not finite or out of range: estimate kept */
+#define OSA_EST_STATUS_NUMERIC                                                                     \
+    (1u << 1) /* a covariance lost positivity: that channel restarted                              \
+               */
+#define OSA_EST_STATUS_BAD_PARAMS                                                                  \
+    (1u << 2) /* osa_estimator_init got invalid params: estimate frozen */
 #define OSA_EST_STATUS_STATE_LIMITED (1u << 3) /* a state component hit +-OSA_EST_MAX_STATE */
 
 /* Inputs beyond these are rejected as OSA_EST_STATUS_BAD_INPUT: they keep
@@ -99,23 +104,23 @@ typedef struct {
 #define OSA_EST_MAX_ABS_INPUT OSA_R(1e6) /* |measurement component|, |U_i| */
 #define OSA_EST_MAX_DT        OSA_R(1.0) /* [s] */
 /* Every state component is held within +-OSA_EST_MAX_STATE (SI units). */
-#define OSA_EST_MAX_STATE     OSA_R(1e6)
+#define OSA_EST_MAX_STATE OSA_R(1e6)
 
 typedef struct {
-    osa_measurement state;        /* estimated position, velocity, Euler angles and rates */
-    osa_real force[3];            /* estimated external force, world axes [N], payload weight
-                                     included (a 6 N payload hanging below: force[2] = -6) */
-    osa_real torque[3];           /* estimated disturbance on the phi, theta, psi channels [N m] */
+    osa_measurement state; /* estimated position, velocity, Euler angles and rates */
+    osa_real force[3];     /* estimated external force, world axes [N], payload weight
+                              included (a 6 N payload hanging below: force[2] = -6) */
+    osa_real torque[3];    /* estimated disturbance on the phi, theta, psi channels [N m] */
     unsigned status;
 } osa_estimate;
 
 typedef struct {
     osa_estimator_params p;
-    osa_mixer mixer;                           /* rotor speeds of U for Omega_r */
+    osa_mixer mixer; /* rotor speeds of U for Omega_r */
     osa_kf_channel_model model[OSA_N_CHANNELS];
-    osa_kf_channel_step step[OSA_N_CHANNELS];  /* the models discretised for step[0].dt */
-    osa_kf_channel ch[OSA_N_CHANNELS];         /* x, y, z, phi, theta, psi (OSA_CH_*) */
-    unsigned params_bad;                       /* nonzero: osa_estimator_params_check failed at init */
+    osa_kf_channel_step step[OSA_N_CHANNELS]; /* the models discretised for step[0].dt */
+    osa_kf_channel ch[OSA_N_CHANNELS];        /* x, y, z, phi, theta, psi (OSA_CH_*) */
+    unsigned params_bad; /* nonzero: osa_estimator_params_check failed at init */
 } osa_estimator;
 
 /* Sensing model "paper": sigma = 0.1 on every component (sigma^2 = 0.01), OS4

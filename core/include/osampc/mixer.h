@@ -24,7 +24,8 @@ typedef struct {
 
 /* The mixer per unit coefficient: N[0][i] = 1, N[1][i] = y_i / l,
  * N[2][i] = -x_i / l, N[3][i] = -spin_i. */
-void osa_mixer_unit_rows(const osa_rotor rotor[OSA_N_ROTORS], osa_real arm_length, osa_real N[4][4]);
+void osa_mixer_unit_rows(const osa_rotor rotor[OSA_N_ROTORS], osa_real arm_length,
+                         osa_real N[4][4]);
 /* out = M^-1 by Gauss-Jordan with partial pivoting. Returns the smallest
  * |pivot| met; 0 if M is singular (out is then all zeros). */
 osa_real osa_mixer_invert(const osa_real M[4][4], osa_real out[4][4]);

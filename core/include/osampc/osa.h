@@ -23,85 +23,89 @@ enum { OSA_Z = 0, OSA_PHI = 1, OSA_THETA = 2, OSA_PSI = 3 };
 enum { OSA_EBAR_ZI = 0, OSA_EBAR_Z = 1, OSA_EBAR_PHI = 2, OSA_EBAR_THETA = 3, OSA_EBAR_PSI = 4 };
 
 typedef enum {
-    OSA_CONSTRAINTS_BOX = 0,   /* U_min <= U <= U_max (the paper's eq. 22) */
-    OSA_CONSTRAINTS_ROTOR = 1  /* omega_min^2 <= w_i <= omega_max^2 with U = A w */
+    OSA_CONSTRAINTS_BOX = 0,  /* U_min <= U <= U_max (the paper's eq. 22) */
+    OSA_CONSTRAINTS_ROTOR = 1 /* omega_min^2 <= w_i <= omega_max^2 with U = A w */
 } osa_constraint_mode;
 
 typedef struct {
-    osa_vehicle model;        /* the nominal model the controller believes in */
+    osa_vehicle model; /* the nominal model the controller believes in */
 
     /* Sub-system Pi1, model.md §2a/2b/2e. One prediction horizon per channel
      * (z, phi, theta, psi); the integral state e_z0 uses h[OSA_Z]. */
-    osa_real h[4];            /* [s] */
-    osa_real Qbar[5][5];      /* weight on e_bar(t+h), symmetric >= 0. Law 2a: Qbar[1][1] = q_z;
-                                 law 2b: Qbar[0][0] = q_z and Qbar[1][1] = 0. */
-    osa_real R[4][4];         /* weight on U, symmetric > 0 */
-    int integral;             /* 1: integrate e_z into e_z0 (law 2b) */
-    int anti_windup;          /* 1: conditional integration while U1 is saturated */
-    osa_real integral_limit;  /* |e_z0| <= integral_limit [m s] (a last-resort clamp) */
+    osa_real h[4];           /* [s] */
+    osa_real Qbar[5][5];     /* weight on e_bar(t+h), symmetric >= 0. Law 2a: Qbar[1][1] = q_z;
+                                law 2b: Qbar[0][0] = q_z and Qbar[1][1] = 0. */
+    osa_real R[4][4];        /* weight on U, symmetric > 0 */
+    int integral;            /* 1: integrate e_z into e_z0 (law 2b) */
+    int anti_windup;         /* 1: conditional integration while U1 is saturated */
+    osa_real integral_limit; /* |e_z0| <= integral_limit [m s] (a last-resort clamp) */
 
     /* Sub-system Pi2, model.md §2c. */
-    osa_real h_pos;           /* [s] */
-    osa_real Q_pos[2][2];     /* symmetric >= 0 */
-    osa_real R_pos[2][2];     /* symmetric > 0 */
-    osa_real max_tilt;        /* |V_i| <= sin(max_tilt) [rad], 0 < max_tilt < pi/2 */
+    osa_real h_pos;       /* [s] */
+    osa_real Q_pos[2][2]; /* symmetric >= 0 */
+    osa_real R_pos[2][2]; /* symmetric > 0 */
+    osa_real max_tilt;    /* |V_i| <= sin(max_tilt) [rad], 0 < max_tilt < pi/2 */
 
     /* Reference filters, model.md §2d, for x, y, z, psi. */
     osa_real ref_zeta[4];
-    osa_real ref_omega[4];    /* [rad/s]; <= 0 passes the setpoint through */
+    osa_real ref_omega[4]; /* [rad/s]; <= 0 passes the setpoint through */
 
     /* Constraints, model.md §2e. */
     osa_constraint_mode constraints;
-    osa_real U_min[4], U_max[4];  /* box mode: the bounds of U. Rotor mode: not used, the
-                                     command is U = A w with every w_i in the rotor box */
+    osa_real U_min[4], U_max[4];   /* box mode: the bounds of U. Rotor mode: not used, the
+                                      command is U = A w with every w_i in the rotor box */
     osa_real omega_min, omega_max; /* rotor speed limits [rad/s], used by OSA_CONSTRAINTS_ROTOR
                                       and to report rotor-limit violations in box mode */
 } osa_params;
 
 typedef struct {
-    osa_real pos[3];          /* x, y, z, world frame ENU [m] */
-    osa_real vel[3];          /* world frame [m/s] */
-    osa_real euler[3];        /* phi, theta, psi [rad] */
-    osa_real euler_rate[3];   /* d/dt of phi, theta, psi [rad/s] */
+    osa_real pos[3];        /* x, y, z, world frame ENU [m] */
+    osa_real vel[3];        /* world frame [m/s] */
+    osa_real euler[3];      /* phi, theta, psi [rad] */
+    osa_real euler_rate[3]; /* d/dt of phi, theta, psi [rad/s] */
 } osa_measurement;
 
 typedef struct {
-    osa_real pos[3];          /* target position, input of the reference filters [m] */
-    osa_real yaw;             /* target yaw [rad] */
+    osa_real pos[3]; /* target position, input of the reference filters [m] */
+    osa_real yaw;    /* target yaw [rad] */
 } osa_setpoint;
 
 /* Status bits returned by osa_update (0 = nominal). */
-#define OSA_STATUS_NONFINITE_INPUT  (1u << 0)  /* measurement, setpoint or dt not finite: safe command */
-#define OSA_STATUS_NUMERIC          (1u << 1)  /* an intermediate value overflowed: safe command */
-#define OSA_STATUS_SAT_U1           (1u << 2)  /* U1 is at a bound (likewise U2..U4 below) */
-#define OSA_STATUS_SAT_U2           (1u << 3)
-#define OSA_STATUS_SAT_U3           (1u << 4)
-#define OSA_STATUS_SAT_U4           (1u << 5)
-#define OSA_STATUS_TILT_LIMITED     (1u << 6)  /* position loop asked for more than max_tilt */
-#define OSA_STATUS_NO_THRUST        (1u << 7)  /* F <= 0: position loop gave level attitude */
-#define OSA_STATUS_INTEGRAL_HELD    (1u << 8)  /* anti-windup froze e_z0 this tick */
-#define OSA_STATUS_ATTITUDE_LIMIT   (1u << 9)  /* cos(phi)cos(theta) <= 0: altitude law has no authority */
-#define OSA_STATUS_ROTOR_LIMITED    (1u << 10) /* the command needs some w_i outside [omega_min^2, omega_max^2] */
-#define OSA_STATUS_BAD_PARAMS       (1u << 11) /* osa_init got invalid params: safe command only */
+#define OSA_STATUS_NONFINITE_INPUT                                                                 \
+    (1u << 0) /* measurement, setpoint or dt not finite: safe command */
+#define OSA_STATUS_NUMERIC       (1u << 1) /* an intermediate value overflowed: safe command */
+#define OSA_STATUS_SAT_U1        (1u << 2) /* U1 is at a bound (likewise U2..U4 below) */
+#define OSA_STATUS_SAT_U2        (1u << 3)
+#define OSA_STATUS_SAT_U3        (1u << 4)
+#define OSA_STATUS_SAT_U4        (1u << 5)
+#define OSA_STATUS_TILT_LIMITED  (1u << 6) /* position loop asked for more than max_tilt */
+#define OSA_STATUS_NO_THRUST     (1u << 7) /* F <= 0: position loop gave level attitude */
+#define OSA_STATUS_INTEGRAL_HELD (1u << 8) /* anti-windup froze e_z0 this tick */
+#define OSA_STATUS_ATTITUDE_LIMIT                                                                  \
+    (1u << 9) /* cos(phi)cos(theta) <= 0: altitude law has no authority */
+#define OSA_STATUS_ROTOR_LIMITED                                                                   \
+    (1u << 10) /* the command needs some w_i outside [omega_min^2, omega_max^2] */
+#define OSA_STATUS_BAD_PARAMS (1u << 11) /* osa_init got invalid params: safe command only */
 
 typedef struct {
-    osa_real U[4];            /* applied command: U1 [N], U2, U3 [N], U4 [N m] */
-    osa_real U_free[4];       /* the unconstrained OSA solution of this tick */
-    osa_real omega[4];        /* rotor speeds of U through the inverse mixer, clamped to [omega_min, omega_max] [rad/s] */
+    osa_real U[4];      /* applied command: U1 [N], U2, U3 [N], U4 [N m] */
+    osa_real U_free[4]; /* the unconstrained OSA solution of this tick */
+    osa_real omega[4];  /* rotor speeds of U through the inverse mixer, clamped to [omega_min,
+                           omega_max] [rad/s] */
     osa_real ref_pos[3], ref_vel[3], ref_acc[3]; /* reference filter outputs used this tick */
-    osa_real ref_euler[3];    /* phi_ref, theta_ref (from the position loop), psi_ref */
-    osa_real e_z0;            /* altitude integral after this tick [m s] */
+    osa_real ref_euler[3]; /* phi_ref, theta_ref (from the position loop), psi_ref */
+    osa_real e_z0;         /* altitude integral after this tick [m s] */
     unsigned status;
 } osa_output;
 
 typedef struct {
     osa_params p;
     osa_mixer mixer;
-    osa_ref_filter ref[4];    /* x, y, z, psi */
-    osa_real e_z0;            /* integral of e_z [m s] */
-    osa_real omega_last[4];   /* rotor speeds of the last command, for Omega_r in f */
-    osa_real U_last[4];       /* last valid command, basis of the safe command */
-    unsigned params_bad;      /* nonzero: osa_params_check failed at init */
+    osa_ref_filter ref[4];  /* x, y, z, psi */
+    osa_real e_z0;          /* integral of e_z [m s] */
+    osa_real omega_last[4]; /* rotor speeds of the last command, for Omega_r in f */
+    osa_real U_last[4];     /* last valid command, basis of the safe command */
+    unsigned params_bad;    /* nonzero: osa_params_check failed at init */
 } osa_controller;
 
 /* The paper's gains and bounds (model.md §3), OS4 model, law 2b (integral on),

@@ -10,34 +10,34 @@
 
 #ifdef OSA_SINGLE
 typedef float osa_real;
-#define OSA_R(x) x##f
-#define osa_sqrt sqrtf
-#define osa_sin sinf
-#define osa_cos cosf
-#define osa_exp expf
-#define osa_expm1 expm1f
-#define osa_asin asinf
-#define osa_atan2 atan2f
-#define osa_fabs fabsf
-#define osa_fmod fmodf
+#define OSA_R(x)        x##f
+#define osa_sqrt        sqrtf
+#define osa_sin         sinf
+#define osa_cos         cosf
+#define osa_exp         expf
+#define osa_expm1       expm1f
+#define osa_asin        asinf
+#define osa_atan2       atan2f
+#define osa_fabs        fabsf
+#define osa_fmod        fmodf
 #define osa_isfinite(x) isfinite(x)
-#define OSA_REAL_MAX 3.0e38f
-#define OSA_REAL_EPS 1.1920929e-7f
+#define OSA_REAL_MAX    3.0e38f
+#define OSA_REAL_EPS    1.1920929e-7f
 #else
 typedef double osa_real;
-#define OSA_R(x) x
-#define osa_sqrt sqrt
-#define osa_sin sin
-#define osa_cos cos
-#define osa_exp exp
-#define osa_expm1 expm1
-#define osa_asin asin
-#define osa_atan2 atan2
-#define osa_fabs fabs
-#define osa_fmod fmod
+#define OSA_R(x)        x
+#define osa_sqrt        sqrt
+#define osa_sin         sin
+#define osa_cos         cos
+#define osa_exp         exp
+#define osa_expm1       expm1
+#define osa_asin        asin
+#define osa_atan2       atan2
+#define osa_fabs        fabs
+#define osa_fmod        fmod
 #define osa_isfinite(x) isfinite(x)
-#define OSA_REAL_MAX 1.0e300
-#define OSA_REAL_EPS 2.220446049250313e-16
+#define OSA_REAL_MAX    1.0e300
+#define OSA_REAL_EPS    2.220446049250313e-16
 #endif
 
 #endif

@@ -23,6 +23,7 @@ void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt);
  * (pos, yaw): the yaw target is the representative of yaw (mod 2 pi) nearest
  * the yaw filter's value, so the reference turns the short way across +-pi
  * and goes on turning past it (a mission may circle). */
-void osa_ref_targets(const osa_ref_filter ref[4], const osa_real pos[3], osa_real yaw, osa_real target[4]);
+void osa_ref_targets(const osa_ref_filter ref[4], const osa_real pos[3], osa_real yaw,
+                     osa_real target[4]);
 
 #endif

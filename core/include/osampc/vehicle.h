@@ -28,13 +28,13 @@ typedef enum {
 } osa_layout;
 
 typedef struct {
-    osa_real mass;          /* M [kg] */
-    osa_real inertia[3];    /* Ix, Iy, Iz [kg m^2] */
-    osa_real thrust_factor; /* alpha [N s^2]:   f_i = alpha w_i^2 */
-    osa_real drag_factor;   /* beta  [N m s^2]: yaw reaction of one rotor */
-    osa_real rotor_inertia; /* J_r [kg m^2] */
-    osa_real arm_length;    /* l [m]: roll/pitch torque = l U2, l U3 (mixer.h) */
-    osa_real gravity;       /* g [m/s^2] */
+    osa_real mass;                 /* M [kg] */
+    osa_real inertia[3];           /* Ix, Iy, Iz [kg m^2] */
+    osa_real thrust_factor;        /* alpha [N s^2]:   f_i = alpha w_i^2 */
+    osa_real drag_factor;          /* beta  [N m s^2]: yaw reaction of one rotor */
+    osa_real rotor_inertia;        /* J_r [kg m^2] */
+    osa_real arm_length;           /* l [m]: roll/pitch torque = l U2, l U3 (mixer.h) */
+    osa_real gravity;              /* g [m/s^2] */
     osa_rotor rotor[OSA_N_ROTORS]; /* the rotor table, rotor order 1..4 (index 0..3) */
 } osa_vehicle;
 

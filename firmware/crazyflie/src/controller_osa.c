@@ -9,10 +9,10 @@
 #include "osa_crazyflie.h"
 
 #ifndef OSA_CF_RATE_HZ
-#define OSA_CF_RATE_HZ RATE_500_HZ  /* the firmware's attitude rate */
+#define OSA_CF_RATE_HZ RATE_500_HZ /* the firmware's attitude rate */
 #endif
 #ifndef OSA_CF_OUTPUT
-#define OSA_CF_OUTPUT OSA_CF_FORCE  /* rotor-space QP, normalized motor forces */
+#define OSA_CF_OUTPUT OSA_CF_FORCE /* rotor-space QP, normalized motor forces */
 #endif
 
 static osa_cf osa_controller_instance;
@@ -22,13 +22,11 @@ void controllerOutOfTreeInit(void)
     (void)osa_cf_init(&osa_controller_instance, OSA_CF_OUTPUT, (float)OSA_CF_RATE_HZ);
 }
 
-bool controllerOutOfTreeTest(void)
-{
-    return osa_cf_test(&osa_controller_instance);
-}
+bool controllerOutOfTreeTest(void) { return osa_cf_test(&osa_controller_instance); }
 
-void controllerOutOfTree(control_t *control, const setpoint_t *setpoint, const sensorData_t *sensors,
-                         const state_t *state, const stabilizerStep_t stabilizerStep)
+void controllerOutOfTree(control_t *control, const setpoint_t *setpoint,
+                         const sensorData_t *sensors, const state_t *state,
+                         const stabilizerStep_t stabilizerStep)
 {
     if (!RATE_DO_EXECUTE(OSA_CF_RATE_HZ, stabilizerStep)) return;
     (void)osa_cf_update(&osa_controller_instance, control, setpoint, sensors, state);

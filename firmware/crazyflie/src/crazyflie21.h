@@ -23,11 +23,11 @@
 #define OSA_CF_IXX           1.6571710e-5f /* [kg m^2] */
 #define OSA_CF_IYY           1.6655602e-5f
 #define OSA_CF_IZZ           2.9261652e-5f
-#define OSA_CF_ARM_LENGTH    0.046f        /* [m] */
-#define OSA_CF_THRUST_FACTOR 2.3e-8f       /* alpha [N s^2] */
-#define OSA_CF_THRUST2TORQUE 0.005964552f  /* beta / alpha [m] */
-#define OSA_CF_THRUST_MAX    0.12f         /* [N] per motor */
-#define OSA_CF_ROTOR_INERTIA 0.0f          /* [kg m^2] */
-#define OSA_CF_GRAVITY       9.81f         /* [m/s^2] */
+#define OSA_CF_ARM_LENGTH    0.046f       /* [m] */
+#define OSA_CF_THRUST_FACTOR 2.3e-8f      /* alpha [N s^2] */
+#define OSA_CF_THRUST2TORQUE 0.005964552f /* beta / alpha [m] */
+#define OSA_CF_THRUST_MAX    0.12f        /* [N] per motor */
+#define OSA_CF_ROTOR_INERTIA 0.0f         /* [kg m^2] */
+#define OSA_CF_GRAVITY       9.81f        /* [m/s^2] */
 
 #endif

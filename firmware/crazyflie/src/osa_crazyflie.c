@@ -5,7 +5,7 @@
 #include "osa_crazyflie.h"
 
 #define OSA_CF_PI 3.14159265358979f
-#define DEG2RAD (OSA_CF_PI / 180.0f)
+#define DEG2RAD   (OSA_CF_PI / 180.0f)
 
 void osa_cf_params(osa_params *p, osa_cf_output output)
 {
@@ -34,8 +34,10 @@ void osa_cf_params(osa_params *p, osa_cf_output output)
     for (k = 0; k < 4; k++) {
         float c = k < 3 ? v->thrust_factor : v->drag_factor, lo = 0.0f, hi = 0.0f;
         for (i = 0; i < 4; i++) {
-            if (n[k][i] > 0.0f) hi += c * n[k][i] * w_max_sq;
-            else lo += c * n[k][i] * w_max_sq;
+            if (n[k][i] > 0.0f)
+                hi += c * n[k][i] * w_max_sq;
+            else
+                lo += c * n[k][i] * w_max_sq;
         }
         p->U_min[k] = lo;
         p->U_max[k] = hi;
@@ -59,10 +61,7 @@ int osa_cf_init(osa_cf *cf, osa_cf_output output, float rate_hz)
     return 0;
 }
 
-bool osa_cf_test(const osa_cf *cf)
-{
-    return cf->ctrl.params_bad == 0 && cf->dt > 0.0f;
-}
+bool osa_cf_test(const osa_cf *cf) { return cf->ctrl.params_bad == 0 && cf->dt > 0.0f; }
 
 /* Zero thrust and torque in the mode of this controller. */
 static void command_zero(const osa_cf *cf, control_t *control)

@@ -36,12 +36,12 @@ typedef enum {
 typedef struct {
     osa_controller ctrl;
     osa_cf_output output;
-    float dt;                /* controller period [s] */
-    float target[3];         /* position setpoint held while an axis is not modeAbs [m] */
-    float target_yaw;        /* [rad] */
-    bool running;            /* false: reset at the current state on the next flying tick */
-    unsigned status;         /* osa_update's status of the last tick */
-    osa_output last;         /* the core's output of the last tick (for logging) */
+    float dt;         /* controller period [s] */
+    float target[3];  /* position setpoint held while an axis is not modeAbs [m] */
+    float target_yaw; /* [rad] */
+    bool running;     /* false: reset at the current state on the next flying tick */
+    unsigned status;  /* osa_update's status of the last tick */
+    osa_output last;  /* the core's output of the last tick (for logging) */
 } osa_cf;
 
 /* OSA parameters for the Crazyflie 2.1: the paper's gains, the vehicle above with the X

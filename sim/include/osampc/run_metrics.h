@@ -38,31 +38,53 @@
 
 /* What the caller decides (shared by all vehicles of one call). */
 typedef struct {
-    double U_min[4], U_max[4];   /* the controller's box, for at_bound */
-    double recovery_window;      /* [s] after the release (compare.RECOVERY_WINDOW) */
-    double recovery_band;        /* relative to |z_target| (0.02 = 2 %) */
-    double rotor_tolerance;      /* relative to omega_max of the true vehicle */
-    double takeoff_height;       /* [m]: airborne once z exceeds it (for ground_after_takeoff) */
+    double U_min[4], U_max[4]; /* the controller's box, for at_bound */
+    double recovery_window;    /* [s] after the release (compare.RECOVERY_WINDOW) */
+    double recovery_band;      /* relative to |z_target| (0.02 = 2 %) */
+    double rotor_tolerance;    /* relative to omega_max of the true vehicle */
+    double takeoff_height;     /* [m]: airborne once z exceeds it (for ground_after_takeoff) */
 } osa_run_metrics_settings;
 
 enum {
-    OSA_RM_RMSE_X = 0, OSA_RM_RMSE_Y, OSA_RM_RMSE_Z,
-    OSA_RM_RMSE_PHI, OSA_RM_RMSE_THETA, OSA_RM_RMSE_PSI,
-    OSA_RM_MAX_X, OSA_RM_MAX_Y, OSA_RM_MAX_Z, OSA_RM_MAX_PHI, OSA_RM_MAX_THETA, OSA_RM_MAX_PSI,
-    OSA_RM_RELEASE_ERROR, OSA_RM_DROP_DEV, OSA_RM_RECOVERY_S,
-    OSA_RM_EFFORT_U1, OSA_RM_EFFORT_U2, OSA_RM_EFFORT_U3, OSA_RM_EFFORT_U4,
-    OSA_RM_AT_BOUND_U1, OSA_RM_AT_BOUND_U2, OSA_RM_AT_BOUND_U3, OSA_RM_AT_BOUND_U4,
+    OSA_RM_RMSE_X = 0,
+    OSA_RM_RMSE_Y,
+    OSA_RM_RMSE_Z,
+    OSA_RM_RMSE_PHI,
+    OSA_RM_RMSE_THETA,
+    OSA_RM_RMSE_PSI,
+    OSA_RM_MAX_X,
+    OSA_RM_MAX_Y,
+    OSA_RM_MAX_Z,
+    OSA_RM_MAX_PHI,
+    OSA_RM_MAX_THETA,
+    OSA_RM_MAX_PSI,
+    OSA_RM_RELEASE_ERROR,
+    OSA_RM_DROP_DEV,
+    OSA_RM_RECOVERY_S,
+    OSA_RM_EFFORT_U1,
+    OSA_RM_EFFORT_U2,
+    OSA_RM_EFFORT_U3,
+    OSA_RM_EFFORT_U4,
+    OSA_RM_AT_BOUND_U1,
+    OSA_RM_AT_BOUND_U2,
+    OSA_RM_AT_BOUND_U3,
+    OSA_RM_AT_BOUND_U4,
     OSA_RM_AT_BOUND_ANY,
-    OSA_RM_ROTOR_VIOL, OSA_RM_MAX_ROTOR_EXCESS,
-    OSA_RM_MIN_ALTITUDE, OSA_RM_GROUND_TICKS, OSA_RM_GROUND_AFTER_TAKEOFF,
-    OSA_RM_MAX_POS_ERR, OSA_RM_NON_FINITE, OSA_RM_TICKS,
+    OSA_RM_ROTOR_VIOL,
+    OSA_RM_MAX_ROTOR_EXCESS,
+    OSA_RM_MIN_ALTITUDE,
+    OSA_RM_GROUND_TICKS,
+    OSA_RM_GROUND_AFTER_TAKEOFF,
+    OSA_RM_MAX_POS_ERR,
+    OSA_RM_NON_FINITE,
+    OSA_RM_TICKS,
     OSA_RM_COUNT
 };
 
 typedef struct {
     /* set by osa_run_metrics_init */
     osa_run_metrics_settings s;
-    int has_release;             /* payload > 0 and a finite release time */
+    int has_release; /* payload > 0 and a finite release time */
     double release_time, z_target, window_end, band_abs, rotor_excess_tol;
     /* accumulated */
     long ticks;
@@ -72,19 +94,19 @@ typedef struct {
     double max_rotor_excess, min_z, max_pos_err;
     long ground_ticks, ground_after_takeoff;
     int airborne, non_finite;
-    int released;                /* the release tick has been seen */
+    int released; /* the release tick has been seen */
     double release_error, drop_dev;
     long window_ticks;
-    int window_last_inside;      /* the window's latest tick was inside the band */
-    double recovered_at;         /* time of the first tick of the current inside stretch */
+    int window_last_inside; /* the window's latest tick was inside the band */
+    double recovered_at;    /* time of the first tick of the current inside stretch */
     int ever_outside;
 } osa_run_metrics;
 
 /* Clears m for a vehicle v (its release time, payload, omega_max) flying the
  * setpoints of cfg (z_target, the window's end). Returns 0, or -1 on NULL. */
-int osa_run_metrics_init(osa_run_metrics *m, const osa_run_metrics_settings *s,
-                         int n_setpoints, const double *setpoint_time, const double *setpoint_value,
-                         double payload, double release_time, double omega_max);
+int osa_run_metrics_init(osa_run_metrics *m, const osa_run_metrics_settings *s, int n_setpoints,
+                         const double *setpoint_time, const double *setpoint_value, double payload,
+                         double release_time, double omega_max);
 
 /* One tick at time t, period dt: true position pos[3] and Euler angles euler[3],
  * the controller's output (ref_pos, ref_euler), the applied command U, and

@@ -19,9 +19,9 @@ typedef enum { OSA_PLANT_PAPER = 0, OSA_PLANT_RIGID = 1 } osa_plant_kind;
 typedef enum { OSA_PAYLOAD_WEIGHT = 0, OSA_PAYLOAD_MASS = 1 } osa_payload_kind;
 typedef enum {
     OSA_WIND_NONE = 0,
-    OSA_WIND_PAPER = 1,      /* model.md §1c */
-    OSA_WIND_GUST = 2,       /* 1 - cos gust, osa_sim_wind_params.gust_* */
-    OSA_WIND_TURBULENCE = 3  /* white noise through a first-order filter, .turb_* */
+    OSA_WIND_PAPER = 1,     /* model.md §1c */
+    OSA_WIND_GUST = 2,      /* 1 - cos gust, osa_sim_wind_params.gust_* */
+    OSA_WIND_TURBULENCE = 3 /* white noise through a first-order filter, .turb_* */
 } osa_wind_kind;
 
 /* Parameters of the benchmark wind models (world frame, forces in N).
@@ -34,22 +34,34 @@ typedef enum {
  *              started from its stationary distribution. Its noise is a stream per
  *              vehicle separate from the measurement noise (osa_sim.wind_rng). */
 typedef struct {
-    double gust_amplitude[3];    /* [N] */
-    double gust_start;           /* [s] */
-    double gust_duration;        /* [s], > 0 */
-    double turb_tau;             /* [s], > 0 */
-    double turb_sigma[3];        /* [N], >= 0 */
+    double gust_amplitude[3]; /* [N] */
+    double gust_start;        /* [s] */
+    double gust_duration;     /* [s], > 0 */
+    double turb_tau;          /* [s], > 0 */
+    double turb_sigma[3];     /* [N], >= 0 */
 } osa_sim_wind_params;
 
 /* State components (OSA_SIM_NSTATE of them). Plant "paper" keeps Euler
  * angles and their rates in the attitude slots; plant "rigid" keeps a unit
  * quaternion (w, x, y, z) body->world and body rates. */
 enum {
-    OSA_S_X = 0, OSA_S_Y, OSA_S_Z,          /* world position [m] */
-    OSA_S_VX, OSA_S_VY, OSA_S_VZ,           /* world velocity [m/s] */
-    OSA_S_A0, OSA_S_A1, OSA_S_A2, OSA_S_A3, /* paper: phi, theta, psi, unused; rigid: qw, qx, qy, qz */
-    OSA_S_R0, OSA_S_R1, OSA_S_R2,           /* paper: Euler rates; rigid: body rates p, q, r [rad/s] */
-    OSA_S_W1, OSA_S_W2, OSA_S_W3, OSA_S_W4, /* rotor speeds [rad/s] (paper: those of the held command) */
+    OSA_S_X = 0,
+    OSA_S_Y,
+    OSA_S_Z, /* world position [m] */
+    OSA_S_VX,
+    OSA_S_VY,
+    OSA_S_VZ, /* world velocity [m/s] */
+    OSA_S_A0,
+    OSA_S_A1,
+    OSA_S_A2,
+    OSA_S_A3, /* paper: phi, theta, psi, unused; rigid: qw, qx, qy, qz */
+    OSA_S_R0,
+    OSA_S_R1,
+    OSA_S_R2, /* paper: Euler rates; rigid: body rates p, q, r [rad/s] */
+    OSA_S_W1,
+    OSA_S_W2,
+    OSA_S_W3,
+    OSA_S_W4, /* rotor speeds [rad/s] (paper: those of the held command) */
     OSA_SIM_NSTATE
 };
 
@@ -57,19 +69,45 @@ enum {
  * tick, before the command of that tick acts). SI units and radians. */
 enum {
     OSA_L_T = 0,
-    OSA_L_X, OSA_L_Y, OSA_L_Z, OSA_L_VX, OSA_L_VY, OSA_L_VZ,
-    OSA_L_PHI, OSA_L_THETA, OSA_L_PSI, OSA_L_PHI_DOT, OSA_L_THETA_DOT, OSA_L_PSI_DOT,
-    OSA_L_X_REF, OSA_L_Y_REF, OSA_L_Z_REF, OSA_L_PHI_REF, OSA_L_THETA_REF, OSA_L_PSI_REF,
-    OSA_L_U1, OSA_L_U2, OSA_L_U3, OSA_L_U4,
-    OSA_L_W1, OSA_L_W2, OSA_L_W3, OSA_L_W4,   /* rotor speeds [rad/s] */
-    OSA_L_PAYLOAD,                            /* weight carried [N] */
-    OSA_L_FX, OSA_L_FY, OSA_L_FZ,             /* wind force, world frame [N] */
-    OSA_L_U1_FREE, OSA_L_U2_FREE, OSA_L_U3_FREE, OSA_L_U4_FREE, /* unconstrained OSA command */
-    OSA_L_E_Z0,                               /* altitude integral [m s] */
-    OSA_L_STATUS,                             /* controller status bits (osa_update's for OSA) */
-    OSA_L_ROTOR_EXCESS,                       /* how far the rotor speeds the command U needs lie
-                                                 outside [omega_min, omega_max] of the TRUE vehicle,
-                                                 max over rotors [rad/s], 0 inside (see sim.c) */
+    OSA_L_X,
+    OSA_L_Y,
+    OSA_L_Z,
+    OSA_L_VX,
+    OSA_L_VY,
+    OSA_L_VZ,
+    OSA_L_PHI,
+    OSA_L_THETA,
+    OSA_L_PSI,
+    OSA_L_PHI_DOT,
+    OSA_L_THETA_DOT,
+    OSA_L_PSI_DOT,
+    OSA_L_X_REF,
+    OSA_L_Y_REF,
+    OSA_L_Z_REF,
+    OSA_L_PHI_REF,
+    OSA_L_THETA_REF,
+    OSA_L_PSI_REF,
+    OSA_L_U1,
+    OSA_L_U2,
+    OSA_L_U3,
+    OSA_L_U4,
+    OSA_L_W1,
+    OSA_L_W2,
+    OSA_L_W3,
+    OSA_L_W4,      /* rotor speeds [rad/s] */
+    OSA_L_PAYLOAD, /* weight carried [N] */
+    OSA_L_FX,
+    OSA_L_FY,
+    OSA_L_FZ, /* wind force, world frame [N] */
+    OSA_L_U1_FREE,
+    OSA_L_U2_FREE,
+    OSA_L_U3_FREE,
+    OSA_L_U4_FREE,      /* unconstrained OSA command */
+    OSA_L_E_Z0,         /* altitude integral [m s] */
+    OSA_L_STATUS,       /* controller status bits (osa_update's for OSA) */
+    OSA_L_ROTOR_EXCESS, /* how far the rotor speeds the command U needs lie
+                           outside [omega_min, omega_max] of the TRUE vehicle,
+                           max over rotors [rad/s], 0 inside (see sim.c) */
     OSA_L_NCOLS
 };
 
@@ -97,14 +135,14 @@ typedef struct {                 /* the true vehicle: what the plant integrates 
 
 typedef struct {
     osa_plant_kind plant;
-    int ground;                  /* 1: ground plane at z = 0, vehicle cannot sink through it */
-    double dt_plant;             /* RK4 step [s] */
-    int plant_steps_per_tick;    /* controller period = plant_steps_per_tick * dt_plant */
+    int ground;               /* 1: ground plane at z = 0, vehicle cannot sink through it */
+    double dt_plant;          /* RK4 step [s] */
+    int plant_steps_per_tick; /* controller period = plant_steps_per_tick * dt_plant */
     osa_wind_kind wind;
-    double noise_sigma[12];      /* std of measurement noise: pos(3), vel(3), euler(3), euler_rate(3) */
-    int n_setpoints;             /* setpoint k holds for t >= setpoint_time[k] (k = 0 at t = 0) */
-    const double *setpoint_time;  /* [n_setpoints] */
-    const double *setpoint_value; /* [n_setpoints][4]: x, y, z, yaw */
+    double noise_sigma[12]; /* std of measurement noise: pos(3), vel(3), euler(3), euler_rate(3) */
+    int n_setpoints;        /* setpoint k holds for t >= setpoint_time[k] (k = 0 at t = 0) */
+    const double *setpoint_time;     /* [n_setpoints] */
+    const double *setpoint_value;    /* [n_setpoints][4]: x, y, z, yaw */
     osa_sim_wind_params wind_params; /* used by OSA_WIND_GUST / OSA_WIND_TURBULENCE only */
 } osa_sim_config;
 
@@ -125,9 +163,9 @@ typedef unsigned (*osa_sim_control_fn)(void *ctx, size_t vehicle, const osa_meas
  * speeds ~ 40 m/s, racing body rates ~ 35 rad/s), so leaving it means the
  * simulation, not the vehicle, went wrong: most often a plant step too large
  * for the dynamics, or a command the plant cannot take. */
-#define OSA_SIM_ENVELOPE_SPEED 100.0    /* |velocity component| [m/s] */
+#define OSA_SIM_ENVELOPE_SPEED    100.0 /* |velocity component| [m/s] */
 #define OSA_SIM_ENVELOPE_POSITION 1e4   /* |position component| [m] */
-#define OSA_SIM_ENVELOPE_RATE 100.0     /* |angular rate component| [rad/s] */
+#define OSA_SIM_ENVELOPE_RATE     100.0 /* |angular rate component| [rad/s] */
 typedef enum {
     OSA_SIM_FAULT_NONE = 0,
     OSA_SIM_FAULT_NONFINITE = 1, /* a state component became NaN or infinite */
@@ -138,30 +176,30 @@ typedef enum {
 } osa_sim_fault_kind;
 
 typedef struct {
-    osa_sim_fault_kind kind;     /* OSA_SIM_FAULT_NONE while the vehicle flies */
-    double time;                 /* end of the tick in which it left the envelope, or the
-                                    tick of the non-finite command [s] */
+    osa_sim_fault_kind kind; /* OSA_SIM_FAULT_NONE while the vehicle flies */
+    double time;             /* end of the tick in which it left the envelope, or the
+                                tick of the non-finite command [s] */
 } osa_sim_fault;
 
 typedef struct {
     osa_sim_config cfg;
-    size_t n;                    /* number of vehicles */
-    double t;                    /* simulated time [s] */
-    long tick;                   /* controller ticks done */
-    const osa_sim_vehicle *veh;  /* [n] */
-    osa_controller *ctrl;        /* [n], initialised by the caller with osa_init */
-    double *state;               /* [OSA_SIM_NSTATE * n], component-major */
-    double *u_hold;              /* [4 * n], component-major: command held between ticks */
-    uint64_t *rng;               /* [4 * n]: one xoshiro256** stream per vehicle */
+    size_t n;                   /* number of vehicles */
+    double t;                   /* simulated time [s] */
+    long tick;                  /* controller ticks done */
+    const osa_sim_vehicle *veh; /* [n] */
+    osa_controller *ctrl;       /* [n], initialised by the caller with osa_init */
+    double *state;              /* [OSA_SIM_NSTATE * n], component-major */
+    double *u_hold;             /* [4 * n], component-major: command held between ticks */
+    uint64_t *rng;              /* [4 * n]: one xoshiro256** stream per vehicle */
     /* Controller: NULL = OSA, osa_update(&ctrl[i], ...) (the default). Otherwise
      * control(control_ctx, i, ...) and ctrl is not used (may be NULL). Set
      * after osa_sim_init, with osa_sim_set_controller or directly. */
     osa_sim_control_fn control;
     void *control_ctx;
-    uint64_t seed;               /* the seed of osa_sim_init */
+    uint64_t seed; /* the seed of osa_sim_init */
     /* Turbulence (OSA_WIND_TURBULENCE only): caller-owned, see osa_sim_set_wind_buffers. */
-    double *wind_state;          /* [3 * n], component-major: current turbulence force [N] */
-    uint64_t *wind_rng;          /* [4 * n]: the turbulence noise stream of each vehicle */
+    double *wind_state; /* [3 * n], component-major: current turbulence force [N] */
+    uint64_t *wind_rng; /* [4 * n]: the turbulence noise stream of each vehicle */
     /* Per-run metrics: caller-owned [n], see osa_sim_set_metrics; NULL = off. */
     osa_run_metrics *metrics;
     /* Faults: caller-owned [n], see osa_sim_set_fault_buffer; NULL after init. */
@@ -169,16 +207,22 @@ typedef struct {
 } osa_sim;
 
 /* Negative return codes of osa_sim_init / osa_sim_run. */
-#define OSA_SIM_E_NULL      (-1)  /* a required pointer is NULL */
-#define OSA_SIM_E_N         (-2)  /* n < 1 */
-#define OSA_SIM_E_DT        (-3)  /* dt_plant not > 0 or not finite */
-#define OSA_SIM_E_STEPS     (-4)  /* plant_steps_per_tick < 1 */
-#define OSA_SIM_E_SETPOINTS (-5)  /* n_setpoints < 1, NULL arrays, non-finite, or times not sorted */
-#define OSA_SIM_E_VEHICLE   (-6)  /* a vehicle fails osa_vehicle_check, or has bad limits, payload, ... */
-#define OSA_SIM_E_CONFIG    (-7)  /* unknown plant or wind kind, negative or non-finite noise_sigma */
-#define OSA_SIM_E_TICKS     (-8)  /* osa_sim_run: n_ticks < 0 */
-#define OSA_SIM_E_WIND      (-9)  /* gust/turbulence parameters invalid, or turbulence without buffers */
-#define OSA_SIM_E_FAULT     (-10) /* osa_sim_run: a vehicle left the envelope and no fault buffer is set */
+#define OSA_SIM_E_NULL  (-1) /* a required pointer is NULL */
+#define OSA_SIM_E_N     (-2) /* n < 1 */
+#define OSA_SIM_E_DT    (-3) /* dt_plant not > 0 or not finite */
+#define OSA_SIM_E_STEPS (-4) /* plant_steps_per_tick < 1 */
+#define OSA_SIM_E_SETPOINTS                                                                        \
+    (-5) /* n_setpoints < 1, NULL arrays, non-finite, or times not sorted                          \
+          */
+#define OSA_SIM_E_VEHICLE                                                                          \
+    (-6) /* a vehicle fails osa_vehicle_check, or has bad limits, payload, ... */
+#define OSA_SIM_E_CONFIG (-7) /* unknown plant or wind kind, negative or non-finite noise_sigma */
+#define OSA_SIM_E_TICKS  (-8) /* osa_sim_run: n_ticks < 0 */
+#define OSA_SIM_E_WIND                                                                             \
+    (-9) /* gust/turbulence parameters invalid, or turbulence without buffers                      \
+          */
+#define OSA_SIM_E_FAULT                                                                            \
+    (-10) /* osa_sim_run: a vehicle left the envelope and no fault buffer is set */
 
 /* Wires the caller's arrays in, puts every vehicle at rest at its initial
  * position, resets its controller there, seeds vehicle i's noise stream
@@ -189,9 +233,8 @@ typedef struct {
  * osa_sim_set_controller before osa_sim_run); if not NULL, each ctrl[i] is
  * osa_reset at its vehicle's initial position. control = NULL, wind buffers
  * NULL after init. */
-int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n,
-                 const osa_sim_vehicle *veh, osa_controller *ctrl,
-                 double *state, double *u_hold, uint64_t *rng, uint64_t seed);
+int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_vehicle *veh,
+                 osa_controller *ctrl, double *state, double *u_hold, uint64_t *rng, uint64_t seed);
 
 /* Installs a controller (fn = NULL goes back to OSA with s->ctrl). */
 void osa_sim_set_controller(osa_sim *s, osa_sim_control_fn fn, void *ctx);
@@ -223,9 +266,9 @@ int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed);
 /* Fault buffer: wires faults[n] in and clears it. With it, a vehicle whose
  * state leaves the envelope during a tick is put back to its state at the
  * start of that tick and stopped there (no more controller calls or plant
- * steps; its log rows repeat that state with zero command and references), its fault recorded; the other vehicles go on. Without it,
- * osa_sim_run returns OSA_SIM_E_FAULT at the first such tick. Returns 0 or
- * OSA_SIM_E_NULL. */
+ * steps; its log rows repeat that state with zero command and references), its fault recorded; the
+ * other vehicles go on. Without it, osa_sim_run returns OSA_SIM_E_FAULT at the first such tick.
+ * Returns 0 or OSA_SIM_E_NULL. */
 int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults);
 
 /* Runs n_ticks controller ticks for all vehicles. If log is not NULL it
