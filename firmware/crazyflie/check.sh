@@ -12,6 +12,9 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
+# The calls the core may make on the M4F: the embedded check's list (core/embedded_check.sh).
+allowed=$(sed -n "s/^allowed='\(.*\)'$/\1/p" "$root/core/embedded_check.sh")
+[ -n "$allowed" ] || { echo "crazyflie check: no allowed-calls list in core/embedded_check.sh" >&2; exit 1; }
 base=${1:-$root/../shared/vendor/crazyflie-firmware}
 build=${2:-$root/build/crazyflie}
 if [ ! -f "$base/src/modules/interface/stabilizer_types.h" ]; then
@@ -59,7 +62,7 @@ if command -v arm-none-eabi-gcc >/dev/null; then
         -o "$out/$mode/$(basename "$src" .c).o"
     done
     bad=$(arm-none-eabi-nm -u "$out/$mode"/*.o | awk 'NF == 2 {print $2}' | sort -u |
-          grep -Ev '^(sqrtf|sinf|cosf|asinf|atan2f|fmodf|fabsf|memcpy|memset|osa_[a-z0-9_]+)$' || true)
+          grep -Ev "$allowed" || true)
     if [ -n "$bad" ]; then
       echo "crazyflie check FAILED: the app calls outside float libm ($mode):" $bad >&2
       exit 1
