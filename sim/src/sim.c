@@ -306,6 +306,8 @@ double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4])
 
 double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4])
 {
+    const double inside_lo = v->omega_min * v->omega_min * (1.0 + 1e-12);
+    const double inside_hi = v->omega_max * v->omega_max * (1.0 - 1e-12);
     double w[4], worst = 0.0;
     int k;
     if (!(v->omega_max > 0.0) || !is_fin(v->omega_max)) return 0.0;
@@ -313,7 +315,11 @@ double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
         if (!is_fin(U[k])) return INFINITY;
     osa_sim_mixer_apply(mx, U, w);
     for (k = 0; k < 4; k++) {
-        double o = w[k] >= 0.0 ? sqrt(w[k]) : -sqrt(-w[k]), e = 0.0;
+        double o, e = 0.0;
+        /* well inside [omega_min^2, omega_max^2] the excess is 0 without a root (the
+         * margin keeps every value as the root would give it) */
+        if (w[k] > inside_lo && w[k] < inside_hi) continue;
+        o = w[k] >= 0.0 ? sqrt(w[k]) : -sqrt(-w[k]);
         if (o > v->omega_max)
             e = o - v->omega_max;
         else if (o < v->omega_min)
