@@ -56,6 +56,7 @@ static void os4(osa_sim_vehicle *v)
     v->drag_factor = 7.5e-7;
     v->rotor_inertia = 6e-5;
     v->arm_length = 0.23;
+    osa_rotor_layout(OSA_LAYOUT_PLUS, v->arm_length, v->rotor);
     v->gravity = 9.81;
     v->wind_arm = 0.01;
     v->payload_arm = 0.05;
