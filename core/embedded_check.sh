@@ -13,7 +13,7 @@ flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -DOSA_SING
 for src in "$here"/src/*.c; do
   "$CC" "${flags[@]}" -c "$src" -o "$out/$(basename "$src" .c).o"
 done
-allowed='^(sqrtf|sinf|cosf|expf|expm1f|asinf|atan2f|fmodf|fabsf|memcpy|memset|osa_[a-z0-9_]+)$'
+allowed='^(sqrtf|sinf|cosf|expf|expm1f|asinf|atan2f|fmodf|fabsf|memcpy|memset|osa_[A-Za-z0-9_]+)$'
 bad=$(arm-none-eabi-nm -u "$out"/*.o | awk 'NF == 2 {print $2}' | sort -u | grep -Ev "$allowed" || true)
 if [ -n "$bad" ]; then
   echo "embedded check FAILED: the core calls outside single-precision libm:" >&2

@@ -10,6 +10,7 @@
  * with Qbar = diag(q_z, 0, q...) law 2b (eq. 19) for the altitude. The
  * unconstrained optimum is U = -H^-1 g, H = B'Qbar B + R, g = B'Qbar c. */
 #include "osampc/osa.h"
+#include "osampc/model.h"
 #include "osampc/angle.h"
 #include "osampc/box_qp4.h"
 
@@ -481,31 +482,23 @@ static void attitude_rows(const osa_controller *c, const osa_measurement *m,
 {
     const osa_params *p = &c->p;
     const osa_vehicle *v = &p->model;
-    osa_real dphi = m->euler_rate[0], dtheta = m->euler_rate[1], dpsi = m->euler_rate[2];
-    osa_real a1 = (v->inertia[1] - v->inertia[2]) / v->inertia[0];
-    osa_real a2 = (v->inertia[2] - v->inertia[0]) / v->inertia[1];
-    osa_real a3 = (v->inertia[0] - v->inertia[1]) / v->inertia[2];
     osa_real Omega_r = osa_mixer_net_rotor_speed(v->rotor, c->omega_last);
-    osa_real e[3], de[3], f[3], ddref[3], G[3];
+    osa_real e[3], de[3], f[4], G[4], ddref[3];
     int i;
+    /* f and G of the model (model.h), rows 1..3 for phi, theta, psi */
+    osa_model_f_G(v, m->euler, m->euler_rate, Omega_r, f, G);
     e[0] = m->euler[0] - out->ref_euler[0];
-    de[0] = dphi;
+    de[0] = m->euler_rate[0];
     e[1] = m->euler[1] - out->ref_euler[1];
-    de[1] = dtheta;
+    de[1] = m->euler_rate[1];
     e[2] = osa_wrap_angle(m->euler[2] - out->ref_euler[2]);
-    de[2] = dpsi - c->ref[3].rate;
+    de[2] = m->euler_rate[2] - c->ref[3].rate;
     ddref[0] = ddref[1] = OSA_R(0.0);
     ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], target[3]) : OSA_R(0.0);
-    f[0] = dtheta * dpsi * a1 - v->rotor_inertia / v->inertia[0] * dtheta * Omega_r;
-    f[1] = dphi * dpsi * a2 + v->rotor_inertia / v->inertia[1] * dphi * Omega_r;
-    f[2] = dphi * dtheta * a3;
-    G[0] = v->arm_length / v->inertia[0];
-    G[1] = v->arm_length / v->inertia[1];
-    G[2] = OSA_R(1.0) / v->inertia[2];
     for (i = 0; i < 3; i++) {
         osa_real h = p->h[1 + i];
-        pr->c[2 + i] = e[i] + h * de[i] + h * h / OSA_R(2.0) * (f[i] - ddref[i]);
-        pr->B[2 + i][1 + i] = h * h / OSA_R(2.0) * G[i];
+        pr->c[2 + i] = e[i] + h * de[i] + h * h / OSA_R(2.0) * (f[1 + i] - ddref[i]);
+        pr->B[2 + i][1 + i] = h * h / OSA_R(2.0) * G[1 + i];
     }
 }
 
