@@ -17,6 +17,8 @@ void osa_ref_filter_init(osa_ref_filter *f, osa_real zeta, osa_real omega, osa_r
     f->omega = omega;
     f->value = value;
     f->rate = OSA_R(0.0);
+    f->cached_dt = -OSA_R(1.0); /* no tick has a negative length: nothing cached */
+    f->cached_zeta = f->cached_omega = f->cached_C = f->cached_S = OSA_R(0.0);
 }
 
 osa_real osa_ref_filter_accel(const osa_ref_filter *f, osa_real target)
@@ -67,7 +69,14 @@ void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt)
     zw = f->zeta * f->omega;
     e = f->value - target;
     v = f->rate;
-    decay_terms(f->zeta, f->omega, dt, &Cs, &Ss);
+    if (dt != f->cached_dt || f->zeta != f->cached_zeta || f->omega != f->cached_omega) {
+        decay_terms(f->zeta, f->omega, dt, &f->cached_C, &f->cached_S);
+        f->cached_dt = dt;
+        f->cached_zeta = f->zeta;
+        f->cached_omega = f->omega;
+    }
+    Cs = f->cached_C;
+    Ss = f->cached_S;
     f->value = target + Cs * e + Ss * (zw * e + v);
     f->rate = Cs * v - Ss * (f->omega * f->omega * e + zw * v);
 }

@@ -11,6 +11,9 @@ typedef struct {
     osa_real omega; /* natural frequency [rad/s]; <= 0 passes the target through */
     osa_real value; /* filter output (the reference) */
     osa_real rate;  /* its first derivative */
+    /* The tick's decay terms (ref_filter.c), kept while dt, zeta and omega stay
+     * the same: the exponential and the trigonometry once, not every tick. */
+    osa_real cached_dt, cached_zeta, cached_omega, cached_C, cached_S;
 } osa_ref_filter;
 
 void osa_ref_filter_init(osa_ref_filter *f, osa_real zeta, osa_real omega, osa_real value);
