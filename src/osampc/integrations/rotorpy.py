@@ -26,7 +26,11 @@ import numpy as np
 from scipy.integrate import OdeSolver
 from scipy.spatial.transform import Rotation
 
-from rotorpy.vehicles.multirotor import Multirotor
+try:
+    from rotorpy.vehicles.multirotor import Multirotor
+except ImportError as exc:  # pragma: no cover - only without the extra
+    raise ImportError(f"osampc.integrations.rotorpy needs RotorPy ({exc}): "
+                      "pip install 'osampc[rotorpy]'") from exc
 
 from .. import _native as nat
 from ..params import osa_params, osa_sim_vehicle
