@@ -48,8 +48,24 @@ class ScenarioError(ValueError):
         super().__init__(f"{source}: invalid scenario\n" + "\n".join(f"  {p}" for p in problems))
 
 
+def _is_tuple_field(annotation) -> bool:
+    if getattr(annotation, "__origin__", None) is tuple or annotation is tuple:
+        return True
+    return any(_is_tuple_field(a) for a in getattr(annotation, "__args__", ()) or ())
+
+
 class _Table(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: nothing is coerced ("0.65" is not a number, 1 and "yes" are not bools, "7" is not
+    # a seed); pydantic's strict mode still takes an int where a float is expected (TOML 1).
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _toml_array_to_tuple(cls, value, info):
+        """TOML arrays are lists; strict mode takes only tuples for the fixed-length fields."""
+        if isinstance(value, list) and _is_tuple_field(cls.model_fields[info.field_name].annotation):
+            return tuple(value)
+        return value
 
 
 class Simulation(_Table):
@@ -383,8 +399,10 @@ def _range_text(meta: list[Any]) -> str | None:
                 hi = (sym, getattr(m, attr))
     if lo is None and hi is None:
         return None
-    left = f"{lo[0]}{lo[1]:g}" if lo else "(-inf"
-    right = f"{hi[1]:g}{hi[0]}" if hi else "inf)"
+    def num(v):  # an integer bound exactly (the seed's 2^64 - 1), a float one short
+        return str(v) if isinstance(v, int) else format(v, "g")
+    left = f"{lo[0]}{num(lo[1])}" if lo else "(-inf"
+    right = f"{num(hi[1])}{hi[0]}" if hi else "inf)"
     return f"{left}, {right}"
 
 
