@@ -120,6 +120,31 @@ class PythonController(Controller):
         sim.set_python_controller(self.update)
 
 
+SEED_RANGE = "[0, 2^64)"
+# Simulator(sc, n) holds about this much per vehicle (state, command, RNG, wind and the
+# C controller); above SIMULATOR_BYTES_LIMIT in total it refuses up front.
+SIMULATOR_BYTES_LIMIT = 4 * 2**30
+
+
+def check_seed(seed, name: str = "seed") -> int:
+    """The seed as an int in [0, 2^64); ValueError naming it otherwise (never wrapped)."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer in {SEED_RANGE} (got {seed!r})")
+    if not 0 <= int(seed) < 2**64:
+        raise ValueError(f"{name} = {seed} is outside {SEED_RANGE}")
+    return int(seed)
+
+
+def check_count(value, name: str, low: int = 1, high: int | None = None) -> int:
+    """A whole count in [low, high]; ValueError/TypeError naming it otherwise."""
+    allowed = f"[{low}, {high}]" if high is not None else f">= {low}"
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer {allowed} (got {value!r})")
+    if value < low or (high is not None and value > high):
+        raise ValueError(f"{name} = {value} is outside {allowed}")
+    return int(value)
+
+
 class Simulator:
     """N copies of a scenario's vehicle in one osa_sim; vehicle i has its own
     noise stream seeded from (seed, i).
@@ -132,8 +157,15 @@ class Simulator:
         """vehicles: None = n copies of sc's vehicle; else one osa_sim_vehicle per vehicle
         (params.osa_sim_vehicle of each vehicle's own scenario; the config and the
         controller are sc's)."""
-        if n_vehicles < 1:
-            raise ValueError("n_vehicles must be >= 1")
+        n_vehicles = check_count(n_vehicles, "n_vehicles", 1)
+        if seed is not None:
+            seed = check_seed(seed)
+        need = n_vehicles * _simulator_bytes_per_vehicle()
+        if need > SIMULATOR_BYTES_LIMIT:
+            raise ValueError(
+                f"n_vehicles = {n_vehicles} would need {need / 2**30:.1f} GiB for the simulator "
+                f"state (limit {SIMULATOR_BYTES_LIMIT / 2**30:.0f} GiB): run fewer vehicles per "
+                "Simulator")
         if vehicles is not None and len(vehicles) != n_vehicles:
             raise ValueError(f"{len(vehicles)} vehicles given for n_vehicles = {n_vehicles}")
         self.scenario = sc
@@ -253,6 +285,14 @@ class Simulator:
         return buf
 
 
+def _simulator_bytes_per_vehicle() -> int:
+    """Bytes one vehicle of a Simulator holds: the C structs and the numpy buffers."""
+    structs = sum(nat.ffi.sizeof(t) for t in
+                  ("osa_sim_vehicle", "osa_controller", "osa_sim_fault"))
+    buffers = 8 * (nat.SIM_NSTATE + 4 + 4 + 3 + 4)  # state, u_hold, rng, wind_state, wind_rng
+    return structs + buffers
+
+
 def _log_ptr(buf: np.ndarray | None):
     return nat.ffi.NULL if buf is None else nat.double_ptr(buf)
 
@@ -288,6 +328,10 @@ def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
     """Runs the whole scenario; on_chunk(log_chunk) is called after every chunk.
     controller: None = OSA; see Controller. timed: measure each controller call
     (RunResult.control_ns); the log does not depend on it."""
+    n_vehicles = check_count(n_vehicles, "n_vehicles", 1)
+    chunk_ticks = check_count(chunk_ticks, "chunk_ticks", 1)
+    if seed is not None:
+        seed = check_seed(seed)
     start = time.perf_counter()
     total = sc.n_ticks
     need = total * n_vehicles * nat.LOG_NCOLS * 8
