@@ -17,6 +17,7 @@ import argparse
 import json
 import sys
 import time
+import traceback
 from pathlib import Path
 
 from rich.console import Console
@@ -25,7 +26,9 @@ from rich.table import Table
 
 from . import __version__
 from . import controllers as registry
-from .errors import OsampcError, UnknownControllerError, load_native
+from .campaign.spec import CampaignError
+from .errors import (InputError, OsampcError, UnknownControllerError, check_out_dir,
+                     load_native)
 from .feasibility import FeasibilityReport, check_feasibility
 from .scenario import Scenario, ScenarioError, load_scenario
 
@@ -67,6 +70,7 @@ def cmd_run(args, console: Console) -> int:
         console.print("[bold red]Warning[/bold red]: this scenario is infeasible as stated:")
         _print_feasibility(console, report)
     out_dir = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
+    check_out_dir(out_dir)
     sc_run, controller = registry.build(args.controller, sc)
     start = time.perf_counter()
     result, csv_path = run_to_csv(sc_run, out_dir, args.seed, controller=controller)
@@ -143,12 +147,43 @@ def cmd_controllers(args, console: Console) -> int:
     return EXIT_OK
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with usage errors in one line on stderr (exit 2), not usage + message."""
+
+    def error(self, message: str):
+        self.exit(EXIT_INVALID, f"{self.prog}: error: {message}\n")
+
+
+def seed_arg(text: str) -> int:
+    """--seed N: an integer in [0, 2^64), never wrapped."""
+    try:
+        value = int(text, 0)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is not an integer (a seed is in [0, 2^64))") from None
+    if not 0 <= value < 2**64:
+        raise argparse.ArgumentTypeError(f"{text} is outside [0, 2^64)")
+    return value
+
+
+def positive_int_arg(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer (>= 1)") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text} is outside [1, inf)")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="osampc", description="One-step-ahead predictive control of a quadrotor "
         "delivering a payload: scenario checks, simulation runs, the paper's reproduction, "
         "comparisons with baseline controllers.")
     parser.add_argument("--version", action="version", version=f"osampc {__version__}")
+    parser.add_argument("--debug", action="store_true",
+                        help="show the traceback of a failure (default: one line)")
     sub = parser.add_subparsers(dest="command", required=True)
     p_check = sub.add_parser("check", help="validate a scenario and report its feasibility")
     p_check.add_argument("scenario", help="scenario TOML file")
@@ -157,7 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
     p_run.add_argument("scenario", help="scenario TOML file")
     p_run.add_argument("--out", metavar="DIR",
                        help="output directory (default: results/<scenario name>)")
-    p_run.add_argument("--seed", type=int, metavar="N",
+    p_run.add_argument("--seed", type=seed_arg, metavar="N",
                        help="noise seed (default: simulation.seed of the scenario)")
     p_run.add_argument("--controller", default=registry.SCENARIO, choices=registry.NAMES,
                        metavar="NAME",
@@ -180,26 +215,49 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The one error path: every user error is one line on stderr (exit 2 for invalid input,
+    3 for an infeasible check, 1 for any other failure); --debug adds the traceback."""
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
     args = build_parser().parse_args(argv)
     console = Console(highlight=False, soft_wrap=True)
-    err = Console(stderr=True, highlight=False, soft_wrap=True)
     try:
         if args.command not in ("check", "controllers"):
             load_native()  # a missing or mismatched C library: one line, not a traceback
         return args.func(args, console)
-    except ScenarioError as exc:
-        err.print(f"[bold red]error[/bold red]: {exc.source}: invalid scenario")
-        for p in exc.problems:
-            err.print(f"  {p}", markup=False)
-        return EXIT_INVALID
-    except UnknownControllerError as exc:
-        err.print("[bold red]error[/bold red]:", str(exc))
-        return EXIT_INVALID
-    except OsampcError as exc:
-        # Known failures, reported without a traceback: the C library missing or mismatched,
-        # the C core rejecting the parameters, the simulator failing, an unknown controller.
-        err.print("[bold red]error[/bold red]:", str(exc))
-        return EXIT_FAILURE
+    except Exception as exc:  # noqa: BLE001 (the point: no traceback for a user error)
+        code, line = classify(exc)
+        err.print(f"[bold red]error[/bold red]: {escape(line)}")
+        if args.debug:
+            traceback.print_exc()
+        return code
+    except KeyboardInterrupt:
+        err.print("[bold red]error[/bold red]: interrupted")
+        return 130
+
+
+def classify(exc: BaseException) -> tuple[int, str]:
+    """(exit code, one-line message) of a failure."""
+    if isinstance(exc, ScenarioError):
+        return EXIT_INVALID, f"{exc.source}: " + "; ".join(exc.problems)
+    if isinstance(exc, CampaignError):
+        return EXIT_INVALID, f"{exc.source}: " + "; ".join(exc.problems)
+    if isinstance(exc, (InputError, UnknownControllerError)):
+        return EXIT_INVALID, _one_line(str(exc))
+    if isinstance(exc, OsampcError):
+        # the C library missing or mismatched, the C core rejecting the parameters, the
+        # simulator failing
+        return EXIT_FAILURE, _one_line(str(exc))
+    if isinstance(exc, OSError):
+        where = f"{exc.filename}: " if exc.filename else ""
+        return EXIT_FAILURE, f"{where}{exc.strerror or exc}"
+    if isinstance(exc, (ValueError, TypeError)):
+        return EXIT_INVALID, _one_line(str(exc))
+    return EXIT_FAILURE, (f"internal error {type(exc).__name__}: {_one_line(str(exc))} "
+                          "(run with --debug for the traceback)")
+
+
+def _one_line(text: str) -> str:
+    return "; ".join(line.strip() for line in text.splitlines() if line.strip())
 
 
 if __name__ == "__main__":

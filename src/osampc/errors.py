@@ -7,6 +7,8 @@ the simulator failing (simulate.SimulationError), an unknown controller name.
 
 from __future__ import annotations
 
+import os
+
 
 class OsampcError(Exception):
     """A failure with a message that says it all."""
@@ -36,3 +38,33 @@ def load_native():
     except (OSError, RuntimeError) as exc:
         raise NativeLibraryError(str(exc)) from exc
     return _native
+
+
+class InputError(OsampcError, ValueError):
+    """Invalid input of the command line (an argument, an output path): exit code 2.
+
+    The message names the argument, the value and the allowed range or the reason."""
+
+
+def check_out_dir(path, flag: str = "--out") -> None:
+    """Creates the output directory (and its parents) before any work; InputError naming
+    flag if it names a file or cannot be created (a read-only place, no permission)."""
+    from pathlib import Path  # noqa: PLC0415
+
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise InputError(f"{flag} {p}: exists and is not a directory")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{flag} {p}: cannot create the directory ({exc.strerror})") from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise InputError(f"{flag} {p}: the directory is not writable")
+
+
+def check_in_dir(path, flag: str) -> None:
+    """An input directory that exists; InputError naming flag otherwise."""
+    from pathlib import Path  # noqa: PLC0415
+
+    if path is not None and not Path(path).is_dir():
+        raise InputError(f"{flag} {path}: no such directory")

@@ -77,16 +77,23 @@ def controller_names(args: list[str] | str) -> list[str]:
 def cmd_compare(args, console=None) -> int:
     from rich.console import Console  # noqa: PLC0415
     console = console or Console(highlight=False, soft_wrap=True)
+    from ..errors import check_out_dir  # noqa: PLC0415
+    from ..scenario import load_scenario  # noqa: PLC0415
+
     ctls = controller_names(args.controllers)
+    scenarios = expand(args.scenarios)
+    for path in scenarios:  # every file valid before any run: ScenarioError names the field
+        load_scenario(path)
+    check_out_dir(args.out)
     start = time.perf_counter()
-    runs = compare(expand(args.scenarios), ctls, Path(args.out), args.jobs, args.seed, console)
+    runs = compare(scenarios, ctls, Path(args.out), args.jobs, args.seed, console)
     wall = time.perf_counter() - start
     bad = [r for r in runs if r.status != "ok"]
     console.print(f"{len(runs)} runs in {wall:.1f} s ({len(bad)} not ok); "
                   f"{args.out}/table.md, table.csv, *.png")
     for r in bad:
         console.print(f"  {r.scenario} / {r.controller}: {r.status}")
-    return 0
+    return 1 if bad else 0
 
 
 def add_commands(subparsers) -> None:
@@ -99,8 +106,12 @@ def add_commands(subparsers) -> None:
                    help=f"any of {', '.join(controllers.NAMES)} (space or comma separated), "
                         f"or all (= {', '.join(controllers.BENCHMARK)}); see `osampc controllers`")
     p.add_argument("--out", default="results/bench", metavar="DIR")
-    p.add_argument("--jobs", type=int, default=None, help="parallel runs (default: cores)")
-    p.add_argument("--seed", type=int, default=None, help="noise seed (default: each scenario's)")
+    from ..cli import positive_int_arg, seed_arg  # noqa: PLC0415 (cli imports this module)
+
+    p.add_argument("--jobs", type=positive_int_arg, default=None,
+                   help="parallel runs (default: cores)")
+    p.add_argument("--seed", type=seed_arg, default=None,
+                   help="noise seed in [0, 2^64) (default: each scenario's)")
     p.set_defaults(func=cmd_compare)
 
 

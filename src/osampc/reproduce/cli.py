@@ -16,9 +16,25 @@ from pathlib import Path
 EXIT_OK = 0
 
 
+def theta_arg(text: str) -> float:
+    """--theta: the certificate's theta in the open interval (0, 1) (model.md §2f)."""
+    import argparse  # noqa: PLC0415
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number in (0, 1)") from None
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"{text} is outside (0, 1)")
+    return value
+
+
 def cmd_reproduce(args, console) -> int:
+    from ..errors import check_in_dir, check_out_dir
     from .runner import reproduce
 
+    check_in_dir(args.scenarios, "--scenarios")
+    check_out_dir(args.out)
     res = reproduce(args.out, scenario_dir=args.scenarios, figures=not args.no_figures,
                     docs=args.docs)
     t = res["timings"]
@@ -79,7 +95,7 @@ def add_commands(subparsers) -> None:
     p.set_defaults(func=cmd_reproduce)
     b = subparsers.add_parser("bound", help="stability certificate (model.md §2f) of a scenario")
     b.add_argument("scenario", help="scenario TOML file")
-    b.add_argument("--theta", type=float, default=0.5,
+    b.add_argument("--theta", type=theta_arg, default=0.5,
                    help="theta in (0, 1) of the bound (default 1/2, the minimiser)")
     b.add_argument("--json", action="store_true", help="print every number as JSON")
     b.set_defaults(func=cmd_bound)
