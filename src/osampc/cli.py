@@ -50,6 +50,9 @@ def _load(console: Console, path: str) -> Scenario:
     sc = load_scenario(path)
     console.print(f"Scenario [bold]{sc.name or Path(path).stem}[/bold] ({path}): valid",
                   highlight=False)
+    err = Console(stderr=True, highlight=False, soft_wrap=True)
+    for line in sc.warnings():
+        err.print(f"[bold yellow]warning[/bold yellow]: {escape(line)}")
     return sc
 
 

@@ -39,6 +39,11 @@ PositiveWeight = Annotated[float, Field(gt=0, le=1e12, allow_inf_nan=False)]
 Coordinate = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
 
 
+# A run whose in-memory log (n_ticks x LOG_NCOLS doubles per vehicle) exceeds this is
+# warned about (Scenario.warnings); simulate() refuses only above its own LOG_BYTES_LIMIT.
+LOG_WARN_BYTES = 2**30
+
+
 class ScenarioError(ValueError):
     """A scenario file that cannot be used; str() lists every problem, one a line."""
 
@@ -362,6 +367,28 @@ class Scenario(_Table):
                     f"reaches down to {lo[k]:.6g}: with constraints = \"rotor\" the rotor limits "
                     "are the constraint set; set the rotor limits instead, or use "
                     "constraints = \"box\"")
+
+    def warnings(self) -> list[str]:
+        """Valid but suspicious input, one line each naming the field: a release or a
+        setpoint after the end of the run (never reached), a log above LOG_WARN_BYTES."""
+        end = self.simulation.duration
+        out = []
+        release = self.payload.release_time
+        if release is not None and release >= end:
+            out.append(f"payload.release_time = {release:g} s is not before the end of the run "
+                       f"(simulation.duration = {end:g} s): the payload is never released and "
+                       "no delivery is judged")
+        for k, sp in enumerate(self.setpoints):
+            if sp.t >= end:
+                out.append(f"setpoints[{k}].t = {sp.t:g} s is not before the end of the run "
+                           f"(simulation.duration = {end:g} s): the setpoint is never flown")
+        log_bytes = self.n_ticks * nat.LOG_NCOLS * 8
+        if log_bytes > LOG_WARN_BYTES:
+            out.append(f"simulation.duration = {end:g} s at dt_control = "
+                       f"{self.simulation.dt_control:g} s: the log of {self.n_ticks} ticks will "
+                       f"need {log_bytes / 2**30:.1f} GiB in memory (more than "
+                       f"{LOG_WARN_BYTES / 2**30:g} GiB), and its CSV more on disk")
+        return out
 
     # --- derived values used by params, feasibility and metrics ---
 
