@@ -64,15 +64,10 @@ def _progress(console):
 def cmd_campaign(args, console) -> int:
     from .runner import ResumeError, run_campaign  # noqa: PLC0415 (pyarrow on demand)
     from .spec import CampaignError, load_campaign  # noqa: PLC0415
-    try:
-        campaign = load_campaign(args.campaign)
-        if args.runs is not None:
-            campaign = campaign.with_draws(args.runs)
-    except CampaignError as exc:
-        console.print(f"[bold red]error[/bold red]: {exc.source}: invalid campaign")
-        for p in exc.problems:
-            console.print(f"  {p}", markup=False)
-        return EXIT_INVALID
+    # a CampaignError goes to cli.main's one error path (one line on stderr, exit 2)
+    campaign = load_campaign(args.campaign)
+    if args.runs is not None:
+        campaign = campaign.with_draws(args.runs)
     s = campaign.spec
     where = args.scheduler or f"local process pool ({args.workers or 'all'} workers)"
     console.print(f"Campaign {args.campaign}: {s.draws} draws x {len(s.controllers)} controllers "

@@ -212,6 +212,8 @@ def parse_campaign(text: str, source: str) -> Campaign:
         base_text = base_path.read_text(encoding="utf-8")
     except OSError as exc:
         raise CampaignError(source, [f"base: cannot read {base_path}: {exc.strerror}"]) from None
+    except UnicodeDecodeError:
+        raise CampaignError(source, [f"base: {base_path} is not a UTF-8 text file"]) from None
     try:
         base = tomllib.loads(base_text)
         parse_scenario(base, str(base_path))
@@ -229,4 +231,7 @@ def load_campaign(path: str | Path) -> Campaign:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise CampaignError(str(path), [f"cannot read file: {exc.strerror}"]) from None
+    except UnicodeDecodeError as exc:
+        raise CampaignError(str(path), [f"not a UTF-8 text file (byte {exc.start}: "
+                                        f"{exc.reason}); a campaign is a TOML file"]) from None
     return parse_campaign(text, str(path))
