@@ -8,7 +8,8 @@
 
 Exit codes: 0 success (and, for check, feasible); 2 invalid scenario file or
 usage; 3 check found the scenario infeasible; 1 any other failure (C library
-missing, simulation error).
+missing, simulation error). Every error is one line on stderr; `osampc --debug`
+adds the traceback (cli.main, cli.classify).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Exceptions the command line reports in one line, without a traceback (exit code 1).
+"""Exceptions the command line reports in one line, without a traceback (cli.classify:
+exit code 2 for InputError and UnknownControllerError, 1 for the others).
 
 Every known failure of a run derives from OsampcError, so that cli.main catches one type:
 the C library missing or mismatched, the C core rejecting the parameters (params.ParamsError),
