@@ -39,6 +39,11 @@ PositiveWeight = Annotated[float, Field(gt=0, le=1e12, allow_inf_nan=False)]
 Coordinate = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
 
 
+# A run whose in-memory log (n_ticks x LOG_NCOLS doubles per vehicle) exceeds this is
+# warned about (Scenario.warnings); simulate() refuses only above its own LOG_BYTES_LIMIT.
+LOG_WARN_BYTES = 2**30
+
+
 class ScenarioError(ValueError):
     """A scenario file that cannot be used; str() lists every problem, one a line."""
 
@@ -48,8 +53,24 @@ class ScenarioError(ValueError):
         super().__init__(f"{source}: invalid scenario\n" + "\n".join(f"  {p}" for p in problems))
 
 
+def _is_tuple_field(annotation) -> bool:
+    if getattr(annotation, "__origin__", None) is tuple or annotation is tuple:
+        return True
+    return any(_is_tuple_field(a) for a in getattr(annotation, "__args__", ()) or ())
+
+
 class _Table(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # strict: nothing is coerced ("0.65" is not a number, 1 and "yes" are not bools, "7" is not
+    # a seed); pydantic's strict mode still takes an int where a float is expected (TOML 1).
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _toml_array_to_tuple(cls, value, info):
+        """TOML arrays are lists; strict mode takes only tuples for the fixed-length fields."""
+        if isinstance(value, list) and _is_tuple_field(cls.model_fields[info.field_name].annotation):
+            return tuple(value)
+        return value
 
 
 class Simulation(_Table):
@@ -347,6 +368,28 @@ class Scenario(_Table):
                     "are the constraint set; set the rotor limits instead, or use "
                     "constraints = \"box\"")
 
+    def warnings(self) -> list[str]:
+        """Valid but suspicious input, one line each naming the field: a release or a
+        setpoint after the end of the run (never reached), a log above LOG_WARN_BYTES."""
+        end = self.simulation.duration
+        out = []
+        release = self.payload.release_time
+        if release is not None and release >= end:
+            out.append(f"payload.release_time = {release:g} s is not before the end of the run "
+                       f"(simulation.duration = {end:g} s): the payload is never released and "
+                       "no delivery is judged")
+        for k, sp in enumerate(self.setpoints):
+            if sp.t >= end:
+                out.append(f"setpoints[{k}].t = {sp.t:g} s is not before the end of the run "
+                           f"(simulation.duration = {end:g} s): the setpoint is never flown")
+        log_bytes = self.n_ticks * nat.LOG_NCOLS * 8
+        if log_bytes > LOG_WARN_BYTES:
+            out.append(f"simulation.duration = {end:g} s at dt_control = "
+                       f"{self.simulation.dt_control:g} s: the log of {self.n_ticks} ticks will "
+                       f"need {log_bytes / 2**30:.1f} GiB in memory (more than "
+                       f"{LOG_WARN_BYTES / 2**30:g} GiB), and its CSV more on disk")
+        return out
+
     # --- derived values used by params, feasibility and metrics ---
 
     def model_value(self, name: str):
@@ -383,8 +426,10 @@ def _range_text(meta: list[Any]) -> str | None:
                 hi = (sym, getattr(m, attr))
     if lo is None and hi is None:
         return None
-    left = f"{lo[0]}{lo[1]:g}" if lo else "(-inf"
-    right = f"{hi[1]:g}{hi[0]}" if hi else "inf)"
+    def num(v):  # an integer bound exactly (the seed's 2^64 - 1), a float one short
+        return str(v) if isinstance(v, int) else format(v, "g")
+    left = f"{lo[0]}{num(lo[1])}" if lo else "(-inf"
+    right = f"{num(hi[1])}{hi[0]}" if hi else "inf)"
     return f"{left}, {right}"
 
 
@@ -483,6 +528,9 @@ def load_scenario(path: str | Path) -> Scenario:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"]) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(str(path), [f"not a UTF-8 text file (byte {exc.start}: "
+                                        f"{exc.reason}); a scenario is a TOML file"]) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
