@@ -114,7 +114,9 @@ class ClassicRK4(OdeSolver):
         return True, None
 
     def _dense_output_impl(self):
-        raise NotImplementedError("ClassicRK4 has no dense output")
+        # solve_ivp asks for it only with dense_output=True, which RotorPy does not use
+        raise RuntimeError("ClassicRK4 gives no dense output: call solve_ivp without "
+                           "dense_output=True")
 
 
 class InstantMotorMultirotor(Multirotor):
