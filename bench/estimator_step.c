@@ -91,7 +91,7 @@ int main(int argc, char **argv)
         for (k = 0; k < n; k++) {
             U[1] = meas[k & (N_INPUTS - 1)].euler[0]; /* the command varies as in flight */
             osa_estimator_update(&e, &meas[k & (N_INPUTS - 1)], U, OSA_R(0.01), &est);
-            sink += est.force[2];
+            sink += est.state.force_ext[2];
         }
         t = now() - t0;
         if (t < t_est) t_est = t;

@@ -111,8 +111,8 @@ static void flatten(const osa_estimate *e, double v[18])
         v[3 + k] = e->state.vel[k];
         v[6 + k] = e->state.euler[k];
         v[9 + k] = e->state.euler_rate[k];
-        v[12 + k] = e->force[k];
-        v[15 + k] = e->torque[k];
+        v[12 + k] = e->state.force_ext[k];
+        v[15 + k] = e->state.torque_ext[k];
     }
 }
 

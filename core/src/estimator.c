@@ -258,8 +258,8 @@ void osa_estimator_estimate(const osa_estimator *e, osa_estimate *out)
         out->state.vel[i] = e->ch[OSA_CH_X + i].x[OSA_KF_VEL];
         out->state.euler[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_POS];
         out->state.euler_rate[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_VEL];
-        out->force[i] = e->ch[OSA_CH_X + i].x[OSA_KF_DIST];
-        out->torque[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_DIST];
+        out->state.force_ext[i] = e->ch[OSA_CH_X + i].x[OSA_KF_DIST];
+        out->state.torque_ext[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_DIST];
     }
     out->status = 0;
 }

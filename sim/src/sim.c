@@ -407,6 +407,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
                 m.vel[k] = (osa_real)(x[OSA_S_VX + k] + s->cfg.noise_sigma[3 + k] * z[3 + k]);
                 m.euler[k] = (osa_real)(e[k] + s->cfg.noise_sigma[6 + k] * z[6 + k]);
                 m.euler_rate[k] = (osa_real)(er[k] + s->cfg.noise_sigma[9 + k] * z[9 + k]);
+                m.force_ext[k] = m.torque_ext[k] = (osa_real)0; /* no estimator yet */
                 spt.pos[k] = (osa_real)sp[k];
             }
             spt.yaw = (osa_real)sp[3];

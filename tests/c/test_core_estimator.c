@@ -378,16 +378,17 @@ static void test_payload_force(void)
                    : (osa_estimator_estimate(&est, &e), 0u);
         CHECK(st == 0, "estimator status %x at t = %.2f", st, t);
         /* Fz_hat inside the 5 % band from 2 s after each change on. */
-        if (t < t_drop && fabs((double)e.force[2] + payload) > band) last_out_on = t;
-        if (t >= t_drop && fabs((double)e.force[2]) > band) last_out_off = t;
+        if (t < t_drop && fabs((double)e.state.force_ext[2] + payload) > band) last_out_on = t;
+        if (t >= t_drop && fabs((double)e.state.force_ext[2]) > band) last_out_off = t;
         if (t >= t_drop && t < t_drop + 2.0) {
             /* The drop is a 6 N step the random walk model must learn: the
              * velocity estimate lags until the force estimate has caught up. */
             vz_drop_max = fmax(vz_drop_max, fabs((double)e.state.vel[2] - x.vel[2]));
         } else if (t >= 2.0) {
-            fx_max = fmax(fx_max, fabs((double)e.force[0]));
-            fy_max = fmax(fy_max, fabs((double)e.force[1]));
-            for (i = 0; i < 3; i++) tq_max[i] = fmax(tq_max[i], fabs((double)e.torque[i]));
+            fx_max = fmax(fx_max, fabs((double)e.state.force_ext[0]));
+            fy_max = fmax(fy_max, fabs((double)e.state.force_ext[1]));
+            for (i = 0; i < 3; i++)
+                tq_max[i] = fmax(tq_max[i], fabs((double)e.state.torque_ext[i]));
             memcpy(tv, xt, sizeof tv);
             for (i = 0; i < 12; i++) {
                 double de = (double)es[i] - tv[i], dr = (double)me[i] - tv[i];
@@ -493,7 +494,7 @@ static int estimate_finite(const osa_estimate *o)
     for (i = 0; i < 3; i++)
         if (!isfinite((double)o->state.pos[i]) || !isfinite((double)o->state.vel[i]) ||
             !isfinite((double)o->state.euler[i]) || !isfinite((double)o->state.euler_rate[i]) ||
-            !isfinite((double)o->force[i]) || !isfinite((double)o->torque[i]))
+            !isfinite((double)o->state.force_ext[i]) || !isfinite((double)o->state.torque_ext[i]))
             return 0;
     return 1;
 }
@@ -552,8 +553,7 @@ static void test_robust(void)
             if (bad_input) {
                 bad++;
                 if (st & OSA_EST_STATUS_BAD_INPUT) flagged++;
-                CHECK(memcmp(&before.state, &out.state, sizeof out.state) == 0 &&
-                          memcmp(before.force, out.force, sizeof out.force) == 0,
+                CHECK(memcmp(&before.state, &out.state, sizeof out.state) == 0,
                       "rejected input must keep the last estimate");
             } else {
                 CHECK(!(st & OSA_EST_STATUS_BAD_INPUT), "usable input flagged (trial %d tick %d)",

@@ -148,9 +148,9 @@ static void estimator_overflowing_model_stays_finite(void)
     osa_estimator_reset(&e, &m);
     for (t = 0; t < 3; t++) osa_estimator_update(&e, &m, U, OSA_R(0.01), &est);
     CHECK(osa_isfinite(est.state.euler[1]) && osa_isfinite(est.state.euler_rate[1]) &&
-              osa_isfinite(est.torque[1]),
+              osa_isfinite(est.state.torque_ext[1]),
           "theta channel: %g %g %g, status 0x%x", (double)est.state.euler[1],
-          (double)est.state.euler_rate[1], (double)est.torque[1], est.status);
+          (double)est.state.euler_rate[1], (double)est.state.torque_ext[1], est.status);
     CHECK(est.status & OSA_EST_STATUS_NUMERIC, "status 0x%x", est.status);
 }
 

@@ -111,7 +111,8 @@ static void invalid_params(void)
 {
     osa_params p;
     osa_controller c;
-    osa_measurement m = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
+    osa_measurement m = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 },
+                          { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
     osa_setpoint sp = { { 0, 0, 1 }, 0 };
     osa_output out;
     int i;
@@ -129,7 +130,8 @@ static void singular_rotor_table(void)
 {
     osa_params p;
     osa_controller c;
-    osa_measurement m = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
+    osa_measurement m = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 },
+                          { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
     osa_setpoint sp = { { 0, 0, 1 }, 0 };
     osa_output out;
     int i;

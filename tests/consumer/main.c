@@ -35,7 +35,9 @@ int main(void)
     osa_controller c;
     osa_pid_params pp;
     osa_pid_controller pid;
-    osa_measurement m = { { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) }, { 0 }, { 0 }, { 0 } };
+    osa_measurement m = {
+        { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) }, { 0 }, { 0 }, { 0 }, { 0 }, { 0 }
+    };
     osa_setpoint sp = { { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) }, OSA_R(0.0) };
     osa_output out;
     unsigned status, bad = OSA_STATUS_NONFINITE_INPUT | OSA_STATUS_NUMERIC | OSA_STATUS_BAD_PARAMS;

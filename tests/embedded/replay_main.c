@@ -100,6 +100,7 @@ static void replay(const replay_case *rc, int which, replay_stats *st)
             m.vel[k] = t->vel[k];
             m.euler[k] = t->euler[k];
             m.euler_rate[k] = t->euler_rate[k];
+            m.force_ext[k] = m.torque_ext[k] = 0;
             sp.pos[k] = t->sp_pos[k];
         }
         sp.yaw = t->sp_yaw;

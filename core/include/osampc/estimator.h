@@ -107,10 +107,11 @@ typedef struct {
 #define OSA_EST_MAX_STATE OSA_R(1e6)
 
 typedef struct {
-    osa_measurement state; /* estimated position, velocity, Euler angles and rates */
-    osa_real force[3];     /* estimated external force, world axes [N], payload weight
-                              included (a 6 N payload hanging below: force[2] = -6) */
-    osa_real torque[3];    /* estimated disturbance on the phi, theta, psi channels [N m] */
+    osa_measurement state; /* estimated position, velocity, Euler angles and rates, and the
+                              disturbance: state.force_ext, the external force in world axes
+                              [N], payload weight included (a 6 N payload hanging below:
+                              force_ext[2] = -6); state.torque_ext on the phi, theta, psi
+                              channels [N m]. Hand it to any controller as its measurement. */
     unsigned status;
 } osa_estimate;
 

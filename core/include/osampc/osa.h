@@ -63,6 +63,13 @@ typedef struct {
     osa_real vel[3];        /* world frame [m/s] */
     osa_real euler[3];      /* phi, theta, psi [rad] */
     osa_real euler_rate[3]; /* d/dt of phi, theta, psi [rad/s] */
+    /* The disturbance estimate (model.md §1c, the estimator), zero when none runs:
+     * force_ext is the external force in world axes [N], the payload weight in it
+     * (a 6 N payload hanging below: force_ext[2] = -6); torque_ext the unmodelled
+     * torque on the phi, theta, psi channels [N m]. Zero is "nothing known", so a
+     * controller that uses it flies the nominal model without an estimator. */
+    osa_real force_ext[3];
+    osa_real torque_ext[3];
 } osa_measurement;
 
 typedef struct {

@@ -97,6 +97,7 @@ static void measurement(const state_t *state, const sensorData_t *sensors, osa_m
     m->euler_rate[0] = p + yaw_rate * stheta;
     m->euler_rate[1] = cphi * q - sphi * r;
     m->euler_rate[2] = yaw_rate;
+    for (int k = 0; k < 3; k++) m->force_ext[k] = m->torque_ext[k] = 0.0f; /* no estimate */
 }
 
 /* Position and yaw setpoint: an axis in modeAbs sets it, any other mode holds the last. */
