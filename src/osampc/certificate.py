@@ -67,6 +67,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
+from . import wind
 from .scenario import Scenario
 
 CHANNELS = ("z", "phi", "theta", "psi")
@@ -186,14 +187,16 @@ def _reference_acc_max(sc: Scenario, axis: int = 2) -> float:
     return float(acc_max)
 
 
-def _wind_max(sc: Scenario) -> tuple[float, float]:
-    """(max |F_z|, max ||F||) of the scenario's wind over the run [N]."""
-    if sc.wind.model == "none" or sc.wind.scale == 0:
-        return 0.0, 0.0
-    from .feasibility import wind_force_paper  # same formula as osa_sim_wind (model.md §1c)
-    t = np.arange(0.0, sc.simulation.duration + 1e-12, 1e-3)
-    F = sc.wind.scale * wind_force_paper(t)
-    return float(np.max(np.abs(F[:, 2]))), float(np.max(np.linalg.norm(F, axis=1)))
+def _wind_max(sc: Scenario, n_sigma: float) -> tuple[float, float, str | None]:
+    """(max |F_z|, max ||F||) of the scenario's wind over the run [N], as the simulator
+    applies it (wind.py), and a note when it is a bound rather than a maximum."""
+    if wind.deterministic(sc):
+        F = wind.wind_force(sc, wind.wind_times(sc))
+        return float(np.max(np.abs(F[:, 2]))), float(np.max(np.linalg.norm(F, axis=1))), None
+    b = wind.turbulence_bound(sc, n_sigma)
+    return (float(b[2]), float(np.linalg.norm(b)),
+            f"turbulence: its force is bounded at {n_sigma:g} sigma per axis (a Gauss-Markov "
+            "process has no maximum)")
 
 
 def _cos_mismatch_max(tilt: float, delta: float, n: int = 41) -> float:
@@ -282,7 +285,9 @@ def certificate(sc: Scenario, theta: float = 0.5, n_sigma: float = N_SIGMA,
     sig = sc.noise.sigmas()  # pos(3), vel(3), euler(3), euler_rate(3)
     notes = []
 
-    Fz_max, F_max = _wind_max(sc)
+    Fz_max, F_max, wind_note = _wind_max(sc, n_sigma)
+    if wind_note:
+        notes.append(wind_note)
     L_max = sc.payload_weight
     zacc = _reference_acc_max(sc)
     U1_max = ctl.U_max[0]

@@ -2,7 +2,7 @@
 
 The paper's mission asks for a hover that its own bounds forbid: with the
 6 N payload the weight is M g + L = 12.38 N but U1_max = 12 N. This module
-says so in plain words from the scenario alone (no simulation, no C library):
+says so in plain words from the scenario alone, without a simulation:
 
   1. hover thrust with the heaviest payload, M g + L, against U1_max;
   2. the same in the wind's worst case: M g + L(t) - F_z(t), maximised over the
@@ -22,17 +22,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from . import wind
+from .certificate import N_SIGMA  # also the turbulence's bound here
 from .scenario import Scenario
-
-
-def wind_force_paper(t: np.ndarray | float) -> np.ndarray:
-    """model.md §1c wind, world frame [N], shape (..., 3). Same formula as osa_sim_wind."""
-    t = np.asarray(t, dtype=np.float64)
-    step = np.where(t >= 0.0, 1.0, 0.0) - np.where(t - 4.0 >= 0.0, 1.0, 0.0)  # v(t) - v(t-4)
-    Fx = 0.5 * step + 0.01 * np.sin(np.pi * t / 10.0)
-    Fy = 0.5 * step + 0.1 * np.sin(4.0 * np.pi * t)
-    Fz = 0.1 * np.sin(4.0 * np.pi * t) + 2.0 * np.cos(np.pi * t / 10.0)
-    return np.stack([Fx, Fy, Fz], axis=-1)
 
 
 @dataclass
@@ -65,23 +57,18 @@ class FeasibilityReport:
                 "checks": [asdict(c) for c in self.checks]}
 
 
-def _worst_wind_load(sc: Scenario) -> tuple[float, float]:
-    """Max over the run of L(t) - F_z(t) and the time where it occurs.
-
-    Sampled at 1 ms (the F_z terms have periods of 0.5 s and 20 s), plus the
-    release instant itself."""
-    duration = sc.simulation.duration
-    t = np.arange(0.0, duration + 1e-12, 1e-3)
-    weight = sc.payload_weight
-    release = sc.payload.release_time
-    load = np.full_like(t, weight)
-    if release is not None:
-        load[t >= release] = 0.0
-    if sc.wind.model == "paper":
-        Fz = sc.wind.scale * wind_force_paper(t)[:, 2]
-    else:
-        Fz = np.zeros_like(t)
-    total = load - Fz
+def _worst_wind_load(sc: Scenario) -> tuple[float, float | None]:
+    """Max over the run of L(t) - F_z(t) and the time where it occurs, with F_z the wind
+    the simulator applies (wind.py: sampled every 1 ms, plus the release instant and a
+    gust's peak). Turbulence has no maximum: its F_z is taken at -N_SIGMA sigma
+    throughout, and the time is None."""
+    t = wind.wind_times(sc)
+    load = np.full_like(t, sc.payload_weight)
+    if sc.payload.release_time is not None:
+        load[t >= sc.payload.release_time] = 0.0
+    if not wind.deterministic(sc):
+        return float(np.max(load) + wind.turbulence_bound(sc, N_SIGMA)[2]), None
+    total = load - wind.wind_force(sc, t)[:, 2]
     k = int(np.argmax(total))
     return float(total[k]), float(t[k])
 
@@ -111,8 +98,9 @@ def check_feasibility(sc: Scenario) -> FeasibilityReport:
     worst = Mg + max(extra, L_hover)
     if sc.wind.model != "none":
         ok = worst <= U1_max
-        detail = (f"worst case with the wind at t = {t_worst:.2f} s "
-                  f"(M g + L - F_z = {worst:.2f} N)")
+        when = (f"at t = {t_worst:.2f} s" if t_worst is not None
+                else f"with the turbulence at {N_SIGMA:g} sigma pushing down")
+        detail = f"worst case with the wind {when} (M g + L - F_z = {worst:.2f} N)"
         if ok:
             msg = f"{detail} <= U1_max = {U1_max:.2f} N: feasible"
         else:

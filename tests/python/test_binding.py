@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from osampc import _native as nat
-from osampc.feasibility import wind_force_paper
 from osampc.params import SCENARIO_FIELDS, ParamsError, osa_params, osa_sim_config, osa_sim_vehicle
 from osampc.scenario import load_scenario, parse_scenario
 from osampc.simulate import Simulator
@@ -151,11 +150,20 @@ def test_generator_keeps_declarations_and_drops_inline_bodies(tmp_path):
     assert "#define THING_N ..." in cdef and "THING_SCALE" not in cdef
 
 
+def _paper_wind(t: float) -> list[float]:
+    """model.md §1c, written out here independently of sim/src/wind.c."""
+    import math
+    step = (1.0 if t >= 0.0 else 0.0) - (1.0 if t >= 4.0 else 0.0)
+    return [0.5 * step + 0.01 * math.sin(math.pi * t / 10.0),
+            0.5 * step + 0.1 * math.sin(4.0 * math.pi * t),
+            0.1 * math.sin(4.0 * math.pi * t) + 2.0 * math.cos(math.pi * t / 10.0)]
+
+
 def test_wind_matches_c():
     F = nat.new("double", 3)
     for t in np.linspace(0.0, 40.0, 97):
         lib.osa_sim_wind(lib.OSA_WIND_PAPER, t, F)
-        assert list(F) == pytest.approx(wind_force_paper(t), abs=1e-12)
+        assert list(F) == pytest.approx(_paper_wind(t), abs=1e-12)
     lib.osa_sim_wind(lib.OSA_WIND_NONE, 3.0, F)
     assert list(F) == [0.0, 0.0, 0.0]
 

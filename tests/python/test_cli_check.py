@@ -5,7 +5,8 @@ from pathlib import Path
 import pytest
 
 from osampc.cli import EXIT_INFEASIBLE, EXIT_INVALID, EXIT_OK, main
-from osampc.feasibility import check_feasibility, wind_force_paper
+from osampc.feasibility import check_feasibility
+from osampc.wind import turbulence_bound, wind_force
 from osampc.scenario import load_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
@@ -58,9 +59,43 @@ def test_report_numbers():
 
 
 def test_wind_formula():
-    F = wind_force_paper([0.0, 3.0, 5.0])
+    """wind.wind_force is the simulator's wind (model.md §1c values worked by hand)."""
+    sc = load_scenario(SCENARIOS / "paper-mission.toml")
+    F = wind_force(sc, [0.0, 3.0, 5.0]) / sc.wind.scale
     assert F[1] == pytest.approx([0.5 + 0.01 * 0.80901699, 0.5, 2 * 0.58778525], rel=1e-6)
     assert F[2][:2] == pytest.approx([0.01 * 1.0, 0.0], abs=1e-12)   # step over after 4 s
+
+
+def _with_wind(table: str, tmp_path):
+    text = (SCENARIOS / "paper-mission-feasible.toml").read_text()
+    start = text.index("[wind]")
+    end = text.find("\n[", start + 1)
+    path = tmp_path / "wind.toml"
+    path.write_text(text[:start] + table + (text[end:] if end >= 0 else ""))
+    return load_scenario(path)
+
+
+def test_gust_enters_the_thrust_check(tmp_path):
+    """A 4 N downward gust at t = 2..3 s (payload on): the worst case is its peak, 4 N over
+    M g + L; the paper's wind formula would have given another number."""
+    sc = _with_wind('[wind]\nmodel = "gust"\ngust_amplitude = [0.0, 0.0, -4.0]\n'
+                    'gust_start = 2.0\ngust_duration = 1.0\n', tmp_path)
+    peak = wind_force(sc, [2.5])[0]
+    assert peak == pytest.approx([0.0, 0.0, -4.0 * sc.wind.scale], abs=1e-12)
+    check = {c.name: c for c in check_feasibility(sc).checks}["wind_worst_thrust"]
+    Mg_L = sc.vehicle.mass * sc.vehicle.gravity + sc.payload_weight
+    assert check.needed == pytest.approx(Mg_L + 4.0 * sc.wind.scale, abs=1e-9)
+    assert "t = 2.50 s" in check.message
+
+
+def test_turbulence_is_bounded_at_3_sigma(tmp_path):
+    sc = _with_wind('[wind]\nmodel = "turbulence"\nturbulence_tau = 0.5\n'
+                    'turbulence_sigma = [0.3, 0.3, 0.5]\n', tmp_path)
+    check = {c.name: c for c in check_feasibility(sc).checks}["wind_worst_thrust"]
+    Mg_L = sc.vehicle.mass * sc.vehicle.gravity + sc.payload_weight
+    assert check.needed == pytest.approx(Mg_L + 3.0 * 0.5 * sc.wind.scale, abs=1e-9)
+    assert "3 sigma" in check.message
+    assert turbulence_bound(sc, 3.0)[2] == pytest.approx(1.5 * sc.wind.scale)
 
 
 def test_invalid_file_names_the_field(capsys, tmp_path):
