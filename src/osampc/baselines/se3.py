@@ -20,7 +20,7 @@ class Se3Control(CBaseline):
             raise ValueError('variant must be "se3" or "se3_integral"')
         self.variant = variant
         self.gains = gains if gains is not None else tuning.se3_gains()
-        self.name = name or ("se3" if variant == "se3" else "se3-i")
+        self.name = name or variant.replace("_", "-")  # the registry's names: se3, se3-integral
 
     def params(self, sim):
         p = self.default_params(sim)

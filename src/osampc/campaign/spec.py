@@ -68,6 +68,13 @@ class _Parameter(_Table):
         return path
 
 
+def _low_below_high(self):
+    """The interval of a bounded distribution is not empty."""
+    if not self.low < self.high:
+        raise ValueError(f"low ({self.low}) must be < high ({self.high})")
+    return self
+
+
 class Fixed(_Parameter):
     distribution: Literal["fixed"]
     value: Finite
@@ -78,11 +85,7 @@ class Uniform(_Parameter):
     low: Finite
     high: Finite
 
-    @model_validator(mode="after")
-    def _order(self):
-        if not self.low < self.high:
-            raise ValueError(f"low ({self.low}) must be < high ({self.high})")
-        return self
+    _order = model_validator(mode="after")(_low_below_high)
 
 
 class Normal(_Parameter):
@@ -98,11 +101,7 @@ class TruncatedNormal(_Parameter):
     low: Finite
     high: Finite
 
-    @model_validator(mode="after")
-    def _order(self):
-        if not self.low < self.high:
-            raise ValueError(f"low ({self.low}) must be < high ({self.high})")
-        return self
+    _order = model_validator(mode="after")(_low_below_high)
 
 
 class Choice(_Parameter):
