@@ -19,25 +19,14 @@
  *    either, the estimate is the one before the call (kept, frozen);
  *  - the returned status equals out.status. */
 #include "fuzz_input.h"
+#include "fuzz_vehicle.h"
 #include "osampc/estimator.h"
-
-static void read_vehicle(fuzz_input *in, osa_vehicle *v)
-{
-    int k;
-    v->mass = fuzz_real(in, v->mass);
-    for (k = 0; k < 3; k++) v->inertia[k] = fuzz_real(in, v->inertia[k]);
-    v->thrust_factor = fuzz_real(in, v->thrust_factor);
-    v->drag_factor = fuzz_real(in, v->drag_factor);
-    v->rotor_inertia = fuzz_real(in, v->rotor_inertia);
-    v->arm_length = fuzz_real(in, v->arm_length);
-    v->gravity = fuzz_real(in, v->gravity);
-}
 
 static void read_params(fuzz_input *in, osa_estimator_params *p)
 {
     int k;
     osa_estimator_params_default(p);
-    read_vehicle(in, &p->model);
+    fuzz_read_vehicle(in, &p->model);
     for (k = 0; k < 3; k++) p->sigma_pos[k] = fuzz_real(in, p->sigma_pos[k]);
     for (k = 0; k < 3; k++) p->sigma_vel[k] = fuzz_real(in, p->sigma_vel[k]);
     for (k = 0; k < 3; k++) p->sigma_euler[k] = fuzz_real(in, p->sigma_euler[k]);

@@ -18,6 +18,7 @@
  * A violation aborts (a libFuzzer crash); ASan/UBSan catch memory errors and
  * undefined behaviour on the way. */
 #include "fuzz_input.h"
+#include "fuzz_vehicle.h"
 #include "osampc/osa.h"
 
 /* Round-off of w = A^-1 (A w) for w in the rotor box: the rotor QP returns w
@@ -29,18 +30,6 @@
  * ~ 1e-155) has an absolute error instead: 16 units of the smallest
  * subnormal times max |A^-1| are added. */
 #define ROTOR_TOL_EPS 1024.0
-
-static void read_vehicle(fuzz_input *in, osa_vehicle *v)
-{
-    int k;
-    v->mass = fuzz_real(in, v->mass);
-    for (k = 0; k < 3; k++) v->inertia[k] = fuzz_real(in, v->inertia[k]);
-    v->thrust_factor = fuzz_real(in, v->thrust_factor);
-    v->drag_factor = fuzz_real(in, v->drag_factor);
-    v->rotor_inertia = fuzz_real(in, v->rotor_inertia);
-    v->arm_length = fuzz_real(in, v->arm_length);
-    v->gravity = fuzz_real(in, v->gravity);
-}
 
 static void read_params(fuzz_input *in, osa_params *p)
 {
@@ -55,7 +44,7 @@ static void read_params(fuzz_input *in, osa_params *p)
     }
     p->integral = (int)(sw & 1u);
     p->anti_windup = (int)((sw >> 1) & 1u);
-    read_vehicle(in, &p->model);
+    fuzz_read_vehicle(in, &p->model);
     for (i = 0; i < 4; i++) p->h[i] = fuzz_real(in, p->h[i]);
     /* weights: the upper triangle is read and mirrored (a coupling shows as an
      * off-diagonal read with op 3 or 4); every 4th switch byte skips the
