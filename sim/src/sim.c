@@ -360,6 +360,26 @@ static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
     return 1;
 }
 
+/* Vehicle i's measurement at the tick (model.md §1c): its Euler angles and rates e, er
+ * from the plant state x, and m = the true outputs plus the white noise of
+ * cfg.noise_sigma, 12 normal draws from the vehicle's stream, always all 12 (so that
+ * a sigma of 0 keeps the sequence of the others). */
+static void measure_vehicle(const osa_sim *s, size_t i, const double x[OSA_SIM_NSTATE],
+                            double e[3], double er[3], osa_measurement *m)
+{
+    double z[12];
+    int k;
+    osa_plant_euler(s->cfg.plant, x, e, er);
+    for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k);
+    for (k = 0; k < 3; k++) {
+        m->pos[k] = (osa_real)(x[OSA_S_X + k] + s->cfg.noise_sigma[k] * z[k]);
+        m->vel[k] = (osa_real)(x[OSA_S_VX + k] + s->cfg.noise_sigma[3 + k] * z[3 + k]);
+        m->euler[k] = (osa_real)(e[k] + s->cfg.noise_sigma[6 + k] * z[6 + k]);
+        m->euler_rate[k] = (osa_real)(er[k] + s->cfg.noise_sigma[9 + k] * z[9 + k]);
+        m->force_ext[k] = m->torque_ext[k] = (osa_real)0; /* no estimator yet */
+    }
+}
+
 static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
 {
     const size_t n = s ? s->n : 0;
@@ -381,7 +401,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
         size_t i;
         for (i = 0; i < n; i++) {
             const osa_sim_vehicle *v = &s->veh[i];
-            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4], t0 = 0.0, excess = 0.0;
+            double x[OSA_SIM_NSTATE], e[3], er[3], U[4], t0 = 0.0, excess = 0.0;
             osa_measurement m;
             osa_setpoint spt;
             osa_output out;
@@ -399,17 +419,8 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
                 if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
                 continue;
             }
-            osa_plant_euler(s->cfg.plant, x, e, er);
-            for (k = 0; k < 12; k += 2)
-                osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
-            for (k = 0; k < 3; k++) {
-                m.pos[k] = (osa_real)(x[OSA_S_X + k] + s->cfg.noise_sigma[k] * z[k]);
-                m.vel[k] = (osa_real)(x[OSA_S_VX + k] + s->cfg.noise_sigma[3 + k] * z[3 + k]);
-                m.euler[k] = (osa_real)(e[k] + s->cfg.noise_sigma[6 + k] * z[6 + k]);
-                m.euler_rate[k] = (osa_real)(er[k] + s->cfg.noise_sigma[9 + k] * z[9 + k]);
-                m.force_ext[k] = m.torque_ext[k] = (osa_real)0; /* no estimator yet */
-                spt.pos[k] = (osa_real)sp[k];
-            }
+            measure_vehicle(s, i, x, e, er, &m);
+            for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
             spt.yaw = (osa_real)sp[3];
             if (control_ns) t0 = now_ns();
             if (s->control) {
