@@ -10,6 +10,8 @@
 #include "osampc/osa.h"
 #include "osampc/box_qp4.h"
 #include "osampc/sim.h"
+#include "osampc/estimation.h"
+#include "osampc/sensing.h"
 #include "osampc/qp_batch.h"
 #include "osampc/pid.h"
 #include "osampc/se3.h"

@@ -7,6 +7,8 @@ add_library(osampc_sim STATIC
   src/sim.c
   src/run_metrics.c
   src/qp_batch.c
+  src/estimation.c
+  src/sensing.c
 )
 target_include_directories(osampc_sim PUBLIC include)
 target_link_libraries(osampc_sim PUBLIC osampc_core m)

@@ -6,6 +6,7 @@
 #include <string.h>
 #include <time.h>
 #include "plant.h"
+#include "osampc/estimation.h"
 
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                     double t, double dt, const double U[4], double x[OSA_SIM_NSTATE])
@@ -174,6 +175,7 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_
     s->wind_rng = 0;
     s->metrics = 0;
     s->faults = 0;
+    s->est = 0;
     for (i = 0; i < n; i++) {
         double x[OSA_SIM_NSTATE], U[4];
         osa_real pos[3];
@@ -294,6 +296,25 @@ static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA
     row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
 }
 
+/* The sensors' measurement, what the controller flew on, the estimator's status. */
+static void log_measurements(const osa_measurement *meas, const osa_measurement *m,
+                             unsigned est_status, double *row)
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        row[OSA_L_X_MEAS + k] = (double)meas->pos[k];
+        row[OSA_L_VX_MEAS + k] = (double)meas->vel[k];
+        row[OSA_L_PHI_MEAS + k] = (double)meas->euler[k];
+        row[OSA_L_PHI_DOT_MEAS + k] = (double)meas->euler_rate[k];
+        row[OSA_L_X_HAT + k] = (double)m->pos[k];
+        row[OSA_L_VX_HAT + k] = (double)m->vel[k];
+        row[OSA_L_PHI_HAT + k] = (double)m->euler[k];
+        row[OSA_L_PHI_DOT_HAT + k] = (double)m->euler_rate[k];
+        row[OSA_L_FX_HAT + k] = (double)m->force_ext[k];
+    }
+    row[OSA_L_EST_STATUS] = (double)est_status;
+}
+
 /* max_i distance of the signed rotor speed sgn(w_i) sqrt|w_i| needed by U
  * (w = A^-1 U of the TRUE vehicle) from [omega_min, omega_max]; 0 inside.
  * A command needing w_i < 0 is sqrt|w_i| + omega_min below the range. */
@@ -364,8 +385,8 @@ static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
  * from the plant state x, and m = the true outputs plus the white noise of
  * cfg.noise_sigma, 12 normal draws from the vehicle's stream, always all 12 (so that
  * a sigma of 0 keeps the sequence of the others). */
-static void measure_vehicle(const osa_sim *s, size_t i, const double x[OSA_SIM_NSTATE],
-                            double e[3], double er[3], osa_measurement *m)
+static void measure_vehicle(const osa_sim *s, size_t i, const double x[OSA_SIM_NSTATE], double e[3],
+                            double er[3], osa_measurement *m)
 {
     double z[12];
     int k;
@@ -376,7 +397,7 @@ static void measure_vehicle(const osa_sim *s, size_t i, const double x[OSA_SIM_N
         m->vel[k] = (osa_real)(x[OSA_S_VX + k] + s->cfg.noise_sigma[3 + k] * z[3 + k]);
         m->euler[k] = (osa_real)(e[k] + s->cfg.noise_sigma[6 + k] * z[6 + k]);
         m->euler_rate[k] = (osa_real)(er[k] + s->cfg.noise_sigma[9 + k] * z[9 + k]);
-        m->force_ext[k] = m->torque_ext[k] = (osa_real)0; /* no estimator yet */
+        m->force_ext[k] = m->torque_ext[k] = (osa_real)0; /* sensors see no force */
     }
 }
 
@@ -402,12 +423,12 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
         for (i = 0; i < n; i++) {
             const osa_sim_vehicle *v = &s->veh[i];
             double x[OSA_SIM_NSTATE], e[3], er[3], U[4], t0 = 0.0, excess = 0.0;
-            osa_measurement m;
+            osa_measurement meas, m; /* the sensors', and what the controller gets */
             osa_setpoint spt;
             osa_output out;
             osa_sim_wind_ctx wind;
             osa_sim_fault_kind fault;
-            unsigned status;
+            unsigned status, est_status;
             int k, j;
 
             if (!mx_of || !same_mixer(mx_of, v)) {
@@ -419,7 +440,8 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
                 if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
                 continue;
             }
-            measure_vehicle(s, i, x, e, er, &m);
+            measure_vehicle(s, i, x, e, er, &meas);
+            est_status = osa_sim_estimate_vehicle(s, i, &meas, &m);
             for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
             spt.yaw = (osa_real)sp[3];
             if (control_ns) t0 = now_ns();
@@ -470,6 +492,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
                 row[OSA_L_E_Z0] = (double)out.e_z0;
                 row[OSA_L_STATUS] = (double)status;
                 row[OSA_L_ROTOR_EXCESS] = excess;
+                log_measurements(&meas, &m, est_status, row);
             }
 
             for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];

@@ -99,6 +99,22 @@ def osa_params(sc: Scenario):
     return p
 
 
+def osa_estimator_params(sc: Scenario):
+    """The estimator of sensing model "paper" (estimator.h, model.md §5): the controller's
+    model, the sensors' sigmas of [noise], the [estimator] tuning."""
+    p = nat.new("osa_estimator_params")
+    nat.lib.osa_estimator_params_default(p)
+    p.model = osa_params(sc).model
+    sig = sc.noise.sigmas()
+    p.sigma_pos, p.sigma_vel = sig[0:3], sig[3:6]
+    p.sigma_euler, p.sigma_euler_rate = sig[6:9], sig[9:12]
+    est = sc.estimator
+    for name in ("q_accel_trans", "q_accel_rot", "q_force", "q_torque", "sigma0_force",
+                 "sigma0_torque"):
+        setattr(p, name, getattr(est, name))
+    return p
+
+
 def osa_sim_vehicle(sc: Scenario):
     """The true plant (model.md §1), the payload and the wind scale of one vehicle."""
     v = sc.vehicle

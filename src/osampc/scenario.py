@@ -28,6 +28,13 @@ _C = nat.params_default()
 _VEHICLE = _C.model
 
 
+# The estimator's and the simulated sensors' defaults (estimator.h, sensing.h).
+_EST = nat.new("osa_estimator_params")
+nat.lib.osa_estimator_params_default(_EST)
+_SENSING = nat.new("osa_sim_sensing_params")
+nat.lib.osa_sim_sensing_params_default(_SENSING)
+
+
 def _diag(matrix, first: int, n: int) -> tuple[float, ...]:
     return tuple(float(matrix[first + k][first + k]) for k in range(n))
 
@@ -236,6 +243,74 @@ class Noise(_Table):
         return out
 
 
+# Position sensor presets of the sensing model "imu+position": (rate [Hz], sigma [m],
+# latency [s], yaw sigma [rad]).
+#   mocap: the C default (sensing.h: ~100 Hz, 1 mm, 10 ms; Vicon / OptiTrack class
+#          systems as flown in multirotor labs).
+#   gnss:  a single-band receiver of the u-blox M8 class: 10 Hz navigation rate, about 1 m
+#          (the issue's 0.5-2 m; 2.5 m CEP in the NEO-M8 datasheet is the worst of it),
+#          ~100 ms from measurement to output; yaw from a dual-antenna heading, 0.02 rad.
+POSITION_PRESETS = {
+    "mocap": (_SENSING.position_rate, _SENSING.position_sigma, _SENSING.position_latency,
+              _SENSING.yaw_sigma),
+    "gnss": (10.0, 1.0, 0.1, 0.02),
+}
+PositiveRate = Annotated[float, Field(gt=0, le=1e5, allow_inf_nan=False)]
+
+
+class PositionSensor(_Table):
+    """The position sensor of "imu+position" (yaw from the same sensor): a preset, and
+    any of its numbers overridden."""
+    preset: Literal["mocap", "gnss"] = "mocap"
+    rate: PositiveRate | None = None                                            # [Hz]
+    sigma: Annotated[float, Field(gt=0, le=1e3, allow_inf_nan=False)] | None = None  # [m]
+    latency: Annotated[float, Field(ge=0, le=1.0, allow_inf_nan=False)] | None = None  # [s]
+    yaw_sigma: Annotated[float, Field(gt=0, le=math.pi, allow_inf_nan=False)] | None = None
+
+    def values(self) -> tuple[float, float, float, float]:
+        """(rate, sigma, latency, yaw_sigma): the preset's, overridden where given."""
+        preset = POSITION_PRESETS[self.preset]
+        given = (self.rate, self.sigma, self.latency, self.yaw_sigma)
+        return tuple(float(p if g is None else g) for p, g in zip(preset, given))
+
+
+class Sensing(_Table):
+    """What the controller's measurement comes from (model.md §1c).
+
+    model = "paper": the true outputs plus the white noise of [noise], every tick.
+    model = "imu+position": gyroscope and accelerometer at imu_rate (white noise density
+        and bias random walk; defaults the attitude filter's, an MPU-6000), and the
+        [sensing.position] sensor."""
+    model: Literal["paper", "imu+position"] = "paper"
+    imu_rate: PositiveRate = _SENSING.imu_rate
+    gyro_noise_density: NonNegative = _SENSING.gyro_noise_density     # [rad/s/sqrt(Hz)]
+    gyro_bias_walk: NonNegative = _SENSING.gyro_bias_walk             # [rad/s^2/sqrt(Hz)]
+    accel_noise_density: NonNegative = _SENSING.accel_noise_density   # [m/s^2/sqrt(Hz)]
+    accel_bias_walk: NonNegative = _SENSING.accel_bias_walk           # [m/s^3/sqrt(Hz)]
+    position: PositionSensor = PositionSensor()
+
+    @model_validator(mode="after")
+    def _imu_fields_need_imu(self):
+        if self.model == "paper":
+            for name in sorted(self.model_fields_set - {"model"}):
+                raise ValueError(f'{name} is for model = "imu+position" (model is "paper": '
+                                 "the paper's sensing takes its noise from [noise])")
+        return self
+
+
+class Estimator(_Table):
+    """The estimator (model.md §5) between the sensors and every controller; off by default.
+    The tuning defaults are osa_estimator_params_default's; the sensor variances come from
+    [noise] ("paper")."""
+    enabled: bool = False
+    q_accel_trans: Annotated[float, Field(ge=0, le=1e6)] = _EST.q_accel_trans  # [m^2/s^3]
+    q_accel_rot: Annotated[float, Field(ge=0, le=1e6)] = _EST.q_accel_rot      # [rad^2/s^3]
+    q_force: Annotated[float, Field(gt=0, le=1e6)] = _EST.q_force              # [N^2/s]
+    q_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.q_torque            # [N^2 m^2/s]
+    sigma0_force: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_force    # [N]
+    sigma0_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_torque  # [N m]
+
+
 class Attitude(_Table):
     """Attitude OSA, model.md §2a; paper: h = 0.1, Q = 1e2 I, R = 1e-2 I."""
     h: Annotated[float, Field(gt=0, le=10)] = _C.h[nat.lib.OSA_PHI]
@@ -324,6 +399,8 @@ class Scenario(_Table):
     payload: Payload = Payload()
     wind: Wind = Wind()
     noise: Noise = Noise()
+    sensing: Sensing = Sensing()
+    estimator: Estimator = Estimator()
     controller: Controller = Controller()
     setpoints: Annotated[list[Setpoint], Field(min_length=1, max_length=100000)]
 
@@ -339,7 +416,20 @@ class Scenario(_Table):
             raise ValueError('payload.kind = "mass" needs simulation.plant = "rigid" '
                              "(the paper plant only knows a weight L(t), model.md §1a)")
         self._check_rotor_mode_bounds()
+        self._check_estimator_noise()
         return self
+
+    def _check_estimator_noise(self) -> None:
+        """The filter's R is the sensors' stated variance: it must be positive."""
+        if not self.estimator.enabled or self.sensing.model != "paper":
+            return
+        groups = ("position", "velocity", "angles", "rates")
+        zero = [g for k, g in enumerate(groups) if self.noise.sigmas()[3 * k] == 0.0]
+        if zero:
+            raise ValueError(
+                f"estimator.enabled = true needs measurement noise > 0 on every signal (the "
+                f"filter's R is the sensors' variance, model.md §5): [noise] gives 0 for "
+                f"{', '.join(zero)}")
 
     def _check_rotor_mode_bounds(self) -> None:
         """In rotor mode the rotor box is the constraint set (osa.h); a U box written in the

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _native as nat
 from .errors import OsampcError
-from .params import osa_params, osa_sim_config, osa_sim_vehicle
+from .params import osa_estimator_params, osa_params, osa_sim_config, osa_sim_vehicle
 from .scenario import Scenario
 
 CHUNK_TICKS = 100  # 1 s at 100 Hz: the unit of work between CSV flushes
@@ -202,6 +202,19 @@ class Simulator:
         # a vehicle that leaves the envelope is stopped and reported, the others fly on
         self._faults = nat.new("osa_sim_fault", self.n)
         nat.lib.osa_sim_set_fault_buffer(self.sim, self._faults)
+        self.estimation = None
+        if sc.sensing.model != "paper":
+            raise SimulationError(
+                f'sensing.model = "{sc.sensing.model}": the simulator has no IMU and position '
+                'sensor models yet (issue 11); use sensing.model = "paper"')
+        if sc.estimator.enabled:
+            # every controller flies on the estimate (estimation.h); per-vehicle filter state
+            self.estimation = nat.new("osa_sim_estimation", self.n)
+            rc = nat.lib.osa_sim_set_estimation(self.sim, self.estimation,
+                                                osa_estimator_params(sc))
+            if rc != 0:
+                raise SimulationError(f"osa_sim_set_estimation rejected the [estimator] and "
+                                      f"[noise] tables (code {rc})")
         self.controller = controller if controller is not None else OsaControl()
         self.controller.install(self)
 
@@ -288,7 +301,7 @@ class Simulator:
 def _simulator_bytes_per_vehicle() -> int:
     """Bytes one vehicle of a Simulator holds: the C structs and the numpy buffers."""
     structs = sum(nat.ffi.sizeof(t) for t in
-                  ("osa_sim_vehicle", "osa_controller", "osa_sim_fault"))
+                  ("osa_sim_vehicle", "osa_controller", "osa_sim_fault", "osa_sim_estimation"))
     buffers = 8 * (nat.SIM_NSTATE + 4 + 4 + 3 + 4)  # state, u_hold, rng, wind_state, wind_rng
     return structs + buffers
 

@@ -108,6 +108,39 @@ enum {
     OSA_L_ROTOR_EXCESS, /* how far the rotor speeds the command U needs lie
                            outside [omega_min, omega_max] of the TRUE vehicle,
                            max over rotors [rad/s], 0 inside (see sim.c) */
+    /* What the sensors gave at the tick (sensing model "paper": the true value plus
+     * noise, model.md §1c). */
+    OSA_L_X_MEAS,
+    OSA_L_Y_MEAS,
+    OSA_L_Z_MEAS,
+    OSA_L_VX_MEAS,
+    OSA_L_VY_MEAS,
+    OSA_L_VZ_MEAS,
+    OSA_L_PHI_MEAS,
+    OSA_L_THETA_MEAS,
+    OSA_L_PSI_MEAS,
+    OSA_L_PHI_DOT_MEAS,
+    OSA_L_THETA_DOT_MEAS,
+    OSA_L_PSI_DOT_MEAS,
+    /* What the controller flew on: the estimate with the estimator on (estimation.h),
+     * the measurement above without it. */
+    OSA_L_X_HAT,
+    OSA_L_Y_HAT,
+    OSA_L_Z_HAT,
+    OSA_L_VX_HAT,
+    OSA_L_VY_HAT,
+    OSA_L_VZ_HAT,
+    OSA_L_PHI_HAT,
+    OSA_L_THETA_HAT,
+    OSA_L_PSI_HAT,
+    OSA_L_PHI_DOT_HAT,
+    OSA_L_THETA_DOT_HAT,
+    OSA_L_PSI_DOT_HAT,
+    OSA_L_FX_HAT,
+    OSA_L_FY_HAT,
+    OSA_L_FZ_HAT,     /* estimated external force, world axes [N], payload weight in it
+                         (osa_measurement.force_ext; 0 without the estimator) */
+    OSA_L_EST_STATUS, /* the estimator's status bits (OSA_EST_STATUS_*), 0 without it */
     OSA_L_NCOLS
 };
 
@@ -204,6 +237,9 @@ typedef struct {
     osa_run_metrics *metrics;
     /* Faults: caller-owned [n], see osa_sim_set_fault_buffer; NULL after init. */
     osa_sim_fault *faults;
+    /* Estimator per vehicle: caller-owned [n], see osa_sim_set_estimation (estimation.h);
+     * NULL (after init) = every controller gets the raw measurement. */
+    struct osa_sim_estimation *est;
 } osa_sim;
 
 /* Negative return codes of osa_sim_init / osa_sim_run. */
