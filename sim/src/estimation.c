@@ -1,11 +1,15 @@
 /* The estimator step of the simulator loop (estimation.h). */
 #include "osampc/estimation.h"
+#include "plant.h"
 
 int osa_sim_set_estimation(osa_sim *s, osa_sim_estimation *est, const osa_estimator_params *p)
 {
     size_t i;
     if (!s || (est && !p)) return OSA_SIM_E_NULL;
     if (est && osa_estimator_params_check(p) != 0) return OSA_SIM_E_CONFIG;
+    /* the filters of "imu+position" (attitude_filter.h, position_filter.h) are not wired
+     * in yet */
+    if (est && s->cfg.sensing != OSA_SENSING_PAPER) return OSA_SIM_E_CONFIG;
     s->est = est;
     for (i = 0; est && i < s->n; i++) {
         osa_estimator_init(&est[i].paper, p);
@@ -41,4 +45,14 @@ unsigned osa_sim_estimate_vehicle(osa_sim *s, size_t i, const osa_measurement *m
     }
     *out = est.state;
     return status;
+}
+
+void osa_sim_sense_vehicle(osa_sim *s, size_t i, long k, const double x[OSA_SIM_NSTATE])
+{
+    double q[4], omega[3];
+    osa_sim_sensor_events ev;
+    osa_plant_attitude(s->cfg.plant, x, q, omega);
+    osa_sim_sensors_step(&s->sensors[i], &s->cfg.sensing_params, k, s->cfg.dt_plant, s->imu_steps,
+                         s->position_steps, x + OSA_S_X, x + OSA_S_VX, q, omega, s->veh[i].gravity,
+                         &ev);
 }

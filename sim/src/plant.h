@@ -14,6 +14,11 @@ double osa_sim_rng_uniform(uint64_t st[4]);
 /* Two independent standard normals (Box-Muller, both branches: no cache). */
 void osa_sim_rng_normal2(uint64_t st[4], double z[2]);
 
+/* --- sim.c: the attitude of a plant state as a quaternion (body -> world, (w, x, y, z))
+ * and body rates [rad/s] (the paper plant's Euler angles and rates converted) --- */
+void osa_plant_attitude(osa_plant_kind kind, const double x[OSA_SIM_NSTATE], double q[4],
+                        double omega[3]);
+
 /* --- wind.c: what a plant step needs to evaluate the wind force --- */
 typedef struct {
     osa_wind_kind kind;

@@ -46,6 +46,29 @@ void osa_plant_euler(osa_plant_kind kind, const double x[OSA_SIM_NSTATE], double
     }
 }
 
+void osa_plant_attitude(osa_plant_kind kind, const double x[OSA_SIM_NSTATE], double q[4],
+                        double omega[3])
+{
+    int k;
+    if (kind == OSA_PLANT_RIGID) {
+        for (k = 0; k < 4; k++) q[k] = x[OSA_S_A0 + k];
+        for (k = 0; k < 3; k++) omega[k] = x[OSA_S_R0 + k];
+    } else {
+        /* R = Rz(psi) Ry(theta) Rx(phi); body rates from the Euler rates. */
+        const double f = x[OSA_S_A0], t = x[OSA_S_A1], p = x[OSA_S_A2];
+        const double fd = x[OSA_S_R0], td = x[OSA_S_R1], pd = x[OSA_S_R2];
+        const double cf = cos(0.5 * f), sf = sin(0.5 * f), ct = cos(0.5 * t), st = sin(0.5 * t),
+                     cp = cos(0.5 * p), sp = sin(0.5 * p);
+        q[0] = cp * ct * cf + sp * st * sf;
+        q[1] = cp * ct * sf - sp * st * cf;
+        q[2] = cp * st * cf + sp * ct * sf;
+        q[3] = sp * ct * cf - cp * st * sf;
+        omega[0] = fd - pd * sin(t);
+        omega[1] = td * cos(f) + pd * sin(f) * cos(t);
+        omega[2] = -td * sin(f) + pd * cos(f) * cos(t);
+    }
+}
+
 /* At rest at initial_pos, level, yaw initial_yaw. On the ground (ground on
  * and z <= 0) the rotors are stopped and U_hold = 0; in the air they start at
  * the hover speed of the full weight (so a mid-air start does not drop
@@ -119,6 +142,36 @@ static int vehicle_ok(const osa_sim_vehicle *v, osa_plant_kind kind)
     return 1;
 }
 
+/* Plant steps per sample of a sensor at rate [Hz]: 1 / rate must be a whole multiple of
+ * dt (within 1e-9); 0 if it is not. */
+static long steps_per_sample(double rate, double dt)
+{
+    double r;
+    if (!(rate > 0.0) || !is_fin(rate)) return 0;
+    r = 1.0 / (rate * dt);
+    if (!(r >= 1.0 - 1e-9) || !(r < 1e9) || fabs(r - floor(r + 0.5)) > 1e-9 * r) return 0;
+    return (long)floor(r + 0.5);
+}
+
+static int sensing_ok(const osa_sim_config *cfg)
+{
+    const osa_sim_sensing_params *p = &cfg->sensing_params;
+    const double *v = &p->gyro_noise_density;
+    int k;
+    if (cfg->sensing == OSA_SENSING_PAPER) return 1;
+    if (cfg->sensing != OSA_SENSING_IMU_POSITION) return 0;
+    if (!steps_per_sample(p->imu_rate, cfg->dt_plant) ||
+        !steps_per_sample(p->position_rate, cfg->dt_plant))
+        return 0;
+    for (k = 0; k < 4; k++) /* the densities and walks */
+        if (!(v[k] >= 0.0) || !is_fin(v[k])) return 0;
+    if (!(p->position_sigma >= 0.0) || !is_fin(p->position_sigma) || !(p->yaw_sigma >= 0.0) ||
+        !is_fin(p->yaw_sigma) || !(p->position_latency >= 0.0))
+        return 0;
+    /* every sample in flight fits the queue */
+    return p->position_latency * p->position_rate + 1.0 <= (double)(OSA_SIM_POSITION_QUEUE - 1);
+}
+
 int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_vehicle *veh,
                  osa_controller *ctrl, double *state, double *u_hold, uint64_t *rng, uint64_t seed)
 {
@@ -147,6 +200,7 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_
     }
     for (k = 0; k < 12; k++)
         if (!(cfg->noise_sigma[k] >= 0.0) || !is_fin(cfg->noise_sigma[k])) return OSA_SIM_E_CONFIG;
+    if (!sensing_ok(cfg)) return OSA_SIM_E_CONFIG;
     if (cfg->n_setpoints < 1 || !cfg->setpoint_time || !cfg->setpoint_value)
         return OSA_SIM_E_SETPOINTS;
     for (k = 0; k < cfg->n_setpoints; k++) {
@@ -176,6 +230,9 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_
     s->metrics = 0;
     s->faults = 0;
     s->est = 0;
+    s->sensors = 0;
+    s->imu_steps = steps_per_sample(cfg->sensing_params.imu_rate, cfg->dt_plant);
+    s->position_steps = steps_per_sample(cfg->sensing_params.position_rate, cfg->dt_plant);
     for (i = 0; i < n; i++) {
         double x[OSA_SIM_NSTATE], U[4];
         osa_real pos[3];
@@ -226,12 +283,24 @@ int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng)
     return 0;
 }
 
+int osa_sim_set_sensor_buffers(osa_sim *s, osa_sim_sensors *sensors)
+{
+    static const double rest[3] = { 0.0, 0.0, 0.0 };
+    size_t i;
+    if (!s || !sensors) return OSA_SIM_E_NULL;
+    s->sensors = sensors;
+    for (i = 0; i < s->n; i++) osa_sim_sensors_reset(&sensors[i], s->seed, (uint64_t)i, rest);
+    return 0;
+}
+
 int osa_sim_seed_vehicle(osa_sim *s, size_t i, uint64_t seed)
 {
+    static const double rest[3] = { 0.0, 0.0, 0.0 };
     if (!s || !s->rng) return OSA_SIM_E_NULL;
     if (i >= s->n) return OSA_SIM_E_N;
     osa_sim_rng_seed(s->rng + 4 * i, seed, 0);
     if (s->wind_state && s->wind_rng) seed_wind(s, i, seed, 0);
+    if (s->sensors) osa_sim_sensors_reset(&s->sensors[i], seed, 0, rest);
     return 0;
 }
 
@@ -391,6 +460,10 @@ static void measure_vehicle(const osa_sim *s, size_t i, const double x[OSA_SIM_N
     double z[12];
     int k;
     osa_plant_euler(s->cfg.plant, x, e, er);
+    if (s->cfg.sensing == OSA_SENSING_IMU_POSITION) {
+        osa_sim_sensors_measurement(&s->sensors[i], m);
+        return;
+    }
     for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k);
     for (k = 0; k < 3; k++) {
         m->pos[k] = (osa_real)(x[OSA_S_X + k] + s->cfg.noise_sigma[k] * z[k]);
@@ -415,6 +488,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
     if (!s->ctrl && !s->control) return OSA_SIM_E_NULL;
     if (n_ticks < 0) return OSA_SIM_E_TICKS;
     if (turbulence && (!s->wind_state || !s->wind_rng)) return OSA_SIM_E_WIND;
+    if (s->cfg.sensing == OSA_SENSING_IMU_POSITION && !s->sensors) return OSA_SIM_E_NULL;
 
     for (tk = 0; tk < n_ticks; tk++) {
         const double t = s->t;
@@ -493,6 +567,10 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
                 row[OSA_L_STATUS] = (double)status;
                 row[OSA_L_ROTOR_EXCESS] = excess;
                 log_measurements(&meas, &m, est_status, row);
+                for (k = 0; k < 3; k++) {
+                    row[OSA_L_GYRO_X + k] = s->sensors ? s->sensors[i].gyro[k] : 0.0;
+                    row[OSA_L_ACC_X + k] = s->sensors ? s->sensors[i].accel[k] : 0.0;
+                }
             }
 
             for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
@@ -507,6 +585,8 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
                 if (turbulence)
                     osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i,
                                             wind.held);
+                if (s->sensors) /* the sensors' samples of this step, and the filters' */
+                    osa_sim_sense_vehicle(s, i, s->tick * steps + j + 1, x);
             }
             fault = envelope_check(x);
             if (fault != OSA_SIM_FAULT_NONE) {

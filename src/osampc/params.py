@@ -172,6 +172,16 @@ def osa_sim_config(sc: Scenario) -> SimConfig:
         wp.turb_tau = w.turbulence_tau
         wp.turb_sigma = list(w.turbulence_sigma)
     cfg.noise_sigma = sc.noise.sigmas()
+    sens = sc.sensing
+    cfg.sensing = (nat.lib.OSA_SENSING_PAPER if sens.model == "paper"
+                   else nat.lib.OSA_SENSING_IMU_POSITION)
+    sp = cfg.sensing_params
+    nat.lib.osa_sim_sensing_params_default(nat.ffi.addressof(sp))
+    for name in ("imu_rate", "gyro_noise_density", "gyro_bias_walk", "accel_noise_density",
+                 "accel_bias_walk"):
+        setattr(sp, name, getattr(sens, name))
+    sp.position_rate, sp.position_sigma, sp.position_latency, sp.yaw_sigma = \
+        sens.position.values()
     times = np.ascontiguousarray([sp.t for sp in sc.setpoints], dtype=np.float64)
     values = np.ascontiguousarray([[sp.x, sp.y, sp.z, sp.yaw] for sp in sc.setpoints],
                                   dtype=np.float64)

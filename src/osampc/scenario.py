@@ -244,17 +244,15 @@ class Noise(_Table):
 
 
 # Position sensor presets of the sensing model "imu+position": (rate [Hz], sigma [m],
-# latency [s], yaw sigma [rad]).
-#   mocap: the C default (sensing.h: ~100 Hz, 1 mm, 10 ms; Vicon / OptiTrack class
-#          systems as flown in multirotor labs).
-#   gnss:  a single-band receiver of the u-blox M8 class: 10 Hz navigation rate, about 1 m
-#          (the issue's 0.5-2 m; 2.5 m CEP in the NEO-M8 datasheet is the worst of it),
-#          ~100 ms from measurement to output; yaw from a dual-antenna heading, 0.02 rad.
-POSITION_PRESETS = {
-    "mocap": (_SENSING.position_rate, _SENSING.position_sigma, _SENSING.position_latency,
-              _SENSING.yaw_sigma),
-    "gnss": (10.0, 1.0, 0.1, 0.02),
-}
+# latency [s], yaw sigma [rad]) from osa_sim_sensing_position_preset (sim/src/sensing.c
+# states the sources): mocap ~100 Hz, 1 mm, 10 ms; gnss 10 Hz, 1 m, 100 ms.
+def _position_preset(name: str) -> tuple[float, float, float, float]:
+    p = nat.new("osa_sim_sensing_params")
+    nat.lib.osa_sim_sensing_position_preset(p, getattr(nat.lib, f"OSA_SIM_POSITION_{name.upper()}"))
+    return (p.position_rate, p.position_sigma, p.position_latency, p.yaw_sigma)
+
+
+POSITION_PRESETS = {name: _position_preset(name) for name in ("mocap", "gnss")}
 PositiveRate = Annotated[float, Field(gt=0, le=1e5, allow_inf_nan=False)]
 
 
@@ -417,7 +415,28 @@ class Scenario(_Table):
                              "(the paper plant only knows a weight L(t), model.md §1a)")
         self._check_rotor_mode_bounds()
         self._check_estimator_noise()
+        self._check_sensor_rates()
         return self
+
+    def _check_sensor_rates(self) -> None:
+        """The sensors sample on the plant step grid; the latency fits the queue."""
+        sens = self.sensing
+        if sens.model != "imu+position":
+            return
+        dt = self.simulation.plant_dt
+        rate, _, latency, _ = sens.position.values()
+        for name, r in (("sensing.imu_rate", sens.imu_rate), ("sensing.position.rate", rate)):
+            steps = 1.0 / (r * dt)
+            if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-9 * steps:
+                raise ValueError(
+                    f"{name} = {r:g} Hz: its period must be a whole multiple of "
+                    f"simulation.dt_plant = {dt:g} s (the sensors sample at plant steps)")
+        in_flight = nat.lib.OSA_SIM_POSITION_QUEUE - 2
+        if latency * rate > in_flight:
+            raise ValueError(
+                f"sensing.position.latency = {latency:g} s at {rate:g} Hz keeps more than "
+                f"{in_flight} samples in flight (OSA_SIM_POSITION_QUEUE); at most "
+                f"{in_flight / rate:g} s")
 
     def _check_estimator_noise(self) -> None:
         """The filter's R is the sensors' stated variance: it must be positive."""
@@ -472,6 +491,10 @@ class Scenario(_Table):
             if sp.t >= end:
                 out.append(f"setpoints[{k}].t = {sp.t:g} s is not before the end of the run "
                            f"(simulation.duration = {end:g} s): the setpoint is never flown")
+        if self.sensing.model == "imu+position" and not self.estimator.enabled:
+            out.append('sensing.model = "imu+position" without [estimator] enabled = true: '
+                       "the controller gets only the delayed position and yaw (zeros for "
+                       "velocity, tilt and rates)")
         log_bytes = self.n_ticks * nat.LOG_NCOLS * 8
         if log_bytes > LOG_WARN_BYTES:
             out.append(f"simulation.duration = {end:g} s at dt_control = "

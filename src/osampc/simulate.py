@@ -202,11 +202,16 @@ class Simulator:
         # a vehicle that leaves the envelope is stopped and reported, the others fly on
         self._faults = nat.new("osa_sim_fault", self.n)
         nat.lib.osa_sim_set_fault_buffer(self.sim, self._faults)
-        self.estimation = None
-        if sc.sensing.model != "paper":
+        self.estimation = self.sensors = None
+        if sc.sensing.model == "imu+position":
+            # gyroscope, accelerometer and position sensor per vehicle (sensing.h)
+            self.sensors = nat.new("osa_sim_sensors", self.n)
+            nat.lib.osa_sim_set_sensor_buffers(self.sim, self.sensors)
+        if sc.estimator.enabled and sc.sensing.model != "paper":
             raise SimulationError(
-                f'sensing.model = "{sc.sensing.model}": the simulator has no IMU and position '
-                'sensor models yet (issue 11); use sensing.model = "paper"')
+                f'estimator.enabled with sensing.model = "{sc.sensing.model}": the simulator '
+                "has not wired the imu+position filters in yet (issue 11); use "
+                'sensing.model = "paper" for the estimator')
         if sc.estimator.enabled:
             # every controller flies on the estimate (estimation.h); per-vehicle filter state
             self.estimation = nat.new("osa_sim_estimation", self.n)
@@ -301,7 +306,8 @@ class Simulator:
 def _simulator_bytes_per_vehicle() -> int:
     """Bytes one vehicle of a Simulator holds: the C structs and the numpy buffers."""
     structs = sum(nat.ffi.sizeof(t) for t in
-                  ("osa_sim_vehicle", "osa_controller", "osa_sim_fault", "osa_sim_estimation"))
+                  ("osa_sim_vehicle", "osa_controller", "osa_sim_fault", "osa_sim_estimation",
+                   "osa_sim_sensors"))
     buffers = 8 * (nat.SIM_NSTATE + 4 + 4 + 3 + 4)  # state, u_hold, rng, wind_state, wind_rng
     return structs + buffers
 

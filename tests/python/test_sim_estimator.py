@@ -224,6 +224,9 @@ BAD = {
     "estimator_no_noise": ("[estimator]\nenabled = true\n[noise]\nvariance = 0\n",
                            "estimator.enabled"),
     "estimator_unknown": ("[estimator]\ngain = 1\n", "estimator.gain"),
+    "imu_rate_off_grid": ('[sensing]\nmodel = "imu+position"\n', "sensing.imu_rate"),
+    "latency_too_long": ('[simulation]\nplant = "rigid"\n[sensing]\nmodel = "imu+position"\n'
+                         "[sensing.position]\nlatency = 0.5\n", "sensing.position.latency"),
 }
 
 
@@ -252,12 +255,14 @@ def test_table_defaults_come_from_c():
     # the attitude filter's per-sample accelerometer sigma at the IMU rate
     assert sc.sensing.accel_noise_density * np.sqrt(sc.sensing.imu_rate) == \
         pytest.approx(att.sigma_accel)
-    gnss = parse_scenario({"sensing": {"model": "imu+position", "position": {
-        "preset": "gnss", "sigma": 2.0}}, "setpoints": [{"t": 0}]})
+    gnss = parse_scenario({"simulation": {"plant": "rigid"}, "sensing": {
+        "model": "imu+position", "position": {"preset": "gnss", "sigma": 2.0}},
+        "setpoints": [{"t": 0}]})
     assert gnss.sensing.position.values() == (10.0, 2.0, 0.1, 0.02)
 
 
-def test_imu_position_is_refused_until_the_simulator_has_it():
-    sc = parse_scenario({"sensing": {"model": "imu+position"}, "setpoints": [{"t": 0}]})
+def test_imu_position_estimator_is_refused_until_the_simulator_has_it():
+    sc = parse_scenario({"simulation": {"plant": "rigid"}, "sensing": {"model": "imu+position"},
+                         "estimator": {"enabled": True}, "setpoints": [{"t": 0}]})
     with pytest.raises(SimulationError, match="sensing.model"):
         Simulator(sc)

@@ -29,4 +29,9 @@ int osa_sim_set_estimation(osa_sim *s, osa_sim_estimation *est, const osa_estima
 unsigned osa_sim_estimate_vehicle(osa_sim *s, size_t i, const osa_measurement *meas,
                                   osa_measurement *out);
 
+/* Sensing "imu+position": after the plant step ending at step count k, vehicle i's
+ * sensors take their samples (sensing.h) from its state x. The one call of the plant
+ * step loop (sim.c). */
+void osa_sim_sense_vehicle(osa_sim *s, size_t i, long k, const double x[OSA_SIM_NSTATE]);
+
 #endif

@@ -14,6 +14,7 @@
 #include <stdint.h>
 #include "osampc/osa.h"
 #include "osampc/run_metrics.h"
+#include "osampc/sensing.h"
 
 typedef enum { OSA_PLANT_PAPER = 0, OSA_PLANT_RIGID = 1 } osa_plant_kind;
 typedef enum { OSA_PAYLOAD_WEIGHT = 0, OSA_PAYLOAD_MASS = 1 } osa_payload_kind;
@@ -108,8 +109,9 @@ enum {
     OSA_L_ROTOR_EXCESS, /* how far the rotor speeds the command U needs lie
                            outside [omega_min, omega_max] of the TRUE vehicle,
                            max over rotors [rad/s], 0 inside (see sim.c) */
-    /* What the sensors gave at the tick (sensing model "paper": the true value plus
-     * noise, model.md §1c). */
+    /* What the sensors gave at the tick. "paper": the true value plus noise (model.md
+     * §1c); "imu+position": the last delivered position sample in x, y, z and psi (a
+     * latency old), 0 in the others. */
     OSA_L_X_MEAS,
     OSA_L_Y_MEAS,
     OSA_L_Z_MEAS,
@@ -141,6 +143,13 @@ enum {
     OSA_L_FZ_HAT,     /* estimated external force, world axes [N], payload weight in it
                          (osa_measurement.force_ext; 0 without the estimator) */
     OSA_L_EST_STATUS, /* the estimator's status bits (OSA_EST_STATUS_*), 0 without it */
+    /* Sensing "imu+position": the last IMU sample, body axes; 0 under "paper". */
+    OSA_L_GYRO_X,
+    OSA_L_GYRO_Y,
+    OSA_L_GYRO_Z, /* [rad/s] */
+    OSA_L_ACC_X,
+    OSA_L_ACC_Y,
+    OSA_L_ACC_Z, /* specific force [m/s^2] (+g up at rest) */
     OSA_L_NCOLS
 };
 
@@ -174,9 +183,11 @@ typedef struct {
     osa_wind_kind wind;
     double noise_sigma[12]; /* std of measurement noise: pos(3), vel(3), euler(3), euler_rate(3) */
     int n_setpoints;        /* setpoint k holds for t >= setpoint_time[k] (k = 0 at t = 0) */
-    const double *setpoint_time;     /* [n_setpoints] */
-    const double *setpoint_value;    /* [n_setpoints][4]: x, y, z, yaw */
-    osa_sim_wind_params wind_params; /* used by OSA_WIND_GUST / OSA_WIND_TURBULENCE only */
+    const double *setpoint_time;           /* [n_setpoints] */
+    const double *setpoint_value;          /* [n_setpoints][4]: x, y, z, yaw */
+    osa_sim_wind_params wind_params;       /* used by OSA_WIND_GUST / OSA_WIND_TURBULENCE only */
+    osa_sensing_kind sensing;              /* OSA_SENSING_PAPER: noise_sigma; IMU_POSITION: */
+    osa_sim_sensing_params sensing_params; /* these (1 / rate a whole multiple of dt_plant) */
 } osa_sim_config;
 
 /* A controller the simulator drives, one call per vehicle and tick. ctx is
@@ -240,6 +251,9 @@ typedef struct {
     /* Estimator per vehicle: caller-owned [n], see osa_sim_set_estimation (estimation.h);
      * NULL (after init) = every controller gets the raw measurement. */
     struct osa_sim_estimation *est;
+    /* Sensors of "imu+position": caller-owned [n], see osa_sim_set_sensor_buffers. */
+    osa_sim_sensors *sensors;
+    long imu_steps, position_steps; /* plant steps per IMU / position sample */
 } osa_sim;
 
 /* Negative return codes of osa_sim_init / osa_sim_run. */
@@ -252,8 +266,10 @@ typedef struct {
           */
 #define OSA_SIM_E_VEHICLE                                                                          \
     (-6) /* a vehicle fails osa_vehicle_check, or has bad limits, payload, ... */
-#define OSA_SIM_E_CONFIG (-7) /* unknown plant or wind kind, negative or non-finite noise_sigma */
-#define OSA_SIM_E_TICKS  (-8) /* osa_sim_run: n_ticks < 0 */
+#define OSA_SIM_E_CONFIG                                                                           \
+    (-7) /* unknown plant, wind or sensing kind, negative or non-finite noise_sigma, sensing       \
+            rates off the plant step grid */
+#define OSA_SIM_E_TICKS (-8) /* osa_sim_run: n_ticks < 0 */
 #define OSA_SIM_E_WIND                                                                             \
     (-9) /* gust/turbulence parameters invalid, or turbulence without buffers                      \
           */
@@ -286,6 +302,12 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
  * from the stationary distribution. Call after osa_sim_init, before the
  * first osa_sim_run. Returns 0 or OSA_SIM_E_NULL. */
 int osa_sim_set_wind_buffers(osa_sim *s, double *wind_state, uint64_t *wind_rng);
+
+/* Sensor buffers (needed iff cfg.sensing == OSA_SENSING_IMU_POSITION): wires them in and
+ * seeds vehicle i's gyroscope, accelerometer and position streams from (s->seed, i), each
+ * separate from the others and from the "paper" noise and the turbulence. Call after
+ * osa_sim_init, before the first osa_sim_run. Returns 0 or OSA_SIM_E_NULL. */
+int osa_sim_set_sensor_buffers(osa_sim *s, osa_sim_sensors *sensors);
 
 /* Per-run metrics (run_metrics.h): wires the caller's m[n] in and initialises
  * m[i] for vehicle i (its payload, release time, omega_max) and the setpoints
