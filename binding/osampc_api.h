@@ -17,5 +17,6 @@
 #include "osampc/run_metrics.h"
 #include "osampc/estimator.h"
 #include "osampc/attitude_filter.h"
+#include "osampc/position_filter.h"
 
 #endif

@@ -8,6 +8,7 @@ add_library(osampc_core STATIC
   src/model.c
   src/estimator.c
   src/attitude_filter.c
+  src/position_filter.c
 )
 target_include_directories(osampc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
