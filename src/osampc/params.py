@@ -100,19 +100,39 @@ def osa_params(sc: Scenario):
 
 
 def osa_estimator_params(sc: Scenario):
-    """The estimator of sensing model "paper" (estimator.h, model.md §5): the controller's
-    model, the sensors' sigmas of [noise], the [estimator] tuning."""
-    p = nat.new("osa_estimator_params")
-    nat.lib.osa_estimator_params_default(p)
-    p.model = osa_params(sc).model
+    """The estimator's parameters (estimation.h, model.md §5): the controller's model; for
+    sensing "paper" the sensors' sigmas of [noise] and the [estimator] tuning; for
+    "imu+position" the [sensing] sensors' noise, the attitude and translational filters'
+    defaults otherwise, [estimator] q_force and sigma0_force for the force state."""
+    bundle = nat.new("osa_sim_estimator_params")
+    model = osa_params(sc).model
+    est = sc.estimator
+    p = bundle.paper
+    nat.lib.osa_estimator_params_default(nat.ffi.addressof(p))
+    p.model = model
     sig = sc.noise.sigmas()
     p.sigma_pos, p.sigma_vel = sig[0:3], sig[3:6]
     p.sigma_euler, p.sigma_euler_rate = sig[6:9], sig[9:12]
-    est = sc.estimator
     for name in ("q_accel_trans", "q_accel_rot", "q_force", "q_torque", "sigma0_force",
                  "sigma0_torque"):
         setattr(p, name, getattr(est, name))
-    return p
+
+    sens = sc.sensing
+    _, pos_sigma, _, yaw_sigma = sens.position.values()
+    att = bundle.att
+    nat.lib.osa_att_params_default(nat.ffi.addressof(att))
+    att.sigma_gyro = sens.gyro_noise_density
+    att.sigma_bias_walk = sens.gyro_bias_walk
+    att.sigma_accel = sens.accel_noise_density * math.sqrt(sens.imu_rate)  # per sample
+    att.sigma_yaw = yaw_sigma
+    att.gravity = model.gravity
+    pf = bundle.position
+    nat.lib.osa_posfilter_params_default(nat.ffi.addressof(pf))
+    pf.mass, pf.gravity = model.mass, model.gravity
+    pf.accel_noise_density = sens.accel_noise_density
+    pf.sigma_pos = [pos_sigma] * 3
+    pf.q_force, pf.sigma0_force = est.q_force, est.sigma0_force
+    return bundle
 
 
 def osa_sim_vehicle(sc: Scenario):

@@ -437,10 +437,24 @@ class Scenario(_Table):
                 f"sensing.position.latency = {latency:g} s at {rate:g} Hz keeps more than "
                 f"{in_flight} samples in flight (OSA_SIM_POSITION_QUEUE); at most "
                 f"{in_flight / rate:g} s")
+        # the translational filter reaches OSA_PF_MAX_DELAY_STEPS IMU samples back, and a
+        # sample waits up to one IMU interval for the filters' next step
+        reach = (nat.lib.OSA_PF_MAX_DELAY_STEPS - 1) / sens.imu_rate
+        if self.estimator.enabled and latency > reach:
+            raise ValueError(
+                f"sensing.position.latency = {latency:g} s is beyond the translational "
+                f"filter's reach at sensing.imu_rate = {sens.imu_rate:g} Hz "
+                f"({nat.lib.OSA_PF_MAX_DELAY_STEPS} samples: at most {reach:g} s)")
 
     def _check_estimator_noise(self) -> None:
         """The filter's R is the sensors' stated variance: it must be positive."""
-        if not self.estimator.enabled or self.sensing.model != "paper":
+        if not self.estimator.enabled:
+            return
+        if self.sensing.model == "imu+position":
+            for name in ("gyro_noise_density", "accel_noise_density"):
+                if getattr(self.sensing, name) == 0.0:
+                    raise ValueError(f"estimator.enabled = true needs sensing.{name} > 0 (the "
+                                     "filters' noise is the sensors', model.md §5)")
             return
         groups = ("position", "velocity", "angles", "rates")
         zero = [g for k, g in enumerate(groups) if self.noise.sigmas()[3 * k] == 0.0]

@@ -202,24 +202,24 @@ class Simulator:
         # a vehicle that leaves the envelope is stopped and reported, the others fly on
         self._faults = nat.new("osa_sim_fault", self.n)
         nat.lib.osa_sim_set_fault_buffer(self.sim, self._faults)
-        self.estimation = self.sensors = None
-        if sc.sensing.model == "imu+position":
+        self.estimation = self.sensors = self.position_filters = None
+        imu = sc.sensing.model == "imu+position"
+        if imu:
             # gyroscope, accelerometer and position sensor per vehicle (sensing.h)
             self.sensors = nat.new("osa_sim_sensors", self.n)
             nat.lib.osa_sim_set_sensor_buffers(self.sim, self.sensors)
-        if sc.estimator.enabled and sc.sensing.model != "paper":
-            raise SimulationError(
-                f'estimator.enabled with sensing.model = "{sc.sensing.model}": the simulator '
-                "has not wired the imu+position filters in yet (issue 11); use "
-                'sensing.model = "paper" for the estimator')
         if sc.estimator.enabled:
             # every controller flies on the estimate (estimation.h); per-vehicle filter state
             self.estimation = nat.new("osa_sim_estimation", self.n)
-            rc = nat.lib.osa_sim_set_estimation(self.sim, self.estimation,
-                                                osa_estimator_params(sc))
+            if imu:
+                self.position_filters = nat.new("osa_posfilter", self.n)
+            rc = nat.lib.osa_sim_set_estimation(
+                self.sim, self.estimation,
+                nat.ffi.NULL if self.position_filters is None else self.position_filters,
+                osa_estimator_params(sc))
             if rc != 0:
-                raise SimulationError(f"osa_sim_set_estimation rejected the [estimator] and "
-                                      f"[noise] tables (code {rc})")
+                raise SimulationError(f"osa_sim_set_estimation rejected the [estimator], "
+                                      f"[noise] and [sensing] tables (code {rc})")
         self.controller = controller if controller is not None else OsaControl()
         self.controller.install(self)
 
@@ -309,7 +309,7 @@ def _simulator_bytes_per_vehicle() -> int:
                   ("osa_sim_vehicle", "osa_controller", "osa_sim_fault", "osa_sim_estimation",
                    "osa_sim_sensors"))
     buffers = 8 * (nat.SIM_NSTATE + 4 + 4 + 3 + 4)  # state, u_hold, rng, wind_state, wind_rng
-    return structs + buffers
+    return structs + buffers  # + an osa_posfilter for the estimator of "imu+position"
 
 
 def _log_ptr(buf: np.ndarray | None):

@@ -22,7 +22,7 @@ from osampc import controllers
 from osampc.cli import main
 from osampc.metrics import summarize
 from osampc.scenario import load_scenario, parse_scenario
-from osampc.simulate import PythonController, Simulator, SimulationError, simulate
+from osampc.simulate import PythonController, Simulator, simulate
 
 FIG2 = "scenarios/paper-fig2.toml"
 FEASIBLE = "scenarios/paper-mission-feasible.toml"
@@ -259,10 +259,3 @@ def test_table_defaults_come_from_c():
         "model": "imu+position", "position": {"preset": "gnss", "sigma": 2.0}},
         "setpoints": [{"t": 0}]})
     assert gnss.sensing.position.values() == (10.0, 2.0, 0.1, 0.02)
-
-
-def test_imu_position_estimator_is_refused_until_the_simulator_has_it():
-    sc = parse_scenario({"simulation": {"plant": "rigid"}, "sensing": {"model": "imu+position"},
-                         "estimator": {"enabled": True}, "setpoints": [{"t": 0}]})
-    with pytest.raises(SimulationError, match="sensing.model"):
-        Simulator(sc)

@@ -11,7 +11,7 @@ import pytest
 from scipy.stats import chi2
 
 from osampc import _native as nat
-from osampc.scenario import parse_scenario
+from osampc.scenario import load_scenario, parse_scenario
 from osampc.simulate import PythonController, simulate
 
 N = 200  # vehicles (noise realisations)
@@ -140,3 +140,46 @@ def test_sensor_streams_are_per_vehicle_and_reseedable():
     cols = [nat.LOG_INDEX[c] for c in ("gyro_x", "acc_z", "x_meas", "psi_meas")]
     np.testing.assert_array_equal(la[:, 2, cols], lb[:, 0, cols])
     assert not np.array_equal(la[:, 0, cols], la[:, 1, cols])
+
+
+def mocap_flight(path, n=1):
+    """A paper scenario on "imu+position" with motion capture, the estimator on, the plant
+    step 2 ms (the IMU's 500 Hz)."""
+    d = load_scenario(path).model_dump(exclude_unset=True)
+    d["simulation"]["dt_plant"] = 0.002
+    d["sensing"] = {"model": "imu+position", "position": {"preset": "mocap"}}
+    d["estimator"] = {"enabled": True}
+    sc = parse_scenario(d)
+    return sc, simulate(sc, n_vehicles=n, timed=False)
+
+
+def test_imu_position_estimate_reads_the_payload_and_tracks_the_state():
+    """fig2 with the integral (it reaches 4 m) on motion capture: Fz_hat within 5 % of
+    -6 N from 2 s after lift-off to the drop and within 0.3 N of 0 from 2 s after it;
+    attitude within 0.01 rad, position within 5 mm RMSE; 5 noise realisations."""
+    sc, r = mocap_flight("scenarios/paper-fig2-integral.toml", n=5)
+    drop = sc.payload.release_time
+    assert not r.faults
+    for v in range(5):
+        c = r.columns(v)
+        t = c["t"]
+        up = float(t[np.argmax(c["z"] > 0.0)])
+        carrying = (t >= up + 2.0) & (t < drop)
+        assert np.all(np.abs(c["Fz_hat"][carrying] + 6.0) <= 0.3)
+        assert np.all(np.abs(c["Fz_hat"][t >= drop + 2.0]) <= 0.3)
+        flight = t >= up
+        for s, bound in (("x", 5e-3), ("z", 5e-3), ("phi", 0.01), ("theta", 0.01),
+                         ("psi", 0.01), ("vz", 0.05)):
+            err = (c[f"{s}_hat"] - c[s])[flight]
+            assert np.sqrt(np.mean(err**2)) < bound, (v, s)
+        assert not np.any(c["est_status"])
+
+
+def test_osa_flies_the_feasible_mission_on_imu_position():
+    """With the estimate of the IMU and motion capture, OSA delivers at 4 m and keeps its
+    rotor speeds inside omega_max nearly always."""
+    from osampc.metrics import summarize  # noqa: PLC0415
+    sc, r = mocap_flight("scenarios/paper-mission-feasible.toml")
+    s = summarize(r.columns(), sc)
+    assert s["payload_releases"][0]["delivered"]
+    assert s["rotor_limit_violations"]["fraction"] < 0.05
