@@ -75,6 +75,16 @@ def seeds():
     yield "fuzz_attitude_filter", "spinning", att_head + b"".join(
         bytes([0, 3, 160, 0, 0, 0, 0, 0, 0]) for _ in range(16))  # 2 rad/s about x
 
+    # fuzz_position_filter.c: 10 params and the reset position (3) as pairs, then up to 24
+    # operations: a byte (even: IMU q 4 + f_m 3 + U1 + dt; odd: position 3 + latency), then its
+    # inputs as pairs. All nominal: hovering, positions 10 ms late.
+    pf_head = bytes(2 * (10 + 3))
+    pf_imu, pf_pos = bytes([0]) + bytes(2 * 9), bytes([1]) + bytes(2 * 4)
+    yield "fuzz_position_filter", "hover-mocap", pf_head + (4 * pf_imu + pf_pos) * 4 + 4 * pf_imu
+    yield "fuzz_position_filter", "nan-accelerometer", (pf_head + 6 * pf_imu + bytes([0]) + bytes(2 * 4)
+                                                        + bytes([5, 2]) + bytes(2 * 4) + pf_pos)
+    yield "fuzz_position_filter", "late-gnss", pf_head + 12 * pf_imu + bytes([1]) + bytes(6) + bytes([3, 130])
+
     # fuzz_box_qp.c: byte 0 gives n = 1 + b % 4 (b % 32 == 31: an invalid n), byte 1 the form of H.
     for n in range(1, 5):
         for form, name in enumerate(("gram", "symmetric", "general", "diagonal")):

@@ -50,20 +50,26 @@ void osa_posfilter_params_sensor(osa_posfilter_params *p, int sensor)
     p->sigma_pos[0] = p->sigma_pos[1] = p->sigma_pos[2] = sigma;
 }
 
-static int positive_finite(osa_real v) { return v > OSA_R(0.0) && osa_isfinite(v); }
+/* In [OSA_PF_MIN_PARAM, OSA_PF_MAX_PARAM], or 0 too if zero_ok: squares and
+ * products of the fields stay normal numbers in float. */
+static int in_range(osa_real v, int zero_ok)
+{
+    if (zero_ok && v == OSA_R(0.0)) return 1;
+    return v >= OSA_PF_MIN_PARAM && v <= OSA_PF_MAX_PARAM;
+}
 
 int osa_posfilter_params_check(const osa_posfilter_params *p)
 {
-    if (!positive_finite(p->mass)) return 1;
-    if (!(p->gravity >= OSA_R(0.0)) || !osa_isfinite(p->gravity)) return 2;
-    if (!positive_finite(p->accel_noise_density)) return 3;
-    if (!positive_finite(p->sigma_pos[0]) || !positive_finite(p->sigma_pos[1]) ||
-        !positive_finite(p->sigma_pos[2]))
+    if (!in_range(p->mass, 0)) return 1;
+    if (!in_range(p->gravity, 1)) return 2;
+    if (!in_range(p->accel_noise_density, 0)) return 3;
+    if (!in_range(p->sigma_pos[0], 0) || !in_range(p->sigma_pos[1], 0) ||
+        !in_range(p->sigma_pos[2], 0))
         return 4;
-    if (!(p->q_accel >= OSA_R(0.0)) || !osa_isfinite(p->q_accel)) return 5;
-    if (!positive_finite(p->q_force)) return 6;
-    if (!positive_finite(p->sigma0_vel)) return 7;
-    if (!positive_finite(p->sigma0_force)) return 8;
+    if (!in_range(p->q_accel, 1)) return 5;
+    if (!in_range(p->q_force, 0)) return 6;
+    if (!in_range(p->sigma0_vel, 0)) return 7;
+    if (!in_range(p->sigma0_force, 0)) return 8;
     return 0;
 }
 
@@ -254,7 +260,7 @@ unsigned osa_posfilter_imu(osa_posfilter *f, const osa_real q[4], const osa_real
     osa_kf_channel c[3];
     osa_real qn[4], n2 = OSA_R(0.0), R[3][3], t[3];
     unsigned status;
-    int i, ok = usable(U1) && osa_isfinite(dt) && dt > OSA_R(0.0) && dt <= OSA_PF_MAX_DT;
+    int i, ok = usable(U1) && osa_isfinite(dt) && dt >= OSA_PF_MIN_DT && dt <= OSA_PF_MAX_DT;
 
     if (f->params_bad) return OSA_PF_STATUS_BAD_PARAMS;
     for (i = 0; i < 3; i++) ok = ok && usable(f_m[i]);

@@ -561,7 +561,7 @@ static void test_never_non_finite(void)
             for (i = 0; i < 4; i++) bad_in |= !isfinite((double)q[i]) || fabs((double)q[i]) > 2.0;
             for (i = 0; i < 3; i++) bad_in |= !isfinite((double)fm[i]) || fabs((double)fm[i]) > 1e6;
             bad_in |= !isfinite((double)U1) || fabs((double)U1) > 1e6;
-            bad_in |= !(dt > 0) || !(dt <= 1.0);
+            bad_in |= !(dt >= 1e-6) || !(dt <= 1.0);
             if (bad_in) {
                 flagged++;
                 wrong += !(st & OSA_PF_STATUS_BAD_INPUT) || !same_estimate(&f, &before);

@@ -71,8 +71,9 @@ typedef struct {
 #define OSA_PF_STATUS_TOO_OLD       (1u << 4) /* latency beyond the buffer: measurement dropped */
 
 /* Inputs beyond these are rejected as OSA_PF_STATUS_BAD_INPUT. */
-#define OSA_PF_MAX_ABS_INPUT OSA_R(1e6) /* |f_m_i|, |U1|, |pos_i| */
-#define OSA_PF_MAX_DT        OSA_R(1.0) /* IMU sample interval [s] */
+#define OSA_PF_MAX_ABS_INPUT OSA_R(1e6)  /* |f_m_i|, |U1|, |pos_i| */
+#define OSA_PF_MIN_DT        OSA_R(1e-6) /* IMU sample interval [s] */
+#define OSA_PF_MAX_DT        OSA_R(1.0)
 #define OSA_PF_MAX_STATE     OSA_R(1e6) /* every state component is held within +- this */
 
 /* One IMU sample in the ring buffer: the posterior after it and the inputs
@@ -107,8 +108,11 @@ void osa_posfilter_params_default(osa_posfilter_params *p);
 /* Position sensor preset: OSA_PF_SENSOR_MOCAP (sigma 1 mm) or
  * OSA_PF_SENSOR_GNSS (sigma 1 m). Other values leave p unchanged. */
 void osa_posfilter_params_sensor(osa_posfilter_params *p, int sensor);
-/* 0 if usable, else the 1-based index of the first bad field (struct order,
- * sigma_pos counting as one). */
+/* Usable: every field in [OSA_PF_MIN_PARAM, OSA_PF_MAX_PARAM] (gravity and
+ * q_accel may be 0). Returns 0 if usable, else the 1-based index of the first
+ * bad field (struct order, sigma_pos counting as one). */
+#define OSA_PF_MIN_PARAM OSA_R(1e-9)
+#define OSA_PF_MAX_PARAM OSA_R(1e9)
 int osa_posfilter_params_check(const osa_posfilter_params *p);
 
 void osa_posfilter_init(osa_posfilter *f, const osa_posfilter_params *p);
