@@ -1,4 +1,4 @@
-/* Multiplicative EKF for the attitude (attitude_filter.h, docs/estimator.md).
+/* Multiplicative EKF for the attitude (attitude_filter.h, docs/model.md §5b).
  *
  * Error state x = (dtheta, db), body-axes attitude error and gyro bias error.
  * Between gyro samples, with w = omega_m - b held over dt:

@@ -1,5 +1,5 @@
 /* Kalman filter per channel with a disturbance state, for the sensing model
- * "paper" (estimator.h, docs/estimator.md).
+ * "paper" (estimator.h, docs/model.md §5a).
  *
  * Channel model, state x = (p, v, d), over one tick of length T with the
  * model acceleration a held:

@@ -1,5 +1,5 @@
 /* Translational filter of the sensing model "imu+position"
- * (position_filter.h, docs/estimator.md).
+ * (position_filter.h, docs/model.md §5c).
  *
  * Per world axis the channel of estimator.c, state (p, v, d) with b = 1/M,
  * predicted with the thrust acceleration a = R e3 U1/M - g e3 held over dt
@@ -25,12 +25,12 @@ void osa_posfilter_params_default(osa_posfilter_params *p)
     osa_vehicle_default(&v);
     p->mass = v.mass;
     p->gravity = v.gravity;
-    /* MPU-6000 accelerometer: 400 ug/sqrt(Hz) (docs/estimator.md). */
+    /* MPU-6000 accelerometer: 400 ug/sqrt(Hz) (docs/model.md §5c). */
     p->accel_noise_density = OSA_R(400e-6) * v.gravity;
     osa_posfilter_params_sensor(p, OSA_PF_SENSOR_MOCAP);
     /* The attitude estimate's error dtheta tilts the thrust the model uses:
      * g dtheta, 0.1 m/s^2 for 0.01 rad, correlated over ~1 s: intensity
-     * 2 (g dtheta)^2 tau = 0.02 m^2/s^3 (docs/estimator.md). */
+     * 2 (g dtheta)^2 tau = 0.02 m^2/s^3 (docs/model.md §5c). */
     p->q_accel = OSA_R(2e-2);
     /* The disturbance assumption of the paper estimator: 0.1 N of random walk in 1 s. */
     p->q_force = OSA_R(1e-2);

@@ -9,7 +9,7 @@
   full filter's, which also learns from the position).
 
 `python tests/python/test_position_filter_riccati.py` prints the steady-state
-table of docs/estimator.md ("Translational filter for imu+position").
+table of docs/model.md §5c.
 """
 
 import numpy as np

@@ -13,7 +13,7 @@
  *   yaw:    psi_m = psi(q) + n_psi, std sigma_yaw [rad]
  * Prediction per gyro sample (exact rotation of omega_m - b over dt), the
  * accelerometer and yaw as corrections whenever they arrive. See
- * docs/estimator.md.
+ * docs/model.md §5b.
  *
  * Caller-owned structs, no allocation; non-finite input keeps the estimate
  * and raises a status bit. */
@@ -48,7 +48,7 @@ typedef struct {
     unsigned params_bad;
 } osa_att_filter;
 
-/* A common MEMS IMU at 500 Hz (docs/estimator.md states the source), yaw at
+/* A common MEMS IMU at 500 Hz (docs/model.md §5b states the source), yaw at
  * 0.01 rad, g = 9.81. */
 void osa_att_params_default(osa_att_params *p);
 /* 0 if usable, else the 1-based index of the first bad field (in struct order). */

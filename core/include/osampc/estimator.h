@@ -11,7 +11,7 @@
  * white acceleration noise of intensity q_accel on v' and a random walk of
  * intensity q_force / q_torque on d. Discretised exactly for the tick with
  * a_c held (zero-order hold). Measurement (p, v) with the sensors' stated
- * variances. See docs/estimator.md.
+ * variances. See docs/model.md §5a.
  *
  * Flight-controller module style, caller-owned structs, no allocation:
  *   osa_estimator_params_default(&p);  ...adjust p...;  osa_estimator_init(&e, &p);
@@ -78,7 +78,7 @@ typedef struct {
     osa_real sigma_vel[3];        /* [m/s] */
     osa_real sigma_euler[3];      /* [rad] */
     osa_real sigma_euler_rate[3]; /* [rad/s] */
-    /* Process noise intensities (the filter's assumptions, docs/estimator.md). */
+    /* Process noise intensities (the filter's assumptions, docs/model.md §5a). */
     osa_real q_accel_trans; /* unmodelled acceleration, x y z [m^2/s^3] */
     osa_real q_accel_rot;   /* unmodelled angular acceleration [rad^2/s^3] */
     osa_real q_force;       /* random walk of the disturbance force [N^2/s] */
@@ -125,7 +125,7 @@ typedef struct {
 } osa_estimator;
 
 /* Sensing model "paper": sigma = 0.1 on every component (sigma^2 = 0.01), OS4
- * model, process noise as in docs/estimator.md. */
+ * model, process noise as in docs/model.md §5a. */
 void osa_estimator_params_default(osa_estimator_params *p);
 /* 0 if usable; otherwise the 1-based index of the first bad field group:
  * 1 model, 2 sensor sigmas, 3 process noise intensities, 4 initial sigmas. */

@@ -24,7 +24,7 @@
  *     sub-sample rest moved with the estimated velocity) and the filter is
  *     re-propagated to now with the stored inputs. Worst case: one
  *     re-propagation over the whole buffer.
- * See docs/estimator.md, "Translational filter for imu+position".
+ * See docs/model.md §5c.
  *
  *   osa_posfilter_params_default(&p);  ...adjust p...;  osa_posfilter_init(&f, &p);
  *   osa_posfilter_reset(&f, pos0);
@@ -102,7 +102,7 @@ typedef struct {
     unsigned params_bad;
 } osa_posfilter;
 
-/* The MPU-6000 accelerometer (docs/estimator.md), the OS4 vehicle's mass and
+/* The MPU-6000 accelerometer (docs/model.md §5c), the OS4 vehicle's mass and
  * g, the motion-capture preset for the position sensor, tuning as in the note. */
 void osa_posfilter_params_default(osa_posfilter_params *p);
 /* Position sensor preset: OSA_PF_SENSOR_MOCAP (sigma 1 mm) or
