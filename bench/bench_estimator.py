@@ -1,6 +1,7 @@
 """ns per estimator step in C (osa_estimator_update, sensing model "paper"), as a
 ratio to osa_update measured in the same run, and the whole tick (estimator,
-then OSA on the estimate), and one IMU sample of the attitude filter. Run: .venv/bin/python bench/bench_estimator.py
+then OSA on the estimate), one IMU sample of the attitude filter, and of the
+translational filter one IMU sample and the worst-case position call. Run: .venv/bin/python bench/bench_estimator.py
 (double build; pass --float for the float build of the core)."""
 
 from __future__ import annotations
@@ -41,6 +42,11 @@ def main() -> None:
           f"= {c['tick_estimator_then_osa'] / osa:5.2f} x osa_update")
     print(f"  attitude filter, one IMU sample {c['attitude_filter_imu_sample']:10.1f} ns   "
           f"= {c['attitude_filter_imu_sample'] / osa:5.2f} x osa_update (predict + accelerometer)")
+    print(f"  position filter, one IMU sample {c['position_filter_imu_sample']:10.1f} ns   "
+          f"= {c['position_filter_imu_sample'] / osa:5.2f} x osa_update (predict + accelerometer)")
+    print(f"  position filter, position, worst {c['position_filter_position_worst']:9.1f} ns   "
+          f"= {c['position_filter_position_worst'] / osa:5.2f} x osa_update "
+          f"(the whole ring re-propagated)")
     print(f"  reference: C osa_update (box)   {osa:10.1f} ns")
 
 

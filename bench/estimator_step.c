@@ -1,6 +1,8 @@
 /* ns per estimator step (osa_estimator_update) against osa_update measured
  * in the same run, the whole tick (estimator, then OSA on the estimate), and
- * one IMU sample of the attitude filter (predict + accelerometer correction).
+ * one IMU sample of the attitude filter (predict + accelerometer correction),
+ * and of the translational filter (position_filter.h) one IMU sample and the
+ * worst case of a position measurement (latency the whole ring buffer).
  * Built and run by bench/bench_estimator.py; prints "name ns_per_call" lines. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -8,6 +10,7 @@
 #include "osampc/osa.h"
 #include "osampc/estimator.h"
 #include "osampc/attitude_filter.h"
+#include "osampc/position_filter.h"
 
 /* CPU time of this process: on a shared machine the time the process waits
  * for a core is not counted (the wall clock would count it). */
@@ -59,7 +62,12 @@ int main(int argc, char **argv)
     osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
     osa_output out;
     osa_real sink = 0, U[4] = { OSA_R(6.4), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
-    double t0, t, t_osa, t_est, t_tick, t_att;
+    double t0, t, t_osa, t_est, t_tick, t_att, t_pf_imu, t_pf_pos;
+    osa_posfilter_params pp;
+    static osa_posfilter pf;
+    const osa_real q_level[4] = { OSA_R(1.0), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
+    const osa_real latency_max = (osa_real)OSA_PF_MAX_DELAY_STEPS * OSA_R(0.002);
+    long n_pos = n / 200 > 0 ? n / 200 : 1;
     osa_att_params ap;
     osa_att_filter af;
     const osa_real a_world[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
@@ -74,10 +82,13 @@ int main(int argc, char **argv)
     osa_estimator_reset(&e, &meas[0]);
     osa_att_params_default(&ap);
     osa_att_init(&af, &ap);
+    osa_posfilter_params_default(&pp);
+    osa_posfilter_init(&pf, &pp);
+    osa_posfilter_reset(&pf, meas[0].pos);
 
     /* Five rounds, interleaved, the fastest of each kept: on a shared
      * machine the minimum is the figure least disturbed by other load. */
-    t_osa = t_est = t_tick = t_att = 1e30;
+    t_osa = t_est = t_tick = t_att = t_pf_imu = t_pf_pos = 1e30;
     for (round = 0; round < 5; round++) {
         t0 = now();
         for (k = 0; k < n; k++) {
@@ -119,12 +130,37 @@ int main(int argc, char **argv)
         }
         t = now() - t0;
         if (t < t_att) t_att = t;
+
+        t0 = now();
+        for (k = 0; k < n; k++) {
+            const osa_measurement *m = &meas[k & (N_INPUTS - 1)];
+            osa_real f_m[3];
+            f_m[0] = m->euler[1];
+            f_m[1] = m->euler[0];
+            f_m[2] = OSA_R(9.81) + m->vel[2];
+            osa_posfilter_imu(&pf, q_level, f_m, OSA_R(6.4), OSA_R(0.002));
+            sink += pf.axis[2].x[2];
+        }
+        t = now() - t0;
+        if (t < t_pf_imu) t_pf_imu = t;
+
+        /* The ring is full (n > OSA_PF_MAX_DELAY_STEPS samples above): each
+         * call re-propagates all of it. */
+        t0 = now();
+        for (k = 0; k < n_pos; k++) {
+            osa_posfilter_position(&pf, meas[k & (N_INPUTS - 1)].pos, latency_max);
+            sink += pf.axis[0].x[0];
+        }
+        t = now() - t0;
+        if (t < t_pf_pos) t_pf_pos = t;
     }
 
     printf("osa_update_box %.2f\n", 1e9 * t_osa / (double)n);
     printf("osa_estimator_update %.2f\n", 1e9 * t_est / (double)n);
     printf("tick_estimator_then_osa %.2f\n", 1e9 * t_tick / (double)n);
     printf("attitude_filter_imu_sample %.2f\n", 1e9 * t_att / (double)n);
+    printf("position_filter_imu_sample %.2f\n", 1e9 * t_pf_imu / (double)n);
+    printf("position_filter_position_worst %.2f\n", 1e9 * t_pf_pos / (double)n_pos);
     fprintf(stderr, "(checksum %g)\n", (double)sink);
     return 0;
 }

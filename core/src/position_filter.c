@@ -101,18 +101,24 @@ static void store_axis(osa_posfilter_sample *s, int i, const osa_kf_channel *c)
     u[5] = c->P[2][2];
 }
 
-/* Scalar update with H = h e_k, variance r. Returns 0, or 1 (state and P
- * untouched) if the innovation variance or the posterior is not usable. */
+/* Scalar update with H = h e_k, variance r, in Joseph form
+ * P+ = (I - K H) P (I - K H)' + r K K': after a long time without a
+ * position fix P00 / r exceeds 1 / eps of float, and the short form
+ * P - K H P would cancel to a zero or negative variance. Returns 0, or 1
+ * (state and P untouched) if the innovation variance or the posterior is
+ * not usable. */
 static int scalar_update(osa_kf_channel *c, int k, osa_real h, osa_real z, osa_real r,
                          osa_real *innov, osa_real *S_out)
 {
-    osa_real S = h * h * c->P[k][k] + r, K[3], Pn[3][3], nu;
+    osa_real S = h * h * c->P[k][k] + r, K[3], AP[3][3], Pn[3][3], nu;
     int i, j;
     if (!(S > OSA_R(0.0)) || !osa_isfinite(S)) return 1;
     nu = z - h * c->x[k];
     for (i = 0; i < 3; i++) K[i] = c->P[i][k] * h / S;
     for (i = 0; i < 3; i++)
-        for (j = i; j < 3; j++) Pn[i][j] = c->P[i][j] - K[i] * h * c->P[k][j];
+        for (j = 0; j < 3; j++) AP[i][j] = c->P[i][j] - K[i] * h * c->P[k][j];
+    for (i = 0; i < 3; i++)
+        for (j = i; j < 3; j++) Pn[i][j] = AP[i][j] - AP[i][k] * h * K[j] + r * K[i] * K[j];
     for (i = 0; i < 3; i++)
         if (!(Pn[i][i] > OSA_R(0.0)) || !osa_isfinite(Pn[i][i] + K[i] * nu)) return 1;
     for (i = 0; i < 3; i++) {

@@ -398,6 +398,64 @@ static void test_payload_force(void)
     CHECK(fabs(pz - 1.0) < 0.1, "the vehicle held its altitude on the estimate (z = %.3f m)", pz);
 }
 
+/* After 30 s without a position fix P00 / r is ~1e10, beyond 1 / eps of
+ * float: the first fix must still be taken (Joseph form) and bring the
+ * position back. */
+static void test_fix_after_outage(void)
+{
+    osa_posfilter_params p;
+    osa_posfilter f;
+    osa_real pos0[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) }, x[3], P[3][3], drift = OSA_R(0.0);
+    const double q_level[4] = { 1.0, 0.0, 0.0, 0.0 };
+    double M, sig_a, P00_before = 0.0, r;
+    int k, a, worst_status = 0;
+    rng rn;
+    osa_posfilter_params_default(&p); /* motion capture, 1 mm */
+    M = (double)p.mass;
+    sig_a = (double)p.accel_noise_density / sqrt(IMU_DT);
+    r = (double)p.sigma_pos[0] * (double)p.sigma_pos[0];
+    osa_posfilter_init(&f, &p);
+    osa_posfilter_reset(&f, pos0);
+    rng_seed(&rn, 3u);
+    for (k = 1; k <= 16000; k++) {
+        double res[3] = { sig_a * rng_normal(&rn), sig_a * rng_normal(&rn),
+                          sig_a * rng_normal(&rn) },
+               f_m[3];
+        accelerometer(M, q_level, M * (double)p.gravity, res, f_m);
+        feed_imu(&f, q_level, f_m, M * (double)p.gravity);
+        if (k == 15000) {
+            osa_posfilter_axis(&f, 0, x, P);
+            P00_before = (double)P[0][0];
+            drift = x[0];
+        }
+        if (k >= 15000 && k % 5 == 0) {
+            double z[3] = { 1e-3 * rng_normal(&rn), 1e-3 * rng_normal(&rn),
+                            1e-3 * rng_normal(&rn) };
+            unsigned st = feed_position(&f, z, 0.0);
+            if (st) worst_status = (int)st;
+            if (k == 15000) {
+                osa_posfilter_axis(&f, 0, x, P);
+                printf(
+                    "after 30 s without a fix: P00 = %.3g m^2 (r = %.1g), drift %.3f m; after the "
+                    "first fix P00 = %.4g m^2, x = %.4f m\n",
+                    P00_before, r, (double)drift, (double)P[0][0], (double)x[0]);
+                CHECK(fabs((double)P[0][0] - r) < 0.05 * r, "P00 after the fix %.3g, not ~r = %.3g",
+                      (double)P[0][0], r);
+                CHECK(fabs((double)x[0]) < 5e-3, "the fix did not bring x back: %.4f m",
+                      (double)x[0]);
+            }
+        }
+    }
+    CHECK(P00_before / r > 1e8, "the outage made P00 / r large (%.3g)", P00_before / r);
+    CHECK(worst_status == 0, "a fix after the outage was refused: status %d", worst_status);
+    for (a = 0; a < 3; a++) {
+        osa_posfilter_axis(&f, a, x, P);
+        CHECK(P[0][0] > 0 && P[1][1] > 0 && P[2][2] > 0 && fabs((double)x[0]) < 5e-3,
+              "axis %d after 2 s of fixes: P diag %.3g %.3g %.3g, x %.4f", a, (double)P[0][0],
+              (double)P[1][1], (double)P[2][2], (double)x[0]);
+    }
+}
+
 /* ---------- 4. robustness ---------- */
 
 static int filter_finite(const osa_posfilter *f)
@@ -561,7 +619,7 @@ static void test_never_non_finite(void)
             for (i = 0; i < 4; i++) bad_in |= !isfinite((double)q[i]) || fabs((double)q[i]) > 2.0;
             for (i = 0; i < 3; i++) bad_in |= !isfinite((double)fm[i]) || fabs((double)fm[i]) > 1e6;
             bad_in |= !isfinite((double)U1) || fabs((double)U1) > 1e6;
-            bad_in |= !(dt >= 1e-6) || !(dt <= 1.0);
+            bad_in |= !((double)dt >= 1e-6) || !((double)dt <= 1.0);
             if (bad_in) {
                 flagged++;
                 wrong += !(st & OSA_PF_STATUS_BAD_INPUT) || !same_estimate(&f, &before);
@@ -595,8 +653,9 @@ static void test_never_non_finite(void)
 }
 
 static const check_case cases[] = {
-    CASE(test_consistency),   CASE(test_late_equals_on_time), CASE(test_latency_gnss),
-    CASE(test_payload_force), CASE(test_rejects_bad_input),   CASE(test_never_non_finite),
+    CASE(test_consistency),      CASE(test_late_equals_on_time), CASE(test_latency_gnss),
+    CASE(test_payload_force),    CASE(test_fix_after_outage),    CASE(test_rejects_bad_input),
+    CASE(test_never_non_finite),
 };
 
 int main(void) { return check_run("test_core_position_filter", cases, CHECK_NCASES(cases)); }
