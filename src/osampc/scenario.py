@@ -289,10 +289,13 @@ class Sensing(_Table):
 
     @model_validator(mode="after")
     def _imu_fields_need_imu(self):
+        """An IMU or position number changed under "paper" would be ignored: an error. The
+        defaults may be written (a scenario dumped and loaded again)."""
         if self.model == "paper":
             for name in sorted(self.model_fields_set - {"model"}):
-                raise ValueError(f'{name} is for model = "imu+position" (model is "paper": '
-                                 "the paper's sensing takes its noise from [noise])")
+                if getattr(self, name) != type(self).model_fields[name].default:
+                    raise ValueError(f'{name} is for model = "imu+position" (model is "paper": '
+                                     "the paper's sensing takes its noise from [noise])")
         return self
 
 

@@ -259,3 +259,22 @@ def test_table_defaults_come_from_c():
         "model": "imu+position", "position": {"preset": "gnss", "sigma": 2.0}},
         "setpoints": [{"t": 0}]})
     assert gnss.sensing.position.values() == (10.0, 2.0, 0.1, 0.02)
+
+
+def test_tables_survive_a_dump_and_reload():
+    """Derived scenarios are dumped and parsed again (reproduce, campaigns): the defaults of
+    [sensing] and [estimator] written out are not an error, and nothing changes."""
+    for path in (FIG2, FEASIBLE):
+        sc = load_scenario(path)
+        assert parse_scenario(sc.model_dump()) == sc
+    imu = parse_scenario({"simulation": {"plant": "rigid"}, "sensing": {
+        "model": "imu+position", "position": {"preset": "gnss"}},
+        "estimator": {"enabled": True}, "setpoints": [{"t": 0}]})
+    assert parse_scenario(imu.model_dump()) == imu
+
+
+def test_imu_position_without_estimator_warns():
+    sc = parse_scenario({"simulation": {"plant": "rigid"}, "sensing": {"model": "imu+position"},
+                         "setpoints": [{"t": 0}]})
+    assert any("sensing.model" in w for w in sc.warnings())
+    assert not parse_scenario({"setpoints": [{"t": 0}]}).warnings()
