@@ -160,7 +160,7 @@ class Simulator:
         n_vehicles = check_count(n_vehicles, "n_vehicles", 1)
         if seed is not None:
             seed = check_seed(seed)
-        need = n_vehicles * _simulator_bytes_per_vehicle()
+        need = n_vehicles * _simulator_bytes_per_vehicle(sc)
         if need > SIMULATOR_BYTES_LIMIT:
             raise ValueError(
                 f"n_vehicles = {n_vehicles} would need {need / 2**30:.1f} GiB for the simulator "
@@ -303,13 +303,17 @@ class Simulator:
         return buf
 
 
-def _simulator_bytes_per_vehicle() -> int:
-    """Bytes one vehicle of a Simulator holds: the C structs and the numpy buffers."""
-    structs = sum(nat.ffi.sizeof(t) for t in
-                  ("osa_sim_vehicle", "osa_controller", "osa_sim_fault", "osa_sim_estimation",
-                   "osa_sim_sensors"))
+def _simulator_bytes_per_vehicle(sc: Scenario) -> int:
+    """Bytes one vehicle of a Simulator of sc holds: the C structs and the numpy buffers."""
+    imu = sc.sensing.model == "imu+position"
+    types = ["osa_sim_vehicle", "osa_controller", "osa_sim_fault"]
+    types += ["osa_sim_sensors"] if imu else []
+    types += ["osa_sim_estimation"] if sc.estimator.enabled else []
+    if sc.estimator.enabled and imu:
+        types.append("osa_posfilter")  # its latency ring buffer: ~40 kB in double
+    structs = sum(nat.ffi.sizeof(t) for t in types)
     buffers = 8 * (nat.SIM_NSTATE + 4 + 4 + 3 + 4)  # state, u_hold, rng, wind_state, wind_rng
-    return structs + buffers  # + an osa_posfilter for the estimator of "imu+position"
+    return structs + buffers
 
 
 def _log_ptr(buf: np.ndarray | None):
