@@ -2,6 +2,7 @@
 #include <math.h>
 #include "osampc/sensing.h"
 #include "osampc/attitude_filter.h"
+#include "osampc/position_filter.h"
 #include "osampc/sim.h"
 #include "plant.h"
 
@@ -26,6 +27,15 @@ void osa_sim_sensing_params_default(osa_sim_sensing_params *p)
     osa_sim_sensing_position_preset(p, OSA_SIM_POSITION_MOCAP);
 }
 
+/* The sensor's sigma as the translational filter's preset has it: one source. */
+static double preset_sigma(int sensor)
+{
+    osa_posfilter_params f;
+    osa_posfilter_params_default(&f);
+    osa_posfilter_params_sensor(&f, sensor);
+    return (double)f.sigma_pos[0];
+}
+
 void osa_sim_sensing_position_preset(osa_sim_sensing_params *p, osa_sim_position_preset preset)
 {
     if (preset == OSA_SIM_POSITION_MOCAP) {
@@ -33,7 +43,7 @@ void osa_sim_sensing_position_preset(osa_sim_sensing_params *p, osa_sim_position
          * to the vehicle, noise below 1 mm, ~10 ms from exposure to the vehicle; yaw
          * from markers ~0.2 m apart at 1 mm: 0.005 rad. */
         p->position_rate = 100.0;
-        p->position_sigma = 1e-3;
+        p->position_sigma = preset_sigma(OSA_PF_SENSOR_MOCAP); /* 1 mm */
         p->position_latency = 0.01;
         p->yaw_sigma = 0.005;
     } else if (preset == OSA_SIM_POSITION_GNSS) {
@@ -41,7 +51,7 @@ void osa_sim_sensing_position_preset(osa_sim_sensing_params *p, osa_sim_position
          * 1 m (the issue's 0.5-2 m; the NEO-M8 datasheet gives 2.5 m CEP), ~100 ms from
          * the measurement to its output; yaw from a dual-antenna heading, 0.02 rad. */
         p->position_rate = 10.0;
-        p->position_sigma = 1.0;
+        p->position_sigma = preset_sigma(OSA_PF_SENSOR_GNSS); /* 1 m */
         p->position_latency = 0.1;
         p->yaw_sigma = 0.02;
     }
