@@ -99,6 +99,42 @@ def osa_params(sc: Scenario):
     return p
 
 
+def osa_estimator_params(sc: Scenario):
+    """The estimator's parameters (estimation.h, model.md §5): the controller's model; for
+    sensing "paper" the sensors' sigmas of [noise] and the [estimator] tuning; for
+    "imu+position" the [sensing] sensors' noise, the attitude and translational filters'
+    defaults otherwise, [estimator] q_force and sigma0_force for the force state."""
+    bundle = nat.new("osa_sim_estimator_params")
+    model = osa_params(sc).model
+    est = sc.estimator
+    p = bundle.paper
+    nat.lib.osa_estimator_params_default(nat.ffi.addressof(p))
+    p.model = model
+    sig = sc.noise.sigmas()
+    p.sigma_pos, p.sigma_vel = sig[0:3], sig[3:6]
+    p.sigma_euler, p.sigma_euler_rate = sig[6:9], sig[9:12]
+    for name in ("q_accel_trans", "q_accel_rot", "q_force", "q_torque", "sigma0_force",
+                 "sigma0_torque"):
+        setattr(p, name, getattr(est, name))
+
+    sens = sc.sensing
+    _, pos_sigma, _, yaw_sigma = sens.position.values()
+    att = bundle.att
+    nat.lib.osa_att_params_default(nat.ffi.addressof(att))
+    att.sigma_gyro = sens.gyro_noise_density
+    att.sigma_bias_walk = sens.gyro_bias_walk
+    att.sigma_accel = sens.accel_noise_density * math.sqrt(sens.imu_rate)  # per sample
+    att.sigma_yaw = yaw_sigma
+    att.gravity = model.gravity
+    pf = bundle.position
+    nat.lib.osa_posfilter_params_default(nat.ffi.addressof(pf))
+    pf.mass, pf.gravity = model.mass, model.gravity
+    pf.accel_noise_density = sens.accel_noise_density
+    pf.sigma_pos = [pos_sigma] * 3
+    pf.q_force, pf.sigma0_force = est.q_force, est.sigma0_force
+    return bundle
+
+
 def osa_sim_vehicle(sc: Scenario):
     """The true plant (model.md §1), the payload and the wind scale of one vehicle."""
     v = sc.vehicle
@@ -156,6 +192,16 @@ def osa_sim_config(sc: Scenario) -> SimConfig:
         wp.turb_tau = w.turbulence_tau
         wp.turb_sigma = list(w.turbulence_sigma)
     cfg.noise_sigma = sc.noise.sigmas()
+    sens = sc.sensing
+    cfg.sensing = (nat.lib.OSA_SENSING_PAPER if sens.model == "paper"
+                   else nat.lib.OSA_SENSING_IMU_POSITION)
+    sp = cfg.sensing_params
+    nat.lib.osa_sim_sensing_params_default(nat.ffi.addressof(sp))
+    for name in ("imu_rate", "gyro_noise_density", "gyro_bias_walk", "accel_noise_density",
+                 "accel_bias_walk"):
+        setattr(sp, name, getattr(sens, name))
+    sp.position_rate, sp.position_sigma, sp.position_latency, sp.yaw_sigma = \
+        sens.position.values()
     times = np.ascontiguousarray([sp.t for sp in sc.setpoints], dtype=np.float64)
     values = np.ascontiguousarray([[sp.x, sp.y, sp.z, sp.yaw] for sp in sc.setpoints],
                                   dtype=np.float64)

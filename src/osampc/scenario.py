@@ -28,6 +28,13 @@ _C = nat.params_default()
 _VEHICLE = _C.model
 
 
+# The estimator's and the simulated sensors' defaults (estimator.h, sensing.h).
+_EST = nat.new("osa_estimator_params")
+nat.lib.osa_estimator_params_default(_EST)
+_SENSING = nat.new("osa_sim_sensing_params")
+nat.lib.osa_sim_sensing_params_default(_SENSING)
+
+
 def _diag(matrix, first: int, n: int) -> tuple[float, ...]:
     return tuple(float(matrix[first + k][first + k]) for k in range(n))
 
@@ -236,6 +243,75 @@ class Noise(_Table):
         return out
 
 
+# Position sensor presets of the sensing model "imu+position": (rate [Hz], sigma [m],
+# latency [s], yaw sigma [rad]) from osa_sim_sensing_position_preset (sim/src/sensing.c
+# states the sources): mocap ~100 Hz, 1 mm, 10 ms; gnss 10 Hz, 1 m, 100 ms.
+def _position_preset(name: str) -> tuple[float, float, float, float]:
+    p = nat.new("osa_sim_sensing_params")
+    nat.lib.osa_sim_sensing_position_preset(p, getattr(nat.lib, f"OSA_SIM_POSITION_{name.upper()}"))
+    return (p.position_rate, p.position_sigma, p.position_latency, p.yaw_sigma)
+
+
+POSITION_PRESETS = {name: _position_preset(name) for name in ("mocap", "gnss")}
+PositiveRate = Annotated[float, Field(gt=0, le=1e5, allow_inf_nan=False)]
+
+
+class PositionSensor(_Table):
+    """The position sensor of "imu+position" (yaw from the same sensor): a preset, and
+    any of its numbers overridden."""
+    preset: Literal["mocap", "gnss"] = "mocap"
+    rate: PositiveRate | None = None                                            # [Hz]
+    sigma: Annotated[float, Field(gt=0, le=1e3, allow_inf_nan=False)] | None = None  # [m]
+    latency: Annotated[float, Field(ge=0, le=1.0, allow_inf_nan=False)] | None = None  # [s]
+    yaw_sigma: Annotated[float, Field(gt=0, le=math.pi, allow_inf_nan=False)] | None = None
+
+    def values(self) -> tuple[float, float, float, float]:
+        """(rate, sigma, latency, yaw_sigma): the preset's, overridden where given."""
+        preset = POSITION_PRESETS[self.preset]
+        given = (self.rate, self.sigma, self.latency, self.yaw_sigma)
+        return tuple(float(p if g is None else g) for p, g in zip(preset, given))
+
+
+class Sensing(_Table):
+    """What the controller's measurement comes from (model.md §1c).
+
+    model = "paper": the true outputs plus the white noise of [noise], every tick.
+    model = "imu+position": gyroscope and accelerometer at imu_rate (white noise density
+        and bias random walk; defaults the attitude filter's, an MPU-6000), and the
+        [sensing.position] sensor."""
+    model: Literal["paper", "imu+position"] = "paper"
+    imu_rate: PositiveRate = _SENSING.imu_rate
+    gyro_noise_density: NonNegative = _SENSING.gyro_noise_density     # [rad/s/sqrt(Hz)]
+    gyro_bias_walk: NonNegative = _SENSING.gyro_bias_walk             # [rad/s^2/sqrt(Hz)]
+    accel_noise_density: NonNegative = _SENSING.accel_noise_density   # [m/s^2/sqrt(Hz)]
+    accel_bias_walk: NonNegative = _SENSING.accel_bias_walk           # [m/s^3/sqrt(Hz)]
+    position: PositionSensor = PositionSensor()
+
+    @model_validator(mode="after")
+    def _imu_fields_need_imu(self):
+        """An IMU or position number changed under "paper" would be ignored: an error. The
+        defaults may be written (a scenario dumped and loaded again)."""
+        if self.model == "paper":
+            for name in sorted(self.model_fields_set - {"model"}):
+                if getattr(self, name) != type(self).model_fields[name].default:
+                    raise ValueError(f'{name} is for model = "imu+position" (model is "paper": '
+                                     "the paper's sensing takes its noise from [noise])")
+        return self
+
+
+class Estimator(_Table):
+    """The estimator (model.md §5) between the sensors and every controller; off by default.
+    The tuning defaults are osa_estimator_params_default's; the sensor variances come from
+    [noise] ("paper")."""
+    enabled: bool = False
+    q_accel_trans: Annotated[float, Field(ge=0, le=1e6)] = _EST.q_accel_trans  # [m^2/s^3]
+    q_accel_rot: Annotated[float, Field(ge=0, le=1e6)] = _EST.q_accel_rot      # [rad^2/s^3]
+    q_force: Annotated[float, Field(gt=0, le=1e6)] = _EST.q_force              # [N^2/s]
+    q_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.q_torque            # [N^2 m^2/s]
+    sigma0_force: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_force    # [N]
+    sigma0_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_torque  # [N m]
+
+
 class Attitude(_Table):
     """Attitude OSA, model.md §2a; paper: h = 0.1, Q = 1e2 I, R = 1e-2 I."""
     h: Annotated[float, Field(gt=0, le=10)] = _C.h[nat.lib.OSA_PHI]
@@ -324,6 +400,8 @@ class Scenario(_Table):
     payload: Payload = Payload()
     wind: Wind = Wind()
     noise: Noise = Noise()
+    sensing: Sensing = Sensing()
+    estimator: Estimator = Estimator()
     controller: Controller = Controller()
     setpoints: Annotated[list[Setpoint], Field(min_length=1, max_length=100000)]
 
@@ -339,7 +417,55 @@ class Scenario(_Table):
             raise ValueError('payload.kind = "mass" needs simulation.plant = "rigid" '
                              "(the paper plant only knows a weight L(t), model.md §1a)")
         self._check_rotor_mode_bounds()
+        self._check_estimator_noise()
+        self._check_sensor_rates()
         return self
+
+    def _check_sensor_rates(self) -> None:
+        """The sensors sample on the plant step grid; the latency fits the queue."""
+        sens = self.sensing
+        if sens.model != "imu+position":
+            return
+        dt = self.simulation.plant_dt
+        rate, _, latency, _ = sens.position.values()
+        for name, r in (("sensing.imu_rate", sens.imu_rate), ("sensing.position.rate", rate)):
+            steps = 1.0 / (r * dt)
+            if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-9 * steps:
+                raise ValueError(
+                    f"{name} = {r:g} Hz: its period must be a whole multiple of "
+                    f"simulation.dt_plant = {dt:g} s (the sensors sample at plant steps)")
+        in_flight = nat.lib.OSA_SIM_POSITION_QUEUE - 2
+        if latency * rate > in_flight:
+            raise ValueError(
+                f"sensing.position.latency = {latency:g} s at {rate:g} Hz keeps more than "
+                f"{in_flight} samples in flight (OSA_SIM_POSITION_QUEUE); at most "
+                f"{in_flight / rate:g} s")
+        # the translational filter reaches OSA_PF_MAX_DELAY_STEPS IMU samples back, and a
+        # sample waits up to one IMU interval for the filters' next step
+        reach = (nat.lib.OSA_PF_MAX_DELAY_STEPS - 1) / sens.imu_rate
+        if self.estimator.enabled and latency > reach:
+            raise ValueError(
+                f"sensing.position.latency = {latency:g} s is beyond the translational "
+                f"filter's reach at sensing.imu_rate = {sens.imu_rate:g} Hz "
+                f"({nat.lib.OSA_PF_MAX_DELAY_STEPS} samples: at most {reach:g} s)")
+
+    def _check_estimator_noise(self) -> None:
+        """The filter's R is the sensors' stated variance: it must be positive."""
+        if not self.estimator.enabled:
+            return
+        if self.sensing.model == "imu+position":
+            for name in ("gyro_noise_density", "accel_noise_density"):
+                if getattr(self.sensing, name) == 0.0:
+                    raise ValueError(f"estimator.enabled = true needs sensing.{name} > 0 (the "
+                                     "filters' noise is the sensors', model.md §5)")
+            return
+        groups = ("position", "velocity", "angles", "rates")
+        zero = [g for k, g in enumerate(groups) if self.noise.sigmas()[3 * k] == 0.0]
+        if zero:
+            raise ValueError(
+                f"estimator.enabled = true needs measurement noise > 0 on every signal (the "
+                f"filter's R is the sensors' variance, model.md §5): [noise] gives 0 for "
+                f"{', '.join(zero)}")
 
     def _check_rotor_mode_bounds(self) -> None:
         """In rotor mode the rotor box is the constraint set (osa.h); a U box written in the
@@ -382,6 +508,10 @@ class Scenario(_Table):
             if sp.t >= end:
                 out.append(f"setpoints[{k}].t = {sp.t:g} s is not before the end of the run "
                            f"(simulation.duration = {end:g} s): the setpoint is never flown")
+        if self.sensing.model == "imu+position" and not self.estimator.enabled:
+            out.append('sensing.model = "imu+position" without [estimator] enabled = true: '
+                       "the controller gets only the delayed position and yaw (zeros for "
+                       "velocity, tilt and rates)")
         log_bytes = self.n_ticks * nat.LOG_NCOLS * 8
         if log_bytes > LOG_WARN_BYTES:
             out.append(f"simulation.duration = {end:g} s at dt_control = "

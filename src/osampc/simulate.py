@@ -21,7 +21,7 @@ import numpy as np
 
 from . import _native as nat
 from .errors import OsampcError
-from .params import osa_params, osa_sim_config, osa_sim_vehicle
+from .params import osa_estimator_params, osa_params, osa_sim_config, osa_sim_vehicle
 from .scenario import Scenario
 
 CHUNK_TICKS = 100  # 1 s at 100 Hz: the unit of work between CSV flushes
@@ -160,7 +160,7 @@ class Simulator:
         n_vehicles = check_count(n_vehicles, "n_vehicles", 1)
         if seed is not None:
             seed = check_seed(seed)
-        need = n_vehicles * _simulator_bytes_per_vehicle()
+        need = n_vehicles * _simulator_bytes_per_vehicle(sc)
         if need > SIMULATOR_BYTES_LIMIT:
             raise ValueError(
                 f"n_vehicles = {n_vehicles} would need {need / 2**30:.1f} GiB for the simulator "
@@ -202,6 +202,24 @@ class Simulator:
         # a vehicle that leaves the envelope is stopped and reported, the others fly on
         self._faults = nat.new("osa_sim_fault", self.n)
         nat.lib.osa_sim_set_fault_buffer(self.sim, self._faults)
+        self.estimation = self.sensors = self.position_filters = None
+        imu = sc.sensing.model == "imu+position"
+        if imu:
+            # gyroscope, accelerometer and position sensor per vehicle (sensing.h)
+            self.sensors = nat.new("osa_sim_sensors", self.n)
+            nat.lib.osa_sim_set_sensor_buffers(self.sim, self.sensors)
+        if sc.estimator.enabled:
+            # every controller flies on the estimate (estimation.h); per-vehicle filter state
+            self.estimation = nat.new("osa_sim_estimation", self.n)
+            if imu:
+                self.position_filters = nat.new("osa_posfilter", self.n)
+            rc = nat.lib.osa_sim_set_estimation(
+                self.sim, self.estimation,
+                nat.ffi.NULL if self.position_filters is None else self.position_filters,
+                osa_estimator_params(sc))
+            if rc != 0:
+                raise SimulationError(f"osa_sim_set_estimation rejected the [estimator], "
+                                      f"[noise] and [sensing] tables (code {rc})")
         self.controller = controller if controller is not None else OsaControl()
         self.controller.install(self)
 
@@ -285,10 +303,15 @@ class Simulator:
         return buf
 
 
-def _simulator_bytes_per_vehicle() -> int:
-    """Bytes one vehicle of a Simulator holds: the C structs and the numpy buffers."""
-    structs = sum(nat.ffi.sizeof(t) for t in
-                  ("osa_sim_vehicle", "osa_controller", "osa_sim_fault"))
+def _simulator_bytes_per_vehicle(sc: Scenario) -> int:
+    """Bytes one vehicle of a Simulator of sc holds: the C structs and the numpy buffers."""
+    imu = sc.sensing.model == "imu+position"
+    types = ["osa_sim_vehicle", "osa_controller", "osa_sim_fault"]
+    types += ["osa_sim_sensors"] if imu else []
+    types += ["osa_sim_estimation"] if sc.estimator.enabled else []
+    if sc.estimator.enabled and imu:
+        types.append("osa_posfilter")  # its latency ring buffer: ~40 kB in double
+    structs = sum(nat.ffi.sizeof(t) for t in types)
     buffers = 8 * (nat.SIM_NSTATE + 4 + 4 + 3 + 4)  # state, u_hold, rng, wind_state, wind_rng
     return structs + buffers
 
