@@ -253,14 +253,15 @@ static void test_consistency(void)
 
 /* ---------- 2. latency compensation ---------- */
 
-/* Re-propagation is exact: the filter told a measurement n samples late
- * ends where a filter that had it on time is. */
+/* Re-propagation is exact: the filter told its measurements late, and out
+ * of order (the one taken first arrives last), ends where a filter that had
+ * them on time is. */
 static void test_late_equals_on_time(void)
 {
     osa_posfilter_params p;
     osa_posfilter on_time, late;
     osa_real pos0[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) }, a[3][3], b[3][3], Pa[3][3], Pb[3][3];
-    double z[3] = { 0.3, -0.2, 0.1 }, worst_x = 0.0, worst_P = 0.0;
+    double z[3] = { 0.3, -0.2, 0.1 }, z2[3] = { -0.1, 0.25, 0.05 }, worst_x = 0.0, worst_P = 0.0;
     const int n_late = 40;
     rng r;
     int k, ax, i, j;
@@ -279,6 +280,8 @@ static void test_late_equals_on_time(void)
         feed_imu(&on_time, q, f_m, U1);
         feed_imu(&late, q, f_m, U1);
         if (k == 100) feed_position(&on_time, z, 0.0);
+        if (k == 120) feed_position(&on_time, z2, 0.0);
+        if (k == 130) CHECK(feed_position(&late, z2, 10 * IMU_DT) == 0, "late measurement refused");
         if (k == 100 + n_late)
             CHECK(feed_position(&late, z, n_late * IMU_DT) == 0, "late measurement refused");
     }
@@ -293,7 +296,8 @@ static void test_late_equals_on_time(void)
                                             sqrt((double)Pa[i][i] * (double)Pa[j][j]));
         }
     }
-    printf("late by %d samples vs on time: worst state difference %.2e (relative), covariance "
+    printf("late by 10 and %d samples, out of order, vs on time: worst state difference %.2e "
+           "(relative), covariance "
            "%.2e (of sigma_i sigma_j)\n",
            n_late, worst_x, worst_P);
     CHECK(worst_x < 1e3 * (double)OSA_REAL_EPS, "state differs by %.3g", worst_x);
