@@ -4,6 +4,7 @@ add_library(osampc_core STATIC
   src/mixer.c
   src/ref_filter.c
   src/box_qp4.c
+  src/rotor_alloc.c
   src/osa.c
   src/model.c
   src/estimator.c

@@ -62,9 +62,10 @@
  *
  * H is used through its symmetric part (H + H')/2, which defines the same
  * objective. Bounds must be finite: an infinite bound is a non-finite input.
- * A finite problem whose scaled data overflow (|H| |c| > OSA_REAL_MAX), or whose
- * solution does in the scaled variables, is also reported as
- * OSA_QP_NONFINITE_INPUT, with the same safe point. */
+ * A finite problem whose scaled data overflow (|H| |c| > OSA_REAL_MAX), whose
+ * objective and gradient over the scaled box would (b_i (|g_i| + sum_j |H_ij| b_j)
+ * > OSA_REAL_MAX / 16), or whose solution does in the scaled variables, is also
+ * reported as OSA_QP_NONFINITE_INPUT, with the same safe point. */
 #include <float.h>
 #include "osampc/box_qp4.h"
 
@@ -486,6 +487,23 @@ static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work)
     return 0;
 }
 
+/* Every gradient and objective term over the scaled box is finite:
+ * b_i (|g_i| + sum_j |H_ij| b_j) <= OSA_REAL_MAX / 16 for every i. Beyond that
+ * the dual tolerances and the objective of the enumeration overflow to inf,
+ * every set "passes" and the first is taken (H ~ 5.6e-13 beside g ~ 1.35e302
+ * on a box of 4.5e307 returned OK with multipliers of the wrong sign,
+ * fuzz/fuzz_rotor_qp.c): such data are reported as data that overflow. */
+static int objective_representable(const scaled_qp *q)
+{
+    int i, j, ok = 1;
+    for (i = 0; i < NQ; i++) {
+        osa_real sc = osa_fabs(q->g[i]);
+        for (j = 0; j < NQ; j++) sc += osa_fabs(q->H[i][j]) * q->b[j];
+        ok &= sc * q->b[i] <= OSA_REAL_MAX / OSA_R(16.0);
+    }
+    return ok;
+}
+
 /* Safe point for bad input: box midpoint where the bounds allow, else 0 moved
  * into whatever finite bound exists. */
 static void safe_point(int n, const osa_real lo[NQ], const osa_real hi[NQ], osa_real x[NQ])
@@ -622,7 +640,7 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
         if (convex) q.H[i][i] = OSA_R(1.0);
     }
     fin = (f4[0] + f4[1]) + (f4[2] + f4[3]);
-    if (fin != OSA_R(0.0)) {
+    if (fin != OSA_R(0.0) || !objective_representable(&q)) {
         safe_point(n, lo, hi, x);
         fill_info(info, n, lo, hi, x, 0);
         return OSA_QP_NONFINITE_INPUT;

@@ -13,6 +13,7 @@
 #include "osampc/model.h"
 #include "osampc/angle.h"
 #include "osampc/box_qp4.h"
+#include "osampc/rotor_alloc.h"
 
 /* ---------- small dense linear algebra (n <= 4) ---------- */
 
@@ -108,6 +109,7 @@ void osa_params_default(osa_params *p)
     p->U_max[3] = OSA_R(0.15);
     p->omega_min = OSA_R(0.0);
     p->omega_max = osa_sqrt(OSA_R(3.0) / p->model.thrust_factor);
+    p->allocation = OSA_ALLOC_WEIGHTED;
 }
 
 static int symmetric_psd_diag(const osa_real *m, int n, int pd)
@@ -187,6 +189,8 @@ osa_params_fault osa_params_check(const osa_params *p)
     if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max))
         return OSA_PARAMS_BAD_ROTOR_LIMITS;
     if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR)
+        return OSA_PARAMS_BAD_CONSTRAINTS;
+    if (p->allocation != OSA_ALLOC_WEIGHTED && p->allocation != OSA_ALLOC_PRIORITIZED)
         return OSA_PARAMS_BAD_CONSTRAINTS;
     command_box_of(p, &mx, lo, hi);
     if (!rotor_speeds_finite(&mx, lo, hi))
@@ -586,6 +590,19 @@ static int rotor_qp(const osa_controller *c, const osa_real H[4][4], const osa_r
     return 1;
 }
 
+/* Step 5, rotor mode with prioritized allocation (rotor_alloc.h): thrust,
+ * then roll and pitch, then yaw, each as close to U_free as the rotor box
+ * allows without giving up anything of the axes before it. */
+static int rotor_prioritized(const osa_controller *c, const osa_real H[4][4],
+                             const osa_real Ufree[4], osa_real U[4])
+{
+    const osa_params *p = &c->p;
+    osa_real w[4];
+    osa_alloc_info info;
+    return osa_rotor_alloc_prioritized(&c->mixer, p->omega_min * p->omega_min,
+                                       p->omega_max * p->omega_max, H, Ufree, U, w, &info);
+}
+
 /* Step 5, box mode (eq. 22): U in [U_min, U_max]. With diagonal H the QP is
  * separable and its exact solution is U_free clipped; coupled weights need
  * the box QP. Returns 0 if the QP fails. */
@@ -606,9 +623,13 @@ static int box_command(const osa_params *p, const osa_real H[4][4], const osa_re
 static int constrained_command(const osa_controller *c, const osa_real H[4][4], const osa_real g[4],
                                int diagonal, const osa_real Ufree[4], osa_real U[4])
 {
-    int ok = c->p.constraints == OSA_CONSTRAINTS_ROTOR
-                 ? rotor_qp(c, H, g, U)
-                 : box_command(&c->p, H, g, diagonal, Ufree, U);
+    int ok;
+    if (c->p.constraints != OSA_CONSTRAINTS_ROTOR)
+        ok = box_command(&c->p, H, g, diagonal, Ufree, U);
+    else if (c->p.allocation == OSA_ALLOC_PRIORITIZED)
+        ok = rotor_prioritized(c, H, Ufree, U);
+    else
+        ok = rotor_qp(c, H, g, U);
     return ok && all_finite(U, 4);
 }
 

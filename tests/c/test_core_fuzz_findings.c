@@ -276,6 +276,46 @@ static void qp_subnormal_hessian_not_trusted(void)
     CHECK(osa_box_qp4_solve(4, H, g, lo, hi, x, &info) == OSA_QP_NOT_CONVEX, "status");
     for (i = 0; i < 4; i++) CHECK(x[i] >= lo[i] && x[i] <= hi[i], "x[%d] = %g", i, x[i]);
 }
+/* Box QP, exhaustive enumeration: H nearly singular (entries +-5.6e-13),
+ * g = +-1.35e302, box [0, 4.46e307] (rotor mode with omega_max ~ 6.7e153).
+ * The dual tolerances and the objective overflowed to inf, every active set
+ * "passed", and the first was returned with status OK: x_0 and x_2 at their
+ * lower bounds with gradient -1.35e302 (a multiplier of the wrong sign).
+ * Now both solvers report such data as overflowing (NONFINITE_INPUT, safe
+ * point); should either answer OK, its multipliers must have the right sign. */
+static void qp_exhaustive_overflowing_objective_reported(void)
+{
+    const osa_real H[4][4] = { { 5.6250001140857333e-13, -5.624999885949074e-13,
+                                 5.6250001140161217e-13, -5.624999885949074e-13 },
+                               { -5.624999885949074e-13, 5.6250023950694606e-13,
+                                 -5.624999885949074e-13, 5.6249978330323944e-13 },
+                               { 5.6250001140161217e-13, -5.624999885949074e-13,
+                                 5.6250001140857333e-13, -5.624999885949074e-13 },
+                               { -5.624999885949074e-13, 5.6249978330323944e-13,
+                                 -5.624999885949074e-13, 5.6250023950694606e-13 } };
+    const osa_real gv = 1.3482698511467368e+302, top = 4.458097347856344e+307;
+    const osa_real g[4] = { -gv, gv, -gv, gv }, lo[4] = { 0, 0, 0, 0 },
+                   hi[4] = { top, top, top, top };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4];
+        osa_qp_info info;
+        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
+                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        int i, j;
+        CHECK(st == OSA_QP_NONFINITE_INPUT || st == OSA_QP_OK, "solver %d: status %d", solver,
+              (int)st);
+        for (i = 0; i < 4; i++) {
+            osa_real r = g[i];
+            for (j = 0; j < 4; j++) r += H[i][j] * x[j];
+            CHECK(x[i] >= lo[i] && x[i] <= hi[i], "solver %d: x[%d] = %g", solver, i, x[i]);
+            if (st == OSA_QP_OK && x[i] == lo[i])
+                CHECK(r >= -1e-3 * gv, "solver %d: x[%d] at lower, r = %g", solver, i, r);
+            if (st == OSA_QP_OK && x[i] == hi[i])
+                CHECK(r <= 1e-3 * gv, "solver %d: x[%d] at upper, r = %g", solver, i, r);
+        }
+    }
+}
 #endif
 
 static const check_case cases[] = {
@@ -292,6 +332,7 @@ static const check_case cases[] = {
     CASE(qp_safe_point_inside_a_subnormal_box),
     CASE(qp_overflowing_solution_reported),
     CASE(qp_subnormal_hessian_not_trusted),
+    CASE(qp_exhaustive_overflowing_objective_reported),
 #endif
 };
 

@@ -27,6 +27,13 @@ typedef enum {
     OSA_CONSTRAINTS_ROTOR = 1 /* omega_min^2 <= w_i <= omega_max^2 with U = A w */
 } osa_constraint_mode;
 
+/* How rotor mode chooses U when U_free needs rotor speeds outside the box
+ * (model.md §2e). */
+typedef enum {
+    OSA_ALLOC_WEIGHTED = 0,   /* the QP (2e.6): every axis traded by the weights H */
+    OSA_ALLOC_PRIORITIZED = 1 /* lexicographic: thrust, then roll and pitch, then yaw */
+} osa_allocation;
+
 typedef struct {
     osa_vehicle model; /* the nominal model the controller believes in */
 
@@ -56,6 +63,7 @@ typedef struct {
                                       command is U = A w with every w_i in the rotor box */
     osa_real omega_min, omega_max; /* rotor speed limits [rad/s], used by OSA_CONSTRAINTS_ROTOR
                                       and to report rotor-limit violations in box mode */
+    osa_allocation allocation;     /* rotor mode only (rotor_alloc.h); box mode ignores it */
 } osa_params;
 
 typedef struct {
@@ -132,7 +140,7 @@ typedef enum {
     OSA_PARAMS_BAD_REF_FILTER = 8,     /* ref_zeta, ref_omega */
     OSA_PARAMS_BAD_U_BOX = 9,          /* U_min, U_max */
     OSA_PARAMS_BAD_ROTOR_LIMITS = 10,  /* omega_min, omega_max */
-    OSA_PARAMS_BAD_CONSTRAINTS = 11    /* constraints */
+    OSA_PARAMS_BAD_CONSTRAINTS = 11    /* constraints, allocation */
 } osa_params_fault;
 
 osa_params_fault osa_params_check(const osa_params *p);

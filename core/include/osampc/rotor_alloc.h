@@ -1,0 +1,42 @@
+/* Prioritized rotor allocation (model.md §2e, "Prioritized allocation"):
+ * the command U = A w over the rotor box wl <= w_i <= wh, chosen
+ * lexicographically,
+ *   1. thrust:          min |U1 - Uf1|
+ *   2. roll and pitch:  min (x - xf)' P (x - xf), x = (U2, U3), P = H[1..2][1..2],
+ *                       over the commands with the thrust of stage 1
+ *   3. yaw:             min |U4 - Uf4| with U1..U3 of stages 1 and 2,
+ * with Uf the unconstrained optimum of the tick. Stages 1 and 3 are intervals
+ * (closed form); stage 2 is a strictly convex QP in 2 variables over the
+ * polygon of achievable (U2, U3) at that thrust (U4 eliminated by
+ * Fourier-Motzkin, at most 12 half-planes), solved exactly by evaluating
+ * every candidate active set (at most 1 + 12 + 66) and keeping the best
+ * feasible one. No allocation, no globals, no data-dependent loop. */
+#ifndef OSAMPC_ROTOR_ALLOC_H
+#define OSAMPC_ROTOR_ALLOC_H
+
+#include "osampc/real.h"
+#include "osampc/mixer.h"
+
+/* Half-planes of stage 2: one per ordered pair of rotors (i != j) whose U4
+ * bounds must not cross, or two per rotor whose w does not depend on U4. */
+#define OSA_ALLOC_MAX_ROWS 12
+/* Work bound (info.work): the feasibility test of Uf, then stage 2's
+ * candidates: the free optimum, one per row, one per pair of rows. */
+#define OSA_ALLOC_MAX_WORK                                                                         \
+    (1 + 1 + OSA_ALLOC_MAX_ROWS + OSA_ALLOC_MAX_ROWS * (OSA_ALLOC_MAX_ROWS - 1) / 2)
+
+typedef struct {
+    int work;        /* candidate points evaluated, <= OSA_ALLOC_MAX_WORK */
+    int rows;        /* half-planes of stage 2 (0: Uf was feasible) */
+    int uf_feasible; /* 1: Uf needs no rotor outside the box, U = Uf */
+} osa_alloc_info;
+
+/* U (and w = A^-1 U, inside [wl, wh]) of the prioritized allocation. H is the
+ * tick's Hessian (its [1..2][1..2] block must be positive definite), Uf its
+ * unconstrained optimum. Returns 0 if the inputs or the result are not finite
+ * (U, w then unspecified), 1 otherwise. */
+int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
+                                const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
+                                osa_real w[4], osa_alloc_info *info);
+
+#endif

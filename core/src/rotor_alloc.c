@@ -1,0 +1,250 @@
+/* Prioritized rotor allocation (model.md §2e, "Prioritized allocation"), see
+ * rotor_alloc.h.
+ *
+ * With the thrust T of stage 1 fixed, rotor i needs
+ *     w_i = Ai[i][0] T + Ai[i][1] U2 + Ai[i][2] U3 + Ai[i][3] U4   in [wl, wh]
+ * (Ai = A^-1). Where k_i = Ai[i][3] != 0 this bounds U4 from below and above
+ * by affine functions of x = (U2, U3), lower_i(x) <= U4 <= upper_i(x), and a
+ * U4 exists for x iff lower_i(x) <= upper_j(x) for all i, j (Fourier-Motzkin;
+ * i = j holds always, as (wh - wl) / |k_i| >= 0). Where k_i = 0, w_i bounds x
+ * directly. So the achievable x at thrust T is the polygon a_r . x <= b_r,
+ * r < OSA_ALLOC_MAX_ROWS. Its QP min (x - xf)' P (x - xf) (P > 0) has a unique
+ * minimiser x*, which is the minimiser over the lines of its active rows:
+ * xf itself (none active), the P-projection of xf onto one line, or the
+ * intersection of two lines. Every such candidate is evaluated; the feasible
+ * one of least cost is x* (every feasible candidate costs at least as much as
+ * x*). Then U4 is clamped into [max_i lower_i(x*), min_j upper_j(x*)]. */
+#include "osampc/rotor_alloc.h"
+
+/* Feasibility tolerance of a candidate, relative to the terms of its row. */
+#define FEAS_TOL (OSA_R(64.0) * OSA_REAL_EPS)
+/* ... and an absolute floor far below any command of interest, so that a row
+ * of zeros at x = 0 does not divide by zero. */
+#define TOL_FLOOR OSA_R(1e-30)
+
+/* An affine function c + a . x of x = (U2, U3). */
+typedef struct {
+    osa_real c, a[2];
+    osa_real c_terms; /* |terms| c was summed from: its rounding is eps times this */
+} affine;
+
+typedef struct {
+    int n;
+    osa_real a[OSA_ALLOC_MAX_ROWS][2], b[OSA_ALLOC_MAX_ROWS];
+    osa_real b_terms[OSA_ALLOC_MAX_ROWS]; /* |terms| of b: b cancels (float: 1e5 - 1e5) */
+} polygon;
+
+static osa_real clampr(osa_real v, osa_real lo, osa_real hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+static int finite_n(const osa_real *v, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!osa_isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* The U4 bounds of rotor i at thrust T (k_i != 0): w_i = wb at U4 = bound. */
+static affine u4_bound(const osa_real Ai[4][4], int i, osa_real T, osa_real wb)
+{
+    affine f;
+    osa_real k = Ai[i][3];
+    f.c = (wb - Ai[i][0] * T) / k;
+    f.c_terms = (osa_fabs(wb) + osa_fabs(Ai[i][0] * T)) / osa_fabs(k);
+    f.a[0] = -Ai[i][1] / k;
+    f.a[1] = -Ai[i][2] / k;
+    return f;
+}
+
+static void add_row(polygon *pg, osa_real a0, osa_real a1, osa_real b, osa_real b_terms)
+{
+    pg->a[pg->n][0] = a0;
+    pg->a[pg->n][1] = a1;
+    pg->b[pg->n] = b;
+    pg->b_terms[pg->n] = b_terms;
+    pg->n++;
+}
+
+/* The polygon of achievable x = (U2, U3) at thrust T. */
+static void polygon_at_thrust(const osa_real Ai[4][4], osa_real wl, osa_real wh, osa_real T,
+                              polygon *pg, affine lower[4], affine upper[4], int has_u4[4])
+{
+    int i, j;
+    pg->n = 0;
+    for (i = 0; i < 4; i++) {
+        has_u4[i] = Ai[i][3] != OSA_R(0.0);
+        if (has_u4[i]) {
+            int pos = Ai[i][3] > OSA_R(0.0);
+            lower[i] = u4_bound(Ai, i, T, pos ? wl : wh);
+            upper[i] = u4_bound(Ai, i, T, pos ? wh : wl);
+        } else { /* wl <= Ai[i][0] T + Ai[i][1..2] . x <= wh */
+            osa_real t = osa_fabs(Ai[i][0] * T);
+            add_row(pg, Ai[i][1], Ai[i][2], wh - Ai[i][0] * T, wh + t);
+            add_row(pg, -Ai[i][1], -Ai[i][2], Ai[i][0] * T - wl, wl + t);
+        }
+    }
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++)
+            if (i != j && has_u4[i] && has_u4[j]) /* lower_i(x) <= upper_j(x) */
+                add_row(pg, lower[i].a[0] - upper[j].a[0], lower[i].a[1] - upper[j].a[1],
+                        upper[j].c - lower[i].c, upper[j].c_terms + lower[i].c_terms);
+}
+
+/* Largest violation of the rows at x, in units of each row's tolerance. */
+static osa_real violation(const polygon *pg, const osa_real x[2])
+{
+    osa_real v = OSA_R(0.0);
+    int r;
+    for (r = 0; r < pg->n; r++) {
+        osa_real t0 = pg->a[r][0] * x[0], t1 = pg->a[r][1] * x[1];
+        osa_real e = t0 + t1 - pg->b[r];
+        osa_real tol = FEAS_TOL * (osa_fabs(t0) + osa_fabs(t1) + pg->b_terms[r]) + TOL_FLOOR;
+        if (e > OSA_R(0.0) && e / tol > v) v = e / tol;
+    }
+    return v;
+}
+
+typedef struct {
+    osa_real P[2][2], Pinv[2][2], xf[2];
+    int have_ok;
+    osa_real best_cost, best_x[2], least_v, least_x[2];
+} stage2;
+
+static void consider(stage2 *s, const polygon *pg, const osa_real x[2], int *work)
+{
+    osa_real d0 = x[0] - s->xf[0], d1 = x[1] - s->xf[1], v, cost;
+    (*work)++;
+    if (!osa_isfinite(x[0]) || !osa_isfinite(x[1])) return;
+    v = violation(pg, x);
+    cost = s->P[0][0] * d0 * d0 + OSA_R(2.0) * s->P[0][1] * d0 * d1 + s->P[1][1] * d1 * d1;
+    if (v <= OSA_R(1.0)) {
+        if (!s->have_ok || cost < s->best_cost) {
+            s->have_ok = 1;
+            s->best_cost = cost;
+            s->best_x[0] = x[0];
+            s->best_x[1] = x[1];
+        }
+    } else if (v < s->least_v) {
+        s->least_v = v;
+        s->least_x[0] = x[0];
+        s->least_x[1] = x[1];
+    }
+}
+
+/* Stage 2: the exact minimiser over the polygon (see the top of the file). */
+static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
+{
+    int r, q;
+    osa_real det = s->P[0][0] * s->P[1][1] - s->P[0][1] * s->P[1][0];
+    s->Pinv[0][0] = s->P[1][1] / det;
+    s->Pinv[1][1] = s->P[0][0] / det;
+    s->Pinv[0][1] = s->Pinv[1][0] = -s->P[0][1] / det;
+    s->have_ok = 0;
+    s->least_v = OSA_REAL_MAX;
+    s->least_x[0] = s->xf[0];
+    s->least_x[1] = s->xf[1];
+    consider(s, pg, s->xf, work);
+    for (r = 0; r < pg->n; r++) {
+        /* min over a . x = b: x = xf - Pinv a (a . xf - b) / (a' Pinv a) */
+        const osa_real *a = pg->a[r];
+        osa_real pa0 = s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1];
+        osa_real pa1 = s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1];
+        osa_real den = a[0] * pa0 + a[1] * pa1, y[2];
+        if (!(den > OSA_R(0.0))) continue; /* a = 0: a constant row */
+        {
+            osa_real t = (a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r]) / den;
+            y[0] = s->xf[0] - pa0 * t;
+            y[1] = s->xf[1] - pa1 * t;
+        }
+        consider(s, pg, y, work);
+    }
+    for (r = 0; r < pg->n; r++)
+        for (q = r + 1; q < pg->n; q++) {
+            const osa_real *a = pg->a[r], *c = pg->a[q];
+            osa_real dd = a[0] * c[1] - a[1] * c[0], y[2];
+            osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
+            if (!(osa_fabs(dd) > OSA_R(16.0) * OSA_REAL_EPS * scale)) continue; /* parallel */
+            y[0] = (pg->b[r] * c[1] - a[1] * pg->b[q]) / dd;
+            y[1] = (a[0] * pg->b[q] - pg->b[r] * c[0]) / dd;
+            consider(s, pg, y, work);
+        }
+    x[0] = s->have_ok ? s->best_x[0] : s->least_x[0];
+    x[1] = s->have_ok ? s->best_x[1] : s->least_x[1];
+}
+
+static int inside_box(const osa_real w[4], osa_real wl, osa_real wh)
+{
+    int i;
+    for (i = 0; i < 4; i++)
+        if (!(w[i] >= wl && w[i] <= wh)) return 0;
+    return 1;
+}
+
+int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
+                                const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
+                                osa_real w[4], osa_alloc_info *info)
+{
+    const osa_real(*A)[4] = mx->A;
+    const osa_real(*Ai)[4] = mx->A_inv;
+    osa_real t_lo = OSA_R(0.0), t_hi = OSA_R(0.0), x[2], u4_lo = -OSA_REAL_MAX,
+             u4_hi = OSA_REAL_MAX;
+    affine lower[4], upper[4];
+    int has_u4[4], i, work = 1;
+    polygon pg;
+    stage2 s;
+
+    info->work = 0;
+    info->rows = 0;
+    info->uf_feasible = 0;
+    if (!finite_n(Uf, 4) || !finite_n(&H[0][0], 16) || !osa_isfinite(wl) || !osa_isfinite(wh))
+        return 0;
+    osa_mixer_inverse(mx, Uf, w);
+    if (inside_box(w, wl, wh)) { /* every stage at its optimum */
+        for (i = 0; i < 4; i++) U[i] = Uf[i];
+        info->work = 1;
+        info->uf_feasible = 1;
+        return 1;
+    }
+
+    /* Stage 1: U1 = sum_i A[0][i] w_i ranges over [t_lo, t_hi] on the box. */
+    for (i = 0; i < 4; i++) {
+        osa_real lo = A[0][i] * wl, hi = A[0][i] * wh;
+        t_lo += lo < hi ? lo : hi;
+        t_hi += lo < hi ? hi : lo;
+    }
+    U[0] = clampr(Uf[0], t_lo, t_hi);
+
+    /* Stage 2 at that thrust. */
+    polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
+    s.P[0][0] = H[1][1];
+    s.P[1][1] = H[2][2];
+    s.P[0][1] = s.P[1][0] = OSA_R(0.5) * (H[1][2] + H[2][1]);
+    if (!(s.P[0][0] > OSA_R(0.0) && s.P[0][0] * s.P[1][1] > s.P[0][1] * s.P[0][1])) return 0;
+    s.xf[0] = Uf[1];
+    s.xf[1] = Uf[2];
+    solve_stage2(&s, &pg, x, &work);
+    U[1] = x[0];
+    U[2] = x[1];
+
+    /* Stage 3: U4 in the interval every rotor leaves at (U1, U2, U3). */
+    for (i = 0; i < 4; i++)
+        if (has_u4[i]) {
+            osa_real l = lower[i].c + lower[i].a[0] * x[0] + lower[i].a[1] * x[1];
+            osa_real u = upper[i].c + upper[i].a[0] * x[0] + upper[i].a[1] * x[1];
+            if (l > u4_lo) u4_lo = l;
+            if (u < u4_hi) u4_hi = u;
+        }
+    /* an interval emptied by rounding (x* on a vertex): its midpoint */
+    U[3] = u4_lo <= u4_hi ? clampr(Uf[3], u4_lo, u4_hi) : OSA_R(0.5) * (u4_lo + u4_hi);
+
+    /* w inside the box exactly (the last rounding of A^-1 U removed), U = A w. */
+    osa_mixer_inverse(mx, U, w);
+    for (i = 0; i < 4; i++) w[i] = clampr(w[i], wl, wh);
+    osa_mixer_forward(mx, w, U);
+    info->work = work;
+    info->rows = pg.n;
+    return finite_n(U, 4) && finite_n(w, 4);
+}

@@ -1,0 +1,386 @@
+/* osa_rotor_alloc_prioritized (rotor_alloc.h, model.md §2e "Prioritized
+ * allocation") against references computed here independently, in double,
+ * from the vertices of the rotor box:
+ *   thrust:  |U1 - Uf1| equals the distance of Uf1 to the thrust range, the
+ *            min and max of A_0 . w over the 16 vertices of the box;
+ *   roll/pitch: (U2, U3) is optimal over the polygon of (U2, U3) achievable at
+ *            that thrust, the convex hull of the images of the vertices of
+ *            the slice {w in box, A_0 . w = U1}: the first-order condition
+ *            grad J2 . (v - x) >= 0 at every such vertex v is the certificate;
+ *   yaw:     U4 is Uf4 clamped to its range at (U1, U2, U3), from the end
+ *            points of the segment {w in box, A_0..2 w = U1..3};
+ *   the rotors stay in their box, the work stays under its bound, a feasible
+ *   Uf is returned as is, and the weighted QP (2e.6) is never better on thrust.
+ * Random demands inside and far outside the achievable set, plus and X
+ * layouts, omega_min = 0 and > 0, diagonal and coupled roll/pitch weights. */
+#include <string.h>
+#include "check.h"
+#include "osampc/osa.h"
+#include "osampc/rotor_alloc.h"
+#include "osampc/box_qp4.h"
+
+/* Relative tolerance of the checks: rounding of the solver in its precision. */
+#ifdef OSA_SINGLE
+#define TOL 2e-4
+#else
+#define TOL 1e-9
+#endif
+
+typedef struct {
+    unsigned long long s;
+} rng;
+
+/* splitmix64, uniform in [0, 1) */
+static double rng_uniform(rng *r)
+{
+    unsigned long long z = (r->s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return (double)(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+typedef struct {
+    double A[4][4], wl, wh;
+} rotor_set;
+
+static rotor_set set_of(const osa_mixer *mx, double wl, double wh)
+{
+    rotor_set r;
+    int i, j;
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) r.A[i][j] = (double)mx->A[i][j];
+    r.wl = wl;
+    r.wh = wh;
+    return r;
+}
+
+static double dot4(const double a[4], const double b[4])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+}
+
+/* Thrust range over the 16 vertices of the box. */
+static void thrust_range(const rotor_set *r, double *lo, double *hi)
+{
+    int v, i;
+    *lo = 1e300;
+    *hi = -1e300;
+    for (v = 0; v < 16; v++) {
+        double w[4], t;
+        for (i = 0; i < 4; i++) w[i] = (v >> i) & 1 ? r->wh : r->wl;
+        t = dot4(r->A[0], w);
+        if (t < *lo) *lo = t;
+        if (t > *hi) *hi = t;
+    }
+}
+
+/* Solves M x = y (n x n) by Gaussian elimination with partial pivoting; 0 if singular. */
+static int gauss(int n, double M[4][4], double y[4], double x[4])
+{
+    int i, j, k;
+    for (k = 0; k < n; k++) {
+        int p = k;
+        for (i = k + 1; i < n; i++)
+            if (fabs(M[i][k]) > fabs(M[p][k])) p = i;
+        if (fabs(M[p][k]) < 1e-300) return 0;
+        for (j = 0; j < n; j++) {
+            double t = M[k][j];
+            M[k][j] = M[p][j];
+            M[p][j] = t;
+        }
+        {
+            double t = y[k];
+            y[k] = y[p];
+            y[p] = t;
+        }
+        for (i = k + 1; i < n; i++) {
+            double f = M[i][k] / M[k][k];
+            for (j = k; j < n; j++) M[i][j] -= f * M[k][j];
+            y[i] -= f * y[k];
+        }
+    }
+    for (i = n - 1; i >= 0; i--) {
+        double s = y[i];
+        for (j = i + 1; j < n; j++) s -= M[i][j] * x[j];
+        x[i] = s / M[i][i];
+    }
+    return 1;
+}
+
+/* The vertices of {w in box, A_0..m-1 w = U_0..m-1} (m = 1 or 3): 4 - m
+ * coordinates at bounds, the others from the equalities; their images
+ * (U2, U3) (m = 1) or U4 (m = 3) into out. Returns how many. */
+static int slice_images(const rotor_set *r, int m, const double U[4], double out[64][2])
+{
+    int nfix = 4 - m, n = 0, mask, code, i, j;
+    for (mask = 0; mask < 16; mask++) {
+        int fixed[4], nf = 0, freeidx[4], nfree = 0;
+        for (i = 0; i < 4; i++) {
+            if (mask & (1 << i))
+                fixed[nf++] = i;
+            else
+                freeidx[nfree++] = i;
+        }
+        if (nf != nfix) continue;
+        for (code = 0; code < (1 << nfix); code++) {
+            double w[4], M[4][4], y[4], xs[4], tol;
+            int ok = 1;
+            for (i = 0; i < nfix; i++) w[fixed[i]] = (code >> i) & 1 ? r->wh : r->wl;
+            for (i = 0; i < m; i++) {
+                y[i] = U[i];
+                for (j = 0; j < nfix; j++) y[i] -= r->A[i][fixed[j]] * w[fixed[j]];
+                for (j = 0; j < m; j++) M[i][j] = r->A[i][freeidx[j]];
+            }
+            if (!gauss(m, M, y, xs)) continue;
+            /* m = 3 in float: w from a U rounded to float, ~1e-7 |A^-1| |U| */
+            tol = (m == 3 && TOL > 1e-8 ? 1e-5 : 1e-7) * r->wh;
+            for (j = 0; j < m; j++) {
+                w[freeidx[j]] = xs[j];
+                if (xs[j] < r->wl - tol || xs[j] > r->wh + tol) ok = 0;
+            }
+            if (!ok) continue;
+            out[n][0] = m == 1 ? dot4(r->A[1], w) : dot4(r->A[3], w);
+            out[n][1] = m == 1 ? dot4(r->A[2], w) : 0.0;
+            n++;
+        }
+    }
+    return n;
+}
+
+typedef struct {
+    int cases, infeasible, thrust_better_than_weighted, max_work, max_rows;
+} tally;
+
+static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[4][4],
+                      const osa_real Uf[4], tally *t)
+{
+    osa_real U[4], w[4];
+    osa_alloc_info info;
+    double Ud[4], t_lo, t_hi, terr, tmin, P[2][2], grad[2], verts[64][2], u4lo = 1e300,
+                                                                          u4hi = -1e300;
+    int ok = osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh, H, Uf, U, w, &info);
+    int i, nv;
+    CHECK(ok, "allocation failed");
+    if (!ok) return;
+    t->cases++;
+    t->infeasible += !info.uf_feasible;
+    if (info.work > t->max_work) t->max_work = info.work;
+    if (info.rows > t->max_rows) t->max_rows = info.rows;
+    CHECK(info.work <= OSA_ALLOC_MAX_WORK && info.rows <= OSA_ALLOC_MAX_ROWS, "work %d rows %d",
+          info.work, info.rows);
+    for (i = 0; i < 4; i++) {
+        Ud[i] = (double)U[i];
+        CHECK(w[i] >= (osa_real)r->wl && w[i] <= (osa_real)r->wh, "w%d = %g outside", i,
+              (double)w[i]);
+    }
+    if (info.uf_feasible) {
+        for (i = 0; i < 4; i++) CHECK(U[i] == Uf[i], "feasible Uf changed");
+        return;
+    }
+
+    /* thrust: the distance to the thrust range */
+    thrust_range(r, &t_lo, &t_hi);
+    terr = fabs(Ud[0] - (double)Uf[0]);
+    tmin = (double)Uf[0] < t_lo ? t_lo - (double)Uf[0]
+                                : ((double)Uf[0] > t_hi ? (double)Uf[0] - t_hi : 0.0);
+    CHECK(fabs(terr - tmin) <= TOL * (t_hi + fabs((double)Uf[0])), "thrust error %.9g, min %.9g",
+          terr, tmin);
+
+    /* roll/pitch: first-order optimality over the polygon at this thrust */
+    P[0][0] = (double)H[1][1];
+    P[1][1] = (double)H[2][2];
+    P[0][1] = P[1][0] = 0.5 * ((double)H[1][2] + (double)H[2][1]);
+    grad[0] = P[0][0] * (Ud[1] - (double)Uf[1]) + P[0][1] * (Ud[2] - (double)Uf[2]);
+    grad[1] = P[1][0] * (Ud[1] - (double)Uf[1]) + P[1][1] * (Ud[2] - (double)Uf[2]);
+    nv = slice_images(r, 1, Ud, verts);
+    CHECK(nv > 0, "no vertex at thrust %g", Ud[0]);
+    /* allowed: the rounding of x (TOL |x| moves the gradient by |P| TOL |x|) and of
+     * the vertices (TOL times the command scale t_hi) */
+    for (i = 0; i < nv; i++) {
+        double d0 = verts[i][0] - Ud[1], d1 = verts[i][1] - Ud[2];
+        double gd = grad[0] * d0 + grad[1] * d1, dist = fabs(d0) + fabs(d1);
+        double pnorm = fabs(P[0][0]) + fabs(P[0][1]) + fabs(P[1][1]);
+        double xs = fabs(Ud[1]) + fabs(Ud[2]) + fabs((double)Uf[1]) + fabs((double)Uf[2]) + 1.0;
+        double allowed = 10.0 * TOL * (fabs(grad[0]) + fabs(grad[1]) + pnorm * xs) * dist +
+                         TOL * (fabs(grad[0]) + fabs(grad[1])) * t_hi;
+        CHECK(gd >= -allowed, "roll/pitch not optimal: grad.(v-x) = %g (allowed %g)", gd, allowed);
+    }
+
+    /* yaw: Uf4 clamped to its range at (U1, U2, U3) */
+    nv = slice_images(r, 3, Ud, verts);
+    CHECK(nv > 0, "no yaw end point");
+    for (i = 0; i < nv; i++) {
+        if (verts[i][0] < u4lo) u4lo = verts[i][0];
+        if (verts[i][0] > u4hi) u4hi = verts[i][0];
+    }
+    if (nv > 0) {
+        double want = (double)Uf[3] < u4lo ? u4lo : ((double)Uf[3] > u4hi ? u4hi : (double)Uf[3]);
+        /* absolute: the rounding of U4 = A_3 w, terms of 2 beta wh */
+        double yaw_scale = 2.0 * fabs(r->A[3][0]) * r->wh;
+        CHECK(fabs(Ud[3] - want) <=
+                  1e3 * TOL * (fabs(u4hi) + fabs(u4lo) + fabs(want)) + 10.0 * TOL * yaw_scale,
+              "yaw %.9g, best %.9g in [%.9g, %.9g]", Ud[3], want, u4lo, u4hi);
+    }
+
+    /* the weighted QP (2e.6) never does better on thrust */
+    {
+        osa_real HA[4][4], Hw[4][4], gw[4], lo[4], hi[4], ww[4], Uw[4], g[4];
+        osa_qp_info qi;
+        int a, b, k;
+        for (a = 0; a < 4; a++) {
+            g[a] = 0;
+            for (b = 0; b < 4; b++) g[a] -= H[a][b] * Uf[b];
+        }
+        for (a = 0; a < 4; a++)
+            for (b = 0; b < 4; b++) {
+                HA[a][b] = 0;
+                for (k = 0; k < 4; k++) HA[a][b] += H[a][k] * mx->A[k][b];
+            }
+        for (a = 0; a < 4; a++) {
+            gw[a] = 0;
+            for (k = 0; k < 4; k++) gw[a] += mx->A[k][a] * g[k];
+            for (b = 0; b < 4; b++) {
+                Hw[a][b] = 0;
+                for (k = 0; k < 4; k++) Hw[a][b] += mx->A[k][a] * HA[k][b];
+            }
+            lo[a] = (osa_real)r->wl;
+            hi[a] = (osa_real)r->wh;
+        }
+        if (osa_box_qp4_solve(4, Hw, gw, lo, hi, ww, &qi) == OSA_QP_OK) {
+            double werr;
+            osa_mixer_forward(mx, ww, Uw);
+            werr = fabs((double)Uw[0] - (double)Uf[0]);
+            CHECK(terr <= werr + TOL * (t_hi + fabs((double)Uf[0])),
+                  "weighted thrust error %.9g below prioritized %.9g", werr, terr);
+            if (terr < werr - 1e-3) t->thrust_better_than_weighted++;
+        }
+    }
+}
+
+static void random_demands(osa_layout layout, double omega_min_frac, int coupled)
+{
+    osa_vehicle v;
+    osa_mixer mx;
+    osa_params p;
+    rotor_set r;
+    tally t;
+    rng g;
+    int n, i, j;
+    osa_params_default(&p);
+    v = p.model;
+    osa_rotor_layout(layout, v.arm_length, v.rotor);
+    osa_mixer_init(&mx, &v);
+    {
+        double wh = (double)(p.omega_max * p.omega_max);
+        /* the box as the solver sees it: its precision's wl, wh */
+        r = set_of(&mx, (double)(osa_real)(omega_min_frac * omega_min_frac * wh),
+                   (double)(osa_real)wh);
+    }
+    memset(&t, 0, sizeof t);
+    g.s = (1234u + (unsigned)layout * 7u + (unsigned)coupled * 13u +
+           (unsigned)(omega_min_frac * 100));
+    for (n = 0; n < 20000; n++) {
+        osa_real H[4][4], Uf[4];
+        double spread = n % 4 == 0 ? 0.3 : (n % 4 == 1 ? 1.0 : 3.0);
+        for (i = 0; i < 4; i++)
+            for (j = 0; j < 4; j++) H[i][j] = 0;
+        for (i = 0; i < 4; i++) H[i][i] = (osa_real)exp(rng_uniform(&g) * 9.2 - 4.6);
+        if (coupled) {
+            double c = (2.0 * rng_uniform(&g) - 1.0) * 0.95;
+            H[1][2] = H[2][1] = (osa_real)(c * sqrt((double)H[1][1] * (double)H[2][2]));
+        }
+        Uf[0] = (osa_real)(6.0 + spread * 6.0 * (2.0 * rng_uniform(&g) - 1.0));
+        Uf[1] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
+        Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
+        Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(&g) - 1.0));
+        check_one(&mx, &r, H, Uf, &t);
+    }
+    printf(
+        "  layout %d omega_min %.2f omega_max coupled %d: %d demands, %d infeasible, prioritized "
+        "thrust better than weighted by > 1 mN in %d; work max %d (bound %d), rows max %d\n",
+        (int)layout, omega_min_frac, coupled, t.cases, t.infeasible, t.thrust_better_than_weighted,
+        t.max_work, OSA_ALLOC_MAX_WORK, t.max_rows);
+    CHECK(t.infeasible > 5000, "only %d infeasible demands", t.infeasible);
+    CHECK(t.thrust_better_than_weighted > 100, "prioritized never beat weighted on thrust (%d)",
+          t.thrust_better_than_weighted);
+}
+
+static void plus_layout(void) { random_demands(OSA_LAYOUT_PLUS, 0.0, 0); }
+static void x_layout(void) { random_demands(OSA_LAYOUT_X, 0.0, 0); }
+static void plus_layout_omega_min(void) { random_demands(OSA_LAYOUT_PLUS, 0.3, 0); }
+static void x_layout_coupled(void) { random_demands(OSA_LAYOUT_X, 0.2, 1); }
+
+/* Full thrust asked with a roll demand: all rotors at omega_max, no torque. */
+static void full_thrust_wins_over_roll(void)
+{
+    osa_params p;
+    osa_mixer mx;
+    osa_real H[4][4] = { { 0 } }, Uf[4] = { OSA_R(20.0), OSA_R(1.0), OSA_R(0.0), OSA_R(0.05) };
+    osa_real U[4], w[4], wh;
+    osa_alloc_info info;
+    int i;
+    osa_params_default(&p);
+    osa_mixer_init(&mx, &p.model);
+    wh = p.omega_max * p.omega_max;
+    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
+    CHECK(osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info), "failed");
+    CHECK_NEAR(U[0], 4.0 * (double)(p.model.thrust_factor * wh), 1e-4, "thrust at its maximum");
+    CHECK_NEAR(U[1], 0.0, 1e-4, "no roll left");
+    CHECK_NEAR(U[3], 0.0, 1e-5, "no yaw left");
+}
+
+/* osa_update in rotor mode with prioritized allocation: a climb far beyond
+ * the rotors' thrust never needs a rotor speed outside the box and gets the
+ * maximum thrust. */
+static void osa_update_takeoff_stays_in_rotor_box(void)
+{
+    osa_params p;
+    osa_controller c;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    osa_real origin[3] = { 0, 0, 0 }, lo[4], hi[4];
+    int k, limited = 0, at_max = 0;
+    osa_params_default(&p);
+    p.constraints = OSA_CONSTRAINTS_ROTOR;
+    p.allocation = OSA_ALLOC_PRIORITIZED;
+    p.ref_omega[2] = 0; /* setpoint passed through: a step of 50 m */
+    osa_init(&c, &p);
+    osa_reset(&c, origin, 0);
+    osa_command_box(&c, lo, hi);
+    memset(&m, 0, sizeof m);
+    memset(&sp, 0, sizeof sp);
+    sp.pos[2] = OSA_R(50.0);
+    sp.yaw = OSA_R(1.0);
+    for (k = 0; k < 200; k++) {
+        m.euler[0] = OSA_R(0.05) * osa_sin(OSA_R(0.3) * (osa_real)k);
+        m.euler_rate[2] = OSA_R(0.5);
+        osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+        limited += (out.status & OSA_STATUS_ROTOR_LIMITED) != 0;
+        /* tick 0 reads the reference at rest, before its first step */
+        at_max += k > 0 && out.U[0] >= hi[0] * (OSA_R(1.0) - OSA_R(1e-5));
+    }
+    CHECK(limited == 0, "%d ticks rotor-limited", limited);
+    CHECK(at_max == 199, "thrust at its maximum on %d of ticks 1..199", at_max);
+}
+
+static void params_reject_unknown_allocation(void)
+{
+    osa_params p;
+    osa_params_default(&p);
+    p.allocation = (osa_allocation)7;
+    CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "group %d", osa_params_check(&p));
+}
+
+static const check_case cases[] = {
+    CASE(plus_layout),
+    CASE(x_layout),
+    CASE(plus_layout_omega_min),
+    CASE(x_layout_coupled),
+    CASE(full_thrust_wins_over_roll),
+    CASE(osa_update_takeoff_stays_in_rotor_box),
+    CASE(params_reject_unknown_allocation),
+};
+
+int main(void) { return check_run("test_core_rotor_alloc", cases, CHECK_NCASES(cases)); }
