@@ -110,6 +110,7 @@ void osa_params_default(osa_params *p)
     p->omega_min = OSA_R(0.0);
     p->omega_max = osa_sqrt(OSA_R(3.0) / p->model.thrust_factor);
     p->allocation = OSA_ALLOC_WEIGHTED;
+    p->offset_free = 0;
 }
 
 static int symmetric_psd_diag(const osa_real *m, int n, int pd)
@@ -335,6 +336,39 @@ typedef struct {
     osa_real B[5][4];
 } prediction;
 
+/* The disturbance offset-free prediction uses this tick (model.md §2h), all
+ * zero with offset_free = 0: the external force F [N] (world axes) and torque
+ * tau [N m] (phi, theta, psi channels), and U_ss, the command that holds the
+ * predicted hover against them, (M g - F_z, -tau_phi / l, -tau_theta / l, -tau_psi). */
+typedef struct {
+    osa_real F[3], tau[3], U_ss[4];
+} disturbance;
+
+/* Step 1b. The disturbance estimate of the measurement, if offset_free. Not
+ * finite, or beyond OSA_DISTURBANCE_MAX_G: flagged and flown as zero (an
+ * estimator that diverged must not command the vehicle). */
+static unsigned disturbance_of(const osa_params *p, const osa_measurement *m, disturbance *d)
+{
+    const osa_vehicle *v = &p->model;
+    osa_real fmax = OSA_DISTURBANCE_MAX_G * v->mass * v->gravity, tmax = fmax * v->arm_length;
+    int i, ok = 1;
+    for (i = 0; i < 3; i++) d->F[i] = d->tau[i] = OSA_R(0.0);
+    for (i = 0; i < 4; i++) d->U_ss[i] = OSA_R(0.0);
+    if (!p->offset_free) return 0u;
+    for (i = 0; i < 3; i++)
+        ok &= osa_fabs(m->force_ext[i]) <= fmax && osa_fabs(m->torque_ext[i]) <= tmax;
+    if (ok) /* NaN fails every comparison */
+        for (i = 0; i < 3; i++) {
+            d->F[i] = m->force_ext[i];
+            d->tau[i] = m->torque_ext[i];
+        }
+    d->U_ss[0] = v->mass * v->gravity - d->F[2];
+    d->U_ss[1] = -d->tau[0] / v->arm_length;
+    d->U_ss[2] = -d->tau[1] / v->arm_length;
+    d->U_ss[3] = -d->tau[2];
+    return ok ? 0u : OSA_STATUS_DISTURBANCE_IGNORED;
+}
+
 /* Step 1. A law fed NaN or inf would command NaN: such a tick gets the safe
  * command instead. dt must be positive for the integral and the filters. */
 static int setpoint_finite(const osa_setpoint *sp)
@@ -351,14 +385,14 @@ static int measurement_and_dt_valid(const osa_measurement *m, osa_real dt)
 }
 
 /* Step 2. Altitude rows (eq. 7 and 19): the Taylor expansion in h up to the
- * first derivative in which U1 appears, with f_z = -g and
+ * first derivative in which U1 appears, with f_z = -g (+ F_z / M offset-free) and
  * G_z = cos(phi) cos(theta) / M:
  *     e_z0(t+h) = e_z0 + h e_z + h^2/2 de_z + h^3/6 (-g - ddz_ref + G_z U1)
  *     e_z(t+h)  = e_z + h de_z + h^2/2 (-g - ddz_ref + G_z U1).
  * cos(phi) cos(theta) <= 0 (upside down) leaves the thrust no authority over
  * z: flagged. */
 static unsigned altitude_rows(const osa_controller *c, const osa_measurement *m,
-                              const osa_output *out, prediction *pr)
+                              const osa_output *out, const disturbance *d, prediction *pr)
 {
     const osa_params *p = &c->p;
     const osa_vehicle *v = &p->model;
@@ -367,9 +401,10 @@ static unsigned altitude_rows(const osa_controller *c, const osa_measurement *m,
     osa_real e_z = m->pos[2] - out->ref_pos[2];
     osa_real de_z = m->vel[2] - out->ref_vel[2];
     osa_real ddz_ref = out->ref_acc[2];
+    osa_real f_z = p->offset_free ? -v->gravity + d->F[2] / v->mass : -v->gravity;
     pr->c[OSA_EBAR_ZI] = c->e_z0 + hz * e_z + hz * hz / OSA_R(2.0) * de_z +
-                         hz * hz * hz / OSA_R(6.0) * (-v->gravity - ddz_ref);
-    pr->c[OSA_EBAR_Z] = e_z + hz * de_z + hz * hz / OSA_R(2.0) * (-v->gravity - ddz_ref);
+                         hz * hz * hz / OSA_R(6.0) * (f_z - ddz_ref);
+    pr->c[OSA_EBAR_Z] = e_z + hz * de_z + hz * hz / OSA_R(2.0) * (f_z - ddz_ref);
     pr->B[OSA_EBAR_ZI][0] = hz * hz * hz / OSA_R(6.0) * Gz;
     pr->B[OSA_EBAR_Z][0] = hz * hz / OSA_R(2.0) * Gz;
     return cc <= OSA_R(0.0) ? OSA_STATUS_ATTITUDE_LIMIT : 0u;
@@ -381,10 +416,12 @@ static unsigned altitude_rows(const osa_controller *c, const osa_measurement *m,
  * (b, c_z the first column of B and the altitude rows of c), exact when Qbar
  * and R do not couple z with the angles, clamped to what the constraints
  * allow. */
-static osa_real thrust_for_position_loop(const osa_controller *c, const prediction *pr)
+static osa_real thrust_for_position_loop(const osa_controller *c, const prediction *pr,
+                                         const disturbance *d)
 {
     const osa_params *p = &c->p;
-    osa_real Hz = p->R[0][0], gz = OSA_R(0.0), lo[4], hi[4];
+    osa_real Hz = p->R[0][0], gz = p->offset_free ? -p->R[0][0] * d->U_ss[0] : OSA_R(0.0);
+    osa_real lo[4], hi[4];
     int i, j;
     command_box(c, lo, hi);
     for (i = 0; i < 2; i++)
@@ -403,7 +440,7 @@ static osa_real thrust_for_position_loop(const osa_controller *c, const predicti
  * and V = -H_p^-1 g_p with H_p = B_p' Q_pos B_p + R_pos, g_p = B_p' Q_pos c_p
  * (2x2, by the explicit inverse; V = 0 if H_p is not invertible). */
 static void position_law(const osa_params *p, const osa_measurement *m, const osa_output *out,
-                         osa_real F, osa_real V[2])
+                         const disturbance *d, osa_real F, osa_real V[2])
 {
     osa_real hp = p->h_pos, b = hp * hp / OSA_R(2.0) * F / p->model.mass;
     osa_real sps = osa_sin(m->euler[2]), cps = osa_cos(m->euler[2]);
@@ -415,7 +452,8 @@ static void position_law(const osa_params *p, const osa_measurement *m, const os
     Bp[1][1] = -b * cps;
     for (i = 0; i < 2; i++)
         cp[i] = (m->pos[i] - out->ref_pos[i]) + hp * (m->vel[i] - out->ref_vel[i]) -
-                hp * hp / OSA_R(2.0) * out->ref_acc[i];
+                hp * hp / OSA_R(2.0) *
+                    (p->offset_free ? out->ref_acc[i] - d->F[i] / p->model.mass : out->ref_acc[i]);
     for (i = 0; i < 2; i++) {
         gp[i] = OSA_R(0.0);
         for (j = 0; j < 2; j++) {
@@ -425,6 +463,15 @@ static void position_law(const osa_params *p, const osa_measurement *m, const os
                 gp[i] += Bp[k][i] * p->Q_pos[k][j] * cp[j];
             }
         }
+    }
+    if (p->offset_free) {
+        /* R_pos weighs V - V_ss, V_ss = -Upsilon F_xy / F the tilt that holds
+         * the lateral force (Upsilon is its own inverse) */
+        osa_real Vss[2];
+        Vss[0] = -(cps * d->F[0] + sps * d->F[1]) / F;
+        Vss[1] = -(sps * d->F[0] - cps * d->F[1]) / F;
+        for (i = 0; i < 2; i++)
+            for (j = 0; j < 2; j++) gp[i] -= p->R_pos[i][j] * Vss[j];
     }
     V[0] = V[1] = OSA_R(0.0);
     det = Hp[0][0] * Hp[1][1] - Hp[0][1] * Hp[1][0];
@@ -455,15 +502,15 @@ static unsigned limit_tilt(osa_real max_tilt, osa_real V[2])
 /* Step 3. The attitude references phi_ref = arcsin V_2, theta_ref = arcsin V_1
  * into out->ref_euler (psi_ref is the yaw filter's, set by read_references).
  * F <= 0 has no authority over x-y: level attitude. */
-static unsigned attitude_references(const osa_params *p, const osa_measurement *m, osa_real F,
-                                    osa_output *out)
+static unsigned attitude_references(const osa_params *p, const osa_measurement *m,
+                                    const disturbance *d, osa_real F, osa_output *out)
 {
     osa_real V[2] = { OSA_R(0.0), OSA_R(0.0) };
     unsigned status = 0;
     if (!(F > OSA_R(0.0))) {
         status = OSA_STATUS_NO_THRUST;
     } else {
-        position_law(p, m, out, F, V);
+        position_law(p, m, out, d, F, V);
         status = limit_tilt(p->max_tilt, V);
     }
     out->ref_euler[1] = osa_asin(V[0]);
@@ -482,7 +529,7 @@ static unsigned attitude_references(const osa_params *p, const osa_measurement *
  * is wrapped. Omega_r from the rotor speeds of the last command. */
 static void attitude_rows(const osa_controller *c, const osa_measurement *m,
                           const osa_real target[4], int sp_ok, const osa_output *out,
-                          prediction *pr)
+                          const disturbance *d, prediction *pr)
 {
     const osa_params *p = &c->p;
     const osa_vehicle *v = &p->model;
@@ -491,6 +538,8 @@ static void attitude_rows(const osa_controller *c, const osa_measurement *m,
     int i;
     /* f and G of the model (model.h), rows 1..3 for phi, theta, psi */
     osa_model_f_G(v, m->euler, m->euler_rate, Omega_r, f, G);
+    if (p->offset_free)
+        for (i = 0; i < 3; i++) f[1 + i] += d->tau[i] / v->inertia[i]; /* tau / I (§2h) */
     e[0] = m->euler[0] - out->ref_euler[0];
     de[0] = m->euler_rate[0];
     e[1] = m->euler[1] - out->ref_euler[1];
@@ -510,13 +559,16 @@ static void attitude_rows(const osa_controller *c, const osa_measurement *m,
  *     H = B' Qbar B + R,  g = B' Qbar c.
  * B is sparse (one entry per row but the altitude's two): zero terms are
  * skipped, which changes no sum. */
-static void quadratic_form(const osa_params *p, const prediction *pr, osa_real H[4][4],
-                           osa_real g[4])
+static void quadratic_form(const osa_params *p, const prediction *pr, const disturbance *d,
+                           osa_real H[4][4], osa_real g[4])
 {
     int i, j, k, l;
     for (i = 0; i < 4; i++) {
         g[i] = OSA_R(0.0);
-        for (j = 0; j < 4; j++) H[i][j] = p->R[i][j];
+        for (j = 0; j < 4; j++) {
+            H[i][j] = p->R[i][j];
+            if (p->offset_free) g[i] -= p->R[i][j] * d->U_ss[j]; /* 1/2 |U - U_ss|^2_R */
+        }
     }
     for (k = 0; k < 5; k++)
         for (j = 0; j < 5; j++) {
@@ -707,6 +759,7 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
                                 const osa_real target[4], int sp_ok, osa_real dt, osa_output *out)
 {
     prediction pr = { { OSA_R(0.0) }, { { OSA_R(0.0) } } };
+    disturbance d;
     osa_real H[4][4], g[4], Ufree[4], U[4], F;
     int diagonal;
     unsigned status = 0;
@@ -716,12 +769,13 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
     if (!sp_ok || !measurement_and_dt_valid(m, dt))
         return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
 
-    status |= altitude_rows(c, m, out, &pr);
-    F = thrust_for_position_loop(c, &pr);
-    status |= attitude_references(&c->p, m, F, out);
-    attitude_rows(c, m, target, sp_ok, out, &pr);
+    status |= disturbance_of(&c->p, m, &d);
+    status |= altitude_rows(c, m, out, &d, &pr);
+    F = thrust_for_position_loop(c, &pr, &d);
+    status |= attitude_references(&c->p, m, &d, F, out);
+    attitude_rows(c, m, target, sp_ok, out, &d, &pr);
 
-    quadratic_form(&c->p, &pr, H, g);
+    quadratic_form(&c->p, &pr, &d, H, g);
     if (!all_finite(&H[0][0], 16) || !all_finite(g, 4))
         return safe_command(c, out, status | OSA_STATUS_NUMERIC);
     diagonal = is_diagonal(H);

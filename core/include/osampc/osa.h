@@ -64,6 +64,12 @@ typedef struct {
     osa_real omega_min, omega_max; /* rotor speed limits [rad/s], used by OSA_CONSTRAINTS_ROTOR
                                       and to report rotor-limit violations in box mode */
     osa_allocation allocation;     /* rotor mode only (rotor_alloc.h); box mode ignores it */
+
+    /* Offset-free prediction (model.md §2h): 1 = the disturbance estimate of the
+     * measurement (force_ext, torque_ext) enters the predicted dynamics f, and R
+     * weighs U - U_ss, U_ss the command that holds the predicted equilibrium.
+     * 0 (the paper) ignores both fields. */
+    int offset_free;
 } osa_params;
 
 typedef struct {
@@ -101,6 +107,12 @@ typedef struct {
 #define OSA_STATUS_ROTOR_LIMITED                                                                   \
     (1u << 10) /* the command needs some w_i outside [omega_min^2, omega_max^2] */
 #define OSA_STATUS_BAD_PARAMS (1u << 11) /* osa_init got invalid params: safe command only */
+#define OSA_STATUS_DISTURBANCE_IGNORED                                                             \
+    (1u << 12) /* offset_free: force_ext/torque_ext not finite or beyond OSA_DISTURBANCE_MAX_G:    \
+                  flown as zero this tick */
+/* The largest disturbance offset-free prediction believes: |force_ext_i| <= this times M g,
+ * |torque_ext_i| <= this times M g l (10 g of acceleration; ours). */
+#define OSA_DISTURBANCE_MAX_G OSA_R(10.0)
 
 typedef struct {
     osa_real U[4];      /* applied command: U1 [N], U2, U3 [N], U4 [N m] */
