@@ -5,6 +5,7 @@
                                         DIR/timeseries.csv + DIR/summary.json
   osampc controllers                    the controller registry (osampc.controllers)
   osampc compare, reproduce, bound      see osampc.compare, osampc.reproduce
+  osampc tune SCENARIO [--poles ...]    OSA weights from poles (osampc.tune)
 
 Exit codes: 0 success (and, for check, feasible); 2 invalid scenario file or
 usage; 3 check found the scenario infeasible; 1 any other failure (C library
@@ -215,6 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .campaign.cli import add_commands as add_campaign_commands  # issue 9: osampc campaign
 
     add_campaign_commands(sub)
+    from .tune import add_commands as add_tune_commands  # issue 12: osampc tune
+
+    add_tune_commands(sub)
     return parser
 
 

@@ -1,0 +1,39 @@
+"""osa-flight (issue 12): OSA with offset-free prediction (model.md §2h), prioritized rotor
+allocation (§2e′) and the weights `osampc tune` gives for the LQR baseline's poles (§2i),
+as a Controller for simulate(); the registry's "osa-flight" (osampc.controllers)."""
+
+from __future__ import annotations
+
+from . import _native as nat
+from .params import ParamsError
+from .simulate import Controller, Simulator
+from .tune import tune
+
+
+def flight_params(p, sc) -> None:
+    """osa_params p (the scenario's, rotor mode) made osa-flight's, in place."""
+    tune(sc).apply(p)
+    p.offset_free = 1
+    p.allocation = nat.lib.OSA_ALLOC_PRIORITIZED
+
+
+class OsaTunedControl(Controller):
+    """OSA with the scenario's osa_params changed by adjust(p, scenario), installed through
+    the function-pointer path (osa_sim_control_osa) on the simulator's own controllers."""
+
+    def __init__(self, adjust=flight_params, name: str = "osa-flight"):
+        self.adjust = adjust
+        self.name = name
+
+    def install(self, sim: Simulator) -> None:
+        p = sim.params
+        self.adjust(p, sim.scenario)
+        fault = nat.params_check(p)
+        if fault is not None:
+            raise ParamsError(f"{self.name}: the C core rejects the parameters ({fault})")
+        for i in range(sim.n):
+            v = sim.vehicles[i]
+            nat.lib.osa_init(sim.controllers + i, p)
+            nat.lib.osa_reset(sim.controllers + i, list(v.initial_pos), v.initial_yaw)
+        self.controllers = sim.controllers
+        sim.set_c_controller(nat.lib.osa_sim_control_osa, sim.controllers)
