@@ -19,6 +19,7 @@ void osa_lqr_params_default(osa_lqr_params *p)
     for (i = 1; i < 4; i++) p->U_hover[i] = OSA_R(0.0);
     p->anti_windup = 1;
     p->i_limit = osa.integral_limit;
+    p->disturbance_ff = 0;
 }
 
 int osa_lqr_params_check(const osa_lqr_params *p)
@@ -55,6 +56,26 @@ void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw)
         for (k = 0; k < 4; k++) c->U_last[k] = bl_clamp(c->U_last[k], p->U_min[k], p->U_max[k]);
 }
 
+/* The feed-forward of the disturbance estimate (lqr.h): F, tau zero unless
+ * disturbance_ff and the estimate is finite and within OSA_DISTURBANCE_MAX_G. */
+static unsigned disturbance_estimate(const osa_lqr_params *p, const osa_measurement *m,
+                                     osa_real F[3], osa_real tau[3])
+{
+    const osa_vehicle *v = &p->model;
+    osa_real fmax = OSA_DISTURBANCE_MAX_G * v->mass * v->gravity, tmax = fmax * v->arm_length;
+    int i, ok = 1;
+    for (i = 0; i < 3; i++) F[i] = tau[i] = OSA_R(0.0);
+    if (!p->disturbance_ff) return 0u;
+    for (i = 0; i < 3; i++)
+        ok &= osa_fabs(m->force_ext[i]) <= fmax && osa_fabs(m->torque_ext[i]) <= tmax;
+    if (!ok) return OSA_STATUS_DISTURBANCE_IGNORED; /* NaN fails every comparison */
+    for (i = 0; i < 3; i++) {
+        F[i] = m->force_ext[i];
+        tau[i] = m->torque_ext[i];
+    }
+    return 0u;
+}
+
 unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const osa_setpoint *sp,
                         osa_real dt, osa_output *out)
 {
@@ -62,7 +83,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     const osa_vehicle *mv = &p->model;
     unsigned status = 0;
     osa_real r[4], rv[4], ra[4], target[4], e[OSA_LQR_NX], U[4], Uf[4];
-    osa_real cp, sp_, ax_b, ay_b, theta_ff, phi_ff, ex, ey, evx, evy, ez;
+    osa_real cp, sp_, ax_b, ay_b, theta_ff, phi_ff, ex, ey, evx, evy, ez, F[3], tau[3], Uff[4];
     int i, j, held = 0;
 
     memset(out, 0, sizeof *out);
@@ -72,12 +93,13 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
         return bl_nonfinite_input(c->ref, c->U_last, p->U_min, p->U_max, sp, dt, out);
     }
     bl_read_refs(c->ref, sp, target, r, rv, ra);
+    status |= disturbance_estimate(p, m, F, tau);
 
     /* Attitude feed-forward from the reference acceleration, in the measured yaw frame. */
     cp = osa_cos(m->euler[2]);
     sp_ = osa_sin(m->euler[2]);
-    ax_b = cp * ra[0] + sp_ * ra[1];
-    ay_b = -sp_ * ra[0] + cp * ra[1];
+    ax_b = cp * (ra[0] - F[0] / mv->mass) + sp_ * (ra[1] - F[1] / mv->mass);
+    ay_b = -sp_ * (ra[0] - F[0] / mv->mass) + cp * (ra[1] - F[1] / mv->mass);
     theta_ff = ax_b / mv->gravity;
     phi_ff = -ay_b / mv->gravity;
 
@@ -101,11 +123,16 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     e[12] = c->e_zi;
     ez = e[2];
 
-    /* U = U_hover + (M z''_r, 0, 0, 0) - K e, clamped to the box. */
+    /* U = U_hover + (M z''_r, 0, 0, 0) + U_ff - K e, clamped to the box. */
+    Uff[0] = -F[2];
+    Uff[1] = -tau[0] / mv->arm_length;
+    Uff[2] = -tau[1] / mv->arm_length;
+    Uff[3] = -tau[2];
     for (i = 0; i < OSA_LQR_NU; i++) {
         osa_real ke = OSA_R(0.0);
         for (j = 0; j < OSA_LQR_NX; j++) ke += p->K[i][j] * e[j];
         Uf[i] = (i == 0 ? p->U_hover[0] + mv->mass * ra[2] : p->U_hover[i]) - ke;
+        if (p->disturbance_ff) Uf[i] += Uff[i];
         U[i] = bl_clamp(Uf[i], p->U_min[i], p->U_max[i]);
     }
     for (i = 0; i < 4; i++) {

@@ -82,6 +82,16 @@ def _lqr(sc):
     return sc, LqrControl()
 
 
+def _osa_flight(sc):
+    from .flight import OsaTunedControl  # noqa: PLC0415
+    return osa_scenario(sc, True, rotor=True), OsaTunedControl()
+
+
+def _lqr_flight(sc):
+    from .baselines.lqr_c import LqrControl  # noqa: PLC0415
+    return sc, LqrControl(name="lqr-flight", disturbance_ff=True)
+
+
 def _nmpc(sc):
     try:
         from .baselines.nmpc import NmpcController  # noqa: PLC0415
@@ -112,6 +122,12 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
     ControllerSpec("lqr", C_LOOP, "LQR with altitude integral on the hover linearisation",
                    "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py`",
                    _lqr),
+    ControllerSpec("osa-flight", C_LOOP, "OSA law 2b, rotor mode with prioritized allocation "
+                   "(thrust > roll/pitch > yaw), offset-free prediction from the disturbance "
+                   "estimate", "`osampc tune` weights for the LQR's poles (model.md §2i)",
+                   _osa_flight),
+    ControllerSpec("lqr-flight", C_LOOP, "the LQR with the disturbance estimate as "
+                   "feed-forward", "`baselines/gains/lqr.toml`", _lqr_flight),
     ControllerSpec("nmpc", PYTHON_LOOP, "CasADi multiple shooting, N = 20 × 0.05 s, RK4, "
                    "IPOPT warm-started, rotor limits as constraints, disturbance observer on "
                    "altitude", "CasADi; LQR weights, `src/osampc/baselines/nmpc.py`", _nmpc),
@@ -120,7 +136,7 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
 NAMES = tuple(REGISTRY)
 # What `compare --controllers all` flies: every named law (the scenario's own is one of them).
 BENCHMARK = tuple(n for n in NAMES if n != SCENARIO)
-OSA_FAMILY = ("osa", "osa-integral", "osa-rotor")
+OSA_FAMILY = ("osa", "osa-integral", "osa-rotor", "osa-flight")
 
 
 def spec(name: str) -> ControllerSpec:

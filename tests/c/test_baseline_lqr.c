@@ -122,10 +122,62 @@ static void bad_params_give_the_safe_command(void)
     bt_bad_params(osa_lqr_sim_control, &ctl);
 }
 
+/* disturbance_ff (lqr-flight): at rest on the reference, an estimate F = (0.6, 0, -6) N,
+ * tau = (0.02, 0, 0) N m shifts U by (6, -0.02 / l, ...) and the pitch feed-forward by
+ * -F_x / (M g) (x'' = g theta has to cancel F_x / M); off, or with a NaN / huge estimate
+ * (status bit), the command is the one without an estimate. */
+static void disturbance_feed_forward(void)
+{
+    static osa_lqr_controller c;
+    const osa_real pos[3] = { 0.0, 0.0, 1.0 };
+    const osa_real bad[2] = { (osa_real)NAN, (osa_real)1e9 };
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output base, ff, out;
+    unsigned st;
+    int k, j, flag;
+    memset(&m, 0, sizeof m);
+    memset(&sp, 0, sizeof sp);
+    for (k = 0; k < 3; k++) m.pos[k] = sp.pos[k] = pos[k];
+    for (flag = 0; flag < 2; flag++) {
+        osa_lqr_params_default(&p);
+        p.U_max[0] = (osa_real)20.0;
+        p.disturbance_ff = flag;
+        m.force_ext[0] = m.force_ext[2] = m.torque_ext[0] = 0;
+        start(&c, pos);
+        osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &base);
+        m.force_ext[0] = (osa_real)0.6;
+        m.force_ext[2] = (osa_real)-6.0;
+        m.torque_ext[0] = (osa_real)0.02;
+        start(&c, pos);
+        st = osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &ff);
+        CHECK(st == 0, "status %x", st);
+        if (!flag) {
+            for (k = 0; k < 4; k++) CHECK(ff.U[k] == base.U[k], "flag off: U%d moved", k + 1);
+            continue;
+        }
+        CHECK_NEAR(ff.U[0] - base.U[0], 6.0, 1e-4, "thrust feed-forward");
+        CHECK_NEAR(ff.U[1] - base.U[1], -0.02 / (double)p.model.arm_length, 1e-5,
+                   "roll feed-forward");
+        CHECK_NEAR(ff.ref_euler[1] - base.ref_euler[1],
+                   -0.6 / (double)(p.model.mass * p.model.gravity), 1e-6, "pitch feed-forward");
+        for (j = 0; j < 2; j++) {
+            m.force_ext[2] = bad[j];
+            start(&c, pos);
+            m.force_ext[0] = m.torque_ext[0] = 0;
+            st = osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &out);
+            CHECK(st & OSA_STATUS_DISTURBANCE_IGNORED, "bad estimate %g: status %x", (double)bad[j],
+                  st);
+            for (k = 0; k < 4; k++) CHECK(out.U[k] == base.U[k], "bad estimate: U%d", k + 1);
+        }
+    }
+}
+
 static const check_case cases[] = {
     CASE(defaults_are_the_gains_file),        CASE(one_tick_by_hand),
     CASE(anti_windup_holds_the_integral),     CASE(hover_settles_in_both_plants),
     CASE(fuzzed_inputs_give_finite_in_box_U), CASE(bad_params_give_the_safe_command),
+    CASE(disturbance_feed_forward),
 };
 
 int main(void) { return check_run("test_baseline_lqr", cases, CHECK_NCASES(cases)); }

@@ -14,6 +14,13 @@
  *   U1 is clamped and the integral's push -K[0][12] e_z points further out of the
  *   box; otherwise e_zi <- clamp(e_zi + e_z dt, +-i_limit).
  *
+ * Disturbance feed-forward (disturbance_ff = 1, lqr-flight; model.md §2h for OSA's): with
+ * F = force_ext, tau = torque_ext of the measurement, F_b = R(psi)^T F_xy,
+ *   U += (-F_z, -tau_phi / l, -tau_theta / l, -tau_psi),
+ *   theta_ff = (ax_b - F_b,x / M) / g,  phi_ff = -(ay_b - F_b,y / M) / g;
+ * an estimate not finite or beyond OSA_DISTURBANCE_MAX_G is flown as zero
+ * (OSA_STATUS_DISTURBANCE_IGNORED).
+ *
  * K is any 4 x 13 gain matrix over that state; the defaults are
  * baselines/gains/lqr.toml (python -m osampc.baselines.lqr --write: Bryson's rule,
  * per decoupled block weights fitted to OSA's poles, python-control's lqr).
@@ -40,6 +47,8 @@ typedef struct {
     osa_real i_limit;                   /* |e_zi| <= i_limit [m s] */
     osa_real ref_zeta[4], ref_omega[4]; /* reference filters of x, y, z, psi (as OSA) */
     osa_real U_min[4], U_max[4];        /* output box (as OSA) */
+    int disturbance_ff;                 /* 1 (lqr-flight): the disturbance estimate of the
+                                           measurement as feed-forward (below) */
 } osa_lqr_params;
 
 typedef struct {

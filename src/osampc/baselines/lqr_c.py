@@ -15,13 +15,16 @@ class LqrControl(CBaseline):
     gains: a dict shaped like lqr.load_gains()'s (key "K": 4 x 13); None = the gains file
     baselines/gains/lqr.toml. Model, U box, reference filters and the altitude integral's
     anti-windup switch and clamp are the scenario's (as OSA's, and as lqr.LqrController
-    takes them)."""
+    takes them). disturbance_ff: the measurement's disturbance estimate (force_ext,
+    torque_ext) as feed-forward (lqr.h; lqr-flight)."""
 
     name = "lqr"
     kind = "lqr"
 
-    def __init__(self, gains: dict | None = None, name: str | None = None):
+    def __init__(self, gains: dict | None = None, name: str | None = None,
+                 disturbance_ff: bool = False):
         self.gains = gains if gains is not None else load_gains()
+        self.disturbance_ff = disturbance_ff
         if name:
             self.name = name
 
@@ -36,4 +39,5 @@ class LqrControl(CBaseline):
         p.U_hover = [m.mass * m.gravity, 0.0, 0.0, 0.0]
         p.anti_windup = int(sim.params.anti_windup)
         p.i_limit = sim.params.integral_limit
+        p.disturbance_ff = int(self.disturbance_ff)
         return p
