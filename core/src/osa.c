@@ -191,7 +191,8 @@ osa_params_fault osa_params_check(const osa_params *p)
         return OSA_PARAMS_BAD_ROTOR_LIMITS;
     if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR)
         return OSA_PARAMS_BAD_CONSTRAINTS;
-    if (p->allocation != OSA_ALLOC_WEIGHTED && p->allocation != OSA_ALLOC_PRIORITIZED)
+    if (p->allocation != OSA_ALLOC_WEIGHTED && p->allocation != OSA_ALLOC_PRIORITIZED &&
+        p->allocation != OSA_ALLOC_ATTITUDE_FIRST)
         return OSA_PARAMS_BAD_CONSTRAINTS;
     command_box_of(p, &mx, lo, hi);
     if (!rotor_speeds_finite(&mx, lo, hi))
@@ -651,8 +652,10 @@ static int rotor_prioritized(const osa_controller *c, const osa_real H[4][4],
     const osa_params *p = &c->p;
     osa_real w[4];
     osa_alloc_info info;
-    return osa_rotor_alloc_prioritized(&c->mixer, p->omega_min * p->omega_min,
-                                       p->omega_max * p->omega_max, H, Ufree, U, w, &info);
+    osa_real wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
+    return p->allocation == OSA_ALLOC_ATTITUDE_FIRST
+               ? osa_rotor_alloc_attitude_first(&c->mixer, wl, wh, H, Ufree, U, w, &info)
+               : osa_rotor_alloc_prioritized(&c->mixer, wl, wh, H, Ufree, U, w, &info);
 }
 
 /* Step 5, box mode (eq. 22): U in [U_min, U_max]. With diagonal H the QP is
@@ -678,7 +681,7 @@ static int constrained_command(const osa_controller *c, const osa_real H[4][4], 
     int ok;
     if (c->p.constraints != OSA_CONSTRAINTS_ROTOR)
         ok = box_command(&c->p, H, g, diagonal, Ufree, U);
-    else if (c->p.allocation == OSA_ALLOC_PRIORITIZED)
+    else if (c->p.allocation != OSA_ALLOC_WEIGHTED)
         ok = rotor_prioritized(c, H, Ufree, U);
     else
         ok = rotor_qp(c, H, g, U);

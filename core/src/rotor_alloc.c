@@ -183,9 +183,77 @@ static int inside_box(const osa_real w[4], osa_real wl, osa_real wh)
     return 1;
 }
 
-int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
-                                const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
-                                osa_real w[4], osa_alloc_info *info)
+/* Attitude first, stage 1: the achievable (U2, U3) over the whole rotor box,
+ * the zonotope c + sum_j t_j d_j, |t_j| <= 1, with c, d_j the images of the
+ * box centre and half-edges; its edges are normal to the d_j:
+ *     n . x <= n . c + sum_k |n . d_k|  for n = +-perp(d_j). */
+static void attitude_zonotope(const osa_real A[4][4], osa_real wl, osa_real wh, polygon *pg)
+{
+    osa_real c[2] = { OSA_R(0.0), OSA_R(0.0) }, d[4][2];
+    int j, k;
+    pg->n = 0;
+    for (j = 0; j < 4; j++) {
+        c[0] += A[1][j] * (OSA_R(0.5) * (wl + wh));
+        c[1] += A[2][j] * (OSA_R(0.5) * (wl + wh));
+        d[j][0] = A[1][j] * (OSA_R(0.5) * (wh - wl));
+        d[j][1] = A[2][j] * (OSA_R(0.5) * (wh - wl));
+    }
+    for (j = 0; j < 4; j++) {
+        osa_real n0 = -d[j][1], n1 = d[j][0], spread = OSA_R(0.0), nc, terms;
+        if (n0 == OSA_R(0.0) && n1 == OSA_R(0.0)) continue;
+        for (k = 0; k < 4; k++) spread += osa_fabs(n0 * d[k][0] + n1 * d[k][1]);
+        nc = n0 * c[0] + n1 * c[1];
+        terms = osa_fabs(n0 * c[0]) + osa_fabs(n1 * c[1]) + spread;
+        add_row(pg, n0, n1, nc + spread, terms);
+        add_row(pg, -n0, -n1, spread - nc, terms);
+    }
+}
+
+/* Attitude first, stage 2: the thrust range [lo, hi] at x = (U2, U3), the
+ * extremes of U1 over the polygon of (U1, U4) the rotors allow there (rotor
+ * i: wl <= Ai[i][0] U1 + Ai[i][3] U4 + Ai[i][1..2] . x <= wh), found at its
+ * vertices (pairs of rows). */
+static void thrust_range_at(const osa_real Ai[4][4], osa_real wl, osa_real wh, const osa_real x[2],
+                            osa_real *lo, osa_real *hi, int *work)
+{
+    polygon pg;
+    osa_real least_v = OSA_REAL_MAX, least_t = OSA_R(0.0);
+    int i, r, q, have = 0;
+    pg.n = 0;
+    for (i = 0; i < 4; i++) {
+        osa_real t0 = Ai[i][1] * x[0], t1 = Ai[i][2] * x[1], k = t0 + t1;
+        osa_real terms = wh + osa_fabs(t0) + osa_fabs(t1);
+        add_row(&pg, Ai[i][0], Ai[i][3], wh - k, terms);
+        add_row(&pg, -Ai[i][0], -Ai[i][3], k - wl, terms);
+    }
+    *lo = *hi = OSA_R(0.0);
+    for (r = 0; r < pg.n; r++)
+        for (q = r + 1; q < pg.n; q++) {
+            const osa_real *a = pg.a[r], *c = pg.a[q];
+            osa_real dd = a[0] * c[1] - a[1] * c[0], y[2], v;
+            osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
+            if (!(osa_fabs(dd) > OSA_R(16.0) * OSA_REAL_EPS * scale)) continue; /* parallel */
+            (*work)++;
+            y[0] = (pg.b[r] * c[1] - a[1] * pg.b[q]) / dd;
+            y[1] = (a[0] * pg.b[q] - pg.b[r] * c[0]) / dd;
+            v = violation(&pg, y);
+            if (v <= OSA_R(1.0)) {
+                if (!have || y[0] < *lo) *lo = y[0];
+                if (!have || y[0] > *hi) *hi = y[0];
+                have = 1;
+            } else if (v < least_v) {
+                least_v = v;
+                least_t = y[0];
+            }
+        }
+    if (!have) *lo = *hi = least_t; /* rounding left no vertex feasible */
+}
+
+/* The three stages in the order of attitude_first (0: thrust, roll/pitch, yaw;
+ * 1: roll/pitch, thrust, yaw). */
+static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
+                    const osa_real Uf[4], int attitude_first, osa_real U[4], osa_real w[4],
+                    osa_alloc_info *info)
 {
     const osa_real(*A)[4] = mx->A;
     const osa_real(*Ai)[4] = mx->A_inv;
@@ -208,24 +276,35 @@ int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
         info->uf_feasible = 1;
         return 1;
     }
-
-    /* Stage 1: U1 = sum_i A[0][i] w_i ranges over [t_lo, t_hi] on the box. */
-    for (i = 0; i < 4; i++) {
-        osa_real lo = A[0][i] * wl, hi = A[0][i] * wh;
-        t_lo += lo < hi ? lo : hi;
-        t_hi += lo < hi ? hi : lo;
-    }
-    U[0] = clampr(Uf[0], t_lo, t_hi);
-
-    /* Stage 2 at that thrust. */
-    polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
     s.P[0][0] = H[1][1];
     s.P[1][1] = H[2][2];
     s.P[0][1] = s.P[1][0] = OSA_R(0.5) * (H[1][2] + H[2][1]);
     if (!(s.P[0][0] > OSA_R(0.0) && s.P[0][0] * s.P[1][1] > s.P[0][1] * s.P[0][1])) return 0;
     s.xf[0] = Uf[1];
     s.xf[1] = Uf[2];
-    solve_stage2(&s, &pg, x, &work);
+
+    if (!attitude_first) {
+        /* Stage 1: U1 = sum_i A[0][i] w_i ranges over [t_lo, t_hi] on the box. */
+        for (i = 0; i < 4; i++) {
+            osa_real lo = A[0][i] * wl, hi = A[0][i] * wh;
+            t_lo += lo < hi ? lo : hi;
+            t_hi += lo < hi ? hi : lo;
+        }
+        U[0] = clampr(Uf[0], t_lo, t_hi);
+        /* Stage 2 at that thrust. */
+        polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
+        solve_stage2(&s, &pg, x, &work);
+    } else {
+        /* Stage 1: roll and pitch over the zonotope; stage 2: the thrust there. */
+        attitude_zonotope(A, wl, wh, &pg);
+        solve_stage2(&s, &pg, x, &work);
+        thrust_range_at(Ai, wl, wh, x, &t_lo, &t_hi, &work);
+        U[0] = clampr(Uf[0], t_lo, t_hi);
+        {
+            polygon unused;
+            polygon_at_thrust(Ai, wl, wh, U[0], &unused, lower, upper, has_u4);
+        }
+    }
     U[1] = x[0];
     U[2] = x[1];
 
@@ -247,4 +326,18 @@ int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
     info->work = work;
     info->rows = pg.n;
     return finite_n(U, 4) && finite_n(w, 4);
+}
+
+int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
+                                const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
+                                osa_real w[4], osa_alloc_info *info)
+{
+    return allocate(mx, wl, wh, H, Uf, 0, U, w, info);
+}
+
+int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh,
+                                   const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
+                                   osa_real w[4], osa_alloc_info *info)
+{
+    return allocate(mx, wl, wh, H, Uf, 1, U, w, info);
 }

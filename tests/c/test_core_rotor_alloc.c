@@ -108,10 +108,11 @@ static int gauss(int n, double M[4][4], double y[4], double x[4])
     return 1;
 }
 
-/* The vertices of {w in box, A_0..m-1 w = U_0..m-1} (m = 1 or 3): 4 - m
- * coordinates at bounds, the others from the equalities; their images
- * (U2, U3) (m = 1) or U4 (m = 3) into out. Returns how many. */
-static int slice_images(const rotor_set *r, int m, const double U[4], double out[64][2])
+/* The vertices of {w in box, A_k w = U_k for the m rows k of rows[]}: 4 - m
+ * coordinates at bounds, the others from the equalities; their images under
+ * the rows img[0], img[1] (img[1] < 0: one image) into out. Returns how many. */
+static int slice_images(const rotor_set *r, int m, const int rows[3], const double U[4],
+                        const int img[2], double out[64][2])
 {
     int nfix = 4 - m, n = 0, mask, code, i, j;
     for (mask = 0; mask < 16; mask++) {
@@ -128,20 +129,20 @@ static int slice_images(const rotor_set *r, int m, const double U[4], double out
             int ok = 1;
             for (i = 0; i < nfix; i++) w[fixed[i]] = (code >> i) & 1 ? r->wh : r->wl;
             for (i = 0; i < m; i++) {
-                y[i] = U[i];
-                for (j = 0; j < nfix; j++) y[i] -= r->A[i][fixed[j]] * w[fixed[j]];
-                for (j = 0; j < m; j++) M[i][j] = r->A[i][freeidx[j]];
+                y[i] = U[rows[i]];
+                for (j = 0; j < nfix; j++) y[i] -= r->A[rows[i]][fixed[j]] * w[fixed[j]];
+                for (j = 0; j < m; j++) M[i][j] = r->A[rows[i]][freeidx[j]];
             }
             if (!gauss(m, M, y, xs)) continue;
-            /* m = 3 in float: w from a U rounded to float, ~1e-7 |A^-1| |U| */
-            tol = (m == 3 && TOL > 1e-8 ? 1e-5 : 1e-7) * r->wh;
+            /* torques in float: w from a U rounded to float, ~1e-7 |A^-1| |U| */
+            tol = (rows[m - 1] > 0 && TOL > 1e-8 ? 1e-5 : 1e-7) * r->wh;
             for (j = 0; j < m; j++) {
                 w[freeidx[j]] = xs[j];
                 if (xs[j] < r->wl - tol || xs[j] > r->wh + tol) ok = 0;
             }
             if (!ok) continue;
-            out[n][0] = m == 1 ? dot4(r->A[1], w) : dot4(r->A[3], w);
-            out[n][1] = m == 1 ? dot4(r->A[2], w) : 0.0;
+            out[n][0] = dot4(r->A[img[0]], w);
+            out[n][1] = img[1] >= 0 ? dot4(r->A[img[1]], w) : 0.0;
             n++;
         }
     }
@@ -153,13 +154,18 @@ typedef struct {
 } tally;
 
 static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[4][4],
-                      const osa_real Uf[4], tally *t)
+                      const osa_real Uf[4], int attitude_first, tally *t)
 {
+    static const int thrust_row[3] = { 0 }, torque_rows[3] = { 1, 2 }, three_rows[3] = { 0, 1, 2 };
+    static const int roll_pitch[2] = { 1, 2 }, thrust_img[2] = { 0, -1 }, yaw_img[2] = { 3, -1 };
     osa_real U[4], w[4];
     osa_alloc_info info;
-    double Ud[4], t_lo, t_hi, terr, tmin, P[2][2], grad[2], verts[64][2], u4lo = 1e300,
-                                                                          u4hi = -1e300;
-    int ok = osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh, H, Uf, U, w, &info);
+    double Ud[4], t_lo, t_hi, scale, terr, tmin, P[2][2], grad[2], verts[64][2], u4lo = 1e300,
+                                                                                 u4hi = -1e300;
+    int ok = attitude_first ? osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl, (osa_real)r->wh,
+                                                             H, Uf, U, w, &info)
+                            : osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh, H,
+                                                          Uf, U, w, &info);
     int i, nv;
     CHECK(ok, "allocation failed");
     if (!ok) return;
@@ -179,12 +185,26 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
         return;
     }
 
-    /* thrust: the distance to the thrust range */
+    /* thrust: the distance to the thrust range (attitude first: at the roll/pitch chosen) */
     thrust_range(r, &t_lo, &t_hi);
+    scale = t_hi;
+    if (attitude_first) {
+        double tl = 1e300, th = -1e300;
+        nv = slice_images(r, 2, torque_rows, Ud, thrust_img, verts);
+        CHECK(nv > 0, "no thrust end point");
+        for (i = 0; i < nv; i++) {
+            if (verts[i][0] < tl) tl = verts[i][0];
+            if (verts[i][0] > th) th = verts[i][0];
+        }
+        if (nv > 0) {
+            t_lo = tl;
+            t_hi = th;
+        }
+    }
     terr = fabs(Ud[0] - (double)Uf[0]);
     tmin = (double)Uf[0] < t_lo ? t_lo - (double)Uf[0]
                                 : ((double)Uf[0] > t_hi ? (double)Uf[0] - t_hi : 0.0);
-    CHECK(fabs(terr - tmin) <= TOL * (t_hi + fabs((double)Uf[0])), "thrust error %.9g, min %.9g",
+    CHECK(fabs(terr - tmin) <= TOL * (scale + fabs((double)Uf[0])), "thrust error %.9g, min %.9g",
           terr, tmin);
 
     /* roll/pitch: first-order optimality over the polygon at this thrust */
@@ -193,7 +213,16 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
     P[0][1] = P[1][0] = 0.5 * ((double)H[1][2] + (double)H[2][1]);
     grad[0] = P[0][0] * (Ud[1] - (double)Uf[1]) + P[0][1] * (Ud[2] - (double)Uf[2]);
     grad[1] = P[1][0] * (Ud[1] - (double)Uf[1]) + P[1][1] * (Ud[2] - (double)Uf[2]);
-    nv = slice_images(r, 1, Ud, verts);
+    if (attitude_first) { /* the whole box: its 16 vertices */
+        for (nv = 0; nv < 16; nv++) {
+            double wv[4];
+            for (i = 0; i < 4; i++) wv[i] = (nv >> i) & 1 ? r->wh : r->wl;
+            verts[nv][0] = dot4(r->A[1], wv);
+            verts[nv][1] = dot4(r->A[2], wv);
+        }
+    } else {
+        nv = slice_images(r, 1, thrust_row, Ud, roll_pitch, verts);
+    }
     CHECK(nv > 0, "no vertex at thrust %g", Ud[0]);
     /* allowed: the rounding of x (TOL |x| moves the gradient by |P| TOL |x|) and of
      * the vertices (TOL times the command scale t_hi) */
@@ -203,12 +232,12 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
         double pnorm = fabs(P[0][0]) + fabs(P[0][1]) + fabs(P[1][1]);
         double xs = fabs(Ud[1]) + fabs(Ud[2]) + fabs((double)Uf[1]) + fabs((double)Uf[2]) + 1.0;
         double allowed = 10.0 * TOL * (fabs(grad[0]) + fabs(grad[1]) + pnorm * xs) * dist +
-                         TOL * (fabs(grad[0]) + fabs(grad[1])) * t_hi;
+                         TOL * (fabs(grad[0]) + fabs(grad[1])) * scale;
         CHECK(gd >= -allowed, "roll/pitch not optimal: grad.(v-x) = %g (allowed %g)", gd, allowed);
     }
 
     /* yaw: Uf4 clamped to its range at (U1, U2, U3) */
-    nv = slice_images(r, 3, Ud, verts);
+    nv = slice_images(r, 3, three_rows, Ud, yaw_img, verts);
     CHECK(nv > 0, "no yaw end point");
     for (i = 0; i < nv; i++) {
         if (verts[i][0] < u4lo) u4lo = verts[i][0];
@@ -248,17 +277,29 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
             hi[a] = (osa_real)r->wh;
         }
         if (osa_box_qp4_solve(4, Hw, gw, lo, hi, ww, &qi) == OSA_QP_OK) {
-            double werr;
+            /* the first stage's error: thrust, or the roll/pitch cost */
+            double werr, perr, d0, d1;
             osa_mixer_forward(mx, ww, Uw);
-            werr = fabs((double)Uw[0] - (double)Uf[0]);
-            CHECK(terr <= werr + TOL * (t_hi + fabs((double)Uf[0])),
-                  "weighted thrust error %.9g below prioritized %.9g", werr, terr);
-            if (terr < werr - 1e-3) t->thrust_better_than_weighted++;
+            if (attitude_first) {
+                d0 = (double)Uw[1] - (double)Uf[1];
+                d1 = (double)Uw[2] - (double)Uf[2];
+                werr = P[0][0] * d0 * d0 + 2.0 * P[0][1] * d0 * d1 + P[1][1] * d1 * d1;
+                d0 = Ud[1] - (double)Uf[1];
+                d1 = Ud[2] - (double)Uf[2];
+                perr = P[0][0] * d0 * d0 + 2.0 * P[0][1] * d0 * d1 + P[1][1] * d1 * d1;
+            } else {
+                werr = fabs((double)Uw[0] - (double)Uf[0]);
+                perr = terr;
+            }
+            CHECK(perr <= werr + 1e3 * TOL * (scale * scale + fabs(werr)),
+                  "weighted first-stage error %.9g below prioritized %.9g", werr, perr);
+            if (perr < werr - 1e-3) t->thrust_better_than_weighted++;
         }
     }
 }
 
-static void random_demands(osa_layout layout, double omega_min_frac, int coupled)
+static void random_demands(osa_layout layout, double omega_min_frac, int coupled,
+                           int attitude_first)
 {
     osa_vehicle v;
     osa_mixer mx;
@@ -294,22 +335,25 @@ static void random_demands(osa_layout layout, double omega_min_frac, int coupled
         Uf[1] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
         Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
         Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(&g) - 1.0));
-        check_one(&mx, &r, H, Uf, &t);
+        check_one(&mx, &r, H, Uf, attitude_first, &t);
     }
-    printf(
-        "  layout %d omega_min %.2f omega_max coupled %d: %d demands, %d infeasible, prioritized "
-        "thrust better than weighted by > 1 mN in %d; work max %d (bound %d), rows max %d\n",
-        (int)layout, omega_min_frac, coupled, t.cases, t.infeasible, t.thrust_better_than_weighted,
-        t.max_work, OSA_ALLOC_MAX_WORK, t.max_rows);
+    printf("  %s, layout %d, omega_min %.2f omega_max, coupled %d: %d demands, %d infeasible, "
+           "first stage better than weighted by > 1e-3 in %d; work max %d (bound %d), rows max "
+           "%d\n",
+           attitude_first ? "attitude first" : "thrust first", (int)layout, omega_min_frac, coupled,
+           t.cases, t.infeasible, t.thrust_better_than_weighted, t.max_work, OSA_ALLOC_MAX_WORK,
+           t.max_rows);
     CHECK(t.infeasible > 5000, "only %d infeasible demands", t.infeasible);
     CHECK(t.thrust_better_than_weighted > 100, "prioritized never beat weighted on thrust (%d)",
           t.thrust_better_than_weighted);
 }
 
-static void plus_layout(void) { random_demands(OSA_LAYOUT_PLUS, 0.0, 0); }
-static void x_layout(void) { random_demands(OSA_LAYOUT_X, 0.0, 0); }
-static void plus_layout_omega_min(void) { random_demands(OSA_LAYOUT_PLUS, 0.3, 0); }
-static void x_layout_coupled(void) { random_demands(OSA_LAYOUT_X, 0.2, 1); }
+static void plus_layout(void) { random_demands(OSA_LAYOUT_PLUS, 0.0, 0, 0); }
+static void x_layout(void) { random_demands(OSA_LAYOUT_X, 0.0, 0, 0); }
+static void plus_layout_omega_min(void) { random_demands(OSA_LAYOUT_PLUS, 0.3, 0, 0); }
+static void x_layout_coupled(void) { random_demands(OSA_LAYOUT_X, 0.2, 1, 0); }
+static void attitude_first_plus(void) { random_demands(OSA_LAYOUT_PLUS, 0.0, 0, 1); }
+static void attitude_first_x_coupled(void) { random_demands(OSA_LAYOUT_X, 0.2, 1, 1); }
 
 /* Full thrust asked with a roll demand: all rotors at omega_max, no torque. */
 static void full_thrust_wins_over_roll(void)
@@ -378,6 +422,8 @@ static const check_case cases[] = {
     CASE(x_layout),
     CASE(plus_layout_omega_min),
     CASE(x_layout_coupled),
+    CASE(attitude_first_plus),
+    CASE(attitude_first_x_coupled),
     CASE(full_thrust_wins_over_roll),
     CASE(osa_update_takeoff_stays_in_rotor_box),
     CASE(params_reject_unknown_allocation),

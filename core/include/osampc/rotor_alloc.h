@@ -39,4 +39,14 @@ int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
                                 const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
                                 osa_real w[4], osa_alloc_info *info);
 
+/* The same with roll and pitch first, then thrust, then yaw (model.md §2e′):
+ * stage 1 over the zonotope of (U2, U3) the whole rotor box reaches (at most 8
+ * half-planes), stage 2 the thrust range there (the vertices of a polygon in
+ * (U1, U4), at most 28 candidates), stage 3 as above. The order of flight
+ * controllers ("attitude before thrust"): a saturated thrust never takes the
+ * authority to right the vehicle. */
+int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh,
+                                   const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
+                                   osa_real w[4], osa_alloc_info *info);
+
 #endif
