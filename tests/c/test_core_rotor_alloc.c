@@ -417,6 +417,42 @@ static void params_reject_unknown_allocation(void)
     CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "group %d", osa_params_check(&p));
 }
 
+/* Demands of any size (up to OSA_REAL_MAX) in both orders: a finite command
+ * whose rotors are inside the box, or a refusal (0, the caller's safe command);
+ * never NaN. NaN or inf demands are refused. */
+static void extreme_demands_stay_in_the_box(void)
+{
+    const osa_real big[] = { OSA_R(1e6), OSA_R(1e20), OSA_R(1e30), OSA_REAL_MAX };
+    osa_params p;
+    osa_mixer mx;
+    osa_real H[4][4] = { { 0 } }, Uf[4], U[4], w[4], wh;
+    osa_alloc_info info;
+    int b, sgn, order, i, refused = 0;
+    osa_params_default(&p);
+    osa_mixer_init(&mx, &p.model);
+    wh = p.omega_max * p.omega_max;
+    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
+    for (order = 0; order < 2; order++)
+        for (b = 0; b < 4; b++)
+            for (sgn = 0; sgn < 16; sgn++) {
+                int ok;
+                for (i = 0; i < 4; i++) Uf[i] = (sgn >> i) & 1 ? -big[b] : big[b] / OSA_R(3.0);
+                ok = order ? osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info)
+                           : osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info);
+                refused += !ok;
+                if (!ok) continue;
+                for (i = 0; i < 4; i++)
+                    CHECK(osa_isfinite(U[i]) && w[i] >= OSA_R(0.0) && w[i] <= wh,
+                          "order %d, |Uf| %g: U%d = %g, w = %g", order, (double)big[b], i + 1,
+                          (double)U[i], (double)w[i]);
+            }
+    printf("  %d of 128 extreme demands refused\n", refused);
+    Uf[0] = (osa_real)NAN;
+    CHECK(!osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info), "NaN accepted");
+    Uf[0] = (osa_real)INFINITY;
+    CHECK(!osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info), "inf accepted");
+}
+
 static const check_case cases[] = {
     CASE(plus_layout),
     CASE(x_layout),
@@ -425,6 +461,7 @@ static const check_case cases[] = {
     CASE(attitude_first_plus),
     CASE(attitude_first_x_coupled),
     CASE(full_thrust_wins_over_roll),
+    CASE(extreme_demands_stay_in_the_box),
     CASE(osa_update_takeoff_stays_in_rotor_box),
     CASE(params_reject_unknown_allocation),
 };
