@@ -134,10 +134,16 @@ static void consider(stage2 *s, const polygon *pg, const osa_real x[2], int *wor
     }
 }
 
-/* Stage 2: the exact minimiser over the polygon (see the top of the file). */
+/* Stage 2: the exact minimiser over the polygon (see the top of the file).
+ * The candidates are taken in three groups, and the first group with a
+ * feasible candidate decides: x_f (feasible: the unconstrained optimum); the
+ * projections onto the lines of the rows x_f violates (a feasible one is the
+ * optimum over a half-plane that holds the polygon; a row x_f satisfies
+ * cannot be the only active one, its multiplier would be negative); the
+ * vertices. Exactly the full enumeration's answer, usually much sooner. */
 static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
 {
-    int r, q;
+    int r, q, decided;
     osa_real det = s->P[0][0] * s->P[1][1] - s->P[0][1] * s->P[1][0];
     s->Pinv[0][0] = s->P[1][1] / det;
     s->Pinv[1][1] = s->P[0][0] / det;
@@ -147,21 +153,21 @@ static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
     s->least_x[0] = s->xf[0];
     s->least_x[1] = s->xf[1];
     consider(s, pg, s->xf, work);
-    for (r = 0; r < pg->n; r++) {
+    for (r = 0; r < pg->n && !s->have_ok; r++) {
         /* min over a . x = b: x = xf - Pinv a (a . xf - b) / (a' Pinv a) */
         const osa_real *a = pg->a[r];
         osa_real pa0 = s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1];
         osa_real pa1 = s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1];
-        osa_real den = a[0] * pa0 + a[1] * pa1, y[2];
+        osa_real den = a[0] * pa0 + a[1] * pa1, y[2], t;
         if (!(den > OSA_R(0.0))) continue; /* a = 0: a constant row */
-        {
-            osa_real t = (a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r]) / den;
-            y[0] = s->xf[0] - pa0 * t;
-            y[1] = s->xf[1] - pa1 * t;
-        }
+        t = (a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r]) / den;
+        if (!(t > OSA_R(0.0))) continue; /* x_f satisfies it */
+        y[0] = s->xf[0] - pa0 * t;
+        y[1] = s->xf[1] - pa1 * t;
         consider(s, pg, y, work);
     }
-    for (r = 0; r < pg->n; r++)
+    decided = s->have_ok; /* decided by x_f or a projection */
+    for (r = 0; r < pg->n && !decided; r++)
         for (q = r + 1; q < pg->n; q++) {
             const osa_real *a = pg->a[r], *c = pg->a[q];
             osa_real dd = a[0] * c[1] - a[1] * c[0], y[2];
