@@ -27,6 +27,14 @@ typedef enum {
     OSA_CONSTRAINTS_ROTOR = 1 /* omega_min^2 <= w_i <= omega_max^2 with U = A w */
 } osa_constraint_mode;
 
+/* How rotor mode chooses U when U_free needs rotor speeds outside the box
+ * (model.md §2e). */
+typedef enum {
+    OSA_ALLOC_WEIGHTED = 0,      /* the QP (2e.6): every axis traded by the weights H */
+    OSA_ALLOC_PRIORITIZED = 1,   /* lexicographic: thrust, then roll and pitch, then yaw */
+    OSA_ALLOC_ATTITUDE_FIRST = 2 /* lexicographic: roll and pitch, then thrust, then yaw */
+} osa_allocation;
+
 typedef struct {
     osa_vehicle model; /* the nominal model the controller believes in */
 
@@ -56,6 +64,13 @@ typedef struct {
                                       command is U = A w with every w_i in the rotor box */
     osa_real omega_min, omega_max; /* rotor speed limits [rad/s], used by OSA_CONSTRAINTS_ROTOR
                                       and to report rotor-limit violations in box mode */
+    osa_allocation allocation;     /* rotor mode only (rotor_alloc.h); box mode ignores it */
+
+    /* Offset-free prediction (model.md §2h): 1 = the disturbance estimate of the
+     * measurement (force_ext, torque_ext) enters the predicted dynamics f, and R
+     * weighs U - U_ss, U_ss the command that holds the predicted equilibrium.
+     * 0 (the paper) ignores both fields. */
+    int offset_free;
 } osa_params;
 
 typedef struct {
@@ -93,6 +108,12 @@ typedef struct {
 #define OSA_STATUS_ROTOR_LIMITED                                                                   \
     (1u << 10) /* the command needs some w_i outside [omega_min^2, omega_max^2] */
 #define OSA_STATUS_BAD_PARAMS (1u << 11) /* osa_init got invalid params: safe command only */
+#define OSA_STATUS_DISTURBANCE_IGNORED                                                             \
+    (1u << 12) /* offset_free: force_ext/torque_ext not finite or beyond OSA_DISTURBANCE_MAX_G:    \
+                  flown as zero this tick */
+/* The largest disturbance offset-free prediction believes: |force_ext_i| <= this times M g,
+ * |torque_ext_i| <= this times M g l (10 g of acceleration; ours). */
+#define OSA_DISTURBANCE_MAX_G OSA_R(10.0)
 
 typedef struct {
     osa_real U[4];      /* applied command: U1 [N], U2, U3 [N], U4 [N m] */
@@ -132,7 +153,7 @@ typedef enum {
     OSA_PARAMS_BAD_REF_FILTER = 8,     /* ref_zeta, ref_omega */
     OSA_PARAMS_BAD_U_BOX = 9,          /* U_min, U_max */
     OSA_PARAMS_BAD_ROTOR_LIMITS = 10,  /* omega_min, omega_max */
-    OSA_PARAMS_BAD_CONSTRAINTS = 11    /* constraints */
+    OSA_PARAMS_BAD_CONSTRAINTS = 11    /* constraints, allocation */
 } osa_params_fault;
 
 osa_params_fault osa_params_check(const osa_params *p);

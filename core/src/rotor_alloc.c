@@ -1,0 +1,349 @@
+/* Prioritized rotor allocation (model.md §2e, "Prioritized allocation"), see
+ * rotor_alloc.h.
+ *
+ * With the thrust T of stage 1 fixed, rotor i needs
+ *     w_i = Ai[i][0] T + Ai[i][1] U2 + Ai[i][2] U3 + Ai[i][3] U4   in [wl, wh]
+ * (Ai = A^-1). Where k_i = Ai[i][3] != 0 this bounds U4 from below and above
+ * by affine functions of x = (U2, U3), lower_i(x) <= U4 <= upper_i(x), and a
+ * U4 exists for x iff lower_i(x) <= upper_j(x) for all i, j (Fourier-Motzkin;
+ * i = j holds always, as (wh - wl) / |k_i| >= 0). Where k_i = 0, w_i bounds x
+ * directly. So the achievable x at thrust T is the polygon a_r . x <= b_r,
+ * r < OSA_ALLOC_MAX_ROWS. Its QP min (x - xf)' P (x - xf) (P > 0) has a unique
+ * minimiser x*, which is the minimiser over the lines of its active rows:
+ * xf itself (none active), the P-projection of xf onto one line, or the
+ * intersection of two lines. Every such candidate is evaluated; the feasible
+ * one of least cost is x* (every feasible candidate costs at least as much as
+ * x*). Then U4 is clamped into [max_i lower_i(x*), min_j upper_j(x*)]. */
+#include "osampc/rotor_alloc.h"
+
+/* Feasibility tolerance of a candidate, relative to the terms of its row. */
+#define FEAS_TOL (OSA_R(64.0) * OSA_REAL_EPS)
+/* ... and an absolute floor far below any command of interest, so that a row
+ * of zeros at x = 0 does not divide by zero. */
+#define TOL_FLOOR OSA_R(1e-30)
+
+/* An affine function c + a . x of x = (U2, U3). */
+typedef struct {
+    osa_real c, a[2];
+    osa_real c_terms; /* |terms| c was summed from: its rounding is eps times this */
+} affine;
+
+typedef struct {
+    int n;
+    osa_real a[OSA_ALLOC_MAX_ROWS][2], b[OSA_ALLOC_MAX_ROWS];
+    osa_real b_terms[OSA_ALLOC_MAX_ROWS]; /* |terms| of b: b cancels (float: 1e5 - 1e5) */
+} polygon;
+
+static osa_real clampr(osa_real v, osa_real lo, osa_real hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+static int finite_n(const osa_real *v, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!osa_isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* The U4 bounds of rotor i at thrust T (k_i != 0): w_i = wb at U4 = bound. */
+static affine u4_bound(const osa_real Ai[4][4], int i, osa_real T, osa_real wb)
+{
+    affine f;
+    osa_real k = Ai[i][3];
+    f.c = (wb - Ai[i][0] * T) / k;
+    f.c_terms = (osa_fabs(wb) + osa_fabs(Ai[i][0] * T)) / osa_fabs(k);
+    f.a[0] = -Ai[i][1] / k;
+    f.a[1] = -Ai[i][2] / k;
+    return f;
+}
+
+static void add_row(polygon *pg, osa_real a0, osa_real a1, osa_real b, osa_real b_terms)
+{
+    pg->a[pg->n][0] = a0;
+    pg->a[pg->n][1] = a1;
+    pg->b[pg->n] = b;
+    pg->b_terms[pg->n] = b_terms;
+    pg->n++;
+}
+
+/* The polygon of achievable x = (U2, U3) at thrust T. */
+static void polygon_at_thrust(const osa_real Ai[4][4], osa_real wl, osa_real wh, osa_real T,
+                              polygon *pg, affine lower[4], affine upper[4], int has_u4[4])
+{
+    int i, j;
+    pg->n = 0;
+    for (i = 0; i < 4; i++) {
+        has_u4[i] = Ai[i][3] != OSA_R(0.0);
+        if (has_u4[i]) {
+            int pos = Ai[i][3] > OSA_R(0.0);
+            lower[i] = u4_bound(Ai, i, T, pos ? wl : wh);
+            upper[i] = u4_bound(Ai, i, T, pos ? wh : wl);
+        } else { /* wl <= Ai[i][0] T + Ai[i][1..2] . x <= wh */
+            osa_real t = osa_fabs(Ai[i][0] * T);
+            add_row(pg, Ai[i][1], Ai[i][2], wh - Ai[i][0] * T, wh + t);
+            add_row(pg, -Ai[i][1], -Ai[i][2], Ai[i][0] * T - wl, wl + t);
+        }
+    }
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++)
+            if (i != j && has_u4[i] && has_u4[j]) /* lower_i(x) <= upper_j(x) */
+                add_row(pg, lower[i].a[0] - upper[j].a[0], lower[i].a[1] - upper[j].a[1],
+                        upper[j].c - lower[i].c, upper[j].c_terms + lower[i].c_terms);
+}
+
+/* Largest violation of the rows at x, in units of each row's tolerance. */
+static osa_real violation(const polygon *pg, const osa_real x[2])
+{
+    osa_real v = OSA_R(0.0);
+    int r;
+    for (r = 0; r < pg->n; r++) {
+        osa_real t0 = pg->a[r][0] * x[0], t1 = pg->a[r][1] * x[1];
+        osa_real e = t0 + t1 - pg->b[r];
+        osa_real tol = FEAS_TOL * (osa_fabs(t0) + osa_fabs(t1) + pg->b_terms[r]) + TOL_FLOOR;
+        if (e > OSA_R(0.0) && e / tol > v) v = e / tol;
+    }
+    return v;
+}
+
+typedef struct {
+    osa_real P[2][2], Pinv[2][2], xf[2];
+    int have_ok;
+    osa_real best_cost, best_x[2], least_v, least_x[2];
+} stage2;
+
+static void consider(stage2 *s, const polygon *pg, const osa_real x[2], int *work)
+{
+    osa_real d0 = x[0] - s->xf[0], d1 = x[1] - s->xf[1], v, cost;
+    (*work)++;
+    if (!osa_isfinite(x[0]) || !osa_isfinite(x[1])) return;
+    v = violation(pg, x);
+    cost = s->P[0][0] * d0 * d0 + OSA_R(2.0) * s->P[0][1] * d0 * d1 + s->P[1][1] * d1 * d1;
+    if (v <= OSA_R(1.0)) {
+        if (!s->have_ok || cost < s->best_cost) {
+            s->have_ok = 1;
+            s->best_cost = cost;
+            s->best_x[0] = x[0];
+            s->best_x[1] = x[1];
+        }
+    } else if (v < s->least_v) {
+        s->least_v = v;
+        s->least_x[0] = x[0];
+        s->least_x[1] = x[1];
+    }
+}
+
+/* Stage 2: the exact minimiser over the polygon (see the top of the file).
+ * The candidates are taken in three groups, and the first group with a
+ * feasible candidate decides: x_f (feasible: the unconstrained optimum); the
+ * projections onto the lines of the rows x_f violates (a feasible one is the
+ * optimum over a half-plane that holds the polygon; a row x_f satisfies
+ * cannot be the only active one, its multiplier would be negative); the
+ * vertices. Exactly the full enumeration's answer, usually much sooner. */
+static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
+{
+    int r, q, decided;
+    osa_real det = s->P[0][0] * s->P[1][1] - s->P[0][1] * s->P[1][0];
+    s->Pinv[0][0] = s->P[1][1] / det;
+    s->Pinv[1][1] = s->P[0][0] / det;
+    s->Pinv[0][1] = s->Pinv[1][0] = -s->P[0][1] / det;
+    s->have_ok = 0;
+    s->least_v = OSA_REAL_MAX;
+    s->least_x[0] = s->xf[0];
+    s->least_x[1] = s->xf[1];
+    consider(s, pg, s->xf, work);
+    for (r = 0; r < pg->n && !s->have_ok; r++) {
+        /* min over a . x = b: x = xf - Pinv a (a . xf - b) / (a' Pinv a) */
+        const osa_real *a = pg->a[r];
+        osa_real pa0 = s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1];
+        osa_real pa1 = s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1];
+        osa_real den = a[0] * pa0 + a[1] * pa1, y[2], t;
+        if (!(den > OSA_R(0.0))) continue; /* a = 0: a constant row */
+        t = (a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r]) / den;
+        if (!(t > OSA_R(0.0))) continue; /* x_f satisfies it */
+        y[0] = s->xf[0] - pa0 * t;
+        y[1] = s->xf[1] - pa1 * t;
+        consider(s, pg, y, work);
+    }
+    decided = s->have_ok; /* decided by x_f or a projection */
+    for (r = 0; r < pg->n && !decided; r++)
+        for (q = r + 1; q < pg->n; q++) {
+            const osa_real *a = pg->a[r], *c = pg->a[q];
+            osa_real dd = a[0] * c[1] - a[1] * c[0], y[2];
+            osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
+            if (!(osa_fabs(dd) > OSA_R(16.0) * OSA_REAL_EPS * scale)) continue; /* parallel */
+            y[0] = (pg->b[r] * c[1] - a[1] * pg->b[q]) / dd;
+            y[1] = (a[0] * pg->b[q] - pg->b[r] * c[0]) / dd;
+            consider(s, pg, y, work);
+        }
+    x[0] = s->have_ok ? s->best_x[0] : s->least_x[0];
+    x[1] = s->have_ok ? s->best_x[1] : s->least_x[1];
+}
+
+static int inside_box(const osa_real w[4], osa_real wl, osa_real wh)
+{
+    int i;
+    for (i = 0; i < 4; i++)
+        if (!(w[i] >= wl && w[i] <= wh)) return 0;
+    return 1;
+}
+
+/* Attitude first, stage 1: the achievable (U2, U3) over the whole rotor box,
+ * the zonotope c + sum_j t_j d_j, |t_j| <= 1, with c, d_j the images of the
+ * box centre and half-edges; its edges are normal to the d_j:
+ *     n . x <= n . c + sum_k |n . d_k|  for n = +-perp(d_j). */
+static void attitude_zonotope(const osa_real A[4][4], osa_real wl, osa_real wh, polygon *pg)
+{
+    osa_real c[2] = { OSA_R(0.0), OSA_R(0.0) }, d[4][2];
+    int j, k;
+    pg->n = 0;
+    for (j = 0; j < 4; j++) {
+        c[0] += A[1][j] * (OSA_R(0.5) * (wl + wh));
+        c[1] += A[2][j] * (OSA_R(0.5) * (wl + wh));
+        d[j][0] = A[1][j] * (OSA_R(0.5) * (wh - wl));
+        d[j][1] = A[2][j] * (OSA_R(0.5) * (wh - wl));
+    }
+    for (j = 0; j < 4; j++) {
+        osa_real n0 = -d[j][1], n1 = d[j][0], spread = OSA_R(0.0), nc, terms;
+        if (n0 == OSA_R(0.0) && n1 == OSA_R(0.0)) continue;
+        for (k = 0; k < 4; k++) spread += osa_fabs(n0 * d[k][0] + n1 * d[k][1]);
+        nc = n0 * c[0] + n1 * c[1];
+        terms = osa_fabs(n0 * c[0]) + osa_fabs(n1 * c[1]) + spread;
+        add_row(pg, n0, n1, nc + spread, terms);
+        add_row(pg, -n0, -n1, spread - nc, terms);
+    }
+}
+
+/* Attitude first, stage 2: the thrust range [lo, hi] at x = (U2, U3), the
+ * extremes of U1 over the polygon of (U1, U4) the rotors allow there (rotor
+ * i: wl <= Ai[i][0] U1 + Ai[i][3] U4 + Ai[i][1..2] . x <= wh), found at its
+ * vertices (pairs of rows). */
+static void thrust_range_at(const osa_real Ai[4][4], osa_real wl, osa_real wh, const osa_real x[2],
+                            osa_real *lo, osa_real *hi, int *work)
+{
+    polygon pg;
+    osa_real least_v = OSA_REAL_MAX, least_t = OSA_R(0.0);
+    int i, r, q, have = 0;
+    pg.n = 0;
+    for (i = 0; i < 4; i++) {
+        osa_real t0 = Ai[i][1] * x[0], t1 = Ai[i][2] * x[1], k = t0 + t1;
+        osa_real terms = wh + osa_fabs(t0) + osa_fabs(t1);
+        add_row(&pg, Ai[i][0], Ai[i][3], wh - k, terms);
+        add_row(&pg, -Ai[i][0], -Ai[i][3], k - wl, terms);
+    }
+    *lo = *hi = OSA_R(0.0);
+    for (r = 0; r < pg.n; r++)
+        for (q = r + 1; q < pg.n; q++) {
+            const osa_real *a = pg.a[r], *c = pg.a[q];
+            osa_real dd = a[0] * c[1] - a[1] * c[0], y[2], v;
+            osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
+            if (!(osa_fabs(dd) > OSA_R(16.0) * OSA_REAL_EPS * scale)) continue; /* parallel */
+            (*work)++;
+            y[0] = (pg.b[r] * c[1] - a[1] * pg.b[q]) / dd;
+            y[1] = (a[0] * pg.b[q] - pg.b[r] * c[0]) / dd;
+            v = violation(&pg, y);
+            if (v <= OSA_R(1.0)) {
+                if (!have || y[0] < *lo) *lo = y[0];
+                if (!have || y[0] > *hi) *hi = y[0];
+                have = 1;
+            } else if (v < least_v) {
+                least_v = v;
+                least_t = y[0];
+            }
+        }
+    if (!have) *lo = *hi = least_t; /* rounding left no vertex feasible */
+}
+
+/* The three stages in the order of attitude_first (0: thrust, roll/pitch, yaw;
+ * 1: roll/pitch, thrust, yaw). */
+static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
+                    const osa_real Uf[4], int attitude_first, osa_real U[4], osa_real w[4],
+                    osa_alloc_info *info)
+{
+    const osa_real(*A)[4] = mx->A;
+    const osa_real(*Ai)[4] = mx->A_inv;
+    osa_real t_lo = OSA_R(0.0), t_hi = OSA_R(0.0), x[2], u4_lo = -OSA_REAL_MAX,
+             u4_hi = OSA_REAL_MAX;
+    affine lower[4], upper[4];
+    int has_u4[4], i, work = 1;
+    polygon pg;
+    stage2 s;
+
+    info->work = 0;
+    info->rows = 0;
+    info->uf_feasible = 0;
+    if (!finite_n(Uf, 4) || !finite_n(&H[0][0], 16) || !osa_isfinite(wl) || !osa_isfinite(wh))
+        return 0;
+    osa_mixer_inverse(mx, Uf, w);
+    if (inside_box(w, wl, wh)) { /* every stage at its optimum */
+        for (i = 0; i < 4; i++) U[i] = Uf[i];
+        info->work = 1;
+        info->uf_feasible = 1;
+        return 1;
+    }
+    s.P[0][0] = H[1][1];
+    s.P[1][1] = H[2][2];
+    s.P[0][1] = s.P[1][0] = OSA_R(0.5) * (H[1][2] + H[2][1]);
+    if (!(s.P[0][0] > OSA_R(0.0) && s.P[0][0] * s.P[1][1] > s.P[0][1] * s.P[0][1])) return 0;
+    s.xf[0] = Uf[1];
+    s.xf[1] = Uf[2];
+
+    if (!attitude_first) {
+        /* Stage 1: U1 = sum_i A[0][i] w_i ranges over [t_lo, t_hi] on the box. */
+        for (i = 0; i < 4; i++) {
+            osa_real lo = A[0][i] * wl, hi = A[0][i] * wh;
+            t_lo += lo < hi ? lo : hi;
+            t_hi += lo < hi ? hi : lo;
+        }
+        U[0] = clampr(Uf[0], t_lo, t_hi);
+        /* Stage 2 at that thrust. */
+        polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
+        solve_stage2(&s, &pg, x, &work);
+    } else {
+        /* Stage 1: roll and pitch over the zonotope; stage 2: the thrust there. */
+        attitude_zonotope(A, wl, wh, &pg);
+        solve_stage2(&s, &pg, x, &work);
+        thrust_range_at(Ai, wl, wh, x, &t_lo, &t_hi, &work);
+        U[0] = clampr(Uf[0], t_lo, t_hi);
+        {
+            polygon unused;
+            polygon_at_thrust(Ai, wl, wh, U[0], &unused, lower, upper, has_u4);
+        }
+    }
+    U[1] = x[0];
+    U[2] = x[1];
+
+    /* Stage 3: U4 in the interval every rotor leaves at (U1, U2, U3). */
+    for (i = 0; i < 4; i++)
+        if (has_u4[i]) {
+            osa_real l = lower[i].c + lower[i].a[0] * x[0] + lower[i].a[1] * x[1];
+            osa_real u = upper[i].c + upper[i].a[0] * x[0] + upper[i].a[1] * x[1];
+            if (l > u4_lo) u4_lo = l;
+            if (u < u4_hi) u4_hi = u;
+        }
+    /* an interval emptied by rounding (x* on a vertex): its midpoint */
+    U[3] = u4_lo <= u4_hi ? clampr(Uf[3], u4_lo, u4_hi) : OSA_R(0.5) * (u4_lo + u4_hi);
+
+    /* w inside the box exactly (the last rounding of A^-1 U removed), U = A w. */
+    osa_mixer_inverse(mx, U, w);
+    for (i = 0; i < 4; i++) w[i] = clampr(w[i], wl, wh);
+    osa_mixer_forward(mx, w, U);
+    info->work = work;
+    info->rows = pg.n;
+    return finite_n(U, 4) && finite_n(w, 4);
+}
+
+int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
+                                const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
+                                osa_real w[4], osa_alloc_info *info)
+{
+    return allocate(mx, wl, wh, H, Uf, 0, U, w, info);
+}
+
+int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh,
+                                   const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
+                                   osa_real w[4], osa_alloc_info *info)
+{
+    return allocate(mx, wl, wh, H, Uf, 1, U, w, info);
+}
