@@ -110,7 +110,8 @@ def osa_estimator_params(sc: Scenario):
     p = bundle.paper
     nat.lib.osa_estimator_params_default(nat.ffi.addressof(p))
     p.model = model
-    sig = sc.noise.sigmas()
+    # A noise-free signal is trusted to sigma_floor: the Kalman gain stays finite (R > 0)
+    sig = [max(s, est.sigma_floor) for s in sc.noise.sigmas()]
     p.sigma_pos, p.sigma_vel = sig[0:3], sig[3:6]
     p.sigma_euler, p.sigma_euler_rate = sig[6:9], sig[9:12]
     for name in ("q_accel_trans", "q_accel_rot", "q_force", "q_torque", "sigma0_force",

@@ -310,6 +310,9 @@ class Estimator(_Table):
     q_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.q_torque            # [N^2 m^2/s]
     sigma0_force: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_force    # [N]
     sigma0_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_torque  # [N m]
+    # Sensing "paper": the filter's sigma of a signal whose [noise] sigma is below this
+    # (SI units of each signal); a noise-free signal is then trusted to 1 mm, 1 mm/s ...
+    sigma_floor: Annotated[float, Field(gt=0, le=1.0)] = 1e-3
 
 
 class Attitude(_Table):
@@ -450,22 +453,14 @@ class Scenario(_Table):
                 f"({nat.lib.OSA_PF_MAX_DELAY_STEPS} samples: at most {reach:g} s)")
 
     def _check_estimator_noise(self) -> None:
-        """The filter's R is the sensors' stated variance: it must be positive."""
-        if not self.estimator.enabled:
+        """The filters' R is the sensors' stated variance: the IMU's must be positive (under
+        "paper" a noise-free signal is trusted to estimator.sigma_floor instead)."""
+        if not self.estimator.enabled or self.sensing.model != "imu+position":
             return
-        if self.sensing.model == "imu+position":
-            for name in ("gyro_noise_density", "accel_noise_density"):
-                if getattr(self.sensing, name) == 0.0:
-                    raise ValueError(f"estimator.enabled = true needs sensing.{name} > 0 (the "
-                                     "filters' noise is the sensors', model.md §5)")
-            return
-        groups = ("position", "velocity", "angles", "rates")
-        zero = [g for k, g in enumerate(groups) if self.noise.sigmas()[3 * k] == 0.0]
-        if zero:
-            raise ValueError(
-                f"estimator.enabled = true needs measurement noise > 0 on every signal (the "
-                f"filter's R is the sensors' variance, model.md §5): [noise] gives 0 for "
-                f"{', '.join(zero)}")
+        for name in ("gyro_noise_density", "accel_noise_density"):
+            if getattr(self.sensing, name) == 0.0:
+                raise ValueError(f"estimator.enabled = true needs sensing.{name} > 0 (the "
+                                 "filters' noise is the sensors', model.md §5)")
 
     def _check_rotor_mode_bounds(self) -> None:
         """In rotor mode the rotor box is the constraint set (osa.h); a U box written in the

@@ -221,8 +221,8 @@ BAD = {
                        'latency = "10 ms"\n', "sensing.position.latency"),
     "enabled_int": ("[estimator]\nenabled = 1\n", "estimator.enabled"),
     "q_force_zero": ("[estimator]\nq_force = 0\n", "estimator.q_force"),
-    "estimator_no_noise": ("[estimator]\nenabled = true\n[noise]\nvariance = 0\n",
-                           "estimator.enabled"),
+    "sigma_floor_zero": ("[estimator]\nenabled = true\nsigma_floor = 0\n",
+                         "estimator.sigma_floor"),
     "estimator_unknown": ("[estimator]\ngain = 1\n", "estimator.gain"),
     "imu_rate_off_grid": ('[sensing]\nmodel = "imu+position"\n', "sensing.imu_rate"),
     "latency_too_long": ('[simulation]\nplant = "rigid"\n[sensing]\nmodel = "imu+position"\n'
@@ -238,6 +238,18 @@ def test_bad_sensing_and_estimator_tables_name_the_field(name, tmp_path, capsys)
     assert main(["check", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and field in err[0], err
+
+
+def test_noise_free_signals_are_trusted_to_the_floor():
+    """Under "paper" a signal without noise gets the filter sigma estimator.sigma_floor (R > 0,
+    a finite gain); a noisy one keeps its own."""
+    from osampc.params import osa_estimator_params  # noqa: PLC0415
+    sc = parse_scenario({"setpoints": [{"t": 0}], "estimator": {"enabled": True,
+                                                                 "sigma_floor": 2e-3},
+                         "noise": {"sigma": 0.0, "position": 0.05}})
+    p = osa_estimator_params(sc).paper
+    assert list(p.sigma_pos) == [0.05] * 3
+    assert list(p.sigma_vel) == list(p.sigma_euler) == list(p.sigma_euler_rate) == [2e-3] * 3
 
 
 def test_table_defaults_come_from_c():
