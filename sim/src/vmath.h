@@ -1,0 +1,120 @@
+/* Branch-free sin, cos and log for the vector path of the simulator
+ * (docs/design.md, "The simulator's vector path"). Each function computes one
+ * double with no branch, no call and no table, so that a loop over the lanes
+ * of a block calling it is vectorised by the compiler, and every lane (and
+ * the scalar tail, if there were one) runs the same IEEE operations.
+ *
+ * The algorithms and coefficients are those of fdlibm (Sun Microsystems,
+ * 1993, freely redistributable; as kept in musl): Cody-Waite reduction by
+ * pi/2 in three rounds (__rem_pio2's medium case, all rounds always taken),
+ * the minimax kernels __sin/__cos on [-pi/4, pi/4], and the log of e_log.c.
+ * Error: at most 2 ulp against the correctly rounded result (fdlibm's
+ * kernels < 1 ulp, the reduction exact to ~2^-100 relative for |x| below
+ * OSA_VM_TRIG_MAX); tests/c/test_sim_vmath.c measures it against libm over
+ * the ranges the simulator uses. Needs round-to-nearest and no contraction
+ * into FMA (-ffp-contract=off: the same result on every instruction set). */
+#ifndef OSAMPC_SIM_VMATH_H
+#define OSAMPC_SIM_VMATH_H
+
+#include <stdint.h>
+#include <string.h>
+
+/* sin/cos are exact to the bound above for |x| <= this (n = x / (pi/2) < 2^20, so that
+ * n times each 33-bit part of pi/2 is exact); callers send larger |x| to libm. */
+#define OSA_VM_TRIG_MAX 1.0e6
+
+static inline uint64_t osa_vm_bits(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+static inline double osa_vm_double(uint64_t u)
+{
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+/* fdlibm __sin(x, y, 1): sin(x + y) for |x| <= pi/4, y the tail of the reduced argument. */
+static inline double osa_vm_kernel_sin(double x, double y)
+{
+    const double S1 = -0x1.5555555555549p-3, S2 = 0x1.111111110f8a6p-7,
+                 S3 = -0x1.a01a019c161d5p-13, S4 = 0x1.71de357b1fe7dp-19,
+                 S5 = -0x1.ae5e68a2b9cebp-26, S6 = 0x1.5d93a5acfd57cp-33;
+    double z = x * x, w = z * z, v = z * x;
+    double r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    return x - ((z * (0.5 * y - v * r) - y) - v * S1);
+}
+
+/* fdlibm __cos(x, y): cos(x + y) for |x| <= pi/4. */
+static inline double osa_vm_kernel_cos(double x, double y)
+{
+    const double C1 = 0x1.555555555554cp-5, C2 = -0x1.6c16c16c15177p-10,
+                 C3 = 0x1.a01a019cb1590p-16, C4 = -0x1.27e4f809c52adp-22,
+                 C5 = 0x1.1ee9ebdb4b1c4p-29, C6 = -0x1.8fae9be8838d4p-37;
+    double z = x * x, w = z * z;
+    double r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    double hz = 0.5 * z, one_minus = 1.0 - hz;
+    return one_minus + (((1.0 - one_minus) - hz) + (z * r - x * y));
+}
+
+/* sin(x) and cos(x) for |x| <= OSA_VM_TRIG_MAX. */
+static inline void osa_vm_sincos(double x, double *s, double *c)
+{
+    const double toint = 0x1.8p52, invpio2 = 0x1.45f306dc9c883p-1;
+    const double pio2_1 = 0x1.921fb54400000p+0, pio2_1t = 0x1.0b4611a626331p-34;
+    const double pio2_2 = 0x1.0b4611a600000p-34, pio2_2t = 0x1.3198a2e037073p-69;
+    const double pio2_3 = 0x1.3198a2e000000p-69, pio2_3t = 0x1.b839a252049c1p-104;
+    /* n = rint(x / (pi/2)); its low bits are the low mantissa bits of toint + n */
+    double shifted = x * invpio2 + toint;
+    double fn = shifted - toint;
+    uint64_t q = osa_vm_bits(shifted) & 3u;
+    double r = x - fn * pio2_1, w = fn * pio2_1t, t, y0, y1, ks, kc, s0, c0;
+    t = r; /* rounds 2 and 3 of __rem_pio2, unconditionally: good to 151 bits */
+    w = fn * pio2_2;
+    r = t - w;
+    w = fn * pio2_2t - ((t - r) - w);
+    t = r;
+    w = fn * pio2_3;
+    r = t - w;
+    w = fn * pio2_3t - ((t - r) - w);
+    y0 = r - w;
+    y1 = (r - y0) - w;
+    ks = osa_vm_kernel_sin(y0, y1);
+    kc = osa_vm_kernel_cos(y0, y1);
+    /* quadrant q: sin = (ks, kc, -ks, -kc)[q], cos = (kc, -ks, -kc, ks)[q] */
+    s0 = (q & 1u) ? kc : ks;
+    c0 = (q & 1u) ? ks : kc;
+    *s = (q & 2u) ? -s0 : s0;
+    *c = ((q + 1u) & 2u) ? -c0 : c0;
+}
+
+/* log(x) for finite normal x > 0 (fdlibm e_log.c without its special cases). */
+static inline double osa_vm_log(double x)
+{
+    const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
+    const double Lg1 = 0x1.5555555555593p-1, Lg2 = 0x1.999999997fa04p-2,
+                 Lg3 = 0x1.2492494229359p-2, Lg4 = 0x1.c71c51d8e78afp-3,
+                 Lg5 = 0x1.7466496cb03dep-3, Lg6 = 0x1.39a09d078c69fp-3,
+                 Lg7 = 0x1.2f112df3e5244p-3;
+    uint64_t u = osa_vm_bits(x);
+    /* x = 2^k (1 + f) with 1 + f in [sqrt(2)/2, sqrt(2)) */
+    uint64_t hx = (u >> 32) + (0x3ff00000u - 0x3fe6a09eu);
+    uint64_t k_biased = hx >> 20; /* k + 1023 */
+    double dk = osa_vm_double(0x4330000000000000ull | k_biased) - (0x1p52 + 1023.0);
+    double f, hfsq, s, z, w, t1, t2, R;
+    hx = (hx & 0x000fffffu) + 0x3fe6a09eu;
+    f = osa_vm_double((hx << 32) | (u & 0xffffffffu)) - 1.0;
+    hfsq = 0.5 * f * f;
+    s = f / (2.0 + f);
+    z = s * s;
+    w = z * z;
+    t1 = w * (Lg2 + w * (Lg4 + w * Lg6));
+    t2 = z * (Lg1 + w * (Lg3 + w * (Lg5 + w * Lg7)));
+    R = t2 + t1;
+    return s * (hfsq + R) + dk * ln2_lo - hfsq + f + dk * ln2_hi;
+}
+
+#endif

@@ -1,0 +1,96 @@
+/* The vector path's own sin, cos and log (sim/src/vmath.h) against libm, over the ranges the
+ * simulator calls them on: Euler angles and yaw (any size up to OSA_VM_TRIG_MAX), the
+ * Box-Muller angle 2 pi u in (0, 2 pi] and log u for u = k 2^-53 in (0, 1]. The bound is
+ * 2 ulp of the libm value (vmath.h); the measured maximum is printed. */
+#include <stdint.h>
+#include "check.h"
+#include "../../sim/src/vmath.h"
+
+static uint64_t lcg = 0x2545F4914F6CDD1Dull;
+
+static double uniform01(void) /* (0, 1], 53 bits */
+{
+    lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
+    return ((double)(lcg >> 11) + 1.0) * 0x1p-53;
+}
+
+/* |a - b| in units of the last place of b (libm's value). */
+static double ulps(double a, double b)
+{
+    double ulp_b;
+    if (a == b) return 0.0;
+    ulp_b = nextafter(fabs(b), INFINITY) - fabs(b);
+    if (b == 0.0) ulp_b = 0x1p-1074; /* the smallest subnormal */
+    return fabs(a - b) / ulp_b;
+}
+
+static double worst_trig(double lo, double hi, long count, int log_spaced)
+{
+    double worst = 0.0;
+    long k;
+    for (k = 0; k < count; k++) {
+        double u = uniform01(), x, s, c;
+        x = log_spaced ? (u < 0.5 ? -1.0 : 1.0) * exp(log(lo) + (log(hi) - log(lo)) * uniform01())
+                       : lo + (hi - lo) * u;
+        osa_vm_sincos(x, &s, &c);
+        if (ulps(s, sin(x)) > worst) worst = ulps(s, sin(x));
+        if (ulps(c, cos(x)) > worst) worst = ulps(c, cos(x));
+    }
+    return worst;
+}
+
+static void sincos_within_2_ulp_of_libm(void)
+{
+    static const struct {
+        const char *what;
+        double lo, hi;
+        int log_spaced;
+    } ranges[] = {
+        { "attitude [-pi, pi]", -3.14159265358979, 3.14159265358979, 0 },
+        { "Box-Muller (0, 2 pi]", 0.0, 6.28318530717959, 0 },
+        { "wound-up yaw [-1e3, 1e3]", -1e3, 1e3, 0 },
+        { "log-spaced 1e-300 .. OSA_VM_TRIG_MAX", 1e-300, OSA_VM_TRIG_MAX, 1 },
+    };
+    size_t r;
+    for (r = 0; r < sizeof ranges / sizeof ranges[0]; r++) {
+        double w = worst_trig(ranges[r].lo, ranges[r].hi, 2000000, ranges[r].log_spaced);
+        printf("  sin/cos on %-38s max %.3f ulp\n", ranges[r].what, w);
+        CHECK(w <= 2.0, "sin/cos on %s: %.3f ulp", ranges[r].what, w);
+    }
+}
+
+static void sincos_exact_where_libm_is(void)
+{
+    double s, c;
+    osa_vm_sincos(0.0, &s, &c);
+    CHECK(s == 0.0 && c == 1.0, "sincos(0) = (%g, %g)", s, c);
+    osa_vm_sincos(-0.0, &s, &c);
+    CHECK(s == 0.0 && signbit(s) && c == 1.0, "sincos(-0) = (%g, %g)", s, c);
+    osa_vm_sincos(1e-200, &s, &c);
+    CHECK(s == 1e-200 && c == 1.0, "sincos(1e-200) = (%g, %g)", s, c);
+}
+
+static void log_within_2_ulp_of_libm(void)
+{
+    double worst = 0.0;
+    long k;
+    for (k = 0; k < 4000000; k++) {
+        /* the uniforms of rng.c, and ones crowded near 1 (the worst case of fdlibm's log) */
+        double u = uniform01(), x = (k & 1) ? u : 1.0 - ldexp(u, -20), e;
+        if (x <= 0.0) continue;
+        e = ulps(osa_vm_log(x), log(x));
+        if (e > worst) worst = e;
+    }
+    CHECK(osa_vm_log(1.0) == 0.0, "log(1) = %g", osa_vm_log(1.0));
+    CHECK(osa_vm_log(0x1p-53) == log(0x1p-53), "log(2^-53) = %.17g", osa_vm_log(0x1p-53));
+    printf("  log on (0, 1]%-35s max %.3f ulp\n", "", worst);
+    CHECK(worst <= 2.0, "log: %.3f ulp", worst);
+}
+
+static const check_case cases[] = {
+    CASE(sincos_within_2_ulp_of_libm),
+    CASE(sincos_exact_where_libm_is),
+    CASE(log_within_2_ulp_of_libm),
+};
+
+int main(void) { return check_run("test_sim_vmath", cases, CHECK_NCASES(cases)); }
