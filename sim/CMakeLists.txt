@@ -3,10 +3,17 @@ add_library(osampc_sim STATIC
   src/rng.c
   src/wind.c
   src/plant_paper.c
+  src/plant_paper_block.c
   src/plant_rigid.c
   src/sim.c
   src/run_metrics.c
   src/qp_batch.c
 )
 target_include_directories(osampc_sim PUBLIC include)
-target_link_libraries(osampc_sim PUBLIC osampc_core m)
+# No contraction into FMA: the vector kernels (built for several instruction sets, plant.h
+# OSA_SIM_CLONES) then give the same bits on every x86-64, and the scalar path stays as it
+# was (ISO C mode implies it; written out so that it does not hang on CMAKE_C_EXTENSIONS).
+# No errno from sqrt: lets the compiler use the vector square root.
+target_compile_options(osampc_sim PRIVATE -ffp-contract=off -fno-math-errno)
+find_package(Threads REQUIRED)
+target_link_libraries(osampc_sim PUBLIC osampc_core Threads::Threads m)

@@ -83,6 +83,43 @@ void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
 /* osa_sim_rotor_excess with v's inverse mixer. */
 double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]);
 
+/* --- the vector path: blocks of OSA_SIM_LANES vehicles (docs/design.md) --- */
+/* Lanes of a block: 8 doubles fill an AVX-512 register (two AVX2 ones). A batch is cut into
+ * blocks; the last one is padded with copies, so every vehicle goes through the same code. */
+#define OSA_SIM_LANES 8
+/* The kernels over a block are built for AVX-512, AVX2 and baseline x86-64, the best the CPU
+ * runs chosen when the library loads (GCC/clang function multiversioning; elsewhere one build). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(OSA_SIM_NO_CLONES) &&                     \
+    !defined(__SANITIZE_ADDRESS__)
+#define OSA_SIM_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define OSA_SIM_CLONES
+#endif
+
+/* Plant "paper" over a block: per lane the vehicle's constants and the quantities of the
+ * held command, derived once per tick (sim.c), so a plant step divides by nothing. */
+typedef struct {
+    double thrust_acc[OSA_SIM_LANES];          /* U1 / M */
+    double inv_mass[OSA_SIM_LANES];            /* 1 / M */
+    double gravity[OSA_SIM_LANES];             /* g */
+    double payload_acc[OSA_SIM_LANES];         /* L / M while attached */
+    double release_time[OSA_SIM_LANES];        /* [s] */
+    double coupling[3][OSA_SIM_LANES];         /* (Iy - Iz)/Ix, (Iz - Ix)/Iy, (Ix - Iy)/Iz */
+    double gyro[2][OSA_SIM_LANES];             /* Jr Omega_r / Ix, Jr Omega_r / Iy */
+    double torque_acc[3][OSA_SIM_LANES];       /* l U2 / Ix, l U3 / Iy, U4 / Iz */
+    double wind_arm_inertia[2][OSA_SIM_LANES]; /* eps / Ix, eps / Iy */
+    double omega[4][OSA_SIM_LANES];            /* rotor speeds of the command */
+} osa_paper_block;
+/* One RK4 step of dt from t for every lane of the component-major block x[k][lane]
+ * (OSA_SIM_NSTATE rows), with the ground rule if ground != 0. F: NULL for no wind, else
+ * the world force per lane (wind_scale applied) at t, t + dt/2 and t + dt: F[stage][k][lane]. */
+void osa_plant_paper_block_step(const osa_paper_block *b, const double (*F)[3][OSA_SIM_LANES],
+                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES]);
+/* 2 x pairs standard normals per lane from the lanes' xoshiro256** states st[word][lane]:
+ * the stream and order of osa_sim_rng_normal2, values within 2 ulp of it (vmath.h). */
+void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
+                              double (*z)[OSA_SIM_LANES]);
+
 /* --- dispatch (sim.c) --- */
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                     double t, double dt, const double U[4], double x[OSA_SIM_NSTATE]);

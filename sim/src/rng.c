@@ -2,6 +2,7 @@
  * one per vehicle, state in caller-owned words; normals by Box-Muller. */
 #include <math.h>
 #include "plant.h"
+#include "vmath.h"
 
 static uint64_t splitmix64(uint64_t *x)
 {
@@ -11,7 +12,7 @@ static uint64_t splitmix64(uint64_t *x)
     return z ^ (z >> 31);
 }
 
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+OSA_VM_INLINE uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
 void osa_sim_rng_seed(uint64_t st[4], uint64_t seed, uint64_t index)
 {
@@ -51,4 +52,57 @@ void osa_sim_rng_normal2(uint64_t st[4], double z[2])
     double r = sqrt(-2.0 * log(u1));
     z[0] = r * cos(two_pi * u2);
     z[1] = r * sin(two_pi * u2);
+}
+
+/* osa_sim_rng_next on one lane's state words, held in locals. */
+OSA_VM_INLINE uint64_t next_words(uint64_t *s0, uint64_t *s1, uint64_t *s2, uint64_t *s3)
+{
+    /* x 5 and x 9 as shifts and adds: AVX2 and AVX-512F have no 64-bit multiply */
+    const uint64_t times5 = (*s1 << 2) + *s1, r = rotl(times5, 7), result = (r << 3) + r;
+    const uint64_t t = *s1 << 17;
+    *s2 ^= *s0;
+    *s3 ^= *s1;
+    *s1 ^= *s2;
+    *s0 ^= *s3;
+    *s2 ^= t;
+    *s3 = rotl(*s3, 45);
+    return result;
+}
+
+/* osa_sim_rng_uniform of a 64-bit draw without an integer-to-double instruction (AVX2 has
+ * none): k = r >> 11 < 2^53 is 2^52 (k >> 52) plus a 52-bit mantissa, both exact. */
+OSA_VM_INLINE double uniform_of(uint64_t r)
+{
+    const uint64_t k = r >> 11;
+    const double low = osa_vm_double(0x4330000000000000ull | (k & 0xFFFFFFFFFFFFFull)) - 0x1p52;
+    return (low + ((k >> 52) ? 0x1p52 : 0.0) + 1.0) * (1.0 / 9007199254740992.0);
+}
+
+OSA_SIM_CLONES
+void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
+                              double (*z)[OSA_SIM_LANES])
+{
+    const double two_pi = 6.283185307179586476925286766559;
+    int p, l;
+    for (p = 0; p < pairs; p++) {
+        double z0[OSA_SIM_LANES], z1[OSA_SIM_LANES];
+        for (l = 0; l < OSA_SIM_LANES; l++) {
+            uint64_t s0 = st[0][l], s1 = st[1][l], s2 = st[2][l], s3 = st[3][l];
+            const double u1 = uniform_of(next_words(&s0, &s1, &s2, &s3));
+            const double u2 = uniform_of(next_words(&s0, &s1, &s2, &s3));
+            const double r = sqrt(-2.0 * osa_vm_log(u1));
+            double sn, cs;
+            osa_vm_sincos(two_pi * u2, &sn, &cs);
+            z0[l] = r * cs;
+            z1[l] = r * sn;
+            st[0][l] = s0;
+            st[1][l] = s1;
+            st[2][l] = s2;
+            st[3][l] = s3;
+        }
+        for (l = 0; l < OSA_SIM_LANES; l++) {
+            z[2 * p][l] = z0[l];
+            z[2 * p + 1][l] = z1[l];
+        }
+    }
 }

@@ -19,18 +19,21 @@
 #include <stdint.h>
 #include <string.h>
 
+/* Inlined into every caller, so that each instruction-set build of a kernel has its own. */
+#define OSA_VM_INLINE static inline __attribute__((always_inline))
+
 /* sin/cos are exact to the bound above for |x| <= this (n = x / (pi/2) < 2^20, so that
  * n times each 33-bit part of pi/2 is exact); callers send larger |x| to libm. */
 #define OSA_VM_TRIG_MAX 1.0e6
 
-static inline uint64_t osa_vm_bits(double x)
+OSA_VM_INLINE uint64_t osa_vm_bits(double x)
 {
     uint64_t u;
     memcpy(&u, &x, sizeof u);
     return u;
 }
 
-static inline double osa_vm_double(uint64_t u)
+OSA_VM_INLINE double osa_vm_double(uint64_t u)
 {
     double x;
     memcpy(&x, &u, sizeof x);
@@ -38,7 +41,7 @@ static inline double osa_vm_double(uint64_t u)
 }
 
 /* fdlibm __sin(x, y, 1): sin(x + y) for |x| <= pi/4, y the tail of the reduced argument. */
-static inline double osa_vm_kernel_sin(double x, double y)
+OSA_VM_INLINE double osa_vm_kernel_sin(double x, double y)
 {
     const double S1 = -0x1.5555555555549p-3, S2 = 0x1.111111110f8a6p-7,
                  S3 = -0x1.a01a019c161d5p-13, S4 = 0x1.71de357b1fe7dp-19,
@@ -49,7 +52,7 @@ static inline double osa_vm_kernel_sin(double x, double y)
 }
 
 /* fdlibm __cos(x, y): cos(x + y) for |x| <= pi/4. */
-static inline double osa_vm_kernel_cos(double x, double y)
+OSA_VM_INLINE double osa_vm_kernel_cos(double x, double y)
 {
     const double C1 = 0x1.555555555554cp-5, C2 = -0x1.6c16c16c15177p-10,
                  C3 = 0x1.a01a019cb1590p-16, C4 = -0x1.27e4f809c52adp-22,
@@ -61,7 +64,7 @@ static inline double osa_vm_kernel_cos(double x, double y)
 }
 
 /* sin(x) and cos(x) for |x| <= OSA_VM_TRIG_MAX. */
-static inline void osa_vm_sincos(double x, double *s, double *c)
+OSA_VM_INLINE void osa_vm_sincos(double x, double *s, double *c)
 {
     const double toint = 0x1.8p52, invpio2 = 0x1.45f306dc9c883p-1;
     const double pio2_1 = 0x1.921fb54400000p+0, pio2_1t = 0x1.0b4611a626331p-34;
@@ -92,7 +95,7 @@ static inline void osa_vm_sincos(double x, double *s, double *c)
 }
 
 /* log(x) for finite normal x > 0 (fdlibm e_log.c without its special cases). */
-static inline double osa_vm_log(double x)
+OSA_VM_INLINE double osa_vm_log(double x)
 {
     const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
     const double Lg1 = 0x1.5555555555593p-1, Lg2 = 0x1.999999997fa04p-2,

@@ -133,6 +133,13 @@ typedef struct {                 /* the true vehicle: what the plant integrates 
                                       both plants derive their mixer and Omega_r from it */
 } osa_sim_vehicle;
 
+/* How osa_sim_run computes (docs/design.md, "The simulator's vector path"): VECTOR, the
+ * default, integrates the paper plant and draws the noise for blocks of 8 vehicles in vector
+ * registers (own sin/cos/log, within 2 ulp of libm); SCALAR is the vehicle-by-vehicle loop
+ * with libm, kept as the reference. They agree to far below 1e-9 m (tests). */
+typedef enum { OSA_SIM_PATH_VECTOR = 0, OSA_SIM_PATH_SCALAR = 1 } osa_sim_path;
+#define OSA_SIM_MAX_THREADS 256
+
 typedef struct {
     osa_plant_kind plant;
     int ground;               /* 1: ground plane at z = 0, vehicle cannot sink through it */
@@ -144,6 +151,12 @@ typedef struct {
     const double *setpoint_time;     /* [n_setpoints] */
     const double *setpoint_value;    /* [n_setpoints][4]: x, y, z, yaw */
     osa_sim_wind_params wind_params; /* used by OSA_WIND_GUST / OSA_WIND_TURBULENCE only */
+    /* Threads of osa_sim_run, 0..OSA_SIM_MAX_THREADS; 0 = every online core. Each thread
+     * runs its own slice of the vehicles; vehicle i's trajectory is the same bit for bit
+     * whatever the count. Runs with an installed controller (osa_sim_set_controller other
+     * than osa_sim_control_osa) take one thread: a callback need not be thread-safe. */
+    int threads;
+    osa_sim_path path;
 } osa_sim_config;
 
 /* A controller the simulator drives, one call per vehicle and tick. ctx is
@@ -216,7 +229,9 @@ typedef struct {
           */
 #define OSA_SIM_E_VEHICLE                                                                          \
     (-6) /* a vehicle fails osa_vehicle_check, or has bad limits, payload, ... */
-#define OSA_SIM_E_CONFIG (-7) /* unknown plant or wind kind, negative or non-finite noise_sigma */
+#define OSA_SIM_E_CONFIG                                                                           \
+    (-7) /* unknown plant, wind kind or path, negative or non-finite noise_sigma, threads      \
+            outside 0..OSA_SIM_MAX_THREADS */
 #define OSA_SIM_E_TICKS  (-8) /* osa_sim_run: n_ticks < 0 */
 #define OSA_SIM_E_WIND                                                                             \
     (-9) /* gust/turbulence parameters invalid, or turbulence without buffers                      \
@@ -273,7 +288,8 @@ int osa_sim_set_fault_buffer(osa_sim *s, osa_sim_fault *faults);
 
 /* Runs n_ticks controller ticks for all vehicles. If log is not NULL it
  * receives n_ticks * n rows of OSA_L_NCOLS doubles, row (k * n + i) for
- * tick k of this call and vehicle i. Returns 0 or a negative error code. */
+ * tick k of this call and vehicle i. Returns 0 or a negative error code; after
+ * OSA_SIM_E_FAULT the vehicles stand at different ticks (the run is not to be continued). */
 int osa_sim_run(osa_sim *s, long n_ticks, double *log);
 
 /* As osa_sim_run; if control_ns is not NULL it receives n_ticks * n
