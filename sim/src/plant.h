@@ -85,7 +85,7 @@ double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
 
 /* --- the vector path: blocks of OSA_SIM_LANES vehicles (docs/design.md) --- */
 /* Lanes of a block: 8 doubles fill an AVX-512 register (two AVX2 ones). A batch is cut into
- * blocks; the last one is padded with copies, so every vehicle goes through the same code. */
+ * blocks; the last one may be short (a lane computes the same bits either way). */
 #define OSA_SIM_LANES 8
 /* The kernels over a block are built for AVX-512, AVX2 and baseline x86-64, the best the CPU
  * runs chosen when the library loads (GCC/clang function multiversioning; elsewhere one build). */
@@ -110,15 +110,18 @@ typedef struct {
     double wind_arm_inertia[2][OSA_SIM_LANES]; /* eps / Ix, eps / Iy */
     double omega[4][OSA_SIM_LANES];            /* rotor speeds of the command */
 } osa_paper_block;
-/* One RK4 step of dt from t for every lane of the component-major block x[k][lane]
+/* One RK4 step of dt from t for lanes [0, lanes) of the component-major block x[k][lane]
  * (OSA_SIM_NSTATE rows), with the ground rule if ground != 0. F: NULL for no wind, else
- * the world force per lane (wind_scale applied) at t, t + dt/2 and t + dt: F[stage][k][lane]. */
+ * the world force per lane (wind_scale applied) at t, t + dt/2 and t + dt: F[stage][k][lane].
+ * A lane's result does not depend on the other lanes nor on `lanes`. */
 void osa_plant_paper_block_step(const osa_paper_block *b, const double (*F)[3][OSA_SIM_LANES],
-                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES]);
-/* 2 x pairs standard normals per lane from the lanes' xoshiro256** states st[word][lane]:
- * the stream and order of osa_sim_rng_normal2, values within 2 ulp of it (vmath.h). */
-void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
-                              double (*z)[OSA_SIM_LANES]);
+                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
+                                int lanes);
+/* 2 x pairs standard normals for lanes [0, lanes) from the lanes' xoshiro256** states
+ * st[word][lane]: the stream and order of osa_sim_rng_normal2, values within 2 ulp of it
+ * (vmath.h); a lane's values do not depend on `lanes`. */
+void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs, double (*z)[OSA_SIM_LANES],
+                              int lanes);
 
 /* --- dispatch (sim.c) --- */
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,

@@ -6,10 +6,13 @@
  * speeds), the right-hand side is inlined, the quotients by M and I come from the
  * block's reciprocals (osa_paper_block), and sin/cos are vmath.h's.
  *
- * Every lane runs the same operations whatever the other lanes hold, so vehicle i's
- * result does not depend on the block it sits in (determinism over N, threads and
- * chunking). Built for AVX-512, AVX2 and baseline x86-64 and chosen at load time
- * (OSA_SIM_CLONES in plant.h); without contraction into FMA the three give the same bits. */
+ * Every lane runs the same operations whatever the other lanes hold, and every
+ * operation is a correctly rounded IEEE one (no contraction, no reassociation), so a
+ * lane computes the same bits in a vector register of any width or in a scalar one:
+ * vehicle i's result does not depend on the block it sits in nor on how many lanes the
+ * block has (determinism over N, threads and chunking). Built for AVX-512, AVX2 and baseline x86-64
+ * and chosen at load time (OSA_SIM_CLONES in plant.h); without contraction into FMA the three give
+ * the same bits. */
 #include <math.h>
 #include "plant.h"
 #include "vmath.h"
@@ -17,11 +20,11 @@
 #define NL OSA_SIM_LANES
 
 /* sin and cos of angle[l] for every lane; libm for the (never flown) |angle| > OSA_VM_TRIG_MAX. */
-OSA_VM_INLINE void sincos_lanes(const double *angle, double *s, double *c)
+OSA_VM_INLINE void sincos_lanes(const double *angle, double *s, double *c, int nl)
 {
     int l;
-    for (l = 0; l < NL; l++) osa_vm_sincos(angle[l], &s[l], &c[l]);
-    for (l = 0; l < NL; l++)
+    for (l = 0; l < nl; l++) osa_vm_sincos(angle[l], &s[l], &c[l]);
+    for (l = 0; l < nl; l++)
         if (!(fabs(angle[l]) <= OSA_VM_TRIG_MAX)) {
             s[l] = sin(angle[l]);
             c[l] = cos(angle[l]);
@@ -30,17 +33,15 @@ OSA_VM_INLINE void sincos_lanes(const double *angle, double *s, double *c)
 
 /* §1a right-hand side of the 12 flight components; F the world wind force per lane
  * (wind_scale applied) when with_wind, g_eff = g + L / M. */
-OSA_VM_INLINE void rhs(const osa_paper_block *b,
-                                                      const double (*F)[NL], const double *g_eff,
-                                                      const double (*x)[NL], double (*d)[NL],
-                                                      int with_wind)
+OSA_VM_INLINE void rhs(const osa_paper_block *b, const double (*F)[NL], const double *g_eff,
+                       const double (*x)[NL], double (*d)[NL], int with_wind, int nl)
 {
     double sf[NL], cf[NL], st[NL], ct[NL], sp[NL], cp[NL];
     int l;
-    sincos_lanes(x[OSA_S_A0], sf, cf);
-    sincos_lanes(x[OSA_S_A1], st, ct);
-    sincos_lanes(x[OSA_S_A2], sp, cp);
-    for (l = 0; l < NL; l++) {
+    sincos_lanes(x[OSA_S_A0], sf, cf, nl);
+    sincos_lanes(x[OSA_S_A1], st, ct, nl);
+    sincos_lanes(x[OSA_S_A2], sp, cp, nl);
+    for (l = 0; l < nl; l++) {
         const double dphi = x[OSA_S_R0][l], dth = x[OSA_S_R1][l], dpsi = x[OSA_S_R2][l];
         /* third column of R = Rz(psi) Ry(theta) Rx(phi): the thrust direction */
         const double r02 = cf[l] * st[l] * cp[l] + sf[l] * sp[l];
@@ -82,48 +83,46 @@ OSA_VM_INLINE void rhs(const osa_paper_block *b,
 /* The flight components RK4 integrates: x y z vx vy vz phi theta psi (A3 unused) rates. */
 #define FLIGHT_SLOTS (OSA_S_R2 + 1)
 
-OSA_VM_INLINE void step(const osa_paper_block *b,
-                                                       const double (*F)[3][NL], int ground,
-                                                       double t, double dt, double (*x)[NL],
-                                                       int with_wind)
+OSA_VM_INLINE void step(const osa_paper_block *b, const double (*F)[3][NL], int ground, double t,
+                        double dt, double (*x)[NL], int with_wind, int nl)
 {
-    double k1[FLIGHT_SLOTS][NL], k2[FLIGHT_SLOTS][NL], k3[FLIGHT_SLOTS][NL],
-        k4[FLIGHT_SLOTS][NL], xs[FLIGHT_SLOTS][NL], g_eff[NL];
+    double k1[FLIGHT_SLOTS][NL], k2[FLIGHT_SLOTS][NL], k3[FLIGHT_SLOTS][NL], k4[FLIGHT_SLOTS][NL],
+        xs[FLIGHT_SLOTS][NL], g_eff[NL];
     int64_t contact[NL];
     const double half = 0.5 * dt, sixth = dt / 6.0;
     int k, l;
-    for (l = 0; l < NL; l++) /* the payload is held over the step (a release is a step boundary) */
+    for (l = 0; l < nl; l++) /* the payload is held over the step (a release is a step boundary) */
         g_eff[l] = b->gravity[l] +
                    (t < b->release_time[l] - OSA_SIM_RELEASE_TOL ? b->payload_acc[l] : 0.0);
     for (k = 0; k < 4; k++)
-        for (l = 0; l < NL; l++) x[OSA_S_W1 + k][l] = b->omega[k][l];
+        for (l = 0; l < nl; l++) x[OSA_S_W1 + k][l] = b->omega[k][l];
 
-    rhs(b, with_wind ? F[0] : 0, g_eff, (const double (*)[NL])x, k1, with_wind);
+    rhs(b, with_wind ? F[0] : 0, g_eff, (const double (*)[NL])x, k1, with_wind, nl);
     for (k = 0; k < FLIGHT_SLOTS; k++)
-        for (l = 0; l < NL; l++) xs[k][l] = x[k][l] + half * k1[k][l];
-    rhs(b, with_wind ? F[1] : 0, g_eff, (const double (*)[NL])xs, k2, with_wind);
+        for (l = 0; l < nl; l++) xs[k][l] = x[k][l] + half * k1[k][l];
+    rhs(b, with_wind ? F[1] : 0, g_eff, (const double (*)[NL])xs, k2, with_wind, nl);
     for (k = 0; k < FLIGHT_SLOTS; k++)
-        for (l = 0; l < NL; l++) xs[k][l] = x[k][l] + half * k2[k][l];
-    rhs(b, with_wind ? F[1] : 0, g_eff, (const double (*)[NL])xs, k3, with_wind);
+        for (l = 0; l < nl; l++) xs[k][l] = x[k][l] + half * k2[k][l];
+    rhs(b, with_wind ? F[1] : 0, g_eff, (const double (*)[NL])xs, k3, with_wind, nl);
     for (k = 0; k < FLIGHT_SLOTS; k++)
-        for (l = 0; l < NL; l++) xs[k][l] = x[k][l] + dt * k3[k][l];
-    rhs(b, with_wind ? F[2] : 0, g_eff, (const double (*)[NL])xs, k4, with_wind);
+        for (l = 0; l < nl; l++) xs[k][l] = x[k][l] + dt * k3[k][l];
+    rhs(b, with_wind ? F[2] : 0, g_eff, (const double (*)[NL])xs, k4, with_wind, nl);
 
     /* ground rule of osa_plant_paper_step_w, decided from the step's start: in contact
      * z = 0, velocity and rates 0, the rest kept; otherwise the RK4 step, and an
      * inelastic landing if it ends below the ground */
-    for (l = 0; l < NL; l++) /* & rather than &&: no branch in the loop */
+    for (l = 0; l < nl; l++) /* & rather than &&: no branch in the loop */
         contact[l] = (int64_t)(ground != 0) & (x[OSA_S_Z][l] <= 0.0) & (x[OSA_S_VZ][l] <= 0.0) &
                      (k1[OSA_S_VZ][l] <= 0.0);
     for (k = 0; k < FLIGHT_SLOTS; k++) {
         const int zeroed = k == OSA_S_Z || (k >= OSA_S_VX && k <= OSA_S_VZ) || k >= OSA_S_R0;
-        for (l = 0; l < NL; l++) {
+        for (l = 0; l < nl; l++) {
             const double next =
                 x[k][l] + sixth * (k1[k][l] + 2.0 * k2[k][l] + 2.0 * k3[k][l] + k4[k][l]);
             x[k][l] = contact[l] ? (zeroed ? 0.0 : x[k][l]) : next;
         }
     }
-    for (l = 0; l < NL; l++) {
+    for (l = 0; l < nl; l++) {
         const int64_t landed = (int64_t)(ground != 0) & !contact[l] & (x[OSA_S_Z][l] < 0.0);
         x[OSA_S_Z][l] = landed ? 0.0 : x[OSA_S_Z][l];
         x[OSA_S_VZ][l] = landed & (x[OSA_S_VZ][l] < 0.0) ? 0.0 : x[OSA_S_VZ][l];
@@ -132,10 +131,20 @@ OSA_VM_INLINE void step(const osa_paper_block *b,
 
 OSA_SIM_CLONES
 void osa_plant_paper_block_step(const osa_paper_block *b, const double (*F)[3][OSA_SIM_LANES],
-                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES])
+                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
+                                int lanes)
 {
-    if (F)
-        step(b, F, ground, t, dt, x, 1);
-    else
-        step(b, 0, ground, t, dt, x, 0);
+    /* a full block with the lane count known to the compiler; a short one (the tail of
+     * the batch, a single vehicle) runs the same statements over fewer lanes */
+    if (lanes == NL) {
+        if (F)
+            step(b, F, ground, t, dt, x, 1, NL);
+        else
+            step(b, 0, ground, t, dt, x, 0, NL);
+    } else {
+        if (F)
+            step(b, F, ground, t, dt, x, 1, lanes);
+        else
+            step(b, 0, ground, t, dt, x, 0, lanes);
+    }
 }

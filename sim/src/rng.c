@@ -78,15 +78,14 @@ OSA_VM_INLINE double uniform_of(uint64_t r)
     return (low + ((k >> 52) ? 0x1p52 : 0.0) + 1.0) * (1.0 / 9007199254740992.0);
 }
 
-OSA_SIM_CLONES
-void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
-                              double (*z)[OSA_SIM_LANES])
+OSA_VM_INLINE void normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
+                                double (*z)[OSA_SIM_LANES], int lanes)
 {
     const double two_pi = 6.283185307179586476925286766559;
     int p, l;
     for (p = 0; p < pairs; p++) {
         double z0[OSA_SIM_LANES], z1[OSA_SIM_LANES];
-        for (l = 0; l < OSA_SIM_LANES; l++) {
+        for (l = 0; l < lanes; l++) {
             uint64_t s0 = st[0][l], s1 = st[1][l], s2 = st[2][l], s3 = st[3][l];
             const double u1 = uniform_of(next_words(&s0, &s1, &s2, &s3));
             const double u2 = uniform_of(next_words(&s0, &s1, &s2, &s3));
@@ -100,9 +99,19 @@ void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
             st[2][l] = s2;
             st[3][l] = s3;
         }
-        for (l = 0; l < OSA_SIM_LANES; l++) {
+        for (l = 0; l < lanes; l++) {
             z[2 * p][l] = z0[l];
             z[2 * p + 1][l] = z1[l];
         }
     }
+}
+
+OSA_SIM_CLONES
+void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs, double (*z)[OSA_SIM_LANES],
+                              int lanes)
+{
+    if (lanes == OSA_SIM_LANES) /* as osa_plant_paper_block_step */
+        normal_block(st, pairs, z, OSA_SIM_LANES);
+    else
+        normal_block(st, pairs, z, lanes);
 }

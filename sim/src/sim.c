@@ -1,10 +1,12 @@
 /* The N-vehicle loop (model.md §1-§1c): per controller tick, noisy measurement
  * -> controller (osa_update, or the installed osa_sim_control_fn) -> log row
  * (true state) -> zero-order hold of U over plant_steps_per_tick RK4 steps. */
-#define _POSIX_C_SOURCE 199309L /* clock_gettime under -std=c99 */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, pthreads, sysconf under -std=c99 */
 #include <math.h>
+#include <pthread.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 #include "plant.h"
 
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
@@ -146,6 +148,9 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_
     }
     for (k = 0; k < 12; k++)
         if (!(cfg->noise_sigma[k] >= 0.0) || !is_fin(cfg->noise_sigma[k])) return OSA_SIM_E_CONFIG;
+    if (cfg->threads < 0 || cfg->threads > OSA_SIM_MAX_THREADS) return OSA_SIM_E_CONFIG;
+    if (cfg->path != OSA_SIM_PATH_VECTOR && cfg->path != OSA_SIM_PATH_SCALAR)
+        return OSA_SIM_E_CONFIG;
     if (cfg->n_setpoints < 1 || !cfg->setpoint_time || !cfg->setpoint_value)
         return OSA_SIM_E_SETPOINTS;
     for (k = 0; k < cfg->n_setpoints; k++) {
@@ -360,135 +365,444 @@ static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
     return 1;
 }
 
+/* --- the run loop -------------------------------------------------------------------
+ * Vehicles are independent, so the loop runs slice by slice: each thread takes a slice of
+ * whole blocks of OSA_SIM_LANES vehicles and runs all n_ticks ticks on it, with no
+ * synchronisation. Per tick and vehicle: measurement (measure_vehicle) -> controller ->
+ * log row and metrics -> the plant steps of the tick -> envelope check. The vector path does
+ * the noise draws and the paper plant's steps for a whole block at once; the rest (and the
+ * rigid plant) runs lane by lane, the same code as the scalar path. */
+
+/* What a thread works on: vehicles [begin, end) for n_ticks ticks from tick0. */
+typedef struct {
+    osa_sim *s;
+    long n_ticks;
+    double *rows, *control_ns;
+    size_t begin, end;
+    int rc;
+    /* the inverse mixer of the vehicle mx_of, reused while the next ones share it */
+    osa_sim_mixer mx;
+    const osa_sim_vehicle *mx_of;
+} slice;
+
+static const osa_sim_mixer *mixer_of(slice *c, const osa_sim_vehicle *v)
+{
+    if (!c->mx_of || !same_mixer(c->mx_of, v)) {
+        osa_sim_mixer_init(&c->mx, v);
+        c->mx_of = v;
+    }
+    return &c->mx;
+}
+
+/* Whether the measurement noise draws anything: at sigma = 0 everywhere the 12 normals
+ * would be multiplied by 0, and the stream is the measurement noise's alone. */
+static int noise_on(const osa_sim_config *cfg)
+{
+    int k;
+    for (k = 0; k < 12; k++)
+        if (cfg->noise_sigma[k] != 0.0) return 1;
+    return 0;
+}
+
+/* The measurement of the "paper" sensing model (model.md §1c): the true position,
+ * velocity, Euler angles and rates plus white noise sigma_k z_k (z: 12 standard normals,
+ * or NULL at zero noise). e, er: the true Euler angles and rates. */
+static void measure_vehicle(const osa_sim *s, const double x[OSA_SIM_NSTATE], const double *z,
+                            osa_measurement *m, double e[3], double er[3])
+{
+    const double *sig = s->cfg.noise_sigma;
+    int k;
+    osa_plant_euler(s->cfg.plant, x, e, er);
+    for (k = 0; k < 3; k++) {
+        m->pos[k] = (osa_real)(z ? x[OSA_S_X + k] + sig[k] * z[k] : x[OSA_S_X + k]);
+        m->vel[k] = (osa_real)(z ? x[OSA_S_VX + k] + sig[3 + k] * z[3 + k] : x[OSA_S_VX + k]);
+        m->euler[k] = (osa_real)(z ? e[k] + sig[6 + k] * z[6 + k] : e[k]);
+        m->euler_rate[k] = (osa_real)(z ? er[k] + sig[9 + k] * z[9 + k] : er[k]);
+        m->force_ext[k] = m->torque_ext[k] = (osa_real)0; /* no estimator yet */
+    }
+}
+
+/* One vehicle's controller tick at time t of tick tk (of this call): controller, log row,
+ * metrics; U receives the command and u_hold keeps it. Returns 0, 1 if the vehicle is
+ * stopped (a non-finite command, recorded), or OSA_SIM_E_FAULT. */
+static int control_vehicle(slice *c, size_t i, long tk, double t, const double *sp,
+                           const double x[OSA_SIM_NSTATE], const double *z,
+                           const osa_sim_wind_ctx *wind, double U[4])
+{
+    osa_sim *s = c->s;
+    const size_t n = s->n;
+    const osa_sim_vehicle *v = &s->veh[i];
+    const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
+    double e[3], er[3], t0 = 0.0, excess = 0.0;
+    osa_measurement m;
+    osa_setpoint spt;
+    osa_output out;
+    unsigned status;
+    int k;
+
+    measure_vehicle(s, x, z, &m, e, er);
+    for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
+    spt.yaw = (osa_real)sp[3];
+    if (c->control_ns) t0 = now_ns();
+    if (s->control) {
+        memset(&out, 0, sizeof out);
+        status = s->control(s->control_ctx, i, &m, &spt, (osa_real)period, &out);
+    } else {
+        status = osa_update(&s->ctrl[i], &m, &spt, (osa_real)period, &out);
+    }
+    if (c->control_ns) c->control_ns[(size_t)tk * n + i] = now_ns() - t0;
+    for (k = 0; k < 4; k++) U[k] = (double)out.U[k];
+    if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
+        if (!s->faults) return OSA_SIM_E_FAULT;
+        s->faults[i].kind = OSA_SIM_FAULT_COMMAND;
+        s->faults[i].time = t;
+        if (c->rows) log_stopped(s, i, t, x, c->rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
+        return 1;
+    }
+    if (c->rows || s->metrics) excess = osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
+    if (s->metrics)
+        osa_run_metrics_tick(&s->metrics[i], t, period, x + OSA_S_X, e, &out, U, excess);
+    if (c->rows) {
+        double *row = c->rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
+        double F[3];
+        osa_sim_wind_ctx_force(wind, t, F);
+        row[OSA_L_T] = t;
+        for (k = 0; k < 3; k++) {
+            row[OSA_L_X + k] = x[OSA_S_X + k];
+            row[OSA_L_VX + k] = x[OSA_S_VX + k];
+            row[OSA_L_PHI + k] = e[k];
+            row[OSA_L_PHI_DOT + k] = er[k];
+            row[OSA_L_X_REF + k] = (double)out.ref_pos[k];
+            row[OSA_L_PHI_REF + k] = (double)out.ref_euler[k];
+            row[OSA_L_FX + k] = F[k] * v->wind_scale;
+        }
+        for (k = 0; k < 4; k++) {
+            row[OSA_L_U1 + k] = U[k];
+            row[OSA_L_W1 + k] = x[OSA_S_W1 + k];
+            row[OSA_L_U1_FREE + k] = (double)out.U_free[k];
+        }
+        row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
+        row[OSA_L_E_Z0] = (double)out.e_z0;
+        row[OSA_L_STATUS] = (double)status;
+        row[OSA_L_ROTOR_EXCESS] = excess;
+    }
+    for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
+    return 0;
+}
+
+/* The wind a vehicle's plant steps see this tick (turbulence: its held force). */
+static osa_sim_wind_ctx wind_of(const osa_sim *s, size_t i)
+{
+    osa_sim_wind_ctx w;
+    int k;
+    w.kind = s->cfg.wind;
+    w.p = &s->cfg.wind_params;
+    for (k = 0; k < 3; k++)
+        w.held[k] = s->cfg.wind == OSA_WIND_TURBULENCE ? s->wind_state[(size_t)k * s->n + i] : 0.0;
+    return w;
+}
+
+/* The end of a vehicle's tick: the state x after its plant steps goes back into the
+ * batch, or, outside the envelope, the vehicle stops at its state of the tick's start.
+ * Returns 0 or OSA_SIM_E_FAULT. */
+static int finish_vehicle(osa_sim *s, size_t i, double t_end, const double x[OSA_SIM_NSTATE],
+                          const osa_sim_wind_ctx *wind)
+{
+    const osa_sim_fault_kind fault = envelope_check(x);
+    int k;
+    if (fault != OSA_SIM_FAULT_NONE) {
+        if (!s->faults) return OSA_SIM_E_FAULT;
+        s->faults[i].kind = fault;
+        s->faults[i].time = t_end;
+        return 0;
+    }
+    if (s->cfg.wind == OSA_WIND_TURBULENCE)
+        for (k = 0; k < 3; k++) s->wind_state[(size_t)k * s->n + i] = wind->held[k];
+    for (k = 0; k < OSA_SIM_NSTATE; k++) s->state[(size_t)k * s->n + i] = x[k];
+    return 0;
+}
+
+/* The plant steps of one tick for one vehicle, scalar (libm), from tick index tick. */
+static void integrate_vehicle(slice *c, size_t i, long tick, const double U[4],
+                              osa_sim_wind_ctx *wind, double x[OSA_SIM_NSTATE])
+{
+    const osa_sim *s = c->s;
+    const osa_sim_vehicle *v = &s->veh[i];
+    const osa_sim_mixer *mx = mixer_of(c, v);
+    const int steps = s->cfg.plant_steps_per_tick;
+    const double dtp = s->cfg.dt_plant;
+    int j;
+    for (j = 0; j < steps; j++) {
+        /* from the integer step count: t + j dtp lands below k dtp (a release
+         * at 0.035 s acted one step late) */
+        const double tj = (double)(tick * steps + j) * dtp;
+        if (s->cfg.plant == OSA_PLANT_RIGID)
+            osa_plant_rigid_step_w(v, mx, wind, s->cfg.ground, tj, dtp, U, x);
+        else
+            osa_plant_paper_step_w(v, mx, wind, s->cfg.ground, tj, dtp, U, x);
+        if (s->cfg.wind == OSA_WIND_TURBULENCE)
+            osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i, wind->held);
+    }
+}
+
+/* The scalar path: one vehicle after the other, as the simulator always ran. */
+static int scalar_tick(slice *c, size_t begin, size_t end, long tk, long tick, double t,
+                       const double *sp, int noisy)
+{
+    osa_sim *s = c->s;
+    const size_t n = s->n;
+    const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
+    size_t i;
+    for (i = begin; i < end; i++) {
+        double x[OSA_SIM_NSTATE], z[12], U[4];
+        osa_sim_wind_ctx wind;
+        int k, rc;
+        for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = s->state[(size_t)k * n + i];
+        if (s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE) {
+            if (c->rows) log_stopped(s, i, t, x, c->rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
+            continue;
+        }
+        if (noisy)
+            for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k);
+        wind = wind_of(s, i);
+        rc = control_vehicle(c, i, tk, t, sp, x, noisy ? z : NULL, &wind, U);
+        if (rc < 0) return rc;
+        if (rc > 0) continue;
+        integrate_vehicle(c, i, tick, U, &wind, x);
+        rc = finish_vehicle(s, i, t + period, x, &wind);
+        if (rc < 0) return rc;
+    }
+    return 0;
+}
+
+/* The paper plant's constants and held command of lane l for the block step. */
+static void paper_lane(osa_paper_block *b, int l, const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                       const double U[4])
+{
+    const double M = v->mass, Ix = v->inertia[0], Iy = v->inertia[1], Iz = v->inertia[2];
+    double w[4], om[4], Omega_r;
+    int k;
+    osa_sim_mixer_apply(mx, U, w); /* the rotors of osa_plant_paper_step_w */
+    for (k = 0; k < 4; k++) {
+        om[k] = w[k] > 0.0 ? sqrt(w[k]) : 0.0;
+        b->omega[k][l] = om[k];
+    }
+    Omega_r = osa_sim_net_rotor_speed(v, om);
+    b->thrust_acc[l] = U[0] / M;
+    b->inv_mass[l] = 1.0 / M;
+    b->gravity[l] = v->gravity;
+    b->payload_acc[l] =
+        (v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload) / M;
+    b->release_time[l] = v->payload_release_time;
+    b->coupling[0][l] = (Iy - Iz) / Ix;
+    b->coupling[1][l] = (Iz - Ix) / Iy;
+    b->coupling[2][l] = (Ix - Iy) / Iz;
+    b->gyro[0][l] = v->rotor_inertia * Omega_r / Ix;
+    b->gyro[1][l] = v->rotor_inertia * Omega_r / Iy;
+    b->torque_acc[0][l] = v->arm_length * U[1] / Ix;
+    b->torque_acc[1][l] = v->arm_length * U[2] / Iy;
+    b->torque_acc[2][l] = U[3] / Iz;
+    b->wind_arm_inertia[0][l] = v->wind_arm / Ix;
+    b->wind_arm_inertia[1][l] = v->wind_arm / Iy;
+}
+
+/* Copies lane `from` of every row of a block into lane `to` (a stopped vehicle's lane
+ * flies a copy, so that the block holds no garbage; its result is dropped). */
+static void copy_lane(double *rows, int n_rows, int from, int to) /* rows[k][OSA_SIM_LANES] */
+{
+    int k;
+    for (k = 0; k < n_rows; k++) rows[k * OSA_SIM_LANES + to] = rows[k * OSA_SIM_LANES + from];
+}
+
+/* The vector path for the block of vehicles [i0, i0 + OSA_SIM_LANES) ∩ [0, n). */
+static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, const double *sp,
+                             int noisy)
+{
+    osa_sim *s = c->s;
+    const size_t n = s->n;
+    const int steps = s->cfg.plant_steps_per_tick, paper = s->cfg.plant == OSA_PLANT_PAPER;
+    const double dtp = s->cfg.dt_plant, period = (double)steps * dtp;
+    double x[OSA_SIM_NSTATE][OSA_SIM_LANES], z[12][OSA_SIM_LANES], U[4][OSA_SIM_LANES];
+    osa_sim_wind_ctx wind[OSA_SIM_LANES];
+    osa_paper_block b;
+    const int lanes = n - i0 < OSA_SIM_LANES ? (int)(n - i0) : OSA_SIM_LANES;
+    int live[OSA_SIM_LANES], first_live = -1, l, k, j, rc;
+
+    for (l = 0; l < lanes; l++)
+        for (k = 0; k < OSA_SIM_NSTATE; k++) x[k][l] = s->state[(size_t)k * n + i0 + (size_t)l];
+    if (noisy) {
+        uint64_t st[4][OSA_SIM_LANES];
+        for (l = 0; l < lanes; l++)
+            for (k = 0; k < 4; k++) st[k][l] = s->rng[4 * (i0 + (size_t)l) + (size_t)k];
+        osa_sim_rng_normal_block(st, 6, z, lanes);
+        for (l = 0; l < lanes; l++)
+            for (k = 0; k < 4; k++) s->rng[4 * (i0 + (size_t)l) + (size_t)k] = st[k][l];
+    }
+
+    /* per vehicle: measurement, controller, log */
+    for (l = 0; l < lanes; l++) {
+        const size_t i = i0 + (size_t)l;
+        double xl[OSA_SIM_NSTATE], zl[12], Ul[4];
+        live[l] = 0;
+        for (k = 0; k < OSA_SIM_NSTATE; k++) xl[k] = x[k][l];
+        if (s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE) {
+            if (c->rows) log_stopped(s, i, t, xl, c->rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
+            continue;
+        }
+        for (k = 0; k < 12; k++) zl[k] = z[k][l];
+        wind[l] = wind_of(s, i);
+        rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l], Ul);
+        if (rc < 0) return rc;
+        if (rc > 0) continue;
+        for (k = 0; k < 4; k++) U[k][l] = Ul[k];
+        live[l] = 1;
+        if (first_live < 0) first_live = l;
+        if (paper) paper_lane(&b, l, &s->veh[i], mixer_of(c, &s->veh[i]), Ul);
+    }
+    if (first_live < 0) return 0;
+
+    if (paper) {
+        const int windy = s->cfg.wind != OSA_WIND_NONE;
+        double F[3][3][OSA_SIM_LANES];
+        for (l = 0; l < lanes; l++)
+            if (!live[l]) {
+                copy_lane(&x[0][0], OSA_SIM_NSTATE, first_live, l);
+                copy_lane(&b.thrust_acc[0], (int)(sizeof b / sizeof(double) / OSA_SIM_LANES),
+                          first_live, l);
+                wind[l] = wind[first_live];
+            }
+        for (j = 0; j < steps; j++) {
+            const double tj = (double)(tick * steps + j) * dtp; /* as integrate_vehicle */
+            if (windy) {
+                /* world force at the stage times t, t + dt/2, t + dt, times wind_scale */
+                int g;
+                for (g = 0; g < 3; g++) {
+                    double Fg[3];
+                    const double tg = g == 0 ? tj : g == 1 ? tj + 0.5 * dtp : tj + dtp;
+                    if (s->cfg.wind != OSA_WIND_TURBULENCE)
+                        osa_sim_wind_ctx_force(&wind[first_live], tg, Fg);
+                    for (l = 0; l < lanes; l++) {
+                        const size_t i = live[l] ? i0 + (size_t)l : i0 + (size_t)first_live;
+                        if (s->cfg.wind == OSA_WIND_TURBULENCE)
+                            for (k = 0; k < 3; k++) Fg[k] = wind[l].held[k];
+                        for (k = 0; k < 3; k++) F[g][k][l] = Fg[k] * s->veh[i].wind_scale;
+                    }
+                }
+            }
+            osa_plant_paper_block_step(&b, windy ? (const double (*)[3][OSA_SIM_LANES])F : NULL,
+                                       s->cfg.ground, tj, dtp, x, lanes);
+            if (s->cfg.wind == OSA_WIND_TURBULENCE)
+                for (l = 0; l < lanes; l++)
+                    if (live[l])
+                        osa_sim_turbulence_step(&s->cfg.wind_params, dtp,
+                                                s->wind_rng + 4 * (i0 + (size_t)l), wind[l].held);
+        }
+    }
+
+    for (l = 0; l < lanes; l++) {
+        const size_t i = i0 + (size_t)l;
+        double xl[OSA_SIM_NSTATE];
+        if (!live[l]) continue;
+        for (k = 0; k < OSA_SIM_NSTATE; k++) xl[k] = x[k][l];
+        if (!paper) {
+            double Ul[4];
+            for (k = 0; k < 4; k++) Ul[k] = U[k][l];
+            integrate_vehicle(c, i, tick, Ul, &wind[l], xl);
+        }
+        rc = finish_vehicle(s, i, t + period, xl, &wind[l]);
+        if (rc < 0) return rc;
+    }
+    return 0;
+}
+
+/* Vehicles that fly all the ticks of a call together before the next ones: their
+ * controllers (1.4 kB each), states and noise streams stay in the core's cache over the
+ * ticks instead of streaming from memory at every tick (a multiple of OSA_SIM_LANES). */
+#define GROUP_VEHICLES 64
+
+static void *run_slice(void *arg)
+{
+    slice *c = (slice *)arg;
+    osa_sim *s = c->s;
+    const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
+    const int noisy = noise_on(&s->cfg);
+    size_t g0;
+    c->rc = 0;
+    for (g0 = c->begin; g0 < c->end && c->rc == 0; g0 += GROUP_VEHICLES) {
+        const size_t g1 = g0 + GROUP_VEHICLES < c->end ? g0 + GROUP_VEHICLES : c->end;
+        long tk;
+        for (tk = 0; tk < c->n_ticks && c->rc == 0; tk++) {
+            const long tick = s->tick + tk;
+            const double t = (double)tick * period; /* no drift from repeated addition */
+            const double *sp = setpoint_at(&s->cfg, t);
+            if (s->cfg.path == OSA_SIM_PATH_SCALAR) {
+                c->rc = scalar_tick(c, g0, g1, tk, tick, t, sp, noisy);
+            } else {
+                size_t i0;
+                for (i0 = g0; i0 < g1 && c->rc == 0; i0 += OSA_SIM_LANES)
+                    c->rc = vector_block_tick(c, i0, tk, tick, t, sp, noisy);
+            }
+        }
+    }
+    return NULL;
+}
+
+/* Online cores (the default thread count). */
+static int online_cores(void)
+{
+    long k = sysconf(_SC_NPROCESSORS_ONLN);
+    return k < 1 ? 1 : k > OSA_SIM_MAX_THREADS ? OSA_SIM_MAX_THREADS : (int)k;
+}
+
+/* Fewer vehicles than this per thread run on fewer threads (a thread costs ~50 us). */
+#define MIN_VEHICLES_PER_THREAD 64
+
 static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
 {
-    const size_t n = s ? s->n : 0;
-    const double dtp = s ? s->cfg.dt_plant : 0.0;
-    const int steps = s ? s->cfg.plant_steps_per_tick : 0;
-    const double period = (double)steps * dtp;
-    const int turbulence = s ? s->cfg.wind == OSA_WIND_TURBULENCE : 0;
-    long tk;
-    osa_sim_mixer mx;
-    const osa_sim_vehicle *mx_of = NULL; /* the vehicle mx was derived from */
+    slice slices[OSA_SIM_MAX_THREADS];
+    pthread_t tid[OSA_SIM_MAX_THREADS];
+    int started[OSA_SIM_MAX_THREADS];
+    size_t blocks, per;
+    int threads, k, rc = 0;
     if (!s || !s->state || !s->u_hold || !s->rng || !s->veh) return OSA_SIM_E_NULL;
     if (!s->ctrl && !s->control) return OSA_SIM_E_NULL;
     if (n_ticks < 0) return OSA_SIM_E_TICKS;
-    if (turbulence && (!s->wind_state || !s->wind_rng)) return OSA_SIM_E_WIND;
+    if (s->cfg.wind == OSA_WIND_TURBULENCE && (!s->wind_state || !s->wind_rng))
+        return OSA_SIM_E_WIND;
 
-    for (tk = 0; tk < n_ticks; tk++) {
-        const double t = s->t;
-        const double *sp = setpoint_at(&s->cfg, t);
-        size_t i;
-        for (i = 0; i < n; i++) {
-            const osa_sim_vehicle *v = &s->veh[i];
-            double x[OSA_SIM_NSTATE], e[3], er[3], z[12], U[4], t0 = 0.0, excess = 0.0;
-            osa_measurement m;
-            osa_setpoint spt;
-            osa_output out;
-            osa_sim_wind_ctx wind;
-            osa_sim_fault_kind fault;
-            unsigned status;
-            int k, j;
-
-            if (!mx_of || !same_mixer(mx_of, v)) {
-                osa_sim_mixer_init(&mx, v);
-                mx_of = v;
-            }
-            for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = s->state[(size_t)k * n + i];
-            if (s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE) {
-                if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
-                continue;
-            }
-            osa_plant_euler(s->cfg.plant, x, e, er);
-            for (k = 0; k < 12; k += 2)
-                osa_sim_rng_normal2(s->rng + 4 * i, z + k); /* all 12, always */
-            for (k = 0; k < 3; k++) {
-                m.pos[k] = (osa_real)(x[OSA_S_X + k] + s->cfg.noise_sigma[k] * z[k]);
-                m.vel[k] = (osa_real)(x[OSA_S_VX + k] + s->cfg.noise_sigma[3 + k] * z[3 + k]);
-                m.euler[k] = (osa_real)(e[k] + s->cfg.noise_sigma[6 + k] * z[6 + k]);
-                m.euler_rate[k] = (osa_real)(er[k] + s->cfg.noise_sigma[9 + k] * z[9 + k]);
-                m.force_ext[k] = m.torque_ext[k] = (osa_real)0; /* no estimator yet */
-                spt.pos[k] = (osa_real)sp[k];
-            }
-            spt.yaw = (osa_real)sp[3];
-            if (control_ns) t0 = now_ns();
-            if (s->control) {
-                memset(&out, 0, sizeof out);
-                status = s->control(s->control_ctx, i, &m, &spt, (osa_real)period, &out);
-            } else {
-                status = osa_update(&s->ctrl[i], &m, &spt, (osa_real)period, &out);
-            }
-            if (control_ns) control_ns[(size_t)tk * n + i] = now_ns() - t0;
-            for (k = 0; k < 4; k++) U[k] = (double)out.U[k];
-            if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
-                if (!s->faults) return OSA_SIM_E_FAULT;
-                s->faults[i].kind = OSA_SIM_FAULT_COMMAND;
-                s->faults[i].time = t;
-                if (rows) log_stopped(s, i, t, x, rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
-                continue;
-            }
-
-            wind.kind = s->cfg.wind;
-            wind.p = &s->cfg.wind_params;
-            for (k = 0; k < 3; k++)
-                wind.held[k] = turbulence ? s->wind_state[(size_t)k * n + i] : 0.0;
-
-            if (rows || s->metrics) excess = osa_sim_rotor_excess_m(v, &mx, U);
-            if (s->metrics)
-                osa_run_metrics_tick(&s->metrics[i], t, period, x + OSA_S_X, e, &out, U, excess);
-            if (rows) {
-                double *row = rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
-                double F[3];
-                osa_sim_wind_ctx_force(&wind, t, F);
-                row[OSA_L_T] = t;
-                for (k = 0; k < 3; k++) {
-                    row[OSA_L_X + k] = x[OSA_S_X + k];
-                    row[OSA_L_VX + k] = x[OSA_S_VX + k];
-                    row[OSA_L_PHI + k] = e[k];
-                    row[OSA_L_PHI_DOT + k] = er[k];
-                    row[OSA_L_X_REF + k] = (double)out.ref_pos[k];
-                    row[OSA_L_PHI_REF + k] = (double)out.ref_euler[k];
-                    row[OSA_L_FX + k] = F[k] * v->wind_scale;
-                }
-                for (k = 0; k < 4; k++) {
-                    row[OSA_L_U1 + k] = U[k];
-                    row[OSA_L_W1 + k] = x[OSA_S_W1 + k];
-                    row[OSA_L_U1_FREE + k] = (double)out.U_free[k];
-                }
-                row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
-                row[OSA_L_E_Z0] = (double)out.e_z0;
-                row[OSA_L_STATUS] = (double)status;
-                row[OSA_L_ROTOR_EXCESS] = excess;
-            }
-
-            for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
-            for (j = 0; j < steps; j++) {
-                /* from the integer step count: t + j dtp lands below k dtp (a release
-                 * at 0.035 s acted one step late) */
-                const double tj = (double)(s->tick * steps + j) * dtp;
-                if (s->cfg.plant == OSA_PLANT_RIGID)
-                    osa_plant_rigid_step_w(v, &mx, &wind, s->cfg.ground, tj, dtp, U, x);
-                else
-                    osa_plant_paper_step_w(v, &mx, &wind, s->cfg.ground, tj, dtp, U, x);
-                if (turbulence)
-                    osa_sim_turbulence_step(&s->cfg.wind_params, dtp, s->wind_rng + 4 * i,
-                                            wind.held);
-            }
-            fault = envelope_check(x);
-            if (fault != OSA_SIM_FAULT_NONE) {
-                /* the state at the tick's start stays: the last one inside the envelope */
-                if (!s->faults) return OSA_SIM_E_FAULT;
-                s->faults[i].kind = fault;
-                s->faults[i].time = t + period;
-                continue;
-            }
-            if (turbulence)
-                for (k = 0; k < 3; k++) s->wind_state[(size_t)k * n + i] = wind.held[k];
-            for (k = 0; k < OSA_SIM_NSTATE; k++) s->state[(size_t)k * n + i] = x[k];
-        }
-        s->tick++;
-        s->t = (double)s->tick * period; /* no drift from repeated addition */
+    threads = s->cfg.threads > 0 ? s->cfg.threads : online_cores();
+    if (s->control && s->control != osa_sim_control_osa) threads = 1;
+    if ((size_t)threads * MIN_VEHICLES_PER_THREAD > s->n)
+        threads =
+            (int)(s->n / MIN_VEHICLES_PER_THREAD) > 1 ? (int)(s->n / MIN_VEHICLES_PER_THREAD) : 1;
+    /* slices of whole blocks */
+    blocks = (s->n + OSA_SIM_LANES - 1) / OSA_SIM_LANES;
+    per = (blocks + (size_t)threads - 1) / (size_t)threads;
+    for (k = 0; k < threads; k++) {
+        slice *c = &slices[k];
+        memset(c, 0, sizeof *c);
+        c->s = s;
+        c->n_ticks = n_ticks;
+        c->rows = rows;
+        c->control_ns = control_ns;
+        c->begin = (size_t)k * per * OSA_SIM_LANES;
+        c->end = (size_t)(k + 1) * per * OSA_SIM_LANES;
+        if (c->begin > s->n) c->begin = s->n;
+        if (c->end > s->n) c->end = s->n;
+        started[k] = k > 0 && pthread_create(&tid[k], NULL, run_slice, c) == 0;
     }
+    run_slice(&slices[0]);
+    for (k = 1; k < threads; k++) {
+        if (started[k])
+            pthread_join(tid[k], NULL);
+        else
+            run_slice(&slices[k]); /* no thread to be had: the same work here */
+    }
+    for (k = 0; k < threads; k++)
+        if (slices[k].rc != 0) rc = slices[k].rc;
+    if (rc != 0) return rc;
+    s->tick += n_ticks;
+    s->t = (double)s->tick * ((double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant);
     return 0;
 }
 

@@ -43,9 +43,9 @@ OSA_VM_INLINE double osa_vm_double(uint64_t u)
 /* fdlibm __sin(x, y, 1): sin(x + y) for |x| <= pi/4, y the tail of the reduced argument. */
 OSA_VM_INLINE double osa_vm_kernel_sin(double x, double y)
 {
-    const double S1 = -0x1.5555555555549p-3, S2 = 0x1.111111110f8a6p-7,
-                 S3 = -0x1.a01a019c161d5p-13, S4 = 0x1.71de357b1fe7dp-19,
-                 S5 = -0x1.ae5e68a2b9cebp-26, S6 = 0x1.5d93a5acfd57cp-33;
+    const double S1 = -0x1.5555555555549p-3, S2 = 0x1.111111110f8a6p-7, S3 = -0x1.a01a019c161d5p-13,
+                 S4 = 0x1.71de357b1fe7dp-19, S5 = -0x1.ae5e68a2b9cebp-26,
+                 S6 = 0x1.5d93a5acfd57cp-33;
     double z = x * x, w = z * z, v = z * x;
     double r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
     return x - ((z * (0.5 * y - v * r) - y) - v * S1);
@@ -54,9 +54,9 @@ OSA_VM_INLINE double osa_vm_kernel_sin(double x, double y)
 /* fdlibm __cos(x, y): cos(x + y) for |x| <= pi/4. */
 OSA_VM_INLINE double osa_vm_kernel_cos(double x, double y)
 {
-    const double C1 = 0x1.555555555554cp-5, C2 = -0x1.6c16c16c15177p-10,
-                 C3 = 0x1.a01a019cb1590p-16, C4 = -0x1.27e4f809c52adp-22,
-                 C5 = 0x1.1ee9ebdb4b1c4p-29, C6 = -0x1.8fae9be8838d4p-37;
+    const double C1 = 0x1.555555555554cp-5, C2 = -0x1.6c16c16c15177p-10, C3 = 0x1.a01a019cb1590p-16,
+                 C4 = -0x1.27e4f809c52adp-22, C5 = 0x1.1ee9ebdb4b1c4p-29,
+                 C6 = -0x1.8fae9be8838d4p-37;
     double z = x * x, w = z * z;
     double r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
     double hz = 0.5 * z, one_minus = 1.0 - hz;
@@ -98,9 +98,8 @@ OSA_VM_INLINE void osa_vm_sincos(double x, double *s, double *c)
 OSA_VM_INLINE double osa_vm_log(double x)
 {
     const double ln2_hi = 0x1.62e42fee00000p-1, ln2_lo = 0x1.a39ef35793c76p-33;
-    const double Lg1 = 0x1.5555555555593p-1, Lg2 = 0x1.999999997fa04p-2,
-                 Lg3 = 0x1.2492494229359p-2, Lg4 = 0x1.c71c51d8e78afp-3,
-                 Lg5 = 0x1.7466496cb03dep-3, Lg6 = 0x1.39a09d078c69fp-3,
+    const double Lg1 = 0x1.5555555555593p-1, Lg2 = 0x1.999999997fa04p-2, Lg3 = 0x1.2492494229359p-2,
+                 Lg4 = 0x1.c71c51d8e78afp-3, Lg5 = 0x1.7466496cb03dep-3, Lg6 = 0x1.39a09d078c69fp-3,
                  Lg7 = 0x1.2f112df3e5244p-3;
     uint64_t u = osa_vm_bits(x);
     /* x = 2^k (1 + f) with 1 + f in [sqrt(2)/2, sqrt(2)) */

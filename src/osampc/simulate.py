@@ -11,6 +11,7 @@ is killed keeps every tick simulated so far.
 
 from __future__ import annotations
 
+import os
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -29,6 +30,11 @@ CHUNK_TICKS = 100  # 1 s at 100 Hz: the unit of work between CSV flushes
 # (a 40 s run of 10,000 vehicles would need 12 GiB). Simulator.run(k, log=False)
 # steps any number of vehicles without a log.
 LOG_BYTES_LIMIT = 4 * 2**30
+
+# How the C loop computes (sim.h osa_sim_path): "vector" (the default) or "scalar".
+PATHS = {"vector": "OSA_SIM_PATH_VECTOR", "scalar": "OSA_SIM_PATH_SCALAR"}
+# The environment variable giving the thread count when threads= is not given.
+THREADS_ENV = "OSAMPC_THREADS"
 
 # CSV number format: fixed, so that one seed gives a byte-identical file.
 CSV_FLOAT_FORMAT = "%.12g"
@@ -145,6 +151,28 @@ def check_count(value, name: str, low: int = 1, high: int | None = None) -> int:
     return int(value)
 
 
+def resolve_threads(threads: int | None) -> int:
+    """The thread count of the C loop: threads if given, else $OSAMPC_THREADS, else 0
+    (every online core); vehicle i's trajectory does not depend on it."""
+    high = nat.lib.OSA_SIM_MAX_THREADS
+    if threads is not None:
+        return check_count(threads, "threads", 1, high)
+    env = os.environ.get(THREADS_ENV)
+    if env is None or env.strip() == "":
+        return 0
+    try:
+        value = int(env)
+    except ValueError:
+        raise ValueError(f"{THREADS_ENV} = {env!r} is not a whole number in [1, {high}]") from None
+    return check_count(value, THREADS_ENV, 1, high)
+
+
+def check_path(path: str) -> str:
+    if path not in PATHS:
+        raise ValueError(f"path = {path!r} is not one of {sorted(PATHS)}")
+    return path
+
+
 class Simulator:
     """N copies of a scenario's vehicle in one osa_sim; vehicle i has its own
     noise stream seeded from (seed, i).
@@ -153,11 +181,15 @@ class Simulator:
     installs itself (a C baseline from osampc.baselines, a PythonController)."""
 
     def __init__(self, sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
-                 controller: Controller | None = None, vehicles: list | None = None):
+                 controller: Controller | None = None, vehicles: list | None = None,
+                 threads: int | None = None, path: str = "vector"):
         """vehicles: None = n copies of sc's vehicle; else one osa_sim_vehicle per vehicle
         (params.osa_sim_vehicle of each vehicle's own scenario; the config and the
-        controller are sc's)."""
+        controller are sc's). threads: see resolve_threads; path: "vector" or "scalar"
+        (sim.h osa_sim_path; they agree far below 1e-9 m)."""
         n_vehicles = check_count(n_vehicles, "n_vehicles", 1)
+        threads = resolve_threads(threads)
+        path = check_path(path)
         if seed is not None:
             seed = check_seed(seed)
         need = n_vehicles * _simulator_bytes_per_vehicle()
@@ -180,6 +212,8 @@ class Simulator:
             self.vehicles[i] = vehicles[i][0]
             nat.lib.osa_init(self.controllers + i, self.params)
         self.config = osa_sim_config(sc)  # keeps the setpoint arrays alive
+        self.config.cfg.threads = threads
+        self.config.cfg.path = getattr(nat.lib, PATHS[path])
         self.state = np.zeros(nat.SIM_NSTATE * self.n, dtype=np.float64)
         self.u_hold = np.zeros(4 * self.n, dtype=np.float64)
         self.rng = np.zeros(4 * self.n, dtype=np.uint64)
@@ -324,10 +358,11 @@ class RunResult:
 def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
              chunk_ticks: int = CHUNK_TICKS,
              on_chunk: Callable[[np.ndarray], None] | None = None,
-             controller: Controller | None = None, timed: bool = True) -> RunResult:
+             controller: Controller | None = None, timed: bool = True,
+             threads: int | None = None, path: str = "vector") -> RunResult:
     """Runs the whole scenario; on_chunk(log_chunk) is called after every chunk.
     controller: None = OSA; see Controller. timed: measure each controller call
-    (RunResult.control_ns); the log does not depend on it."""
+    (RunResult.control_ns); the log does not depend on it. threads, path: as Simulator."""
     n_vehicles = check_count(n_vehicles, "n_vehicles", 1)
     chunk_ticks = check_count(chunk_ticks, "chunk_ticks", 1)
     if seed is not None:
@@ -340,7 +375,7 @@ def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
             f"the log of {n_vehicles} vehicles x {total} ticks would take {need / 2**30:.1f} GiB "
             f"(simulate() keeps it in memory; limit {LOG_BYTES_LIMIT / 2**30:.0f} GiB): run fewer "
             "vehicles per call, or step a Simulator with run(k, log=False)")
-    sim = Simulator(sc, n_vehicles, seed, controller=controller)
+    sim = Simulator(sc, n_vehicles, seed, controller=controller, threads=threads, path=path)
     log = np.empty((total, n_vehicles, nat.LOG_NCOLS), dtype=np.float64)
     ns = np.empty((total, n_vehicles), dtype=np.float64) if timed else None
     done = 0

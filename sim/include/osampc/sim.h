@@ -230,9 +230,9 @@ typedef struct {
 #define OSA_SIM_E_VEHICLE                                                                          \
     (-6) /* a vehicle fails osa_vehicle_check, or has bad limits, payload, ... */
 #define OSA_SIM_E_CONFIG                                                                           \
-    (-7) /* unknown plant, wind kind or path, negative or non-finite noise_sigma, threads      \
+    (-7) /* unknown plant, wind kind or path, negative or non-finite noise_sigma, threads          \
             outside 0..OSA_SIM_MAX_THREADS */
-#define OSA_SIM_E_TICKS  (-8) /* osa_sim_run: n_ticks < 0 */
+#define OSA_SIM_E_TICKS (-8) /* osa_sim_run: n_ticks < 0 */
 #define OSA_SIM_E_WIND                                                                             \
     (-9) /* gust/turbulence parameters invalid, or turbulence without buffers                      \
           */
