@@ -1,0 +1,102 @@
+"""The simulator's vector path (sim.h osa_sim_path, docs/design.md) against its scalar path,
+and the determinism of both: vehicle i's trajectory is the same bit for bit whatever the
+number of vehicles, the thread count and the chunking of the run (issue 10)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from osampc import _native as nat
+from osampc.scenario import load_scenario
+from osampc.simulate import Simulator, resolve_threads, simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIOS = sorted((ROOT / "scenarios").rglob("*.toml"))
+POSITION = [nat.LOG_INDEX[c] for c in ("x", "y", "z")]
+ANGLES = [nat.LOG_INDEX[c] for c in ("phi", "theta", "psi")]
+
+
+def test_every_scenario_is_covered():
+    assert len(SCENARIOS) >= 15, SCENARIOS
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: str(p.relative_to(ROOT / "scenarios")))
+def test_vector_path_agrees_with_scalar_path(path):
+    """Within 1e-9 m over the whole scenario: the two differ only in the last bits of sin,
+    cos and log (vmath.h) and in the order of a few products; a drift beyond that would be
+    a different model."""
+    sc = load_scenario(path)
+    scalar = simulate(sc, 2, path="scalar", timed=False).log
+    vector = simulate(sc, 2, path="vector", timed=False).log
+    assert scalar.shape == vector.shape and scalar.shape[0] == sc.n_ticks
+    gap = np.abs(scalar[:, :, POSITION] - vector[:, :, POSITION]).max()
+    assert gap <= 1e-9, f"{path.name}: position differs by {gap:.3e} m"
+    assert np.abs(scalar[:, :, ANGLES] - vector[:, :, ANGLES]).max() <= 1e-9
+    # the same command stream up to rounding, and the same ticks in any saturation
+    U = [nat.LOG_INDEX[c] for c in ("U1", "U2", "U3", "U4")]
+    assert np.abs(scalar[:, :, U] - vector[:, :, U]).max() <= 1e-6
+
+
+def test_the_paths_are_not_the_same_code():
+    """The vector path really computes differently (own sin/cos/log), so the agreement
+    above is a measurement and not an identity."""
+    sc = load_scenario(ROOT / "scenarios" / "bench" / "hover-noise-paper.toml")
+    scalar = simulate(sc, 1, path="scalar", timed=False).log
+    vector = simulate(sc, 1, path="vector", timed=False).log
+    assert not np.array_equal(scalar[:, :, POSITION], vector[:, :, POSITION])
+
+
+def _run(sc, n, ticks, threads, path, chunk):
+    sim = Simulator(sc, n, threads=threads, path=path)
+    parts = []
+    done = 0
+    while done < ticks:
+        k = min(chunk, ticks - done)
+        parts.append(sim.run(k))
+        done += k
+    return np.concatenate(parts), sim
+
+
+DETERMINISM = ["bench/hover-noise-paper.toml", "bench/turbulence.toml", "paper-mission.toml",
+               "bench/gust.toml", "bench/payload-drop.toml"]
+
+
+@pytest.mark.parametrize("name", DETERMINISM)
+@pytest.mark.parametrize("path", ["vector", "scalar"])
+def test_vehicle_trajectory_independent_of_n_threads_chunking(name, path):
+    sc = load_scenario(ROOT / "scenarios" / name)
+    ticks = min(sc.n_ticks, 700)
+    # N = 1 (a one-lane block), 13 (a short tail block), 200 on 1 and 3 threads (slices
+    # of 64-vehicle groups), each with another chunking of the ticks
+    alone, _ = _run(sc, 1, ticks, 1, path, ticks)
+    small, _ = _run(sc, 13, ticks, 1, path, 7)
+    big1, s1 = _run(sc, 200, ticks, 1, path, ticks)
+    big3, s3 = _run(sc, 200, ticks, 3, path, 150)
+    assert np.array_equal(alone[:, 0], small[:, 0])
+    assert np.array_equal(alone[:, 0], big1[:, 0])
+    assert np.array_equal(small, big1[:, :13])
+    assert np.array_equal(big1, big3)
+    assert np.array_equal(s1.state, s3.state) and np.array_equal(s1.rng, s3.rng)
+    if sc.noise.sigmas()[0] > 0:  # the vehicles do differ (own noise streams)
+        assert not np.array_equal(big1[:, 0], big1[:, 1])
+
+
+def test_threads_argument_and_environment(monkeypatch):
+    monkeypatch.delenv("OSAMPC_THREADS", raising=False)
+    assert resolve_threads(None) == 0          # 0 = every online core (sim.h)
+    assert resolve_threads(3) == 3
+    monkeypatch.setenv("OSAMPC_THREADS", "2")
+    assert resolve_threads(None) == 2
+    assert resolve_threads(1) == 1             # the argument wins
+    for bad in ("zero", "0", "-1", "1.5"):
+        monkeypatch.setenv("OSAMPC_THREADS", bad)
+        with pytest.raises(ValueError, match="OSAMPC_THREADS"):
+            resolve_threads(None)
+    with pytest.raises(ValueError, match="threads"):
+        resolve_threads(0)
+    monkeypatch.delenv("OSAMPC_THREADS")
+    with pytest.raises(ValueError, match="path"):
+        Simulator(load_scenario(ROOT / "scenarios" / "paper-fig2.toml"), 1, path="simd")
