@@ -1,21 +1,43 @@
-"""Simulator throughput in vehicle-steps per second (one RK4 plant step of one
-vehicle, with its controller tick when one is due), for N = 1, 1000 and 10,000,
-beside a reference measured in the same run: the paper plant's RK4 step
-alone, vectorised over the N vehicles in numpy (no controller, no noise, a
-fixed hover command) — a lower bound on what the same loop costs in numpy.
+"""Simulator throughput in vehicle-steps per second (one plant step of one vehicle, with
+its controller tick when one is due), every figure beside references measured in the
+same run (issue 10):
 
-Run: .venv/bin/python bench/bench_sim.py
+- the paper plant + OSA (box) + the paper's noise, N = 1, 1000, 10,000, on the vector and
+  the scalar path (sim.h osa_sim_path), on 1 and 2 threads;
+- the paper plant's RK4 step alone, vectorised over the N vehicles in numpy (no
+  controller, no noise, a fixed hover command): a lower bound on what the same loop
+  costs in numpy;
+- the rigid plant (1 ms step, OSA at 100 Hz, 20 ms motor lag, paper noise), N = 10,000;
+- osa_update alone (box mode) against the inverse-mixer floor (bench/controller_step.c),
+  and the batched per-vehicle tick (1 / throughput on one thread) against both.
+
+Each case is timed `--repeat` times and the best kept (the machine may be shared: the load
+average is printed with the figures). Run: .venv/bin/python bench/bench_sim.py [--json FILE]
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import os
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from osampc import _native as nat
 from osampc.scenario import load_scenario
 from osampc.simulate import Simulator
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_controller import c_figures  # noqa: E402  (the osa_update / mixer-floor harness)
+
+ROOT = Path(__file__).resolve().parents[1]
+# In flight from the first tick (hover at 4 m with the paper's noise), so that every N is
+# timed on the same kind of ticks (none spent resting on the ground).
+HOVER = ROOT / "scenarios" / "bench" / "hover-noise-paper.toml"
 
 _V = nat.params_default().model   # the OS4 model of the C core (osa_vehicle_default)
 M, G, L_ARM = _V.mass, _V.gravity, _V.arm_length
@@ -55,29 +77,101 @@ def numpy_steps_per_second(n: int, steps: int, dt: float = 0.01) -> float:
     return n * steps / (time.perf_counter() - start)
 
 
-def c_steps_per_second(scenario: str, n: int, ticks: int) -> float:
+def rigid_scenario(tmp: Path) -> Path:
+    """The hover with the paper's noise on the rigid plant: 1 ms RK4 step, OSA at 100 Hz,
+    a 20 ms motor lag."""
+    text = HOVER.read_text().replace('plant = "paper"', 'plant = "rigid"\ndt_plant = 0.001')
+    text = text.replace("[vehicle]\n", "[vehicle]\nmotor_tau = 0.02\n")
+    path = tmp / "bench-rigid-hover-noise-paper.toml"
+    path.write_text(text)
+    return path
+
+
+def c_steps_per_second(scenario: Path, n: int, ticks: int, path: str, threads: int,
+                       repeat: int) -> float:
     sc = load_scenario(scenario)
-    sim = Simulator(sc, n)
-    start = time.perf_counter()
-    sim.run(ticks, log=False)
-    elapsed = time.perf_counter() - start
-    return n * ticks * sc.simulation.plant_steps_per_tick / elapsed
+    best = 0.0
+    for _ in range(repeat):
+        sim = Simulator(sc, n, threads=threads, path=path)
+        start = time.perf_counter()
+        sim.run(ticks, log=False)
+        elapsed = time.perf_counter() - start
+        best = max(best, n * ticks * sc.simulation.plant_steps_per_tick / elapsed)
+    return best
+
+
+def load() -> str:
+    one, five, _ = os.getloadavg()
+    return f"load average {one:.2f} (1 min), {five:.2f} (5 min) on {os.cpu_count()} cores"
 
 
 def main() -> None:
-    # In flight from the first tick (hover at 4 m with the paper's noise), so that
-    # every N is timed on the same kind of ticks (none spent resting on the ground).
-    hover = "scenarios/bench/hover-noise-paper.toml"
-    rows = []
-    for n, ticks in ((1, 40_000), (1000, 400), (10_000, 100)):
-        c = c_steps_per_second(hover, n, ticks)
-        ref = numpy_steps_per_second(n, 2_000 if n == 1 else ticks)
-        rows.append((n, c, ref))
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", type=Path, help="also write the cases to this file")
+    ap.add_argument("--repeat", type=int, default=3, help="timings per case, best kept")
+    args = ap.parse_args()
+    cases: list[dict] = []
+
+    def case(plant, n, path, threads, rate):
+        cases.append({"plant": plant, "n": n, "path": path, "threads": threads,
+                      "vehicle_steps_per_s": rate})
+        return rate
+
+    load_before = load()
+    rates = {}
+    for n, ticks in ((1, 20_000), (1000, 200), (10_000, 40)):
+        for path in ("vector", "scalar"):
+            for threads in (1, 2):
+                rates[n, path, threads] = case(
+                    "paper", n, path, threads,
+                    c_steps_per_second(HOVER, n, ticks, path, threads, args.repeat))
+        rates[n, "numpy", 1] = case("paper", n, "numpy", 1,
+                                    numpy_steps_per_second(n, 2_000 if n == 1 else ticks))
+    with tempfile.TemporaryDirectory() as tmp:
+        rigid = rigid_scenario(Path(tmp))
+        for path, threads in (("vector", 1), ("vector", 2), ("scalar", 1)):
+            rates["rigid", path, threads] = case(
+                "rigid", 10_000, path, threads,
+                c_steps_per_second(rigid, 10_000, 10, path, threads, args.repeat))
+    ctrl = c_figures(1_000_000)
+    load_after = load()
+
     print("Simulator throughput, vehicle-steps per second (this machine, this run)")
-    print("  plant 'paper' (dt 10 ms) + OSA controller + noise, hovering, C loop; reference:")
-    print("  numpy RK4 of the same plant, vectorised over N, no controller, no noise")
-    for n, c, ref in rows:
-        print(f"  N = {n:5d}: C {c:12.3e}   numpy plant-only {ref:12.3e}   ratio C/numpy = {c / ref:8.1f}")
+    print(f"  {load_before} before, {load_after} after")
+    print("  plant 'paper' (dt 10 ms) + OSA box + paper noise, hovering; numpy: the plant alone")
+    print(f"  {'N':>6} {'vector 1T':>11} {'vector 2T':>11} {'scalar 1T':>11} {'scalar 2T':>11}"
+          f" {'numpy':>11}  {'vec2T/scal1T':>12} {'vec2T/scal2T':>12} {'vec2T/numpy':>11}")
+    for n in (1, 1000, 10_000):
+        r = {k[1:]: v for k, v in rates.items() if k[0] == n}
+        print(f"  {n:6d} {r['vector', 1]:11.3e} {r['vector', 2]:11.3e} {r['scalar', 1]:11.3e}"
+              f" {r['scalar', 2]:11.3e} {r['numpy', 1]:11.3e}  {r['vector', 2] / r['scalar', 1]:12.2f}"
+              f" {r['vector', 2] / r['scalar', 2]:12.2f} {r['vector', 2] / r['numpy', 1]:11.2f}")
+    print("  plant 'rigid' (dt 1 ms, OSA at 100 Hz, motor lag 20 ms) + paper noise, N = 10,000:")
+    print(f"    vector 1T {rates['rigid', 'vector', 1]:.3e}   vector 2T {rates['rigid', 'vector', 2]:.3e}"
+          f"   scalar 1T {rates['rigid', 'scalar', 1]:.3e}  plant-steps/s")
+    floor = ctrl["reference_mixer_inverse_sqrt"]
+    tick_ns = 1e9 / rates[10_000, "vector", 1]
+    print("  controller (ns per call, one thread):")
+    print(f"    osa_update alone, box        {ctrl['osa_update_box']:8.1f} ns = "
+          f"{ctrl['osa_update_box'] / floor:5.2f} x the inverse-mixer floor ({floor:.1f} ns)")
+    print(f"    batched per-vehicle tick     {tick_ns:8.1f} ns = {tick_ns / floor:5.2f} x the floor,"
+          f" {tick_ns / ctrl['osa_update_box']:5.2f} x osa_update alone"
+          " (vector path, N = 10,000, 1 thread: measurement, noise, osa_update, plant)")
+    print("  RotorPy BatchedMultirotor: not measured (rotorpy and torch are not installed here)"
+          if not _rotorpy_available() else "  RotorPy: installed, but no case is wired up yet")
+    if args.json:
+        args.json.write_text(json.dumps({"cases": cases, "load_before": load_before,
+                                         "load_after": load_after,
+                                         "controller_ns": ctrl}, indent=2) + "\n")
+
+
+def _rotorpy_available() -> bool:
+    try:
+        import rotorpy  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 if __name__ == "__main__":

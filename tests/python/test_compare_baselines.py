@@ -57,12 +57,14 @@ def test_feasible_mission(controller):
 
 
 def test_python_loop_equals_the_c_loop_for_osa():
-    """paper_plant_reference (the plant in Python) steps it exactly as the C simulator does."""
+    """paper_plant_reference (the plant in Python) steps it exactly as the C simulator's
+    scalar path does (libm's sin/cos; the vector path is held to the scalar one within
+    1e-9 m by test_sim_vector_path.py)."""
     from paper_plant_reference import OsaTick, run_loop
     from osampc.simulate import simulate
     sc = load_scenario(ROOT / "scenarios" / "bench" / "payload-drop.toml")
     py = run_loop(sc, OsaTick(integral=True)).columns()
-    c = simulate(compare.osa_scenario(sc, True)).columns(0)
+    c = simulate(compare.osa_scenario(sc, True), path="scalar").columns(0)
     for k in ("x", "z", "phi", "U1", "U3", "w1"):
         np.testing.assert_array_equal(py[k], c[k])
 
