@@ -5,6 +5,7 @@ add_library(osampc_sim STATIC
   src/plant_paper.c
   src/plant_paper_block.c
   src/plant_rigid.c
+  src/plant_rigid_block.c
   src/sim.c
   src/run_metrics.c
   src/qp_batch.c

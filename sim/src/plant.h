@@ -72,6 +72,9 @@ void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
                           double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 /* Commanded rotor speeds of U: inverse mixer, w^2 < 0 -> 0, clamped to [omega_min, omega_max]. */
 void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]);
+/* The same with v's inverse mixer. */
+void osa_plant_rigid_rotor_command_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                                     const double U[4], double omega[4]);
 
 /* Same steps with a wind ctx and v's inverse mixer (the forms above wrap these). */
 void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
@@ -115,6 +118,27 @@ typedef struct {
  * the world force per lane (wind_scale applied) at t, t + dt/2 and t + dt: F[stage][k][lane].
  * A lane's result does not depend on the other lanes nor on `lanes`. */
 void osa_plant_paper_block_step(const osa_paper_block *b, const double (*F)[3][OSA_SIM_LANES],
+                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
+                                int lanes);
+/* Plant "rigid" over a block: per lane the vehicle's constants, the mass properties with
+ * the payload carried [0] and without [1], the held command's rotor speeds and the motor
+ * lag's decay over half and a whole plant step (sim.c, once per tick). */
+typedef struct {
+    double inv_mass[2][OSA_SIM_LANES]; /* 1 / mass of what is attached */
+    double J[2][3][OSA_SIM_LANES];     /* principal inertia about the combined CoG */
+    double cz[OSA_SIM_LANES];          /* CoG offset with a carried payload MASS (else 0) */
+    double weight[OSA_SIM_LANES];      /* carried payload WEIGHT [N] */
+    double release_time[OSA_SIM_LANES];
+    double gravity[OSA_SIM_LANES], thrust_factor[OSA_SIM_LANES], drag_factor[OSA_SIM_LANES];
+    double rotor_inertia[OSA_SIM_LANES], wind_arm[OSA_SIM_LANES];
+    double rotor_x[4][OSA_SIM_LANES], rotor_y[4][OSA_SIM_LANES], spin[4][OSA_SIM_LANES];
+    double omega_cmd[4][OSA_SIM_LANES]; /* commanded speeds, in [omega_min, omega_max] */
+    double omega_min[OSA_SIM_LANES], omega_max[OSA_SIM_LANES];
+    double lagged[OSA_SIM_LANES];                           /* 1: motor_tau > 0 */
+    double decay_half[OSA_SIM_LANES], decay[OSA_SIM_LANES]; /* exp(-dt/2 tau), exp(-dt/tau) */
+} osa_rigid_block;
+/* As osa_plant_paper_block_step, for the rigid plant (osa_plant_rigid_step_w). */
+void osa_plant_rigid_block_step(const osa_rigid_block *b, const double (*F)[3][OSA_SIM_LANES],
                                 int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
                                 int lanes);
 /* 2 x pairs standard normals for lanes [0, lanes) from the lanes' xoshiro256** states

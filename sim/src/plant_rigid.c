@@ -66,8 +66,8 @@ static void cross(const double a[3], const double b[3], double c[3])
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-static void rotor_command(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4],
-                          double omega[4])
+void osa_plant_rigid_rotor_command_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                                     const double U[4], double omega[4])
 {
     double w[4];
     int i;
@@ -84,7 +84,7 @@ void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], 
 {
     osa_sim_mixer mx;
     osa_sim_mixer_init(&mx, v);
-    rotor_command(v, &mx, U, omega);
+    osa_plant_rigid_rotor_command_m(v, &mx, U, omega);
 }
 
 static void rigid_rhs(const osa_sim_vehicle *v, const rigid_props *p, const osa_sim_wind_ctx *wind,
@@ -226,7 +226,7 @@ void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
     int k, first = 0, contact;
 
     rigid_props_at(v, t, &p); /* held over the step: a release is a step boundary */
-    rotor_command(v, mx, U, om_cmd);
+    osa_plant_rigid_rotor_command_m(v, mx, U, om_cmd);
     rotor_lag_exact(v, dt, om_cmd, x, om_half, om_end);
 
     rigid_rhs(v, &p, wind, t, om_cmd, x, k1);

@@ -606,6 +606,50 @@ static void paper_lane(osa_paper_block *b, int l, const osa_sim_vehicle *v, cons
     b->wind_arm_inertia[1][l] = v->wind_arm / Iy;
 }
 
+/* The rigid plant's constants and held command of lane l for the block step (the mass
+ * properties of plant_rigid.c rigid_props_at, for both payload states). */
+static void rigid_lane(osa_rigid_block *b, int l, const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                       const double U[4], double dt)
+{
+    double om[4];
+    int k;
+    osa_plant_rigid_rotor_command_m(v, mx, U, om);
+    for (k = 0; k < 4; k++) {
+        b->omega_cmd[k][l] = om[k];
+        b->rotor_x[k][l] = v->rotor[k].x;
+        b->rotor_y[k][l] = v->rotor[k].y;
+        b->spin[k][l] = (double)v->rotor[k].spin;
+    }
+    for (k = 0; k < 2; k++) {
+        b->inv_mass[k][l] = 1.0 / v->mass;
+        b->J[k][0][l] = v->inertia[0];
+        b->J[k][1][l] = v->inertia[1];
+        b->J[k][2][l] = v->inertia[2];
+    }
+    b->cz[l] = 0.0;
+    b->weight[l] = 0.0;
+    if (v->payload_kind == OSA_PAYLOAD_MASS && v->payload > 0.0) {
+        const double mL = v->payload, mt = v->mass + mL, eps = v->payload_arm;
+        b->inv_mass[0][l] = 1.0 / mt;
+        b->cz[l] = -mL * eps / mt;
+        b->J[0][0][l] += v->mass * mL / mt * eps * eps;
+        b->J[0][1][l] += v->mass * mL / mt * eps * eps;
+    } else if (v->payload_kind == OSA_PAYLOAD_WEIGHT) {
+        b->weight[l] = v->payload;
+    }
+    b->release_time[l] = v->payload_release_time;
+    b->gravity[l] = v->gravity;
+    b->thrust_factor[l] = v->thrust_factor;
+    b->drag_factor[l] = v->drag_factor;
+    b->rotor_inertia[l] = v->rotor_inertia;
+    b->wind_arm[l] = v->wind_arm;
+    b->omega_min[l] = v->omega_min;
+    b->omega_max[l] = v->omega_max;
+    b->lagged[l] = v->motor_tau > 0.0 ? 1.0 : 0.0;
+    b->decay_half[l] = v->motor_tau > 0.0 ? exp(-0.5 * dt / v->motor_tau) : 0.0;
+    b->decay[l] = v->motor_tau > 0.0 ? exp(-dt / v->motor_tau) : 0.0;
+}
+
 /* Copies lane `from` of every row of a block into lane `to` (a stopped vehicle's lane
  * flies a copy, so that the block holds no garbage; its result is dropped). */
 static void copy_lane(double *rows, int n_rows, int from, int to) /* rows[k][OSA_SIM_LANES] */
@@ -622,9 +666,10 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
     const size_t n = s->n;
     const int steps = s->cfg.plant_steps_per_tick, paper = s->cfg.plant == OSA_PLANT_PAPER;
     const double dtp = s->cfg.dt_plant, period = (double)steps * dtp;
-    double x[OSA_SIM_NSTATE][OSA_SIM_LANES], z[12][OSA_SIM_LANES], U[4][OSA_SIM_LANES];
+    double x[OSA_SIM_NSTATE][OSA_SIM_LANES], z[12][OSA_SIM_LANES];
     osa_sim_wind_ctx wind[OSA_SIM_LANES];
     osa_paper_block b;
+    osa_rigid_block rb;
     const int lanes = n - i0 < OSA_SIM_LANES ? (int)(n - i0) : OSA_SIM_LANES;
     int live[OSA_SIM_LANES], first_live = -1, l, k, j, rc;
 
@@ -654,25 +699,34 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l], Ul);
         if (rc < 0) return rc;
         if (rc > 0) continue;
-        for (k = 0; k < 4; k++) U[k][l] = Ul[k];
         live[l] = 1;
         if (first_live < 0) first_live = l;
-        if (paper) paper_lane(&b, l, &s->veh[i], mixer_of(c, &s->veh[i]), Ul);
+        if (paper)
+            paper_lane(&b, l, &s->veh[i], mixer_of(c, &s->veh[i]), Ul);
+        else
+            rigid_lane(&rb, l, &s->veh[i], mixer_of(c, &s->veh[i]), Ul, dtp);
     }
     if (first_live < 0) return 0;
 
-    if (paper) {
+    {
         const int windy = s->cfg.wind != OSA_WIND_NONE;
         double F[3][3][OSA_SIM_LANES];
         for (l = 0; l < lanes; l++)
             if (!live[l]) {
                 copy_lane(&x[0][0], OSA_SIM_NSTATE, first_live, l);
-                copy_lane(&b.thrust_acc[0], (int)(sizeof b / sizeof(double) / OSA_SIM_LANES),
-                          first_live, l);
+                /* the block structs are arrays of doubles [..][OSA_SIM_LANES] only */
+                if (paper)
+                    copy_lane(&b.thrust_acc[0], (int)(sizeof b / sizeof(double) / OSA_SIM_LANES),
+                              first_live, l);
+                else
+                    copy_lane(&rb.inv_mass[0][0], (int)(sizeof rb / sizeof(double) / OSA_SIM_LANES),
+                              first_live, l);
                 wind[l] = wind[first_live];
             }
         for (j = 0; j < steps; j++) {
             const double tj = (double)(tick * steps + j) * dtp; /* as integrate_vehicle */
+            const double (*Fp)[3][OSA_SIM_LANES] =
+                windy ? (const double (*)[3][OSA_SIM_LANES])F : NULL;
             if (windy) {
                 /* world force at the stage times t, t + dt/2, t + dt, times wind_scale */
                 int g;
@@ -689,8 +743,10 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
                     }
                 }
             }
-            osa_plant_paper_block_step(&b, windy ? (const double (*)[3][OSA_SIM_LANES])F : NULL,
-                                       s->cfg.ground, tj, dtp, x, lanes);
+            if (paper)
+                osa_plant_paper_block_step(&b, Fp, s->cfg.ground, tj, dtp, x, lanes);
+            else
+                osa_plant_rigid_block_step(&rb, Fp, s->cfg.ground, tj, dtp, x, lanes);
             if (s->cfg.wind == OSA_WIND_TURBULENCE)
                 for (l = 0; l < lanes; l++)
                     if (live[l])
@@ -704,11 +760,6 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         double xl[OSA_SIM_NSTATE];
         if (!live[l]) continue;
         for (k = 0; k < OSA_SIM_NSTATE; k++) xl[k] = x[k][l];
-        if (!paper) {
-            double Ul[4];
-            for (k = 0; k < 4; k++) Ul[k] = U[k][l];
-            integrate_vehicle(c, i, tick, Ul, &wind[l], xl);
-        }
         rc = finish_vehicle(s, i, t + period, xl, &wind[l]);
         if (rc < 0) return rc;
     }
