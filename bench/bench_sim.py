@@ -88,16 +88,19 @@ def rigid_scenario(tmp: Path) -> Path:
 
 
 def c_steps_per_second(scenario: Path, n: int, ticks: int, path: str, threads: int,
-                       repeat: int) -> float:
+                       repeat: int) -> tuple[float, float]:
+    """(per wall-clock second, per CPU second of the process), each the best of repeat."""
     sc = load_scenario(scenario)
-    best = 0.0
+    best = best_cpu = 0.0
     for _ in range(repeat):
         sim = Simulator(sc, n, threads=threads, path=path)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         sim.run(ticks, log=False)
-        elapsed = time.perf_counter() - start
-        best = max(best, n * ticks * sc.simulation.plant_steps_per_tick / elapsed)
-    return best
+        elapsed, cpu = time.perf_counter() - start, time.process_time() - start_cpu
+        steps = n * ticks * sc.simulation.plant_steps_per_tick
+        best = max(best, steps / elapsed)
+        best_cpu = max(best_cpu, steps / max(cpu, 1e-9))
+    return best, best_cpu
 
 
 def load() -> str:
@@ -112,13 +115,16 @@ def main() -> None:
     args = ap.parse_args()
     cases: list[dict] = []
 
-    def case(plant, n, path, threads, rate):
+    def case(plant, n, path, threads, rates):
+        """rates: (per wall-clock second, per CPU second) or a wall-clock figure alone."""
+        wall, cpu = rates if isinstance(rates, tuple) else (rates, None)
         cases.append({"plant": plant, "n": n, "path": path, "threads": threads,
-                      "vehicle_steps_per_s": rate})
-        return rate
+                      "vehicle_steps_per_s": wall, "vehicle_steps_per_cpu_s": cpu})
+        cpu_rates[plant, n, path, threads] = cpu
+        return wall
 
     load_before = load()
-    rates = {}
+    rates, cpu_rates = {}, {}
     for n, ticks in ((1, 20_000), (1000, 200), (10_000, 40)):
         for path in ("vector", "scalar"):
             for threads in (1, 2):
@@ -146,9 +152,18 @@ def main() -> None:
         print(f"  {n:6d} {r['vector', 1]:11.3e} {r['vector', 2]:11.3e} {r['scalar', 1]:11.3e}"
               f" {r['scalar', 2]:11.3e} {r['numpy', 1]:11.3e}  {r['vector', 2] / r['scalar', 1]:12.2f}"
               f" {r['vector', 2] / r['scalar', 2]:12.2f} {r['vector', 2] / r['numpy', 1]:11.2f}")
+    print("  per CPU second of the process (what one core does, whoever else runs on the machine):")
+    for n in (1000, 10_000):
+        r = {k[2:]: v for k, v in cpu_rates.items() if k[0] == "paper" and k[1] == n and v}
+        print(f"  {n:6d} {r['vector', 1]:11.3e} {r['vector', 2]:11.3e} {r['scalar', 1]:11.3e}"
+              f" {r['scalar', 2]:11.3e}   vector/scalar (1T) {r['vector', 1] / r['scalar', 1]:5.2f}"
+              f"   2 cores at the 2T rate per CPU second: {2 * r['vector', 2]:.3e}")
     print("  plant 'rigid' (dt 1 ms, OSA at 100 Hz, motor lag 20 ms) + paper noise, N = 10,000:")
     print(f"    vector 1T {rates['rigid', 'vector', 1]:.3e}   vector 2T {rates['rigid', 'vector', 2]:.3e}"
           f"   scalar 1T {rates['rigid', 'scalar', 1]:.3e}  plant-steps/s")
+    print(f"    per CPU second: vector 1T {cpu_rates['rigid', 10_000, 'vector', 1]:.3e}"
+          f"   vector 2T {cpu_rates['rigid', 10_000, 'vector', 2]:.3e}"
+          f"   scalar 1T {cpu_rates['rigid', 10_000, 'scalar', 1]:.3e}")
     floor = ctrl["reference_mixer_inverse_sqrt"]
     tick_ns = 1e9 / rates[10_000, "vector", 1]
     print("  controller (ns per call, one thread):")
