@@ -143,9 +143,10 @@ OSA_VM_INLINE void step(const osa_rigid_block *b, const double (*F)[3][NL], int 
     rhs(b, with_wind ? F[2] : 0, on, (const double (*)[NL])xs, k4, with_wind, nl);
     for (k = 0; k < BODY_SLOTS; k++)
         for (l = 0; l < nl; l++)
-            x[k][l] = contact[l] ? x[k][l]
-                                 : x[k][l] + sixth * (k1[k][l] + 2.0 * k2[k][l] + 2.0 * k3[k][l] +
-                                                      k4[k][l]);
+            x[k][l] =
+                contact[l]
+                    ? x[k][l]
+                    : x[k][l] + sixth * (k1[k][l] + 2.0 * k2[k][l] + 2.0 * k3[k][l] + k4[k][l]);
     for (k = 0; k < 4; k++)
         for (l = 0; l < nl; l++) x[OSA_S_W1 + k][l] = om_end[k][l];
     for (l = 0; l < nl; l++) {

@@ -383,6 +383,11 @@ typedef struct {
     /* the inverse mixer of the vehicle mx_of, reused while the next ones share it */
     osa_sim_mixer mx;
     const osa_sim_vehicle *mx_of;
+    /* the paper plant's per-vehicle constants of body_of (paper_lane), likewise */
+    double inv_mass, payload_acc, coupling[3], jr_ix, jr_iy, l_ix, l_iy, inv_iz, eps_ix, eps_iy;
+    const osa_sim_vehicle *body_of;
+    /* exp(-dt/2 tau), exp(-dt/tau) of the motor lag tau = decay_tau (rigid_lane) */
+    double decay_tau, decay_half, decay;
 } slice;
 
 static const osa_sim_mixer *mixer_of(slice *c, const osa_sim_vehicle *v)
@@ -575,45 +580,69 @@ static int scalar_tick(slice *c, size_t begin, size_t end, long tk, long tick, d
     return 0;
 }
 
-/* The paper plant's constants and held command of lane l for the block step. */
-static void paper_lane(osa_paper_block *b, int l, const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+/* Whether a and b have the same mass properties, payload and arms (what paper_lane derives). */
+static int same_body(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
+{
+    return a == b || (a->mass == b->mass && a->inertia[0] == b->inertia[0] &&
+                      a->inertia[1] == b->inertia[1] && a->inertia[2] == b->inertia[2] &&
+                      a->rotor_inertia == b->rotor_inertia && a->arm_length == b->arm_length &&
+                      a->gravity == b->gravity && a->wind_arm == b->wind_arm &&
+                      a->payload_kind == b->payload_kind && a->payload == b->payload);
+}
+
+/* The paper plant's constants and held command of lane l for the block step: the
+ * quotients by M and I once per run of vehicles sharing them, then products only. */
+static void paper_lane(slice *c, osa_paper_block *b, int l, const osa_sim_vehicle *v,
                        const double U[4])
 {
-    const double M = v->mass, Ix = v->inertia[0], Iy = v->inertia[1], Iz = v->inertia[2];
-    double w[4], om[4], Omega_r;
+    double w[4], om = 0.0, Omega_r = 0.0;
     int k;
-    osa_sim_mixer_apply(mx, U, w); /* the rotors of osa_plant_paper_step_w */
-    for (k = 0; k < 4; k++) {
-        om[k] = w[k] > 0.0 ? sqrt(w[k]) : 0.0;
-        b->omega[k][l] = om[k];
+    if (!c->body_of || !same_body(c->body_of, v)) {
+        const double M = v->mass, Ix = v->inertia[0], Iy = v->inertia[1], Iz = v->inertia[2];
+        c->inv_mass = 1.0 / M;
+        c->payload_acc =
+            (v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload) / M;
+        c->coupling[0] = (Iy - Iz) / Ix;
+        c->coupling[1] = (Iz - Ix) / Iy;
+        c->coupling[2] = (Ix - Iy) / Iz;
+        c->jr_ix = v->rotor_inertia / Ix;
+        c->jr_iy = v->rotor_inertia / Iy;
+        c->l_ix = v->arm_length / Ix;
+        c->l_iy = v->arm_length / Iy;
+        c->inv_iz = 1.0 / Iz;
+        c->eps_ix = v->wind_arm / Ix;
+        c->eps_iy = v->wind_arm / Iy;
+        c->body_of = v;
     }
-    Omega_r = osa_sim_net_rotor_speed(v, om);
-    b->thrust_acc[l] = U[0] / M;
-    b->inv_mass[l] = 1.0 / M;
+    osa_sim_mixer_apply(mixer_of(c, v), U, w); /* the rotors of osa_plant_paper_step_w */
+    for (k = 0; k < 4; k++) {
+        om = w[k] > 0.0 ? sqrt(w[k]) : 0.0;
+        b->omega[k][l] = om;
+        Omega_r += (double)v->rotor[k].spin * om; /* osa_mixer_net_rotor_speed, in double */
+    }
+    b->thrust_acc[l] = U[0] * c->inv_mass;
+    b->inv_mass[l] = c->inv_mass;
     b->gravity[l] = v->gravity;
-    b->payload_acc[l] =
-        (v->payload_kind == OSA_PAYLOAD_MASS ? v->payload * v->gravity : v->payload) / M;
+    b->payload_acc[l] = c->payload_acc;
     b->release_time[l] = v->payload_release_time;
-    b->coupling[0][l] = (Iy - Iz) / Ix;
-    b->coupling[1][l] = (Iz - Ix) / Iy;
-    b->coupling[2][l] = (Ix - Iy) / Iz;
-    b->gyro[0][l] = v->rotor_inertia * Omega_r / Ix;
-    b->gyro[1][l] = v->rotor_inertia * Omega_r / Iy;
-    b->torque_acc[0][l] = v->arm_length * U[1] / Ix;
-    b->torque_acc[1][l] = v->arm_length * U[2] / Iy;
-    b->torque_acc[2][l] = U[3] / Iz;
-    b->wind_arm_inertia[0][l] = v->wind_arm / Ix;
-    b->wind_arm_inertia[1][l] = v->wind_arm / Iy;
+    for (k = 0; k < 3; k++) b->coupling[k][l] = c->coupling[k];
+    b->gyro[0][l] = c->jr_ix * Omega_r;
+    b->gyro[1][l] = c->jr_iy * Omega_r;
+    b->torque_acc[0][l] = c->l_ix * U[1];
+    b->torque_acc[1][l] = c->l_iy * U[2];
+    b->torque_acc[2][l] = c->inv_iz * U[3];
+    b->wind_arm_inertia[0][l] = c->eps_ix;
+    b->wind_arm_inertia[1][l] = c->eps_iy;
 }
 
 /* The rigid plant's constants and held command of lane l for the block step (the mass
  * properties of plant_rigid.c rigid_props_at, for both payload states). */
-static void rigid_lane(osa_rigid_block *b, int l, const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+static void rigid_lane(slice *c, osa_rigid_block *b, int l, const osa_sim_vehicle *v,
                        const double U[4], double dt)
 {
     double om[4];
     int k;
-    osa_plant_rigid_rotor_command_m(v, mx, U, om);
+    osa_plant_rigid_rotor_command_m(v, mixer_of(c, v), U, om);
     for (k = 0; k < 4; k++) {
         b->omega_cmd[k][l] = om[k];
         b->rotor_x[k][l] = v->rotor[k].x;
@@ -646,8 +675,13 @@ static void rigid_lane(osa_rigid_block *b, int l, const osa_sim_vehicle *v, cons
     b->omega_min[l] = v->omega_min;
     b->omega_max[l] = v->omega_max;
     b->lagged[l] = v->motor_tau > 0.0 ? 1.0 : 0.0;
-    b->decay_half[l] = v->motor_tau > 0.0 ? exp(-0.5 * dt / v->motor_tau) : 0.0;
-    b->decay[l] = v->motor_tau > 0.0 ? exp(-dt / v->motor_tau) : 0.0;
+    if (v->motor_tau != c->decay_tau) { /* (plant_rigid.c rotor_lag_exact) */
+        c->decay_tau = v->motor_tau;
+        c->decay_half = v->motor_tau > 0.0 ? exp(-0.5 * dt / v->motor_tau) : 0.0;
+        c->decay = v->motor_tau > 0.0 ? exp(-dt / v->motor_tau) : 0.0;
+    }
+    b->decay_half[l] = c->decay_half;
+    b->decay[l] = c->decay;
 }
 
 /* Copies lane `from` of every row of a block into lane `to` (a stopped vehicle's lane
@@ -702,9 +736,9 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         live[l] = 1;
         if (first_live < 0) first_live = l;
         if (paper)
-            paper_lane(&b, l, &s->veh[i], mixer_of(c, &s->veh[i]), Ul);
+            paper_lane(c, &b, l, &s->veh[i], Ul);
         else
-            rigid_lane(&rb, l, &s->veh[i], mixer_of(c, &s->veh[i]), Ul, dtp);
+            rigid_lane(c, &rb, l, &s->veh[i], Ul, dtp);
     }
     if (first_live < 0) return 0;
 
