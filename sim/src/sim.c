@@ -376,7 +376,7 @@ static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
 /* What a thread works on: vehicles [begin, end) for n_ticks ticks from tick0. */
 typedef struct {
     osa_sim *s;
-    long n_ticks;
+    long n_ticks, tick0; /* ticks of this call, from tick0 (osa_sim.tick at the call) */
     double *rows, *control_ns;
     size_t begin, end;
     int rc;
@@ -805,19 +805,27 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
  * ticks instead of streaming from memory at every tick (a multiple of OSA_SIM_LANES). */
 #define GROUP_VEHICLES 64
 
+/* Whether an installed controller (a callback) drives the vehicles: it runs on one thread,
+ * tick by tick over the whole batch, and may read s->t and s->tick as the tick's. */
+static int callback_controlled(const osa_sim *s)
+{
+    return s->control && s->control != osa_sim_control_osa;
+}
+
 static void *run_slice(void *arg)
 {
     slice *c = (slice *)arg;
     osa_sim *s = c->s;
     const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
-    const int noisy = noise_on(&s->cfg);
+    const int noisy = noise_on(&s->cfg), per_tick = callback_controlled(s);
+    const size_t group = per_tick ? c->end - c->begin : GROUP_VEHICLES;
     size_t g0;
     c->rc = 0;
-    for (g0 = c->begin; g0 < c->end && c->rc == 0; g0 += GROUP_VEHICLES) {
-        const size_t g1 = g0 + GROUP_VEHICLES < c->end ? g0 + GROUP_VEHICLES : c->end;
+    for (g0 = c->begin; g0 < c->end && c->rc == 0; g0 += group) {
+        const size_t g1 = g0 + group < c->end ? g0 + group : c->end;
         long tk;
         for (tk = 0; tk < c->n_ticks && c->rc == 0; tk++) {
-            const long tick = s->tick + tk;
+            const long tick = c->tick0 + tk;
             const double t = (double)tick * period; /* no drift from repeated addition */
             const double *sp = setpoint_at(&s->cfg, t);
             if (s->cfg.path == OSA_SIM_PATH_SCALAR) {
@@ -826,6 +834,10 @@ static void *run_slice(void *arg)
                 size_t i0;
                 for (i0 = g0; i0 < g1 && c->rc == 0; i0 += OSA_SIM_LANES)
                     c->rc = vector_block_tick(c, i0, tk, tick, t, sp, noisy);
+            }
+            if (per_tick && c->rc == 0) { /* the batch is at the next tick */
+                s->tick = tick + 1;
+                s->t = (double)s->tick * period;
             }
         }
     }
@@ -856,7 +868,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
         return OSA_SIM_E_WIND;
 
     threads = s->cfg.threads > 0 ? s->cfg.threads : online_cores();
-    if (s->control && s->control != osa_sim_control_osa) threads = 1;
+    if (callback_controlled(s)) threads = 1;
     if ((size_t)threads * MIN_VEHICLES_PER_THREAD > s->n)
         threads =
             (int)(s->n / MIN_VEHICLES_PER_THREAD) > 1 ? (int)(s->n / MIN_VEHICLES_PER_THREAD) : 1;
@@ -868,6 +880,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
         memset(c, 0, sizeof *c);
         c->s = s;
         c->n_ticks = n_ticks;
+        c->tick0 = s->tick;
         c->rows = rows;
         c->control_ns = control_ns;
         c->begin = (size_t)k * per * OSA_SIM_LANES;
@@ -886,7 +899,7 @@ static int sim_run(osa_sim *s, long n_ticks, double *rows, double *control_ns)
     for (k = 0; k < threads; k++)
         if (slices[k].rc != 0) rc = slices[k].rc;
     if (rc != 0) return rc;
-    s->tick += n_ticks;
+    s->tick = slices[0].tick0 + n_ticks;
     s->t = (double)s->tick * ((double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant);
     return 0;
 }

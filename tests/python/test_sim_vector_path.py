@@ -100,3 +100,23 @@ def test_threads_argument_and_environment(monkeypatch):
     monkeypatch.delenv("OSAMPC_THREADS")
     with pytest.raises(ValueError, match="path"):
         Simulator(load_scenario(ROOT / "scenarios" / "paper-fig2.toml"), 1, path="simd")
+
+
+def test_a_callback_controller_runs_tick_by_tick_over_the_batch():
+    """An installed controller is called vehicle after vehicle within a tick, and reads the
+    tick's time from the simulator (the batch is not split into groups or threads)."""
+    from osampc.simulate import PythonController
+
+    calls = []
+
+    class Recorder(PythonController):
+        def update(self, vehicle, m, sp, dt, out):
+            calls.append((round(sim.t / dt), sim.sim.tick, vehicle))
+            out.U = [6.38, 0.0, 0.0, 0.0]
+            return 0
+
+    sc = load_scenario(ROOT / "scenarios" / "bench" / "hover-noise-paper.toml")
+    sim = Simulator(sc, 150, controller=Recorder(), threads=2)
+    sim.run(2)
+    sim.run(1)
+    assert calls == [(k, k, i) for k in range(3) for i in range(150)]

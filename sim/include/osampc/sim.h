@@ -166,7 +166,8 @@ typedef struct {
  * over the tick); the simulator zeroes *out before the call and logs
  * U_free, ref_pos, ref_euler, e_z0 as the controller leaves them. Returns
  * status bits (logged). The simulator enforces nothing on U beyond what the
- * plant does. */
+ * plant does. It runs on one thread, tick by tick over the batch: during the call
+ * osa_sim.t and .tick are those of the tick. */
 typedef unsigned (*osa_sim_control_fn)(void *ctx, size_t vehicle, const osa_measurement *m,
                                        const osa_setpoint *sp, osa_real dt, osa_output *out);
 
