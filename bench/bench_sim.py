@@ -9,7 +9,10 @@ same run (issue 10):
   costs in numpy;
 - the rigid plant (1 ms step, OSA at 100 Hz, 20 ms motor lag, paper noise), N = 10,000;
 - osa_update alone (box mode) against the inverse-mixer floor (bench/controller_step.c),
-  and the batched per-vehicle tick (1 / throughput on one thread) against both.
+  and the batched per-vehicle tick (1 / throughput on one thread) against both;
+- the vector kernels alone (bench/sim_kernels.c): the paper plant's RK4 step and the 12
+  normals of a tick for a block of 8 vehicles, beside the scalar step and draws, with their
+  flop counts and the fraction of the core's peak they reach.
 
 Each case is timed `--repeat` times and the best kept (the machine may be shared: the load
 average is printed with the figures). Run: .venv/bin/python bench/bench_sim.py [--json FILE]
@@ -20,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -103,6 +107,44 @@ def c_steps_per_second(scenario: Path, n: int, ticks: int, path: str, threads: i
     return best, best_cpu
 
 
+# Flops per vehicle, counted from the source (docs/benchmarks.md, "Simulator throughput"):
+# one sin/cos pair of vmath.h is 63 (reduction 20, sin kernel 20, cos kernel 23); the paper
+# plant's RK4 step 4 x (3 pairs + 26 of the right-hand side) + 169 of the stage sums = 1030;
+# one normal pair 104 (two uniforms 8, log 29, sqrt and scale 3, 2 pi u 1, a pair 62, 2),
+# 6 pairs a tick = 624.
+FLOPS_PAPER_STEP = 1030
+FLOPS_NOISE_TICK = 624
+# Double-precision flops per cycle of one core without FMA (the build has none): two
+# 512-bit add/multiply ports of 8 doubles (an assumption about this Xeon; with FMA, twice).
+FLOPS_PER_CYCLE = 16
+
+
+def kernel_figures(n_calls: int) -> dict[str, float]:
+    """bench/sim_kernels.c, built with the simulator's flags (sim/CMakeLists.txt)."""
+    sources = [str(p) for p in sorted((ROOT / "sim" / "src").glob("*.c"))]
+    sources += [str(p) for p in sorted((ROOT / "core" / "src").glob("*.c"))]
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "sim_kernels"
+        subprocess.run(["cc", "-std=c99", "-O3", "-ffp-contract=off", "-fno-math-errno",
+                        "-I", str(ROOT / "sim" / "include"), "-I", str(ROOT / "core" / "include"),
+                        str(ROOT / "bench" / "sim_kernels.c"), *sources, "-lm", "-lpthread",
+                        "-o", str(exe)], check=True)
+        out = subprocess.run([str(exe), str(n_calls)], check=True, capture_output=True,
+                             text=True).stdout
+    return {name: float(value) for name, value in (line.split() for line in out.splitlines())}
+
+
+def core_ghz() -> float:
+    """The nominal clock of /proc/cpuinfo (cpu MHz), 0 if unknown."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("cpu MHz"):
+                return float(line.split(":")[1]) / 1000.0
+    except OSError:
+        pass
+    return 0.0
+
+
 def load() -> str:
     one, five, _ = os.getloadavg()
     return f"load average {one:.2f} (1 min), {five:.2f} (5 min) on {os.cpu_count()} cores"
@@ -140,6 +182,7 @@ def main() -> None:
                 "rigid", 10_000, path, threads,
                 c_steps_per_second(rigid, 10_000, 10, path, threads, args.repeat))
     ctrl = c_figures(1_000_000)
+    kern = kernel_figures(200_000)
     load_after = load()
 
     print("Simulator throughput, vehicle-steps per second (this machine, this run)")
@@ -165,19 +208,40 @@ def main() -> None:
           f"   vector 2T {cpu_rates['rigid', 10_000, 'vector', 2]:.3e}"
           f"   scalar 1T {cpu_rates['rigid', 10_000, 'scalar', 1]:.3e}")
     floor = ctrl["reference_mixer_inverse_sqrt"]
-    tick_ns = 1e9 / rates[10_000, "vector", 1]
+    tick_ns = 1e9 / cpu_rates["paper", 10_000, "vector", 1]  # per CPU second: robust to load
     print("  controller (ns per call, one thread):")
     print(f"    osa_update alone, box        {ctrl['osa_update_box']:8.1f} ns = "
           f"{ctrl['osa_update_box'] / floor:5.2f} x the inverse-mixer floor ({floor:.1f} ns)")
     print(f"    batched per-vehicle tick     {tick_ns:8.1f} ns = {tick_ns / floor:5.2f} x the floor,"
           f" {tick_ns / ctrl['osa_update_box']:5.2f} x osa_update alone"
-          " (vector path, N = 10,000, 1 thread: measurement, noise, osa_update, plant)")
+          " (vector path, N = 10,000, 1 thread, per CPU second: measurement, noise,"
+          " osa_update, plant)")
+    lanes, ghz = kern["lanes"], core_ghz()
+    peak = FLOPS_PER_CYCLE * ghz  # GFLOP/s of one core
+    plant_gflops = FLOPS_PAPER_STEP * lanes / kern["paper_block_step"]
+    noise_gflops = FLOPS_NOISE_TICK * lanes / kern["noise_block_12"]
+    print(f"  vector kernels (ns of CPU time per call, {int(lanes)} vehicles per block):")
+    print(f"    paper RK4 step, block  {kern['paper_block_step']:7.1f} ns = "
+          f"{kern['paper_block_step'] / lanes:5.1f} ns a vehicle, "
+          f"{kern['paper_step_scalar'] * lanes / kern['paper_block_step']:4.1f} x the scalar step"
+          f" ({kern['paper_step_scalar']:.1f} ns); {plant_gflops:5.1f} GFLOP/s")
+    print(f"    12 normals, block      {kern['noise_block_12']:7.1f} ns = "
+          f"{kern['noise_block_12'] / lanes:5.1f} ns a vehicle, "
+          f"{kern['noise_scalar_12'] * lanes / kern['noise_block_12']:4.1f} x the scalar draws"
+          f" ({kern['noise_scalar_12']:.1f} ns); {noise_gflops:5.1f} GFLOP/s")
+    whole = (FLOPS_PAPER_STEP + FLOPS_NOISE_TICK) * cpu_rates["paper", 10_000, "vector", 1] / 1e9
+    if peak > 0:
+        print(f"    peak of one core, no FMA: {FLOPS_PER_CYCLE} flops/cycle x {ghz:.2f} GHz = "
+              f"{peak:.1f} GFLOP/s: plant kernel {100 * plant_gflops / peak:.0f} %, noise kernel "
+              f"{100 * noise_gflops / peak:.0f} %; the whole vector path (N = 10,000, plant + "
+              f"noise flops only) {whole:.1f} GFLOP/s per CPU second = {100 * whole / peak:.0f} %")
     print("  RotorPy BatchedMultirotor: not measured (rotorpy and torch are not installed here)"
           if not _rotorpy_available() else "  RotorPy: installed, but no case is wired up yet")
     if args.json:
         args.json.write_text(json.dumps({"cases": cases, "load_before": load_before,
                                          "load_after": load_after,
-                                         "controller_ns": ctrl}, indent=2) + "\n")
+                                         "controller_ns": ctrl, "kernels_ns": kern},
+                                        indent=2) + "\n")
 
 
 def _rotorpy_available() -> bool:
