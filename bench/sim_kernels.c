@@ -67,10 +67,12 @@ int main(int argc, char **argv)
     xs[OSA_S_A2] = 0.3;
 
     t0 = now();
-    for (j = 0; j < n; j++) osa_plant_paper_block_step(&b, NULL, 0, 0.01 * (double)j, 0.01, x, OSA_SIM_LANES);
+    for (j = 0; j < n; j++)
+        osa_plant_paper_block_step(&b, NULL, 0, 0.01 * (double)j, 0.01, x, OSA_SIM_LANES);
     t_block = now() - t0;
     t0 = now();
-    for (j = 0; j < n; j++) osa_plant_paper_step_w(&v, &mx, &wind, 0, 0.01 * (double)j, 0.01, U, xs);
+    for (j = 0; j < n; j++)
+        osa_plant_paper_step_w(&v, &mx, &wind, 0, 0.01 * (double)j, 0.01, U, xs);
     t_scalar = now() - t0;
     t0 = now();
     for (j = 0; j < n; j++) osa_sim_rng_normal_block(st, 6, z, OSA_SIM_LANES);
