@@ -91,9 +91,11 @@ double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
  * blocks; the last one may be short (a lane computes the same bits either way). */
 #define OSA_SIM_LANES 8
 /* The kernels over a block are built for AVX-512, AVX2 and baseline x86-64, the best the CPU
- * runs chosen when the library loads (GCC/clang function multiversioning; elsewhere one build). */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(OSA_SIM_NO_CLONES) &&                     \
-    !defined(__SANITIZE_ADDRESS__)
+ * runs chosen when the library loads (GCC function multiversioning; clang, which wants the
+ * attribute on every declaration, and sanitizer builds get the baseline build alone: the
+ * same bits, docs/design.md). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&                             \
+    !defined(OSA_SIM_NO_CLONES) && !defined(__SANITIZE_ADDRESS__)
 #define OSA_SIM_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define OSA_SIM_CLONES

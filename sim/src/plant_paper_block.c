@@ -125,7 +125,7 @@ OSA_VM_INLINE void step(const osa_paper_block *b, const double (*F)[3][NL], int 
     for (l = 0; l < nl; l++) {
         const int64_t landed = (int64_t)(ground != 0) & !contact[l] & (x[OSA_S_Z][l] < 0.0);
         x[OSA_S_Z][l] = landed ? 0.0 : x[OSA_S_Z][l];
-        x[OSA_S_VZ][l] = landed & (x[OSA_S_VZ][l] < 0.0) ? 0.0 : x[OSA_S_VZ][l];
+        x[OSA_S_VZ][l] = (landed & (x[OSA_S_VZ][l] < 0.0)) ? 0.0 : x[OSA_S_VZ][l];
     }
 }
 

@@ -159,7 +159,7 @@ OSA_VM_INLINE void step(const osa_rigid_block *b, const double (*F)[3][NL], int 
         x[OSA_S_A2][l] = qn > 0.0 ? q2 / qn : q2;
         x[OSA_S_A3][l] = qn > 0.0 ? q3 / qn : q3;
         x[OSA_S_Z][l] = landed ? 0.0 : x[OSA_S_Z][l]; /* inelastic landing */
-        x[OSA_S_VZ][l] = landed & (x[OSA_S_VZ][l] < 0.0) ? 0.0 : x[OSA_S_VZ][l];
+        x[OSA_S_VZ][l] = (landed & (x[OSA_S_VZ][l] < 0.0)) ? 0.0 : x[OSA_S_VZ][l];
     }
 }
 
