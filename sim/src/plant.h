@@ -100,6 +100,13 @@ double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
 #else
 #define OSA_SIM_CLONES
 #endif
+/* A kernel's short blocks (fewer than OSA_SIM_LANES lanes) run as plain scalar loops: the
+ * vectoriser's masked and peeled loops of 1 to 7 lanes cost more than the lanes (GCC). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define OSA_SIM_SCALAR_LOOPS __attribute__((noinline, optimize("no-tree-vectorize")))
+#else
+#define OSA_SIM_SCALAR_LOOPS __attribute__((noinline))
+#endif
 
 /* Plant "paper" over a block: per lane the vehicle's constants and the quantities of the
  * held command, derived once per tick (sim.c), so a plant step divides by nothing. */

@@ -129,6 +129,19 @@ OSA_VM_INLINE void step(const osa_paper_block *b, const double (*F)[3][NL], int 
     }
 }
 
+/* A short block (the batch's tail, a single vehicle) as plain scalar loops: the vectoriser's
+ * masked and peeled forms of a loop of 1 to 7 lanes cost more than the lanes themselves (a
+ * single vehicle ran 4 % below the scalar path). The same statements, so the same bits. */
+OSA_SIM_SCALAR_LOOPS static void short_block(const osa_paper_block *b, const double (*F)[3][NL],
+                                             int ground, double t, double dt, double (*x)[NL],
+                                             int lanes)
+{
+    if (F)
+        step(b, F, ground, t, dt, x, 1, lanes);
+    else
+        step(b, 0, ground, t, dt, x, 0, lanes);
+}
+
 OSA_SIM_CLONES
 void osa_plant_paper_block_step(const osa_paper_block *b, const double (*F)[3][OSA_SIM_LANES],
                                 int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
@@ -142,9 +155,6 @@ void osa_plant_paper_block_step(const osa_paper_block *b, const double (*F)[3][O
         else
             step(b, 0, ground, t, dt, x, 0, NL);
     } else {
-        if (F)
-            step(b, F, ground, t, dt, x, 1, lanes);
-        else
-            step(b, 0, ground, t, dt, x, 0, lanes);
+        short_block(b, F, ground, t, dt, x, lanes);
     }
 }

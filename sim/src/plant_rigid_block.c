@@ -163,6 +163,17 @@ OSA_VM_INLINE void step(const osa_rigid_block *b, const double (*F)[3][NL], int 
     }
 }
 
+/* A short block as plain scalar loops (as plant_paper_block.c short_block). */
+OSA_SIM_SCALAR_LOOPS static void short_block(const osa_rigid_block *b, const double (*F)[3][NL],
+                                             int ground, double t, double dt, double (*x)[NL],
+                                             int lanes)
+{
+    if (F)
+        step(b, F, ground, t, dt, x, 1, lanes);
+    else
+        step(b, 0, ground, t, dt, x, 0, lanes);
+}
+
 OSA_SIM_CLONES
 void osa_plant_rigid_block_step(const osa_rigid_block *b, const double (*F)[3][OSA_SIM_LANES],
                                 int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
@@ -174,9 +185,6 @@ void osa_plant_rigid_block_step(const osa_rigid_block *b, const double (*F)[3][O
         else
             step(b, 0, ground, t, dt, x, 0, NL);
     } else {
-        if (F)
-            step(b, F, ground, t, dt, x, 1, lanes);
-        else
-            step(b, 0, ground, t, dt, x, 0, lanes);
+        short_block(b, F, ground, t, dt, x, lanes);
     }
 }

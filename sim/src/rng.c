@@ -106,6 +106,13 @@ OSA_VM_INLINE void normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
     }
 }
 
+/* A short block as plain scalar loops (as plant_paper_block.c short_block). */
+OSA_SIM_SCALAR_LOOPS static void short_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
+                                                    double (*z)[OSA_SIM_LANES], int lanes)
+{
+    normal_block(st, pairs, z, lanes);
+}
+
 OSA_SIM_CLONES
 void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs, double (*z)[OSA_SIM_LANES],
                               int lanes)
@@ -113,5 +120,5 @@ void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs, double (
     if (lanes == OSA_SIM_LANES) /* as osa_plant_paper_block_step */
         normal_block(st, pairs, z, OSA_SIM_LANES);
     else
-        normal_block(st, pairs, z, lanes);
+        short_normal_block(st, pairs, z, lanes);
 }
