@@ -1,21 +1,47 @@
-"""Simulator throughput in vehicle-steps per second (one RK4 plant step of one
-vehicle, with its controller tick when one is due), for N = 1, 1000 and 10,000,
-beside a reference measured in the same run: the paper plant's RK4 step
-alone, vectorised over the N vehicles in numpy (no controller, no noise, a
-fixed hover command) — a lower bound on what the same loop costs in numpy.
+"""Simulator throughput in vehicle-steps per second (one plant step of one vehicle, with
+its controller tick when one is due), every figure beside references measured in the
+same run (issue 10):
 
-Run: .venv/bin/python bench/bench_sim.py
+- the paper plant + OSA (box) + the paper's noise, N = 1, 1000, 10,000, on the vector and
+  the scalar path (sim.h osa_sim_path), on 1 and 2 threads;
+- the paper plant's RK4 step alone, vectorised over the N vehicles in numpy (no
+  controller, no noise, a fixed hover command): a lower bound on what the same loop
+  costs in numpy;
+- the rigid plant (1 ms step, OSA at 100 Hz, 20 ms motor lag, paper noise), N = 10,000;
+- osa_update alone (box mode) against the inverse-mixer floor (bench/controller_step.c),
+  and the batched per-vehicle tick (1 / throughput on one thread) against both;
+- the vector kernels alone (bench/sim_kernels.c): the paper plant's RK4 step and the 12
+  normals of a tick for a block of 8 vehicles, beside the scalar step and draws, with their
+  flop counts and the fraction of the core's peak they reach.
+
+Each case is timed `--repeat` times and the best kept (the machine may be shared: the load
+average is printed with the figures). Run: .venv/bin/python bench/bench_sim.py [--json FILE]
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 from osampc import _native as nat
 from osampc.scenario import load_scenario
 from osampc.simulate import Simulator
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_controller import c_figures  # noqa: E402  (the osa_update / mixer-floor harness)
+
+ROOT = Path(__file__).resolve().parents[1]
+# In flight from the first tick (hover at 4 m with the paper's noise), so that every N is
+# timed on the same kind of ticks (none spent resting on the ground).
+HOVER = ROOT / "scenarios" / "bench" / "hover-noise-paper.toml"
 
 _V = nat.params_default().model   # the OS4 model of the C core (osa_vehicle_default)
 M, G, L_ARM = _V.mass, _V.gravity, _V.arm_length
@@ -55,29 +81,176 @@ def numpy_steps_per_second(n: int, steps: int, dt: float = 0.01) -> float:
     return n * steps / (time.perf_counter() - start)
 
 
-def c_steps_per_second(scenario: str, n: int, ticks: int) -> float:
+def rigid_scenario(tmp: Path) -> Path:
+    """The hover with the paper's noise on the rigid plant: 1 ms RK4 step, OSA at 100 Hz,
+    a 20 ms motor lag."""
+    text = HOVER.read_text().replace('plant = "paper"', 'plant = "rigid"\ndt_plant = 0.001')
+    text = text.replace("[vehicle]\n", "[vehicle]\nmotor_tau = 0.02\n")
+    path = tmp / "bench-rigid-hover-noise-paper.toml"
+    path.write_text(text)
+    return path
+
+
+def c_steps_per_second(scenario: Path, n: int, ticks: int, path: str, threads: int,
+                       repeat: int) -> tuple[float, float]:
+    """(per wall-clock second, per CPU second of the process), each the best of repeat."""
     sc = load_scenario(scenario)
-    sim = Simulator(sc, n)
-    start = time.perf_counter()
-    sim.run(ticks, log=False)
-    elapsed = time.perf_counter() - start
-    return n * ticks * sc.simulation.plant_steps_per_tick / elapsed
+    best = best_cpu = 0.0
+    for _ in range(repeat):
+        sim = Simulator(sc, n, threads=threads, path=path)
+        start, start_cpu = time.perf_counter(), time.process_time()
+        sim.run(ticks, log=False)
+        elapsed, cpu = time.perf_counter() - start, time.process_time() - start_cpu
+        steps = n * ticks * sc.simulation.plant_steps_per_tick
+        best = max(best, steps / elapsed)
+        best_cpu = max(best_cpu, steps / max(cpu, 1e-9))
+    return best, best_cpu
+
+
+# Flops per vehicle, counted from the source (docs/benchmarks.md, "Simulator throughput"):
+# one sin/cos pair of vmath.h is 63 (reduction 20, sin kernel 20, cos kernel 23); the paper
+# plant's RK4 step 4 x (3 pairs + 26 of the right-hand side) + 169 of the stage sums = 1030;
+# one normal pair 104 (two uniforms 8, log 29, sqrt and scale 3, 2 pi u 1, a pair 62, 2),
+# 6 pairs a tick = 624.
+FLOPS_PAPER_STEP = 1030
+FLOPS_NOISE_TICK = 624
+# Double-precision flops per cycle of one core without FMA (the build has none): two
+# 512-bit add/multiply ports of 8 doubles (an assumption about this Xeon; with FMA, twice).
+FLOPS_PER_CYCLE = 16
+
+
+def kernel_figures(n_calls: int) -> dict[str, float]:
+    """bench/sim_kernels.c, built with the simulator's flags (sim/CMakeLists.txt)."""
+    sources = [str(p) for p in sorted((ROOT / "sim" / "src").glob("*.c"))]
+    sources += [str(p) for p in sorted((ROOT / "core" / "src").glob("*.c"))]
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = Path(tmp) / "sim_kernels"
+        subprocess.run(["cc", "-std=c99", "-O3", "-ffp-contract=off", "-fno-math-errno",
+                        "-I", str(ROOT / "sim" / "include"), "-I", str(ROOT / "core" / "include"),
+                        str(ROOT / "bench" / "sim_kernels.c"), *sources, "-lm", "-lpthread",
+                        "-o", str(exe)], check=True)
+        out = subprocess.run([str(exe), str(n_calls)], check=True, capture_output=True,
+                             text=True).stdout
+    return {name: float(value) for name, value in (line.split() for line in out.splitlines())}
+
+
+def core_ghz() -> float:
+    """The nominal clock of /proc/cpuinfo (cpu MHz), 0 if unknown."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("cpu MHz"):
+                return float(line.split(":")[1]) / 1000.0
+    except OSError:
+        pass
+    return 0.0
+
+
+def load() -> str:
+    one, five, _ = os.getloadavg()
+    return f"load average {one:.2f} (1 min), {five:.2f} (5 min) on {os.cpu_count()} cores"
 
 
 def main() -> None:
-    # In flight from the first tick (hover at 4 m with the paper's noise), so that
-    # every N is timed on the same kind of ticks (none spent resting on the ground).
-    hover = "scenarios/bench/hover-noise-paper.toml"
-    rows = []
-    for n, ticks in ((1, 40_000), (1000, 400), (10_000, 100)):
-        c = c_steps_per_second(hover, n, ticks)
-        ref = numpy_steps_per_second(n, 2_000 if n == 1 else ticks)
-        rows.append((n, c, ref))
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", type=Path, help="also write the cases to this file")
+    ap.add_argument("--repeat", type=int, default=3, help="timings per case, best kept")
+    args = ap.parse_args()
+    cases: list[dict] = []
+
+    def case(plant, n, path, threads, rates):
+        """rates: (per wall-clock second, per CPU second) or a wall-clock figure alone."""
+        wall, cpu = rates if isinstance(rates, tuple) else (rates, None)
+        cases.append({"plant": plant, "n": n, "path": path, "threads": threads,
+                      "vehicle_steps_per_s": wall, "vehicle_steps_per_cpu_s": cpu})
+        cpu_rates[plant, n, path, threads] = cpu
+        return wall
+
+    load_before = load()
+    rates, cpu_rates = {}, {}
+    for n, ticks in ((1, 20_000), (1000, 200), (10_000, 40)):
+        for path in ("vector", "scalar"):
+            for threads in (1, 2):
+                rates[n, path, threads] = case(
+                    "paper", n, path, threads,
+                    c_steps_per_second(HOVER, n, ticks, path, threads, args.repeat))
+        rates[n, "numpy", 1] = case("paper", n, "numpy", 1,
+                                    numpy_steps_per_second(n, 2_000 if n == 1 else ticks))
+    with tempfile.TemporaryDirectory() as tmp:
+        rigid = rigid_scenario(Path(tmp))
+        for path, threads in (("vector", 1), ("vector", 2), ("scalar", 1)):
+            rates["rigid", path, threads] = case(
+                "rigid", 10_000, path, threads,
+                c_steps_per_second(rigid, 10_000, 10, path, threads, args.repeat))
+    ctrl = c_figures(1_000_000)
+    kern = kernel_figures(200_000)
+    load_after = load()
+
     print("Simulator throughput, vehicle-steps per second (this machine, this run)")
-    print("  plant 'paper' (dt 10 ms) + OSA controller + noise, hovering, C loop; reference:")
-    print("  numpy RK4 of the same plant, vectorised over N, no controller, no noise")
-    for n, c, ref in rows:
-        print(f"  N = {n:5d}: C {c:12.3e}   numpy plant-only {ref:12.3e}   ratio C/numpy = {c / ref:8.1f}")
+    print(f"  {load_before} before, {load_after} after")
+    print("  plant 'paper' (dt 10 ms) + OSA box + paper noise, hovering; numpy: the plant alone")
+    print(f"  {'N':>6} {'vector 1T':>11} {'vector 2T':>11} {'scalar 1T':>11} {'scalar 2T':>11}"
+          f" {'numpy':>11}  {'vec2T/scal1T':>12} {'vec2T/scal2T':>12} {'vec2T/numpy':>11}")
+    for n in (1, 1000, 10_000):
+        r = {k[1:]: v for k, v in rates.items() if k[0] == n}
+        print(f"  {n:6d} {r['vector', 1]:11.3e} {r['vector', 2]:11.3e} {r['scalar', 1]:11.3e}"
+              f" {r['scalar', 2]:11.3e} {r['numpy', 1]:11.3e}  {r['vector', 2] / r['scalar', 1]:12.2f}"
+              f" {r['vector', 2] / r['scalar', 2]:12.2f} {r['vector', 2] / r['numpy', 1]:11.2f}")
+    print("  per CPU second of the process (what one core does, whoever else runs on the machine):")
+    for n in (1000, 10_000):
+        r = {k[2:]: v for k, v in cpu_rates.items() if k[0] == "paper" and k[1] == n and v}
+        print(f"  {n:6d} {r['vector', 1]:11.3e} {r['vector', 2]:11.3e} {r['scalar', 1]:11.3e}"
+              f" {r['scalar', 2]:11.3e}   vector/scalar (1T) {r['vector', 1] / r['scalar', 1]:5.2f}"
+              f"   2 cores at the 2T rate per CPU second: {2 * r['vector', 2]:.3e}")
+    print("  plant 'rigid' (dt 1 ms, OSA at 100 Hz, motor lag 20 ms) + paper noise, N = 10,000:")
+    print(f"    vector 1T {rates['rigid', 'vector', 1]:.3e}   vector 2T {rates['rigid', 'vector', 2]:.3e}"
+          f"   scalar 1T {rates['rigid', 'scalar', 1]:.3e}  plant-steps/s")
+    print(f"    per CPU second: vector 1T {cpu_rates['rigid', 10_000, 'vector', 1]:.3e}"
+          f"   vector 2T {cpu_rates['rigid', 10_000, 'vector', 2]:.3e}"
+          f"   scalar 1T {cpu_rates['rigid', 10_000, 'scalar', 1]:.3e}")
+    floor = ctrl["reference_mixer_inverse_sqrt"]
+    tick_ns = 1e9 / cpu_rates["paper", 10_000, "vector", 1]  # per CPU second: robust to load
+    print("  controller (ns per call, one thread):")
+    print(f"    osa_update alone, box        {ctrl['osa_update_box']:8.1f} ns = "
+          f"{ctrl['osa_update_box'] / floor:5.2f} x the inverse-mixer floor ({floor:.1f} ns)")
+    print(f"    batched per-vehicle tick     {tick_ns:8.1f} ns = {tick_ns / floor:5.2f} x the floor,"
+          f" {tick_ns / ctrl['osa_update_box']:5.2f} x osa_update alone"
+          " (vector path, N = 10,000, 1 thread, per CPU second: measurement, noise,"
+          " osa_update, plant)")
+    lanes, ghz = kern["lanes"], core_ghz()
+    peak = FLOPS_PER_CYCLE * ghz  # GFLOP/s of one core
+    plant_gflops = FLOPS_PAPER_STEP * lanes / kern["paper_block_step"]
+    noise_gflops = FLOPS_NOISE_TICK * lanes / kern["noise_block_12"]
+    print(f"  vector kernels (ns of CPU time per call, {int(lanes)} vehicles per block):")
+    print(f"    paper RK4 step, block  {kern['paper_block_step']:7.1f} ns = "
+          f"{kern['paper_block_step'] / lanes:5.1f} ns a vehicle, "
+          f"{kern['paper_step_scalar'] * lanes / kern['paper_block_step']:4.1f} x the scalar step"
+          f" ({kern['paper_step_scalar']:.1f} ns); {plant_gflops:5.1f} GFLOP/s")
+    print(f"    12 normals, block      {kern['noise_block_12']:7.1f} ns = "
+          f"{kern['noise_block_12'] / lanes:5.1f} ns a vehicle, "
+          f"{kern['noise_scalar_12'] * lanes / kern['noise_block_12']:4.1f} x the scalar draws"
+          f" ({kern['noise_scalar_12']:.1f} ns); {noise_gflops:5.1f} GFLOP/s")
+    whole = (FLOPS_PAPER_STEP + FLOPS_NOISE_TICK) * cpu_rates["paper", 10_000, "vector", 1] / 1e9
+    if peak > 0:
+        print(f"    peak of one core, no FMA: {FLOPS_PER_CYCLE} flops/cycle x {ghz:.2f} GHz = "
+              f"{peak:.1f} GFLOP/s: plant kernel {100 * plant_gflops / peak:.0f} %, noise kernel "
+              f"{100 * noise_gflops / peak:.0f} %; the whole vector path (N = 10,000, plant + "
+              f"noise flops only) {whole:.1f} GFLOP/s per CPU second = {100 * whole / peak:.0f} %")
+    print("  RotorPy BatchedMultirotor: not measured (rotorpy and torch are not installed here)"
+          if not _rotorpy_available() else "  RotorPy: installed, but no case is wired up yet")
+    if args.json:
+        args.json.write_text(json.dumps({"cases": cases, "load_before": load_before,
+                                         "load_after": load_after,
+                                         "controller_ns": ctrl, "kernels_ns": kern},
+                                        indent=2) + "\n")
+
+
+def _rotorpy_available() -> bool:
+    try:
+        import rotorpy  # noqa: F401
+        import torch  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 if __name__ == "__main__":

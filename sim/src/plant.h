@@ -77,6 +77,9 @@ void osa_plant_rigid_step(const osa_sim_vehicle *v, osa_wind_kind wind, int grou
                           double dt, const double U[4], double x[OSA_SIM_NSTATE]);
 /* Commanded rotor speeds of U: inverse mixer, w^2 < 0 -> 0, clamped to [omega_min, omega_max]. */
 void osa_plant_rigid_rotor_command(const osa_sim_vehicle *v, const double U[4], double omega[4]);
+/* The same with v's inverse mixer. */
+void osa_plant_rigid_rotor_command_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
+                                     const double U[4], double omega[4]);
 
 /* Same steps with a wind ctx and v's inverse mixer (the forms above wrap these). */
 void osa_plant_paper_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
@@ -87,6 +90,76 @@ void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
                             const double U[4], double x[OSA_SIM_NSTATE]);
 /* osa_sim_rotor_excess with v's inverse mixer. */
 double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]);
+
+/* --- the vector path: blocks of OSA_SIM_LANES vehicles (docs/design.md) --- */
+/* Lanes of a block: 8 doubles fill an AVX-512 register (two AVX2 ones). A batch is cut into
+ * blocks; the last one may be short (a lane computes the same bits either way). */
+#define OSA_SIM_LANES 8
+/* The kernels over a block are built for AVX-512, AVX2 and baseline x86-64, the best the CPU
+ * runs chosen when the library loads (GCC function multiversioning; clang, which wants the
+ * attribute on every declaration, and sanitizer builds get the baseline build alone: the
+ * same bits, docs/design.md). */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&                             \
+    !defined(OSA_SIM_NO_CLONES) && !defined(__SANITIZE_ADDRESS__)
+#define OSA_SIM_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define OSA_SIM_CLONES
+#endif
+/* A kernel's short blocks (fewer than OSA_SIM_LANES lanes) run as plain scalar loops: the
+ * vectoriser's masked and peeled loops of 1 to 7 lanes cost more than the lanes (GCC). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define OSA_SIM_SCALAR_LOOPS __attribute__((noinline, optimize("no-tree-vectorize")))
+#else
+#define OSA_SIM_SCALAR_LOOPS __attribute__((noinline))
+#endif
+
+/* Plant "paper" over a block: per lane the vehicle's constants and the quantities of the
+ * held command, derived once per tick (sim.c), so a plant step divides by nothing. */
+typedef struct {
+    double thrust_acc[OSA_SIM_LANES];          /* U1 / M */
+    double inv_mass[OSA_SIM_LANES];            /* 1 / M */
+    double gravity[OSA_SIM_LANES];             /* g */
+    double payload_acc[OSA_SIM_LANES];         /* L / M while attached */
+    double release_time[OSA_SIM_LANES];        /* [s] */
+    double coupling[3][OSA_SIM_LANES];         /* (Iy - Iz)/Ix, (Iz - Ix)/Iy, (Ix - Iy)/Iz */
+    double gyro[2][OSA_SIM_LANES];             /* Jr Omega_r / Ix, Jr Omega_r / Iy */
+    double torque_acc[3][OSA_SIM_LANES];       /* l U2 / Ix, l U3 / Iy, U4 / Iz */
+    double wind_arm_inertia[2][OSA_SIM_LANES]; /* eps / Ix, eps / Iy */
+    double omega[4][OSA_SIM_LANES];            /* rotor speeds of the command */
+} osa_paper_block;
+/* One RK4 step of dt from t for lanes [0, lanes) of the component-major block x[k][lane]
+ * (OSA_SIM_NSTATE rows), with the ground rule if ground != 0. F: NULL for no wind, else
+ * the world force per lane (wind_scale applied) at t, t + dt/2 and t + dt: F[stage][k][lane].
+ * A lane's result does not depend on the other lanes nor on `lanes`. */
+void osa_plant_paper_block_step(const osa_paper_block *b, const double (*F)[3][OSA_SIM_LANES],
+                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
+                                int lanes);
+/* Plant "rigid" over a block: per lane the vehicle's constants, the mass properties with
+ * the payload carried [0] and without [1], the held command's rotor speeds and the motor
+ * lag's decay over half and a whole plant step (sim.c, once per tick). */
+typedef struct {
+    double inv_mass[2][OSA_SIM_LANES]; /* 1 / mass of what is attached */
+    double J[2][3][OSA_SIM_LANES];     /* principal inertia about the combined CoG */
+    double cz[OSA_SIM_LANES];          /* CoG offset with a carried payload MASS (else 0) */
+    double weight[OSA_SIM_LANES];      /* carried payload WEIGHT [N] */
+    double release_time[OSA_SIM_LANES];
+    double gravity[OSA_SIM_LANES], thrust_factor[OSA_SIM_LANES], drag_factor[OSA_SIM_LANES];
+    double rotor_inertia[OSA_SIM_LANES], wind_arm[OSA_SIM_LANES];
+    double rotor_x[4][OSA_SIM_LANES], rotor_y[4][OSA_SIM_LANES], spin[4][OSA_SIM_LANES];
+    double omega_cmd[4][OSA_SIM_LANES]; /* commanded speeds, in [omega_min, omega_max] */
+    double omega_min[OSA_SIM_LANES], omega_max[OSA_SIM_LANES];
+    double lagged[OSA_SIM_LANES];                           /* 1: motor_tau > 0 */
+    double decay_half[OSA_SIM_LANES], decay[OSA_SIM_LANES]; /* exp(-dt/2 tau), exp(-dt/tau) */
+} osa_rigid_block;
+/* As osa_plant_paper_block_step, for the rigid plant (osa_plant_rigid_step_w). */
+void osa_plant_rigid_block_step(const osa_rigid_block *b, const double (*F)[3][OSA_SIM_LANES],
+                                int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
+                                int lanes);
+/* 2 x pairs standard normals for lanes [0, lanes) from the lanes' xoshiro256** states
+ * st[word][lane]: the stream and order of osa_sim_rng_normal2, values within 2 ulp of it
+ * (vmath.h); a lane's values do not depend on `lanes`. */
+void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs, double (*z)[OSA_SIM_LANES],
+                              int lanes);
 
 /* --- dispatch (sim.c) --- */
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,

@@ -61,7 +61,9 @@ def with_estimator(sc, enabled=True, variance=None):
 def test_estimator_off_leaves_every_paper_run_bit_for_bit(path, controller):
     sc, ctl = controllers.build(controller, load_scenario(path))
     assert sc.sensing.model == "paper" and not sc.estimator.enabled  # the defaults
-    log = simulate(sc, n_vehicles=2, controller=ctl, timed=False).log
+    # the hashes are the loop of before the estimator, whose bits the scalar path keeps (the
+    # vector path is held to it within 1e-9 m by test_sim_vector_path.py)
+    log = simulate(sc, n_vehicles=2, controller=ctl, timed=False, path="scalar").log
     digest = hashlib.sha256(np.ascontiguousarray(log[:, :, :OLD_COLUMNS]).tobytes()).hexdigest()
     assert digest == BEFORE[(path, controller)]
 

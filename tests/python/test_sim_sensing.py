@@ -183,3 +183,21 @@ def test_osa_flies_the_feasible_mission_on_imu_position():
     s = summarize(r.columns(), sc)
     assert s["payload_releases"][0]["delivered"]
     assert s["rotor_limit_violations"]["fraction"] < 0.05
+
+
+@pytest.mark.parametrize("plant", ["paper", "rigid"])
+def test_imu_position_vector_path_agrees_with_scalar_and_is_deterministic(plant):
+    """The sensors sample and the filters run after every plant step in both paths (sim.c):
+    the vector path within 1e-9 m of the scalar one, and vehicle i's run the same bit for bit
+    whatever N and the thread count (9 vehicles: one block of 8 and a short one)."""
+    d = load_scenario("scenarios/paper-fig2-integral.toml").model_dump(exclude_unset=True)
+    d["simulation"].update({"dt_plant": 0.002, "plant": plant, "duration": 4.0})
+    d["sensing"] = {"model": "imu+position", "position": {"preset": "mocap"}}
+    d["estimator"] = {"enabled": True}
+    sc = parse_scenario(d)
+    scalar = simulate(sc, 9, path="scalar", timed=False, threads=1).log
+    vector = simulate(sc, 9, path="vector", timed=False, threads=2).log
+    pos = [nat.LOG_INDEX[c] for c in ("x", "y", "z", "x_hat", "z_hat", "Fz_hat")]
+    assert np.abs(scalar[:, :, pos] - vector[:, :, pos]).max() <= 1e-9
+    one = simulate(sc, 1, path="vector", timed=False, threads=1).log
+    np.testing.assert_array_equal(one[:, 0], vector[:, 0])
