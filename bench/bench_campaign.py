@@ -41,7 +41,7 @@ def bare_chunk(scenarios, controllers) -> float:
     in_c = 0.0
     for name in controllers:
         sc, ctl = controller_for(name, scenarios[0])
-        sim = Simulator(sc, len(vehicles), controller=ctl, vehicles=vehicles)
+        sim = Simulator(sc, len(vehicles), controller=ctl, vehicles=vehicles, threads=1)
         start = time.process_time()
         sim.run(sc.n_ticks, log=False)
         in_c += time.process_time() - start

@@ -80,7 +80,9 @@ def fly(controller: str, scenarios, seeds, rotor_tolerance: float = ROTOR_TOLERA
     if given, receives {vehicle: fault} of the vehicles the simulator stopped."""
     sc, ctl = controller_for(controller, scenarios[0])
     vehicles = [osa_sim_vehicle(s) for s in scenarios]
-    sim = Simulator(sc, len(scenarios), controller=ctl, vehicles=vehicles)
+    # one thread: the campaign already runs one chunk per core (runner.py), and a run's
+    # result does not depend on the thread count
+    sim = Simulator(sc, len(scenarios), controller=ctl, vehicles=vehicles, threads=1)
     for i, seed in enumerate(seeds):
         sim.seed_vehicle(i, seed)
     settings = nat.new("osa_run_metrics_settings")
