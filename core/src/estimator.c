@@ -184,6 +184,7 @@ void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
     int c;
     e->p = *p;
     e->params_bad = (unsigned)osa_estimator_params_check(p);
+    e->landed = 0;
     osa_mixer_init(&e->mixer, &p->model);
     for (c = 0; c < OSA_N_CHANNELS; c++) {
         osa_kf_channel_model *m = &e->model[c];
@@ -228,6 +229,20 @@ static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel)
     P0[1] = m->r_vel;
     P0[2] = sd * sd;
     osa_kf_channel_init(&e->ch[c], x0, P0);
+}
+
+void osa_estimator_set_landed(osa_estimator *e, int landed) { e->landed = landed != 0; }
+
+/* Landed: the disturbance back at its prior, d = 0, P_dd = sigma_d0^2, and
+ * uncorrelated with (p, v). Predicted with the model of gain b = 0 it stays
+ * uncorrelated, so the correction's gain on d is exactly 0. */
+static void hold_disturbance(osa_estimator *e, int c)
+{
+    osa_real sd = c < OSA_CH_PHI ? e->p.sigma0_force : e->p.sigma0_torque;
+    osa_kf_channel *ch = &e->ch[c];
+    ch->x[OSA_KF_DIST] = OSA_R(0.0);
+    ch->P[0][2] = ch->P[2][0] = ch->P[1][2] = ch->P[2][1] = OSA_R(0.0);
+    ch->P[2][2] = sd * sd;
 }
 
 unsigned osa_estimator_reset(osa_estimator *e, const osa_measurement *m)
@@ -317,7 +332,18 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_real zp, zv;
             channel_measurement(m, c, &zp, &zv);
-            osa_kf_channel_predict(&e->ch[c], &e->step[c], acc[c]);
+            if (e->landed) {
+                /* The resting model: the ground holds the vehicle, neither the
+                 * command nor a disturbance accelerates it. */
+                osa_kf_channel_model rest = e->model[c];
+                osa_kf_channel_step rest_step;
+                rest.gain = OSA_R(0.0);
+                osa_kf_channel_discretise(&rest, dt, &rest_step);
+                hold_disturbance(e, c);
+                osa_kf_channel_predict(&e->ch[c], &rest_step, OSA_R(0.0));
+            } else {
+                osa_kf_channel_predict(&e->ch[c], &e->step[c], acc[c]);
+            }
             if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv) ||
                 !channel_finite(&e->ch[c])) {
                 /* Covariance lost positivity (only reachable through
@@ -337,6 +363,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                     status |= OSA_EST_STATUS_STATE_LIMITED;
                 }
             }
+            if (e->landed) hold_disturbance(e, c); /* P_dd grew by q_d T: the prior again */
         }
     }
     osa_estimator_estimate(e, out);

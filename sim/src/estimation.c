@@ -46,6 +46,16 @@ int osa_sim_set_estimation(osa_sim *s, osa_sim_estimation *est, osa_posfilter *p
     return 0;
 }
 
+/* The simulator's land detector: the true state in ground contact, z at the
+ * ground and not rising (the plants' contact rule, plant_paper.c and
+ * plant_rigid.c; the state is the one after the interval that ends now). A
+ * perfect detector: a real vehicle needs its own (docs/decisions.md). */
+static int on_ground(const osa_sim *s, size_t i)
+{
+    return s->cfg.ground && s->state[(size_t)OSA_S_Z * s->n + i] <= 0.0 &&
+           s->state[(size_t)OSA_S_VZ * s->n + i] <= 0.0;
+}
+
 /* "paper": one update per tick with the measurement. */
 static unsigned estimate_paper(osa_sim *s, size_t i, const osa_measurement *meas,
                                osa_measurement *out)
@@ -63,6 +73,7 @@ static unsigned estimate_paper(osa_sim *s, size_t i, const osa_measurement *meas
     } else {
         /* The command held over the tick that ends now (u_hold is this vehicle's last). */
         for (k = 0; k < 4; k++) U[k] = (osa_real)s->u_hold[(size_t)k * s->n + i];
+        osa_estimator_set_landed(&e->paper, on_ground(s, i));
         status = osa_estimator_update(
             &e->paper, meas, U, (osa_real)((double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant),
             &est);

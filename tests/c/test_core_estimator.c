@@ -10,6 +10,9 @@
  *     from the drop's transient the estimate's RMSE is below half the raw
  *     measurement's on every state;
  *  3. yaw across +-pi;
+ *  3b. landed: on the ground with a command that would roll and sink the
+ *     vehicle, the disturbance estimates stay exactly 0 and the rate
+ *     estimates near 0; once airborne, a 6 N payload is learned in <= 1 s;
  *  4. robustness: non-finite and extreme inputs never give a non-finite
  *     estimate, and they raise a status bit. */
 #include <math.h>
@@ -324,6 +327,84 @@ static void test_payload_force(void)
     }
 }
 
+/* ---------- 3b. landed ---------- */
+
+static void test_landed(void)
+{
+    const double dt = 0.01, sigma = 0.1, payload = 6.0;
+    osa_estimator_params ep;
+    osa_estimator est;
+    osa_estimate e;
+    osa_measurement m;
+    truth x;
+    rng r;
+    double M, U[4], rate_max = 0.0, rate_sq = 0.0, angle_max = 0.0, z_max = 0.0, t_learned = -1.0;
+    osa_real Ur[4];
+    long k, n_rate = 0;
+    int i, dist_zero = 1;
+
+    osa_estimator_params_default(&ep);
+    osa_estimator_init(&est, &ep);
+    M = (double)ep.model.mass;
+    memset(&x, 0, sizeof x); /* resting, level, at the origin */
+    rng_seed(&r, 7u);
+    measure(&x, sigma, &r, &m);
+    CHECK(osa_estimator_reset(&est, &m) == 0, "reset");
+    /* On the ground, 2 s: thrust below the weight and full roll, pitch and
+     * yaw commands. Airborne the model would read them as 0.8 g down and
+     * 90 rad/s^2 of roll; the ground holds the vehicle still. */
+    U[0] = 0.5 * M * (double)ep.model.gravity;
+    U[1] = 3.0;
+    U[2] = -3.0;
+    U[3] = 0.15;
+    for (i = 0; i < 4; i++) Ur[i] = (osa_real)U[i];
+    osa_estimator_set_landed(&est, 1);
+    for (k = 0; k < 200; k++) {
+        measure(&x, sigma, &r, &m);
+        CHECK(osa_estimator_update(&est, &m, Ur, (osa_real)dt, &e) == 0, "landed: status");
+        for (i = 0; i < 3; i++) {
+            double rate = (double)e.state.euler_rate[i];
+            if (e.state.force_ext[i] != OSA_R(0.0) || e.state.torque_ext[i] != OSA_R(0.0))
+                dist_zero = 0;
+            rate_max = fmax(rate_max, fabs(rate));
+            angle_max = fmax(angle_max, fabs((double)e.state.euler[i]));
+            if (k >= 50) {
+                rate_sq += rate * rate;
+                n_rate++;
+            }
+        }
+        z_max = fmax(z_max, fabs((double)e.state.pos[2]));
+    }
+    printf("landed 2 s: max |rate_hat| %.3f rad/s, RMS %.3f (after 0.5 s), max |angle_hat| %.3f "
+           "rad, max |z_hat| %.3f m\n",
+           rate_max, sqrt(rate_sq / n_rate), angle_max, z_max);
+    CHECK(dist_zero, "landed: force_ext and torque_ext exactly 0 at every tick");
+    /* 3 sigma of the measurement; the filter averages it down (RMS < sigma / 2). */
+    CHECK(rate_max < 3.0 * sigma, "landed: |rate_hat| up to %.3f rad/s", rate_max);
+    CHECK(sqrt(rate_sq / n_rate) < 0.5 * sigma, "landed: rate_hat RMS %.3f rad/s",
+          sqrt(rate_sq / n_rate));
+    CHECK(angle_max < 3.0 * sigma && z_max < 3.0 * sigma, "landed: angles %.3f rad, z %.3f m",
+          angle_max, z_max);
+
+    /* Airborne from here with a 6 N payload, hovering on exactly the thrust
+     * that carries both (the truth stays at rest): the model predicts 6 N /
+     * M upward, the measurements show none, so d_z must become -6 N. */
+    osa_estimator_set_landed(&est, 0);
+    U[0] = M * (double)ep.model.gravity + payload;
+    U[1] = U[2] = U[3] = 0.0;
+    for (i = 0; i < 4; i++) Ur[i] = (osa_real)U[i];
+    for (k = 1; k <= 300; k++) {
+        measure(&x, sigma, &r, &m);
+        CHECK(osa_estimator_update(&est, &m, Ur, (osa_real)dt, &e) == 0, "airborne: status");
+        for (i = 0; i < 10; i++) plant_step(&ep.model, payload, U, dt / 10.0, &x);
+        if (fabs((double)e.state.force_ext[2] + payload) > 0.05 * payload) t_learned = -1.0;
+        else if (t_learned < 0.0) t_learned = k * dt;
+    }
+    printf("airborne: Fz_hat within 5 %% of -6 N from %.2f s after lift-off on\n", t_learned);
+    CHECK(t_learned > 0.0 && t_learned <= 1.0, "6 N payload learned only at %.2f s", t_learned);
+    CHECK(fabs(x.pos[2]) < 1e-6, "the truth hovered (z = %.2e m)", x.pos[2]);
+}
+
 /* ---------- 3. yaw across +-pi ---------- */
 
 static void test_yaw_wrap(void)
@@ -488,6 +569,7 @@ static void test_robust(void)
 static const check_case cases[] = {
     CASE(test_consistency),   CASE(test_model_against_plant),
     CASE(test_payload_force), CASE(test_yaw_wrap),
+    CASE(test_landed),
     CASE(test_robust),
 };
 

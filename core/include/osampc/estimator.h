@@ -16,9 +16,18 @@
  * Flight-controller module style, caller-owned structs, no allocation:
  *   osa_estimator_params_default(&p);  ...adjust p...;  osa_estimator_init(&e, &p);
  *   osa_estimator_reset(&e, &first_measurement);
- *   each tick: status = osa_estimator_update(&e, &meas, U_applied, dt, &est);
+ *   each tick: osa_estimator_set_landed(&e, on_ground);   (optional, default 0)
+ *              status = osa_estimator_update(&e, &meas, U_applied, dt, &est);
  * where U_applied is the command held over the dt that ends now (the last
- * tick's output). Whatever it is fed, the estimate stays finite. */
+ * tick's output). Whatever it is fed, the estimate stays finite.
+ *
+ * Landed (docs/model.md §5a): while the vehicle rests on the ground the
+ * ground's reaction is an external force and torque that would otherwise
+ * be learned as the disturbance, and a controller compensating it would
+ * wind up against the ground. Landed, every channel predicts with the
+ * resting model (a_c = 0, the disturbance has no effect) and holds its
+ * disturbance at 0 with the prior covariance sigma_d0^2; position,
+ * velocity, angles and rates are still corrected by the measurements. */
 #ifndef OSAMPC_ESTIMATOR_H
 #define OSAMPC_ESTIMATOR_H
 
@@ -122,6 +131,7 @@ typedef struct {
     osa_kf_channel_step step[OSA_N_CHANNELS]; /* the models discretised for step[0].dt */
     osa_kf_channel ch[OSA_N_CHANNELS];        /* x, y, z, phi, theta, psi (OSA_CH_*) */
     unsigned params_bad; /* nonzero: osa_estimator_params_check failed at init */
+    int landed;          /* osa_estimator_set_landed: 1 = the resting model */
 } osa_estimator;
 
 /* Sensing model "paper": sigma = 0.1 on every component (sigma^2 = 0.01), OS4
@@ -136,6 +146,10 @@ void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p);
  * disturbance. A non-finite or out-of-range component starts at 0.
  * Returns OSA_EST_STATUS_BAD_INPUT if there was one. */
 unsigned osa_estimator_reset(osa_estimator *e, const osa_measurement *m);
+/* landed != 0: the vehicle rested on the ground over the interval the
+ * following updates cover (until set otherwise; init sets 0). The caller's
+ * land detector decides (the simulator: ground contact of the true state). */
+void osa_estimator_set_landed(osa_estimator *e, int landed);
 /* One tick: predict over dt with the command U held since the last tick,
  * correct with m, fill *out. */
 unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const osa_real U[4],
