@@ -164,9 +164,21 @@ static int axis_finite(const osa_kf_channel *c)
     return 1;
 }
 
+/* Landed: d = 0 at its prior sigma0_force^2, uncorrelated with (p, v); the
+ * resting model (gain 0) keeps it so, and the position update's gain on d
+ * is then exactly 0. */
+static void hold_force(const osa_posfilter *f, osa_kf_channel *c)
+{
+    c->x[OSA_KF_DIST] = OSA_R(0.0);
+    c->P[0][2] = c->P[2][0] = c->P[1][2] = c->P[2][1] = OSA_R(0.0);
+    c->P[2][2] = f->p.sigma0_force * f->p.sigma0_force;
+}
+
 /* The IMU step of sample s on the three axes c (from the previous
- * posterior): predict over s->dt, accelerometer update. Returns status
- * bits; nonzero NUMERIC means c is not usable. */
+ * posterior): predict over s->dt, accelerometer update. Landed: predict
+ * with the resting model, no accelerometer update (it measures the
+ * ground's reaction). Returns status bits; nonzero NUMERIC means c is not
+ * usable. */
 static unsigned imu_step(osa_posfilter *f, const osa_posfilter_sample *s, osa_kf_channel c[3])
 {
     const osa_real b = f->model.gain,
@@ -174,6 +186,20 @@ static unsigned imu_step(osa_posfilter *f, const osa_posfilter_sample *s, osa_kf
     unsigned status = 0;
     int i;
     if (s->dt != f->step.dt) osa_kf_channel_discretise(&f->model, s->dt, &f->step);
+    if (s->landed) {
+        osa_kf_channel_model rest = f->model;
+        osa_kf_channel_step rest_step;
+        rest.gain = OSA_R(0.0);
+        osa_kf_channel_discretise(&rest, s->dt, &rest_step);
+        for (i = 0; i < 3; i++) {
+            hold_force(f, &c[i]);
+            osa_kf_channel_predict(&c[i], &rest_step, s->acc_model[i]);
+            status |= limit_axis(&c[i]);
+            hold_force(f, &c[i]); /* P_dd grew by q_F dt: the prior again */
+            if (!axis_finite(&c[i])) status |= OSA_PF_STATUS_NUMERIC;
+        }
+        return status;
+    }
     for (i = 0; i < 3; i++) {
         osa_kf_channel_predict(&c[i], &f->step, s->acc_model[i]);
         status |= limit_axis(&c[i]);
@@ -224,6 +250,7 @@ void osa_posfilter_init(osa_posfilter *f, const osa_posfilter_params *p)
     f->model.r_vel = OSA_R(0.0);
     f->model.wrap = 0;
     f->step.dt = OSA_R(0.0);
+    f->landed = 0;
     osa_posfilter_reset(f, zero);
 }
 
@@ -252,12 +279,15 @@ unsigned osa_posfilter_reset(osa_posfilter *f, const osa_real pos0[3])
     }
     s->dt = OSA_R(0.0);
     s->has_pos = 0;
+    s->landed = 0;
     f->head = 0;
     f->count = 1;
     return status | (f->params_bad ? OSA_PF_STATUS_BAD_PARAMS : 0u);
 }
 
 /* ---------- IMU sample ---------- */
+
+void osa_posfilter_set_landed(osa_posfilter *f, int landed) { f->landed = landed != 0; }
 
 unsigned osa_posfilter_imu(osa_posfilter *f, const osa_real q[4], const osa_real f_m[3],
                            osa_real U1, osa_real dt)
@@ -297,13 +327,16 @@ unsigned osa_posfilter_imu(osa_posfilter *f, const osa_real q[4], const osa_real
     t[1] = f_m[1];
     t[2] = f_m[2] - U1 * f->model.gain;
     for (i = 0; i < 3; i++) {
-        s.acc_model[i] = R[i][2] * U1 * f->model.gain - (i == 2 ? f->p.gravity : OSA_R(0.0));
+        s.acc_model[i] = f->landed ? OSA_R(0.0) /* the ground holds the vehicle */
+                                   : R[i][2] * U1 * f->model.gain -
+                                         (i == 2 ? f->p.gravity : OSA_R(0.0));
         s.acc_resid[i] = R[i][0] * t[0] + R[i][1] * t[1] + R[i][2] * t[2];
         s.pos[i] = OSA_R(0.0);
         c[i] = f->axis[i];
     }
     s.dt = dt;
     s.has_pos = 0;
+    s.landed = f->landed;
 
     status = imu_step(f, &s, c);
     if (status & OSA_PF_STATUS_NUMERIC) return status; /* estimate kept */

@@ -13,6 +13,10 @@
  *  3. physics: a hovering vehicle flown on the estimate, a 6 N payload
  *     hooked on and dropped: the force estimate from the accelerometer and
  *     U1 reaches -6 N within 5 % in at most 2 s and 0 after the drop;
+ *  3b. landed: on the ground, the accelerometer reading the ground's
+ *     reaction, the force estimate stays exactly 0 (also through delayed
+ *     position fixes re-propagated over landed samples); airborne again, a
+ *     6 N payload is learned within 5 % in <= 1 s;
  *  4. robustness: non-finite, huge, out-of-range inputs raise a status bit
  *     and keep the estimate bit for bit; accepted inputs never give a
  *     non-finite estimate. */
@@ -402,6 +406,60 @@ static void test_payload_force(void)
     CHECK(fabs(pz - 1.0) < 0.1, "the vehicle held its altitude on the estimate (z = %.3f m)", pz);
 }
 
+static void test_landed(void)
+{
+    osa_posfilter_params p;
+    osa_posfilter f;
+    osa_real pos0[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
+    const double q_level[4] = { 1.0, 0.0, 0.0, 0.0 }, payload = 6.0;
+    double M, g, sig_a, U1, vel_max = 0.0, t_learned = -1.0;
+    int k, a, force_zero = 1;
+    rng r;
+    osa_posfilter_params_default(&p); /* motion capture, 10 ms late */
+    M = (double)p.mass;
+    g = (double)p.gravity;
+    sig_a = (double)p.accel_noise_density / sqrt(IMU_DT);
+    osa_posfilter_init(&f, &p);
+    osa_posfilter_reset(&f, pos0);
+    rng_seed(&r, 5u);
+    /* 1 s on the ground with half the hover thrust: the ground's reaction
+     * M g - U1 is what the accelerometer sees beyond the thrust. */
+    U1 = 0.5 * M * g;
+    osa_posfilter_set_landed(&f, 1);
+    for (k = 1; k <= 1000; k++) {
+        double res[3], f_m[3], z[3];
+        osa_real vh[3], Fh[3];
+        if (k == 501) { /* airborne, hovering with the payload on exactly its thrust */
+            osa_posfilter_set_landed(&f, 0);
+            U1 = M * g + payload;
+        }
+        for (a = 0; a < 3; a++) res[a] = sig_a * rng_normal(&r);
+        res[2] += k <= 500 ? (M * g - U1) / M : -payload / M;
+        accelerometer(M, q_level, U1, res, f_m);
+        feed_imu(&f, q_level, f_m, U1);
+        if (k % 5 == 0 && k > 5) { /* the truth stays at the origin; 5 samples late */
+            for (a = 0; a < 3; a++) z[a] = 1e-3 * rng_normal(&r);
+            CHECK(feed_position(&f, z, 5 * IMU_DT) == 0, "position fix at sample %d", k);
+        }
+        osa_posfilter_get(&f, 0, vh, Fh, 0);
+        if (k <= 500) {
+            for (a = 0; a < 3; a++) {
+                if (Fh[a] != OSA_R(0.0)) force_zero = 0;
+                if (k > 100) vel_max = fmax(vel_max, fabs((double)vh[a])); /* past the start */
+            }
+        } else if (fabs((double)Fh[2] + payload) > 0.05 * payload) {
+            t_learned = -1.0;
+        } else if (t_learned < 0.0) {
+            t_learned = (k - 500) * IMU_DT;
+        }
+    }
+    printf("landed 1 s: max |v_hat| %.4f m/s after 0.2 s; airborne: Fz_hat within 5 %% of -6 N from %.3f s on\n",
+           vel_max, t_learned);
+    CHECK(force_zero, "landed: force estimate exactly 0 at every sample");
+    CHECK(vel_max < 0.05, "landed: |v_hat| up to %.4f m/s", vel_max);
+    CHECK(t_learned > 0.0 && t_learned <= 1.0, "6 N payload learned only at %.3f s", t_learned);
+}
+
 /* After 30 s without a position fix P00 / r is ~1e10, beyond 1 / eps of
  * float: the first fix must still be taken (Joseph form) and bring the
  * position back. */
@@ -659,7 +717,7 @@ static void test_never_non_finite(void)
 static const check_case cases[] = {
     CASE(test_consistency),      CASE(test_late_equals_on_time), CASE(test_latency_gnss),
     CASE(test_payload_force),    CASE(test_fix_after_outage),    CASE(test_rejects_bad_input),
-    CASE(test_never_non_finite),
+    CASE(test_never_non_finite), CASE(test_landed),
 };
 
 int main(void) { return check_run("test_core_position_filter", cases, CHECK_NCASES(cases)); }

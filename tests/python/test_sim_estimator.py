@@ -108,7 +108,9 @@ def test_every_controller_gets_the_estimate():
     class Hover(PythonController):
         def update(self, vehicle, m, sp, dt, out):
             seen.append([*m.pos, *m.vel, *m.euler, *m.euler_rate, *m.force_ext])
-            out.U[0] = 7.0
+            # Above the loaded weight (12.38 N): it lifts off, and airborne the force
+            # estimate is nonzero (on the ground it is held at 0, model.md §5a).
+            out.U[0] = 13.0
             return 0
 
     c = simulate(sc, controller=Hover(), timed=False).columns()

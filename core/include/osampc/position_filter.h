@@ -28,9 +28,17 @@
  *
  *   osa_posfilter_params_default(&p);  ...adjust p...;  osa_posfilter_init(&f, &p);
  *   osa_posfilter_reset(&f, pos0);
- *   each IMU sample:       osa_posfilter_imu(&f, q_hat, f_m, U1, dt);
+ *   each IMU sample:       osa_posfilter_set_landed(&f, on_ground);  (optional, default 0)
+ *                          osa_posfilter_imu(&f, q_hat, f_m, U1, dt);
  *   each position sample:  osa_posfilter_position(&f, pos, latency);
  *   osa_posfilter_get(&f, pos, vel, force, acc_world);  (acc_world: for osa_att_correct_accel)
+ *
+ * Landed (as estimator.h, docs/model.md §5a): on the ground the
+ * accelerometer sees the ground's reaction, an external force the filter
+ * would learn and a controller would compensate. A landed sample predicts
+ * with the resting model (a = 0, d without effect), skips the accelerometer
+ * update and holds d = 0 at its prior sigma0_force^2; the position
+ * measurements still correct position and velocity.
  *
  * Caller-owned struct, no allocation; bad input raises a status bit and
  * keeps the estimate bit for bit; the estimate stays finite. */
@@ -82,10 +90,11 @@ typedef struct {
     osa_real x[3][3];      /* per axis (p, v, d) */
     osa_real P[3][6];      /* per axis upper triangle P00 P01 P02 P11 P12 P22 */
     osa_real dt;           /* interval ending at this sample [s] (0: the reset sample) */
-    osa_real acc_model[3]; /* a = R e3 U1/M - g e3 held over dt [m/s^2] */
+    osa_real acc_model[3]; /* a = R e3 U1/M - g e3 held over dt [m/s^2] (landed: 0) */
     osa_real acc_resid[3]; /* accelerometer measurement z = R (f_m - e3 U1/M) [m/s^2] */
     osa_real pos[3];       /* a position measurement applied at this sample (has_pos) */
     unsigned has_pos;
+    unsigned landed; /* 1: on the ground over dt (the resting model) */
 } osa_posfilter_sample;
 
 typedef struct {
@@ -100,6 +109,7 @@ typedef struct {
     int head;                                             /* index of the newest sample */
     int count;                                            /* samples in the ring (1 after reset) */
     unsigned params_bad;
+    unsigned landed; /* osa_posfilter_set_landed: the next IMU samples are landed */
 } osa_posfilter;
 
 /* The MPU-6000 accelerometer (docs/model.md §5c), the OS4 vehicle's mass and
@@ -120,6 +130,9 @@ void osa_posfilter_init(osa_posfilter *f, const osa_posfilter_params *p);
  * and force, P0 = diag(sigma_pos^2, sigma0_vel^2, sigma0_force^2); empties the
  * ring buffer. */
 unsigned osa_posfilter_reset(osa_posfilter *f, const osa_real pos0[3]);
+/* landed != 0: the vehicle rests on the ground over the intervals of the
+ * following IMU samples (until set otherwise; init sets 0). */
+void osa_posfilter_set_landed(osa_posfilter *f, int landed);
 /* One IMU sample: q the attitude estimate (body -> world, (w, x, y, z),
  * normalised here), f_m the accelerometer [m/s^2, body], U1 the thrust
  * command held over the dt [s] that ends now. Predict, accelerometer update,
