@@ -20,6 +20,7 @@ from scipy.stats import chi2
 from osampc import _native as nat
 from osampc import controllers
 from osampc.cli import main
+from osampc.flight import OsaTunedControl, flight_params
 from osampc.metrics import summarize
 from osampc.scenario import load_scenario, parse_scenario
 from osampc.simulate import PythonController, Simulator, simulate
@@ -207,6 +208,54 @@ def test_mission_violations_before_and_after():
     assert out[True]["rotor_limit_violations"]["fraction"] < 0.05
     assert out[True]["fraction_at_bound"]["U4"] < 0.01
     assert out[True]["payload_releases"][0]["delivered"]
+
+
+def attitude_first(p, sc):
+    """osa-flight with the attitude-first allocation instead of the prioritized one."""
+    flight_params(p, sc)
+    p.allocation = nat.lib.OSA_ALLOC_ATTITUDE_FIRST
+
+
+def fly_logging_torque(sc, controller):
+    """The log columns of one vehicle, and the estimator's torque states (phi, theta, psi)
+    after every tick (the log has no torque column)."""
+    sim = Simulator(sc, 1, controller=controller)
+    rows, torque = [], []
+    for _ in range(sc.n_ticks):
+        rows.append(sim.run(1)[0, 0])
+        torque.append([sim.estimation[0].paper.ch[c].x[nat.lib.OSA_KF_DIST]
+                       for c in (nat.lib.OSA_CH_PHI, nat.lib.OSA_CH_THETA, nat.lib.OSA_CH_PSI)])
+    log = np.array(rows)
+    return {name: log[:, j] for name, j in nat.LOG_INDEX.items()}, np.array(torque)
+
+
+@pytest.mark.parametrize("name", ["osa-flight", "osa-flight attitude-first", "pid", "lqr"])
+def test_mission_lifts_off_and_delivers_on_the_estimate(name):
+    """On the ground the plant holds the vehicle against the command; an estimator that
+    learned that holding force and torque as a disturbance fed a windup through the ground
+    (osa-flight attitude-first never lifted off, PID and LQR rolled over at lift-off).
+    Landed, the estimator holds the disturbance at 0 (model.md §5a): every controller lifts
+    off promptly, stays upright and delivers. PID misses the 5 cm even on the true state
+    (its own overshoot after the climb): on the estimate it must do as well as there."""
+    sc0 = with_estimator(load_scenario(FEASIBLE))
+    sc, ctl = controllers.build(name.split()[0], sc0)
+    if name == "osa-flight attitude-first":
+        ctl = OsaTunedControl(adjust=attitude_first, name=name)
+    c, torque = fly_logging_torque(sc, ctl)
+    up = lift_off_time(c)
+    assert 0.0 < up < 2.0, up
+    assert not np.any(torque[c["t"] < up]), "torque_ext before lift-off"
+    assert np.max(np.abs(c["phi"])) < 0.5 and np.max(np.abs(c["theta"])) < 0.5  # upright
+    s = summarize(c, sc)
+    release = s["payload_releases"][0]
+    assert s["rotor_limit_violations"]["fraction"] < 0.05
+    if name == "pid":
+        truth = with_estimator(sc, enabled=False, variance=0.0)
+        ref = summarize(simulate(truth, controller=controllers.build("pid", truth)[1],
+                                 timed=False).columns(), truth)["payload_releases"][0]
+        assert abs(release["error_to_target_m"]) <= abs(ref["error_to_target_m"]) + 0.01
+    else:
+        assert release["delivered"], release
 
 
 # ---------- the scenario tables ----------
