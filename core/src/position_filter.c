@@ -327,9 +327,9 @@ unsigned osa_posfilter_imu(osa_posfilter *f, const osa_real q[4], const osa_real
     t[1] = f_m[1];
     t[2] = f_m[2] - U1 * f->model.gain;
     for (i = 0; i < 3; i++) {
-        s.acc_model[i] = f->landed ? OSA_R(0.0) /* the ground holds the vehicle */
-                                   : R[i][2] * U1 * f->model.gain -
-                                         (i == 2 ? f->p.gravity : OSA_R(0.0));
+        s.acc_model[i] = f->landed
+                             ? OSA_R(0.0) /* the ground holds the vehicle */
+                             : R[i][2] * U1 * f->model.gain - (i == 2 ? f->p.gravity : OSA_R(0.0));
         s.acc_resid[i] = R[i][0] * t[0] + R[i][1] * t[1] + R[i][2] * t[2];
         s.pos[i] = OSA_R(0.0);
         c[i] = f->axis[i];

@@ -397,8 +397,10 @@ static void test_landed(void)
         measure(&x, sigma, &r, &m);
         CHECK(osa_estimator_update(&est, &m, Ur, (osa_real)dt, &e) == 0, "airborne: status");
         for (i = 0; i < 10; i++) plant_step(&ep.model, payload, U, dt / 10.0, &x);
-        if (fabs((double)e.state.force_ext[2] + payload) > 0.05 * payload) t_learned = -1.0;
-        else if (t_learned < 0.0) t_learned = k * dt;
+        if (fabs((double)e.state.force_ext[2] + payload) > 0.05 * payload)
+            t_learned = -1.0;
+        else if (t_learned < 0.0)
+            t_learned = k * dt;
     }
     printf("airborne: Fz_hat within 5 %% of -6 N from %.2f s after lift-off on\n", t_learned);
     CHECK(t_learned > 0.0 && t_learned <= 1.0, "6 N payload learned only at %.2f s", t_learned);
@@ -569,8 +571,7 @@ static void test_robust(void)
 static const check_case cases[] = {
     CASE(test_consistency),   CASE(test_model_against_plant),
     CASE(test_payload_force), CASE(test_yaw_wrap),
-    CASE(test_landed),
-    CASE(test_robust),
+    CASE(test_landed),        CASE(test_robust),
 };
 
 int main(void) { return check_run("test_core_estimator", cases, CHECK_NCASES(cases)); }

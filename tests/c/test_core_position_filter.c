@@ -453,7 +453,8 @@ static void test_landed(void)
             t_learned = (k - 500) * IMU_DT;
         }
     }
-    printf("landed 1 s: max |v_hat| %.4f m/s after 0.2 s; airborne: Fz_hat within 5 %% of -6 N from %.3f s on\n",
+    printf("landed 1 s: max |v_hat| %.4f m/s after 0.2 s; airborne: Fz_hat within 5 %% of -6 N "
+           "from %.3f s on\n",
            vel_max, t_learned);
     CHECK(force_zero, "landed: force estimate exactly 0 at every sample");
     CHECK(vel_max < 0.05, "landed: |v_hat| up to %.4f m/s", vel_max);
@@ -715,8 +716,9 @@ static void test_never_non_finite(void)
 }
 
 static const check_case cases[] = {
-    CASE(test_consistency),      CASE(test_late_equals_on_time), CASE(test_latency_gnss),
-    CASE(test_payload_force),    CASE(test_fix_after_outage),    CASE(test_rejects_bad_input),
+    CASE(test_consistency),      CASE(test_late_equals_on_time),
+    CASE(test_latency_gnss),     CASE(test_payload_force),
+    CASE(test_fix_after_outage), CASE(test_rejects_bad_input),
     CASE(test_never_non_finite), CASE(test_landed),
 };
 
