@@ -60,6 +60,10 @@ int osa_run_metrics_init(osa_run_metrics *m, const osa_run_metrics_settings *s, 
     m->release_error = m->drop_dev = NAN;
     m->recovered_at = NAN;
     m->rotor_excess_tol = s->rotor_tolerance * omega_max;
+    for (k = 0; k < 4; k++) { /* at_bound's thresholds, once rather than at every tick */
+        m->bound_lo[k] = s->U_min[k] + 1e-9 * fmax(1.0, fabs(s->U_min[k]));
+        m->bound_hi[k] = s->U_max[k] - 1e-9 * fmax(1.0, fabs(s->U_max[k]));
+    }
     m->has_release = payload > 0.0 && isfinite(release_time);
     m->release_time = release_time;
     /* z setpoint in force at the release, and the window's end */
@@ -80,35 +84,29 @@ static void track_max(double *acc, double a)
     if (a > *acc) *acc = a;
 }
 
-static int at_bound(double u, double lo, double hi)
-{
-    return u <= lo + 1e-9 * fmax(1.0, fabs(lo)) || u >= hi - 1e-9 * fmax(1.0, fabs(hi));
-}
-
+/* The per-tick work is the campaign's overhead over the bare C loop (issue 9): sums and
+ * compares only; the roots, the finiteness test and the divisions wait for _values. */
 void osa_run_metrics_tick(osa_run_metrics *m, double t, double dt, const double pos[3],
                           const double euler[3], const osa_output *out, const double U[4],
                           double rotor_excess)
 {
-    double e[6], pos_err = 0.0;
+    double e[6];
     int k, any = 0;
     for (k = 0; k < 3; k++) {
         e[k] = pos[k] - (double)out->ref_pos[k];
         e[3 + k] = euler[k] - (double)out->ref_euler[k];
-        if (k == 2) e[5] = osa_wrap_angle(e[5]); /* the yaw reference may leave (-pi, pi] */
     }
+    e[5] = osa_wrap_angle(e[5]); /* the yaw reference may leave (-pi, pi] */
     for (k = 0; k < 6; k++) {
-        if (!isfinite(e[k])) m->non_finite = 1;
         m->sum_sq[k] += e[k] * e[k];
         track_max(&m->max_abs[k], fabs(e[k]));
     }
-    for (k = 0; k < 3; k++) pos_err += e[k] * e[k];
-    track_max(&m->max_pos_err, sqrt(pos_err));
+    track_max(&m->max_pos_err_sq, e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
     for (k = 0; k < 4; k++) {
+        const int at = U[k] <= m->bound_lo[k] || U[k] >= m->bound_hi[k];
         m->effort[k] += U[k] * U[k] * dt;
-        if (at_bound(U[k], m->s.U_min[k], m->s.U_max[k])) {
-            m->at_bound[k]++;
-            any = 1;
-        }
+        m->at_bound[k] += at;
+        any |= at;
     }
     m->at_bound_any += any;
     if (rotor_excess > m->rotor_excess_tol) m->rotor_viol++;
@@ -156,7 +154,7 @@ void osa_run_metrics_values(const osa_run_metrics *m, double v[OSA_RM_COUNT])
         v[OSA_RM_ROTOR_VIOL] = (double)m->rotor_viol / n;
         v[OSA_RM_MAX_ROTOR_EXCESS] = m->max_rotor_excess;
         v[OSA_RM_MIN_ALTITUDE] = m->min_z;
-        v[OSA_RM_MAX_POS_ERR] = m->max_pos_err;
+        v[OSA_RM_MAX_POS_ERR] = sqrt(m->max_pos_err_sq);
     }
     for (k = 0; k < 4; k++) v[OSA_RM_EFFORT_U1 + k] = m->effort[k];
     v[OSA_RM_RELEASE_ERROR] = m->release_error;
@@ -168,7 +166,10 @@ void osa_run_metrics_values(const osa_run_metrics *m, double v[OSA_RM_COUNT])
     }
     v[OSA_RM_GROUND_TICKS] = (double)m->ground_ticks;
     v[OSA_RM_GROUND_AFTER_TAKEOFF] = (double)m->ground_after_takeoff;
-    v[OSA_RM_NON_FINITE] = (double)m->non_finite;
+    /* an error that was ever NaN or infinite left its sum of squares so */
+    v[OSA_RM_NON_FINITE] = 0.0;
+    for (k = 0; k < 6; k++)
+        if (!isfinite(m->sum_sq[k])) v[OSA_RM_NON_FINITE] = 1.0;
     v[OSA_RM_TICKS] = n;
 }
 

@@ -86,14 +86,15 @@ typedef struct {
     osa_run_metrics_settings s;
     int has_release; /* payload > 0 and a finite release time */
     double release_time, z_target, window_end, band_abs, rotor_excess_tol;
+    double bound_lo[4], bound_hi[4]; /* U at or beyond these is at its bound (1e-9 relative) */
     /* accumulated */
     long ticks;
-    double sum_sq[6], max_abs[6];
+    double sum_sq[6], max_abs[6]; /* a non-finite error makes its sum non-finite for good */
     double effort[4];
     long at_bound[4], at_bound_any, rotor_viol;
-    double max_rotor_excess, min_z, max_pos_err;
+    double max_rotor_excess, min_z, max_pos_err_sq;
     long ground_ticks, ground_after_takeoff;
-    int airborne, non_finite;
+    int airborne;
     int released; /* the release tick has been seen */
     double release_error, drop_dev;
     long window_ticks;
