@@ -8,14 +8,17 @@
 
 Exit codes: 0 success (and, for check, feasible); 2 invalid scenario file or
 usage; 3 check found the scenario infeasible; 1 any other failure (C library
-missing, simulation error). Every error is one line on stderr; `osampc --debug`
-adds the traceback (cli.main, cli.classify).
+missing, simulation error); 130 / 143 stopped by SIGINT (Ctrl-C) / SIGTERM. Every
+error is one line on stderr; `osampc --debug` adds the traceback (cli.main,
+cli.classify). `run` writes nothing under the final names until the run is complete
+(outputs.RunOutputs, interrupt.SignalGuard).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 import time
 import traceback
@@ -31,6 +34,8 @@ from .campaign.spec import CampaignError
 from .errors import (InputError, OsampcError, UnknownControllerError, check_out_dir,
                      load_native)
 from .feasibility import FeasibilityReport, check_feasibility
+from .interrupt import Interrupted, SignalGuard
+from .outputs import RunOutputs
 from .scenario import Scenario, ScenarioError, load_scenario
 
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID, EXIT_INFEASIBLE = 0, 1, 2, 3
@@ -65,6 +70,8 @@ def cmd_check(args, console: Console) -> int:
 
 
 def cmd_run(args, console: Console) -> int:
+    """The files appear under their final names only when the run is complete (RunOutputs);
+    SIGINT/SIGTERM stop it at a chunk boundary, with what was done in OUT/interrupted/."""
     from .metrics import json_safe, summarize  # noqa: PLC0415 (keeps `check` free of numpy work)
     from .simulate import run_to_csv
 
@@ -76,30 +83,54 @@ def cmd_run(args, console: Console) -> int:
     out_dir = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
     check_out_dir(out_dir)
     sc_run, controller = registry.build(args.controller, sc)
-    start = time.perf_counter()
-    result, csv_path = run_to_csv(sc_run, out_dir, args.seed, controller=controller)
-    wall = time.perf_counter() - start
-
-    summary = {
-        "scenario": str(args.scenario),
-        "name": sc.name,
-        "controller": args.controller,
-        "osampc_version": __version__,
-        "seed": result.seed,
-        "wall_time_s": wall,
-    }
-    summary.update(summarize(result.columns(0), sc_run, report.to_dict()))
-    summary["faults"] = result.faults
-    summary_path = out_dir / "summary.json"
-    summary_path.write_text(json.dumps(json_safe(summary), indent=2) + "\n", encoding="utf-8")
+    with SignalGuard(defer=True) as signals, RunOutputs(out_dir) as outputs:
+        start = time.perf_counter()
+        result, _ = run_to_csv(sc_run, outputs.tmp, args.seed, controller=controller,
+                               stop=signals.stop_requested)
+        wall = time.perf_counter() - start
+        summary = {
+            "scenario": str(args.scenario),
+            "name": sc.name,
+            "controller": args.controller,
+            "osampc_version": __version__,
+            "seed": result.seed,
+            "wall_time_s": wall,
+            "status": "complete" if result.complete else "interrupted",
+            "ticks_done": len(result.log),
+            "ticks_total": result.ticks_total,
+        }
+        if not result.complete:
+            return _keep_interrupted(outputs, summary, signals.pending, sc_run)
+        summary.update(summarize(result.columns(0), sc_run, report.to_dict()))
+        summary["faults"] = result.faults
+        outputs.path("summary.json").write_text(json.dumps(json_safe(summary), indent=2) + "\n",
+                                                encoding="utf-8")
+        outputs.commit(["timeseries.csv", "summary.json"])
     _print_summary(console, summary)
-    console.print(f"Results: {csv_path} and {summary_path}", highlight=False)
+    console.print(f"Results: {outputs.final('timeseries.csv')} and "
+                  f"{outputs.final('summary.json')}", highlight=False)
     if result.faults:
         from .simulate import describe_fault  # noqa: PLC0415
         err = Console(stderr=True, soft_wrap=True, highlight=False)
         err.print(f"[bold red]error[/bold red]: {describe_fault(result.faults[0])}")
         return EXIT_FAILURE
     return EXIT_OK
+
+
+def _keep_interrupted(outputs: RunOutputs, summary: dict, signum: int, sc: Scenario):
+    """A run stopped by a signal: its whole chunks and a summary saying so go to
+    OUT/interrupted/; raises Interrupted with the one line main prints."""
+    dt = sc.simulation.dt_control
+    summary["signal"] = signal.Signals(signum).name
+    summary["time_simulated_s"] = summary["ticks_done"] * dt
+    outputs.path("summary.json").write_text(json.dumps(summary, indent=2) + "\n",
+                                            encoding="utf-8")
+    kept = outputs.keep_interrupted()
+    raise Interrupted(signum, (
+        f"interrupted by {summary['signal']} after {summary['ticks_done']} of "
+        f"{summary['ticks_total']} ticks ({summary['time_simulated_s']:g} of "
+        f"{sc.simulation.duration:g} s): the partial log is in {kept}/ (summary.json "
+        f'status "interrupted"); {outputs.out_dir}/ keeps its previous results'))
 
 
 def _fmt(x, spec=".4g", none="—"):
@@ -225,18 +256,22 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     console = Console(highlight=False, soft_wrap=True)
     try:
-        if args.command not in ("check", "controllers"):
-            load_native()  # a missing or mismatched C library: one line, not a traceback
-        return args.func(args, console)
+        with SignalGuard():
+            if args.command not in ("check", "controllers"):
+                load_native()  # a missing or mismatched C library: one line, not a traceback
+            return args.func(args, console)
     except Exception as exc:  # noqa: BLE001 (the point: no traceback for a user error)
         code, line = classify(exc)
         err.print(f"[bold red]error[/bold red]: {escape(line)}")
         if args.debug:
             traceback.print_exc()
         return code
-    except KeyboardInterrupt:
-        err.print("[bold red]error[/bold red]: interrupted")
-        return 130
+    except (Interrupted, KeyboardInterrupt) as exc:
+        stopped = exc if isinstance(exc, Interrupted) else Interrupted(signal.SIGINT)
+        err.print(f"[bold red]error[/bold red]: {escape(str(stopped))}")
+        if args.debug:
+            traceback.print_exc()
+        return stopped.exit_code
 
 
 def classify(exc: BaseException) -> tuple[int, str]:

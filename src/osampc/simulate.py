@@ -5,8 +5,9 @@ One log row per controller tick and vehicle, OSA_L_NCOLS columns (names in
 _native.LOG_COLUMNS, from sim.h's OSA_L_* enum): the true state at the tick,
 before that tick's command acts, plus references, command, rotor speeds,
 payload, wind. The CSV writer
-appends each chunk to the file and flushes it as it goes, so a long run that
-is killed keeps every tick simulated so far.
+appends each chunk to the file and flushes it as it goes; simulate(stop=...)
+ends a run early at a chunk boundary (osampc run on SIGINT/SIGTERM), so the
+log always holds whole chunks.
 """
 
 from __future__ import annotations
@@ -313,6 +314,11 @@ class RunResult:
     control_ns: np.ndarray | None = None  # (n_ticks, n_vehicles): controller call time [ns]
     controller: str = "osa"
     faults: list = field(default_factory=list)  # the vehicles the simulator stopped (Simulator.faults)
+    ticks_total: int | None = None  # the scenario's ticks; more than len(log) if stopped early
+
+    @property
+    def complete(self) -> bool:
+        return self.ticks_total is None or len(self.log) == self.ticks_total
 
     def column(self, name: str, vehicle: int = 0) -> np.ndarray:
         return self.log[:, vehicle, nat.LOG_INDEX[name]]
@@ -324,10 +330,12 @@ class RunResult:
 def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
              chunk_ticks: int = CHUNK_TICKS,
              on_chunk: Callable[[np.ndarray], None] | None = None,
-             controller: Controller | None = None, timed: bool = True) -> RunResult:
+             controller: Controller | None = None, timed: bool = True,
+             stop: Callable[[], bool] | None = None) -> RunResult:
     """Runs the whole scenario; on_chunk(log_chunk) is called after every chunk.
     controller: None = OSA; see Controller. timed: measure each controller call
-    (RunResult.control_ns); the log does not depend on it."""
+    (RunResult.control_ns); the log does not depend on it. stop() is asked after every
+    chunk: True ends the run there (RunResult.complete is then False)."""
     n_vehicles = check_count(n_vehicles, "n_vehicles", 1)
     chunk_ticks = check_count(chunk_ticks, "chunk_ticks", 1)
     if seed is not None:
@@ -354,8 +362,11 @@ def simulate(sc: Scenario, n_vehicles: int = 1, seed: int | None = None,
         done += k
         if on_chunk is not None:
             on_chunk(chunk)
-    return RunResult(sc, sim.seed, log, time.perf_counter() - start, control_ns=ns,
-                     controller=str(sim.controller), faults=sim.faults())
+        if stop is not None and stop():
+            break
+    return RunResult(sc, sim.seed, log[:done], time.perf_counter() - start,
+                     control_ns=None if ns is None else ns[:done],
+                     controller=str(sim.controller), faults=sim.faults(), ticks_total=total)
 
 
 class CsvLog:
@@ -387,11 +398,12 @@ class CsvLog:
 
 
 def run_to_csv(sc: Scenario, out_dir: Path, seed: int | None = None,
-               controller: Controller | None = None) -> tuple[RunResult, Path]:
+               controller: Controller | None = None,
+               stop: Callable[[], bool] | None = None) -> tuple[RunResult, Path]:
     """simulate() with DIR/timeseries.csv written as the run goes."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / "timeseries.csv"
     with CsvLog(path) as csv:
-        result = simulate(sc, 1, seed, on_chunk=csv.write, controller=controller)
+        result = simulate(sc, 1, seed, on_chunk=csv.write, controller=controller, stop=stop)
     return result, path

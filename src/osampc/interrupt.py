@@ -1,0 +1,61 @@
+"""Ctrl-C (SIGINT) and SIGTERM for the command line (issue 14, docs/decisions.md "Nothing
+half-written").
+
+cli.main runs every command inside SignalGuard(): either signal raises Interrupted at once,
+which main reports in one line with exit code 128 + the signal number (130, 143), never a
+traceback. `osampc run` nests a SignalGuard(defer=True): the signal is only recorded, the
+simulation loop asks stop_requested() after each chunk and stops at that boundary, so the
+ticks done so far are logged whole and summarised; a second signal raises at once.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class Interrupted(BaseException):
+    """A run stopped by a signal. A BaseException like KeyboardInterrupt, so that no
+    `except Exception` in between swallows it."""
+
+    def __init__(self, signum: int, message: str | None = None):
+        self.signum = signum
+        self.signal_name = signal.Signals(signum).name
+        super().__init__(message or f"interrupted by {self.signal_name}")
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum  # the shell's convention: 130 for SIGINT, 143 for SIGTERM
+
+
+class SignalGuard:
+    """Context manager: SIGINT and SIGTERM raise Interrupted, or (defer=True) are recorded
+    for stop_requested(). The previous handlers come back on exit. Outside the main thread
+    (where Python cannot install handlers) it does nothing."""
+
+    def __init__(self, defer: bool = False):
+        self.defer = defer
+        self.pending: int | None = None
+        self._previous: dict[int, object] = {}
+
+    def _handle(self, signum, frame):
+        if self.defer and self.pending is None:
+            self.pending = signum
+            return
+        raise Interrupted(signum)
+
+    def stop_requested(self) -> bool:
+        return self.pending is not None
+
+    def __enter__(self) -> "SignalGuard":
+        if threading.current_thread() is threading.main_thread():
+            for s in SIGNALS:
+                self._previous[s] = signal.signal(s, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for s, handler in self._previous.items():
+            signal.signal(s, handler)
+        self._previous.clear()

@@ -1,0 +1,73 @@
+"""The files of one run, never half-written under their final names (issue 14,
+docs/decisions.md "Nothing half-written").
+
+A run writes into a fresh temporary directory inside its output directory (the same
+file system, so a rename is atomic) and moves each file under its final name only when
+the run is complete (commit). A run that fails leaves the output directory as it was
+(discard); a run stopped by a signal keeps what it did, in OUT/interrupted/ with a
+summary.json whose status says so (keep_interrupted). A run killed outright (SIGKILL,
+power loss) leaves only a hidden .osampc-partial-* directory behind.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+PARTIAL_PREFIX = ".osampc-partial-"
+INTERRUPTED_DIR = "interrupted"
+
+
+class RunOutputs:
+    """with RunOutputs(out_dir) as outputs: write outputs.path(name)...; outputs.commit().
+    Leaving the block without commit() or keep_interrupted() discards the files."""
+
+    def __init__(self, out_dir: Path):
+        self.out_dir = Path(out_dir)
+        self.tmp = Path(tempfile.mkdtemp(prefix=PARTIAL_PREFIX, dir=self.out_dir))
+        umask = os.umask(0)
+        os.umask(umask)
+        self.tmp.chmod(0o777 & ~umask)  # mkdtemp's 0700, as a plain mkdir would have made it
+        self._done = False
+
+    def path(self, name: str) -> Path:
+        """Where to write file name now (in the temporary directory)."""
+        return self.tmp / name
+
+    def final(self, name: str) -> Path:
+        """Where file name ends up after commit()."""
+        return self.out_dir / name
+
+    @property
+    def interrupted_dir(self) -> Path:
+        return self.out_dir / INTERRUPTED_DIR
+
+    def commit(self, order: list[str]) -> None:
+        """Every file under its final name, in order (the summary last: a summary.json
+        next to a timeseries.csv means the CSV is whole); an older interrupted/ goes."""
+        for name in order:
+            os.replace(self.tmp / name, self.out_dir / name)
+        shutil.rmtree(self.tmp)
+        shutil.rmtree(self.interrupted_dir, ignore_errors=True)
+        self._done = True
+
+    def keep_interrupted(self) -> Path:
+        """The temporary directory becomes OUT/interrupted/ (replacing an older one); the
+        files under the final names stay those of the last complete run."""
+        shutil.rmtree(self.interrupted_dir, ignore_errors=True)
+        os.replace(self.tmp, self.interrupted_dir)
+        self._done = True
+        return self.interrupted_dir
+
+    def discard(self) -> None:
+        shutil.rmtree(self.tmp, ignore_errors=True)
+        self._done = True
+
+    def __enter__(self) -> "RunOutputs":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if not self._done:
+            self.discard()
