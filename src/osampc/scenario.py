@@ -370,7 +370,8 @@ class Scenario(_Table):
 
     def warnings(self) -> list[str]:
         """Valid but suspicious input, one line each naming the field: a release or a
-        setpoint after the end of the run (never reached), a log above LOG_WARN_BYTES."""
+        setpoint after the end of the run (never reached), a log above LOG_WARN_BYTES, a U
+        bound the rotors cannot deliver (rotor_reach.box_warnings)."""
         end = self.simulation.duration
         out = []
         release = self.payload.release_time
@@ -388,7 +389,8 @@ class Scenario(_Table):
                        f"{self.simulation.dt_control:g} s: the log of {self.n_ticks} ticks will "
                        f"need {log_bytes / 2**30:.1f} GiB in memory (more than "
                        f"{LOG_WARN_BYTES / 2**30:g} GiB), and its CSV more on disk")
-        return out
+        from .rotor_reach import box_warnings  # noqa: PLC0415 (it builds osa_params)
+        return out + box_warnings(self)
 
     # --- derived values used by params, feasibility and metrics ---
 
