@@ -62,7 +62,9 @@ def _is_tuple_field(annotation) -> bool:
 class _Table(BaseModel):
     # strict: nothing is coerced ("0.65" is not a number, 1 and "yes" are not bools, "7" is not
     # a seed); pydantic's strict mode still takes an int where a float is expected (TOML 1).
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    # No float field takes TOML's nan or inf: "must be finite" (_format_errors), checked before
+    # the field's range.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     @field_validator("*", mode="before")
     @classmethod
@@ -501,6 +503,9 @@ def _format_errors(exc: ValidationError) -> list[str]:
             lines.append(f"{path}: required field is missing")
             continue
         msg = err["msg"]
+        if kind == "finite_number":
+            lines.append(f"{path}: must be finite (got {err.get('input')!r})")
+            continue
         if kind == "value_error":
             msg = msg.removeprefix("Value error, ")
             lines.append(f"{path}: {msg}" if path != "(top level)" else msg)

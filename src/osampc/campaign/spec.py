@@ -52,7 +52,8 @@ class CampaignError(ValueError):
 
 
 class _Table(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    # no float field takes TOML's nan or inf ("must be finite", _format_errors)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
 
 class _Parameter(_Table):
@@ -186,6 +187,9 @@ def _format_errors(exc: ValidationError) -> list[str]:
         msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
+        if err["type"] == "finite_number":
+            lines.append(f"{path}: must be finite (got {err.get('input')!r})")
+            continue
         got = err.get("input")
         text = f"{path}: {msg}"
         if err["type"] not in ("extra_forbidden", "missing", "value_error") and \
