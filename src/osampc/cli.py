@@ -105,7 +105,7 @@ def cmd_run(args, console: Console) -> int:
         summary["faults"] = result.faults
         outputs.path("summary.json").write_text(json.dumps(json_safe(summary), indent=2) + "\n",
                                                 encoding="utf-8")
-        outputs.commit(["timeseries.csv", "summary.json"])
+        outputs.commit(last=("summary.json",))
     _print_summary(console, summary)
     console.print(f"Results: {outputs.final('timeseries.csv')} and "
                   f"{outputs.final('summary.json')}", highlight=False)
@@ -266,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.debug:
             traceback.print_exc()
         return code
-    except (Interrupted, KeyboardInterrupt) as exc:
+    except KeyboardInterrupt as exc:  # Interrupted (SIGINT, SIGTERM) is one
         stopped = exc if isinstance(exc, Interrupted) else Interrupted(signal.SIGINT)
         err.print(f"[bold red]error[/bold red]: {escape(str(stopped))}")
         if args.debug:

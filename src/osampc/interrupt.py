@@ -16,9 +16,10 @@ import threading
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
-class Interrupted(BaseException):
-    """A run stopped by a signal. A BaseException like KeyboardInterrupt, so that no
-    `except Exception` in between swallows it."""
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by a signal. A KeyboardInterrupt, so that no `except Exception` in
+    between swallows it and the code that already stops cleanly on Ctrl-C (campaign's
+    chunks) does so on SIGTERM too."""
 
     def __init__(self, signum: int, message: str | None = None):
         self.signum = signum
@@ -59,3 +60,11 @@ class SignalGuard:
         for s, handler in self._previous.items():
             signal.signal(s, handler)
         self._previous.clear()
+
+
+def worker_signals() -> None:
+    """Initializer of forked worker processes: SIGINT ignored (the terminal sends it to the
+    whole process group; the parent decides), SIGTERM the default (the pool's terminate()),
+    so that no worker prints a traceback of its own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)

@@ -44,11 +44,20 @@ class RunOutputs:
     def interrupted_dir(self) -> Path:
         return self.out_dir / INTERRUPTED_DIR
 
-    def commit(self, order: list[str]) -> None:
-        """Every file under its final name, in order (the summary last: a summary.json
-        next to a timeseries.csv means the CSV is whole); an older interrupted/ goes."""
-        for name in order:
-            os.replace(self.tmp / name, self.out_dir / name)
+    def commit(self, last: tuple[str, ...] = ()) -> None:
+        """Every file and directory written under its final name, those named in last at
+        the end in that order (the summary: a summary.json next to a timeseries.csv means
+        the CSV is whole); an older interrupted/ goes. A directory (reproduce's runs/)
+        replaces the previous one whole: the old one is moved aside first (two renames,
+        not one atomic step), then deleted."""
+        names = sorted(p.name for p in self.tmp.iterdir() if p.name not in last)
+        aside = self.tmp / ".previous"
+        aside.mkdir()
+        for name in [*names, *last]:
+            new, final = self.tmp / name, self.out_dir / name
+            if new.is_dir() and final.is_dir():
+                os.replace(final, aside / name)
+            os.replace(new, final)
         shutil.rmtree(self.tmp)
         shutil.rmtree(self.interrupted_dir, ignore_errors=True)
         self._done = True

@@ -126,3 +126,49 @@ def test_a_failure_mid_run_leaves_the_previous_results(previous_results, monkeyp
     assert len(err) == 1 and err[0].startswith("error: ") and message in err[0], err
     assert _files(out) == before
     assert sorted(p.name for p in out.iterdir()) == ["summary.json", "timeseries.csv"]
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _signal_group_when_partial(args: list[str], out: Path, signum: int, settle: float):
+    """The CLI in its own process group, signalled as a terminal's Ctrl-C would (the whole
+    group: the parent and any worker it forked) once its partial directory exists."""
+    import os  # noqa: PLC0415
+
+    proc = subprocess.Popen([sys.executable, "-m", "osampc.cli", *args], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if list(out.glob(f"{PARTIAL_PREFIX}*")):
+            break
+        time.sleep(0.05)
+    time.sleep(settle)
+    assert proc.poll() is None, "the command ended before it could be signalled"
+    os.killpg(proc.pid, signum)
+    stdout, stderr = proc.communicate(timeout=120)
+    return proc.returncode, stderr
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_reproduce_and_compare_stopped_by_a_signal_leave_the_previous_results(tmp_path, signum,
+                                                                              code):
+    """reproduce (the runs, figures, report) and compare (NMPC's whole mission on two
+    forked workers) write into place only when complete; stopped, they leave --out as it was
+    and say so in one line, no worker prints a traceback."""
+    for out, args, settle in [
+        (tmp_path / "repro", ["reproduce", "--scenarios", str(ROOT / "scenarios")], 1.0),
+        (tmp_path / "cmp", ["compare", "--jobs", "2", "--controllers", "nmpc", "osa",
+                            "--scenarios", str(ROOT / "scenarios/bench/mission-feasible.toml"),
+                            str(ROOT / "scenarios/bench/gust.toml")], 3.0),
+    ]:
+        out.mkdir()
+        (out / "table.md").write_text("previous\n")
+        (out / "report.md").write_text("previous\n")
+        rc, stderr = _signal_group_when_partial([*args, "--out", str(out)], out, signum, settle)
+        assert rc == code, stderr
+        err = stderr.strip().splitlines()
+        assert len(err) == 1 and f"interrupted by {signal.Signals(signum).name}" in err[0], err
+        assert sorted(p.name for p in out.iterdir()) == ["report.md", "table.md"]
+        assert (out / "table.md").read_text() == (out / "report.md").read_text() == "previous\n"

@@ -85,8 +85,12 @@ def cmd_compare(args, console=None) -> int:
     for path in scenarios:  # every file valid before any run: ScenarioError names the field
         load_scenario(path)
     check_out_dir(args.out)
+    from ..outputs import RunOutputs  # noqa: PLC0415
+
     start = time.perf_counter()
-    runs = compare(scenarios, ctls, Path(args.out), args.jobs, args.seed, console)
+    with RunOutputs(Path(args.out)) as outputs:  # into place when complete, as `run` does
+        runs = compare(scenarios, ctls, outputs.tmp, args.jobs, args.seed, console)
+        outputs.commit(last=("table.md",))
     wall = time.perf_counter() - start
     bad = [r for r in runs if r.status != "ok"]
     console.print(f"{len(runs)} runs in {wall:.1f} s ({len(bad)} not ok); "

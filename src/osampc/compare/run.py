@@ -114,7 +114,8 @@ def run_all(scenarios: list[str], controller_names: list[str], jobs: int | None 
 
         if jobs > 1:
             import multiprocessing as mp  # noqa: PLC0415
-            with mp.get_context("fork").Pool(jobs) as pool:
+            from ..interrupt import worker_signals  # noqa: PLC0415
+            with mp.get_context("fork").Pool(jobs, initializer=worker_signals) as pool:
                 for r in pool.imap_unordered(_job, tasks):
                     done(r)
         else:

@@ -30,18 +30,23 @@ def theta_arg(text: str) -> float:
 
 
 def cmd_reproduce(args, console) -> int:
+    """Everything is written in a temporary directory inside --out and moved into place when
+    complete (outputs.RunOutputs): a failure or a signal leaves the previous reproduction."""
     from ..errors import check_in_dir, check_out_dir
+    from ..outputs import RunOutputs
     from .runner import reproduce
 
     check_in_dir(args.scenarios, "--scenarios")
     check_out_dir(args.out)
-    res = reproduce(args.out, scenario_dir=args.scenarios, figures=not args.no_figures,
-                    docs=args.docs)
+    with RunOutputs(Path(args.out)) as outputs:
+        res = reproduce(outputs.tmp, scenario_dir=args.scenarios, figures=not args.no_figures,
+                        docs=args.docs)
+        outputs.commit(last=("report.md", "report.html"))
     t = res["timings"]
     console.print(f"Runs {t['runs_s']:.2f} s, figures {t['figures_s']:.2f} s, "
                   f"report {t['report_s']:.2f} s (total {t['total_s']:.2f} s)", highlight=False)
-    console.print(f"Report: {res['report_md']}", highlight=False)
-    console.print(str(Path(res["report_html"]).resolve()), highlight=False, soft_wrap=True)
+    console.print(f"Report: {outputs.final('report.md')}", highlight=False)
+    console.print(str(outputs.final("report.html").resolve()), highlight=False, soft_wrap=True)
     return EXIT_OK
 
 
