@@ -2,6 +2,9 @@
 #   make demo   .venv/ with the package built and installed, then the feasible paper mission
 #               and the paper's reproduction (figures, report.html)
 #   make test   same set-up, then the C tests (double, float and ASan/UBSan builds) and the Python tests
+#               (sweeps at 1/10 of their size, tests/python/sizes.py), the independent parts in
+#               parallel (JOBS of them; pytest on JOBS workers)
+#   make test-long  the same with the full sweeps (OSAMPC_TEST_SCALE=1); CI runs it
 # Both are incremental: the package is rebuilt and reinstalled only when a source changed
 # (CMake keeps its build tree in build-py/), and the C builds reuse build/ and build-float/.
 
@@ -26,19 +29,25 @@ DEMO_OUT      := results/paper-mission-feasible
 REPRO_OUT     := results/reproduce
 
 .PHONY: demo test test-c test-c-float test-c-sanitize test-embedded test-python bench-table venv clean \
-	fuzz fuzz-build
+	fuzz fuzz-build test-long test-parts build-c build-c-float
 
 demo: $(STAMP)
 	$(VENV)/bin/osampc run $(DEMO_SCENARIO) --out $(DEMO_OUT)
 	@echo "Results are in $(DEMO_OUT)/ (timeseries.csv, summary.json)"
 	$(VENV)/bin/osampc reproduce --out $(REPRO_OUT)
 
-test: $(STAMP) test-c test-c-float test-embedded test-python
-test: test-qemu
-test: test-install
-test: test-c-sanitize
-test: test-crazyflie
-test: format-check
+# The parts of make test, independent of each other, run JOBS at a time (-O: each part's output
+# in one piece). pytest comes first: it is the longest.
+TEST_PARTS := test-python test-c test-c-float test-c-sanitize test-install test-qemu \
+	test-crazyflie test-embedded format-check
+test: $(STAMP)
+	@$(MAKE) --no-print-directory -j $(JOBS) -O test-parts
+
+test-parts: $(TEST_PARTS)
+
+# Every sweep at its full size (tests/python/sizes.py).
+test-long: $(STAMP)
+	@$(MAKE) --no-print-directory test OSAMPC_TEST_SCALE=1
 
 venv: $(STAMP)
 
@@ -53,23 +62,28 @@ $(STAMP): $(PACKAGE_SOURCES) | $(PY)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-build-isolation ".[test]"
 	@touch $@
 
-test-c:
+# One target per build tree, so that parallel parts never configure or build the same tree.
+build-c:
 	cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
 	cmake --build build -j $(JOBS)
-	ctest --test-dir build --output-on-failure
+
+test-c: build-c
+	ctest --test-dir build --output-on-failure -j $(JOBS)
 
 FLOAT_CONFIGURE := -DCMAKE_BUILD_TYPE=Release -DOSA_SINGLE=ON -DCMAKE_C_FLAGS="$(FLOAT_CFLAGS)"
 
-test-c-float:
+build-c-float:
 	cmake -S . -B build-float $(FLOAT_CONFIGURE)
 	cmake --build build-float -j $(JOBS) --target $(FLOAT_TARGETS)
-	ctest --test-dir build-float --output-on-failure
+
+test-c-float: build-c-float
+	ctest --test-dir build-float --output-on-failure -j $(JOBS)
 
 # Every C test under AddressSanitizer and UndefinedBehaviorSanitizer (docs/fuzzing.md).
 test-c-sanitize:
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOSA_SANITIZE=ON
 	cmake --build build-asan -j $(JOBS)
-	ctest --test-dir build-asan --output-on-failure
+	ctest --test-dir build-asan --output-on-failure -j $(JOBS)
 
 # libFuzzer harnesses of fuzz/, FUZZ_SECONDS each (docs/fuzzing.md). Needs clang (Debian: clang llvm).
 FUZZ_SECONDS ?= 60
@@ -101,11 +115,7 @@ test-qemu:
 # The installed C library (cmake --install of the double and the float build into prefixes
 # under build/install-test), used by tests/consumer through find_package and pkg-config.
 .PHONY: test-install
-test-install:
-	cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-	cmake -S . -B build-float $(FLOAT_CONFIGURE)
-	cmake --build build -j $(JOBS) --target osampc_core osampc_baselines
-	cmake --build build-float -j $(JOBS) --target osampc_core osampc_baselines
+test-install: build-c build-c-float
 	tests/consumer/run.sh build/install-test
 
 # The Crazyflie out-of-tree controller (firmware/crazyflie/check.sh): its sources cross-compiled for
@@ -116,8 +126,11 @@ CRAZYFLIE_BASE ?= $(or $(shell git rev-parse --show-toplevel 2>/dev/null),$(CURD
 test-crazyflie:
 	firmware/crazyflie/check.sh "$(CRAZYFLIE_BASE)" build/crazyflie
 
+# pytest-xdist, one test file per worker at a time (a file's module fixtures are built once);
+# OSAMPC_TEST_SCALE (tests/python/sizes.py) sizes the sweeps: unset 1/10, test-long 1.
 test-python: $(STAMP)
-	$(PY) -m pytest -q tests/python
+	$(if $(OSAMPC_TEST_SCALE),OSAMPC_TEST_SCALE=$(OSAMPC_TEST_SCALE) )$(PY) -m pytest -q \
+	  -n $(JOBS) --dist loadfile tests/python
 
 # docs/benchmarks.md: every controller on every scenario of scenarios/bench/ (about 2.5 min).
 bench-table: $(STAMP)

@@ -14,8 +14,11 @@ tolerances act on O(1) numbers; agreement is measured as |x - x_ref| / range.
 """
 
 import ctypes
+import hashlib
+import os
 import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -23,13 +26,14 @@ import pytest
 
 import daqp  # test dependencies (pyproject [test])
 import quadprog
+from sizes import scaled
 
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "core" / "src" / "box_qp4.c"
 INC = ROOT / "core" / "include"
 
-N_TOTAL = 100_000
-N_REF = 2_000  # per family, compared with daqp and quadprog
+N_TOTAL = scaled(100_000, multiple=10)  # 10 families (make test-long: the full 100,000)
+N_REF = scaled(2_000)  # per family, compared with daqp and quadprog
 
 WRAPPER = r"""
 #include "osampc/box_qp4.h"
@@ -59,16 +63,27 @@ void batch_solve(int count, int n, const double *H, const double *g, const doubl
 
 
 def _build(directory: Path, single: bool) -> ctypes.CDLL:
+    """The wrapper and box_qp4.c as a shared library, compiled once for the whole session
+    and every pytest-xdist worker: directory is shared, the file is named by the hash of
+    its sources and flags and renamed into place when complete, so a worker either finds
+    it or compiles its own copy (the same bytes) without a lock."""
     cc = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
     assert cc is not None, "the cross-check compiles box_qp4.c: it needs a C compiler"
-    wrapper = directory / "wrapper.c"
-    wrapper.write_text(WRAPPER)
-    lib = directory / ("libboxqp_f.so" if single else "libboxqp_d.so")
-    cmd = [cc, "-std=c99", "-O2", "-shared", "-fPIC", "-Wall", "-Wextra", "-Werror",
-           "-I", str(INC), str(SRC), str(wrapper), "-o", str(lib), "-lm"]
+    flags = ["-std=c99", "-O2", "-shared", "-fPIC", "-Wall", "-Wextra", "-Werror"]
     if single:
-        cmd[1:1] = ["-DOSA_SINGLE", "-Wdouble-promotion"]
-    subprocess.run(cmd, check=True, capture_output=True, text=True)
+        flags[0:0] = ["-DOSA_SINGLE", "-Wdouble-promotion"]
+    sources = [SRC, *sorted(INC.rglob("*.h"))]
+    key = hashlib.sha256("\0".join([cc, *flags, WRAPPER] + [p.read_text() for p in sources])
+                         .encode()).hexdigest()[:16]
+    lib = directory / f"libboxqp_{'f' if single else 'd'}_{key}.so"
+    if not lib.exists():
+        work = Path(tempfile.mkdtemp(dir=directory))
+        wrapper = work / "wrapper.c"
+        wrapper.write_text(WRAPPER)
+        subprocess.run([cc, *flags, "-I", str(INC), str(SRC), str(wrapper), "-o",
+                        str(work / lib.name), "-lm"], check=True, capture_output=True, text=True)
+        os.replace(work / lib.name, lib)
+        shutil.rmtree(work)
     dll = ctypes.CDLL(str(lib))
     dp = np.ctypeslib.ndpointer(np.float64, flags="C_CONTIGUOUS")
     ip = np.ctypeslib.ndpointer(np.int32, flags="C_CONTIGUOUS")
@@ -77,14 +92,24 @@ def _build(directory: Path, single: bool) -> ctypes.CDLL:
     return dll
 
 
-@pytest.fixture(scope="module")
-def lib_double(tmp_path_factory):
-    return _build(tmp_path_factory.mktemp("boxqp_d"), single=False)
+@pytest.fixture(scope="session")
+def shared_dir(tmp_path_factory) -> Path:
+    """A directory every xdist worker of this session sees (the parent of the workers'
+    own base directories; pytest's base directory without xdist)."""
+    base = tmp_path_factory.getbasetemp()
+    shared = (base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base) / "shared-libs"
+    shared.mkdir(exist_ok=True)
+    return shared
 
 
-@pytest.fixture(scope="module")
-def lib_single(tmp_path_factory):
-    return _build(tmp_path_factory.mktemp("boxqp_f"), single=True)
+@pytest.fixture(scope="session")
+def lib_double(shared_dir):
+    return _build(shared_dir, single=False)
+
+
+@pytest.fixture(scope="session")
+def lib_single(shared_dir):
+    return _build(shared_dir, single=True)
 
 
 def solve(dll, n, H, g, lo, hi):

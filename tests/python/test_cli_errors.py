@@ -9,6 +9,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from sizes import scaled
 
 from osampc.campaign.spec import CampaignError, load_campaign
 from osampc.cli import main
@@ -208,7 +209,7 @@ def test_simulator_refuses_what_memory_cannot_hold(short_scenario):
         Simulator(short_scenario, 1, seed=2**64)
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=scaled(300), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.binary(max_size=400))
 def test_arbitrary_bytes_give_only_the_validation_error(tmp_path, data):
     path = tmp_path / "fuzz.toml"
@@ -223,7 +224,7 @@ def test_arbitrary_bytes_give_only_the_validation_error(tmp_path, data):
         pass
 
 
-@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=scaled(200), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(text=st.text(alphabet="[]=\"'.,0123456789 \nabtxyzsetpoins_", max_size=200))
 def test_toml_like_text_gives_only_the_validation_error(tmp_path, text):
     path = tmp_path / "fuzz.toml"

@@ -9,6 +9,7 @@ import math
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from sizes import scaled
 
 from osampc import _native as nat
 from osampc.osa_reference import ReferenceGains, ReferenceState, osa_tick
@@ -65,7 +66,7 @@ _any_float = st.one_of(
 _vec3 = st.tuples(_any_float, _any_float, _any_float)
 
 
-@settings(max_examples=3000, deadline=None)
+@settings(max_examples=scaled(3000), deadline=None)
 @given(pos=_vec3, vel=_vec3, euler=_vec3, rates=_vec3, target=_vec3, yaw=_any_float,
        dt=st.one_of(st.just(0.01), _any_float), integral=st.booleans(), ticks=st.integers(1, 3))
 def test_any_input_gives_finite_command_inside_bounds(pos, vel, euler, rates, target, yaw, dt,
