@@ -106,6 +106,7 @@ def cmd_run(args, console: Console) -> int:
         outputs.path("summary.json").write_text(json.dumps(json_safe(summary), indent=2) + "\n",
                                                 encoding="utf-8")
         outputs.commit(last=("summary.json",))
+        outputs.clear_interrupted()
     _print_summary(console, summary)
     console.print(f"Results: {outputs.final('timeseries.csv')} and "
                   f"{outputs.final('summary.json')}", highlight=False)

@@ -47,7 +47,7 @@ class RunOutputs:
     def commit(self, last: tuple[str, ...] = ()) -> None:
         """Every file and directory written under its final name, those named in last at
         the end in that order (the summary: a summary.json next to a timeseries.csv means
-        the CSV is whole); an older interrupted/ goes. A directory (reproduce's runs/)
+        the CSV is whole). A directory (reproduce's runs/)
         replaces the previous one whole: the old one is moved aside first (two renames,
         not one atomic step), then deleted."""
         names = sorted(p.name for p in self.tmp.iterdir() if p.name not in last)
@@ -59,8 +59,11 @@ class RunOutputs:
                 os.replace(final, aside / name)
             os.replace(new, final)
         shutil.rmtree(self.tmp)
-        shutil.rmtree(self.interrupted_dir, ignore_errors=True)
         self._done = True
+
+    def clear_interrupted(self) -> None:
+        """Deletes the OUT/interrupted/ of an earlier run (after a complete one)."""
+        shutil.rmtree(self.interrupted_dir, ignore_errors=True)
 
     def keep_interrupted(self) -> Path:
         """The temporary directory becomes OUT/interrupted/ (replacing an older one); the
