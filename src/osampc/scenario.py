@@ -69,7 +69,9 @@ def _is_tuple_field(annotation) -> bool:
 class _Table(BaseModel):
     # strict: nothing is coerced ("0.65" is not a number, 1 and "yes" are not bools, "7" is not
     # a seed); pydantic's strict mode still takes an int where a float is expected (TOML 1).
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    # No float field takes TOML's nan or inf: "must be finite" (_format_errors), checked before
+    # the field's range.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     @field_validator("*", mode="before")
     @classmethod
@@ -491,7 +493,8 @@ class Scenario(_Table):
 
     def warnings(self) -> list[str]:
         """Valid but suspicious input, one line each naming the field: a release or a
-        setpoint after the end of the run (never reached), a log above LOG_WARN_BYTES."""
+        setpoint after the end of the run (never reached), a log above LOG_WARN_BYTES, a U
+        bound the rotors cannot deliver (rotor_reach.box_warnings)."""
         end = self.simulation.duration
         out = []
         release = self.payload.release_time
@@ -513,7 +516,8 @@ class Scenario(_Table):
                        f"{self.simulation.dt_control:g} s: the log of {self.n_ticks} ticks will "
                        f"need {log_bytes / 2**30:.1f} GiB in memory (more than "
                        f"{LOG_WARN_BYTES / 2**30:g} GiB), and its CSV more on disk")
-        return out
+        from .rotor_reach import box_warnings  # noqa: PLC0415 (it builds osa_params)
+        return out + box_warnings(self)
 
     # --- derived values used by params, feasibility and metrics ---
 
@@ -624,6 +628,9 @@ def _format_errors(exc: ValidationError) -> list[str]:
             lines.append(f"{path}: required field is missing")
             continue
         msg = err["msg"]
+        if kind == "finite_number":
+            lines.append(f"{path}: must be finite (got {err.get('input')!r})")
+            continue
         if kind == "value_error":
             msg = msg.removeprefix("Value error, ")
             lines.append(f"{path}: {msg}" if path != "(top level)" else msg)
