@@ -30,7 +30,7 @@ z = 1.0
 """
 # 3,000,000 ticks: the full run takes a minute and about 1 GB; the tests stop it after
 # a few chunks.
-LONG = SHORT.replace('"short"', '"long"').replace("duration = 2.0", "duration = 30000.0")
+LONG = SHORT.replace('"short"', '"long"').replace("duration = 2.0", "duration = 15000.0")  # a log below the 1 GiB warning
 
 
 def _files(out: Path) -> dict[str, bytes]:
@@ -83,12 +83,12 @@ def test_a_signal_stops_the_run_at_a_chunk_boundary(previous_results, signum, co
     kept = out / INTERRUPTED_DIR
     summary = json.loads((kept / "summary.json").read_text())
     assert summary["status"] == "interrupted" and summary["signal"] == name
-    assert summary["ticks_total"] == 3_000_000
+    assert summary["ticks_total"] == 1_500_000
     assert 0 < summary["ticks_done"] < summary["ticks_total"]
     assert summary["ticks_done"] % simulate.CHUNK_TICKS == 0
     rows = (kept / "timeseries.csv").read_text().splitlines()
     assert len(rows) == 1 + summary["ticks_done"]
-    assert f"{summary['ticks_done']} of 3000000 ticks" in err[0]
+    assert f"{summary['ticks_done']} of 1500000 ticks" in err[0]
 
     # a re-run into the same --out works and clears the interrupted one
     assert main(["run", str(out.parent / "short.toml"), "--out", str(out), "--seed", "3"]) == 0
