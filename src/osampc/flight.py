@@ -14,7 +14,7 @@ def flight_params(p, sc) -> None:
     """osa_params p (the scenario's, rotor mode) made osa-flight's, in place."""
     tune(sc).apply(p)
     p.offset_free = 1
-    p.allocation = nat.lib.OSA_ALLOC_PRIORITIZED
+    p.allocation = nat.lib.OSA_ALLOC_ATTITUDE_FIRST  # not thrust-first: docs/decisions.md
 
 
 class OsaTunedControl(Controller):

@@ -43,7 +43,7 @@ def test_osa_flight_installs_its_parameters():
     from osampc.simulate import Simulator
     sim = Simulator(sc, 1, controller=ctl)
     p = sim.controllers[0].p
-    assert p.offset_free == 1 and p.allocation == nat.lib.OSA_ALLOC_PRIORITIZED
+    assert p.offset_free == 1 and p.allocation == nat.lib.OSA_ALLOC_ATTITUDE_FIRST
     assert p.constraints == nat.lib.OSA_CONSTRAINTS_ROTOR and p.integral == 1
     assert p.Qbar[0][1] != 0.0 and p.Qbar[0][1] == p.Qbar[1][0]   # tune's cross term
 
