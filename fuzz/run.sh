@@ -8,7 +8,9 @@
 # BUILD_DIR/artifacts/<harness>-crash-*, the harness's log to
 # BUILD_DIR/logs/<harness>.log. Without --keep-going the first crash ends the
 # run with status 1 (CI); with it the harness is restarted for the time left
-# (long runs), and the crashes are counted.
+# (long runs), and the crashes are counted. FUZZ_SEED and FUZZ_RUNS (environment)
+# fix libFuzzer's seed and the number of inputs of one pass (at most SECONDS): CI
+# runs that reproducible pass; `make fuzz` without them explores afresh each time.
 set -euo pipefail
 keep_going=0
 if [[ "${1:-}" == "--keep-going" ]]; then keep_going=1; shift; fi
@@ -28,7 +30,8 @@ for h in "$@"; do
     rc=0
     seeds=()
     [[ -d "$src/corpus/$h" ]] && seeds=("$src/corpus/$h")
-    "$build/fuzz/$h" "$corpus" "${seeds[@]}" -max_total_time="$left" -print_final_stats=1 \
+    "$build/fuzz/$h" "$corpus" "${seeds[@]}" -max_total_time="$left" ${FUZZ_SEED:+-seed=$FUZZ_SEED} ${FUZZ_RUNS:+-runs=$FUZZ_RUNS} \
+      -print_final_stats=1 \
       -artifact_prefix="$build/artifacts/$h-" >>"$log" 2>&1 || rc=$?
     n=$( (grep 'stat::number_of_executed_units' "$log" || true) | tail -1 | awk '{print $2}')
     if [[ -z "$n" ]]; then
@@ -42,6 +45,7 @@ for h in "$@"; do
       crashes=$(( crashes + 1 ))
       (( keep_going )) || break
     fi
+    [[ -z "${FUZZ_RUNS:-}" ]] || break # a fixed number of inputs: one pass, reproducible
   done
   last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
   cov=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<<"$last") ft=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<<"$last")
