@@ -50,8 +50,7 @@ static void quat_exp(const osa_real r[3], osa_real q[4])
     q[3] = s * r[2];
 }
 
-/* R(q), body -> world. */
-static void quat_to_R(const osa_real q[4], osa_real R[3][3])
+void osa_att_rotation(const osa_real q[4], osa_real R[3][3])
 {
     osa_real w = q[0], x = q[1], y = q[2], z = q[3];
     R[0][0] = OSA_R(1.0) - OSA_R(2.0) * (y * y + z * z);
@@ -168,7 +167,7 @@ unsigned osa_att_predict(osa_att_filter *f, const osa_real omega_m[3], osa_real 
     quat_normalise(f->q);
 
     /* exp(-[w dt]x) = R(dq)'. */
-    quat_to_R(dq, A);
+    osa_att_rotation(dq, A);
     for (i = 0; i < 6; i++)
         for (j = 0; j < 6; j++) Phi[i][j] = OSA_R(0.0);
     for (i = 0; i < 3; i++) {
@@ -247,7 +246,7 @@ unsigned osa_att_correct_accel(osa_att_filter *f, const osa_real f_m[3], const o
         !finite_bounded(a_world, 3, OSA_ATT_MAX_ACCEL))
         return OSA_ATT_STATUS_BAD_INPUT;
     before = *f;
-    quat_to_R(f->q, R);
+    osa_att_rotation(f->q, R);
     g_w[0] = a_world[0];
     g_w[1] = a_world[1];
     g_w[2] = a_world[2] + f->p.gravity;
@@ -287,7 +286,7 @@ unsigned osa_att_correct_yaw(osa_att_filter *f, osa_real psi_m)
     if (f->params_bad) return OSA_ATT_STATUS_BAD_PARAMS;
     if (!osa_isfinite(psi_m) || osa_fabs(psi_m) > OSA_R(1e3)) return OSA_ATT_STATUS_BAD_INPUT;
     before = *f;
-    quat_to_R(f->q, R);
+    osa_att_rotation(f->q, R);
     n2 = R[0][0] * R[0][0] + R[1][0] * R[1][0];
     if (!(n2 > OSA_R(1e-6))) return OSA_ATT_STATUS_NUMERIC; /* pitch at +-90 deg: no yaw */
     /* psi = atan2(R10, R00); dR = R [dtheta]x changes column 0 by
@@ -311,7 +310,7 @@ void osa_att_euler(const osa_real q[4], const osa_real omega[3], osa_real euler[
 {
     osa_real R[3][3], s, cphi, sphi, ctheta, ttheta;
     const osa_real cmin = OSA_R(1.7453e-3); /* cos(89.9 deg) */
-    quat_to_R(q, R);
+    osa_att_rotation(q, R);
     s = -R[2][0];
     s = s > OSA_R(1.0) ? OSA_R(1.0) : (s < OSA_R(-1.0) ? OSA_R(-1.0) : s);
     euler[0] = osa_atan2(R[2][1], R[2][2]);

@@ -10,6 +10,7 @@
  * the position one at the sample it was taken at, followed by a
  * re-propagation through the ring buffer to the newest sample. */
 #include "osampc/position_filter.h"
+#include "osampc/attitude_filter.h"
 #include "osampc/vehicle.h"
 
 #define RING (OSA_PF_MAX_DELAY_STEPS + 1)
@@ -309,18 +310,7 @@ unsigned osa_posfilter_imu(osa_posfilter *f, const osa_real q[4], const osa_real
 
     n2 = OSA_R(1.0) / osa_sqrt(n2);
     for (i = 0; i < 4; i++) qn[i] = q[i] * n2;
-    {
-        const osa_real w = qn[0], x = qn[1], y = qn[2], z = qn[3];
-        R[0][0] = OSA_R(1.0) - OSA_R(2.0) * (y * y + z * z);
-        R[0][1] = OSA_R(2.0) * (x * y - w * z);
-        R[0][2] = OSA_R(2.0) * (x * z + w * y);
-        R[1][0] = OSA_R(2.0) * (x * y + w * z);
-        R[1][1] = OSA_R(1.0) - OSA_R(2.0) * (x * x + z * z);
-        R[1][2] = OSA_R(2.0) * (y * z - w * x);
-        R[2][0] = OSA_R(2.0) * (x * z - w * y);
-        R[2][1] = OSA_R(2.0) * (y * z + w * x);
-        R[2][2] = OSA_R(1.0) - OSA_R(2.0) * (x * x + y * y);
-    }
+    osa_att_rotation(qn, R);
     /* Thrust per mass along body z; the accelerometer minus it is what the
      * external force does: z = R (f_m - e3 U1/M) = d/M + n_a. */
     t[0] = f_m[0];

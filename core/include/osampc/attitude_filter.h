@@ -64,6 +64,9 @@ unsigned osa_att_correct_accel(osa_att_filter *f, const osa_real f_m[3], const o
 /* Yaw measurement [rad]. */
 unsigned osa_att_correct_yaw(osa_att_filter *f, osa_real psi_m);
 
+/* R(q), body -> world, of a unit quaternion q = (w, x, y, z). */
+void osa_att_rotation(const osa_real q[4], osa_real R[3][3]);
+
 /* ZYX Euler angles (phi, theta, psi) of q and their rates from the body
  * rate omega (the controller's osa_measurement fields). |theta| is held
  * below 89.9 deg for the rates. */
