@@ -168,7 +168,7 @@ int osa_estimator_params_check(const osa_estimator_params *p)
 
 static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel);
 
-static int channel_finite(const osa_kf_channel *c)
+int osa_kf_channel_finite(const osa_kf_channel *c)
 {
     int i, j;
     for (i = 0; i < 3; i++) {
@@ -345,7 +345,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                 osa_kf_channel_predict(&e->ch[c], &e->step[c], acc[c]);
             }
             if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv) ||
-                !channel_finite(&e->ch[c])) {
+                !osa_kf_channel_finite(&e->ch[c])) {
                 /* Covariance lost positivity (only reachable through
                  * rounding), or the state or covariance overflowed (a
                  * finite but absurd model: I_x = 1e308 makes a2 = -inf and

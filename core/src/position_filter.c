@@ -154,17 +154,6 @@ static unsigned limit_axis(osa_kf_channel *c)
     return status;
 }
 
-static int axis_finite(const osa_kf_channel *c)
-{
-    int i, j;
-    for (i = 0; i < 3; i++) {
-        if (!osa_isfinite(c->x[i])) return 0;
-        for (j = 0; j < 3; j++)
-            if (!osa_isfinite(c->P[i][j])) return 0;
-    }
-    return 1;
-}
-
 /* Landed: d = 0 at its prior sigma0_force^2, uncorrelated with (p, v); the
  * resting model (gain 0) keeps it so, and the position update's gain on d
  * is then exactly 0. */
@@ -197,7 +186,7 @@ static unsigned imu_step(osa_posfilter *f, const osa_posfilter_sample *s, osa_kf
             osa_kf_channel_predict(&c[i], &rest_step, s->acc_model[i]);
             status |= limit_axis(&c[i]);
             hold_force(f, &c[i]); /* P_dd grew by q_F dt: the prior again */
-            if (!axis_finite(&c[i])) status |= OSA_PF_STATUS_NUMERIC;
+            if (!osa_kf_channel_finite(&c[i])) status |= OSA_PF_STATUS_NUMERIC;
         }
         return status;
     }
@@ -207,7 +196,7 @@ static unsigned imu_step(osa_posfilter *f, const osa_posfilter_sample *s, osa_kf
         if (scalar_update(&c[i], OSA_KF_DIST, b, s->acc_resid[i], r, 0, 0))
             status |= OSA_PF_STATUS_NUMERIC;
         status |= limit_axis(&c[i]);
-        if (!axis_finite(&c[i])) status |= OSA_PF_STATUS_NUMERIC;
+        if (!osa_kf_channel_finite(&c[i])) status |= OSA_PF_STATUS_NUMERIC;
     }
     return status;
 }

@@ -170,3 +170,14 @@ def hover_scenario(sc: Scenario, dt: float, settle_s: float = 30.0) -> Scenario:
     d["noise"] = {"variance": 0.0}
     d["setpoints"] = [{"t": 0.0, "x": sp.x, "y": sp.y, "z": sp.z, "yaw": sp.yaw}]
     return parse_scenario(d, f"{d['name']} (derived)")
+
+
+def relative_difference(found, reference) -> float:
+    """max over the reference poles of |p - e| / |e|, each e matched to its nearest p (a pole
+    matched once)."""
+    found = [complex(p) for p in found]
+    worst = 0.0
+    for e in sorted((complex(x) for x in reference), key=abs):
+        k = int(np.argmin([abs(p - e) for p in found]))
+        worst = max(worst, abs(found.pop(k) - e) / abs(e))
+    return worst

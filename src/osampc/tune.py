@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InputError
+from .linearise import relative_difference
 from .scenario import Scenario, load_scenario
 
 CHANNELS = {"z": 3, "xy": 4, "yaw": 2}
@@ -245,16 +246,6 @@ def _fmt(z: complex) -> str:
     return f"{z.real:.4g}{z.imag:+.4g}j"
 
 
-def relative_error(found, reference) -> float:
-    """max over the reference poles of |p - e| / |e|, each matched to its nearest p once."""
-    found = [complex(p) for p in found]
-    worst = 0.0
-    for e in sorted((complex(x) for x in reference), key=abs):
-        k = int(np.argmin([abs(p - e) for p in found]))
-        worst = max(worst, abs(found.pop(k) - e) / abs(e))
-    return worst
-
-
 def parse_poles(items: list[str] | None) -> dict[str, np.ndarray]:
     """--poles CHANNEL=p1,p2,... (complex as -1.7+3j), repeatable."""
     out = {}
@@ -282,7 +273,7 @@ def cmd_tune(args, console) -> int:
     for ch in t.channels.values():
         table.add_row(ch.name, ", ".join(_fmt(z) for z in np.sort_complex(ch.target)),
                       ", ".join(_fmt(z) for z in np.sort_complex(ch.achieved)),
-                      f"{relative_error(ch.achieved, ch.target):.2%}", ch.note)
+                      f"{relative_difference(ch.achieved, ch.target):.2%}", ch.note)
     console.print(table)
     z, xy, yaw = (t.channels[k].weights for k in ("z", "xy", "yaw"))
     Q = z["Qbar_z"]

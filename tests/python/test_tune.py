@@ -18,8 +18,8 @@ from osampc.cli import main
 from osampc.flight import OsaTunedControl
 from osampc.linearise import hover_scenario, linearise
 from osampc.scenario import load_scenario
-from osampc.tune import (altitude_poles, cascade_poles, lqr_pattern, relative_error, tune,
-                         yaw_poles)
+from osampc.linearise import relative_difference as relative_error
+from osampc.tune import altitude_poles, cascade_poles, lqr_pattern, tune, yaw_poles
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "scenarios" / "paper-mission.toml"

@@ -77,6 +77,8 @@ int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa
                            osa_real z_vel);
 /* Normalised innovation squared innov' S^-1 innov of the last correction. */
 osa_real osa_kf_channel_nis(const osa_kf_channel *c);
+/* 1 if the state and the covariance are all finite. */
+int osa_kf_channel_finite(const osa_kf_channel *c);
 
 /* ---------- the six-channel estimator ---------- */
 

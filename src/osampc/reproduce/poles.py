@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from ..linearise import hover_scenario, linearise
+from ..linearise import hover_scenario, linearise, relative_difference
 from ..scenario import Scenario, parse_scenario
 
 RATES_HZ = (100.0, 1000.0)   # the paper's rate, and one where sampling hardly matters
@@ -44,17 +44,6 @@ def cascade(h: float, k: float, hp: float, kappa: float, g: float) -> np.ndarray
 
 def gain_k(q: float, r: float, b: float) -> float:
     return q * b * b / (q * b * b + r)
-
-
-def relative_difference(found, reference) -> float:
-    """max over the reference poles of |p - e| / |e|, each e matched to its nearest p (a pole
-    matched once)."""
-    found = [complex(p) for p in found]
-    worst = 0.0
-    for e in sorted((complex(x) for x in reference), key=abs):
-        k = int(np.argmin([abs(p - e) for p in found]))
-        worst = max(worst, abs(found.pop(k) - e) / abs(e))
-    return worst
 
 
 def _pairs(p) -> list[list[float]]:
