@@ -350,15 +350,12 @@ static osa_sim_fault_kind envelope_check(const double x[OSA_SIM_NSTATE])
     return OSA_SIM_FAULT_NONE;
 }
 
-/* A stopped vehicle's log row: its frozen state, no command, no references. */
-static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA_SIM_NSTATE],
-                        double *row)
+/* The plant's part of a log row: time, true state (Euler angles e and rates er), rotor
+ * speeds, payload weight. */
+static void log_state(const osa_sim_vehicle *v, double t, const double x[OSA_SIM_NSTATE],
+                      const double e[3], const double er[3], double *row)
 {
-    const osa_sim_vehicle *v = &s->veh[i];
-    double e[3], er[3];
     int k;
-    osa_plant_euler(s->cfg.plant, x, e, er);
-    for (k = 0; k < OSA_L_NCOLS; k++) row[k] = 0.0;
     row[OSA_L_T] = t;
     for (k = 0; k < 3; k++) {
         row[OSA_L_X + k] = x[OSA_S_X + k];
@@ -368,6 +365,17 @@ static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA
     }
     for (k = 0; k < 4; k++) row[OSA_L_W1 + k] = x[OSA_S_W1 + k];
     row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
+}
+
+/* A stopped vehicle's log row: its frozen state, no command, no references. */
+static void log_stopped(const osa_sim *s, size_t i, double t, const double x[OSA_SIM_NSTATE],
+                        double *row)
+{
+    double e[3], er[3];
+    int k;
+    osa_plant_euler(s->cfg.plant, x, e, er);
+    for (k = 0; k < OSA_L_NCOLS; k++) row[k] = 0.0;
+    log_state(&s->veh[i], t, x, e, er, row);
 }
 
 /* The sensors' measurement, what the controller flew on, the estimator's status. */
@@ -569,22 +577,16 @@ static int control_vehicle(slice *c, size_t i, long tk, double t, const double *
         double *row = c->rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
         double F[3];
         osa_sim_wind_ctx_force(wind, t, F);
-        row[OSA_L_T] = t;
+        log_state(v, t, x, e, er, row);
         for (k = 0; k < 3; k++) {
-            row[OSA_L_X + k] = x[OSA_S_X + k];
-            row[OSA_L_VX + k] = x[OSA_S_VX + k];
-            row[OSA_L_PHI + k] = e[k];
-            row[OSA_L_PHI_DOT + k] = er[k];
             row[OSA_L_X_REF + k] = (double)out.ref_pos[k];
             row[OSA_L_PHI_REF + k] = (double)out.ref_euler[k];
             row[OSA_L_FX + k] = F[k] * v->wind_scale;
         }
         for (k = 0; k < 4; k++) {
             row[OSA_L_U1 + k] = U[k];
-            row[OSA_L_W1 + k] = x[OSA_S_W1 + k];
             row[OSA_L_U1_FREE + k] = (double)out.U_free[k];
         }
-        row[OSA_L_PAYLOAD] = osa_sim_payload_weight(v, t);
         row[OSA_L_E_Z0] = (double)out.e_z0;
         row[OSA_L_STATUS] = (double)status;
         row[OSA_L_ROTOR_EXCESS] = excess;
