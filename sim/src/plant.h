@@ -92,9 +92,7 @@ void osa_plant_rigid_step_w(const osa_sim_vehicle *v, const osa_sim_mixer *mx,
 double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4]);
 
 /* --- the vector path: blocks of OSA_SIM_LANES vehicles (docs/design.md) --- */
-/* Lanes of a block: 8 doubles fill an AVX-512 register (two AVX2 ones). A batch is cut into
- * blocks; the last one may be short (a lane computes the same bits either way). */
-#define OSA_SIM_LANES 8
+/* OSA_SIM_LANES: osampc/sim_lanes.h (the run metrics share the blocks). */
 /* The kernels over a block are built for AVX-512, AVX2 and baseline x86-64, the best the CPU
  * runs chosen when the library loads (GCC function multiversioning; clang, which wants the
  * attribute on every declaration, and sanitizer builds get the baseline build alone: the

@@ -2,6 +2,7 @@
  * -> controller (osa_update, or the installed osa_sim_control_fn) -> log row
  * (true state) -> zero-order hold of U over plant_steps_per_tick RK4 steps. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime, pthreads, sysconf under -std=c99 */
+#include <float.h>
 #include <math.h>
 #include <pthread.h>
 #include <string.h>
@@ -315,11 +316,13 @@ int osa_sim_set_metrics(osa_sim *s, osa_run_metrics *m, const osa_run_metrics_se
     if (!s) return OSA_SIM_E_NULL;
     if (m && !settings) return OSA_SIM_E_NULL;
     s->metrics = m;
-    for (i = 0; m && i < s->n; i++) {
-        const osa_sim_vehicle *v = &s->veh[i];
-        osa_run_metrics_init(&m[i], settings, s->cfg.n_setpoints, s->cfg.setpoint_time,
-                             s->cfg.setpoint_value, v->payload, v->payload_release_time,
-                             v->omega_max);
+    /* every lane, the last block's spare ones too (as its last vehicle): a block's tick
+     * reads them, and reads only finite numbers */
+    for (i = 0; m && i < osa_run_metrics_blocks(s->n) * OSA_SIM_LANES; i++) {
+        const osa_sim_vehicle *v = &s->veh[i < s->n ? i : s->n - 1];
+        osa_run_metrics_init(&m[i / OSA_SIM_LANES], (int)(i % OSA_SIM_LANES), settings,
+                             s->cfg.n_setpoints, s->cfg.setpoint_time, s->cfg.setpoint_value,
+                             v->payload, v->payload_release_time, v->omega_max);
     }
     return 0;
 }
@@ -407,29 +410,46 @@ double osa_sim_rotor_excess(const osa_sim_vehicle *v, const double U[4])
     return osa_sim_rotor_excess_m(v, &mx, U);
 }
 
+/* The excess of lanes [0, lanes) of a block whose vehicles share the inverse mixer mx, with
+ * finite commands U[k][l] and limits omega_min[l], omega_max[l]: the definition above, as
+ * one vector loop (selects, the root exact in IEEE arithmetic, so every lane gets the bits
+ * of a one-lane call). w_i is osa_sim_mixer_apply's, term by term. A vehicle without a
+ * rotor limit (omega_max not finite and positive: the paper plant) has excess 0. */
+OSA_SIM_CLONES static void rotor_excess_lanes(const osa_sim_mixer *restrict mx,
+                                              const double (*restrict U)[OSA_SIM_LANES],
+                                              const double *restrict omega_min,
+                                              const double *restrict omega_max,
+                                              double *restrict excess, int lanes)
+{
+    const double (*Ni)[4] = mx->N_inv;
+    int l, i;
+    for (l = 0; l < lanes; l++) {
+        const double u0 = U[0][l] / mx->thrust_factor, u1 = U[1][l] / mx->thrust_factor;
+        const double u2 = U[2][l] / mx->thrust_factor, u3 = U[3][l] / mx->drag_factor;
+        const double limited = omega_max[l] > 0.0 && omega_max[l] <= DBL_MAX ? 1.0 : 0.0;
+        double worst = 0.0;
+        for (i = 0; i < 4; i++) {
+            const double w = Ni[i][0] * u0 + Ni[i][3] * u3 + Ni[i][1] * u1 + Ni[i][2] * u2;
+            const double root = sqrt(fabs(w)), o = w >= 0.0 ? root : -root;
+            const double above = o - omega_max[l], below = omega_min[l] - o;
+            const double e = above > below ? above : below;
+            worst = e > worst ? e : worst;
+        }
+        excess[l] = limited != 0.0 ? worst : 0.0;
+    }
+}
+
 double osa_sim_rotor_excess_m(const osa_sim_vehicle *v, const osa_sim_mixer *mx, const double U[4])
 {
-    const double inside_lo = v->omega_min * v->omega_min * (1.0 + 1e-12);
-    const double inside_hi = v->omega_max * v->omega_max * (1.0 - 1e-12);
-    double w[4], worst = 0.0;
+    double Ul[4][OSA_SIM_LANES], excess;
     int k;
-    if (!(v->omega_max > 0.0) || !is_fin(v->omega_max)) return 0.0;
-    for (k = 0; k < 4; k++)
-        if (!is_fin(U[k])) return INFINITY;
-    osa_sim_mixer_apply(mx, U, w);
     for (k = 0; k < 4; k++) {
-        double o, e = 0.0;
-        /* well inside [omega_min^2, omega_max^2] the excess is 0 without a root (the
-         * margin keeps every value as the root would give it) */
-        if (w[k] > inside_lo && w[k] < inside_hi) continue;
-        o = w[k] >= 0.0 ? sqrt(w[k]) : -sqrt(-w[k]);
-        if (o > v->omega_max)
-            e = o - v->omega_max;
-        else if (o < v->omega_min)
-            e = v->omega_min - o;
-        if (e > worst) worst = e;
+        if (!is_fin(U[k])) return is_fin(v->omega_max) && v->omega_max > 0.0 ? INFINITY : 0.0;
+        Ul[k][0] = U[k];
     }
-    return worst;
+    rotor_excess_lanes(mx, (const double (*)[OSA_SIM_LANES])Ul, &v->omega_min, &v->omega_max,
+                       &excess, 1);
+    return excess;
 }
 
 static double now_ns(void)
@@ -481,6 +501,8 @@ typedef struct {
     /* the inverse mixer of the vehicle mx_of, reused while the next ones share it */
     osa_sim_mixer mx;
     const osa_sim_vehicle *mx_of;
+    int one_mixer;    /* every vehicle of the slice has mx_of's (run_slice checks once per call) */
+    int block_excess; /* the metrics' rotor excess comes from the block (vector_block_tick) */
     /* the paper plant's per-vehicle constants of body_of (paper_lane), likewise */
     double inv_mass, payload_acc, coupling[3], jr_ix, jr_iy, l_ix, l_iy, inv_iz, eps_ix, eps_iy;
     const osa_sim_vehicle *body_of;
@@ -490,6 +512,7 @@ typedef struct {
 
 static const osa_sim_mixer *mixer_of(slice *c, const osa_sim_vehicle *v)
 {
+    if (c->one_mixer) return &c->mx;
     if (!c->mx_of || !same_mixer(c->mx_of, v)) {
         osa_sim_mixer_init(&c->mx, v);
         c->mx_of = v;
@@ -537,7 +560,8 @@ static void measure_vehicle(const osa_sim *s, size_t i, const double x[OSA_SIM_N
  * stopped (a non-finite command, recorded), or OSA_SIM_E_FAULT. */
 static int control_vehicle(slice *c, size_t i, long tk, double t, const double *sp,
                            const double x[OSA_SIM_NSTATE], const double *z,
-                           const osa_sim_wind_ctx *wind, double U[4])
+                           const osa_sim_wind_ctx *wind, double U[4],
+                           osa_run_metrics_sample *sample)
 {
     osa_sim *s = c->s;
     const size_t n = s->n;
@@ -570,9 +594,19 @@ static int control_vehicle(slice *c, size_t i, long tk, double t, const double *
         if (c->rows) log_stopped(s, i, t, x, c->rows + ((size_t)tk * n + i) * OSA_L_NCOLS);
         return 1;
     }
-    if (c->rows || s->metrics) excess = osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
-    if (s->metrics)
-        osa_run_metrics_tick(&s->metrics[i], t, period, x + OSA_S_X, e, &out, U, excess);
+    if (c->rows || (s->metrics && !c->block_excess))
+        excess = osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
+    if (s->metrics) { /* the tick's samples; the block's metrics tick takes them */
+        const int l = (int)(i % OSA_SIM_LANES);
+        for (k = 0; k < 3; k++) {
+            sample->pos[k][l] = x[OSA_S_X + k];
+            sample->euler[k][l] = e[k];
+            sample->ref_pos[k][l] = (double)out.ref_pos[k];
+            sample->ref_euler[k][l] = (double)out.ref_euler[k];
+        }
+        for (k = 0; k < 4; k++) sample->U[k][l] = U[k];
+        sample->rotor_excess[l] = excess;
+    }
     if (c->rows) {
         double *row = c->rows + ((size_t)tk * n + i) * OSA_L_NCOLS;
         double F[3];
@@ -668,6 +702,7 @@ static int scalar_tick(slice *c, size_t begin, size_t end, long tk, long tick, d
     for (i = begin; i < end; i++) {
         double x[OSA_SIM_NSTATE], z[12], U[4];
         osa_sim_wind_ctx wind;
+        osa_run_metrics_sample sample;
         int k, rc;
         for (k = 0; k < OSA_SIM_NSTATE; k++) x[k] = s->state[(size_t)k * n + i];
         if (s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE) {
@@ -677,9 +712,14 @@ static int scalar_tick(slice *c, size_t begin, size_t end, long tk, long tick, d
         if (noisy)
             for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k);
         wind = wind_of(s, i);
-        rc = control_vehicle(c, i, tk, t, sp, x, noisy ? z : NULL, &wind, U);
+        rc = control_vehicle(c, i, tk, t, sp, x, noisy ? z : NULL, &wind, U, &sample);
         if (rc < 0) return rc;
         if (rc > 0) continue;
+        if (s->metrics) {
+            const int l = (int)(i % OSA_SIM_LANES);
+            osa_run_metrics_tick(&s->metrics[i / OSA_SIM_LANES], &sample, NULL, l, l + 1, t,
+                                 period);
+        }
         integrate_vehicle(c, i, tick, U, &wind, x);
         rc = finish_vehicle(s, i, t + period, x, &wind);
         if (rc < 0) return rc;
@@ -799,6 +839,15 @@ static void copy_lane(double *rows, int n_rows, int from, int to) /* rows[k][OSA
     for (k = 0; k < n_rows; k++) rows[k * OSA_SIM_LANES + to] = rows[k * OSA_SIM_LANES + from];
 }
 
+static void clear_sample_lane(osa_run_metrics_sample *x, int l)
+{
+    int k;
+    for (k = 0; k < 3; k++)
+        x->pos[k][l] = x->euler[k][l] = x->ref_pos[k][l] = x->ref_euler[k][l] = 0.0;
+    for (k = 0; k < 4; k++) x->U[k][l] = 0.0;
+    x->rotor_excess[l] = 0.0;
+}
+
 /* The vector path for the block of vehicles [i0, i0 + OSA_SIM_LANES) ∩ [0, n). */
 static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, const double *sp,
                              int noisy)
@@ -811,6 +860,7 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
     osa_sim_wind_ctx wind[OSA_SIM_LANES];
     osa_paper_block b;
     osa_rigid_block rb;
+    osa_run_metrics_sample sample;
     const int lanes = n - i0 < OSA_SIM_LANES ? (int)(n - i0) : OSA_SIM_LANES;
     int live[OSA_SIM_LANES], first_live = -1, l, k, j, rc;
 
@@ -837,7 +887,7 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         }
         for (k = 0; k < 12; k++) zl[k] = z[k][l];
         wind[l] = wind_of(s, i);
-        rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l], Ul);
+        rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l], Ul, &sample);
         if (rc < 0) return rc;
         if (rc > 0) continue;
         live[l] = 1;
@@ -846,6 +896,20 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
             paper_lane(c, &b, l, &s->veh[i], Ul);
         else
             rigid_lane(c, &rb, l, &s->veh[i], Ul, dtp);
+    }
+    if (s->metrics) { /* the block's metrics tick, one vector loop (run_metrics.c) */
+        for (l = 0; l < lanes; l++)
+            if (!live[l]) clear_sample_lane(&sample, l); /* read, and left alone */
+        if (c->block_excess) {
+            double omega_min[OSA_SIM_LANES], omega_max[OSA_SIM_LANES];
+            for (l = 0; l < lanes; l++) {
+                omega_min[l] = s->veh[i0 + (size_t)l].omega_min;
+                omega_max[l] = s->veh[i0 + (size_t)l].omega_max;
+            }
+            rotor_excess_lanes(&c->mx, (const double (*)[OSA_SIM_LANES])sample.U, omega_min,
+                               omega_max, sample.rotor_excess, lanes);
+        }
+        osa_run_metrics_tick(&s->metrics[i0 / OSA_SIM_LANES], &sample, live, 0, lanes, t, period);
     }
     if (first_live < 0) return 0;
 
@@ -935,6 +999,17 @@ static void *run_slice(void *arg)
     const size_t group = per_tick ? c->end - c->begin : GROUP_VEHICLES;
     size_t g0;
     c->rc = 0;
+    /* the vehicles of a campaign's call differ in mass, not in their mixer: one check per
+     * call instead of one comparison per vehicle and tick */
+    c->one_mixer = 0;
+    if (c->begin < c->end) {
+        size_t i;
+        mixer_of(c, &s->veh[c->begin]);
+        for (i = c->begin + 1; i < c->end && same_mixer(c->mx_of, &s->veh[i]); i++);
+        c->one_mixer = i == c->end;
+    }
+    /* without a log, the metrics' rotor excess of a block is one vector loop */
+    c->block_excess = s->cfg.path != OSA_SIM_PATH_SCALAR && s->metrics && c->one_mixer && !c->rows;
     for (g0 = c->begin; g0 < c->end && c->rc == 0; g0 += group) {
         const size_t g1 = g0 + group < c->end ? g0 + group : c->end;
         long tk;

@@ -295,7 +295,7 @@ class Simulator:
     def enable_run_metrics(self, settings) -> None:
         """Per-run metrics accumulated in C at every later tick (run_metrics.h); settings an
         osa_run_metrics_settings * (nat.new); read them with run_metrics()."""
-        self._metrics = nat.new("osa_run_metrics", self.n)
+        self._metrics = nat.new("osa_run_metrics", int(nat.lib.osa_run_metrics_blocks(self.n)))
         self._metrics_settings = settings
         rc = nat.lib.osa_sim_set_metrics(self.sim, self._metrics, settings)
         if rc != 0:  # pragma: no cover - only NULL pointers fail

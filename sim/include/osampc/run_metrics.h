@@ -1,6 +1,6 @@
 /* Per-run metrics accumulated tick by tick inside the simulator loop, without
- * the log (robustness campaigns, issue 9). One osa_run_metrics per vehicle,
- * caller-owned (osa_sim_set_metrics); memory O(vehicles), not O(vehicles x ticks).
+ * the log (robustness campaigns, issue 9). One lane of an osa_run_metrics block per
+ * vehicle, caller-owned (osa_sim_set_metrics); memory O(vehicles), not O(vehicles x ticks).
  *
  * Definitions (one sample per controller tick k at time t_k, state before that
  * tick's command acts, as the log row; dt = controller period). They are those
@@ -34,7 +34,7 @@
 #define OSAMPC_RUN_METRICS_H
 
 #include <stddef.h>
-#include "osampc/osa.h"
+#include "osampc/sim_lanes.h"
 
 /* What the caller decides (shared by all vehicles of one call). */
 typedef struct {
@@ -81,44 +81,62 @@ enum {
     OSA_RM_COUNT
 };
 
+/* The accumulators of OSA_SIM_LANES vehicles, one lane each, component-major like the
+ * simulator's blocks ([field][lane]), so that one tick of a whole block is a vector loop
+ * (the campaign's overhead over the bare C loop, issue 9). Vehicle i of a batch is lane
+ * i % OSA_SIM_LANES of block i / OSA_SIM_LANES (osa_run_metrics_blocks(n) blocks).
+ * Counters and flags are doubles (exact to 2^53 ticks) for the same vector loop. */
 typedef struct {
     /* set by osa_run_metrics_init */
-    osa_run_metrics_settings s;
-    int has_release; /* payload > 0 and a finite release time */
-    double release_time, z_target, window_end, band_abs, rotor_excess_tol;
-    double bound_lo[4], bound_hi[4]; /* U at or beyond these is at its bound (1e-9 relative) */
+    double has_release[OSA_SIM_LANES]; /* 1: payload > 0 and a finite release time */
+    double release_time[OSA_SIM_LANES], z_target[OSA_SIM_LANES], window_end[OSA_SIM_LANES];
+    double band_abs[OSA_SIM_LANES], rotor_excess_tol[OSA_SIM_LANES], takeoff_height[OSA_SIM_LANES];
+    /* U at or beyond these is at its bound (1e-9 relative) */
+    double bound_lo[4][OSA_SIM_LANES], bound_hi[4][OSA_SIM_LANES];
     /* accumulated */
-    long ticks;
-    double sum_sq[6], max_abs[6]; /* a non-finite error makes its sum non-finite for good */
-    double effort[4];
-    long at_bound[4], at_bound_any, rotor_viol;
-    double max_rotor_excess, min_z, max_pos_err_sq;
-    long ground_ticks, ground_after_takeoff;
-    int airborne;
-    int released; /* the release tick has been seen */
-    double release_error, drop_dev;
-    long window_ticks;
-    int window_last_inside; /* the window's latest tick was inside the band */
-    double recovered_at;    /* time of the first tick of the current inside stretch */
-    int ever_outside;
+    double ticks[OSA_SIM_LANES];
+    /* a non-finite error makes its sum non-finite for good */
+    double sum_sq[6][OSA_SIM_LANES], max_abs[6][OSA_SIM_LANES];
+    double effort[4][OSA_SIM_LANES];
+    double at_bound[4][OSA_SIM_LANES], at_bound_any[OSA_SIM_LANES], rotor_viol[OSA_SIM_LANES];
+    double max_rotor_excess[OSA_SIM_LANES], min_z[OSA_SIM_LANES], max_pos_err_sq[OSA_SIM_LANES];
+    double ground_ticks[OSA_SIM_LANES], ground_after_takeoff[OSA_SIM_LANES];
+    double airborne[OSA_SIM_LANES];
+    double released[OSA_SIM_LANES]; /* the release tick has been seen */
+    double release_error[OSA_SIM_LANES], drop_dev[OSA_SIM_LANES];
+    double window_ticks[OSA_SIM_LANES];
+    double window_last_inside[OSA_SIM_LANES]; /* the window's latest tick was inside the band */
+    double recovered_at[OSA_SIM_LANES]; /* time of the first tick of the current inside stretch */
+    double ever_outside[OSA_SIM_LANES];
 } osa_run_metrics;
 
-/* Clears m for a vehicle v (its release time, payload, omega_max) flying the
- * setpoints of cfg (z_target, the window's end). Returns 0, or -1 on NULL. */
-int osa_run_metrics_init(osa_run_metrics *m, const osa_run_metrics_settings *s, int n_setpoints,
-                         const double *setpoint_time, const double *setpoint_value, double payload,
-                         double release_time, double omega_max);
+/* One tick's samples of a block's vehicles, [component][lane]: true position and Euler
+ * angles, the controller's references (out.ref_pos, out.ref_euler), the applied command U
+ * and its rotor excess against the true vehicle (osa_sim_rotor_excess). */
+typedef struct {
+    double pos[3][OSA_SIM_LANES], euler[3][OSA_SIM_LANES];
+    double ref_pos[3][OSA_SIM_LANES], ref_euler[3][OSA_SIM_LANES];
+    double U[4][OSA_SIM_LANES], rotor_excess[OSA_SIM_LANES];
+} osa_run_metrics_sample;
 
-/* One tick at time t, period dt: true position pos[3] and Euler angles euler[3],
- * the controller's output (ref_pos, ref_euler), the applied command U, and
- * the rotor excess of U against the true vehicle. */
-void osa_run_metrics_tick(osa_run_metrics *m, double t, double dt, const double pos[3],
-                          const double euler[3], const osa_output *out, const double U[4],
-                          double rotor_excess);
+/* Blocks that hold n vehicles. */
+size_t osa_run_metrics_blocks(size_t n);
 
-/* The OSA_RM_COUNT values of m (NaN where not applicable). */
-void osa_run_metrics_values(const osa_run_metrics *m, double out[OSA_RM_COUNT]);
-/* The same for n accumulators: out[i * OSA_RM_COUNT + k]. */
+/* Clears lane `lane` of block b for a vehicle (its release time, payload, omega_max)
+ * flying the setpoints of cfg (z_target, the window's end). Returns 0, or -1 on NULL or a
+ * lane outside [0, OSA_SIM_LANES). */
+int osa_run_metrics_init(osa_run_metrics *b, int lane, const osa_run_metrics_settings *s,
+                         int n_setpoints, const double *setpoint_time, const double *setpoint_value,
+                         double payload, double release_time, double omega_max);
+
+/* One tick at time t, period dt, of the lanes l in [l0, l1) with live[l] != 0 (live NULL:
+ * all of them); the other lanes are unchanged, whatever x holds for them. */
+void osa_run_metrics_tick(osa_run_metrics *b, const osa_run_metrics_sample *x, const int *live,
+                          int l0, int l1, double t, double dt);
+
+/* The OSA_RM_COUNT values of lane `lane` of b (NaN where not applicable). */
+void osa_run_metrics_values(const osa_run_metrics *b, int lane, double out[OSA_RM_COUNT]);
+/* The same for vehicles 0 .. n-1 of the blocks m: out[i * OSA_RM_COUNT + k]. */
 void osa_run_metrics_values_n(const osa_run_metrics *m, size_t n, double *out);
 
 /* Name of value k ("rmse_x", ...), NULL outside [0, OSA_RM_COUNT). */
