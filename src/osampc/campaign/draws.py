@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.stats import truncnorm
 
 from ..scenario import Scenario, ScenarioError, parse_scenario
 from .parameters import PathError, scenario_with
@@ -43,6 +42,9 @@ def _value(p, rng: np.random.Generator) -> float:
     if isinstance(p, Normal):
         return float(rng.normal(p.mean, p.std))
     if isinstance(p, TruncatedNormal):
+        # imported here: scipy.stats costs 0.55 s per process, and every campaign worker
+        # imports this module (bench/bench_campaign.py, the machinery's overhead)
+        from scipy.stats import truncnorm  # noqa: PLC0415
         a, b = (p.low - p.mean) / p.std, (p.high - p.mean) / p.std
         return float(truncnorm.ppf(rng.random(), a, b, loc=p.mean, scale=p.std))
     if isinstance(p, Choice):

@@ -14,7 +14,6 @@ base vehicle's value. A drawn mass is then a mass the controller does not know
 
 from __future__ import annotations
 
-import copy
 import re
 import types
 import typing
@@ -152,14 +151,24 @@ def _set(data: dict, path: str, value) -> None:
 
 def _vehicle_value(base: dict, name: str):
     value = base.get("vehicle", {}).get(name)
-    return _default_of(Vehicle, name) if value is None else copy.deepcopy(value)
+    return _default_of(Vehicle, name) if value is None else _copy_toml(value)
+
+
+def _copy_toml(value):
+    """A copy of TOML data (tables, arrays, immutable scalars): copy.deepcopy's result at a
+    fifth of its cost, which every drawn run pays twice (chunks.py)."""
+    if isinstance(value, dict):
+        return {k: _copy_toml(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_copy_toml(v) for v in value]
+    return value
 
 
 def scenario_with(base: dict, params: dict[str, object]) -> dict:
     """The base scenario's TOML dict with each params[path] set (a new dict; base is
     not changed). Controller fields that default to a drawn [vehicle] field are pinned
     to the base vehicle's value (module docstring)."""
-    data = copy.deepcopy(base)
+    data = _copy_toml(base)
     for path, value in params.items():
         steps = parse_path(path)
         if steps[0].name == "vehicle" and len(steps) >= 2:
