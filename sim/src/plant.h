@@ -158,6 +158,11 @@ void osa_plant_rigid_block_step(const osa_rigid_block *b, const double (*F)[3][O
  * (vmath.h); a lane's values do not depend on `lanes`. */
 void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs, double (*z)[OSA_SIM_LANES],
                               int lanes);
+/* osa_sim_turbulence_step for lanes [0, lanes): states st[word][lane], forces F[k][lane]
+ * (the normals of osa_sim_rng_normal_block, so within a few ulp of the scalar step). */
+void osa_sim_turbulence_step_block(const osa_sim_wind_params *p, double dt,
+                                   uint64_t (*st)[OSA_SIM_LANES], double (*F)[OSA_SIM_LANES],
+                                   int lanes);
 
 /* --- dispatch (sim.c) --- */
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,

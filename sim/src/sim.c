@@ -848,6 +848,26 @@ static void clear_sample_lane(osa_run_metrics_sample *x, int l)
     x->rotor_excess[l] = 0.0;
 }
 
+/* One turbulence step of dt for the live lanes of the block at i0 (their held forces in
+ * wind[l].held, their streams in s->wind_rng). */
+static void turbulence_block_step(osa_sim *s, size_t i0, const int *live, int lanes, double dt,
+                                  osa_sim_wind_ctx *wind)
+{
+    uint64_t st[4][OSA_SIM_LANES];
+    double F[3][OSA_SIM_LANES];
+    int l, k;
+    for (l = 0; l < lanes; l++) {
+        for (k = 0; k < 4; k++) st[k][l] = s->wind_rng[4 * (i0 + (size_t)l) + (size_t)k];
+        for (k = 0; k < 3; k++) F[k][l] = wind[l].held[k];
+    }
+    osa_sim_turbulence_step_block(&s->cfg.wind_params, dt, st, F, lanes);
+    for (l = 0; l < lanes; l++)
+        if (live[l]) { /* a stopped vehicle's stream and force stay as they were */
+            for (k = 0; k < 4; k++) s->wind_rng[4 * (i0 + (size_t)l) + (size_t)k] = st[k][l];
+            for (k = 0; k < 3; k++) wind[l].held[k] = F[k][l];
+        }
+}
+
 /* The vector path for the block of vehicles [i0, i0 + OSA_SIM_LANES) ∩ [0, n). */
 static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, const double *sp,
                              int noisy)
@@ -952,11 +972,8 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
                 osa_plant_paper_block_step(&b, Fp, s->cfg.ground, tj, dtp, x, lanes);
             else
                 osa_plant_rigid_block_step(&rb, Fp, s->cfg.ground, tj, dtp, x, lanes);
-            if (s->cfg.wind == OSA_WIND_TURBULENCE)
-                for (l = 0; l < lanes; l++)
-                    if (live[l])
-                        osa_sim_turbulence_step(&s->cfg.wind_params, dtp,
-                                                s->wind_rng + 4 * (i0 + (size_t)l), wind[l].held);
+            if (s->cfg.wind == OSA_WIND_TURBULENCE) /* the lanes' filters, one vector step */
+                turbulence_block_step(s, i0, live, lanes, dtp, wind);
             if (s->sensors) /* the sensors' samples of this step, and the filters' */
                 for (l = 0; l < lanes; l++)
                     if (live[l]) {

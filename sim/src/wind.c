@@ -42,15 +42,34 @@ void osa_sim_turbulence_init(const osa_sim_wind_params *p, uint64_t rng[4], doub
     for (k = 0; k < 3; k++) F[k] = p->turb_sigma[k] * z[k];
 }
 
+/* The exact discretisation over dt: F <- a F + sigma b z, a = exp(-dt / tau), with b that
+ * keeps the variance stationary. */
+static void turbulence_decay(const osa_sim_wind_params *p, double dt, double *a, double *b)
+{
+    *a = exp(-dt / p->turb_tau);
+    *b = sqrt(1.0 - *a * *a);
+}
+
 void osa_sim_turbulence_step(const osa_sim_wind_params *p, double dt, uint64_t rng[4], double F[3])
 {
-    const double a = exp(-dt / p->turb_tau);
-    const double b = sqrt(1.0 - a * a); /* keeps the variance stationary */
-    double z[4];
+    double a, b, z[4];
     int k;
+    turbulence_decay(p, dt, &a, &b);
     osa_sim_rng_normal2(rng, z);
     osa_sim_rng_normal2(rng, z + 2);
     for (k = 0; k < 3; k++) F[k] = a * F[k] + p->turb_sigma[k] * b * z[k];
+}
+
+void osa_sim_turbulence_step_block(const osa_sim_wind_params *p, double dt,
+                                   uint64_t (*st)[OSA_SIM_LANES], double (*F)[OSA_SIM_LANES],
+                                   int lanes)
+{
+    double a, b, z[4][OSA_SIM_LANES];
+    int k, l;
+    turbulence_decay(p, dt, &a, &b);
+    osa_sim_rng_normal_block(st, 2, z, lanes);
+    for (k = 0; k < 3; k++)
+        for (l = 0; l < lanes; l++) F[k][l] = a * F[k][l] + p->turb_sigma[k] * b * z[k][l];
 }
 
 osa_sim_wind_ctx osa_sim_wind_ctx_of(osa_wind_kind kind)
