@@ -110,6 +110,7 @@ void osa_params_default(osa_params *p)
     p->omega_min = OSA_R(0.0);
     p->omega_max = osa_sqrt(OSA_R(3.0) / p->model.thrust_factor);
     p->allocation = OSA_ALLOC_WEIGHTED;
+    p->attitude_share = OSA_R(0.3); /* docs/decisions.md, "osa-flight shares the attitude" */
     p->offset_free = 0;
 }
 
@@ -192,7 +193,9 @@ osa_params_fault osa_params_check(const osa_params *p)
     if (p->constraints != OSA_CONSTRAINTS_BOX && p->constraints != OSA_CONSTRAINTS_ROTOR)
         return OSA_PARAMS_BAD_CONSTRAINTS;
     if (p->allocation != OSA_ALLOC_WEIGHTED && p->allocation != OSA_ALLOC_PRIORITIZED &&
-        p->allocation != OSA_ALLOC_ATTITUDE_FIRST)
+        p->allocation != OSA_ALLOC_ATTITUDE_FIRST && p->allocation != OSA_ALLOC_SHARED)
+        return OSA_PARAMS_BAD_CONSTRAINTS;
+    if (!(p->attitude_share >= OSA_R(0.0) && p->attitude_share <= OSA_R(1.0)))
         return OSA_PARAMS_BAD_CONSTRAINTS;
     command_box_of(p, &mx, lo, hi);
     if (!rotor_speeds_finite(&mx, lo, hi))
@@ -643,9 +646,10 @@ static int rotor_qp(const osa_controller *c, const osa_real H[4][4], const osa_r
     return 1;
 }
 
-/* Step 5, rotor mode with prioritized allocation (rotor_alloc.h): thrust,
- * then roll and pitch, then yaw, each as close to U_free as the rotor box
- * allows without giving up anything of the axes before it. */
+/* Step 5, rotor mode with prioritized allocation (rotor_alloc.h): the axes
+ * in the order of p->allocation (thrust first, attitude first, or shared),
+ * each as close to U_free as the rotor box allows without giving up anything
+ * of the stages before it. */
 static int rotor_prioritized(const osa_controller *c, const osa_real H[4][4],
                              const osa_real Ufree[4], osa_real U[4])
 {
@@ -653,6 +657,8 @@ static int rotor_prioritized(const osa_controller *c, const osa_real H[4][4],
     osa_real w[4];
     osa_alloc_info info;
     osa_real wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
+    if (p->allocation == OSA_ALLOC_SHARED)
+        return osa_rotor_alloc_shared(&c->mixer, wl, wh, H, Ufree, p->attitude_share, U, w, &info);
     return p->allocation == OSA_ALLOC_ATTITUDE_FIRST
                ? osa_rotor_alloc_attitude_first(&c->mixer, wl, wh, H, Ufree, U, w, &info)
                : osa_rotor_alloc_prioritized(&c->mixer, wl, wh, H, Ufree, U, w, &info);

@@ -255,10 +255,14 @@ static void thrust_range_at(const osa_real Ai[4][4], osa_real wl, osa_real wh, c
     if (!have) *lo = *hi = least_t; /* rounding left no vertex feasible */
 }
 
-/* The three stages in the order of attitude_first (0: thrust, roll/pitch, yaw;
- * 1: roll/pitch, thrust, yaw). */
+/* The orders of allocate(). */
+typedef enum { THRUST_FIRST, ATTITUDE_FIRST, SHARED } order;
+
+/* The stages in the given order: thrust, roll/pitch, yaw; roll/pitch, thrust,
+ * yaw; or (shared) the share sigma of the roll/pitch demand, thrust, roll/pitch,
+ * yaw. */
 static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
-                    const osa_real Uf[4], int attitude_first, osa_real U[4], osa_real w[4],
+                    const osa_real Uf[4], order ord, osa_real sigma, osa_real U[4], osa_real w[4],
                     osa_alloc_info *info)
 {
     const osa_real(*A)[4] = mx->A;
@@ -273,7 +277,8 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
     info->work = 0;
     info->rows = 0;
     info->uf_feasible = 0;
-    if (!finite_n(Uf, 4) || !finite_n(&H[0][0], 16) || !osa_isfinite(wl) || !osa_isfinite(wh))
+    if (!finite_n(Uf, 4) || !finite_n(&H[0][0], 16) || !osa_isfinite(wl) || !osa_isfinite(wh) ||
+        !(sigma >= OSA_R(0.0) && sigma <= OSA_R(1.0)))
         return 0;
     osa_mixer_inverse(mx, Uf, w);
     if (inside_box(w, wl, wh)) { /* every stage at its optimum */
@@ -289,7 +294,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
     s.xf[0] = Uf[1];
     s.xf[1] = Uf[2];
 
-    if (!attitude_first) {
+    if (ord == THRUST_FIRST) {
         /* Stage 1: U1 = sum_i A[0][i] w_i ranges over [t_lo, t_hi] on the box. */
         for (i = 0; i < 4; i++) {
             osa_real lo = A[0][i] * wl, hi = A[0][i] * wh;
@@ -300,7 +305,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
         /* Stage 2 at that thrust. */
         polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
         solve_stage2(&s, &pg, x, &work);
-    } else {
+    } else if (ord == ATTITUDE_FIRST) {
         /* Stage 1: roll and pitch over the zonotope; stage 2: the thrust there. */
         attitude_zonotope(A, wl, wh, &pg);
         solve_stage2(&s, &pg, x, &work);
@@ -310,6 +315,21 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
             polygon unused;
             polygon_at_thrust(Ai, wl, wh, U[0], &unused, lower, upper, has_u4);
         }
+    } else {
+        /* Stage 1: the share sigma xf of the roll/pitch demand over the zonotope,
+         * x_s; stage 2: the thrust closest to Uf1 at which x_s stays achievable;
+         * stage 3: roll and pitch towards xf over the polygon at that thrust,
+         * which holds x_s, so never further from xf than x_s (model.md §2e′). */
+        attitude_zonotope(A, wl, wh, &pg);
+        s.xf[0] = sigma * Uf[1];
+        s.xf[1] = sigma * Uf[2];
+        solve_stage2(&s, &pg, x, &work);
+        thrust_range_at(Ai, wl, wh, x, &t_lo, &t_hi, &work);
+        U[0] = clampr(Uf[0], t_lo, t_hi);
+        s.xf[0] = Uf[1];
+        s.xf[1] = Uf[2];
+        polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
+        solve_stage2(&s, &pg, x, &work);
     }
     U[1] = x[0];
     U[2] = x[1];
@@ -338,12 +358,19 @@ int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
                                 const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
                                 osa_real w[4], osa_alloc_info *info)
 {
-    return allocate(mx, wl, wh, H, Uf, 0, U, w, info);
+    return allocate(mx, wl, wh, H, Uf, THRUST_FIRST, OSA_R(0.0), U, w, info);
 }
 
 int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh,
                                    const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
                                    osa_real w[4], osa_alloc_info *info)
 {
-    return allocate(mx, wl, wh, H, Uf, 1, U, w, info);
+    return allocate(mx, wl, wh, H, Uf, ATTITUDE_FIRST, OSA_R(0.0), U, w, info);
+}
+
+int osa_rotor_alloc_shared(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
+                           const osa_real Uf[4], osa_real share, osa_real U[4], osa_real w[4],
+                           osa_alloc_info *info)
+{
+    return allocate(mx, wl, wh, H, Uf, SHARED, share, U, w, info);
 }

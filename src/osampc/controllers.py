@@ -123,8 +123,8 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
                    "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py`",
                    _lqr),
     ControllerSpec("osa-flight", C_LOOP, "OSA law 2b, rotor mode with prioritized allocation "
-                   "(roll/pitch > thrust > yaw), offset-free prediction from the disturbance "
-                   "estimate", "`osampc tune` weights for the LQR's poles (model.md §2i)",
+                   "(a share of roll/pitch > thrust > roll/pitch > yaw), offset-free prediction "
+                   "from the disturbance estimate", "`osampc tune` weights for the LQR's poles (model.md §2i)",
                    _osa_flight),
     ControllerSpec("lqr-flight", C_LOOP, "the LQR with the disturbance estimate as "
                    "feed-forward", "`baselines/gains/lqr.toml`", _lqr_flight),

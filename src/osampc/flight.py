@@ -1,6 +1,7 @@
-"""osa-flight (issue 12): OSA with offset-free prediction (model.md §2h), prioritized rotor
-allocation (§2e′) and the weights `osampc tune` gives for the LQR baseline's poles (§2i),
-as a Controller for simulate(); the registry's "osa-flight" (osampc.controllers)."""
+"""osa-flight (issue 12): OSA with offset-free prediction (model.md §2h), the shared rotor
+allocation (§2e′: a share of the roll/pitch demand, then thrust, then the rest of it) and
+the weights `osampc tune` gives for the LQR baseline's poles (§2i), as a Controller for
+simulate(); the registry's "osa-flight" (osampc.controllers)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ def flight_params(p, sc) -> None:
     """osa_params p (the scenario's, rotor mode) made osa-flight's, in place."""
     tune(sc).apply(p)
     p.offset_free = 1
-    p.allocation = nat.lib.OSA_ALLOC_ATTITUDE_FIRST  # not thrust-first: docs/decisions.md
+    # attitude_share: the core's default (docs/decisions.md, "osa-flight shares the attitude")
+    p.allocation = nat.lib.OSA_ALLOC_SHARED
 
 
 class OsaTunedControl(Controller):

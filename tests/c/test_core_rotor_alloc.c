@@ -153,8 +153,9 @@ typedef struct {
     int cases, infeasible, thrust_better_than_weighted, max_work, max_rows;
 } tally;
 
+/* attitude_first: 0 thrust first, 1 attitude first, 2 shared with share sigma. */
 static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[4][4],
-                      const osa_real Uf[4], int attitude_first, tally *t)
+                      const osa_real Uf[4], int attitude_first, double sigma, tally *t)
 {
     static const int thrust_row[3] = { 0 }, torque_rows[3] = { 1, 2 }, three_rows[3] = { 0, 1, 2 };
     static const int roll_pitch[2] = { 1, 2 }, thrust_img[2] = { 0, -1 }, yaw_img[2] = { 3, -1 };
@@ -162,18 +163,22 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
     osa_alloc_info info;
     double Ud[4], t_lo, t_hi, scale, terr, tmin, P[2][2], grad[2], verts[64][2], u4lo = 1e300,
                                                                                  u4hi = -1e300;
-    int ok = attitude_first ? osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl, (osa_real)r->wh,
-                                                             H, Uf, U, w, &info)
-                            : osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh, H,
-                                                          Uf, U, w, &info);
-    int i, nv;
+    int shared = attitude_first == 2;
+    int ok = shared ? osa_rotor_alloc_shared(mx, (osa_real)r->wl, (osa_real)r->wh, H, Uf,
+                                             (osa_real)sigma, U, w, &info)
+             : attitude_first ? osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl,
+                                                               (osa_real)r->wh, H, Uf, U, w, &info)
+                              : osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh,
+                                                            H, Uf, U, w, &info);
+    int i, nv, work_bound = shared ? OSA_ALLOC_MAX_WORK_SHARED : OSA_ALLOC_MAX_WORK;
+    double xs[2] = { 0.0, 0.0 };
     CHECK(ok, "allocation failed");
     if (!ok) return;
     t->cases++;
     t->infeasible += !info.uf_feasible;
     if (info.work > t->max_work) t->max_work = info.work;
     if (info.rows > t->max_rows) t->max_rows = info.rows;
-    CHECK(info.work <= OSA_ALLOC_MAX_WORK && info.rows <= OSA_ALLOC_MAX_ROWS, "work %d rows %d",
+    CHECK(info.work <= work_bound && info.rows <= OSA_ALLOC_MAX_ROWS, "work %d rows %d",
           info.work, info.rows);
     for (i = 0; i < 4; i++) {
         Ud[i] = (double)U[i];
@@ -185,12 +190,34 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
         return;
     }
 
-    /* thrust: the distance to the thrust range (attitude first: at the roll/pitch chosen) */
+    /* shared: x_s, stage 1, is attitude first's roll/pitch for the demand with
+     * sigma times its roll and pitch (its stage 1 is the same problem; checked
+     * by the attitude-first cases) */
+    if (shared) {
+        osa_real Us[4], Ua[4], wa[4];
+        osa_alloc_info ia;
+        Us[0] = Uf[0];
+        Us[1] = (osa_real)(sigma * (double)Uf[1]);
+        Us[2] = (osa_real)(sigma * (double)Uf[2]);
+        Us[3] = Uf[3];
+        CHECK(osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl, (osa_real)r->wh, H, Us, Ua, wa,
+                                             &ia),
+              "attitude first failed");
+        xs[0] = (double)Ua[1];
+        xs[1] = (double)Ua[2];
+    }
+
+    /* thrust: the distance to the thrust range (attitude first: at the roll/pitch
+     * chosen; shared: at x_s) */
     thrust_range(r, &t_lo, &t_hi);
     scale = t_hi;
     if (attitude_first) {
-        double tl = 1e300, th = -1e300;
-        nv = slice_images(r, 2, torque_rows, Ud, thrust_img, verts);
+        double tl = 1e300, th = -1e300, Ux[4];
+        Ux[0] = Ud[0];
+        Ux[1] = shared ? xs[0] : Ud[1];
+        Ux[2] = shared ? xs[1] : Ud[2];
+        Ux[3] = Ud[3];
+        nv = slice_images(r, 2, torque_rows, Ux, thrust_img, verts);
         CHECK(nv > 0, "no thrust end point");
         for (i = 0; i < nv; i++) {
             if (verts[i][0] < tl) tl = verts[i][0];
@@ -213,7 +240,7 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
     P[0][1] = P[1][0] = 0.5 * ((double)H[1][2] + (double)H[2][1]);
     grad[0] = P[0][0] * (Ud[1] - (double)Uf[1]) + P[0][1] * (Ud[2] - (double)Uf[2]);
     grad[1] = P[1][0] * (Ud[1] - (double)Uf[1]) + P[1][1] * (Ud[2] - (double)Uf[2]);
-    if (attitude_first) { /* the whole box: its 16 vertices */
+    if (attitude_first == 1) { /* the whole box: its 16 vertices */
         for (nv = 0; nv < 16; nv++) {
             double wv[4];
             for (i = 0; i < 4; i++) wv[i] = (nv >> i) & 1 ? r->wh : r->wl;
@@ -250,6 +277,17 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
         CHECK(fabs(Ud[3] - want) <=
                   1e3 * TOL * (fabs(u4hi) + fabs(u4lo) + fabs(want)) + 10.0 * TOL * yaw_scale,
               "yaw %.9g, best %.9g in [%.9g, %.9g]", Ud[3], want, u4lo, u4hi);
+    }
+
+    /* shared: roll/pitch never further from xf than x_s (x_s is achievable at U1) */
+    if (shared) {
+        double d0 = Ud[1] - (double)Uf[1], d1 = Ud[2] - (double)Uf[2];
+        double e0 = xs[0] - (double)Uf[1], e1 = xs[1] - (double)Uf[2];
+        double cx = P[0][0] * d0 * d0 + 2.0 * P[0][1] * d0 * d1 + P[1][1] * d1 * d1;
+        double cs = P[0][0] * e0 * e0 + 2.0 * P[0][1] * e0 * e1 + P[1][1] * e1 * e1;
+        CHECK(cx <= cs + 1e3 * TOL * (cs + (fabs(P[0][0]) + fabs(P[1][1])) * scale * scale),
+              "roll/pitch cost %.9g above the share's %.9g", cx, cs);
+        return;
     }
 
     /* the weighted QP (2e.6) never does better on thrust */
@@ -335,7 +373,7 @@ static void random_demands(osa_layout layout, double omega_min_frac, int coupled
         Uf[1] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
         Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
         Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(&g) - 1.0));
-        check_one(&mx, &r, H, Uf, attitude_first, &t);
+        check_one(&mx, &r, H, Uf, attitude_first, 0.0, &t);
     }
     printf("  %s, layout %d, omega_min %.2f omega_max, coupled %d: %d demands, %d infeasible, "
            "first stage better than weighted by > 1e-3 in %d; work max %d (bound %d), rows max "
@@ -346,6 +384,113 @@ static void random_demands(osa_layout layout, double omega_min_frac, int coupled
     CHECK(t.infeasible > 5000, "only %d infeasible demands", t.infeasible);
     CHECK(t.thrust_better_than_weighted > 100, "prioritized never beat weighted on thrust (%d)",
           t.thrust_better_than_weighted);
+}
+
+/* Shared order: random shares in [0, 1] checked as above (thrust at x_s,
+ * roll/pitch optimal at that thrust and never worse than x_s, yaw clamped);
+ * share 1 is attitude first's command, share 0 thrust first's (equal rotors). */
+static void shared_demands(osa_layout layout, double omega_min_frac, int coupled)
+{
+    osa_params p;
+    osa_mixer mx;
+    rotor_set r;
+    tally t;
+    rng g;
+    int n, i, j, k, same_as_ends = 0;
+    double end_err = 0.0;
+    osa_params_default(&p);
+    osa_rotor_layout(layout, p.model.arm_length, p.model.rotor);
+    osa_mixer_init(&mx, &p.model);
+    {
+        double wh = (double)(p.omega_max * p.omega_max);
+        r = set_of(&mx, (double)(osa_real)(omega_min_frac * omega_min_frac * wh),
+                   (double)(osa_real)wh);
+    }
+    memset(&t, 0, sizeof t);
+    g.s = 777u + (unsigned)layout * 7u + (unsigned)coupled * 13u;
+    for (n = 0; n < 20000; n++) {
+        osa_real H[4][4], Uf[4], U[4], w[4], Ue[4], we[4];
+        osa_alloc_info info;
+        double spread = n % 4 == 0 ? 0.3 : (n % 4 == 1 ? 1.0 : 3.0);
+        double sigma = n % 8 == 0 ? 0.0 : (n % 8 == 1 ? 1.0 : rng_uniform(&g));
+        for (i = 0; i < 4; i++)
+            for (j = 0; j < 4; j++) H[i][j] = 0;
+        for (i = 0; i < 4; i++) H[i][i] = (osa_real)exp(rng_uniform(&g) * 9.2 - 4.6);
+        if (coupled) {
+            double c = (2.0 * rng_uniform(&g) - 1.0) * 0.95;
+            H[1][2] = H[2][1] = (osa_real)(c * sqrt((double)H[1][1] * (double)H[2][2]));
+        }
+        Uf[0] = (osa_real)(6.0 + spread * 6.0 * (2.0 * rng_uniform(&g) - 1.0));
+        Uf[1] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
+        Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
+        Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(&g) - 1.0));
+        check_one(&mx, &r, H, Uf, 2, sigma, &t);
+        if (n % 8 > 1) continue;
+        /* the ends of the share: the two lexicographic orders' commands */
+        CHECK(osa_rotor_alloc_shared(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Uf, (osa_real)sigma,
+                                     U, w, &info),
+              "shared failed");
+        CHECK(n % 8 == 1 ? osa_rotor_alloc_attitude_first(&mx, (osa_real)r.wl, (osa_real)r.wh, H,
+                                                          Uf, Ue, we, &info)
+                         : osa_rotor_alloc_prioritized(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Uf,
+                                                       Ue, we, &info),
+              "end order failed");
+        for (k = 0; k < 4; k++) {
+            double e = fabs((double)U[k] - (double)Ue[k]) / (1.0 + fabs((double)Ue[k]));
+            if (e > end_err) end_err = e;
+        }
+        same_as_ends++;
+    }
+    printf("  shared, layout %d, omega_min %.2f omega_max, coupled %d: %d demands, %d infeasible; "
+           "work max %d (bound %d); share 0 / 1 vs thrust / attitude first: %d demands, largest "
+           "relative difference %.3g\n",
+           (int)layout, omega_min_frac, coupled, t.cases, t.infeasible, t.max_work,
+           OSA_ALLOC_MAX_WORK_SHARED, same_as_ends, end_err);
+    CHECK(t.infeasible > 5000, "only %d infeasible demands", t.infeasible);
+    CHECK(end_err <= 1e3 * TOL, "share 0 or 1 differs from its order by %g", end_err);
+}
+
+static void shared_plus(void) { shared_demands(OSA_LAYOUT_PLUS, 0.0, 0); }
+static void shared_x_coupled_omega_min(void) { shared_demands(OSA_LAYOUT_X, 0.2, 1); }
+
+/* On the ground: a small persistent roll demand beside a thrust beyond the
+ * rotors. Attitude first gives the thrust up for all of it; the shared order
+ * for its share only: U1 = U1,max - share |U2| (rotor 2 or 4 alone drops). */
+static void shared_small_roll_keeps_thrust(void)
+{
+    osa_params p;
+    osa_mixer mx;
+    osa_real H[4][4] = { { 0 } }, Uf[4] = { OSA_R(70.0), OSA_R(0.6), OSA_R(0.0), OSA_R(0.0) };
+    osa_real U[4], Ua[4], w[4], wh, tmax;
+    osa_alloc_info info;
+    int i;
+    osa_params_default(&p);
+    osa_mixer_init(&mx, &p.model);
+    wh = p.omega_max * p.omega_max;
+    tmax = OSA_R(4.0) * p.model.thrust_factor * wh;
+    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
+    CHECK(osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, Ua, w, &info), "failed");
+    CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), U, w, &info), "failed");
+    printf("  U1: attitude first %.4f N, shared 0.3 %.4f N (max %.4f N); U2 %.4f / %.4f N\n",
+           (double)Ua[0], (double)U[0], (double)tmax, (double)Ua[1], (double)U[1]);
+    CHECK_NEAR(Ua[1], 0.6, 1e-4, "attitude first serves the roll");
+    CHECK_NEAR(Ua[0], (double)tmax - 0.6, 1e-4, "attitude first: thrust max - |U2|");
+    CHECK_NEAR(U[1], 0.18, 1e-4, "shared: the share of the roll, no more at full thrust");
+    CHECK_NEAR(U[0], (double)tmax - 0.18, 1e-4, "shared: thrust max - share |U2|");
+}
+
+static void params_reject_bad_share(void)
+{
+    osa_params p;
+    osa_params_default(&p);
+    p.allocation = OSA_ALLOC_SHARED;
+    CHECK(osa_params_check(&p) == OSA_PARAMS_OK, "default share rejected");
+    p.attitude_share = OSA_R(1.5);
+    CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "share 1.5: group %d",
+          osa_params_check(&p));
+    p.attitude_share = (osa_real)NAN;
+    CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "share NaN: group %d",
+          osa_params_check(&p));
 }
 
 static void plus_layout(void) { random_demands(OSA_LAYOUT_PLUS, 0.0, 0, 0); }
@@ -417,7 +562,7 @@ static void params_reject_unknown_allocation(void)
     CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "group %d", osa_params_check(&p));
 }
 
-/* Demands of any size (up to OSA_REAL_MAX) in both orders: a finite command
+/* Demands of any size (up to OSA_REAL_MAX) in the three orders: a finite command
  * whose rotors are inside the box, or a refusal (0, the caller's safe command);
  * never NaN. NaN or inf demands are refused. */
 static void extreme_demands_stay_in_the_box(void)
@@ -432,13 +577,15 @@ static void extreme_demands_stay_in_the_box(void)
     osa_mixer_init(&mx, &p.model);
     wh = p.omega_max * p.omega_max;
     for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
-    for (order = 0; order < 2; order++)
+    for (order = 0; order < 3; order++)
         for (b = 0; b < 4; b++)
             for (sgn = 0; sgn < 16; sgn++) {
                 int ok;
                 for (i = 0; i < 4; i++) Uf[i] = (sgn >> i) & 1 ? -big[b] : big[b] / OSA_R(3.0);
-                ok = order ? osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info)
-                           : osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info);
+                ok = order == 2 ? osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), U,
+                                                         w, &info)
+                     : order ? osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info)
+                             : osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info);
                 refused += !ok;
                 if (!ok) continue;
                 for (i = 0; i < 4; i++)
@@ -446,7 +593,7 @@ static void extreme_demands_stay_in_the_box(void)
                           "order %d, |Uf| %g: U%d = %g, w = %g", order, (double)big[b], i + 1,
                           (double)U[i], (double)w[i]);
             }
-    printf("  %d of 128 extreme demands refused\n", refused);
+    printf("  %d of 192 extreme demands refused\n", refused);
     Uf[0] = (osa_real)NAN;
     CHECK(!osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info), "NaN accepted");
     Uf[0] = (osa_real)INFINITY;
@@ -460,6 +607,10 @@ static const check_case cases[] = {
     CASE(x_layout_coupled),
     CASE(attitude_first_plus),
     CASE(attitude_first_x_coupled),
+    CASE(shared_plus),
+    CASE(shared_x_coupled_omega_min),
+    CASE(shared_small_roll_keeps_thrust),
+    CASE(params_reject_bad_share),
     CASE(full_thrust_wins_over_roll),
     CASE(extreme_demands_stay_in_the_box),
     CASE(osa_update_takeoff_stays_in_rotor_box),

@@ -43,7 +43,10 @@ def test_osa_flight_installs_its_parameters():
     from osampc.simulate import Simulator
     sim = Simulator(sc, 1, controller=ctl)
     p = sim.controllers[0].p
-    assert p.offset_free == 1 and p.allocation == nat.lib.OSA_ALLOC_ATTITUDE_FIRST
+    assert p.offset_free == 1 and p.allocation == nat.lib.OSA_ALLOC_SHARED
+    default = nat.ffi.new("osa_params *")
+    nat.lib.osa_params_default(default)
+    assert p.attitude_share == default.attitude_share and 0.0 < p.attitude_share < 1.0
     assert p.constraints == nat.lib.OSA_CONSTRAINTS_ROTOR and p.integral == 1
     assert p.Qbar[0][1] != 0.0 and p.Qbar[0][1] == p.Qbar[1][0]   # tune's cross term
 

@@ -49,4 +49,29 @@ int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh
                                    const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
                                    osa_real w[4], osa_alloc_info *info);
 
+/* Shared (model.md §2e′, osa-flight's order): roll and pitch first only for
+ * the share sigma in [0, 1] of their demand, then thrust, then the rest of
+ * roll and pitch, then yaw:
+ *   1. x_s = argmin over the zonotope Z of (x - sigma xf)' P (x - sigma xf)
+ *   2. U1 = Uf1 clamped to the thrust range at x_s (as attitude first's stage 2)
+ *   3. (U2, U3) = argmin (x - xf)' P (x - xf) over the polygon at U1, which
+ *      holds x_s: roll/pitch is never further from xf than x_s
+ *   4. yaw as above.
+ * sigma = 1 gives attitude first's command, sigma = 0 thrust first's (for a
+ * mixer whose roll and pitch rows sum to zero: equal rotors). A persistent
+ * small roll/pitch demand (a vehicle on the ground, or held by it: the
+ * attitude cannot follow) costs the thrust only sigma of itself; a large one
+ * (righting the vehicle) still gets its sigma share before any thrust. Work at
+ * most OSA_ALLOC_MAX_WORK_SHARED (two stage-2 solves and the thrust range).
+ * Returns 0 also for sigma outside [0, 1]. */
+/* the feasibility test of Uf; stage 1 over the zonotope's at most 8 rows (the
+ * free optimum, 8 projections, 28 vertices); the thrust range (28 vertices);
+ * stage 3 as stage 2 of the other orders */
+#define OSA_ALLOC_MAX_WORK_SHARED                                                                  \
+    (1 + (1 + 8 + 8 * 7 / 2) + 8 * 7 / 2 +                                                         \
+     (1 + OSA_ALLOC_MAX_ROWS + OSA_ALLOC_MAX_ROWS * (OSA_ALLOC_MAX_ROWS - 1) / 2))
+int osa_rotor_alloc_shared(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
+                           const osa_real Uf[4], osa_real share, osa_real U[4], osa_real w[4],
+                           osa_alloc_info *info);
+
 #endif
