@@ -5,15 +5,38 @@ simulate(); the registry's "osa-flight" (osampc.controllers)."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from . import _native as nat
 from .params import ParamsError
 from .simulate import Controller, Simulator
-from .tune import tune
+from .tune import Tuning, tune
+
+
+def _slowest(poles) -> float:
+    """The smallest natural frequency |p| of a set of poles [rad/s]."""
+    return float(np.min(np.abs(poles)))
+
+
+def flight_tuning(sc) -> Tuning:
+    """tune's weights for the LQR baseline's poles, with no altitude mode slower than the LQR's:
+    law 2b cannot reach the LQR's Butterworth triple (all three at |p| = 3.51 rad/s, model.md
+    §2i), and its nearest reachable pattern has a real pole inside that circle (-2.77 rad/s).
+    Scaling a target by kappa scales the nearest reachable pattern by kappa (time scaling,
+    h -> h / kappa, keeps b'v), so one re-tune with the target times slowest(LQR) /
+    slowest(achieved) puts the achieved slowest |p| on the LQR's circle
+    (docs/decisions.md, "osa-flight's altitude poles")."""
+    t = tune(sc)
+    z = t.channels["z"]
+    kappa = _slowest(z.target) / _slowest(z.achieved)
+    if z.exact or kappa <= 1.0:
+        return t
+    return tune(sc, {"z": z.target * kappa})
 
 
 def flight_params(p, sc) -> None:
     """osa_params p (the scenario's, rotor mode) made osa-flight's, in place."""
-    tune(sc).apply(p)
+    flight_tuning(sc).apply(p)
     p.offset_free = 1
     # attitude_share: the core's default (docs/decisions.md, "osa-flight shares the attitude")
     p.allocation = nat.lib.OSA_ALLOC_SHARED
