@@ -56,3 +56,26 @@ def test_lqr_flight_is_lqr_without_an_estimate():
     _, a = _run("lqr", path)
     _, b = _run("lqr-flight", path)
     assert np.array_equal(a.log, b.log)
+
+
+def test_flight_altitude_poles_no_slower_than_the_lqr():
+    """osa-flight's altitude (model.md §2i): tune's nearest reachable pattern for the LQR's
+    Butterworth triple has a pole inside the LQR's circle; flight_tuning scales the target
+    once so that the slowest |p| is the LQR's. That works because the nearest reachable
+    pattern of kappa * target is kappa * (that of target): time scaling keeps b'v. Checked
+    here against tune itself, and in the simulated loop (linearised at 1 kHz, 2 %)."""
+    from osampc.flight import flight_tuning
+    from osampc.linearise import hover_scenario, linearise, relative_difference
+    from osampc.tune import lqr_pattern, tune
+    sc = load_scenario(ROOT / "scenarios" / "paper-mission.toml")
+    lqr_z = lqr_pattern()["z"]
+    plain, flight = tune(sc).channels["z"], flight_tuning(sc).channels["z"]
+    assert np.min(np.abs(plain.achieved)) < 0.8 * np.min(np.abs(lqr_z))     # the slow pole
+    kappa = np.min(np.abs(lqr_z)) / np.min(np.abs(plain.achieved))
+    assert np.min(np.abs(flight.achieved)) == pytest.approx(np.min(np.abs(lqr_z)), rel=1e-6)
+    assert relative_difference(flight.achieved, kappa * plain.achieved) < 1e-5
+    assert flight.weights["h"] == pytest.approx(plain.weights["h"] / kappa, rel=1e-5)
+    hov = hover_scenario(sc, 1e-3, 20.0)
+    ctl = OsaTunedControl(lambda p, s: flight_tuning(s).apply(p), name="flight-tuned")
+    lin = linearise(hov, ctl, settle_ticks=20000)
+    assert relative_difference(lin.poles(["z", "vz", "e_z0"]), flight.achieved) < 0.02
