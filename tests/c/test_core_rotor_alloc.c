@@ -164,12 +164,12 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
     double Ud[4], t_lo, t_hi, scale, terr, tmin, P[2][2], grad[2], verts[64][2], u4lo = 1e300,
                                                                                  u4hi = -1e300;
     int shared = attitude_first == 2;
-    int ok = shared ? osa_rotor_alloc_shared(mx, (osa_real)r->wl, (osa_real)r->wh, H, Uf,
-                                             (osa_real)sigma, U, w, &info)
-             : attitude_first ? osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl,
-                                                               (osa_real)r->wh, H, Uf, U, w, &info)
-                              : osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh,
-                                                            H, Uf, U, w, &info);
+    int ok = shared           ? osa_rotor_alloc_shared(mx, (osa_real)r->wl, (osa_real)r->wh, H, Uf,
+                                                       (osa_real)sigma, U, w, &info)
+             : attitude_first ? osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl, (osa_real)r->wh,
+                                                               H, Uf, U, w, &info)
+                              : osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh, H,
+                                                            Uf, U, w, &info);
     int i, nv, work_bound = shared ? OSA_ALLOC_MAX_WORK_SHARED : OSA_ALLOC_MAX_WORK;
     double xs[2] = { 0.0, 0.0 };
     CHECK(ok, "allocation failed");
@@ -178,8 +178,8 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
     t->infeasible += !info.uf_feasible;
     if (info.work > t->max_work) t->max_work = info.work;
     if (info.rows > t->max_rows) t->max_rows = info.rows;
-    CHECK(info.work <= work_bound && info.rows <= OSA_ALLOC_MAX_ROWS, "work %d rows %d",
-          info.work, info.rows);
+    CHECK(info.work <= work_bound && info.rows <= OSA_ALLOC_MAX_ROWS, "work %d rows %d", info.work,
+          info.rows);
     for (i = 0; i < 4; i++) {
         Ud[i] = (double)U[i];
         CHECK(w[i] >= (osa_real)r->wl && w[i] <= (osa_real)r->wh, "w%d = %g outside", i,
@@ -427,8 +427,8 @@ static void shared_demands(osa_layout layout, double omega_min_frac, int coupled
         check_one(&mx, &r, H, Uf, 2, sigma, &t);
         if (n % 8 > 1) continue;
         /* the ends of the share: the two lexicographic orders' commands */
-        CHECK(osa_rotor_alloc_shared(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Uf, (osa_real)sigma,
-                                     U, w, &info),
+        CHECK(osa_rotor_alloc_shared(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Uf, (osa_real)sigma, U,
+                                     w, &info),
               "shared failed");
         CHECK(n % 8 == 1 ? osa_rotor_alloc_attitude_first(&mx, (osa_real)r.wl, (osa_real)r.wh, H,
                                                           Uf, Ue, we, &info)
@@ -584,8 +584,9 @@ static void extreme_demands_stay_in_the_box(void)
                 for (i = 0; i < 4; i++) Uf[i] = (sgn >> i) & 1 ? -big[b] : big[b] / OSA_R(3.0);
                 ok = order == 2 ? osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), U,
                                                          w, &info)
-                     : order ? osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info)
-                             : osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info);
+                     : order
+                         ? osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info)
+                         : osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info);
                 refused += !ok;
                 if (!ok) continue;
                 for (i = 0; i < 4; i++)

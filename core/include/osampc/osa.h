@@ -30,8 +30,8 @@ typedef enum {
 /* How rotor mode chooses U when U_free needs rotor speeds outside the box
  * (model.md §2e). */
 typedef enum {
-    OSA_ALLOC_WEIGHTED = 0,      /* the QP (2e.6): every axis traded by the weights H */
-    OSA_ALLOC_PRIORITIZED = 1,   /* lexicographic: thrust, then roll and pitch, then yaw */
+    OSA_ALLOC_WEIGHTED = 0,       /* the QP (2e.6): every axis traded by the weights H */
+    OSA_ALLOC_PRIORITIZED = 1,    /* lexicographic: thrust, then roll and pitch, then yaw */
     OSA_ALLOC_ATTITUDE_FIRST = 2, /* lexicographic: roll and pitch, then thrust, then yaw */
     OSA_ALLOC_SHARED = 3          /* attitude_share of the roll/pitch demand, thrust, the rest of
                                      roll/pitch, yaw (osa_rotor_alloc_shared) */
