@@ -1,6 +1,7 @@
 """ns per estimator step in C (osa_estimator_update, sensing model "paper"), as a
 ratio to osa_update measured in the same run, and the whole tick (estimator,
-then OSA on the estimate), one IMU sample of the attitude filter, and of the
+then OSA on the estimate), the osa-flight tick's median/p99/max one tick at a time,
+one IMU sample of the attitude filter, and of the
 translational filter one IMU sample and the worst-case position call. Run: .venv/bin/python bench/bench_estimator.py
 (double build; pass --float for the float build of the core)."""
 
@@ -48,6 +49,13 @@ def main() -> None:
           f"= {c['position_filter_position_worst'] / osa:5.2f} x osa_update "
           f"(the whole ring re-propagated)")
     print(f"  reference: C osa_update (box)   {osa:10.1f} ns")
+    print("osa-flight tick (estimator, then OSA in rotor mode, shared allocation, offset-free), "
+          "ns per tick, one at a time (target: median <= 1000 ns, issue 12)")
+    for case, what in (("nominal", "U1_max 15 N, omega_max 346.2"),
+                       ("tight", "U1_max 7 N, omega_max 236.5: the allocation binds")):
+        f = {q: c[f"osa_flight_tick_{case}_{q}"] for q in ("median", "p99", "max")}
+        print(f"  {case:8s} median {f['median']:7.1f}  p99 {f['p99']:7.1f}  max {f['max']:9.1f}   "
+              f"median = {f['median'] / osa:5.2f} x osa_update   ({what})")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,7 @@
 /* ns per estimator step (osa_estimator_update) against osa_update measured
- * in the same run, the whole tick (estimator, then OSA on the estimate), and
+ * in the same run, the whole tick (estimator, then OSA on the estimate), the
+ * osa-flight tick's distribution (estimator, then OSA in rotor mode with the
+ * shared allocation and the offset-free prediction; median, p99, max), and
  * one IMU sample of the attitude filter (predict + accelerometer correction),
  * and of the translational filter (position_filter.h) one IMU sample and the
  * worst case of a position measurement (latency the whole ring buffer).
@@ -22,6 +24,66 @@ static double now(void)
 }
 
 #define N_INPUTS 1024
+#define N_TIMED  100000 /* osa-flight ticks timed one by one */
+
+/* Wall clock for one tick (the CPU-time clock is a system call, ~10x a tick). */
+static double wall(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int by_value(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The osa-flight tick, one tick at a time: estimator on the measurement, then
+ * osa_update in rotor mode (OSA_ALLOC_SHARED, offset_free) on the estimate,
+ * which carries the disturbance. U1_max and omega_max as given (per rotor
+ * U1_max / 4 at omega_max). Prints "<name>_median|_p99|_max ns" with the
+ * clock's own cost (median of empty intervals) subtracted. */
+static void flight_tick(const char *name, const osa_measurement *meas, osa_real u1_max,
+                        osa_real omega_max)
+{
+    static double dt_tick[N_TIMED], dt_empty[N_TIMED];
+    osa_params p;
+    osa_controller c;
+    osa_estimator_params ep;
+    osa_estimator e;
+    osa_estimate est;
+    osa_output out;
+    const osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
+    double t0, clock_cost;
+    long k;
+    osa_params_default(&p);
+    p.constraints = OSA_CONSTRAINTS_ROTOR;
+    p.allocation = OSA_ALLOC_SHARED;
+    p.offset_free = 1;
+    p.U_max[0] = u1_max;
+    p.omega_max = omega_max;
+    osa_init(&c, &p);
+    osa_estimator_params_default(&ep);
+    osa_estimator_init(&e, &ep);
+    osa_estimator_reset(&e, &meas[0]);
+    osa_update(&c, &meas[0], &sp, OSA_R(0.01), &out);
+    for (k = 0; k < N_TIMED; k++) {
+        t0 = wall();
+        osa_estimator_update(&e, &meas[k & (N_INPUTS - 1)], out.U, OSA_R(0.01), &est);
+        osa_update(&c, &est.state, &sp, OSA_R(0.01), &out);
+        dt_tick[k] = wall() - t0;
+        t0 = wall();
+        dt_empty[k] = wall() - t0;
+    }
+    qsort(dt_tick, N_TIMED, sizeof dt_tick[0], by_value);
+    qsort(dt_empty, N_TIMED, sizeof dt_empty[0], by_value);
+    clock_cost = dt_empty[N_TIMED / 2];
+    printf("%s_median %.2f\n", name, 1e9 * (dt_tick[N_TIMED / 2] - clock_cost));
+    printf("%s_p99 %.2f\n", name, 1e9 * (dt_tick[N_TIMED - N_TIMED / 100] - clock_cost));
+    printf("%s_max %.2f\n", name, 1e9 * (dt_tick[N_TIMED - 1] - clock_cost));
+}
 
 /* A stream of noisy hover measurements (slow sinusoids plus a fixed
  * pseudo-random wobble of 0.1, the paper's sigma). */
@@ -161,6 +223,10 @@ int main(int argc, char **argv)
     printf("attitude_filter_imu_sample %.2f\n", 1e9 * t_att / (double)n);
     printf("position_filter_imu_sample %.2f\n", 1e9 * t_pf_imu / (double)n);
     printf("position_filter_position_worst %.2f\n", 1e9 * t_pf_pos / (double)n_pos);
+    /* nominal: the feasible mission's limits; tight: 10 % above the hover thrust (6.38 N),
+     * where the noise's roll/pitch demand makes the allocation bind */
+    flight_tick("osa_flight_tick_nominal", meas, OSA_R(15.0), OSA_R(346.2));
+    flight_tick("osa_flight_tick_tight", meas, OSA_R(7.0), OSA_R(236.5));
     fprintf(stderr, "(checksum %g)\n", (double)sink);
     return 0;
 }
