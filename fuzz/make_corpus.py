@@ -42,6 +42,27 @@ def osa_input(ticks=8, mode=0, law=0, switches=3, params=None, tick0=None):
     return bytes(b)
 
 
+# (harness, name, hex bytes) of the inputs of the findings, as libFuzzer wrote them.
+FINDINGS = (
+    ("fuzz_box_qp", "finding-free-row-not-stationary",  # x_3 free, r_3 = -2.16e9
+     "030c0c0c0c030c0c0c000220039e600000000001cc01c80100c8c80e0c0c0c0c0c0c0c0c0c2b8c0c0c0c0c0c"
+     "0c0c0c0c0c0c0c8c0c0c0c0c0c0c0c0c0c0c0c080c0c0c0c0c0100020000000c0c0c0c0c0c0c0c0e0c0c0c0c"
+     "0c0c0c07000220039e600000000001cc01c80100c8c8000100004c00000000000000462b0c0c0001c801c800"
+     "0000"),
+    ("fuzz_rotor_qp", "finding-exhaustive-overflowing-objective",  # g = +-1.35e302, box 4.5e307
+     "4a00006a28000000010000010000100000000000fd0505005c1000000000dfdfdfdfdfdfdfdfdfdfdfdfdfdf"
+     "dfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdf"
+     "dfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdfdf00fd0505005c5c5c5c5c5c5c5c5c5c5c5c5c"
+     "5c5c5c5c5c5c"),
+    ("fuzz_box_qp", "refinement-rows-of-1e124",  # gradient rows of 1e124 beside 7
+     "0300000000003000ffffff1e00ccccccccccccccccccccccccccccccccccccccccccccc4cccccccccccccccc"
+     "343acccccccbcccccccccccccccccccccccccccccccccccccccccccccccccccccccccccc0108cccccccccc44"
+     "44440300021a00000000300100002c0c00041a00007d7dcccccc44"),
+    ("fuzz_rotor_qp", "refinement-ill-conditioned-free-block",  # x_1 at its bound, r_1 ~ 0
+     "00000404000000044b1c000000000101ff"),
+)
+
+
 def seeds():
     yield "fuzz_osa_update", "box-law2b", osa_input()
     yield "fuzz_osa_update", "rotor-law2b", osa_input(mode=1)
@@ -99,6 +120,13 @@ def seeds():
     yield "fuzz_rotor_qp", "thrust-demand-high", bytes(14) + bytes([1, 200]) + bytes(24)
     # alpha, beta, R (4), coupling, g_U (4), omega_min, omega_max: omega_min = 100.0 as a raw double
     yield "fuzz_rotor_qp", "omega-min-100", bytes(22) + bytes([4]) + struct.pack("<d", 100.0) + bytes(2)
+
+    # Inputs that broke the QP (docs/fuzzing.md, "Findings"; each is also a case of
+    # tests/c/test_core_fuzz_findings.c), and two that broke a first version of the
+    # refinement of box_qp4.c's eval_set (refining every failing point, keeping the result
+    # whatever it was): every fuzzing run, CI's too, starts from them.
+    for harness, name, data in FINDINGS:
+        yield harness, name, bytes.fromhex(data)
 
     # fuzz_sim.c: byte 0 kind (0 valid, 1 valid + one corruption, 3 raw; raw bytes 0 are the
     # nominal valid configuration), byte 1 the

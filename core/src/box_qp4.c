@@ -14,7 +14,8 @@
  * the set is optimal iff the KKT conditions hold: free z inside the box,
  * gradient r = Hs z + gs >= 0 at lower bounds, <= 0 at upper. H is strictly
  * convex, so exactly one point is the minimiser. Every answer is accepted
- * only after this KKT check, with r recomputed from the data.
+ * only after this KKT check, with r recomputed from the data, and then also
+ * the free rows' r_i = 0 (which the solve gives in exact arithmetic only).
  *
  *  1. Unconstrained minimiser z* = -Hs^-1 gs (one 4x4 Cholesky). Inside the
  *     box: KKT-checked and returned (most flight ticks).
@@ -42,7 +43,10 @@
  *     sets are enumerated (one Cholesky per free subset, 2^n of them) and the
  *     best by objective among those passing the KKT check is taken; if
  *     rounding made none pass, the one with the smallest KKT violation. So
- *     exactness never depends on the fast path.
+ *     exactness never depends on the fast path. A set's point that fails
+ *     the check gets one step of iterative refinement first (eval_set), so
+ *     that rounding in the solve of a badly scaled free block does not
+ *     decide it; that is part of one set's evaluation, not an iteration.
  *
  * Bound (info->iterations counts set evaluations and dual steps): fast path
  * at most 1 + DUAL_MAX_STEPS + 1 = OSA_QP_FAST_MAX_ITER; with the
@@ -141,19 +145,12 @@ static int factor_block(const scaled_qp *q, int mask, factor *f)
     return 1;
 }
 
-/* Point of the set `state` (free variables = f's block), its gradient r and
- * KKT violation (primal excess of free variables, wrong-signed multipliers). */
-static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ], osa_real z[NQ],
-                         osa_real r[NQ])
+/* Solves L L' y = v in place for the free block of f (v on entry, y on exit). */
+static void block_solve(const factor *f, osa_real y[NQ])
 {
-    int i, j, k, n = q->n, m = f->m;
-    osa_real y[NQ], v = OSA_R(0.0);
-    for (i = 0; i < n; i++) z[i] = (osa_real)state[i] * q->b[i];
+    int j, k, m = f->m;
     for (k = 0; k < m; k++) {
-        int fi = f->idx[k];
-        osa_real s = -q->g[fi];
-        for (j = 0; j < n; j++)
-            if (state[j] != 0) s -= q->H[fi][j] * z[j];
+        osa_real s = y[k];
         for (j = 0; j < k; j++) s -= f->L[k][j] * y[j];
         y[k] = s / f->L[k][k];
     }
@@ -162,23 +159,92 @@ static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ
         for (j = k + 1; j < m; j++) s -= f->L[j][k] * y[j];
         y[k] = s / f->L[k][k];
     }
-    for (k = 0; k < m; k++) z[f->idx[k]] = y[k];
-    for (i = 0; i < n; i++) {
+}
+
+/* r = Hs z + gs over the problem's n variables. */
+static void gradient(const scaled_qp *q, const osa_real z[NQ], osa_real r[NQ])
+{
+    int i, j;
+    for (i = 0; i < q->n; i++) {
         osa_real s = q->g[i];
-        for (j = 0; j < n; j++) s += q->H[i][j] * z[j];
+        for (j = 0; j < q->n; j++) s += q->H[i][j] * z[j];
         r[i] = s;
-        /* violation in units of its tolerance: <= 1 passes */
-        osa_real e, tl;
-        if (state[i] == 0) {
-            e = osa_fabs(z[i]) - q->b[i];
-            tl = q->tolp[i];
-        } else {
-            e = (osa_real)state[i] * r[i]; /* r >= 0 at lower, <= 0 at upper */
-            tl = q->told[i];
-        }
-        if (e > OSA_R(0.0)) v = rmax(v, e >= tl * OSA_REAL_MAX ? OSA_REAL_MAX : e / tl);
+    }
+}
+
+/* Violation e in units of its tolerance tl (<= 1 passes); NaN is the worst. */
+static osa_real excess(osa_real e, osa_real tl)
+{
+    if (e <= OSA_R(0.0)) return OSA_R(0.0);
+    return e < tl * OSA_REAL_MAX ? e / tl : OSA_REAL_MAX; /* also catches NaN */
+}
+
+/* KKT violation of the set `state` at z, with its gradient r: primal excess
+ * of free variables, their stationarity, and wrong-signed multipliers, each
+ * in units of the tolerance every other acceptance uses (128 eps of its own
+ * scale); <= 1 passes. A free variable inside its box with |r_i| large is
+ * not a minimiser on its set (fuzz/fuzz_box_qp.c: x_3 at its box midpoint
+ * with r_3 = -2.16e9 was accepted when only the box was checked). */
+static osa_real kkt_violation(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
+                              osa_real r[NQ])
+{
+    int i;
+    osa_real v = OSA_R(0.0);
+    gradient(q, z, r);
+    for (i = 0; i < q->n; i++) {
+        if (state[i] == 0)
+            v = rmax(v, rmax(excess(osa_fabs(z[i]) - q->b[i], q->tolp[i]),
+                             excess(osa_fabs(r[i]), q->told[i])));
+        else /* r >= 0 at lower, <= 0 at upper */
+            v = rmax(v, excess((osa_real)state[i] * r[i], q->told[i]));
     }
     return v;
+}
+
+/* Point of the set `state` (free variables = f's block: solved with the
+ * others at their bounds), its gradient r and KKT violation.
+ *
+ * The Cholesky solve is backward stable relative to |L||L'|, not to |Hs|: a
+ * row whose couplings are tiny next to a free variable of a huge scaled box
+ * loses its own terms (Hs_32 = 4.5e-250 beside |z_2| = 1.6e32, but
+ * (|L||L'|)_32 = 1.4e-8: z_3 came back 0 with r_3 = -1.06e6 against a
+ * tolerance of 3e-8). So a point that fails the check gets one step of
+ * iterative refinement in working precision, Hs_FF dz = -r_F, which makes
+ * the solve componentwise backward stable, |r_i| <= c eps (|gs_i| + sum_j
+ * |Hs_ij| |z_j|) (Skeel, Math. Comp. 35, 1980; Higham, Accuracy and
+ * Stability, Thm. 12.3), inside the row's tolerance at any feasible z: the
+ * right set passes its own test, a wrong one still fails it. The refined
+ * point is kept only if it violates less: refinement improves the backward
+ * error, not the forward error along an ill-conditioned direction of Hs_FF,
+ * and a point that already passes is not moved. */
+static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ], osa_real z[NQ],
+                         osa_real r[NQ])
+{
+    int i, j, k, n = q->n, m = f->m;
+    osa_real y[NQ], zr[NQ], rr[NQ], v, vr;
+    for (i = 0; i < n; i++) z[i] = (osa_real)state[i] * q->b[i];
+    for (k = 0; k < m; k++) {
+        int fi = f->idx[k];
+        osa_real s = -q->g[fi];
+        for (j = 0; j < n; j++)
+            if (state[j] != 0) s -= q->H[fi][j] * z[j];
+        y[k] = s;
+    }
+    block_solve(f, y);
+    for (k = 0; k < m; k++) z[f->idx[k]] = y[k];
+    v = kkt_violation(q, state, z, r);
+    if (!(v > OSA_R(1.0)) || m == 0) return v;
+    for (k = 0; k < m; k++) y[k] = -r[f->idx[k]];
+    block_solve(f, y);
+    for (i = 0; i < NQ; i++) zr[i] = i < n ? z[i] : OSA_R(0.0);
+    for (k = 0; k < m; k++) zr[f->idx[k]] += y[k];
+    vr = kkt_violation(q, state, zr, rr);
+    if (!(vr < v)) return v;
+    for (i = 0; i < n; i++) {
+        z[i] = zr[i];
+        r[i] = rr[i];
+    }
+    return vr;
 }
 
 /* Objective of z clamped to the box (the clamped point is what is returned). */

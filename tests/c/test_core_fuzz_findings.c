@@ -316,6 +316,39 @@ static void qp_exhaustive_overflowing_objective_reported(void)
         }
     }
 }
+
+/* Box QP, a free variable's row (fuzz_box_qp, CI 2026-12-16): x_2's box
+ * [-1, 1.6e29] makes the rows coupled to it ~1e32 in the scaled variables, and
+ * the Cholesky solve of the free block {1, 2, 3} lost row 3's own terms
+ * (its coupling to x_2 is 1.9e-243): x_3 came back free at its box midpoint,
+ * with its row's gradient -2.16e9, and the set was accepted because a free
+ * variable was only checked for being inside its box. The optimum is
+ * determined without any solver: r_0 >= 2.5e157 - 1.3e36 > 0 everywhere in
+ * the box, so x_0 is at its lower bound -512; then r_3 <= 724 - 512 * 4194304
+ * + 64 + 1e-213 < 0 everywhere, so x_3 is at its upper bound. */
+static void qp_free_row_stationary(void)
+{
+    const osa_real H[4][4] = { { 29360128, 10373162663.952099, 8388608, 4194304 },
+                               { 10373162663.952099, 6597073960960.001, 3037000499.9760499, 64 },
+                               { 8388608, 3037000499.9760499, 4194304, 1.9073579652831611e-243 },
+                               { 4194304, 64, 1.9073579652831611e-243, 4194304 } };
+    const osa_real g[4] = { 2.575346617773401e+157, 1, 1, 724.07734393502471 };
+    const osa_real lo[4] = { -512, -1, -1, -7.25 };
+    const osa_real hi[4] = { 1.52587890625e-05, 1, 1.5845632502852868e+29, 4.244139231828269e-312 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4], r3;
+        osa_qp_info info;
+        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
+                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        r3 = g[3] + H[3][0] * x[0] + H[3][1] * x[1] + H[3][2] * x[2] + H[3][3] * x[3];
+        CHECK(x[0] == lo[0], "solver %d: x0 = %g, its lower bound is %g", solver, x[0], lo[0]);
+        CHECK(x[3] == hi[3] && info.active[3] == 1,
+              "solver %d: x3 = %.17g (r3 = %g) is not at its upper bound %g", solver, x[3], r3,
+              hi[3]);
+    }
+}
 #endif
 
 static const check_case cases[] = {
@@ -333,6 +366,7 @@ static const check_case cases[] = {
     CASE(qp_overflowing_solution_reported),
     CASE(qp_subnormal_hessian_not_trusted),
     CASE(qp_exhaustive_overflowing_objective_reported),
+    CASE(qp_free_row_stationary),
 #endif
 };
 
