@@ -182,23 +182,26 @@ static osa_real excess(osa_real e, osa_real tl)
 /* KKT violation of the set `state` at z, with its gradient r: primal excess
  * of free variables, their stationarity, and wrong-signed multipliers, each
  * in units of the tolerance every other acceptance uses (128 eps of its own
- * scale); <= 1 passes. A free variable inside its box with |r_i| large is
- * not a minimiser on its set (fuzz/fuzz_box_qp.c: x_3 at its box midpoint
- * with r_3 = -2.16e9 was accepted when only the box was checked). */
+ * scale); <= 1 passes. *stat: the stationarity part alone. A free variable
+ * inside its box with |r_i| large is not a minimiser on its set
+ * (fuzz/fuzz_box_qp.c: x_3 at its box midpoint with r_3 = -2.16e9 was
+ * accepted when only the box was checked). */
 static osa_real kkt_violation(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
-                              osa_real r[NQ])
+                              osa_real r[NQ], osa_real *stat)
 {
     int i;
     osa_real v = OSA_R(0.0);
+    *stat = OSA_R(0.0);
     gradient(q, z, r);
     for (i = 0; i < q->n; i++) {
-        if (state[i] == 0)
-            v = rmax(v, rmax(excess(osa_fabs(z[i]) - q->b[i], q->tolp[i]),
-                             excess(osa_fabs(r[i]), q->told[i])));
-        else /* r >= 0 at lower, <= 0 at upper */
+        if (state[i] == 0) {
+            *stat = rmax(*stat, excess(osa_fabs(r[i]), q->told[i]));
+            v = rmax(v, excess(osa_fabs(z[i]) - q->b[i], q->tolp[i]));
+        } else { /* r >= 0 at lower, <= 0 at upper */
             v = rmax(v, excess((osa_real)state[i] * r[i], q->told[i]));
+        }
     }
-    return v;
+    return rmax(v, *stat);
 }
 
 /* Point of the set `state` (free variables = f's block: solved with the
@@ -208,20 +211,23 @@ static osa_real kkt_violation(const scaled_qp *q, const int state[NQ], const osa
  * row whose couplings are tiny next to a free variable of a huge scaled box
  * loses its own terms (Hs_32 = 4.5e-250 beside |z_2| = 1.6e32, but
  * (|L||L'|)_32 = 1.4e-8: z_3 came back 0 with r_3 = -1.06e6 against a
- * tolerance of 3e-8). So a point that fails the check gets one step of
- * iterative refinement in working precision, Hs_FF dz = -r_F, which makes
+ * tolerance of 3e-8). So a point whose free rows are not stationary gets one
+ * step of iterative refinement in working precision, Hs_FF dz = -r_F, which makes
  * the solve componentwise backward stable, |r_i| <= c eps (|gs_i| + sum_j
  * |Hs_ij| |z_j|) (Skeel, Math. Comp. 35, 1980; Higham, Accuracy and
  * Stability, Thm. 12.3), inside the row's tolerance at any feasible z: the
  * right set passes its own test, a wrong one still fails it. The refined
  * point is kept only if it violates less: refinement improves the backward
- * error, not the forward error along an ill-conditioned direction of Hs_FF,
- * and a point that already passes is not moved. */
+ * error, not the forward error along an ill-conditioned direction of Hs_FF:
+ * a point whose free rows are stationary is not moved (refining it anyway
+ * flipped a degenerate multiplier of an ill-conditioned rotor-mode block,
+ * fuzz/corpus/fuzz_rotor_qp/refinement-ill-conditioned-free-block), and in
+ * exact arithmetic they always are, so well-scaled sets are never refined. */
 static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ], osa_real z[NQ],
                          osa_real r[NQ])
 {
     int i, j, k, n = q->n, m = f->m;
-    osa_real y[NQ], zr[NQ], rr[NQ], v, vr;
+    osa_real y[NQ], zr[NQ], rr[NQ], v, vr, stat;
     for (i = 0; i < n; i++) z[i] = (osa_real)state[i] * q->b[i];
     for (k = 0; k < m; k++) {
         int fi = f->idx[k];
@@ -232,13 +238,13 @@ static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ
     }
     block_solve(f, y);
     for (k = 0; k < m; k++) z[f->idx[k]] = y[k];
-    v = kkt_violation(q, state, z, r);
-    if (!(v > OSA_R(1.0)) || m == 0) return v;
+    v = kkt_violation(q, state, z, r, &stat);
+    if (!(stat > OSA_R(1.0))) return v;
     for (k = 0; k < m; k++) y[k] = -r[f->idx[k]];
     block_solve(f, y);
     for (i = 0; i < NQ; i++) zr[i] = i < n ? z[i] : OSA_R(0.0);
     for (k = 0; k < m; k++) zr[f->idx[k]] += y[k];
-    vr = kkt_violation(q, state, zr, rr);
+    vr = kkt_violation(q, state, zr, rr, &stat);
     if (!(vr < v)) return v;
     for (i = 0; i < n; i++) {
         z[i] = zr[i];
