@@ -8,9 +8,12 @@
 # BUILD_DIR/artifacts/<harness>-crash-*, the harness's log to
 # BUILD_DIR/logs/<harness>.log. Without --keep-going the first crash ends the
 # run with status 1 (CI); with it the harness is restarted for the time left
-# (long runs), and the crashes are counted. FUZZ_SEED and FUZZ_RUNS (environment)
-# fix libFuzzer's seed and the number of inputs of one pass (at most SECONDS): CI
-# runs that reproducible pass; `make fuzz` without them explores afresh each time.
+# (long runs), and the crashes are counted. FUZZ_SEED (environment) fixes
+# libFuzzer's seed: one pass of SECONDS, never restarted (a restart would replay
+# the same sequence), whose inputs are the same sequence on every machine, only
+# how far it gets depends on the machine's speed (CI). FUZZ_RUNS also caps that
+# pass at a number of inputs (the same inputs everywhere, if SECONDS suffice).
+# `make fuzz` without them explores afresh each time.
 set -euo pipefail
 keep_going=0
 if [[ "${1:-}" == "--keep-going" ]]; then keep_going=1; shift; fi
@@ -45,7 +48,7 @@ for h in "$@"; do
       crashes=$(( crashes + 1 ))
       (( keep_going )) || break
     fi
-    [[ -z "${FUZZ_RUNS:-}" ]] || break # a fixed number of inputs: one pass, reproducible
+    [[ -z "${FUZZ_SEED:-}${FUZZ_RUNS:-}" ]] || break # a fixed seed or count: one pass
   done
   last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
   cov=$(sed -n 's/.*cov: \([0-9]*\).*/\1/p' <<<"$last") ft=$(sed -n 's/.*ft: \([0-9]*\).*/\1/p' <<<"$last")

@@ -43,10 +43,11 @@
  *     sets are enumerated (one Cholesky per free subset, 2^n of them) and the
  *     best by objective among those passing the KKT check is taken; if
  *     rounding made none pass, the one with the smallest KKT violation. So
- *     exactness never depends on the fast path. A set's point that fails
- *     the check gets one step of iterative refinement first (eval_set), so
- *     that rounding in the solve of a badly scaled free block does not
- *     decide it; that is part of one set's evaluation, not an iteration.
+ *     exactness never depends on the fast path. A set's point whose free
+ *     rows fail stationarity gets one step of iterative refinement first
+ *     (eval_set), so that rounding in the solve of a badly scaled free block
+ *     does not decide the set; that is part of one set's evaluation, not an
+ *     iteration.
  *
  * Bound (info->iterations counts set evaluations and dual steps): fast path
  * at most 1 + DUAL_MAX_STEPS + 1 = OSA_QP_FAST_MAX_ITER; with the
