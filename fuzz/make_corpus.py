@@ -3,7 +3,8 @@
 Each seed is a hand-made valid input in the byte layout of its harness (the
 comment at the top of each fuzz/fuzz_*.c and fuzz/fuzz_input.h): the header
 bytes choose the case, and the real fields that follow are (op, mag) pairs,
-where (0, 0) is a field's nominal value. The fuzzer starts from these and
+where (0, 0) is a field's nominal value; and the inputs of fixed findings
+(FINDINGS, docs/fuzzing.md), so that every run checks them again. The fuzzer starts from these and
 keeps what it finds in build-fuzz/corpus/ (never in the repository).
 
     python3 fuzz/make_corpus.py        # rewrites fuzz/corpus/
