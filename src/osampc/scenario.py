@@ -49,6 +49,9 @@ Coordinate = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
 # A run whose in-memory log (n_ticks x LOG_NCOLS doubles per vehicle) exceeds this is
 # warned about (Scenario.warnings); simulate() refuses only above its own LOG_BYTES_LIMIT.
 LOG_WARN_BYTES = 2**30
+# Plant steps in a controller period or a sensor period: far beyond any simulation one would
+# run (10^6 steps of a tick), and a bound that keeps the step counts finite integers of C.
+MAX_STEPS_PER_PERIOD = 10**6
 
 
 class ScenarioError(ValueError):
@@ -104,6 +107,10 @@ class Simulation(_Table):
     @model_validator(mode="after")
     def _control_is_multiple_of_plant(self):
         ratio = self.dt_control / self.plant_dt
+        if not ratio <= MAX_STEPS_PER_PERIOD:  # also inf: dt_plant subnormal
+            raise ValueError(
+                f"dt_plant = {self.plant_dt:g} s: dt_control / dt_plant = {ratio:g} plant steps "
+                f"per controller tick, at most {MAX_STEPS_PER_PERIOD:,}")
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
             raise ValueError(
                 f"dt_control ({self.dt_control}) must be a whole multiple of dt_plant "
@@ -434,6 +441,10 @@ class Scenario(_Table):
         dt = self.simulation.plant_dt
         rate, _, latency, _ = sens.position.values()
         for name, r in (("sensing.imu_rate", sens.imu_rate), ("sensing.position.rate", rate)):
+            if not 1.0 <= r * dt * MAX_STEPS_PER_PERIOD:  # also r * dt = 0 (underflow)
+                raise ValueError(
+                    f"{name} = {r:g} Hz: its period is more than {MAX_STEPS_PER_PERIOD:,} "
+                    f"steps of simulation.dt_plant = {dt:g} s")
             steps = 1.0 / (r * dt)
             if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-9 * steps:
                 raise ValueError(

@@ -20,7 +20,7 @@ import types
 import typing
 from pathlib import Path
 
-from hypothesis import assume, event, given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from pydantic import BaseModel
 import pytest
@@ -134,29 +134,6 @@ def scenario_fields(model: type[BaseModel], path: tuple = ()):
 
 FIELDS = list(scenario_fields(Scenario))
 
-# Gaps this test found, not fixed here (docs/fuzzing.md, "Open"): the schema does not
-# bound the ratios it computes from finite, in-range values. simulation.dt_plant = 5e-324:
-# dt_control / dt_plant = inf and the validator raises OverflowError (round(inf));
-# dt_plant = 1.2e-38: validated, then plant_steps_per_tick does not fit its C int (cffi's
-# OverflowError in the Simulator); sensing.imu_rate = 5e-324 (imu+position): r * dt_plant
-# = 0 and the validator raises ZeroDivisionError. The fuzz test leaves such values out;
-# test_tiny_periods_are_validation_errors pins each gap (strict xfail: it fails as soon
-# as the schema refuses them, and then this exclusion goes).
-KNOWN_GAP_DT_PLANT = 1e-9
-KNOWN_GAP_RATE = 1e-300
-
-
-def _known_gap(scenario: dict) -> bool:
-    def tiny(table: dict, name: str, below: float) -> bool:
-        v = table.get(name) if isinstance(table, dict) else None
-        return isinstance(v, (int, float)) and 0 < v < below
-
-    sensing = scenario.get("sensing", {})
-    return (tiny(scenario.get("simulation", {}), "dt_plant", KNOWN_GAP_DT_PLANT)
-            or tiny(sensing, "imu_rate", KNOWN_GAP_RATE)
-            or tiny(sensing.get("position", {}), "rate", KNOWN_GAP_RATE))
-
-
 def _set(data: dict, path: tuple, value) -> None:
     node = data
     for key, nxt in zip(path, path[1:]):
@@ -189,7 +166,6 @@ def test_random_field_values_give_params_or_one_line_errors(data):
     for k in chosen:
         path, strategy = FIELDS[k]
         _set(scenario, path, data.draw(strategy, label=".".join(map(str, path))))
-    assume(not _known_gap(scenario))
 
     try:
         sc = parse_scenario(scenario, "<fuzz>")
@@ -213,17 +189,17 @@ def test_random_field_values_give_params_or_one_line_errors(data):
     event("accepted")
 
 
-@pytest.mark.xfail(strict=True, raises=(OverflowError, ZeroDivisionError),
-                   reason="src/osampc/scenario.py does not bound dt_control / dt_plant nor "
-                          "rate * dt_plant (docs/fuzzing.md, Open)")
-@pytest.mark.parametrize("tables", [
-    {"simulation": {"dt_plant": 5e-324}},
-    {"simulation": {"dt_plant": 1.175494351e-38}},
-    {"sensing": {"model": "imu+position", "imu_rate": 5e-324}},
+# Gaps this test found (scenario.py bounds them now, MAX_STEPS_PER_PERIOD): a subnormal
+# dt_plant made dt_control / dt_plant infinite (OverflowError in the validator); 1.2e-38
+# passed and overflowed the C int of plant steps in the Simulator; a subnormal imu_rate
+# made rate * dt_plant zero (ZeroDivisionError).
+@pytest.mark.parametrize("tables, field", [
+    ({"simulation": {"dt_plant": 5e-324}}, "dt_plant"),
+    ({"simulation": {"dt_plant": 1.175494351e-38}}, "dt_plant"),
+    ({"sensing": {"model": "imu+position", "imu_rate": 5e-324}}, "sensing.imu_rate"),
 ], ids=["dt_plant-5e-324", "dt_plant-1.2e-38", "imu_rate-5e-324"])
-def test_tiny_periods_are_validation_errors(tables):
-    try:
-        sc = parse_scenario({**tables, "setpoints": [{"t": 0.0}]}, "<tiny period>")
-    except ScenarioError:
-        return
-    Simulator(sc, 1)  # accepted: then the simulator must take it
+def test_tiny_periods_are_validation_errors(tables, field):
+    with pytest.raises(ScenarioError) as exc:
+        parse_scenario({**tables, "setpoints": [{"t": 0.0}]}, "<tiny period>")
+    (problem,) = exc.value.problems
+    assert field in problem and "\n" not in problem, problem
