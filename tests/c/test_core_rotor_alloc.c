@@ -153,6 +153,24 @@ typedef struct {
     int cases, infeasible, thrust_better_than_weighted, max_work, max_rows;
 } tally;
 
+
+/* A random diagonal (coupled: roll-pitch coupled) weight H, log-uniform over
+ * e^+-4.6, and a demand U_free around hover scaled by spread. */
+static void random_demand(rng *g, double spread, int coupled, osa_real H[4][4], osa_real Uf[4])
+{
+    int i, j;
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) H[i][j] = 0;
+    for (i = 0; i < 4; i++) H[i][i] = (osa_real)exp(rng_uniform(g) * 9.2 - 4.6);
+    if (coupled) {
+        double c = (2.0 * rng_uniform(g) - 1.0) * 0.95;
+        H[1][2] = H[2][1] = (osa_real)(c * sqrt((double)H[1][1] * (double)H[2][2]));
+    }
+    Uf[0] = (osa_real)(6.0 + spread * 6.0 * (2.0 * rng_uniform(g) - 1.0));
+    Uf[1] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(g) - 1.0));
+    Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(g) - 1.0));
+    Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(g) - 1.0));
+}
 /* attitude_first: 0 thrust first, 1 attitude first, 2 shared with share sigma. */
 static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[4][4],
                       const osa_real Uf[4], int attitude_first, double sigma, tally *t)
@@ -345,7 +363,7 @@ static void random_demands(osa_layout layout, double omega_min_frac, int coupled
     rotor_set r;
     tally t;
     rng g;
-    int n, i, j;
+    int n;
     osa_params_default(&p);
     v = p.model;
     osa_rotor_layout(layout, v.arm_length, v.rotor);
@@ -362,17 +380,7 @@ static void random_demands(osa_layout layout, double omega_min_frac, int coupled
     for (n = 0; n < 20000; n++) {
         osa_real H[4][4], Uf[4];
         double spread = n % 4 == 0 ? 0.3 : (n % 4 == 1 ? 1.0 : 3.0);
-        for (i = 0; i < 4; i++)
-            for (j = 0; j < 4; j++) H[i][j] = 0;
-        for (i = 0; i < 4; i++) H[i][i] = (osa_real)exp(rng_uniform(&g) * 9.2 - 4.6);
-        if (coupled) {
-            double c = (2.0 * rng_uniform(&g) - 1.0) * 0.95;
-            H[1][2] = H[2][1] = (osa_real)(c * sqrt((double)H[1][1] * (double)H[2][2]));
-        }
-        Uf[0] = (osa_real)(6.0 + spread * 6.0 * (2.0 * rng_uniform(&g) - 1.0));
-        Uf[1] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
-        Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
-        Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(&g) - 1.0));
+        random_demand(&g, spread, coupled, H, Uf);
         check_one(&mx, &r, H, Uf, attitude_first, 0.0, &t);
     }
     printf("  %s, layout %d, omega_min %.2f omega_max, coupled %d: %d demands, %d infeasible, "
@@ -396,7 +404,7 @@ static void shared_demands(osa_layout layout, double omega_min_frac, int coupled
     rotor_set r;
     tally t;
     rng g;
-    int n, i, j, k, same_as_ends = 0;
+    int n, k, same_as_ends = 0;
     double end_err = 0.0;
     osa_params_default(&p);
     osa_rotor_layout(layout, p.model.arm_length, p.model.rotor);
@@ -413,17 +421,7 @@ static void shared_demands(osa_layout layout, double omega_min_frac, int coupled
         osa_alloc_info info;
         double spread = n % 4 == 0 ? 0.3 : (n % 4 == 1 ? 1.0 : 3.0);
         double sigma = n % 8 == 0 ? 0.0 : (n % 8 == 1 ? 1.0 : rng_uniform(&g));
-        for (i = 0; i < 4; i++)
-            for (j = 0; j < 4; j++) H[i][j] = 0;
-        for (i = 0; i < 4; i++) H[i][i] = (osa_real)exp(rng_uniform(&g) * 9.2 - 4.6);
-        if (coupled) {
-            double c = (2.0 * rng_uniform(&g) - 1.0) * 0.95;
-            H[1][2] = H[2][1] = (osa_real)(c * sqrt((double)H[1][1] * (double)H[2][2]));
-        }
-        Uf[0] = (osa_real)(6.0 + spread * 6.0 * (2.0 * rng_uniform(&g) - 1.0));
-        Uf[1] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
-        Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(&g) - 1.0));
-        Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(&g) - 1.0));
+        random_demand(&g, spread, coupled, H, Uf);
         check_one(&mx, &r, H, Uf, 2, sigma, &t);
         if (n % 8 > 1) continue;
         /* the ends of the share: the two lexicographic orders' commands */

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 import tomli_w
 from pydantic import BaseModel
+from toml_paths import set_at
 
 from osampc.campaign.spec import CampaignError, Choice, Fixed, Normal, TruncatedNormal, \
     Uniform, load_campaign
@@ -63,13 +64,7 @@ def _with(data: dict, path: tuple, value) -> dict:
     import copy  # noqa: PLC0415
 
     data = copy.deepcopy(data)
-    node = data
-    for key, nxt in zip(path, path[1:]):
-        if isinstance(key, int):
-            node = node[key]
-            continue
-        node = node.setdefault(key, [{}] if isinstance(nxt, int) else {})
-    node[path[-1]] = value
+    set_at(data, path, value)
     return data
 
 

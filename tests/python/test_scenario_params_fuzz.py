@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 from pydantic import BaseModel
 import pytest
 from sizes import scaled
+from toml_paths import set_at
 
 from osampc import _native as nat
 from osampc.errors import OsampcError
@@ -134,17 +135,6 @@ def scenario_fields(model: type[BaseModel], path: tuple = ()):
 
 FIELDS = list(scenario_fields(Scenario))
 
-def _set(data: dict, path: tuple, value) -> None:
-    node = data
-    for key, nxt in zip(path, path[1:]):
-        if isinstance(key, int):
-            node = node[key]
-            continue
-        node = node.setdefault(key, [{}] if isinstance(nxt, int) else {})
-        if isinstance(node, list) and not node:
-            node.append({})
-    node[path[-1]] = value
-
 
 def test_the_walk_finds_every_kind_of_field():
     paths = {".".join(map(str, p)) for p, _ in FIELDS}
@@ -165,7 +155,7 @@ def test_random_field_values_give_params_or_one_line_errors(data):
                                 unique=True), label="fields")
     for k in chosen:
         path, strategy = FIELDS[k]
-        _set(scenario, path, data.draw(strategy, label=".".join(map(str, path))))
+        set_at(scenario, path, data.draw(strategy, label=".".join(map(str, path))))
 
     try:
         sc = parse_scenario(scenario, "<fuzz>")
