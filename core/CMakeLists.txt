@@ -6,6 +6,7 @@ add_library(osampc_core STATIC
   src/box_qp4.c
   src/rotor_alloc.c
   src/osa.c
+  src/osa_batch.c
   src/model.c
   src/estimator.c
   src/attitude_filter.c

@@ -1,0 +1,30 @@
+/* The OSA tick of several vehicles at once (a simulator's block of vehicles), the same
+ * bits as osa_update of each: out[l] and *c[l] after osa_update_batch equal what
+ * osa_update(c[l], &m[l], &sp[l], dt, &out[l]) gives, for every input.
+ *
+ * It runs the statements of osa_update (osa_tick.h) stage by stage over the vehicles
+ * (docs/design.md, "The simulator's vector path"). It covers the paper's kind of
+ * controller, osa_batch_covers: box mode, separable weights (R diagonal, Qbar coupling only
+ * e_z0 with e_z; the QP is then clipping), no offset-free terms, law 2a or 2b, integral
+ * and anti-windup on or off, any reference filters. Vehicles outside it, and ticks that
+ * take the safe command (bad input, overflow), go through osa_update itself. No
+ * allocation, no globals. */
+#ifndef OSAMPC_OSA_BATCH_H
+#define OSAMPC_OSA_BATCH_H
+
+#include "osampc/osa.h"
+
+/* Vehicles per stage of the batch; osa_update_batch takes any number, in chunks of this. */
+#define OSA_BATCH_LANES 8
+
+/* 1 if the batched statements cover the controller (after osa_init), 0 if its vehicle
+ * would go through osa_update. */
+int osa_batch_covers(const osa_controller *c);
+
+/* One tick of n vehicles: controller c[l] with measurement m[l], set-point sp[l] and
+ * output out[l], all with the tick length dt. Returns the number of vehicles that went
+ * through osa_update (not covered, or a safe command this tick). */
+int osa_update_batch(osa_controller *const c[], const osa_measurement m[], const osa_setpoint sp[],
+                     osa_real dt, osa_output out[], int n);
+
+#endif

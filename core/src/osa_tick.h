@@ -1,0 +1,482 @@
+/* The statements of one OSA tick (osa.c) for one vehicle, shared by osa_update and the
+ * tick batched across vehicles (osa_batch.c): each is a function of one controller, its
+ * measurement and its output, so that osa_update runs them for its vehicle and
+ * osa_update_batch runs each of them over the lanes of a batch. One source of the
+ * arithmetic: both give the same bits (docs/decisions.md, "The simulator at the
+ * machine's speed"). Private to the core (not installed). */
+#ifndef OSAMPC_OSA_TICK_H
+#define OSAMPC_OSA_TICK_H
+
+#include "osampc/osa.h"
+#include "osampc/angle.h"
+#include "model_terms.h"
+
+static inline osa_real clamp(osa_real v, osa_real lo, osa_real hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+static inline int all_finite(const osa_real *v, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!osa_isfinite(v[i])) return 0;
+    return 1;
+}
+
+/* The set the command lives in. Box mode: [U_min, U_max]. Rotor mode: the
+ * rotor limits are the constraints and U = A w with w in its box, whose
+ * per-component range is this (U_min/U_max are not used: clipping U after the
+ * rotor QP would leave the rotor box again). The thrust row is alpha for
+ * every rotor of every layout; the others are summed over the mixer's row. */
+static inline void command_box_of(const osa_params *p, const osa_mixer *mx, osa_real lo[4],
+                                  osa_real hi[4])
+{
+    int i, k;
+    if (p->constraints == OSA_CONSTRAINTS_ROTOR) {
+        osa_real wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
+        osa_real a = p->model.thrust_factor;
+        lo[0] = OSA_R(4.0) * a * wl;
+        hi[0] = OSA_R(4.0) * a * wh;
+        for (k = 1; k < 4; k++) {
+            lo[k] = hi[k] = OSA_R(0.0);
+            for (i = 0; i < OSA_N_ROTORS; i++) {
+                osa_real A = mx->A[k][i];
+                lo[k] += A * (A > OSA_R(0.0) ? wl : wh);
+                hi[k] += A * (A > OSA_R(0.0) ? wh : wl);
+            }
+        }
+    } else {
+        for (i = 0; i < 4; i++) {
+            lo[i] = p->U_min[i];
+            hi[i] = p->U_max[i];
+        }
+    }
+}
+
+static inline void command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4])
+{
+    command_box_of(&c->p, &c->mixer, lo, hi);
+}
+
+/* Rotor speeds of U, clamped to the rotor limits; flags a command that needs
+ * speeds the rotors do not have. */
+static inline unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_real omega[4])
+{
+    const osa_params *p = &c->p;
+    osa_real w_sq[4], lo = p->omega_min * p->omega_min, hi = p->omega_max * p->omega_max;
+    osa_real tol = OSA_R(1e-6) * hi;
+    unsigned status = 0;
+    int i;
+    osa_mixer_inverse(&c->mixer, U, w_sq);
+    for (i = 0; i < 4; i++) {
+        if (w_sq[i] < lo - tol || w_sq[i] > hi + tol) status = OSA_STATUS_ROTOR_LIMITED;
+        /* clamped again after the root: omega_min^2 may round (or underflow) so
+         * that its root lies below omega_min (fuzz_osa_update.c) */
+        omega[i] = clamp(osa_sqrt(clamp(w_sq[i], lo, hi)), p->omega_min, p->omega_max);
+    }
+    return status;
+}
+
+/* Fills the reference part of out from the filters' current state. */
+static inline void read_references(const osa_controller *c, const osa_real target[4], int sp_ok,
+                                   osa_output *out)
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        out->ref_pos[i] = c->ref[i].value;
+        out->ref_vel[i] = c->ref[i].rate;
+        out->ref_acc[i] = sp_ok ? osa_ref_filter_accel(&c->ref[i], target[i]) : OSA_R(0.0);
+    }
+    out->ref_euler[0] = out->ref_euler[1] = OSA_R(0.0);
+    out->ref_euler[2] = c->ref[3].value;
+}
+
+/* The prediction of this tick, e_bar(t+h) = c + B U (rows OSA_EBAR_*). */
+typedef struct {
+    osa_real c[5];
+    osa_real B[5][4];
+} prediction;
+
+/* The disturbance offset-free prediction uses this tick (model.md §2h), all
+ * zero with offset_free = 0: the external force F [N] (world axes) and torque
+ * tau [N m] (phi, theta, psi channels), and U_ss, the command that holds the
+ * predicted hover against them, (M g - F_z, -tau_phi / l, -tau_theta / l, -tau_psi). */
+typedef struct {
+    osa_real F[3], tau[3], U_ss[4];
+} disturbance;
+
+/* The trigonometry of a tick, each value computed once: the cosines of phi and theta
+ * (altitude rows and f_G), sin and cos of psi (position law), sin(max_tilt) (tilt limit). */
+typedef struct {
+    osa_real cos_phi, cos_theta, sin_psi, cos_psi, sin_max_tilt;
+} tick_trig;
+
+/* sin_max_tilt = osa_sin(max_tilt), from the caller (a batch reuses it across vehicles
+ * with the same max_tilt). */
+static inline void trig_of(const osa_measurement *m, osa_real sin_max_tilt, tick_trig *tr)
+{
+    tr->cos_phi = osa_cos(m->euler[0]);
+    tr->cos_theta = osa_cos(m->euler[1]);
+    tr->sin_psi = osa_sin(m->euler[2]);
+    tr->cos_psi = osa_cos(m->euler[2]);
+    tr->sin_max_tilt = sin_max_tilt;
+}
+
+/* Step 1b. The disturbance estimate of the measurement, if offset_free. Not
+ * finite, or beyond OSA_DISTURBANCE_MAX_G: flagged and flown as zero (an
+ * estimator that diverged must not command the vehicle). */
+static inline unsigned disturbance_of(const osa_params *p, const osa_measurement *m, disturbance *d)
+{
+    const osa_vehicle *v = &p->model;
+    osa_real fmax = OSA_DISTURBANCE_MAX_G * v->mass * v->gravity, tmax = fmax * v->arm_length;
+    int i, ok = 1;
+    for (i = 0; i < 3; i++) d->F[i] = d->tau[i] = OSA_R(0.0);
+    for (i = 0; i < 4; i++) d->U_ss[i] = OSA_R(0.0);
+    if (!p->offset_free) return 0u;
+    for (i = 0; i < 3; i++)
+        ok &= osa_fabs(m->force_ext[i]) <= fmax && osa_fabs(m->torque_ext[i]) <= tmax;
+    if (ok) /* NaN fails every comparison */
+        for (i = 0; i < 3; i++) {
+            d->F[i] = m->force_ext[i];
+            d->tau[i] = m->torque_ext[i];
+        }
+    d->U_ss[0] = v->mass * v->gravity - d->F[2];
+    d->U_ss[1] = -d->tau[0] / v->arm_length;
+    d->U_ss[2] = -d->tau[1] / v->arm_length;
+    d->U_ss[3] = -d->tau[2];
+    return ok ? 0u : OSA_STATUS_DISTURBANCE_IGNORED;
+}
+
+/* Step 1. A law fed NaN or inf would command NaN: such a tick gets the safe
+ * command instead. dt must be positive for the integral and the filters. */
+static inline int setpoint_finite(const osa_setpoint *sp)
+{
+    return all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
+}
+
+static inline int dt_valid(osa_real dt) { return osa_isfinite(dt) && dt > 0; }
+
+static inline int measurement_and_dt_valid(const osa_measurement *m, osa_real dt)
+{
+    return all_finite(m->pos, 3) && all_finite(m->vel, 3) && all_finite(m->euler, 3) &&
+           all_finite(m->euler_rate, 3) && dt_valid(dt);
+}
+
+/* Step 2. Altitude rows (eq. 7 and 19): the Taylor expansion in h up to the
+ * first derivative in which U1 appears, with f_z = -g (+ F_z / M offset-free) and
+ * G_z = cos(phi) cos(theta) / M:
+ *     e_z0(t+h) = e_z0 + h e_z + h^2/2 de_z + h^3/6 (-g - ddz_ref + G_z U1)
+ *     e_z(t+h)  = e_z + h de_z + h^2/2 (-g - ddz_ref + G_z U1).
+ * cos(phi) cos(theta) <= 0 (upside down) leaves the thrust no authority over
+ * z: flagged. */
+static inline unsigned altitude_rows(const osa_controller *c, const osa_measurement *m,
+                                     const osa_output *out, const disturbance *d,
+                                     const tick_trig *tr, prediction *pr)
+{
+    const osa_params *p = &c->p;
+    const osa_vehicle *v = &p->model;
+    osa_real cc = tr->cos_phi * tr->cos_theta;
+    osa_real hz = p->h[OSA_Z], Gz = cc / v->mass;
+    osa_real e_z = m->pos[2] - out->ref_pos[2];
+    osa_real de_z = m->vel[2] - out->ref_vel[2];
+    osa_real ddz_ref = out->ref_acc[2];
+    osa_real f_z = p->offset_free ? -v->gravity + d->F[2] / v->mass : -v->gravity;
+    pr->c[OSA_EBAR_ZI] = c->e_z0 + hz * e_z + hz * hz / OSA_R(2.0) * de_z +
+                         hz * hz * hz / OSA_R(6.0) * (f_z - ddz_ref);
+    pr->c[OSA_EBAR_Z] = e_z + hz * de_z + hz * hz / OSA_R(2.0) * (f_z - ddz_ref);
+    pr->B[OSA_EBAR_ZI][0] = hz * hz * hz / OSA_R(6.0) * Gz;
+    pr->B[OSA_EBAR_Z][0] = hz * hz / OSA_R(2.0) * Gz;
+    return cc <= OSA_R(0.0) ? OSA_STATUS_ATTITUDE_LIMIT : 0u;
+}
+
+/* Step 2. The thrust F of this tick for the position loop, which needs it
+ * before the attitude rows exist: the altitude rows alone,
+ *     F = -g_z / H_z,  H_z = R_11 + b' Qbar_zz b,  g_z = b' Qbar_zz c_z
+ * (b, c_z the first column of B and the altitude rows of c), exact when Qbar
+ * and R do not couple z with the angles, clamped to what the constraints
+ * allow. */
+static inline osa_real thrust_for_position_loop(const osa_controller *c, const prediction *pr,
+                                                const disturbance *d)
+{
+    const osa_params *p = &c->p;
+    osa_real Hz = p->R[0][0], gz = p->offset_free ? -p->R[0][0] * d->U_ss[0] : OSA_R(0.0);
+    osa_real lo[4], hi[4];
+    int i, j;
+    command_box(c, lo, hi);
+    for (i = 0; i < 2; i++)
+        for (j = 0; j < 2; j++) {
+            Hz += pr->B[i][0] * p->Qbar[i][j] * pr->B[j][0];
+            gz += pr->B[i][0] * p->Qbar[i][j] * pr->c[j];
+        }
+    return clamp(-gz / Hz, lo[0], hi[0]);
+}
+
+/* Step 3. Position law (eq. 15-17 with the h^2/2 on Z3_ref, model.md §2c): with
+ * the thrust F fixed, the x-y error is linear in V = (sin theta, sin phi)
+ * (small-angle form, yaw psi):
+ *     e_p(t+h) = c_p + B_p V,  c_p = e_p + h de_p - h^2/2 ddp_ref,
+ *     B_p = (h^2/2)(F/M) Upsilon(psi),  Upsilon = [cos psi, sin psi; sin psi, -cos psi],
+ * and V = -H_p^-1 g_p with H_p = B_p' Q_pos B_p + R_pos, g_p = B_p' Q_pos c_p
+ * (2x2, by the explicit inverse; V = 0 if H_p is not invertible). */
+static inline void position_law(const osa_params *p, const osa_measurement *m,
+                                const osa_output *out, const disturbance *d, const tick_trig *tr,
+                                osa_real F, osa_real V[2])
+{
+    osa_real hp = p->h_pos, b = hp * hp / OSA_R(2.0) * F / p->model.mass;
+    osa_real sps = tr->sin_psi, cps = tr->cos_psi;
+    osa_real Bp[2][2], Hp[2][2], gp[2], cp[2], det;
+    int i, j, k, l;
+    Bp[0][0] = b * cps;
+    Bp[0][1] = b * sps;
+    Bp[1][0] = b * sps;
+    Bp[1][1] = -b * cps;
+    for (i = 0; i < 2; i++)
+        cp[i] = (m->pos[i] - out->ref_pos[i]) + hp * (m->vel[i] - out->ref_vel[i]) -
+                hp * hp / OSA_R(2.0) *
+                    (p->offset_free ? out->ref_acc[i] - d->F[i] / p->model.mass : out->ref_acc[i]);
+    for (i = 0; i < 2; i++) {
+        gp[i] = OSA_R(0.0);
+        for (j = 0; j < 2; j++) {
+            Hp[i][j] = p->R_pos[i][j];
+            for (k = 0; k < 2; k++) {
+                for (l = 0; l < 2; l++) Hp[i][j] += Bp[k][i] * p->Q_pos[k][l] * Bp[l][j];
+                gp[i] += Bp[k][i] * p->Q_pos[k][j] * cp[j];
+            }
+        }
+    }
+    if (p->offset_free) {
+        /* R_pos weighs V - V_ss, V_ss = -Upsilon F_xy / F the tilt that holds
+         * the lateral force (Upsilon is its own inverse) */
+        osa_real Vss[2];
+        Vss[0] = -(cps * d->F[0] + sps * d->F[1]) / F;
+        Vss[1] = -(sps * d->F[0] - cps * d->F[1]) / F;
+        for (i = 0; i < 2; i++)
+            for (j = 0; j < 2; j++) gp[i] -= p->R_pos[i][j] * Vss[j];
+    }
+    V[0] = V[1] = OSA_R(0.0);
+    det = Hp[0][0] * Hp[1][1] - Hp[0][1] * Hp[1][0];
+    if (det > OSA_R(0.0) && osa_isfinite(det)) {
+        V[0] = -(Hp[1][1] * gp[0] - Hp[0][1] * gp[1]) / det;
+        V[1] = -(-Hp[1][0] * gp[0] + Hp[0][0] * gp[1]) / det;
+    }
+}
+
+/* Step 3. arcsin needs |V| <= 1 and the vehicle a bounded tilt: |V| is
+ * limited to smax = sin(max_tilt), keeping the direction. */
+static inline unsigned limit_tilt(osa_real smax, osa_real V[2])
+{
+    osa_real norm = osa_sqrt(V[0] * V[0] + V[1] * V[1]);
+    if (!osa_isfinite(norm)) {
+        V[0] = V[1] = OSA_R(0.0);
+        return OSA_STATUS_NUMERIC;
+    }
+    if (norm > smax) {
+        V[0] *= smax / norm;
+        V[1] *= smax / norm;
+        return OSA_STATUS_TILT_LIMITED;
+    }
+    return 0u;
+}
+
+/* Step 3. The attitude references phi_ref = arcsin V_2, theta_ref = arcsin V_1
+ * into out->ref_euler (psi_ref is the yaw filter's, set by read_references).
+ * F <= 0 has no authority over x-y: level attitude. */
+static inline unsigned attitude_references(const osa_params *p, const osa_measurement *m,
+                                           const disturbance *d, const tick_trig *tr, osa_real F,
+                                           osa_output *out)
+{
+    osa_real V[2] = { OSA_R(0.0), OSA_R(0.0) };
+    unsigned status = 0;
+    if (!(F > OSA_R(0.0))) {
+        status = OSA_STATUS_NO_THRUST;
+    } else {
+        position_law(p, m, out, d, tr, F, V);
+        status = limit_tilt(tr->sin_max_tilt, V);
+    }
+    out->ref_euler[1] = osa_asin(V[0]);
+    out->ref_euler[0] = osa_asin(V[1]);
+    return status;
+}
+
+/* Step 4. Attitude rows (eq. 7, with Z1_ref's acceleration), one per angle i:
+ *     e_i(t+h) = e_i + h de_i + h^2/2 (f_i - ddref_i + G_i U_{i+1}),
+ *     f_phi   = dtheta dpsi a1 - (J_r / I_x) dtheta Omega_r,   G_phi   = l / I_x,
+ *     f_theta = dphi dpsi a2 + (J_r / I_y) dphi Omega_r,       G_theta = l / I_y,
+ *     f_psi   = dphi dtheta a3,                                 G_psi   = 1 / I_z,
+ * a1 = (I_y - I_z)/I_x, a2 = (I_z - I_x)/I_y, a3 = (I_x - I_y)/I_z (model.md §2a).
+ * The references from the position loop are taken at rest (their rates are
+ * not known); yaw's rate and acceleration come from its filter, and its error
+ * is wrapped. Omega_r from the rotor speeds of the last command. */
+static inline void attitude_rows(const osa_controller *c, const osa_measurement *m,
+                                 const osa_real target[4], int sp_ok, const osa_output *out,
+                                 const disturbance *d, const tick_trig *tr, prediction *pr)
+{
+    const osa_params *p = &c->p;
+    const osa_vehicle *v = &p->model;
+    osa_real Omega_r = osa_mixer_net_rotor_speed(v->rotor, c->omega_last);
+    osa_real e[3], de[3], f[4], G[4], ddref[3];
+    int i;
+    /* f and G of the model (model.h), rows 1..3 for phi, theta, psi */
+    osa_model_f_G_of(v, tr->cos_phi, tr->cos_theta, m->euler_rate, Omega_r, f, G);
+    if (p->offset_free)
+        for (i = 0; i < 3; i++) f[1 + i] += d->tau[i] / v->inertia[i]; /* tau / I (§2h) */
+    e[0] = m->euler[0] - out->ref_euler[0];
+    de[0] = m->euler_rate[0];
+    e[1] = m->euler[1] - out->ref_euler[1];
+    de[1] = m->euler_rate[1];
+    e[2] = osa_wrap_angle(m->euler[2] - out->ref_euler[2]);
+    de[2] = m->euler_rate[2] - c->ref[3].rate;
+    ddref[0] = ddref[1] = OSA_R(0.0);
+    ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], target[3]) : OSA_R(0.0);
+    for (i = 0; i < 3; i++) {
+        osa_real h = p->h[1 + i];
+        pr->c[2 + i] = e[i] + h * de[i] + h * h / OSA_R(2.0) * (f[1 + i] - ddref[i]);
+        pr->B[2 + i][1 + i] = h * h / OSA_R(2.0) * G[1 + i];
+    }
+}
+
+/* The weights whose cost is separable in U, as the paper's: box mode, no offset-free
+ * terms, R diagonal, and Qbar coupling no rows but the two altitude ones (e_z0 and e_z,
+ * which both weigh U1 only). H = B' Qbar B + R is then diagonal whatever the measurement,
+ * the QP is clipping, and separable_command is the tick's step 4-5 (quadratic_form,
+ * free_optimum, box_command of osa.c give the same bits). The batched tick covers these
+ * (osa_batch.h). */
+static inline int separable_weights(const osa_params *p)
+{
+    int i, j;
+    if (p->constraints != OSA_CONSTRAINTS_BOX || p->offset_free) return 0;
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++)
+            if (i != j && p->R[i][j] != OSA_R(0.0)) return 0;
+    for (i = 0; i < 5; i++)
+        for (j = 0; j < 5; j++)
+            if (i != j && (i > OSA_EBAR_Z || j > OSA_EBAR_Z) && p->Qbar[i][j] != OSA_R(0.0))
+                return 0;
+    return 1;
+}
+
+/* Steps 4 and 5 with separable weights: the diagonal of H and g term for term as
+ * quadratic_form (osa.c) sums them, in its order and with its skips (a zero weight or a
+ * zero entry of B adds nothing, not even a -0), then U_free = -g_i / H_ii and U = U_free
+ * clipped to the box. The off-diagonal entries of H are sums of (B_ki q) 0: finite exactly
+ * when the diagonal is (a non-finite B_ki q also makes its diagonal term non-finite), so
+ * checking the diagonal is quadratic_form's all_finite(H) and H is diagonal whenever it is
+ * finite. Returns 0 where osa.c's general path takes the safe command (NUMERIC). */
+static inline int separable_command(const osa_params *p, const prediction *pr, osa_real Ufree[4],
+                                    osa_real U[4])
+{
+    osa_real H[4], g[4];
+    int i, j, k;
+    g[0] = OSA_R(0.0);
+    H[0] = p->R[0][0];
+    for (k = OSA_EBAR_ZI; k <= OSA_EBAR_Z; k++)
+        for (j = OSA_EBAR_ZI; j <= OSA_EBAR_Z; j++) {
+            const osa_real q = p->Qbar[k][j];
+            if (q == OSA_R(0.0) || pr->B[k][0] == OSA_R(0.0)) continue;
+            g[0] += pr->B[k][0] * q * pr->c[j];
+            H[0] += pr->B[k][0] * q * pr->B[j][0];
+        }
+    for (i = 1; i < 4; i++) {
+        const int k = OSA_EBAR_PHI + i - 1; /* the row of angle i: B[k][i] its only entry */
+        const osa_real q = p->Qbar[k][k];
+        g[i] = OSA_R(0.0);
+        H[i] = p->R[i][i];
+        if (q == OSA_R(0.0) || pr->B[k][i] == OSA_R(0.0)) continue;
+        g[i] += pr->B[k][i] * q * pr->c[k];
+        H[i] += pr->B[k][i] * q * pr->B[k][i];
+    }
+    if (!all_finite(H, 4) || !all_finite(g, 4)) return 0;
+    for (i = 0; i < 4; i++) {
+        if (!(H[i] > OSA_R(0.0))) return 0;
+        Ufree[i] = -g[i] / H[i];
+    }
+    if (!all_finite(Ufree, 4)) return 0;
+    for (i = 0; i < 4; i++) U[i] = clamp(Ufree[i], p->U_min[i], p->U_max[i]);
+    return all_finite(U, 4);
+}
+
+/* Step 6. Saturation flags: the applied U differs from the free optimum,
+ * |U_i - U_free,i| > tol (1 + |U_free,i|), because a bound holds it.
+ * tol = max(1e-6, 1024 eps): in float the rotor QP's U = A w is only within
+ * ~100 eps of U_free even when no bound is active (KKT_TOL of box_qp4.c), and
+ * a flag set by rounding would hold the integral for ever (decisions.md). */
+static inline unsigned saturation_flags(const osa_real U[4], const osa_real Ufree[4])
+{
+    const osa_real rel =
+        OSA_R(1024.0) * OSA_REAL_EPS > OSA_R(1e-6) ? OSA_R(1024.0) * OSA_REAL_EPS : OSA_R(1e-6);
+    unsigned status = 0;
+    int i;
+    for (i = 0; i < 4; i++) {
+        osa_real tol = rel * (OSA_R(1.0) + osa_fabs(Ufree[i]));
+        if (osa_fabs(U[i] - Ufree[i]) > tol) status |= (OSA_STATUS_SAT_U1 << i);
+    }
+    return status;
+}
+
+/* Step 6. Integral of e_z (law 2b): e_z0 += e_z dt, clamped to
+ * +-integral_limit. Anti-windup by conditional integration: while U1 is held
+ * below (above) its free value, an error that would raise (lower) the demand
+ * further is not integrated. Needs no tuning and works whichever constraint
+ * (box or rotor) holds U1. status: the flags so far (SAT_U1). */
+static inline unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4],
+                                                const osa_real Ufree[4], osa_real e_z, osa_real dt,
+                                                unsigned status)
+{
+    const osa_params *p = &c->p;
+    if (!p->integral) return 0u;
+    if (p->anti_windup && (status & OSA_STATUS_SAT_U1) &&
+        ((U[0] < Ufree[0] && e_z < OSA_R(0.0)) || (U[0] > Ufree[0] && e_z > OSA_R(0.0))))
+        return OSA_STATUS_INTEGRAL_HELD;
+    c->e_z0 = clamp(c->e_z0 + e_z * dt, -p->integral_limit, p->integral_limit);
+    return 0u;
+}
+
+/* Step 6. The command into out and into the controller's memory: U_last is
+ * the basis of the next safe command, omega_last of the next Omega_r. */
+static inline void store_command(osa_controller *c, const osa_real U[4], const osa_real Ufree[4],
+                                 unsigned status, osa_output *out)
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        out->U[i] = U[i];
+        out->U_free[i] = Ufree[i];
+        c->U_last[i] = U[i];
+        c->omega_last[i] = out->omega[i];
+    }
+    out->e_z0 = c->e_z0;
+    out->status = status;
+}
+
+/* Step 6 for a command U found by step 5 (U_free its free optimum): the saturation
+ * flags, the integral, the rotor speeds, and the command into out and the controller.
+ * status: the flags of steps 1-5. Returns the tick's status. */
+static inline unsigned apply_command(osa_controller *c, const osa_measurement *m,
+                                     const osa_real U[4], const osa_real Ufree[4], osa_real dt,
+                                     unsigned status, osa_output *out)
+{
+    status |= saturation_flags(U, Ufree);
+    status |= integrate_altitude_error(c, U, Ufree, m->pos[2] - out->ref_pos[2], dt, status);
+    status |= rotor_speeds(c, U, out->omega);
+    store_command(c, U, Ufree, status, out);
+    return status;
+}
+
+/* Step 7. The references move to t + dt towards the set-point. A step
+ * that overflows (a finite set-point near OSA_REAL_MAX) is not taken: the
+ * reference holds, instead of turning NaN for every later tick
+ * (fuzz/fuzz_osa_update.c). */
+static inline void step_reference(osa_ref_filter *f, osa_real target, osa_real dt)
+{
+    osa_ref_filter next = *f;
+    osa_ref_filter_step(&next, target, dt);
+    if (osa_isfinite(next.value) && osa_isfinite(next.rate)) *f = next;
+}
+
+static inline void advance_references(osa_controller *c, const osa_real target[4], osa_real dt)
+{
+    int i;
+    for (i = 0; i < 4; i++) step_reference(&c->ref[i], target[i], dt);
+}
+
+#endif
