@@ -1,4 +1,5 @@
-/* ns per OSA cascade step (osa_update), against a named reference measured
+/* ns per OSA cascade step (osa_update), and per vehicle of the tick batched across
+ * OSA_BATCH_LANES vehicles (osa_update_batch), against a named reference measured
  * in the same run: the floor every controller pays to turn U into rotor
  * speeds (inverse mixer and four square roots). Built and run by
  * bench/bench_controller.py; prints "name ns_per_call" lines. */
@@ -6,6 +7,7 @@
 #include <stdlib.h>
 #include <time.h>
 #include "osampc/osa.h"
+#include "osampc/osa_batch.h"
 
 static double now(void)
 {
@@ -57,6 +59,33 @@ int main(int argc, char **argv)
         }
         t_osa = now() - t0;
         printf("%s %.2f\n", mode ? "osa_update_rotor" : "osa_update_box", 1e9 * t_osa / (double)n);
+    }
+    {
+        /* the same stream, OSA_BATCH_LANES vehicles a call, each lane its own input */
+        static osa_controller lanes[OSA_BATCH_LANES];
+        osa_controller *lane[OSA_BATCH_LANES];
+        const osa_measurement *bm[OSA_BATCH_LANES];
+        const osa_setpoint *bsp[OSA_BATCH_LANES];
+        osa_output bout[OSA_BATCH_LANES], *bout_of[OSA_BATCH_LANES];
+        long calls = n / OSA_BATCH_LANES;
+        osa_params_default(&p);
+        p.U_max[0] = OSA_R(15.0);
+        p.omega_max = OSA_R(346.2);
+        for (i = 0; i < OSA_BATCH_LANES; i++) {
+            osa_init(&lanes[i], &p);
+            lane[i] = &lanes[i];
+            bsp[i] = &sp;
+            bout_of[i] = &bout[i];
+        }
+        t0 = now();
+        for (k = 0; k < calls; k++) {
+            for (i = 0; i < OSA_BATCH_LANES; i++)
+                bm[i] = &meas[(k * OSA_BATCH_LANES + i) & (N_INPUTS - 1)];
+            osa_update_batch(lane, bm, bsp, OSA_R(0.01), bout_of, OSA_BATCH_LANES);
+            sink += bout[0].U[1];
+        }
+        t_osa = now() - t0;
+        printf("osa_update_batch_box %.2f\n", 1e9 * t_osa / (double)(calls * OSA_BATCH_LANES));
     }
     {
         osa_real U[4] = { OSA_R(12.0), OSA_R(0.1), OSA_R(-0.1), OSA_R(0.01) }, w[4];

@@ -196,6 +196,7 @@ void osa_init(osa_controller *c, const osa_params *p)
     osa_real origin[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
     c->p = *p;
     c->params_bad = (unsigned)osa_params_check(p);
+    c->separable = !c->params_bad && separable_weights(p);
     osa_mixer_init(&c->mixer, &p->model);
     osa_reset(c, origin, OSA_R(0.0));
 }
@@ -404,7 +405,7 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
     status |= attitude_references(&c->p, m, &d, &tr, F, out);
     attitude_rows(c, m, target, sp_ok, out, &d, &tr, &pr);
 
-    if (separable_weights(&c->p)) {
+    if (c->separable) {
         if (!separable_command(&c->p, &pr, Ufree, U))
             return safe_command(c, out, status | OSA_STATUS_NUMERIC);
         return apply_command(c, m, U, Ufree, dt, status, out);

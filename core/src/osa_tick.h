@@ -341,7 +341,7 @@ static inline void attitude_rows(const osa_controller *c, const osa_measurement 
  * which both weigh U1 only). H = B' Qbar B + R is then diagonal whatever the measurement,
  * the QP is clipping, and separable_command is the tick's step 4-5 (quadratic_form,
  * free_optimum, box_command of osa.c give the same bits). The batched tick covers these
- * (osa_batch.h). */
+ * (osa_batch.h); osa_init keeps the answer in osa_controller.separable. */
 static inline int separable_weights(const osa_params *p)
 {
     int i, j;

@@ -9,6 +9,7 @@
 #include <unistd.h>
 #include "plant.h"
 #include "osampc/estimation.h"
+#include "osampc/osa_batch.h"
 
 void osa_plant_step(osa_plant_kind kind, const osa_sim_vehicle *v, osa_wind_kind wind, int ground,
                     double t, double dt, const double U[4], double x[OSA_SIM_NSTATE])
@@ -532,12 +533,24 @@ static void measure_vehicle(const osa_sim *s, size_t i, const double x[OSA_SIM_N
     }
 }
 
+/* A vehicle's controller tick computed ahead of control_vehicle, by the batched OSA tick
+ * of a block (batched_control): the sensors' measurement, the controller's input and its
+ * output. */
+typedef struct {
+    osa_measurement meas, m;
+    double e[3], er[3]; /* the true Euler angles and rates */
+    unsigned est_status;
+    osa_output out;
+} vehicle_control;
+
 /* One vehicle's controller tick at time t of tick tk (of this call): controller, log row,
- * metrics; U receives the command and u_hold keeps it. Returns 0, 1 if the vehicle is
- * stopped (a non-finite command, recorded), or OSA_SIM_E_FAULT. */
+ * metrics; U receives the command and u_hold keeps it. given: the tick's measurement and
+ * command already computed (batched_control), or NULL to measure and run the controller
+ * here. Returns 0, 1 if the vehicle is stopped (a non-finite command, recorded), or
+ * OSA_SIM_E_FAULT. */
 static int control_vehicle(slice *c, size_t i, long tk, double t, const double *sp,
                            const double x[OSA_SIM_NSTATE], const double *z,
-                           const osa_sim_wind_ctx *wind, double U[4])
+                           const osa_sim_wind_ctx *wind, const vehicle_control *given, double U[4])
 {
     osa_sim *s = c->s;
     const size_t n = s->n;
@@ -550,18 +563,30 @@ static int control_vehicle(slice *c, size_t i, long tk, double t, const double *
     unsigned status, est_status;
     int k;
 
-    measure_vehicle(s, i, x, z, &meas, e, er);
-    est_status = osa_sim_estimate_vehicle(s, i, &meas, &m);
-    for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
-    spt.yaw = (osa_real)sp[3];
-    if (c->control_ns) t0 = now_ns();
-    if (s->control) {
-        memset(&out, 0, sizeof out);
-        status = s->control(s->control_ctx, i, &m, &spt, (osa_real)period, &out);
+    if (given) {
+        meas = given->meas;
+        m = given->m;
+        for (k = 0; k < 3; k++) {
+            e[k] = given->e[k];
+            er[k] = given->er[k];
+        }
+        est_status = given->est_status;
+        out = given->out;
+        status = out.status;
     } else {
-        status = osa_update(&s->ctrl[i], &m, &spt, (osa_real)period, &out);
+        measure_vehicle(s, i, x, z, &meas, e, er);
+        est_status = osa_sim_estimate_vehicle(s, i, &meas, &m);
+        for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
+        spt.yaw = (osa_real)sp[3];
+        if (c->control_ns) t0 = now_ns();
+        if (s->control) {
+            memset(&out, 0, sizeof out);
+            status = s->control(s->control_ctx, i, &m, &spt, (osa_real)period, &out);
+        } else {
+            status = osa_update(&s->ctrl[i], &m, &spt, (osa_real)period, &out);
+        }
+        if (c->control_ns) c->control_ns[(size_t)tk * n + i] = now_ns() - t0;
     }
-    if (c->control_ns) c->control_ns[(size_t)tk * n + i] = now_ns() - t0;
     for (k = 0; k < 4; k++) U[k] = (double)out.U[k];
     if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
         if (!s->faults) return OSA_SIM_E_FAULT;
@@ -677,7 +702,7 @@ static int scalar_tick(slice *c, size_t begin, size_t end, long tk, long tick, d
         if (noisy)
             for (k = 0; k < 12; k += 2) osa_sim_rng_normal2(s->rng + 4 * i, z + k);
         wind = wind_of(s, i);
-        rc = control_vehicle(c, i, tk, t, sp, x, noisy ? z : NULL, &wind, U);
+        rc = control_vehicle(c, i, tk, t, sp, x, noisy ? z : NULL, &wind, NULL, U);
         if (rc < 0) return rc;
         if (rc > 0) continue;
         integrate_vehicle(c, i, tick, U, &wind, x);
@@ -799,6 +824,57 @@ static void copy_lane(double *rows, int n_rows, int from, int to) /* rows[k][OSA
     for (k = 0; k < n_rows; k++) rows[k * OSA_SIM_LANES + to] = rows[k * OSA_SIM_LANES + from];
 }
 
+/* The controllers of the batch when they are OSA's (the default, or osa_sim_control_osa
+ * installed over an array of them), or NULL for another controller. */
+static osa_controller *osa_controllers(const osa_sim *s)
+{
+    if (!s->control) return s->ctrl;
+    return s->control == osa_sim_control_osa ? (osa_controller *)s->control_ctx : NULL;
+}
+
+/* The measurements and OSA ticks of a block's flying vehicles (fly[l]) ahead of
+ * control_vehicle: the block's controllers in one osa_update_batch, which gives each the
+ * bits of its own osa_update (osa_batch.h). A timed run gives each vehicle its share of
+ * the batch's time. */
+static void batched_control(slice *c, size_t i0, int lanes, const int fly[], long tk,
+                            const double *sp, const double x[][OSA_SIM_LANES],
+                            const double z[][OSA_SIM_LANES], int noisy, osa_controller *ctrl,
+                            vehicle_control vc[])
+{
+    osa_sim *s = c->s;
+    const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
+    osa_controller *lane_ctrl[OSA_SIM_LANES];
+    const osa_measurement *m[OSA_SIM_LANES];
+    const osa_setpoint *lane_sp[OSA_SIM_LANES];
+    osa_output *out[OSA_SIM_LANES];
+    osa_setpoint spt;
+    double t0 = 0.0;
+    int n_fly = 0, l, k;
+    for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
+    spt.yaw = (osa_real)sp[3];
+    for (l = 0; l < lanes; l++) {
+        const size_t i = i0 + (size_t)l;
+        double xl[OSA_SIM_NSTATE], zl[12];
+        if (!fly[l]) continue;
+        for (k = 0; k < OSA_SIM_NSTATE; k++) xl[k] = x[k][l];
+        for (k = 0; k < 12; k++) zl[k] = z[k][l];
+        measure_vehicle(s, i, xl, noisy ? zl : NULL, &vc[l].meas, vc[l].e, vc[l].er);
+        vc[l].est_status = osa_sim_estimate_vehicle(s, i, &vc[l].meas, &vc[l].m);
+        lane_ctrl[n_fly] = &ctrl[i];
+        m[n_fly] = &vc[l].m;
+        lane_sp[n_fly] = &spt;
+        out[n_fly] = &vc[l].out;
+        n_fly++;
+    }
+    if (c->control_ns) t0 = now_ns();
+    osa_update_batch(lane_ctrl, m, lane_sp, (osa_real)period, out, n_fly);
+    if (c->control_ns) {
+        const double share = (now_ns() - t0) / (double)(n_fly > 0 ? n_fly : 1);
+        for (l = 0; l < lanes; l++)
+            if (fly[l]) c->control_ns[(size_t)tk * s->n + i0 + (size_t)l] = share;
+    }
+}
+
 /* The vector path for the block of vehicles [i0, i0 + OSA_SIM_LANES) ∩ [0, n). */
 static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, const double *sp,
                              int noisy)
@@ -811,6 +887,8 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
     osa_sim_wind_ctx wind[OSA_SIM_LANES];
     osa_paper_block b;
     osa_rigid_block rb;
+    vehicle_control vc[OSA_SIM_LANES];
+    osa_controller *const osa = osa_controllers(s);
     const int lanes = n - i0 < OSA_SIM_LANES ? (int)(n - i0) : OSA_SIM_LANES;
     int live[OSA_SIM_LANES], first_live = -1, l, k, j, rc;
 
@@ -825,7 +903,14 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
             for (k = 0; k < 4; k++) s->rng[4 * (i0 + (size_t)l) + (size_t)k] = st[k][l];
     }
 
-    /* per vehicle: measurement, controller, log */
+    /* per vehicle: measurement, controller, log; OSA's controllers as one batch first */
+    if (osa) {
+        int fly[OSA_SIM_LANES];
+        for (l = 0; l < lanes; l++)
+            fly[l] = !(s->faults && s->faults[i0 + (size_t)l].kind != OSA_SIM_FAULT_NONE);
+        batched_control(c, i0, lanes, fly, tk, sp, (const double (*)[OSA_SIM_LANES])x,
+                        (const double (*)[OSA_SIM_LANES])z, noisy, osa, vc);
+    }
     for (l = 0; l < lanes; l++) {
         const size_t i = i0 + (size_t)l;
         double xl[OSA_SIM_NSTATE], zl[12], Ul[4];
@@ -837,7 +922,8 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         }
         for (k = 0; k < 12; k++) zl[k] = z[k][l];
         wind[l] = wind_of(s, i);
-        rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l], Ul);
+        rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l], osa ? &vc[l] : NULL,
+                             Ul);
         if (rc < 0) return rc;
         if (rc > 0) continue;
         live[l] = 1;

@@ -90,6 +90,9 @@ static void batch_equals_osa_update_bit_for_bit(void)
 {
     static osa_controller single[N_VEHICLES], batched[N_VEHICLES];
     osa_controller *lanes[N_VEHICLES];
+    const osa_measurement *m_of[N_VEHICLES];
+    const osa_setpoint *sp_of[N_VEHICLES];
+    osa_output *out_of[N_VEHICLES];
     osa_measurement m[N_VEHICLES];
     osa_setpoint sp[N_VEHICLES];
     osa_output out_single[N_VEHICLES], out_batched[N_VEHICLES];
@@ -106,6 +109,9 @@ static void batch_equals_osa_update_bit_for_bit(void)
             osa_reset(&single[l], pos0, between(-3.0, 3.0));
             memcpy(&batched[l], &single[l], sizeof single[l]);
             lanes[l] = &batched[l];
+            m_of[l] = &m[l];
+            sp_of[l] = &sp[l];
+            out_of[l] = &out_batched[l];
         }
         for (tick = 0; tick < 60; tick++) {
             const double u = uniform();
@@ -120,7 +126,7 @@ static void batch_equals_osa_update_bit_for_bit(void)
                 osa_update(&single[l], &m[l], &sp[l], dt, &out_single[l]);
                 seen |= out_single[l].status;
             }
-            through_update += osa_update_batch(lanes, m, sp, dt, out_batched, N_VEHICLES);
+            through_update += osa_update_batch(lanes, m_of, sp_of, dt, out_of, N_VEHICLES);
             ticks += N_VEHICLES;
             for (l = 0; l < N_VEHICLES; l++)
                 if (memcmp(&out_single[l], &out_batched[l], sizeof out_single[l]) != 0 ||

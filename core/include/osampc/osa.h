@@ -134,6 +134,8 @@ typedef struct {
     osa_real omega_last[4]; /* rotor speeds of the last command, for Omega_r in f */
     osa_real U_last[4];     /* last valid command, basis of the safe command */
     unsigned params_bad;    /* nonzero: osa_params_check failed at init */
+    unsigned separable;     /* 1: valid params with separable weights (the paper's kind): the
+                               tick takes the clipping path that osa_update_batch runs too */
 } osa_controller;
 
 /* The paper's gains and bounds (model.md §3), OS4 model, law 2b (integral on),

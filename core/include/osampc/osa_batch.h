@@ -1,6 +1,6 @@
 /* The OSA tick of several vehicles at once (a simulator's block of vehicles), the same
- * bits as osa_update of each: out[l] and *c[l] after osa_update_batch equal what
- * osa_update(c[l], &m[l], &sp[l], dt, &out[l]) gives, for every input.
+ * bits as osa_update of each: *out[l] and *c[l] after osa_update_batch equal what
+ * osa_update(c[l], m[l], sp[l], dt, out[l]) gives, for every input.
  *
  * It runs the statements of osa_update (osa_tick.h) stage by stage over the vehicles
  * (docs/design.md, "The simulator's vector path"). It covers the paper's kind of
@@ -21,10 +21,11 @@
  * would go through osa_update. */
 int osa_batch_covers(const osa_controller *c);
 
-/* One tick of n vehicles: controller c[l] with measurement m[l], set-point sp[l] and
- * output out[l], all with the tick length dt. Returns the number of vehicles that went
- * through osa_update (not covered, or a safe command this tick). */
-int osa_update_batch(osa_controller *const c[], const osa_measurement m[], const osa_setpoint sp[],
-                     osa_real dt, osa_output out[], int n);
+/* One tick of n vehicles: controller *c[l] with measurement *m[l], set-point *sp[l] and
+ * output *out[l], all with the tick length dt (the controllers distinct; the set-points
+ * may be one). Returns the number of vehicles that went through osa_update (not covered,
+ * or a safe command this tick). */
+int osa_update_batch(osa_controller *const c[], const osa_measurement *const m[],
+                     const osa_setpoint *const sp[], osa_real dt, osa_output *const out[], int n);
 
 #endif
