@@ -1,6 +1,7 @@
 /* The mixer and everything else derived from the rotor table (model.md §1);
  * the derivation is in mixer.h. */
 #include "osampc/mixer.h"
+#include "mixer_terms.h"
 
 void osa_mixer_unit_rows(const osa_rotor rotor[OSA_N_ROTORS], osa_real arm_length, osa_real N[4][4])
 {
@@ -80,12 +81,7 @@ void osa_mixer_forward(const osa_mixer *mx, const osa_real w_sq[4], osa_real U[4
 
 void osa_mixer_inverse(const osa_mixer *mx, const osa_real U[4], osa_real w_sq[4])
 {
-    int i, j;
-    for (i = 0; i < 4; i++) {
-        osa_real s = OSA_R(0.0);
-        for (j = 0; j < 4; j++) s += mx->A_inv[i][j] * U[j];
-        w_sq[i] = s;
-    }
+    osa_mixer_inverse_of(mx->A_inv, U, w_sq);
 }
 
 osa_real osa_mixer_net_rotor_speed(const osa_rotor rotor[OSA_N_ROTORS], const osa_real omega[4])

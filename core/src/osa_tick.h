@@ -10,6 +10,7 @@
 #include "osampc/osa.h"
 #include "osampc/angle.h"
 #include "model_terms.h"
+#include "mixer_terms.h"
 
 static inline osa_real clamp(osa_real v, osa_real lo, osa_real hi)
 {
@@ -59,23 +60,28 @@ static inline void command_box(const osa_controller *c, osa_real lo[4], osa_real
     command_box_of(&c->p, &c->mixer, lo, hi);
 }
 
-/* Rotor speeds of U, clamped to the rotor limits; flags a command that needs
- * speeds the rotors do not have. */
-static inline unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_real omega[4])
+/* Rotor speeds of U (w = A^-1 U), clamped to [omega_min, omega_max]; flags a command
+ * that needs speeds the rotors do not have. */
+static inline unsigned rotor_speed_terms(const osa_real A_inv[4][4], const osa_real U[4],
+                                         osa_real omega_min, osa_real omega_max, osa_real omega[4])
 {
-    const osa_params *p = &c->p;
-    osa_real w_sq[4], lo = p->omega_min * p->omega_min, hi = p->omega_max * p->omega_max;
+    osa_real w_sq[4], lo = omega_min * omega_min, hi = omega_max * omega_max;
     osa_real tol = OSA_R(1e-6) * hi;
     unsigned status = 0;
     int i;
-    osa_mixer_inverse(&c->mixer, U, w_sq);
+    osa_mixer_inverse_of(A_inv, U, w_sq);
     for (i = 0; i < 4; i++) {
-        if (w_sq[i] < lo - tol || w_sq[i] > hi + tol) status = OSA_STATUS_ROTOR_LIMITED;
+        status |= (w_sq[i] < lo - tol) | (w_sq[i] > hi + tol) ? OSA_STATUS_ROTOR_LIMITED : 0u;
         /* clamped again after the root: omega_min^2 may round (or underflow) so
          * that its root lies below omega_min (fuzz_osa_update.c) */
-        omega[i] = clamp(osa_sqrt(clamp(w_sq[i], lo, hi)), p->omega_min, p->omega_max);
+        omega[i] = clamp(osa_sqrt(clamp(w_sq[i], lo, hi)), omega_min, omega_max);
     }
     return status;
+}
+
+static inline unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_real omega[4])
+{
+    return rotor_speed_terms(c->mixer.A_inv, U, c->p.omega_min, c->p.omega_max, omega);
 }
 
 /* Fills the reference part of out from the filters' current state. */
@@ -170,24 +176,34 @@ static inline int measurement_and_dt_valid(const osa_measurement *m, osa_real dt
  *     e_z(t+h)  = e_z + h de_z + h^2/2 (-g - ddz_ref + G_z U1).
  * cos(phi) cos(theta) <= 0 (upside down) leaves the thrust no authority over
  * z: flagged. */
+static inline unsigned altitude_terms(osa_real e_z0, osa_real hz, osa_real mass, osa_real gravity,
+                                      int offset_free, osa_real F_z, osa_real cos_phi,
+                                      osa_real cos_theta, osa_real z, osa_real z_ref, osa_real vz,
+                                      osa_real vz_ref, osa_real ddz_ref, osa_real *c_zi,
+                                      osa_real *c_z, osa_real *b_zi, osa_real *b_z)
+{
+    osa_real cc = cos_phi * cos_theta;
+    osa_real Gz = cc / mass;
+    osa_real e_z = z - z_ref;
+    osa_real de_z = vz - vz_ref;
+    osa_real f_z = offset_free ? -gravity + F_z / mass : -gravity;
+    *c_zi =
+        e_z0 + hz * e_z + hz * hz / OSA_R(2.0) * de_z + hz * hz * hz / OSA_R(6.0) * (f_z - ddz_ref);
+    *c_z = e_z + hz * de_z + hz * hz / OSA_R(2.0) * (f_z - ddz_ref);
+    *b_zi = hz * hz * hz / OSA_R(6.0) * Gz;
+    *b_z = hz * hz / OSA_R(2.0) * Gz;
+    return cc <= OSA_R(0.0) ? OSA_STATUS_ATTITUDE_LIMIT : 0u;
+}
+
 static inline unsigned altitude_rows(const osa_controller *c, const osa_measurement *m,
                                      const osa_output *out, const disturbance *d,
                                      const tick_trig *tr, prediction *pr)
 {
-    const osa_params *p = &c->p;
-    const osa_vehicle *v = &p->model;
-    osa_real cc = tr->cos_phi * tr->cos_theta;
-    osa_real hz = p->h[OSA_Z], Gz = cc / v->mass;
-    osa_real e_z = m->pos[2] - out->ref_pos[2];
-    osa_real de_z = m->vel[2] - out->ref_vel[2];
-    osa_real ddz_ref = out->ref_acc[2];
-    osa_real f_z = p->offset_free ? -v->gravity + d->F[2] / v->mass : -v->gravity;
-    pr->c[OSA_EBAR_ZI] = c->e_z0 + hz * e_z + hz * hz / OSA_R(2.0) * de_z +
-                         hz * hz * hz / OSA_R(6.0) * (f_z - ddz_ref);
-    pr->c[OSA_EBAR_Z] = e_z + hz * de_z + hz * hz / OSA_R(2.0) * (f_z - ddz_ref);
-    pr->B[OSA_EBAR_ZI][0] = hz * hz * hz / OSA_R(6.0) * Gz;
-    pr->B[OSA_EBAR_Z][0] = hz * hz / OSA_R(2.0) * Gz;
-    return cc <= OSA_R(0.0) ? OSA_STATUS_ATTITUDE_LIMIT : 0u;
+    const osa_vehicle *v = &c->p.model;
+    return altitude_terms(c->e_z0, c->p.h[OSA_Z], v->mass, v->gravity, c->p.offset_free, d->F[2],
+                          tr->cos_phi, tr->cos_theta, m->pos[2], out->ref_pos[2], m->vel[2],
+                          out->ref_vel[2], out->ref_acc[2], &pr->c[OSA_EBAR_ZI], &pr->c[OSA_EBAR_Z],
+                          &pr->B[OSA_EBAR_ZI][0], &pr->B[OSA_EBAR_Z][0]);
 }
 
 /* Step 2. The thrust F of this tick for the position loop, which needs it
@@ -196,20 +212,30 @@ static inline unsigned altitude_rows(const osa_controller *c, const osa_measurem
  * (b, c_z the first column of B and the altitude rows of c), exact when Qbar
  * and R do not couple z with the angles, clamped to what the constraints
  * allow. */
+static inline osa_real thrust_terms(osa_real R00, int offset_free, osa_real U_ss0,
+                                    const osa_real Qz[2][2], const osa_real b[2],
+                                    const osa_real cz[2], osa_real lo0, osa_real hi0)
+{
+    osa_real Hz = R00, gz = offset_free ? -R00 * U_ss0 : OSA_R(0.0);
+    int i, j;
+    for (i = 0; i < 2; i++)
+        for (j = 0; j < 2; j++) {
+            Hz += b[i] * Qz[i][j] * b[j];
+            gz += b[i] * Qz[i][j] * cz[j];
+        }
+    return clamp(-gz / Hz, lo0, hi0);
+}
+
 static inline osa_real thrust_for_position_loop(const osa_controller *c, const prediction *pr,
                                                 const disturbance *d)
 {
     const osa_params *p = &c->p;
-    osa_real Hz = p->R[0][0], gz = p->offset_free ? -p->R[0][0] * d->U_ss[0] : OSA_R(0.0);
+    const osa_real Qz[2][2] = { { p->Qbar[0][0], p->Qbar[0][1] },
+                                { p->Qbar[1][0], p->Qbar[1][1] } };
+    const osa_real b[2] = { pr->B[0][0], pr->B[1][0] };
     osa_real lo[4], hi[4];
-    int i, j;
     command_box(c, lo, hi);
-    for (i = 0; i < 2; i++)
-        for (j = 0; j < 2; j++) {
-            Hz += pr->B[i][0] * p->Qbar[i][j] * pr->B[j][0];
-            gz += pr->B[i][0] * p->Qbar[i][j] * pr->c[j];
-        }
-    return clamp(-gz / Hz, lo[0], hi[0]);
+    return thrust_terms(p->R[0][0], p->offset_free, d->U_ss[0], Qz, b, pr->c, lo[0], hi[0]);
 }
 
 /* Step 3. Position law (eq. 15-17 with the h^2/2 on Z3_ref, model.md §2c): with
@@ -219,81 +245,84 @@ static inline osa_real thrust_for_position_loop(const osa_controller *c, const p
  *     B_p = (h^2/2)(F/M) Upsilon(psi),  Upsilon = [cos psi, sin psi; sin psi, -cos psi],
  * and V = -H_p^-1 g_p with H_p = B_p' Q_pos B_p + R_pos, g_p = B_p' Q_pos c_p
  * (2x2, by the explicit inverse; V = 0 if H_p is not invertible). */
-static inline void position_law(const osa_params *p, const osa_measurement *m,
-                                const osa_output *out, const disturbance *d, const tick_trig *tr,
-                                osa_real F, osa_real V[2])
+static inline void position_terms(osa_real hp, osa_real F, osa_real mass, osa_real sps,
+                                  osa_real cps, const osa_real pos[2], const osa_real ref_pos[2],
+                                  const osa_real vel[2], const osa_real ref_vel[2],
+                                  const osa_real ref_acc[2], const osa_real Q[2][2],
+                                  const osa_real R[2][2], int offset_free, const osa_real dF[2],
+                                  osa_real V[2])
 {
-    osa_real hp = p->h_pos, b = hp * hp / OSA_R(2.0) * F / p->model.mass;
-    osa_real sps = tr->sin_psi, cps = tr->cos_psi;
-    osa_real Bp[2][2], Hp[2][2], gp[2], cp[2], det;
-    int i, j, k, l;
+    osa_real b = hp * hp / OSA_R(2.0) * F / mass;
+    osa_real Bp[2][2], Hp[2][2], gp[2], cp[2], det, V0, V1;
+    int i, j, k, l, ok;
     Bp[0][0] = b * cps;
     Bp[0][1] = b * sps;
     Bp[1][0] = b * sps;
     Bp[1][1] = -b * cps;
     for (i = 0; i < 2; i++)
-        cp[i] = (m->pos[i] - out->ref_pos[i]) + hp * (m->vel[i] - out->ref_vel[i]) -
-                hp * hp / OSA_R(2.0) *
-                    (p->offset_free ? out->ref_acc[i] - d->F[i] / p->model.mass : out->ref_acc[i]);
+        cp[i] = (pos[i] - ref_pos[i]) + hp * (vel[i] - ref_vel[i]) -
+                hp * hp / OSA_R(2.0) * (offset_free ? ref_acc[i] - dF[i] / mass : ref_acc[i]);
     for (i = 0; i < 2; i++) {
         gp[i] = OSA_R(0.0);
         for (j = 0; j < 2; j++) {
-            Hp[i][j] = p->R_pos[i][j];
+            Hp[i][j] = R[i][j];
             for (k = 0; k < 2; k++) {
-                for (l = 0; l < 2; l++) Hp[i][j] += Bp[k][i] * p->Q_pos[k][l] * Bp[l][j];
-                gp[i] += Bp[k][i] * p->Q_pos[k][j] * cp[j];
+                for (l = 0; l < 2; l++) Hp[i][j] += Bp[k][i] * Q[k][l] * Bp[l][j];
+                gp[i] += Bp[k][i] * Q[k][j] * cp[j];
             }
         }
     }
-    if (p->offset_free) {
+    if (offset_free) {
         /* R_pos weighs V - V_ss, V_ss = -Upsilon F_xy / F the tilt that holds
          * the lateral force (Upsilon is its own inverse) */
         osa_real Vss[2];
-        Vss[0] = -(cps * d->F[0] + sps * d->F[1]) / F;
-        Vss[1] = -(sps * d->F[0] - cps * d->F[1]) / F;
+        Vss[0] = -(cps * dF[0] + sps * dF[1]) / F;
+        Vss[1] = -(sps * dF[0] - cps * dF[1]) / F;
         for (i = 0; i < 2; i++)
-            for (j = 0; j < 2; j++) gp[i] -= p->R_pos[i][j] * Vss[j];
+            for (j = 0; j < 2; j++) gp[i] -= R[i][j] * Vss[j];
     }
-    V[0] = V[1] = OSA_R(0.0);
     det = Hp[0][0] * Hp[1][1] - Hp[0][1] * Hp[1][0];
-    if (det > OSA_R(0.0) && osa_isfinite(det)) {
-        V[0] = -(Hp[1][1] * gp[0] - Hp[0][1] * gp[1]) / det;
-        V[1] = -(-Hp[1][0] * gp[0] + Hp[0][0] * gp[1]) / det;
-    }
+    V0 = -(Hp[1][1] * gp[0] - Hp[0][1] * gp[1]) / det;
+    V1 = -(-Hp[1][0] * gp[0] + Hp[0][0] * gp[1]) / det;
+    ok = det > OSA_R(0.0) && osa_isfinite(det);
+    V[0] = ok ? V0 : OSA_R(0.0);
+    V[1] = ok ? V1 : OSA_R(0.0);
 }
 
-/* Step 3. arcsin needs |V| <= 1 and the vehicle a bounded tilt: |V| is
- * limited to smax = sin(max_tilt), keeping the direction. */
-static inline unsigned limit_tilt(osa_real smax, osa_real V[2])
+static inline void position_law(const osa_params *p, const osa_measurement *m,
+                                const osa_output *out, const disturbance *d, const tick_trig *tr,
+                                osa_real F, osa_real V[2])
 {
-    osa_real norm = osa_sqrt(V[0] * V[0] + V[1] * V[1]);
-    if (!osa_isfinite(norm)) {
-        V[0] = V[1] = OSA_R(0.0);
-        return OSA_STATUS_NUMERIC;
-    }
-    if (norm > smax) {
-        V[0] *= smax / norm;
-        V[1] *= smax / norm;
-        return OSA_STATUS_TILT_LIMITED;
-    }
-    return 0u;
+    position_terms(p->h_pos, F, p->model.mass, tr->sin_psi, tr->cos_psi, m->pos, out->ref_pos,
+                   m->vel, out->ref_vel, out->ref_acc, p->Q_pos, p->R_pos, p->offset_free, d->F, V);
+}
+
+/* Step 3. arcsin needs |V| <= 1 and the vehicle a bounded tilt: |V| is limited to
+ * smax = sin(max_tilt), keeping the direction. F <= 0 has no authority over x-y: level
+ * attitude, V = 0. V: the position law's. */
+static inline unsigned tilt_terms(osa_real F, osa_real smax, osa_real V[2])
+{
+    const osa_real norm = osa_sqrt(V[0] * V[0] + V[1] * V[1]);
+    const int thrust = F > OSA_R(0.0), finite = osa_isfinite(norm), limited = norm > smax;
+    const osa_real V0 = V[0] * (smax / norm), V1 = V[1] * (smax / norm);
+    V[0] = !thrust || !finite ? OSA_R(0.0) : limited ? V0 : V[0];
+    V[1] = !thrust || !finite ? OSA_R(0.0) : limited ? V1 : V[1];
+    return !thrust   ? OSA_STATUS_NO_THRUST
+           : !finite ? OSA_STATUS_NUMERIC
+           : limited ? OSA_STATUS_TILT_LIMITED
+                     : 0u;
 }
 
 /* Step 3. The attitude references phi_ref = arcsin V_2, theta_ref = arcsin V_1
- * into out->ref_euler (psi_ref is the yaw filter's, set by read_references).
- * F <= 0 has no authority over x-y: level attitude. */
+ * into out->ref_euler (psi_ref is the yaw filter's, set by read_references). */
 static inline unsigned attitude_references(const osa_params *p, const osa_measurement *m,
                                            const disturbance *d, const tick_trig *tr, osa_real F,
                                            osa_output *out)
 {
-    osa_real V[2] = { OSA_R(0.0), OSA_R(0.0) };
-    unsigned status = 0;
-    if (!(F > OSA_R(0.0))) {
-        status = OSA_STATUS_NO_THRUST;
-    } else {
-        position_law(p, m, out, d, tr, F, V);
-        status = limit_tilt(tr->sin_max_tilt, V);
-    }
+    osa_real V[2];
+    unsigned status;
+    position_law(p, m, out, d, tr, F, V);
+    status = tilt_terms(F, tr->sin_max_tilt, V);
     out->ref_euler[1] = osa_asin(V[0]);
     out->ref_euler[0] = osa_asin(V[1]);
     return status;
@@ -308,6 +337,31 @@ static inline unsigned attitude_references(const osa_params *p, const osa_measur
  * The references from the position loop are taken at rest (their rates are
  * not known); yaw's rate and acceleration come from its filter, and its error
  * is wrapped. Omega_r from the rotor speeds of the last command. */
+static inline void attitude_terms(const osa_real h[3], const osa_real f[4], const osa_real G[4],
+                                  const osa_real e[3], const osa_real de[3],
+                                  const osa_real ddref[3], osa_real c[3], osa_real b[3])
+{
+    int i;
+    for (i = 0; i < 3; i++) {
+        c[i] = e[i] + h[i] * de[i] + h[i] * h[i] / OSA_R(2.0) * (f[1 + i] - ddref[i]);
+        b[i] = h[i] * h[i] / OSA_R(2.0) * G[1 + i];
+    }
+}
+
+/* The attitude errors and rates of step 4: e_psi wrapped (osa_wrap_angle), its rate
+ * against the yaw reference's. */
+static inline void attitude_errors(const osa_real euler[3], const osa_real rate[3],
+                                   osa_real phi_ref, osa_real theta_ref, osa_real psi_ref,
+                                   osa_real psi_ref_rate, osa_real e[3], osa_real de[3])
+{
+    e[0] = euler[0] - phi_ref;
+    de[0] = rate[0];
+    e[1] = euler[1] - theta_ref;
+    de[1] = rate[1];
+    e[2] = osa_wrap_angle(euler[2] - psi_ref);
+    de[2] = rate[2] - psi_ref_rate;
+}
+
 static inline void attitude_rows(const osa_controller *c, const osa_measurement *m,
                                  const osa_real target[4], int sp_ok, const osa_output *out,
                                  const disturbance *d, const tick_trig *tr, prediction *pr)
@@ -315,24 +369,20 @@ static inline void attitude_rows(const osa_controller *c, const osa_measurement 
     const osa_params *p = &c->p;
     const osa_vehicle *v = &p->model;
     osa_real Omega_r = osa_mixer_net_rotor_speed(v->rotor, c->omega_last);
-    osa_real e[3], de[3], f[4], G[4], ddref[3];
+    osa_real e[3], de[3], f[4], G[4], ddref[3], cr[3], b[3];
     int i;
     /* f and G of the model (model.h), rows 1..3 for phi, theta, psi */
     osa_model_f_G_of(v, tr->cos_phi, tr->cos_theta, m->euler_rate, Omega_r, f, G);
     if (p->offset_free)
         for (i = 0; i < 3; i++) f[1 + i] += d->tau[i] / v->inertia[i]; /* tau / I (§2h) */
-    e[0] = m->euler[0] - out->ref_euler[0];
-    de[0] = m->euler_rate[0];
-    e[1] = m->euler[1] - out->ref_euler[1];
-    de[1] = m->euler_rate[1];
-    e[2] = osa_wrap_angle(m->euler[2] - out->ref_euler[2]);
-    de[2] = m->euler_rate[2] - c->ref[3].rate;
+    attitude_errors(m->euler, m->euler_rate, out->ref_euler[0], out->ref_euler[1],
+                    out->ref_euler[2], c->ref[3].rate, e, de);
     ddref[0] = ddref[1] = OSA_R(0.0);
     ddref[2] = sp_ok ? osa_ref_filter_accel(&c->ref[3], target[3]) : OSA_R(0.0);
+    attitude_terms(&p->h[1], f, G, e, de, ddref, cr, b);
     for (i = 0; i < 3; i++) {
-        osa_real h = p->h[1 + i];
-        pr->c[2 + i] = e[i] + h * de[i] + h * h / OSA_R(2.0) * (f[1 + i] - ddref[i]);
-        pr->B[2 + i][1 + i] = h * h / OSA_R(2.0) * G[1 + i];
+        pr->c[2 + i] = cr[i];
+        pr->B[2 + i][1 + i] = b[i];
     }
 }
 
@@ -363,37 +413,50 @@ static inline int separable_weights(const osa_params *p)
  * when the diagonal is (a non-finite B_ki q also makes its diagonal term non-finite), so
  * checking the diagonal is quadratic_form's all_finite(H) and H is diagonal whenever it is
  * finite. Returns 0 where osa.c's general path takes the safe command (NUMERIC). */
+static inline int separable_terms(const osa_real R[4], const osa_real Qz[2][2],
+                                  const osa_real Qa[3], const osa_real c[5], const osa_real bz[2],
+                                  const osa_real ba[3], const osa_real U_min[4],
+                                  const osa_real U_max[4], osa_real Ufree[4], osa_real U[4])
+{
+    osa_real H[4], g[4];
+    int i, j, k, ok = 1;
+    g[0] = OSA_R(0.0);
+    H[0] = R[0];
+    for (k = 0; k < 2; k++)
+        for (j = 0; j < 2; j++) {
+            const osa_real q = Qz[k][j];
+            const int term = q != OSA_R(0.0) && bz[k] != OSA_R(0.0);
+            const osa_real gk = g[0] + bz[k] * q * c[j], Hk = H[0] + bz[k] * q * bz[j];
+            g[0] = term ? gk : g[0];
+            H[0] = term ? Hk : H[0];
+        }
+    for (i = 1; i < 4; i++) { /* angle i: row OSA_EBAR_PHI + i - 1, B's entry ba[i - 1] */
+        const osa_real q = Qa[i - 1], b = ba[i - 1];
+        const int term = q != OSA_R(0.0) && b != OSA_R(0.0);
+        const osa_real gi = OSA_R(0.0) + b * q * c[OSA_EBAR_PHI + i - 1], Hi = R[i] + b * q * b;
+        g[i] = term ? gi : OSA_R(0.0);
+        H[i] = term ? Hi : R[i];
+    }
+    for (i = 0; i < 4; i++) {
+        ok &= osa_isfinite(H[i]) && osa_isfinite(g[i]) && H[i] > OSA_R(0.0);
+        Ufree[i] = -g[i] / H[i];
+        ok &= osa_isfinite(Ufree[i]);
+        U[i] = clamp(Ufree[i], U_min[i], U_max[i]);
+        ok &= osa_isfinite(U[i]);
+    }
+    return ok;
+}
+
 static inline int separable_command(const osa_params *p, const prediction *pr, osa_real Ufree[4],
                                     osa_real U[4])
 {
-    osa_real H[4], g[4];
-    int i, j, k;
-    g[0] = OSA_R(0.0);
-    H[0] = p->R[0][0];
-    for (k = OSA_EBAR_ZI; k <= OSA_EBAR_Z; k++)
-        for (j = OSA_EBAR_ZI; j <= OSA_EBAR_Z; j++) {
-            const osa_real q = p->Qbar[k][j];
-            if (q == OSA_R(0.0) || pr->B[k][0] == OSA_R(0.0)) continue;
-            g[0] += pr->B[k][0] * q * pr->c[j];
-            H[0] += pr->B[k][0] * q * pr->B[j][0];
-        }
-    for (i = 1; i < 4; i++) {
-        const int k = OSA_EBAR_PHI + i - 1; /* the row of angle i: B[k][i] its only entry */
-        const osa_real q = p->Qbar[k][k];
-        g[i] = OSA_R(0.0);
-        H[i] = p->R[i][i];
-        if (q == OSA_R(0.0) || pr->B[k][i] == OSA_R(0.0)) continue;
-        g[i] += pr->B[k][i] * q * pr->c[k];
-        H[i] += pr->B[k][i] * q * pr->B[k][i];
-    }
-    if (!all_finite(H, 4) || !all_finite(g, 4)) return 0;
-    for (i = 0; i < 4; i++) {
-        if (!(H[i] > OSA_R(0.0))) return 0;
-        Ufree[i] = -g[i] / H[i];
-    }
-    if (!all_finite(Ufree, 4)) return 0;
-    for (i = 0; i < 4; i++) U[i] = clamp(Ufree[i], p->U_min[i], p->U_max[i]);
-    return all_finite(U, 4);
+    const osa_real R[4] = { p->R[0][0], p->R[1][1], p->R[2][2], p->R[3][3] };
+    const osa_real Qz[2][2] = { { p->Qbar[0][0], p->Qbar[0][1] },
+                                { p->Qbar[1][0], p->Qbar[1][1] } };
+    const osa_real Qa[3] = { p->Qbar[2][2], p->Qbar[3][3], p->Qbar[4][4] };
+    const osa_real bz[2] = { pr->B[0][0], pr->B[1][0] };
+    const osa_real ba[3] = { pr->B[2][1], pr->B[3][2], pr->B[4][3] };
+    return separable_terms(R, Qz, Qa, pr->c, bz, ba, p->U_min, p->U_max, Ufree, U);
 }
 
 /* Step 6. Saturation flags: the applied U differs from the free optimum,
@@ -419,17 +482,24 @@ static inline unsigned saturation_flags(const osa_real U[4], const osa_real Ufre
  * below (above) its free value, an error that would raise (lower) the demand
  * further is not integrated. Needs no tuning and works whichever constraint
  * (box or rotor) holds U1. status: the flags so far (SAT_U1). */
+static inline unsigned integral_terms(int integral, int anti_windup, osa_real limit,
+                                      const osa_real U[4], const osa_real Ufree[4], osa_real e_z,
+                                      osa_real dt, unsigned status, osa_real *e_z0)
+{
+    const int held =
+        anti_windup && (status & OSA_STATUS_SAT_U1) &&
+        ((U[0] < Ufree[0] && e_z < OSA_R(0.0)) || (U[0] > Ufree[0] && e_z > OSA_R(0.0)));
+    const osa_real next = clamp(*e_z0 + e_z * dt, -limit, limit);
+    *e_z0 = integral && !held ? next : *e_z0;
+    return integral && held ? OSA_STATUS_INTEGRAL_HELD : 0u;
+}
+
 static inline unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4],
                                                 const osa_real Ufree[4], osa_real e_z, osa_real dt,
                                                 unsigned status)
 {
-    const osa_params *p = &c->p;
-    if (!p->integral) return 0u;
-    if (p->anti_windup && (status & OSA_STATUS_SAT_U1) &&
-        ((U[0] < Ufree[0] && e_z < OSA_R(0.0)) || (U[0] > Ufree[0] && e_z > OSA_R(0.0))))
-        return OSA_STATUS_INTEGRAL_HELD;
-    c->e_z0 = clamp(c->e_z0 + e_z * dt, -p->integral_limit, p->integral_limit);
-    return 0u;
+    return integral_terms(c->p.integral, c->p.anti_windup, c->p.integral_limit, U, Ufree, e_z, dt,
+                          status, &c->e_z0);
 }
 
 /* Step 6. The command into out and into the controller's memory: U_last is
