@@ -12,6 +12,18 @@
 #include "model_terms.h"
 #include "mixer_terms.h"
 
+/* Status bits and truth values inside a tick's statements: as wide as osa_real, so that
+ * a lane loop over them and the reals is vector code of one width (osa_batch.c); the
+ * statements combine truth values with & and |, not && and ||, so that every comparison
+ * is made and a lane loop has no branches. osa_update returns the bits as unsigned. */
+#ifdef OSA_SINGLE
+typedef unsigned tick_flags;
+#else
+typedef unsigned long long tick_flags;
+#endif
+
+static inline tick_flags finite_flag(osa_real x) { return osa_isfinite(x) ? 1u : 0u; }
+
 static inline osa_real clamp(osa_real v, osa_real lo, osa_real hi)
 {
     return v < lo ? lo : (v > hi ? hi : v);
@@ -60,28 +72,45 @@ static inline void command_box(const osa_controller *c, osa_real lo[4], osa_real
     command_box_of(&c->p, &c->mixer, lo, hi);
 }
 
-/* Rotor speeds of U (w = A^-1 U), clamped to [omega_min, omega_max]; flags a command
- * that needs speeds the rotors do not have. */
-static inline unsigned rotor_speed_terms(const osa_real A_inv[4][4], const osa_real U[4],
-                                         osa_real omega_min, osa_real omega_max, osa_real omega[4])
+/* Rotor speeds of U: w = A^-1 U clamped to [omega_min^2, omega_max^2] into w_box, with
+ * the flag of a command that needs speeds the rotors do not have; then omega of w_box. */
+static inline tick_flags rotor_square_terms(const osa_real A_inv[4][4], const osa_real U[4],
+                                            osa_real omega_min, osa_real omega_max,
+                                            osa_real w_box[4])
 {
     osa_real w_sq[4], lo = omega_min * omega_min, hi = omega_max * omega_max;
     osa_real tol = OSA_R(1e-6) * hi;
-    unsigned status = 0;
+    tick_flags status = 0;
     int i;
     osa_mixer_inverse_of(A_inv, U, w_sq);
     for (i = 0; i < 4; i++) {
         status |= (w_sq[i] < lo - tol) | (w_sq[i] > hi + tol) ? OSA_STATUS_ROTOR_LIMITED : 0u;
-        /* clamped again after the root: omega_min^2 may round (or underflow) so
-         * that its root lies below omega_min (fuzz_osa_update.c) */
-        omega[i] = clamp(osa_sqrt(clamp(w_sq[i], lo, hi)), omega_min, omega_max);
+        w_box[i] = clamp(w_sq[i], lo, hi);
     }
+    return status;
+}
+
+/* clamped again after the root: omega_min^2 may round (or underflow) so that its root
+ * lies below omega_min (fuzz_osa_update.c) */
+static inline osa_real rotor_speed_of(osa_real w_box, osa_real omega_min, osa_real omega_max)
+{
+    return clamp(osa_sqrt(w_box), omega_min, omega_max);
+}
+
+static inline tick_flags rotor_speed_terms(const osa_real A_inv[4][4], const osa_real U[4],
+                                           osa_real omega_min, osa_real omega_max,
+                                           osa_real omega[4])
+{
+    osa_real w_box[4];
+    const tick_flags status = rotor_square_terms(A_inv, U, omega_min, omega_max, w_box);
+    int i;
+    for (i = 0; i < 4; i++) omega[i] = rotor_speed_of(w_box[i], omega_min, omega_max);
     return status;
 }
 
 static inline unsigned rotor_speeds(const osa_controller *c, const osa_real U[4], osa_real omega[4])
 {
-    return rotor_speed_terms(c->mixer.A_inv, U, c->p.omega_min, c->p.omega_max, omega);
+    return (unsigned)rotor_speed_terms(c->mixer.A_inv, U, c->p.omega_min, c->p.omega_max, omega);
 }
 
 /* Fills the reference part of out from the filters' current state. */
@@ -176,11 +205,11 @@ static inline int measurement_and_dt_valid(const osa_measurement *m, osa_real dt
  *     e_z(t+h)  = e_z + h de_z + h^2/2 (-g - ddz_ref + G_z U1).
  * cos(phi) cos(theta) <= 0 (upside down) leaves the thrust no authority over
  * z: flagged. */
-static inline unsigned altitude_terms(osa_real e_z0, osa_real hz, osa_real mass, osa_real gravity,
-                                      int offset_free, osa_real F_z, osa_real cos_phi,
-                                      osa_real cos_theta, osa_real z, osa_real z_ref, osa_real vz,
-                                      osa_real vz_ref, osa_real ddz_ref, osa_real *c_zi,
-                                      osa_real *c_z, osa_real *b_zi, osa_real *b_z)
+static inline tick_flags altitude_terms(osa_real e_z0, osa_real hz, osa_real mass, osa_real gravity,
+                                        int offset_free, osa_real F_z, osa_real cos_phi,
+                                        osa_real cos_theta, osa_real z, osa_real z_ref, osa_real vz,
+                                        osa_real vz_ref, osa_real ddz_ref, osa_real *c_zi,
+                                        osa_real *c_z, osa_real *b_zi, osa_real *b_z)
 {
     osa_real cc = cos_phi * cos_theta;
     osa_real Gz = cc / mass;
@@ -254,7 +283,8 @@ static inline void position_terms(osa_real hp, osa_real F, osa_real mass, osa_re
 {
     osa_real b = hp * hp / OSA_R(2.0) * F / mass;
     osa_real Bp[2][2], Hp[2][2], gp[2], cp[2], det, V0, V1;
-    int i, j, k, l, ok;
+    tick_flags ok;
+    int i, j, k, l;
     Bp[0][0] = b * cps;
     Bp[0][1] = b * sps;
     Bp[1][0] = b * sps;
@@ -284,7 +314,7 @@ static inline void position_terms(osa_real hp, osa_real F, osa_real mass, osa_re
     det = Hp[0][0] * Hp[1][1] - Hp[0][1] * Hp[1][0];
     V0 = -(Hp[1][1] * gp[0] - Hp[0][1] * gp[1]) / det;
     V1 = -(-Hp[1][0] * gp[0] + Hp[0][0] * gp[1]) / det;
-    ok = det > OSA_R(0.0) && osa_isfinite(det);
+    ok = (det > OSA_R(0.0)) & finite_flag(det);
     V[0] = ok ? V0 : OSA_R(0.0);
     V[1] = ok ? V1 : OSA_R(0.0);
 }
@@ -300,17 +330,20 @@ static inline void position_law(const osa_params *p, const osa_measurement *m,
 /* Step 3. arcsin needs |V| <= 1 and the vehicle a bounded tilt: |V| is limited to
  * smax = sin(max_tilt), keeping the direction. F <= 0 has no authority over x-y: level
  * attitude, V = 0. V: the position law's. */
-static inline unsigned tilt_terms(osa_real F, osa_real smax, osa_real V[2])
+static inline osa_real tilt_norm(const osa_real V[2])
 {
-    const osa_real norm = osa_sqrt(V[0] * V[0] + V[1] * V[1]);
-    const int thrust = F > OSA_R(0.0), finite = osa_isfinite(norm), limited = norm > smax;
+    return osa_sqrt(V[0] * V[0] + V[1] * V[1]);
+}
+
+/* norm = tilt_norm(V) */
+static inline tick_flags tilt_terms(osa_real F, osa_real smax, osa_real norm, osa_real V[2])
+{
+    const tick_flags thrust = F > OSA_R(0.0), finite = finite_flag(norm), limited = norm > smax;
     const osa_real V0 = V[0] * (smax / norm), V1 = V[1] * (smax / norm);
-    V[0] = !thrust || !finite ? OSA_R(0.0) : limited ? V0 : V[0];
-    V[1] = !thrust || !finite ? OSA_R(0.0) : limited ? V1 : V[1];
-    return !thrust   ? OSA_STATUS_NO_THRUST
-           : !finite ? OSA_STATUS_NUMERIC
-           : limited ? OSA_STATUS_TILT_LIMITED
-                     : 0u;
+    V[0] = (thrust & finite) ? (limited ? V0 : V[0]) : OSA_R(0.0);
+    V[1] = (thrust & finite) ? (limited ? V1 : V[1]) : OSA_R(0.0);
+    return thrust ? (finite ? (limited ? OSA_STATUS_TILT_LIMITED : 0u) : OSA_STATUS_NUMERIC)
+                  : OSA_STATUS_NO_THRUST;
 }
 
 /* Step 3. The attitude references phi_ref = arcsin V_2, theta_ref = arcsin V_1
@@ -322,7 +355,7 @@ static inline unsigned attitude_references(const osa_params *p, const osa_measur
     osa_real V[2];
     unsigned status;
     position_law(p, m, out, d, tr, F, V);
-    status = tilt_terms(F, tr->sin_max_tilt, V);
+    status = (unsigned)tilt_terms(F, tr->sin_max_tilt, tilt_norm(V), V);
     out->ref_euler[1] = osa_asin(V[0]);
     out->ref_euler[0] = osa_asin(V[1]);
     return status;
@@ -413,38 +446,43 @@ static inline int separable_weights(const osa_params *p)
  * when the diagonal is (a non-finite B_ki q also makes its diagonal term non-finite), so
  * checking the diagonal is quadratic_form's all_finite(H) and H is diagonal whenever it is
  * finite. Returns 0 where osa.c's general path takes the safe command (NUMERIC). */
-static inline int separable_terms(const osa_real R[4], const osa_real Qz[2][2],
-                                  const osa_real Qa[3], const osa_real c[5], const osa_real bz[2],
-                                  const osa_real ba[3], const osa_real U_min[4],
-                                  const osa_real U_max[4], osa_real Ufree[4], osa_real U[4])
+static inline tick_flags separable_terms(const osa_real R[4], const osa_real Qz[2][2],
+                                         const osa_real Qa[3], const osa_real c[5],
+                                         const osa_real bz[2], const osa_real ba[3],
+                                         const osa_real U_min[4], const osa_real U_max[4],
+                                         osa_real Ufree[4], osa_real U[4])
 {
-    osa_real H[4], g[4];
-    int i, j, k, ok = 1;
+    osa_real H[4], g[4], probe = OSA_R(0.0);
+    tick_flags positive = 1;
+    int i, j, k;
     g[0] = OSA_R(0.0);
     H[0] = R[0];
     for (k = 0; k < 2; k++)
         for (j = 0; j < 2; j++) {
             const osa_real q = Qz[k][j];
-            const int term = q != OSA_R(0.0) && bz[k] != OSA_R(0.0);
+            const tick_flags term = (q != OSA_R(0.0)) & (bz[k] != OSA_R(0.0));
             const osa_real gk = g[0] + bz[k] * q * c[j], Hk = H[0] + bz[k] * q * bz[j];
             g[0] = term ? gk : g[0];
             H[0] = term ? Hk : H[0];
         }
     for (i = 1; i < 4; i++) { /* angle i: row OSA_EBAR_PHI + i - 1, B's entry ba[i - 1] */
         const osa_real q = Qa[i - 1], b = ba[i - 1];
-        const int term = q != OSA_R(0.0) && b != OSA_R(0.0);
+        const tick_flags term = (q != OSA_R(0.0)) & (b != OSA_R(0.0));
         const osa_real gi = OSA_R(0.0) + b * q * c[OSA_EBAR_PHI + i - 1], Hi = R[i] + b * q * b;
         g[i] = term ? gi : OSA_R(0.0);
         H[i] = term ? Hi : R[i];
     }
+    /* all of H, g, U_free, U finite: each times 0 is a signed zero when it is finite and NaN
+     * otherwise, so their sum is 0 exactly when all are (a real, not a chain of truth
+     * values: the lane loop stays vector code) */
     for (i = 0; i < 4; i++) {
-        ok &= osa_isfinite(H[i]) && osa_isfinite(g[i]) && H[i] > OSA_R(0.0);
         Ufree[i] = -g[i] / H[i];
-        ok &= osa_isfinite(Ufree[i]);
         U[i] = clamp(Ufree[i], U_min[i], U_max[i]);
-        ok &= osa_isfinite(U[i]);
+        positive = positive & (H[i] > OSA_R(0.0));
+        probe = probe + H[i] * OSA_R(0.0) + g[i] * OSA_R(0.0) + Ufree[i] * OSA_R(0.0) +
+                U[i] * OSA_R(0.0);
     }
-    return ok;
+    return positive & (probe == OSA_R(0.0));
 }
 
 static inline int separable_command(const osa_params *p, const prediction *pr, osa_real Ufree[4],
@@ -464,11 +502,11 @@ static inline int separable_command(const osa_params *p, const prediction *pr, o
  * tol = max(1e-6, 1024 eps): in float the rotor QP's U = A w is only within
  * ~100 eps of U_free even when no bound is active (KKT_TOL of box_qp4.c), and
  * a flag set by rounding would hold the integral for ever (decisions.md). */
-static inline unsigned saturation_flags(const osa_real U[4], const osa_real Ufree[4])
+static inline tick_flags saturation_flags(const osa_real U[4], const osa_real Ufree[4])
 {
     const osa_real rel =
         OSA_R(1024.0) * OSA_REAL_EPS > OSA_R(1e-6) ? OSA_R(1024.0) * OSA_REAL_EPS : OSA_R(1e-6);
-    unsigned status = 0;
+    tick_flags status = 0;
     int i;
     for (i = 0; i < 4; i++) {
         osa_real tol = rel * (OSA_R(1.0) + osa_fabs(Ufree[i]));
@@ -482,16 +520,16 @@ static inline unsigned saturation_flags(const osa_real U[4], const osa_real Ufre
  * below (above) its free value, an error that would raise (lower) the demand
  * further is not integrated. Needs no tuning and works whichever constraint
  * (box or rotor) holds U1. status: the flags so far (SAT_U1). */
-static inline unsigned integral_terms(int integral, int anti_windup, osa_real limit,
-                                      const osa_real U[4], const osa_real Ufree[4], osa_real e_z,
-                                      osa_real dt, unsigned status, osa_real *e_z0)
+static inline tick_flags integral_terms(tick_flags integral, tick_flags anti_windup, osa_real limit,
+                                        const osa_real U[4], const osa_real Ufree[4], osa_real e_z,
+                                        osa_real dt, tick_flags status, osa_real *e_z0)
 {
-    const int held =
-        anti_windup && (status & OSA_STATUS_SAT_U1) &&
-        ((U[0] < Ufree[0] && e_z < OSA_R(0.0)) || (U[0] > Ufree[0] && e_z > OSA_R(0.0)));
+    const tick_flags held =
+        (anti_windup != 0) & ((status & OSA_STATUS_SAT_U1) != 0) &
+        (((U[0] < Ufree[0]) & (e_z < OSA_R(0.0))) | ((U[0] > Ufree[0]) & (e_z > OSA_R(0.0))));
     const osa_real next = clamp(*e_z0 + e_z * dt, -limit, limit);
-    *e_z0 = integral && !held ? next : *e_z0;
-    return integral && held ? OSA_STATUS_INTEGRAL_HELD : 0u;
+    *e_z0 = (integral != 0) & !held ? next : *e_z0;
+    return (integral != 0) & held ? OSA_STATUS_INTEGRAL_HELD : 0u;
 }
 
 static inline unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4],
