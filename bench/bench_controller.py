@@ -1,8 +1,11 @@
 """ns per OSA cascade step in C, beside references measured in the same run.
 
-References: (1) the floor any controller pays to turn U into rotor speeds
+osa_update alone, and per vehicle of the tick batched across 8 vehicles (osa_update_batch,
+the same bits). References: (1) the floor any controller pays to turn U into rotor speeds
 (inverse mixer + 4 sqrt, in C), (2) the same tick written in numpy
-(osampc.osa_reference.osa_tick). Run: .venv/bin/python bench/bench_controller.py
+(osampc.osa_reference.osa_tick). C built at -O3, the level of the shipped build (CMake
+Release), on which the batch's lane loops are vector code. Run:
+.venv/bin/python bench/bench_controller.py
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ def c_figures(n_calls: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:
         exe = pathlib.Path(tmp) / "controller_step"
         subprocess.run(
-            ["cc", "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-O2", "-I", str(ROOT / "core" / "include"),
+            ["cc", "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-O3", "-I", str(ROOT / "core" / "include"),
              str(ROOT / "bench" / "controller_step.c"), *sources, "-lm", "-o", str(exe)],
             check=True,
         )
@@ -53,6 +56,9 @@ def main() -> None:
     print("OSA cascade step, ns per call (this machine, this run)")
     print(f"  C osa_update, box constraints   {c['osa_update_box']:10.1f} ns   "
           f"= {c['osa_update_box'] / floor:6.1f} x mixer floor, 1/{py / c['osa_update_box']:.0f} of numpy")
+    print(f"  C osa_update_batch, box, a vehicle {c['osa_update_batch_box']:7.1f} ns   "
+          f"= {c['osa_update_batch_box'] / floor:6.1f} x mixer floor, "
+          f"{c['osa_update_batch_box'] / c['osa_update_box']:.2f} x osa_update")
     print(f"  C osa_update, rotor constraints {c['osa_update_rotor']:10.1f} ns   "
           f"= {c['osa_update_rotor'] / floor:6.1f} x mixer floor")
     print(f"  reference: C inverse mixer+sqrt {floor:10.1f} ns")

@@ -8,8 +8,10 @@ same run (issue 10):
   controller, no noise, a fixed hover command): a lower bound on what the same loop
   costs in numpy;
 - the rigid plant (1 ms step, OSA at 100 Hz, 20 ms motor lag, paper noise), N = 10,000;
-- osa_update alone (box mode) against the inverse-mixer floor (bench/controller_step.c),
-  and the batched per-vehicle tick (1 / throughput on one thread) against both;
+- osa_update alone (box mode) and the OSA tick batched across 8 vehicles (osa_update_batch,
+  ns a vehicle) against the inverse-mixer floor (bench/controller_step.c, targets 5x and
+  2x), and the whole vehicle-step of the vector path (1 / throughput on one thread) against
+  them;
 - the vector kernels alone (bench/sim_kernels.c): the paper plant's RK4 step and the 12
   normals of a tick for a block of 8 vehicles, beside the scalar step and draws, with their
   flop counts and the fraction of the core's peak they reach.
@@ -208,14 +210,21 @@ def main() -> None:
           f"   vector 2T {cpu_rates['rigid', 10_000, 'vector', 2]:.3e}"
           f"   scalar 1T {cpu_rates['rigid', 10_000, 'scalar', 1]:.3e}")
     floor = ctrl["reference_mixer_inverse_sqrt"]
-    tick_ns = 1e9 / cpu_rates["paper", 10_000, "vector", 1]  # per CPU second: robust to load
-    print("  controller (ns per call, one thread):")
+    step_ns = 1e9 / cpu_rates["paper", 10_000, "vector", 1]  # per CPU second: robust to load
+    ratios = {"osa_update_over_floor": ctrl["osa_update_box"] / floor,
+              "batched_tick_over_floor": ctrl["osa_update_batch_box"] / floor,
+              "batched_tick_over_osa_update": ctrl["osa_update_batch_box"] / ctrl["osa_update_box"],
+              "vehicle_step_over_floor": step_ns / floor}
+    print("  controller (ns of CPU time per vehicle, one thread, bench/controller_step.c at -O3):")
     print(f"    osa_update alone, box        {ctrl['osa_update_box']:8.1f} ns = "
-          f"{ctrl['osa_update_box'] / floor:5.2f} x the inverse-mixer floor ({floor:.1f} ns)")
-    print(f"    batched per-vehicle tick     {tick_ns:8.1f} ns = {tick_ns / floor:5.2f} x the floor,"
-          f" {tick_ns / ctrl['osa_update_box']:5.2f} x osa_update alone"
-          " (vector path, N = 10,000, 1 thread, per CPU second: measurement, noise,"
-          " osa_update, plant)")
+          f"{ratios['osa_update_over_floor']:5.2f} x the inverse-mixer floor ({floor:.1f} ns);"
+          " target <= 5")
+    print(f"    batched tick (8 vehicles)    {ctrl['osa_update_batch_box']:8.1f} ns = "
+          f"{ratios['batched_tick_over_floor']:5.2f} x the floor; target <= 2"
+          f" ({ratios['batched_tick_over_osa_update']:.2f} x osa_update alone)")
+    print(f"    whole vehicle-step           {step_ns:8.1f} ns = {ratios['vehicle_step_over_floor']:5.2f}"
+          " x the floor (vector path, N = 10,000, 1 thread, per CPU second: measurement, noise,"
+          " batched OSA tick, plant)")
     lanes, ghz = kern["lanes"], core_ghz()
     peak = FLOPS_PER_CYCLE * ghz  # GFLOP/s of one core
     plant_gflops = FLOPS_PAPER_STEP * lanes / kern["paper_block_step"]
@@ -240,7 +249,8 @@ def main() -> None:
     if args.json:
         args.json.write_text(json.dumps({"cases": cases, "load_before": load_before,
                                          "load_after": load_after,
-                                         "controller_ns": ctrl, "kernels_ns": kern},
+                                         "controller_ns": ctrl, "controller_ratios": ratios,
+                                         "kernels_ns": kern},
                                         indent=2) + "\n")
 
 

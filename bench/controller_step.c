@@ -1,8 +1,9 @@
 /* ns per OSA cascade step (osa_update), and per vehicle of the tick batched across
  * OSA_BATCH_LANES vehicles (osa_update_batch), against a named reference measured
  * in the same run: the floor every controller pays to turn U into rotor
- * speeds (inverse mixer and four square roots). Built and run by
- * bench/bench_controller.py; prints "name ns_per_call" lines. */
+ * speeds (inverse mixer and four square roots). Process CPU time: on a shared machine the
+ * figure is what the work costs, not how long the scheduler left it waiting. Built and
+ * run by bench/bench_controller.py; prints "name ns_per_call" lines. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
@@ -12,7 +13,7 @@
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 

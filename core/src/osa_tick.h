@@ -576,9 +576,11 @@ static inline unsigned apply_command(osa_controller *c, const osa_measurement *m
  * (fuzz/fuzz_osa_update.c). */
 static inline void step_reference(osa_ref_filter *f, osa_real target, osa_real dt)
 {
-    osa_ref_filter next = *f;
-    osa_ref_filter_step(&next, target, dt);
-    if (osa_isfinite(next.value) && osa_isfinite(next.rate)) *f = next;
+    /* stepped in place and put back if need be: copying a just-stepped filter out of a
+     * temporary stalled on the stores it had just made */
+    const osa_ref_filter before = *f;
+    osa_ref_filter_step(f, target, dt);
+    if (!(osa_isfinite(f->value) && osa_isfinite(f->rate))) *f = before;
 }
 
 static inline void advance_references(osa_controller *c, const osa_real target[4], osa_real dt)
