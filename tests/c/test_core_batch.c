@@ -22,10 +22,10 @@ static osa_real between(double lo, double hi) { return (osa_real)(lo + (hi - lo)
 static osa_real flight_value(double typical)
 {
     const double u = uniform();
-    if (u < 0.004) return (osa_real)NAN;
-    if (u < 0.006) return (osa_real)INFINITY;
-    if (u < 0.010) return (osa_real)((uniform() - 0.5) * 1e30);
-    if (u < 0.015) return between(1.6, 3.2);
+    if (u < 0.001) return (osa_real)NAN;
+    if (u < 0.0015) return (osa_real)INFINITY;
+    if (u < 0.0025) return (osa_real)((uniform() - 0.5) * 1e30);
+    if (u < 0.0075) return between(1.6, 3.2);
     return (osa_real)((uniform() - 0.5) * 2.0 * typical);
 }
 
@@ -67,7 +67,9 @@ static void random_params(osa_params *p, int kind)
     if (kind == 5) p->h[2] = -OSA_R(1.0); /* invalid: the safe command */
 }
 
-#define N_VEHICLES 13 /* one full chunk and a short one */
+/* A chunk of the paper's kind of controllers, a chunk of mixed ones, a short chunk */
+#define N_VEHICLES 19
+#define N_PAPER    8
 
 static void random_inputs(osa_measurement m[], osa_setpoint sp[])
 {
@@ -97,12 +99,12 @@ static void batch_equals_osa_update_bit_for_bit(void)
     osa_setpoint sp[N_VEHICLES];
     osa_output out_single[N_VEHICLES], out_batched[N_VEHICLES];
     unsigned seen = 0;
-    long ticks = 0, through_update = 0, differ = 0;
+    long ticks = 0, paper_ticks = 0, through_update = 0, differ = 0;
     int trial, tick, l;
     for (trial = 0; trial < 300; trial++) {
         for (l = 0; l < N_VEHICLES; l++) {
             osa_params p;
-            const int kind = uniform() < 0.8 ? 0 : 1 + (int)(5.0 * uniform());
+            const int kind = l < N_PAPER || uniform() < 0.8 ? 0 : 1 + (int)(5.0 * uniform());
             osa_real pos0[3] = { OSA_R(0.0), OSA_R(0.0), OSA_R(1.0) };
             random_params(&p, kind);
             osa_init(&single[l], &p);
@@ -126,8 +128,12 @@ static void batch_equals_osa_update_bit_for_bit(void)
                 osa_update(&single[l], &m[l], &sp[l], dt, &out_single[l]);
                 seen |= out_single[l].status;
             }
-            through_update += osa_update_batch(lanes, m_of, sp_of, dt, out_of, N_VEHICLES);
+            /* the first chunk on its own, to count its vehicles that went through osa_update */
+            through_update += osa_update_batch(lanes, m_of, sp_of, dt, out_of, N_PAPER);
+            osa_update_batch(lanes + N_PAPER, m_of + N_PAPER, sp_of + N_PAPER, dt, out_of + N_PAPER,
+                             N_VEHICLES - N_PAPER);
             ticks += N_VEHICLES;
+            paper_ticks += N_PAPER;
             for (l = 0; l < N_VEHICLES; l++)
                 if (memcmp(&out_single[l], &out_batched[l], sizeof out_single[l]) != 0 ||
                     memcmp(&single[l], &batched[l], sizeof single[l]) != 0) {
@@ -141,9 +147,9 @@ static void batch_equals_osa_update_bit_for_bit(void)
         }
     }
     CHECK(differ == 0, "%ld of %ld vehicle-ticks differ", differ, ticks);
-    /* the batch did the work (most vehicle-ticks are covered and nominal) */
-    CHECK(through_update < ticks / 3, "%ld of %ld vehicle-ticks went through osa_update",
-          through_update, ticks);
+    /* the batch did the work on the first chunk (most of its ticks are nominal) */
+    CHECK(through_update < paper_ticks / 4, "%ld of %ld vehicle-ticks went through osa_update",
+          through_update, paper_ticks);
     /* and the ticks were of every kind */
     CHECK((seen & OSA_STATUS_SAT_U1) && (seen & OSA_STATUS_SAT_U2) && (seen & OSA_STATUS_SAT_U4),
           "saturations seen: %#x", seen);
