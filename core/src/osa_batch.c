@@ -19,10 +19,6 @@
 #include "osa_tick.h"
 
 #define NL OSA_BATCH_LANES
-/* A chunk with fewer vehicles in the batch than this ticks them one by one: the lane loops
- * always run all NL lanes, which cost about as much as 6 osa_update calls (measured, AVX-512;
- * bench/bench_controller.py), so a single vehicle would pay 8 lanes. */
-#define BATCH_MIN_LANES 6
 
 /* On x86-64 with GCC: the chunk is also built for AVX2 and AVX-512 and the best one
  * chosen at load time (as the simulator's kernels, sim/src/plant.h OSA_SIM_CLONES). */
@@ -205,7 +201,7 @@ static int batch_chunk(osa_controller *const c[], const osa_measurement *const m
             lane[n_lanes++] = l;
         else
             fallback[n_fallback++] = l;
-    if (n_lanes < BATCH_MIN_LANES)
+    if (n_lanes < OSA_BATCH_MIN_LANES)
         for (k = 0; k < n_lanes; k++) fallback[n_fallback++] = lane[k];
     else
         for (k = 0; k < n_lanes; k++) {
@@ -214,7 +210,7 @@ static int batch_chunk(osa_controller *const c[], const osa_measurement *const m
             read_references(c[l], target[k], 1, out[l]);
             gather(&b, k, c[l], m[l], target[k], out[l]);
         }
-    if (n_lanes < BATCH_MIN_LANES) n_lanes = 0;
+    if (n_lanes < OSA_BATCH_MIN_LANES) n_lanes = 0;
     if (n_lanes > 0) {
         for (k = n_lanes; k < NL; k++)
             gather(&b, k, c[lane[0]], m[lane[0]], target[0], out[lane[0]]);

@@ -889,6 +889,7 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
     osa_rigid_block rb;
     vehicle_control vc[OSA_SIM_LANES];
     osa_controller *const osa = osa_controllers(s);
+    const vehicle_control *batch = osa ? vc : NULL; /* the block's batched ticks, if any */
     const int lanes = n - i0 < OSA_SIM_LANES ? (int)(n - i0) : OSA_SIM_LANES;
     int live[OSA_SIM_LANES], first_live = -1, l, k, j, rc;
 
@@ -903,13 +904,19 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
             for (k = 0; k < 4; k++) s->rng[4 * (i0 + (size_t)l) + (size_t)k] = st[k][l];
     }
 
-    /* per vehicle: measurement, controller, log; OSA's controllers as one batch first */
+    /* per vehicle: measurement, controller, log; OSA's controllers as one batch first, if
+     * the block has enough flying vehicles for the batch (osa_batch.h) */
     if (osa) {
-        int fly[OSA_SIM_LANES];
-        for (l = 0; l < lanes; l++)
+        int fly[OSA_SIM_LANES], n_fly = 0;
+        for (l = 0; l < lanes; l++) {
             fly[l] = !(s->faults && s->faults[i0 + (size_t)l].kind != OSA_SIM_FAULT_NONE);
-        batched_control(c, i0, lanes, fly, tk, sp, (const double (*)[OSA_SIM_LANES])x,
-                        (const double (*)[OSA_SIM_LANES])z, noisy, osa, vc);
+            n_fly += fly[l];
+        }
+        if (n_fly >= OSA_BATCH_MIN_LANES)
+            batched_control(c, i0, lanes, fly, tk, sp, (const double (*)[OSA_SIM_LANES])x,
+                            (const double (*)[OSA_SIM_LANES])z, noisy, osa, vc);
+        else
+            batch = NULL;
     }
     for (l = 0; l < lanes; l++) {
         const size_t i = i0 + (size_t)l;
@@ -922,8 +929,8 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         }
         for (k = 0; k < 12; k++) zl[k] = z[k][l];
         wind[l] = wind_of(s, i);
-        rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l], osa ? &vc[l] : NULL,
-                             Ul);
+        rc = control_vehicle(c, i, tk, t, sp, xl, noisy ? zl : NULL, &wind[l],
+                             batch ? &batch[l] : NULL, Ul);
         if (rc < 0) return rc;
         if (rc > 0) continue;
         live[l] = 1;

@@ -16,6 +16,11 @@
 
 /* Vehicles per stage of the batch; osa_update_batch takes any number, in chunks of this. */
 #define OSA_BATCH_LANES 8
+/* A chunk with fewer vehicles in the batch than this ticks them one by one (osa_update):
+ * the batch's lane loops always run all OSA_BATCH_LANES lanes, which cost about as much
+ * as 6 osa_update calls (measured, AVX-512, bench/bench_controller.py), so a single
+ * vehicle would pay 8 lanes. */
+#define OSA_BATCH_MIN_LANES 6
 
 /* 1 if the batched statements cover the controller (after osa_init), 0 if its vehicle
  * would go through osa_update. */
