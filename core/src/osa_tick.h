@@ -1,9 +1,10 @@
 /* The statements of one OSA tick (osa.c) for one vehicle, shared by osa_update and the
- * tick batched across vehicles (osa_batch.c): each is a function of one controller, its
- * measurement and its output, so that osa_update runs them for its vehicle and
- * osa_update_batch runs each of them over the lanes of a batch. One source of the
- * arithmetic: both give the same bits (docs/decisions.md, "The simulator at the
- * machine's speed"). Private to the core (not installed). */
+ * tick batched across vehicles (osa_batch.c). The arithmetic of a step is a function of
+ * scalars and small arrays (*_terms); osa_update runs it for its vehicle through a wrapper
+ * that takes the controller, measurement and output structs, and osa_update_batch runs it
+ * in loops over the lanes of a structure of arrays. One source of the arithmetic: both
+ * give the same bits (docs/decisions.md, "The simulator at the machine's speed"). Private
+ * to the core (not installed). */
 #ifndef OSAMPC_OSA_TICK_H
 #define OSAMPC_OSA_TICK_H
 

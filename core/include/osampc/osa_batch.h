@@ -2,8 +2,9 @@
  * bits as osa_update of each: *out[l] and *c[l] after osa_update_batch equal what
  * osa_update(c[l], m[l], sp[l], dt, out[l]) gives, for every input.
  *
- * It runs the statements of osa_update (osa_tick.h) stage by stage over the vehicles
- * (docs/design.md, "The simulator's vector path"). It covers the paper's kind of
+ * It gathers the vehicles into lanes and runs osa_update's own statements (osa_tick.h)
+ * as loops over the lanes, vector code where they have no libm call (docs/design.md, "The
+ * tick batched across vehicles"). It covers the paper's kind of
  * controller, osa_batch_covers: box mode, separable weights (R diagonal, Qbar coupling only
  * e_z0 with e_z; the QP is then clipping), no offset-free terms, law 2a or 2b, integral
  * and anti-windup on or off, any reference filters. Vehicles outside it, and ticks that
