@@ -85,7 +85,7 @@ static inline tick_flags rotor_square_terms(const osa_real A_inv[4][4], const os
     int i;
     osa_mixer_inverse_of(A_inv, U, w_sq);
     for (i = 0; i < 4; i++) {
-        status |= (w_sq[i] < lo - tol) | (w_sq[i] > hi + tol) ? OSA_STATUS_ROTOR_LIMITED : 0u;
+        status |= ((w_sq[i] < lo - tol) | (w_sq[i] > hi + tol)) ? OSA_STATUS_ROTOR_LIMITED : 0u;
         w_box[i] = clamp(w_sq[i], lo, hi);
     }
     return status;
@@ -529,8 +529,8 @@ static inline tick_flags integral_terms(tick_flags integral, tick_flags anti_win
         (anti_windup != 0) & ((status & OSA_STATUS_SAT_U1) != 0) &
         (((U[0] < Ufree[0]) & (e_z < OSA_R(0.0))) | ((U[0] > Ufree[0]) & (e_z > OSA_R(0.0))));
     const osa_real next = clamp(*e_z0 + e_z * dt, -limit, limit);
-    *e_z0 = (integral != 0) & !held ? next : *e_z0;
-    return (integral != 0) & held ? OSA_STATUS_INTEGRAL_HELD : 0u;
+    *e_z0 = ((integral != 0) & !held) ? next : *e_z0;
+    return ((integral != 0) & held) ? OSA_STATUS_INTEGRAL_HELD : 0u;
 }
 
 static inline unsigned integrate_altitude_error(osa_controller *c, const osa_real U[4],
