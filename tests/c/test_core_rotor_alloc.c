@@ -153,7 +153,6 @@ typedef struct {
     int cases, infeasible, thrust_better_than_weighted, max_work, max_rows;
 } tally;
 
-
 /* A random diagonal (coupled: roll-pitch coupled) weight H, log-uniform over
  * e^+-4.6, and a demand U_free around hover scaled by spread. */
 static void random_demand(rng *g, double spread, int coupled, osa_real H[4][4], osa_real Uf[4])
