@@ -3,7 +3,8 @@ ratio to osa_update measured in the same run, and the whole tick (estimator,
 then OSA on the estimate), the osa-flight tick's median/p99/max one tick at a time,
 one IMU sample of the attitude filter, and of the
 translational filter one IMU sample and the worst-case position call. Run: .venv/bin/python bench/bench_estimator.py
-(double build; pass --float for the float build of the core)."""
+(double build; pass --float for the float build of the core). Built at -O3, the level of
+the shipped build (CMake Release), as bench/bench_controller.py."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ def c_figures(n_calls: int, single: bool) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:
         exe = pathlib.Path(tmp) / "estimator_step"
         subprocess.run(
-            ["cc", "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-O2", *(["-DOSA_SINGLE"] if single else []),
+            ["cc", "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-O3", *(["-DOSA_SINGLE"] if single else []),
              "-I", str(ROOT / "core" / "include"), str(ROOT / "bench" / "estimator_step.c"), *sources,
              "-lm", "-o", str(exe)],
             check=True,
