@@ -108,6 +108,16 @@ static int gauss(int n, double M[4][4], double y[4], double x[4])
     return 1;
 }
 
+/* Widens [lo, hi] to the first images of n vertices (slice_images' out). */
+static void first_image_span(const double v[64][2], int n, double *lo, double *hi)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        if (v[i][0] < *lo) *lo = v[i][0];
+        if (v[i][0] > *hi) *hi = v[i][0];
+    }
+}
+
 /* The vertices of {w in box, A_k w = U_k for the m rows k of rows[]}: 4 - m
  * coordinates at bounds, the others from the equalities; their images under
  * the rows img[0], img[1] (img[1] < 0: one image) into out. Returns how many. */
@@ -236,10 +246,7 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
         Ux[3] = Ud[3];
         nv = slice_images(r, 2, torque_rows, Ux, thrust_img, verts);
         CHECK(nv > 0, "no thrust end point");
-        for (i = 0; i < nv; i++) {
-            if (verts[i][0] < tl) tl = verts[i][0];
-            if (verts[i][0] > th) th = verts[i][0];
-        }
+        first_image_span(verts, nv, &tl, &th);
         if (nv > 0) {
             t_lo = tl;
             t_hi = th;
@@ -283,10 +290,7 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
     /* yaw: Uf4 clamped to its range at (U1, U2, U3) */
     nv = slice_images(r, 3, three_rows, Ud, yaw_img, verts);
     CHECK(nv > 0, "no yaw end point");
-    for (i = 0; i < nv; i++) {
-        if (verts[i][0] < u4lo) u4lo = verts[i][0];
-        if (verts[i][0] > u4hi) u4hi = verts[i][0];
-    }
+    first_image_span(verts, nv, &u4lo, &u4hi);
     if (nv > 0) {
         double want = (double)Uf[3] < u4lo ? u4lo : ((double)Uf[3] > u4hi ? u4hi : (double)Uf[3]);
         /* absolute: the rounding of U4 = A_3 w, terms of 2 beta wh */
