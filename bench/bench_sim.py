@@ -129,6 +129,7 @@ def kernel_figures(n_calls: int) -> dict[str, float]:
         exe = Path(tmp) / "sim_kernels"
         subprocess.run(["cc", "-std=c99", "-O3", "-ffp-contract=off", "-fno-math-errno",
                         "-I", str(ROOT / "sim" / "include"), "-I", str(ROOT / "core" / "include"),
+                        "-I", str(ROOT / "core" / "src"),
                         str(ROOT / "bench" / "sim_kernels.c"), *sources, "-lm", "-lpthread",
                         "-o", str(exe)], check=True)
         out = subprocess.run([str(exe), str(n_calls)], check=True, capture_output=True,

@@ -87,6 +87,32 @@ int main(int argc, char **argv)
         }
         t_osa = now() - t0;
         printf("osa_update_batch_box %.2f\n", 1e9 * t_osa / (double)(calls * OSA_BATCH_LANES));
+        {
+            /* the block that holds the same controllers over all the ticks (a simulator's
+             * group of vehicles): the tick alone, no gather or scatter of the controllers */
+            static osa_block blk;
+            osa_block_measurement bmeas;
+            osa_block_output bo;
+            int j;
+            osa_block_load(&blk, lane, OSA_BATCH_LANES, 1);
+            t0 = now();
+            for (k = 0; k < calls; k++) {
+                for (i = 0; i < OSA_BATCH_LANES; i++) {
+                    const osa_measurement *mi = &meas[(k * OSA_BATCH_LANES + i) & (N_INPUTS - 1)];
+                    for (j = 0; j < 3; j++) {
+                        bmeas.pos[j][i] = mi->pos[j];
+                        bmeas.vel[j][i] = mi->vel[j];
+                        bmeas.euler[j][i] = mi->euler[j];
+                        bmeas.euler_rate[j][i] = mi->euler_rate[j];
+                    }
+                }
+                osa_block_update(&blk, &bmeas, bsp, OSA_R(0.01), &bo);
+                sink += bo.U[1][0];
+            }
+            t_osa = now() - t0;
+            osa_block_store(&blk);
+            printf("osa_block_update_box %.2f\n", 1e9 * t_osa / (double)(calls * OSA_BATCH_LANES));
+        }
     }
     {
         osa_real U[4] = { OSA_R(12.0), OSA_R(0.1), OSA_R(-0.1), OSA_R(0.01) }, w[4];

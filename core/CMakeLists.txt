@@ -19,3 +19,8 @@ if(OSA_SINGLE)
   target_compile_options(osampc_core PRIVATE -Wdouble-promotion)
 endif()
 target_link_libraries(osampc_core PUBLIC m)
+# The block of controllers (osa_batch.c) is loops over lanes that are vector code only if a
+# comparison or a square root may run on every lane: no errno from sqrt, no trapping math (the
+# core sets no FP traps). Neither changes a value (docs/decisions.md); the file's GCC pragma
+# says the same, for builds outside CMake.
+set_source_files_properties(src/osa_batch.c PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

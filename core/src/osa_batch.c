@@ -1,26 +1,30 @@
 /* The OSA tick batched across vehicles (osa_batch.h).
  *
- * A chunk of up to OSA_BATCH_LANES vehicles is gathered into a structure of arrays, one
+ * A block holds up to OSA_BATCH_LANES vehicles' controllers as a structure of arrays, one
  * lane a vehicle, and the statements of osa_update's separable path (osa_tick.h: the
  * *_terms functions, which osa_update runs for its one vehicle) run over the lanes: the
  * trigonometry and arcsin lane by lane through libm, the rest as loops over all the lanes
  * that the compiler turns into vector code (IEEE operations without contraction give the
- * same bits in a vector register as in a scalar one). Lanes left empty by a short chunk
- * compute a copy of the first vehicle, and their results are dropped. Vehicles outside
- * osa_batch_covers, with bad input, or whose step 5 fails (osa_update's safe command) go
- * through osa_update itself: nothing of their controller has been written by then. */
+ * same bits in a vector register as in a scalar one). Lanes left empty by a short block
+ * compute a copy of the first vehicle, and their results are dropped. A lane with bad input,
+ * whose step 5 fails (osa_update's safe command) or whose reference step overflows commits
+ * nothing of its tick and goes through osa_update itself. */
 /* The lane loops are vector code only if the compiler may evaluate a comparison or a
  * square root of a lane whatever the others do: no trapping math (the core sets no FP
  * exception traps), no errno from sqrt. Neither changes a result's bits (GCC). */
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("no-trapping-math", "no-math-errno")
 #endif
+#include <string.h>
 #include "osampc/osa_batch.h"
 #include "osa_tick.h"
+#ifndef OSA_SINGLE
+#include "vmath.h"
+#endif
 
 #define NL OSA_BATCH_LANES
 
-/* On x86-64 with GCC: the chunk is also built for AVX2 and AVX-512 and the best one
+/* On x86-64 with GCC: the tick is also built for AVX2 and AVX-512 and the best one
  * chosen at load time (as the simulator's kernels, sim/src/plant.h OSA_SIM_CLONES). */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&                             \
     !defined(__SANITIZE_ADDRESS__) && !defined(OSA_BATCH_NO_CLONES)
@@ -39,52 +43,18 @@
 
 int osa_batch_covers(const osa_controller *c) { return c->separable != 0; }
 
-/* A chunk's vehicles as arrays over the lanes [quantity][lane]. */
-typedef struct {
-    /* measurement */
-    osa_real pos[3][NL], vel[3][NL], euler[3][NL], rate[3][NL];
-    /* references at t, the yaw reference's rate and acceleration */
-    osa_real ref_pos[3][NL], ref_vel[3][NL], ref_acc[3][NL], psi_ref[NL], psi_rate[NL], psi_acc[NL];
-    /* controller state: e_z0, the net rotor speed of the last command */
-    osa_real e_z0[NL], Omega_r[NL];
-    /* parameters */
-    osa_real hz[NL], h[3][NL], Qz[2][2][NL], Qa[3][NL], R[4][NL], hp[NL], Qp[2][2][NL],
-        Rp[2][2][NL], U_min[4][NL], U_max[4][NL], limit[NL], A_inv[4][4][NL], omega_min[NL],
-        omega_max[NL];
-    tick_flags integral[NL], anti_windup[NL];
-    /* model */
-    osa_real mass[NL], gravity[NL], inertia[3][NL], J_r[NL], arm[NL];
-    /* trigonometry */
-    osa_real cos_phi[NL], cos_theta[NL], sin_psi[NL], cos_psi[NL], sin_tilt[NL];
-    /* results */
-    osa_real c[5][NL], bz[2][NL], F[NL], V[2][NL], euler_ref[2][NL], e[3][NL], de[3][NL];
-    osa_real U[4][NL], Ufree[4][NL], w_box[4][NL];
-    tick_flags status[NL], ok[NL];
-} lanes;
+/* ---------- load and store ---------- */
 
-/* Lane k from vehicle l: the inputs of the statements (step 1 of osa_update). */
-static void gather(lanes *b, int k, const osa_controller *c, const osa_measurement *m,
-                   const osa_real target[4], const osa_output *out)
+/* Lane k of the block from controller c (the parameters and the state). */
+static void load_lane(osa_block *b, int k, const osa_controller *c)
 {
     const osa_params *p = &c->p;
+    osa_model_quotients q;
     int i, j;
     for (i = 0; i < 3; i++) {
-        b->pos[i][k] = m->pos[i];
-        b->vel[i][k] = m->vel[i];
-        b->euler[i][k] = m->euler[i];
-        b->rate[i][k] = m->euler_rate[i];
-        b->ref_pos[i][k] = out->ref_pos[i];
-        b->ref_vel[i][k] = out->ref_vel[i];
-        b->ref_acc[i][k] = out->ref_acc[i];
         b->h[i][k] = p->h[1 + i];
         b->Qa[i][k] = p->Qbar[OSA_EBAR_PHI + i][OSA_EBAR_PHI + i];
-        b->inertia[i][k] = p->model.inertia[i];
     }
-    b->psi_ref[k] = out->ref_euler[2];
-    b->psi_rate[k] = c->ref[3].rate;
-    b->psi_acc[k] = osa_ref_filter_accel(&c->ref[3], target[3]);
-    b->e_z0[k] = c->e_z0;
-    b->Omega_r[k] = osa_mixer_net_rotor_speed(p->model.rotor, c->omega_last);
     b->hz[k] = p->h[OSA_Z];
     b->hp[k] = p->h_pos;
     for (i = 0; i < 2; i++)
@@ -97,21 +67,103 @@ static void gather(lanes *b, int k, const osa_controller *c, const osa_measureme
         b->R[i][k] = p->R[i][i];
         b->U_min[i][k] = p->U_min[i];
         b->U_max[i][k] = p->U_max[i];
+        b->spin[i][k] = (osa_real)p->model.rotor[i].spin;
         for (j = 0; j < 4; j++) b->A_inv[i][j][k] = c->mixer.A_inv[i][j];
     }
     b->limit[k] = p->integral_limit;
-    b->integral[k] = (tick_flags)p->integral;
-    b->anti_windup[k] = (tick_flags)p->anti_windup;
+    b->integral[k] = p->integral ? OSA_R(1.0) : OSA_R(0.0);
+    b->anti_windup[k] = p->anti_windup ? OSA_R(1.0) : OSA_R(0.0);
     b->omega_min[k] = p->omega_min;
     b->omega_max[k] = p->omega_max;
     b->mass[k] = p->model.mass;
     b->gravity[k] = p->model.gravity;
-    b->J_r[k] = p->model.rotor_inertia;
-    b->arm[k] = p->model.arm_length;
+    osa_model_quotients_of(p->model.inertia[0], p->model.inertia[1], p->model.inertia[2],
+                           p->model.rotor_inertia, p->model.arm_length, &q);
+    b->quot[0][k] = q.a1;
+    b->quot[1][k] = q.a2;
+    b->quot[2][k] = q.a3;
+    b->quot[3][k] = q.jr_ix;
+    b->quot[4][k] = q.jr_iy;
+    b->quot[5][k] = q.G1;
+    b->quot[6][k] = q.G2;
+    b->quot[7][k] = q.G3;
+    b->sin_tilt[k] = osa_sin(p->max_tilt);
+    for (i = 0; i < 4; i++) {
+        b->ref[i][k] = c->ref[i];
+        b->ref_value[i][k] = c->ref[i].value;
+        b->ref_rate[i][k] = c->ref[i].rate;
+        b->ref_zeta[i][k] = c->ref[i].zeta;
+        b->ref_omega[i][k] = c->ref[i].omega;
+        b->omega_last[i][k] = c->omega_last[i];
+        b->U_last[i][k] = c->U_last[i];
+    }
+    b->e_z0[k] = c->e_z0;
+    b->lane_dt[k] = -OSA_R(1.0); /* the filters' caches: whatever they hold */
+}
+
+static void store_lane(osa_block *b, int k)
+{
+    osa_controller *c = b->c[k];
+    int i;
+    for (i = 0; i < 4; i++) {
+        c->ref[i] = b->ref[i][k];
+        c->ref[i].value = b->ref_value[i][k];
+        c->ref[i].rate = b->ref_rate[i][k];
+        c->omega_last[i] = b->omega_last[i][k];
+        c->U_last[i] = b->U_last[i][k];
+    }
+    c->e_z0 = b->e_z0[k];
+}
+
+void osa_block_load(osa_block *b, osa_controller *const c[], int n, int vector_trig)
+{
+    int k;
+    b->n = n;
+    b->vector_trig = vector_trig;
+    for (k = 0; k < NL; k++) {
+        b->c[k] = c[k < n ? k : 0];
+        load_lane(b, k, b->c[k]);
+    }
+    b->dt = -OSA_R(1.0);
+}
+
+void osa_block_store(osa_block *b)
+{
+    int k;
+    for (k = 0; k < b->n; k++) store_lane(b, k);
+}
+
+/* ---------- one tick ---------- */
+
+/* What a tick computes, as arrays over the lanes [quantity][lane]. */
+typedef struct {
+    /* measurement, copied in (its lanes past b->n: lane 0's) */
+    osa_real pos[3][NL], vel[3][NL], euler[3][NL], rate[3][NL];
+    /* set-point targets; the references at t and the yaw reference's acceleration */
+    osa_real target[4][NL], ref_acc[4][NL];
+    /* trigonometry */
+    osa_real cos_phi[NL], cos_theta[NL], sin_psi[NL], cos_psi[NL];
+    /* results */
+    osa_real c[5][NL], bz[2][NL], F[NL], V[2][NL], euler_ref[2][NL], e[3][NL], de[3][NL];
+    osa_real U[4][NL], Ufree[4][NL], w_box[4][NL], e_z0[NL];
+    osa_real ref_value[4][NL], ref_rate[4][NL];
+    tick_flags status[NL], commit[NL];
+} tick_lanes;
+
+/* Step 1: the filters' accelerations at t toward the targets (osa_ref_filter_accel). */
+LANE_STATEMENTS void reference_accelerations(const osa_block *b, tick_lanes *t, int k)
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        const osa_real w = b->ref_omega[i][k];
+        const osa_real a = w * w * (t->target[i][k] - b->ref_value[i][k]) -
+                           OSA_R(2.0) * b->ref_zeta[i][k] * w * b->ref_rate[i][k];
+        t->ref_acc[i][k] = w <= OSA_R(0.0) ? OSA_R(0.0) : a;
+    }
 }
 
 /* Steps 2 and 3 up to the tilt limit: altitude rows, thrust, position law. */
-LANE_STATEMENTS void rows_and_position_law(lanes *b, int k)
+LANE_STATEMENTS void rows_and_position_law(const osa_block *b, tick_lanes *t, int k)
 {
     const osa_real zero2[2] = { OSA_R(0.0), OSA_R(0.0) };
     osa_real Qz[2][2], Qp[2][2], Rp[2][2], bz[2], cz[2], V[2], F;
@@ -123,49 +175,125 @@ LANE_STATEMENTS void rows_and_position_law(lanes *b, int k)
             Qp[i][j] = b->Qp[i][j][k];
             Rp[i][j] = b->Rp[i][j][k];
         }
-        pos[i] = b->pos[i][k];
-        ref_pos[i] = b->ref_pos[i][k];
-        vel[i] = b->vel[i][k];
-        ref_vel[i] = b->ref_vel[i][k];
-        ref_acc[i] = b->ref_acc[i][k];
+        pos[i] = t->pos[i][k];
+        ref_pos[i] = b->ref_value[i][k];
+        vel[i] = t->vel[i][k];
+        ref_vel[i] = b->ref_rate[i][k];
+        ref_acc[i] = t->ref_acc[i][k];
     }
-    b->status[k] =
-        altitude_terms(b->e_z0[k], b->hz[k], b->mass[k], b->gravity[k], 0, OSA_R(0.0),
-                       b->cos_phi[k], b->cos_theta[k], b->pos[2][k], b->ref_pos[2][k], b->vel[2][k],
-                       b->ref_vel[2][k], b->ref_acc[2][k], &cz[0], &cz[1], &bz[0], &bz[1]);
+    t->status[k] = altitude_terms(b->e_z0[k], b->hz[k], b->mass[k], b->gravity[k], 0, OSA_R(0.0),
+                                  t->cos_phi[k], t->cos_theta[k], t->pos[2][k], b->ref_value[2][k],
+                                  t->vel[2][k], b->ref_rate[2][k], t->ref_acc[2][k], &cz[0], &cz[1],
+                                  &bz[0], &bz[1]);
     F = thrust_terms(b->R[0][k], 0, OSA_R(0.0), Qz, bz, cz, b->U_min[0][k], b->U_max[0][k]);
-    position_terms(b->hp[k], F, b->mass[k], b->sin_psi[k], b->cos_psi[k], pos, ref_pos, vel,
+    position_terms(b->hp[k], F, b->mass[k], t->sin_psi[k], t->cos_psi[k], pos, ref_pos, vel,
                    ref_vel, ref_acc, Qp, Rp, 0, zero2, V);
-    b->F[k] = F;
+    t->F[k] = F;
     for (i = 0; i < 2; i++) {
-        b->c[i][k] = cz[i];
-        b->bz[i][k] = bz[i];
-        b->V[i][k] = V[i];
+        t->c[i][k] = cz[i];
+        t->bz[i][k] = bz[i];
+        t->V[i][k] = V[i];
     }
 }
 
-/* Steps 4 to 6: attitude rows, the separable command, saturation, integral, rotor speeds. */
-LANE_STATEMENTS void command(lanes *b, int k)
+/* Step 3: the tilt limit (the arcsines follow). */
+LANE_STATEMENTS void tilt_limit(const osa_block *b, tick_lanes *t, int k)
+{
+    osa_real V[2];
+    V[0] = t->V[0][k];
+    V[1] = t->V[1][k];
+    t->status[k] |= tilt_terms(t->F[k], b->sin_tilt[k], tilt_norm(V), V);
+    t->V[0][k] = V[0];
+    t->V[1][k] = V[1];
+}
+
+/* Step 4: the attitude errors, the yaw error not yet wrapped (a lane that needs the wrap
+ * gets it after, lane by lane). */
+LANE_STATEMENTS void attitude_errors_of(const osa_block *b, tick_lanes *t, int k)
+{
+    osa_real euler[3], rate[3], e[3], de[3];
+    int i;
+    for (i = 0; i < 3; i++) {
+        euler[i] = t->euler[i][k];
+        rate[i] = t->rate[i][k];
+    }
+    attitude_errors_unwrapped(euler, rate, t->euler_ref[0][k], t->euler_ref[1][k],
+                              b->ref_value[3][k], b->ref_rate[3][k], e, de);
+    for (i = 0; i < 3; i++) {
+        t->e[i][k] = e[i];
+        t->de[i][k] = de[i];
+    }
+}
+
+/* The tick's sines, cosines and arcsines: libm's (the bits of osa_update), or vmath.h's,
+ * within 2 ulp of them, over the lanes as vector code (double builds). */
+LANE_STATEMENTS void trigonometry(const osa_block *b, tick_lanes *t)
+{
+    int k;
+#ifndef OSA_SINGLE
+    if (b->vector_trig) {
+        for (k = 0; k < NL; k++) {
+            double s0, s1;
+            osa_vm_sincos(t->euler[0][k], &s0, &t->cos_phi[k]);
+            osa_vm_sincos(t->euler[1][k], &s1, &t->cos_theta[k]);
+            osa_vm_sincos(t->euler[2][k], &t->sin_psi[k], &t->cos_psi[k]);
+        }
+        return;
+    }
+#endif
+    for (k = 0; k < NL; k++) {
+        t->cos_phi[k] = osa_cos(t->euler[0][k]);
+        t->cos_theta[k] = osa_cos(t->euler[1][k]);
+        t->sin_psi[k] = osa_sin(t->euler[2][k]);
+        t->cos_psi[k] = osa_cos(t->euler[2][k]);
+    }
+}
+
+LANE_STATEMENTS void arcsines(const osa_block *b, tick_lanes *t)
+{
+    int k;
+#ifndef OSA_SINGLE
+    if (b->vector_trig) {
+        for (k = 0; k < NL; k++) {
+            t->euler_ref[1][k] = osa_vm_asin(t->V[0][k]);
+            t->euler_ref[0][k] = osa_vm_asin(t->V[1][k]);
+        }
+        return;
+    }
+#endif
+    for (k = 0; k < NL; k++) {
+        t->euler_ref[1][k] = osa_asin(t->V[0][k]);
+        t->euler_ref[0][k] = osa_asin(t->V[1][k]);
+    }
+}
+
+/* Steps 4 to 6: attitude rows, the separable command, saturation, rotor speeds. */
+LANE_STATEMENTS void command(const osa_block *b, tick_lanes *t, int k)
 {
     osa_real f[4], G[4], e[3], de[3], ddref[3], h[3], ca[3], ba[3], Qz[2][2], Qa[3], R[4];
     osa_real c[5], bz[2], U_min[4], U_max[4], U[4], Ufree[4], w_box[4], A_inv[4][4];
-    tick_flags status;
+    osa_real rate[3], Omega_r = OSA_R(0.0);
+    tick_flags ok;
     int i, j;
-    osa_model_f_G_terms(b->inertia[0][k], b->inertia[1][k], b->inertia[2][k], b->J_r[k], b->arm[k],
-                        b->mass[k], b->gravity[k], b->cos_phi[k], b->cos_theta[k], b->rate[0][k],
-                        b->rate[1][k], b->rate[2][k], b->Omega_r[k], f, G);
+    for (i = 0; i < 4; i++) Omega_r += b->spin[i][k] * b->omega_last[i][k];
     for (i = 0; i < 3; i++) {
-        e[i] = b->e[i][k];
-        de[i] = b->de[i][k];
+        rate[i] = t->rate[i][k];
         h[i] = b->h[i][k];
         Qa[i] = b->Qa[i][k];
     }
+    osa_model_f_G_rows(b->quot[0][k], b->quot[1][k], b->quot[2][k], b->quot[3][k], b->quot[4][k],
+                       b->quot[5][k], b->quot[6][k], b->quot[7][k], b->mass[k], b->gravity[k],
+                       t->cos_phi[k], t->cos_theta[k], rate[0], rate[1], rate[2], Omega_r, f, G);
+    for (i = 0; i < 3; i++) {
+        e[i] = t->e[i][k];
+        de[i] = t->de[i][k];
+    }
     ddref[0] = ddref[1] = OSA_R(0.0);
-    ddref[2] = b->psi_acc[k];
+    ddref[2] = t->ref_acc[3][k];
     attitude_terms(h, f, G, e, de, ddref, ca, ba);
     for (i = 0; i < 2; i++) {
-        c[i] = b->c[i][k];
-        bz[i] = b->bz[i][k];
+        c[i] = t->c[i][k];
+        bz[i] = t->bz[i][k];
         for (j = 0; j < 2; j++) Qz[i][j] = b->Qz[i][j][k];
     }
     for (i = 0; i < 3; i++) c[2 + i] = ca[i];
@@ -175,128 +303,274 @@ LANE_STATEMENTS void command(lanes *b, int k)
         U_max[i] = b->U_max[i][k];
         for (j = 0; j < 4; j++) A_inv[i][j] = b->A_inv[i][j][k];
     }
-    b->ok[k] = separable_terms(R, Qz, Qa, c, bz, ba, U_min, U_max, Ufree, U);
-    status = b->status[k] | saturation_flags(U, Ufree);
-    status |= rotor_square_terms(A_inv, U, b->omega_min[k], b->omega_max[k], w_box);
-    b->status[k] = status;
+    ok = separable_terms(R, Qz, Qa, c, bz, ba, U_min, U_max, Ufree, U);
+    t->commit[k] &= ok;
+    t->status[k] |= saturation_flags(U, Ufree) |
+                    rotor_square_terms(A_inv, U, b->omega_min[k], b->omega_max[k], w_box);
     for (i = 0; i < 4; i++) {
-        b->U[i][k] = U[i];
-        b->Ufree[i][k] = Ufree[i];
-        b->w_box[i][k] = w_box[i];
+        t->U[i][k] = U[i];
+        t->Ufree[i][k] = Ufree[i];
+        t->w_box[i][k] = w_box[i];
     }
 }
 
-/* One chunk, n <= NL. Returns the number of vehicles given to osa_update. */
-OSA_BATCH_CLONES
-static int batch_chunk(osa_controller *const c[], const osa_measurement *const m[],
-                       const osa_setpoint *const sp[], osa_real dt, osa_output *const out[], int n)
+/* Step 7: the references to t + dt (step_reference of osa_tick.h: a step that overflows
+ * leaves the lane to osa_update). */
+LANE_STATEMENTS void reference_steps(const osa_block *b, tick_lanes *t, int k)
 {
-    lanes b;
-    osa_real target[NL][4], tilt = OSA_R(0.0), sin_tilt = OSA_R(0.0);
-    int lane[NL], fallback[NL], n_lanes = 0, n_fallback = 0, k, l, i;
-
-    /* Step 1: who is in the batch; the targets, the references at t. */
-    for (l = 0; l < n; l++)
-        if (c[l]->separable && setpoint_finite(sp[l]) && measurement_and_dt_valid(m[l], dt))
-            lane[n_lanes++] = l;
-        else
-            fallback[n_fallback++] = l;
-    if (n_lanes < OSA_BATCH_MIN_LANES)
-        for (k = 0; k < n_lanes; k++) fallback[n_fallback++] = lane[k];
-    else
-        for (k = 0; k < n_lanes; k++) {
-            l = lane[k];
-            osa_ref_targets(c[l]->ref, sp[l]->pos, sp[l]->yaw, target[k]);
-            read_references(c[l], target[k], 1, out[l]);
-            gather(&b, k, c[l], m[l], target[k], out[l]);
-        }
-    if (n_lanes < OSA_BATCH_MIN_LANES) n_lanes = 0;
-    if (n_lanes > 0) {
-        for (k = n_lanes; k < NL; k++)
-            gather(&b, k, c[lane[0]], m[lane[0]], target[0], out[lane[0]]);
-        /* the trigonometry; sin(max_tilt) once for a run of vehicles with the same max_tilt */
-        for (k = 0; k < NL; k++) {
-            const osa_real max_tilt = c[lane[k < n_lanes ? k : 0]]->p.max_tilt;
-            if (k == 0 || max_tilt != tilt) {
-                tilt = max_tilt;
-                sin_tilt = osa_sin(tilt);
-            }
-            b.cos_phi[k] = osa_cos(b.euler[0][k]);
-            b.cos_theta[k] = osa_cos(b.euler[1][k]);
-            b.sin_psi[k] = osa_sin(b.euler[2][k]);
-            b.cos_psi[k] = osa_cos(b.euler[2][k]);
-            b.sin_tilt[k] = sin_tilt;
-        }
-        for (k = 0; k < NL; k++) rows_and_position_law(&b, k);
-        for (k = 0; k < NL; k++) {
-            osa_real euler[3], rate[3], e[3], de[3], V[2];
-            V[0] = b.V[0][k];
-            V[1] = b.V[1][k];
-            b.status[k] |= tilt_terms(b.F[k], b.sin_tilt[k], tilt_norm(V), V);
-            b.V[0][k] = V[0];
-            b.V[1][k] = V[1];
-            b.euler_ref[1][k] = osa_asin(b.V[0][k]);
-            b.euler_ref[0][k] = osa_asin(b.V[1][k]);
-            for (i = 0; i < 3; i++) {
-                euler[i] = b.euler[i][k];
-                rate[i] = b.rate[i][k];
-            }
-            attitude_errors(euler, rate, b.euler_ref[0][k], b.euler_ref[1][k], b.psi_ref[k],
-                            b.psi_rate[k], e, de);
-            for (i = 0; i < 3; i++) {
-                b.e[i][k] = e[i];
-                b.de[i][k] = de[i];
-            }
-        }
-        for (k = 0; k < NL; k++) command(&b, k);
+    int i;
+    for (i = 0; i < 4; i++) {
+        const osa_real w = b->ref_omega[i][k], zw = b->ref_zeta[i][k] * w;
+        const osa_real e = b->ref_value[i][k] - t->target[i][k], v = b->ref_rate[i][k];
+        const osa_real Cs = b->ref_C[i][k], Ss = b->ref_S[i][k];
+        const osa_real value = t->target[i][k] + Cs * e + Ss * (zw * e + v);
+        const osa_real rate = Cs * v - Ss * (w * w * e + zw * v);
+        const tick_flags pass = w <= OSA_R(0.0);
+        t->ref_value[i][k] = pass ? t->target[i][k] : value;
+        t->ref_rate[i][k] = pass ? OSA_R(0.0) : rate;
+        /* both finite: each times 0 is a signed zero, NaN otherwise (separable_terms) */
+        t->commit[k] &=
+            (t->ref_value[i][k] * OSA_R(0.0) + t->ref_rate[i][k] * OSA_R(0.0)) == OSA_R(0.0);
     }
-    /* The outputs and the controllers' memory, the references' step to t + dt; a failed
-     * step 5 is osa_update's safe command. */
-    for (k = 0; k < n_lanes; k++) {
-        osa_controller *cl = c[lane[k]];
-        osa_output *o = out[lane[k]];
-        if (!b.ok[k]) {
-            fallback[n_fallback++] = lane[k];
-            continue;
-        }
-        o->ref_euler[0] = b.euler_ref[0][k];
-        o->ref_euler[1] = b.euler_ref[1][k];
-        for (i = 0; i < 4; i++) {
-            o->U[i] = cl->U_last[i] = b.U[i][k];
-            o->U_free[i] = b.Ufree[i][k];
-            o->omega[i] = cl->omega_last[i] =
-                rotor_speed_of(b.w_box[i][k], b.omega_min[k], b.omega_max[k]);
-        }
-        {
-            /* the integral, lane by lane (its truth values of U against U_free would
-             * keep the lane loop from being vector code) */
-            osa_real U[4], Ufree[4];
-            for (i = 0; i < 4; i++) {
-                U[i] = b.U[i][k];
-                Ufree[i] = b.Ufree[i][k];
-            }
-            b.status[k] |=
-                integral_terms(b.integral[k], b.anti_windup[k], b.limit[k], U, Ufree,
-                               b.pos[2][k] - b.ref_pos[2][k], dt, b.status[k], &cl->e_z0);
-        }
-        o->e_z0 = cl->e_z0;
-        o->status = (unsigned)b.status[k];
-        advance_references(cl, target[k], dt);
-    }
-    for (k = 0; k < n_fallback; k++) {
-        l = fallback[k];
-        osa_update(c[l], m[l], sp[l], dt, out[l]);
-    }
-    return n_fallback;
 }
+
+/* The decay terms of dt for every filter of the block (osa_ref_filter_prepare), into
+ * ref_C and ref_S; a filter's own cache takes them when its lane commits a step. */
+static void prepare_references(osa_block *b, osa_real dt)
+{
+    int i, k;
+    for (k = 0; k < NL; k++)
+        for (i = 0; i < 4; i++) {
+            osa_ref_filter f = b->ref[i][k];
+            if (f.omega > OSA_R(0.0)) osa_ref_filter_prepare(&f, dt);
+            b->ref_C[i][k] = f.cached_C;
+            b->ref_S[i][k] = f.cached_S;
+        }
+    b->dt = dt;
+}
+
+/* Lane k stepped its filters with dt: their caches hold dt's terms (as osa_ref_filter_step
+ * leaves them), once per lane and tick length. */
+static void cache_references(osa_block *b, int k, osa_real dt)
+{
+    int i;
+    if (b->lane_dt[k] == dt) return;
+    for (i = 0; i < 4; i++) {
+        osa_ref_filter *f = &b->ref[i][k];
+        if (!(f->omega > OSA_R(0.0))) continue;
+        f->cached_dt = dt;
+        f->cached_zeta = f->zeta;
+        f->cached_omega = f->omega;
+        f->cached_C = b->ref_C[i][k];
+        f->cached_S = b->ref_S[i][k];
+    }
+    b->lane_dt[k] = dt;
+}
+
+/* Lane k of out as an osa_output, and back. */
+static void lane_output(const osa_block_output *out, int k, osa_output *o)
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        o->U[i] = out->U[i][k];
+        o->U_free[i] = out->U_free[i][k];
+        o->omega[i] = out->omega[i][k];
+    }
+    for (i = 0; i < 3; i++) {
+        o->ref_pos[i] = out->ref_pos[i][k];
+        o->ref_vel[i] = out->ref_vel[i][k];
+        o->ref_acc[i] = out->ref_acc[i][k];
+        o->ref_euler[i] = out->ref_euler[i][k];
+    }
+    o->e_z0 = out->e_z0[k];
+    o->status = out->status[k];
+}
+
+static void set_lane_output(osa_block_output *out, int k, const osa_output *o)
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        out->U[i][k] = o->U[i];
+        out->U_free[i][k] = o->U_free[i];
+        out->omega[i][k] = o->omega[i];
+    }
+    for (i = 0; i < 3; i++) {
+        out->ref_pos[i][k] = o->ref_pos[i];
+        out->ref_vel[i][k] = o->ref_vel[i];
+        out->ref_acc[i][k] = o->ref_acc[i];
+        out->ref_euler[i][k] = o->ref_euler[i];
+    }
+    out->e_z0[k] = o->e_z0;
+    out->status[k] = o->status;
+}
+
+/* Lane k's tick by osa_update, its outputs into out (over what out held before the block's
+ * tick: osa_update's safe command leaves some fields as they were), its state back into
+ * the block. */
+static void update_lane(osa_block *b, int k, const osa_block_measurement *m, const osa_setpoint *sp,
+                        osa_real dt, const osa_output *before, osa_block_output *out)
+{
+    osa_measurement ml;
+    osa_output o = *before;
+    int i;
+    for (i = 0; i < 3; i++) {
+        ml.pos[i] = m->pos[i][k];
+        ml.vel[i] = m->vel[i][k];
+        ml.euler[i] = m->euler[i][k];
+        ml.euler_rate[i] = m->euler_rate[i][k];
+        ml.force_ext[i] = ml.torque_ext[i] = OSA_R(0.0);
+    }
+    store_lane(b, k);
+    osa_update(b->c[k], &ml, sp, dt, &o);
+    load_lane(b, k, b->c[k]);
+    set_lane_output(out, k, &o);
+}
+
+OSA_BATCH_CLONES
+int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_setpoint *const sp[],
+                     osa_real dt, osa_block_output *out)
+{
+    tick_lanes t;
+    osa_output before[NL];
+    const tick_flags dt_ok = (tick_flags)dt_valid(dt);
+    int k, i, l, fallback = 0;
+
+    if (dt_ok && dt != b->dt) prepare_references(b, dt);
+    /* Step 1: the measurement (lanes past n: lane 0's), its validity, the targets. */
+    memcpy(t.pos, m->pos, sizeof t.pos);
+    memcpy(t.vel, m->vel, sizeof t.vel);
+    memcpy(t.euler, m->euler, sizeof t.euler);
+    memcpy(t.rate, m->euler_rate, sizeof t.rate);
+    for (i = 0; i < 3; i++)
+        for (k = b->n; k < NL; k++) {
+            t.pos[i][k] = t.pos[i][0];
+            t.vel[i][k] = t.vel[i][0];
+            t.euler[i][k] = t.euler[i][0];
+            t.rate[i][k] = t.rate[i][0];
+        }
+    for (k = 0; k < NL; k++) { /* osa_ref_targets, its yaw wrap lane by lane */
+        const osa_setpoint *spk = sp[k < b->n ? k : 0];
+        const osa_real turn = spk->yaw - b->ref_value[3][k];
+        for (i = 0; i < 3; i++) t.target[i][k] = spk->pos[i];
+        t.target[3][k] = (turn > OSA_PI || turn <= -OSA_PI)
+                             ? b->ref_value[3][k] + osa_wrap_angle(turn)
+                             : spk->yaw;
+        t.commit[k] = dt_ok & (tick_flags)setpoint_finite(spk);
+    }
+    for (k = 0; k < NL; k++) {
+        /* all finite: each times 0 is a signed zero, NaN otherwise (separable_terms) */
+        osa_real probe = OSA_R(0.0);
+        for (i = 0; i < 3; i++)
+            probe = probe + t.pos[i][k] * OSA_R(0.0) + t.vel[i][k] * OSA_R(0.0) +
+                    t.euler[i][k] * OSA_R(0.0) + t.rate[i][k] * OSA_R(0.0);
+        t.commit[k] &= probe == OSA_R(0.0);
+    }
+    for (k = 0; k < NL; k++) reference_accelerations(b, &t, k);
+    trigonometry(b, &t);
+    for (k = 0; k < NL; k++) rows_and_position_law(b, &t, k);
+    for (k = 0; k < NL; k++) tilt_limit(b, &t, k);
+    arcsines(b, &t);
+    for (k = 0; k < NL; k++) attitude_errors_of(b, &t, k);
+    for (k = 0; k < NL; k++)
+        if (t.e[2][k] > OSA_PI || t.e[2][k] <= -OSA_PI) t.e[2][k] = osa_wrap_angle(t.e[2][k]);
+    for (k = 0; k < NL; k++) command(b, &t, k);
+    for (k = 0; k < NL; k++) { /* the integral (integrate_altitude_error) */
+        osa_real U[4], Ufree[4], e_z0 = b->e_z0[k];
+        for (i = 0; i < 4; i++) {
+            U[i] = t.U[i][k];
+            Ufree[i] = t.Ufree[i][k];
+        }
+        t.status[k] |= integral_terms(b->integral[k] != OSA_R(0.0), b->anti_windup[k] != OSA_R(0.0),
+                                      b->limit[k], U, Ufree, t.pos[2][k] - b->ref_value[2][k], dt,
+                                      t.status[k], &e_z0);
+        t.e_z0[k] = e_z0;
+    }
+    for (k = 0; k < NL; k++) reference_steps(b, &t, k);
+
+    /* The outputs, and the committed lanes' new state; the others through osa_update,
+     * over what out held (osa_update's safe command leaves some fields as they were). */
+    for (k = 0; k < b->n; k++)
+        if (!t.commit[k]) lane_output(out, k, &before[k]);
+    for (i = 0; i < 3; i++)
+        for (k = 0; k < NL; k++) {
+            out->ref_pos[i][k] = b->ref_value[i][k];
+            out->ref_vel[i][k] = b->ref_rate[i][k];
+            out->ref_acc[i][k] = t.ref_acc[i][k];
+        }
+    for (k = 0; k < NL; k++) {
+        out->ref_euler[0][k] = t.euler_ref[0][k];
+        out->ref_euler[1][k] = t.euler_ref[1][k];
+        out->ref_euler[2][k] = b->ref_value[3][k];
+        out->e_z0[k] = t.e_z0[k];
+        out->status[k] = (unsigned)t.status[k];
+        b->e_z0[k] = t.commit[k] ? t.e_z0[k] : b->e_z0[k];
+    }
+    for (i = 0; i < 4; i++)
+        for (k = 0; k < NL; k++) {
+            const tick_flags keep = t.commit[k] != 0;
+            const osa_real w = rotor_speed_of(t.w_box[i][k], b->omega_min[k], b->omega_max[k]);
+            out->U[i][k] = t.U[i][k];
+            out->U_free[i][k] = t.Ufree[i][k];
+            out->omega[i][k] = w;
+            b->omega_last[i][k] = keep ? w : b->omega_last[i][k];
+            b->ref_value[i][k] = keep ? t.ref_value[i][k] : b->ref_value[i][k];
+            b->ref_rate[i][k] = keep ? t.ref_rate[i][k] : b->ref_rate[i][k];
+            b->U_last[i][k] = keep ? t.U[i][k] : b->U_last[i][k];
+        }
+    for (k = 0; k < b->n; k++)
+        if (t.commit[k] && b->lane_dt[k] != dt) cache_references(b, k, dt);
+    for (l = 0; l < b->n; l++)
+        if (!t.commit[l]) {
+            update_lane(b, l, m, sp[l], dt, &before[l], out);
+            fallback++;
+        }
+    return fallback;
+}
+
+/* ---------- any number of vehicles, each with its own structs ---------- */
 
 int osa_update_batch(osa_controller *const c[], const osa_measurement *const m[],
                      const osa_setpoint *const sp[], osa_real dt, osa_output *const out[], int n)
 {
-    int l, done = 0;
-    for (l = 0; l < n; l += NL) {
-        const int lanes = n - l < NL ? n - l : NL;
-        done += batch_chunk(c + l, m + l, sp + l, dt, out + l, lanes);
+    int l0, done = 0;
+    for (l0 = 0; l0 < n; l0 += NL) {
+        const int chunk = n - l0 < NL ? n - l0 : NL;
+        osa_controller *lane_c[NL];
+        const osa_setpoint *lane_sp[NL];
+        int lane[NL], n_lanes = 0, k, i, l;
+        for (l = l0; l < l0 + chunk; l++)
+            if (c[l]->separable)
+                lane[n_lanes++] = l;
+            else {
+                osa_update(c[l], m[l], sp[l], dt, out[l]);
+                done++;
+            }
+        if (n_lanes >= OSA_BATCH_MIN_LANES) {
+            osa_block b;
+            osa_block_measurement bm;
+            osa_block_output bo;
+            for (k = 0; k < n_lanes; k++) {
+                lane_c[k] = c[lane[k]];
+                lane_sp[k] = sp[lane[k]];
+                for (i = 0; i < 3; i++) {
+                    bm.pos[i][k] = m[lane[k]]->pos[i];
+                    bm.vel[i][k] = m[lane[k]]->vel[i];
+                    bm.euler[i][k] = m[lane[k]]->euler[i];
+                    bm.euler_rate[i][k] = m[lane[k]]->euler_rate[i];
+                }
+            }
+            for (k = 0; k < n_lanes; k++) set_lane_output(&bo, k, out[lane[k]]);
+            osa_block_load(&b, lane_c, n_lanes, 0);
+            done += osa_block_update(&b, &bm, lane_sp, dt, &bo);
+            osa_block_store(&b);
+            for (k = 0; k < n_lanes; k++) lane_output(&bo, k, out[lane[k]]);
+        } else {
+            for (k = 0; k < n_lanes; k++) {
+                l = lane[k];
+                osa_update(c[l], m[l], sp[l], dt, out[l]);
+                done++;
+            }
+        }
     }
     return done;
 }

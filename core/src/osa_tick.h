@@ -384,16 +384,24 @@ static inline void attitude_terms(const osa_real h[3], const osa_real f[4], cons
 
 /* The attitude errors and rates of step 4: e_psi wrapped (osa_wrap_angle), its rate
  * against the yaw reference's. */
-static inline void attitude_errors(const osa_real euler[3], const osa_real rate[3],
-                                   osa_real phi_ref, osa_real theta_ref, osa_real psi_ref,
-                                   osa_real psi_ref_rate, osa_real e[3], osa_real de[3])
+static inline void attitude_errors_unwrapped(const osa_real euler[3], const osa_real rate[3],
+                                             osa_real phi_ref, osa_real theta_ref, osa_real psi_ref,
+                                             osa_real psi_ref_rate, osa_real e[3], osa_real de[3])
 {
     e[0] = euler[0] - phi_ref;
     de[0] = rate[0];
     e[1] = euler[1] - theta_ref;
     de[1] = rate[1];
-    e[2] = osa_wrap_angle(euler[2] - psi_ref);
+    e[2] = euler[2] - psi_ref;
     de[2] = rate[2] - psi_ref_rate;
+}
+
+static inline void attitude_errors(const osa_real euler[3], const osa_real rate[3],
+                                   osa_real phi_ref, osa_real theta_ref, osa_real psi_ref,
+                                   osa_real psi_ref_rate, osa_real e[3], osa_real de[3])
+{
+    attitude_errors_unwrapped(euler, rate, phi_ref, theta_ref, psi_ref, psi_ref_rate, e, de);
+    e[2] = osa_wrap_angle(e[2]);
 }
 
 static inline void attitude_rows(const osa_controller *c, const osa_measurement *m,

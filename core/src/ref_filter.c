@@ -58,6 +58,16 @@ static void decay_terms(osa_real zeta, osa_real w, osa_real dt, osa_real *Cs, os
     }
 }
 
+void osa_ref_filter_prepare(osa_ref_filter *f, osa_real dt)
+{
+    if (dt != f->cached_dt || f->zeta != f->cached_zeta || f->omega != f->cached_omega) {
+        decay_terms(f->zeta, f->omega, dt, &f->cached_C, &f->cached_S);
+        f->cached_dt = dt;
+        f->cached_zeta = f->zeta;
+        f->cached_omega = f->omega;
+    }
+}
+
 void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt)
 {
     osa_real zw, e, v, Cs, Ss;
@@ -69,12 +79,7 @@ void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt)
     zw = f->zeta * f->omega;
     e = f->value - target;
     v = f->rate;
-    if (dt != f->cached_dt || f->zeta != f->cached_zeta || f->omega != f->cached_omega) {
-        decay_terms(f->zeta, f->omega, dt, &f->cached_C, &f->cached_S);
-        f->cached_dt = dt;
-        f->cached_zeta = f->zeta;
-        f->cached_omega = f->omega;
-    }
+    osa_ref_filter_prepare(f, dt);
     Cs = f->cached_C;
     Ss = f->cached_S;
     f->value = target + Cs * e + Ss * (zw * e + v);

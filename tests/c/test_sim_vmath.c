@@ -1,10 +1,11 @@
-/* The vector path's own sin, cos and log (sim/src/vmath.h) against libm, over the ranges the
- * simulator calls them on: Euler angles and yaw (any size up to OSA_VM_TRIG_MAX), the
- * Box-Muller angle 2 pi u in (0, 2 pi] and log u for u = k 2^-53 in (0, 1]. The bound is
- * 2 ulp of the libm value (vmath.h); the measured maximum is printed. */
+/* The lane code's own sin, cos, arcsin and log (core/src/vmath.h) against libm, over the
+ * ranges the simulator and the block of controllers call them on: Euler angles and yaw (any
+ * size up to OSA_VM_TRIG_MAX), the Box-Muller angle 2 pi u in (0, 2 pi], log u for
+ * u = k 2^-53 in (0, 1], and arcsin on [-1, 1] (the tilt references). The bound is 2 ulp of
+ * the libm value (vmath.h); the measured maximum is printed. */
 #include <stdint.h>
 #include "check.h"
-#include "../../sim/src/vmath.h"
+#include "../../core/src/vmath.h"
 
 static uint64_t lcg = 0x2545F4914F6CDD1Dull;
 
@@ -87,10 +88,35 @@ static void log_within_2_ulp_of_libm(void)
     CHECK(worst <= 2.0, "log: %.3f ulp", worst);
 }
 
+static void asin_within_2_ulp_of_libm(void)
+{
+    double worst = 0.0;
+    long k;
+    for (k = 0; k < 4000000; k++) {
+        /* uniform on [-1, 1], and crowded at the ends of the three ranges (0.5, 0.975, 1) */
+        const double u = uniform01(), sign = (k & 1) ? -1.0 : 1.0;
+        const double ends[3] = { 0.5, 0.975, 1.0 };
+        const double x =
+            (k & 2) ? sign * (2.0 * u - 1.0)
+                    : sign * (ends[k % 3] - ldexp(u, -(int)(k % 40)) * ((k & 4) ? -1.0 : 1.0));
+        double e;
+        if (!(fabs(x) <= 1.0)) continue;
+        e = ulps(osa_vm_asin(x), asin(x));
+        if (e > worst) worst = e;
+    }
+    CHECK(osa_vm_asin(0.0) == 0.0 && !signbit(osa_vm_asin(0.0)), "asin(0)");
+    CHECK(osa_vm_asin(-0.0) == 0.0 && signbit(osa_vm_asin(-0.0)), "asin(-0)");
+    CHECK(osa_vm_asin(1.0) == asin(1.0) && osa_vm_asin(-1.0) == asin(-1.0), "asin(+-1)");
+    CHECK(isnan(osa_vm_asin(1.0000000000000002)) && isnan(osa_vm_asin(NAN)), "asin outside");
+    printf("  asin on [-1, 1]%-33s max %.3f ulp\n", "", worst);
+    CHECK(worst <= 2.0, "asin: %.3f ulp", worst);
+}
+
 static const check_case cases[] = {
     CASE(sincos_within_2_ulp_of_libm),
     CASE(sincos_exact_where_libm_is),
     CASE(log_within_2_ulp_of_libm),
+    CASE(asin_within_2_ulp_of_libm),
 };
 
 int main(void) { return check_run("test_sim_vmath", cases, CHECK_NCASES(cases)); }

@@ -19,6 +19,9 @@ typedef struct {
 void osa_ref_filter_init(osa_ref_filter *f, osa_real zeta, osa_real omega, osa_real value);
 /* Acceleration of the reference for the given target, at the current state. */
 osa_real osa_ref_filter_accel(const osa_ref_filter *f, osa_real target);
+/* The decay terms of a tick of dt into the filter's cache, unless they are there (omega
+ * > 0; osa_ref_filter_step calls it; a batch of filters reads cached_C and cached_S). */
+void osa_ref_filter_prepare(osa_ref_filter *f, osa_real dt);
 /* Advances the filter by dt toward target (exact for the held target: no limit on omega dt). */
 void osa_ref_filter_step(osa_ref_filter *f, osa_real target, osa_real dt);
 
