@@ -3,12 +3,12 @@
  * A block holds up to OSA_BATCH_LANES vehicles' controllers as a structure of arrays, one
  * lane a vehicle, and the statements of osa_update's separable path (osa_tick.h: the
  * *_terms functions, which osa_update runs for its one vehicle) run over the lanes: the
- * trigonometry and arcsin lane by lane through libm, the rest as loops over all the lanes
- * that the compiler turns into vector code (IEEE operations without contraction give the
- * same bits in a vector register as in a scalar one). Lanes left empty by a short block
- * compute a copy of the first vehicle, and their results are dropped. A lane with bad input,
- * whose step 5 fails (osa_update's safe command) or whose reference step overflows commits
- * nothing of its tick and goes through osa_update itself. */
+ * trigonometry and arcsin through libm lane by lane or vmath.h's as vector code
+ * (osa_block_load), the rest as loops over the lanes that the compiler turns into vector code (IEEE
+ * operations without contraction give the same bits in a vector register as in a scalar one). The
+ * loops run over the block's n lanes only (a short block costs its lanes, not OSA_BATCH_LANES). A
+ * lane with bad input, whose step 5 fails (osa_update's safe command) or whose reference step
+ * overflows commits nothing of its tick and goes through osa_update itself. */
 /* The lane loops are vector code only if the compiler may evaluate a comparison or a
  * square root of a lane whatever the others do: no trapping math (the core sets no FP
  * exception traps), no errno from sqrt. Neither changes a result's bits (GCC). */
@@ -120,8 +120,8 @@ void osa_block_load(osa_block *b, osa_controller *const c[], int n, int vector_t
     int k;
     b->n = n;
     b->vector_trig = vector_trig;
-    for (k = 0; k < NL; k++) {
-        b->c[k] = c[k < n ? k : 0];
+    for (k = 0; k < n; k++) {
+        b->c[k] = c[k];
         load_lane(b, k, b->c[k]);
     }
     b->dt = -OSA_R(1.0);
@@ -229,10 +229,11 @@ LANE_STATEMENTS void attitude_errors_of(const osa_block *b, tick_lanes *t, int k
  * within 2 ulp of them, over the lanes as vector code (double builds). */
 LANE_STATEMENTS void trigonometry(const osa_block *b, tick_lanes *t)
 {
+    const int w = b->n;
     int k;
 #ifndef OSA_SINGLE
     if (b->vector_trig) {
-        for (k = 0; k < NL; k++) {
+        for (k = 0; k < w; k++) {
             double s0, s1;
             osa_vm_sincos(t->euler[0][k], &s0, &t->cos_phi[k]);
             osa_vm_sincos(t->euler[1][k], &s1, &t->cos_theta[k]);
@@ -241,7 +242,7 @@ LANE_STATEMENTS void trigonometry(const osa_block *b, tick_lanes *t)
         return;
     }
 #endif
-    for (k = 0; k < NL; k++) {
+    for (k = 0; k < w; k++) {
         t->cos_phi[k] = osa_cos(t->euler[0][k]);
         t->cos_theta[k] = osa_cos(t->euler[1][k]);
         t->sin_psi[k] = osa_sin(t->euler[2][k]);
@@ -251,17 +252,18 @@ LANE_STATEMENTS void trigonometry(const osa_block *b, tick_lanes *t)
 
 LANE_STATEMENTS void arcsines(const osa_block *b, tick_lanes *t)
 {
+    const int w = b->n;
     int k;
 #ifndef OSA_SINGLE
     if (b->vector_trig) {
-        for (k = 0; k < NL; k++) {
+        for (k = 0; k < w; k++) {
             t->euler_ref[1][k] = osa_vm_asin(t->V[0][k]);
             t->euler_ref[0][k] = osa_vm_asin(t->V[1][k]);
         }
         return;
     }
 #endif
-    for (k = 0; k < NL; k++) {
+    for (k = 0; k < w; k++) {
         t->euler_ref[1][k] = osa_asin(t->V[0][k]);
         t->euler_ref[0][k] = osa_asin(t->V[1][k]);
     }
@@ -339,7 +341,7 @@ LANE_STATEMENTS void reference_steps(const osa_block *b, tick_lanes *t, int k)
 static void prepare_references(osa_block *b, osa_real dt)
 {
     int i, k;
-    for (k = 0; k < NL; k++)
+    for (k = 0; k < b->n; k++)
         for (i = 0; i < 4; i++) {
             osa_ref_filter f = b->ref[i][k];
             if (f.omega > OSA_R(0.0)) osa_ref_filter_prepare(&f, dt);
@@ -433,23 +435,17 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
     tick_lanes t;
     osa_output before[NL];
     const tick_flags dt_ok = (tick_flags)dt_valid(dt);
+    const int w = b->n; /* the lanes computed */
     int k, i, l, fallback = 0;
 
     if (dt_ok && dt != b->dt) prepare_references(b, dt);
-    /* Step 1: the measurement (lanes past n: lane 0's), its validity, the targets. */
+    /* Step 1: the measurement, its validity, the targets. */
     memcpy(t.pos, m->pos, sizeof t.pos);
     memcpy(t.vel, m->vel, sizeof t.vel);
     memcpy(t.euler, m->euler, sizeof t.euler);
     memcpy(t.rate, m->euler_rate, sizeof t.rate);
-    for (i = 0; i < 3; i++)
-        for (k = b->n; k < NL; k++) {
-            t.pos[i][k] = t.pos[i][0];
-            t.vel[i][k] = t.vel[i][0];
-            t.euler[i][k] = t.euler[i][0];
-            t.rate[i][k] = t.rate[i][0];
-        }
-    for (k = 0; k < NL; k++) { /* osa_ref_targets, its yaw wrap lane by lane */
-        const osa_setpoint *spk = sp[k < b->n ? k : 0];
+    for (k = 0; k < w; k++) { /* osa_ref_targets, its yaw wrap lane by lane */
+        const osa_setpoint *spk = sp[k];
         const osa_real turn = spk->yaw - b->ref_value[3][k];
         for (i = 0; i < 3; i++) t.target[i][k] = spk->pos[i];
         t.target[3][k] = (turn > OSA_PI || turn <= -OSA_PI)
@@ -457,7 +453,7 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
                              : spk->yaw;
         t.commit[k] = dt_ok & (tick_flags)setpoint_finite(spk);
     }
-    for (k = 0; k < NL; k++) {
+    for (k = 0; k < w; k++) {
         /* all finite: each times 0 is a signed zero, NaN otherwise (separable_terms) */
         osa_real probe = OSA_R(0.0);
         for (i = 0; i < 3; i++)
@@ -465,16 +461,16 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
                     t.euler[i][k] * OSA_R(0.0) + t.rate[i][k] * OSA_R(0.0);
         t.commit[k] &= probe == OSA_R(0.0);
     }
-    for (k = 0; k < NL; k++) reference_accelerations(b, &t, k);
+    for (k = 0; k < w; k++) reference_accelerations(b, &t, k);
     trigonometry(b, &t);
-    for (k = 0; k < NL; k++) rows_and_position_law(b, &t, k);
-    for (k = 0; k < NL; k++) tilt_limit(b, &t, k);
+    for (k = 0; k < w; k++) rows_and_position_law(b, &t, k);
+    for (k = 0; k < w; k++) tilt_limit(b, &t, k);
     arcsines(b, &t);
-    for (k = 0; k < NL; k++) attitude_errors_of(b, &t, k);
-    for (k = 0; k < NL; k++)
+    for (k = 0; k < w; k++) attitude_errors_of(b, &t, k);
+    for (k = 0; k < w; k++)
         if (t.e[2][k] > OSA_PI || t.e[2][k] <= -OSA_PI) t.e[2][k] = osa_wrap_angle(t.e[2][k]);
-    for (k = 0; k < NL; k++) command(b, &t, k);
-    for (k = 0; k < NL; k++) { /* the integral (integrate_altitude_error) */
+    for (k = 0; k < w; k++) command(b, &t, k);
+    for (k = 0; k < w; k++) { /* the integral (integrate_altitude_error) */
         osa_real U[4], Ufree[4], e_z0 = b->e_z0[k];
         for (i = 0; i < 4; i++) {
             U[i] = t.U[i][k];
@@ -485,19 +481,19 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
                                       t.status[k], &e_z0);
         t.e_z0[k] = e_z0;
     }
-    for (k = 0; k < NL; k++) reference_steps(b, &t, k);
+    for (k = 0; k < w; k++) reference_steps(b, &t, k);
 
     /* The outputs, and the committed lanes' new state; the others through osa_update,
      * over what out held (osa_update's safe command leaves some fields as they were). */
-    for (k = 0; k < b->n; k++)
+    for (k = 0; k < w; k++)
         if (!t.commit[k]) lane_output(out, k, &before[k]);
     for (i = 0; i < 3; i++)
-        for (k = 0; k < NL; k++) {
+        for (k = 0; k < w; k++) {
             out->ref_pos[i][k] = b->ref_value[i][k];
             out->ref_vel[i][k] = b->ref_rate[i][k];
             out->ref_acc[i][k] = t.ref_acc[i][k];
         }
-    for (k = 0; k < NL; k++) {
+    for (k = 0; k < w; k++) {
         out->ref_euler[0][k] = t.euler_ref[0][k];
         out->ref_euler[1][k] = t.euler_ref[1][k];
         out->ref_euler[2][k] = b->ref_value[3][k];
@@ -506,7 +502,7 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
         b->e_z0[k] = t.commit[k] ? t.e_z0[k] : b->e_z0[k];
     }
     for (i = 0; i < 4; i++)
-        for (k = 0; k < NL; k++) {
+        for (k = 0; k < w; k++) {
             const tick_flags keep = t.commit[k] != 0;
             const osa_real w = rotor_speed_of(t.w_box[i][k], b->omega_min[k], b->omega_max[k]);
             out->U[i][k] = t.U[i][k];
@@ -517,9 +513,9 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
             b->ref_rate[i][k] = keep ? t.ref_rate[i][k] : b->ref_rate[i][k];
             b->U_last[i][k] = keep ? t.U[i][k] : b->U_last[i][k];
         }
-    for (k = 0; k < b->n; k++)
+    for (k = 0; k < w; k++)
         if (t.commit[k] && b->lane_dt[k] != dt) cache_references(b, k, dt);
-    for (l = 0; l < b->n; l++)
+    for (l = 0; l < w; l++)
         if (!t.commit[l]) {
             update_lane(b, l, m, sp[l], dt, &before[l], out);
             fallback++;

@@ -492,6 +492,12 @@ static int same_mixer(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
  * the noise draws and the paper plant's steps for a whole block at once; the rest (and the
  * rigid plant) runs lane by lane, the same code as the scalar path. */
 
+/* Vehicles that fly all the ticks of a call together before the next ones: their
+ * controllers (1.4 kB each), states and noise streams stay in the core's cache over the
+ * ticks instead of streaming from memory at every tick (a multiple of OSA_SIM_LANES). */
+#define GROUP_VEHICLES 64
+#define GROUP_BLOCKS   (GROUP_VEHICLES / OSA_SIM_LANES)
+
 /* What a thread works on: vehicles [begin, end) for n_ticks ticks from tick0. */
 typedef struct {
     osa_sim *s;
@@ -509,6 +515,11 @@ typedef struct {
     const osa_sim_vehicle *body_of;
     /* exp(-dt/2 tau), exp(-dt/tau) of the motor lag tau = decay_tau (rigid_lane) */
     double decay_tau, decay_half, decay;
+    /* the OSA controllers of the group's full blocks, held as osa_blocks over the group's
+     * ticks (run_slice); resident[k]: block k of the group holds its vehicles' controllers */
+    osa_block *blocks;
+    int resident[GROUP_BLOCKS];
+    size_t group0; /* the first vehicle of the group being flown */
 } slice;
 
 static const osa_sim_mixer *mixer_of(slice *c, const osa_sim_vehicle *v)
@@ -901,14 +912,50 @@ static osa_controller *osa_controllers(const osa_sim *s)
     return s->control == osa_sim_control_osa ? (osa_controller *)s->control_ctx : NULL;
 }
 
+/* One tick of an osa_block (osa_batch.h) on its lanes' measurements m[l], the outputs into
+ * out[l]. */
+static void block_tick(osa_block *block, const osa_measurement *const m[],
+                       const osa_setpoint *const sp[], osa_real dt, osa_output *const out[])
+{
+    osa_block_measurement bm;
+    osa_block_output bo;
+    int l, k;
+    for (l = 0; l < block->n; l++)
+        for (k = 0; k < 3; k++) {
+            bm.pos[k][l] = m[l]->pos[k];
+            bm.vel[k][l] = m[l]->vel[k];
+            bm.euler[k][l] = m[l]->euler[k];
+            bm.euler_rate[k][l] = m[l]->euler_rate[k];
+        }
+    memset(&bo, 0, sizeof bo); /* what a safe command leaves alone reads 0 */
+    osa_block_update(block, &bm, sp, dt, &bo);
+    for (l = 0; l < block->n; l++) {
+        osa_output *o = out[l];
+        for (k = 0; k < 4; k++) {
+            o->U[k] = bo.U[k][l];
+            o->U_free[k] = bo.U_free[k][l];
+            o->omega[k] = bo.omega[k][l];
+        }
+        for (k = 0; k < 3; k++) {
+            o->ref_pos[k] = bo.ref_pos[k][l];
+            o->ref_vel[k] = bo.ref_vel[k][l];
+            o->ref_acc[k] = bo.ref_acc[k][l];
+            o->ref_euler[k] = bo.ref_euler[k][l];
+        }
+        o->e_z0 = bo.e_z0[l];
+        o->status = bo.status[l];
+    }
+}
+
 /* The measurements and OSA ticks of a block's flying vehicles (fly[l]) ahead of
- * control_vehicle: the block's controllers in one osa_update_batch, which gives each the
- * bits of its own osa_update (osa_batch.h). A timed run gives each vehicle its share of
- * the batch's time. */
+ * control_vehicle: the covered controllers as one osa_block tick with vmath.h's
+ * trigonometry (the group's resident block, or one loaded for this tick: the same
+ * arithmetic, so a vehicle's bits do not depend on its neighbours, N, threads or chunks),
+ * the others by osa_update. A timed run gives each vehicle its share of the time. */
 static void batched_control(slice *c, size_t i0, int lanes, const int fly[], long tk,
                             const double *sp, const double x[][OSA_SIM_LANES],
                             const double z[][OSA_SIM_LANES], int noisy, osa_controller *ctrl,
-                            vehicle_control vc[])
+                            osa_block *block, vehicle_control vc[])
 {
     osa_sim *s = c->s;
     const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
@@ -918,7 +965,7 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
     osa_output *out[OSA_SIM_LANES];
     osa_setpoint spt;
     double t0 = 0.0;
-    int n_fly = 0, l, k;
+    int n_fly = 0, n_covered = 0, l, k;
     for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
     spt.yaw = (osa_real)sp[3];
     for (l = 0; l < lanes; l++) {
@@ -929,14 +976,26 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
         for (k = 0; k < 12; k++) zl[k] = z[k][l];
         measure_vehicle(s, i, xl, noisy ? zl : NULL, &vc[l].meas, vc[l].e, vc[l].er);
         vc[l].est_status = osa_sim_estimate_vehicle(s, i, &vc[l].meas, &vc[l].m);
-        lane_ctrl[n_fly] = &ctrl[i];
-        m[n_fly] = &vc[l].m;
-        lane_sp[n_fly] = &spt;
-        out[n_fly] = &vc[l].out;
         n_fly++;
+        if (!osa_batch_covers(&ctrl[i])) continue; /* ticked below by osa_update */
+        lane_ctrl[n_covered] = &ctrl[i];
+        m[n_covered] = &vc[l].m;
+        lane_sp[n_covered] = &spt;
+        out[n_covered] = &vc[l].out;
+        n_covered++;
     }
     if (c->control_ns) t0 = now_ns();
-    osa_update_batch(lane_ctrl, m, lane_sp, (osa_real)period, out, n_fly);
+    if (block) { /* every lane flies and is covered: lane l is vehicle i0 + l */
+        block_tick(block, m, lane_sp, (osa_real)period, out);
+    } else if (n_covered > 0) { /* the same tick, the block loaded for it alone */
+        osa_block once;
+        osa_block_load(&once, lane_ctrl, n_covered, 1);
+        block_tick(&once, m, lane_sp, (osa_real)period, out);
+        osa_block_store(&once);
+    }
+    for (l = 0; l < lanes; l++)
+        if (fly[l] && !osa_batch_covers(&ctrl[i0 + (size_t)l]))
+            osa_update(&ctrl[i0 + (size_t)l], &vc[l].m, &spt, (osa_real)period, &vc[l].out);
     if (c->control_ns) {
         const double share = (now_ns() - t0) / (double)(n_fly > 0 ? n_fly : 1);
         for (l = 0; l < lanes; l++)
@@ -982,9 +1041,16 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
             fly[l] = !(s->faults && s->faults[i0 + (size_t)l].kind != OSA_SIM_FAULT_NONE);
             n_fly += fly[l];
         }
-        if (n_fly >= OSA_BATCH_MIN_LANES)
+        const size_t b_of = (i0 - c->group0) / OSA_SIM_LANES; /* the block within the group */
+        osa_block *block = c->blocks && c->resident[b_of] ? &c->blocks[b_of] : NULL;
+        if (block && n_fly < OSA_SIM_LANES) { /* a vehicle stopped: its block lets go */
+            osa_block_store(block);
+            c->resident[b_of] = 0;
+            block = NULL;
+        }
+        if (n_fly > 0)
             batched_control(c, i0, lanes, fly, tk, sp, (const double (*)[OSA_SIM_LANES])x,
-                            (const double (*)[OSA_SIM_LANES])z, noisy, osa, vc);
+                            (const double (*)[OSA_SIM_LANES])z, noisy, osa, block, vc);
         else
             batch = NULL;
     }
@@ -1088,16 +1154,48 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
     return 0;
 }
 
-/* Vehicles that fly all the ticks of a call together before the next ones: their
- * controllers (1.4 kB each), states and noise streams stay in the core's cache over the
- * ticks instead of streaming from memory at every tick (a multiple of OSA_SIM_LANES). */
-#define GROUP_VEHICLES 64
-
 /* Whether an installed controller (a callback) drives the vehicles: it runs on one thread,
  * tick by tick over the whole batch, and may read s->t and s->tick as the tick's. */
 static int callback_controlled(const osa_sim *s)
 {
     return s->control && s->control != osa_sim_control_osa;
+}
+
+/* The vector path with OSA's controllers: each full block of the group [g0, g1) whose
+ * vehicles all fly and are covered (osa_batch_covers) holds their controllers as an
+ * osa_block for the group's ticks, with vmath.h's trigonometry (the vector path's; the
+ * scalar path keeps osa_update's bits). */
+static void hold_blocks(slice *c, size_t g0, size_t g1)
+{
+    osa_sim *s = c->s;
+    osa_controller *const osa = osa_controllers(s);
+    size_t b;
+    for (b = 0; b < GROUP_BLOCKS; b++) c->resident[b] = 0;
+    if (!c->blocks || !osa || s->cfg.path == OSA_SIM_PATH_SCALAR) return;
+    for (b = 0; g0 + (b + 1) * OSA_SIM_LANES <= g1; b++) {
+        osa_controller *lane[OSA_SIM_LANES];
+        int l, ok = 1;
+        for (l = 0; l < OSA_SIM_LANES; l++) {
+            const size_t i = g0 + b * OSA_SIM_LANES + (size_t)l;
+            lane[l] = &osa[i];
+            ok &= osa_batch_covers(&osa[i]) &&
+                  !(s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE);
+        }
+        if (!ok) continue;
+        osa_block_load(&c->blocks[b], lane, OSA_SIM_LANES, 1);
+        c->resident[b] = 1;
+    }
+}
+
+/* The group's blocks give their state back to the controllers. */
+static void release_blocks(slice *c)
+{
+    int b;
+    for (b = 0; b < GROUP_BLOCKS; b++)
+        if (c->resident[b]) {
+            osa_block_store(&c->blocks[b]);
+            c->resident[b] = 0;
+        }
 }
 
 static void *run_slice(void *arg)
@@ -1106,9 +1204,11 @@ static void *run_slice(void *arg)
     osa_sim *s = c->s;
     const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
     const int noisy = noise_on(&s->cfg), per_tick = callback_controlled(s);
+    osa_block blocks[GROUP_BLOCKS]; /* 10 kB each, on the thread's stack */
     const size_t group = per_tick ? c->end - c->begin : GROUP_VEHICLES;
     size_t g0;
     c->rc = 0;
+    c->blocks = per_tick ? NULL : blocks; /* a callback's group is the whole slice */
     /* the vehicles of a campaign's call differ in mass, not in their mixer: one check per
      * call instead of one comparison per vehicle and tick */
     c->one_mixer = 0;
@@ -1123,6 +1223,8 @@ static void *run_slice(void *arg)
     for (g0 = c->begin; g0 < c->end && c->rc == 0; g0 += group) {
         const size_t g1 = g0 + group < c->end ? g0 + group : c->end;
         long tk;
+        c->group0 = g0;
+        hold_blocks(c, g0, g1);
         for (tk = 0; tk < c->n_ticks && c->rc == 0; tk++) {
             const long tick = c->tick0 + tk;
             const double t = (double)tick * period; /* no drift from repeated addition */
@@ -1139,6 +1241,7 @@ static void *run_slice(void *arg)
                 s->t = (double)s->tick * period;
             }
         }
+        release_blocks(c);
     }
     return NULL;
 }

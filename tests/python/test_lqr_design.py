@@ -33,9 +33,13 @@ def test_gains_file_equals_the_procedure(design):
     fresh = _numbers(lqr.gains_toml(design))
     assert written["model"] == fresh["model"]
     assert written["weights"]["states"] == fresh["weights"]["states"]
+    # The pole targets fix the weights to about 1e-8 relative only (the least squares is flat
+    # along the integral weight): on another CPU's BLAS kernels q_zi moved by 1.2e-8 while K
+    # moved by 6e-9 and the poles by 7e-9 (docs/decisions.md, "The LQR gains file across
+    # machines"). The gains and poles, which the controller flies, are held tighter below.
     for key in ("Q_diag", "R_diag", "bryson_Q_diag"):
         np.testing.assert_allclose(written["weights"][key], fresh["weights"][key],
-                                   rtol=1e-8, atol=1e-12)
+                                   rtol=1e-6, atol=1e-12)
     np.testing.assert_allclose(written["gains"]["K"], fresh["gains"]["K"], rtol=1e-8, atol=1e-10)
     np.testing.assert_allclose(written["poles"]["real"], fresh["poles"]["real"], rtol=1e-7, atol=1e-9)
 

@@ -42,7 +42,7 @@ typedef struct {
 
 typedef struct {
     osa_controller *c[OSA_BATCH_LANES];
-    int n; /* lanes in use; lanes n.. compute a copy of lane 0, whose results are dropped */
+    int n;           /* lanes in use */
     int vector_trig; /* osa_block_load */
     /* parameters, model quotients (model_terms.h), sin(max_tilt), the rotors' spins */
     osa_real hz[OSA_BATCH_LANES], h[3][OSA_BATCH_LANES], Qz[2][2][OSA_BATCH_LANES],
