@@ -354,6 +354,33 @@ static osa_sim_fault_kind envelope_check(const double x[OSA_SIM_NSTATE])
     return OSA_SIM_FAULT_NONE;
 }
 
+/* Whether every lane of a block's state is inside envelope_check's envelope (one pass of
+ * comparisons over the lanes: the common case; a lane outside goes to finish_vehicle). */
+OSA_SIM_CLONES static int block_in_envelope(const double x[OSA_SIM_NSTATE][OSA_SIM_LANES])
+{
+    /* per lane: 0, or NaN if a value is not finite (times 0 it is NaN), plus 1 for each
+     * |value| beyond its limit; NaN fails the final test too */
+    double out[OSA_SIM_LANES];
+    int k, l, inside = 1;
+    for (l = 0; l < OSA_SIM_LANES; l++) out[l] = 0.0;
+    for (k = 0; k < OSA_SIM_NSTATE; k++)
+        for (l = 0; l < OSA_SIM_LANES; l++) out[l] = out[l] + x[k][l] * 0.0;
+    for (k = 0; k < 3; k++)
+        for (l = 0; l < OSA_SIM_LANES; l++)
+            out[l] = out[l] + (fabs(x[OSA_S_VX + k][l]) > OSA_SIM_ENVELOPE_SPEED ? 1.0 : 0.0) +
+                     (fabs(x[OSA_S_X + k][l]) > OSA_SIM_ENVELOPE_POSITION ? 1.0 : 0.0) +
+                     (fabs(x[OSA_S_R0 + k][l]) > OSA_SIM_ENVELOPE_RATE ? 1.0 : 0.0);
+    for (l = 0; l < OSA_SIM_LANES; l++) inside &= out[l] == 0.0;
+    return inside;
+}
+
+static int all_live(const int live[OSA_SIM_LANES])
+{
+    int l, all = 1;
+    for (l = 0; l < OSA_SIM_LANES; l++) all &= live[l] != 0;
+    return all;
+}
+
 /* The plant's part of a log row: time, true state (Euler angles e and rates er), rotor
  * speeds, payload weight. */
 static void log_state(const osa_sim_vehicle *v, double t, const double x[OSA_SIM_NSTATE],
@@ -509,6 +536,7 @@ typedef struct {
     osa_sim_mixer mx;
     const osa_sim_vehicle *mx_of;
     int one_mixer;    /* every vehicle of the slice has mx_of's (run_slice checks once per call) */
+    int one_body;     /* and the same body (same_body), likewise */
     int block_excess; /* the metrics' rotor excess comes from the block (vector_block_tick) */
     /* the paper plant's per-vehicle constants of body_of (paper_lane), likewise */
     double inv_mass, payload_acc, coupling[3], jr_ix, jr_iy, l_ix, l_iy, inv_iz, eps_ix, eps_iy;
@@ -818,6 +846,63 @@ static void paper_lane(slice *c, osa_paper_block *b, int l, const osa_sim_vehicl
     b->wind_arm_inertia[1][l] = c->eps_iy;
 }
 
+/* paper_lane for all the lanes of a block whose vehicles v[0..OSA_SIM_LANES) share a mixer
+ * and a body (slice.one_mixer, one_body), the command U[k][l]: the same arithmetic as loops
+ * over the lanes. */
+OSA_SIM_CLONES static void paper_lanes(slice *c, osa_paper_block *restrict b,
+                                       const osa_sim_vehicle *v, const double U[4][OSA_SIM_LANES])
+{
+    const osa_sim_mixer *mx = mixer_of(c, v);
+    double Ni[4][4], spin[4], tf, df, inv_mass, payload_acc, coupling[3], jr_ix, jr_iy, l_ix, l_iy,
+        inv_iz, eps_ix, eps_iy;
+    int k, j, l;
+    {
+        double U0[4];
+        for (k = 0; k < 4; k++) U0[k] = U[k][0];
+        paper_lane(c, b, 0, v, U0); /* the body's constants into c (body_of) */
+    }
+    for (k = 0; k < 4; k++) {
+        spin[k] = (double)v->rotor[k].spin;
+        for (j = 0; j < 4; j++) Ni[k][j] = mx->N_inv[k][j];
+    }
+    tf = mx->thrust_factor; /* divisors, as osa_sim_mixer_apply divides */
+    df = mx->drag_factor;
+    inv_mass = c->inv_mass;
+    payload_acc = c->payload_acc;
+    for (k = 0; k < 3; k++) coupling[k] = c->coupling[k];
+    jr_ix = c->jr_ix;
+    jr_iy = c->jr_iy;
+    l_ix = c->l_ix;
+    l_iy = c->l_iy;
+    inv_iz = c->inv_iz;
+    eps_ix = c->eps_ix;
+    eps_iy = c->eps_iy;
+    for (l = 0; l < OSA_SIM_LANES; l++) {
+        /* osa_sim_mixer_apply, the roots, Omega_r in paper_lane's order */
+        const double u0 = U[0][l] / tf, u1 = U[1][l] / tf, u2 = U[2][l] / tf, u3 = U[3][l] / df;
+        double Omega_r = 0.0;
+        for (k = 0; k < 4; k++) {
+            const double w = Ni[k][0] * u0 + Ni[k][3] * u3 + Ni[k][1] * u1 + Ni[k][2] * u2;
+            const double om = w > 0.0 ? sqrt(w) : 0.0;
+            b->omega[k][l] = om;
+            Omega_r += spin[k] * om;
+        }
+        b->thrust_acc[l] = U[0][l] * inv_mass;
+        b->inv_mass[l] = inv_mass;
+        b->gravity[l] = v->gravity;
+        b->payload_acc[l] = payload_acc;
+        b->release_time[l] = v[l].payload_release_time; /* not part of same_body */
+        for (k = 0; k < 3; k++) b->coupling[k][l] = coupling[k];
+        b->gyro[0][l] = jr_ix * Omega_r;
+        b->gyro[1][l] = jr_iy * Omega_r;
+        b->torque_acc[0][l] = l_ix * U[1][l];
+        b->torque_acc[1][l] = l_iy * U[2][l];
+        b->torque_acc[2][l] = inv_iz * U[3][l];
+        b->wind_arm_inertia[0][l] = eps_ix;
+        b->wind_arm_inertia[1][l] = eps_iy;
+    }
+}
+
 /* The rigid plant's constants and held command of lane l for the block step (the mass
  * properties of plant_rigid.c rigid_props_at, for both payload states). */
 static void rigid_lane(slice *c, osa_rigid_block *b, int l, const osa_sim_vehicle *v,
@@ -1003,6 +1088,108 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
     }
 }
 
+/* The controller part of a block's tick without a log, sensors or estimator, when its
+ * controllers are a resident osa_block and all its vehicles fly: what batched_control and
+ * control_vehicle do lane by lane (measure_vehicle, the block tick, the command's checks,
+ * the metrics' samples, the held command, the plant's lane), as loops over the lanes, with
+ * the same arithmetic. Returns 0 if the block does not qualify (nothing done), else 1 with
+ * *rc = 0 or OSA_SIM_E_FAULT; a vehicle whose command is not finite is recorded stopped. */
+static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
+                        const double x[][OSA_SIM_LANES], const double z[][OSA_SIM_LANES], int noisy,
+                        osa_sim_wind_ctx wind[], osa_paper_block *b, osa_rigid_block *rb,
+                        osa_run_metrics_sample *sample, int *rc)
+{
+    osa_sim *s = c->s;
+    const size_t n = s->n, b_of = (i0 - c->group0) / OSA_SIM_LANES;
+    const double *sig = s->cfg.noise_sigma;
+    const double period = (double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant;
+    const int paper = s->cfg.plant == OSA_PLANT_PAPER;
+    osa_block *block;
+    osa_block_measurement bm;
+    osa_block_output bo;
+    const osa_setpoint *sps[OSA_SIM_LANES];
+    osa_setpoint spt;
+    double e[3][OSA_SIM_LANES], er[3][OSA_SIM_LANES];
+    int l, k;
+    (void)tk;
+    if (c->rows || c->control_ns || s->sensors || s->est || !c->blocks || !c->resident[b_of] ||
+        i0 + OSA_SIM_LANES > n)
+        return 0;
+    for (l = 0; l < OSA_SIM_LANES; l++)
+        if (s->faults && s->faults[i0 + (size_t)l].kind != OSA_SIM_FAULT_NONE) return 0;
+    block = &c->blocks[b_of];
+    *rc = 0;
+    for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
+    spt.yaw = (osa_real)sp[3];
+    for (l = 0; l < OSA_SIM_LANES; l++) sps[l] = &spt;
+    if (paper) {
+        for (k = 0; k < 3; k++)
+            for (l = 0; l < OSA_SIM_LANES; l++) {
+                e[k][l] = x[OSA_S_A0 + k][l];
+                er[k][l] = x[OSA_S_R0 + k][l];
+            }
+    } else {
+        for (l = 0; l < OSA_SIM_LANES; l++) {
+            double xl[OSA_SIM_NSTATE], el[3], erl[3];
+            for (k = 0; k < OSA_SIM_NSTATE; k++) xl[k] = x[k][l];
+            osa_plant_euler(s->cfg.plant, xl, el, erl);
+            for (k = 0; k < 3; k++) {
+                e[k][l] = el[k];
+                er[k][l] = erl[k];
+            }
+        }
+    }
+    /* measure_vehicle's "paper" measurement */
+    for (k = 0; k < 3; k++)
+        for (l = 0; l < OSA_SIM_LANES; l++) {
+            bm.pos[k][l] = noisy ? x[OSA_S_X + k][l] + sig[k] * z[k][l] : x[OSA_S_X + k][l];
+            bm.vel[k][l] =
+                noisy ? x[OSA_S_VX + k][l] + sig[3 + k] * z[3 + k][l] : x[OSA_S_VX + k][l];
+            bm.euler[k][l] = noisy ? e[k][l] + sig[6 + k] * z[6 + k][l] : e[k][l];
+            bm.euler_rate[k][l] = noisy ? er[k][l] + sig[9 + k] * z[9 + k][l] : er[k][l];
+        }
+    memset(&bo, 0, sizeof bo); /* what a safe command leaves alone reads 0 */
+    osa_block_update(block, &bm, sps, (osa_real)period, &bo);
+    int all_finite = 1;
+    for (l = 0; l < OSA_SIM_LANES; l++) {
+        const size_t i = i0 + (size_t)l;
+        const osa_sim_vehicle *v = &s->veh[i];
+        double U[4];
+        for (k = 0; k < 4; k++) U[k] = bo.U[k][l];
+        if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
+            if (!s->faults) {
+                *rc = OSA_SIM_E_FAULT;
+                return 1;
+            }
+            s->faults[i].kind = OSA_SIM_FAULT_COMMAND;
+            s->faults[i].time = t;
+            all_finite = 0;
+            continue;
+        }
+        if (s->metrics) { /* control_vehicle's samples */
+            for (k = 0; k < 3; k++) {
+                sample->pos[k][l] = x[OSA_S_X + k][l];
+                sample->euler[k][l] = e[k][l];
+                sample->ref_pos[k][l] = bo.ref_pos[k][l];
+                sample->ref_euler[k][l] = bo.ref_euler[k][l];
+            }
+            for (k = 0; k < 4; k++) sample->U[k][l] = U[k];
+            sample->rotor_excess[l] =
+                c->block_excess ? 0.0 : osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
+        }
+        for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
+        wind[l] = wind_of(s, i);
+        if (paper && c->one_mixer && c->one_body && all_finite) continue; /* paper_lanes */
+        if (paper)
+            paper_lane(c, b, l, v, U);
+        else
+            rigid_lane(c, rb, l, v, U, s->cfg.dt_plant);
+    }
+    if (paper && c->one_mixer && c->one_body && all_finite)
+        paper_lanes(c, b, &s->veh[i0], (const double (*)[OSA_SIM_LANES])bo.U);
+    return 1;
+}
+
 /* The vector path for the block of vehicles [i0, i0 + OSA_SIM_LANES) ∩ [0, n). */
 static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, const double *sp,
                              int noisy)
@@ -1020,10 +1207,10 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
     osa_controller *const osa = osa_controllers(s);
     const vehicle_control *batch = osa ? vc : NULL; /* the block's batched ticks, if any */
     const int lanes = n - i0 < OSA_SIM_LANES ? (int)(n - i0) : OSA_SIM_LANES;
-    int live[OSA_SIM_LANES], first_live = -1, l, k, j, rc;
+    int live[OSA_SIM_LANES], first_live = -1, lanes_done = 0, l, k, j, rc = 0;
 
-    for (l = 0; l < lanes; l++)
-        for (k = 0; k < OSA_SIM_NSTATE; k++) x[k][l] = s->state[(size_t)k * n + i0 + (size_t)l];
+    for (k = 0; k < OSA_SIM_NSTATE; k++)
+        for (l = 0; l < lanes; l++) x[k][l] = s->state[(size_t)k * n + i0 + (size_t)l];
     if (noisy) {
         uint64_t st[4][OSA_SIM_LANES];
         for (l = 0; l < lanes; l++)
@@ -1033,9 +1220,16 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
             for (k = 0; k < 4; k++) s->rng[4 * (i0 + (size_t)l) + (size_t)k] = st[k][l];
     }
 
+    if (osa && lean_control(c, i0, tk, t, sp, x, z, noisy, wind, &b, &rb, &sample, &rc)) {
+        if (rc < 0) return rc;
+        for (l = 0; l < lanes; l++) live[l] = !(s->faults && s->faults[i0 + (size_t)l].kind);
+        for (l = lanes - 1; l >= 0; l--)
+            if (live[l]) first_live = l;
+        lanes_done = 1;
+    }
     /* per vehicle: measurement, controller, log; OSA's controllers as one batch first, if
      * the block has enough flying vehicles for the batch (osa_batch.h) */
-    if (osa) {
+    if (osa && !lanes_done) {
         int fly[OSA_SIM_LANES], n_fly = 0;
         for (l = 0; l < lanes; l++) {
             fly[l] = !(s->faults && s->faults[i0 + (size_t)l].kind != OSA_SIM_FAULT_NONE);
@@ -1054,7 +1248,7 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         else
             batch = NULL;
     }
-    for (l = 0; l < lanes; l++) {
+    for (l = 0; l < lanes && !lanes_done; l++) {
         const size_t i = i0 + (size_t)l;
         double xl[OSA_SIM_NSTATE], zl[12], Ul[4];
         live[l] = 0;
@@ -1143,6 +1337,17 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         }
     }
 
+    if (lanes == OSA_SIM_LANES && all_live(live) &&
+        block_in_envelope((const double (*)[OSA_SIM_LANES])x)) {
+        /* finish_vehicle of every lane, as row copies */
+        for (k = 0; k < OSA_SIM_NSTATE; k++)
+            memcpy(&s->state[(size_t)k * n + i0], x[k], sizeof x[k]);
+        if (s->cfg.wind == OSA_WIND_TURBULENCE)
+            for (l = 0; l < lanes; l++)
+                for (k = 0; k < 3; k++)
+                    s->wind_state[(size_t)k * n + i0 + (size_t)l] = wind[l].held[k];
+        return 0;
+    }
     for (l = 0; l < lanes; l++) {
         const size_t i = i0 + (size_t)l;
         double xl[OSA_SIM_NSTATE];
@@ -1217,6 +1422,8 @@ static void *run_slice(void *arg)
         mixer_of(c, &s->veh[c->begin]);
         for (i = c->begin + 1; i < c->end && same_mixer(c->mx_of, &s->veh[i]); i++);
         c->one_mixer = i == c->end;
+        for (i = c->begin + 1; i < c->end && same_body(&s->veh[c->begin], &s->veh[i]); i++);
+        c->one_body = i == c->end;
     }
     /* without a log, the metrics' rotor excess of a block is one vector loop */
     c->block_excess = s->cfg.path != OSA_SIM_PATH_SCALAR && s->metrics && c->one_mixer && !c->rows;

@@ -122,3 +122,25 @@ def test_a_callback_controller_runs_tick_by_tick_over_the_batch():
     sim.run(2)
     sim.run(1)
     assert calls == [(k, k, i) for k in range(3) for i in range(150)]
+
+
+@pytest.mark.parametrize("name", DETERMINISM + ["bench/mission-feasible.toml"])
+def test_a_run_without_a_log_flies_the_same_bits(name):
+    """Without a log the vector path ticks a resident block's vehicles in one pass
+    (sim.c lean_control) instead of vehicle by vehicle: the states, held commands, noise
+    streams and controllers after the run are the same bits as with the log."""
+    sc = load_scenario(ROOT / "scenarios" / name)
+    ticks = min(sc.n_ticks, 700)
+    runs = []
+    for log in (True, False):
+        sim = Simulator(sc, 21, threads=1)  # two full blocks and a short one
+        for done in range(0, ticks, 250):
+            sim.run(min(250, ticks - done), log=log)
+        runs.append(sim)
+    logged, bare = runs
+    assert np.array_equal(logged.state, bare.state)
+    assert np.array_equal(logged.u_hold, bare.u_hold)
+    assert np.array_equal(logged.rng, bare.rng)
+    for i in range(21):
+        assert bytes(nat.ffi.buffer(logged.controllers + i)) == \
+            bytes(nat.ffi.buffer(bare.controllers + i)), i
