@@ -233,12 +233,10 @@ LANE_STATEMENTS void trigonometry(const osa_block *b, tick_lanes *t)
     int k;
 #ifndef OSA_SINGLE
     if (b->vector_trig) {
-        for (k = 0; k < w; k++) {
-            double s0, s1;
-            osa_vm_sincos(t->euler[0][k], &s0, &t->cos_phi[k]);
-            osa_vm_sincos(t->euler[1][k], &s1, &t->cos_theta[k]);
-            osa_vm_sincos(t->euler[2][k], &t->sin_psi[k], &t->cos_psi[k]);
-        }
+        double sin_phi[NL], sin_theta[NL];
+        osa_vm_sincos_lanes(t->euler[0], sin_phi, t->cos_phi, w);
+        osa_vm_sincos_lanes(t->euler[1], sin_theta, t->cos_theta, w);
+        osa_vm_sincos_lanes(t->euler[2], t->sin_psi, t->cos_psi, w);
         return;
     }
 #endif

@@ -96,6 +96,28 @@ OSA_VM_INLINE void osa_vm_sincos(double x, double *s, double *c)
     *c = ((q + 1u) & 2u) ? -c0 : c0;
 }
 
+/* sin and cos of x[l] for the n lanes: osa_vm_sincos, with the reduction skipped when no
+ * lane needs it (every n = rint(x / (pi/2)) is 0, as for a level vehicle's angles). Then
+ * osa_vm_sincos's rounds subtract exact zeros and hand the kernels (x, 0): the same bits. */
+OSA_VM_INLINE void osa_vm_sincos_lanes(const double *x, double *s, double *c, int n)
+{
+    const double toint = 0x1.8p52, invpio2 = 0x1.45f306dc9c883p-1;
+    double turns = 0.0; /* sum of |n|: 0 exactly when no lane is reduced (NaN if one is NaN) */
+    int l;
+    for (l = 0; l < n; l++) {
+        const double fn = (x[l] * invpio2 + toint) - toint;
+        turns = turns + (fn < 0.0 ? -fn : fn);
+    }
+    if (turns == 0.0) {
+        for (l = 0; l < n; l++) {
+            s[l] = osa_vm_kernel_sin(x[l], 0.0);
+            c[l] = osa_vm_kernel_cos(x[l], 0.0);
+        }
+        return;
+    }
+    for (l = 0; l < n; l++) osa_vm_sincos(x[l], &s[l], &c[l]);
+}
+
 /* fdlibm's rational approximation R(z) of asin: asin(x) = x + x R(x^2) on |x| < 0.5. */
 OSA_VM_INLINE double osa_vm_asin_r(double z)
 {

@@ -23,7 +23,7 @@
 OSA_VM_INLINE void sincos_lanes(const double *angle, double *s, double *c, int nl)
 {
     int l;
-    for (l = 0; l < nl; l++) osa_vm_sincos(angle[l], &s[l], &c[l]);
+    osa_vm_sincos_lanes(angle, s, c, nl);
     for (l = 0; l < nl; l++)
         if (!(fabs(angle[l]) <= OSA_VM_TRIG_MAX)) {
             s[l] = sin(angle[l]);

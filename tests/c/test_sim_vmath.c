@@ -4,6 +4,7 @@
  * u = k 2^-53 in (0, 1], and arcsin on [-1, 1] (the tilt references). The bound is 2 ulp of
  * the libm value (vmath.h); the measured maximum is printed. */
 #include <stdint.h>
+#include <string.h>
 #include "check.h"
 #include "../../core/src/vmath.h"
 
@@ -88,6 +89,33 @@ static void log_within_2_ulp_of_libm(void)
     CHECK(worst <= 2.0, "log: %.3f ulp", worst);
 }
 
+/* The lanes' sincos skips the reduction when no lane needs it: the same bits as
+ * osa_vm_sincos lane by lane, for blocks of small angles, blocks with one reduced lane, and
+ * angles at the edge of the first quadrant (pi/4, where n turns 1). */
+static void sincos_lanes_are_sincos_bit_for_bit(void)
+{
+    const double edge = 0x1.921fb54442d18p-1; /* pi/4 */
+    long trial, differ = 0;
+    int l;
+    for (trial = 0; trial < 200000; trial++) {
+        double x[8], s[8], c[8];
+        for (l = 0; l < 8; l++) {
+            const double u = uniform01();
+            x[l] = (trial % 3 == 0)   ? (u - 0.5) * 1.5                          /* |x| < 0.75 */
+                   : (trial % 3 == 1) ? edge * (1.0 + (u - 0.5) * 1e-15)         /* the edge */
+                                      : (l == (int)(trial % 8) ? 3.0 : 0.1) * u; /* one reduced */
+            if (trial % 7 == 0 && l == 3) x[l] = -0.0;
+        }
+        osa_vm_sincos_lanes(x, s, c, (int)(1 + trial % 8));
+        for (l = 0; l < (int)(1 + trial % 8); l++) {
+            double s1, c1;
+            osa_vm_sincos(x[l], &s1, &c1);
+            if (memcmp(&s1, &s[l], sizeof s1) != 0 || memcmp(&c1, &c[l], sizeof c1) != 0) differ++;
+        }
+    }
+    CHECK(differ == 0, "%ld lanes differ", differ);
+}
+
 static void asin_within_2_ulp_of_libm(void)
 {
     double worst = 0.0;
@@ -113,9 +141,8 @@ static void asin_within_2_ulp_of_libm(void)
 }
 
 static const check_case cases[] = {
-    CASE(sincos_within_2_ulp_of_libm),
-    CASE(sincos_exact_where_libm_is),
-    CASE(log_within_2_ulp_of_libm),
+    CASE(sincos_within_2_ulp_of_libm), CASE(sincos_exact_where_libm_is),
+    CASE(log_within_2_ulp_of_libm),    CASE(sincos_lanes_are_sincos_bit_for_bit),
     CASE(asin_within_2_ulp_of_libm),
 };
 
