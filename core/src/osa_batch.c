@@ -254,10 +254,8 @@ LANE_STATEMENTS void arcsines(const osa_block *b, tick_lanes *t)
     int k;
 #ifndef OSA_SINGLE
     if (b->vector_trig) {
-        for (k = 0; k < w; k++) {
-            t->euler_ref[1][k] = osa_vm_asin(t->V[0][k]);
-            t->euler_ref[0][k] = osa_vm_asin(t->V[1][k]);
-        }
+        osa_vm_asin_lanes(t->V[0], t->euler_ref[1], w);
+        osa_vm_asin_lanes(t->V[1], t->euler_ref[0], w);
         return;
     }
 #endif
@@ -502,11 +500,11 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
     for (i = 0; i < 4; i++)
         for (k = 0; k < w; k++) {
             const tick_flags keep = t.commit[k] != 0;
-            const osa_real w = rotor_speed_of(t.w_box[i][k], b->omega_min[k], b->omega_max[k]);
+            const osa_real speed = rotor_speed_of(t.w_box[i][k], b->omega_min[k], b->omega_max[k]);
             out->U[i][k] = t.U[i][k];
             out->U_free[i][k] = t.Ufree[i][k];
-            out->omega[i][k] = w;
-            b->omega_last[i][k] = keep ? w : b->omega_last[i][k];
+            out->omega[i][k] = speed;
+            b->omega_last[i][k] = keep ? speed : b->omega_last[i][k];
             b->ref_value[i][k] = keep ? t.ref_value[i][k] : b->ref_value[i][k];
             b->ref_rate[i][k] = keep ? t.ref_rate[i][k] : b->ref_rate[i][k];
             b->U_last[i][k] = keep ? t.U[i][k] : b->U_last[i][k];

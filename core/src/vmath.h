@@ -96,6 +96,24 @@ OSA_VM_INLINE void osa_vm_sincos(double x, double *s, double *c)
     *c = ((q + 1u) & 2u) ? -c0 : c0;
 }
 
+/* sin(2 pi u) and cos(2 pi u) for u in [0, 1] (the Box-Muller angle): reduced in u, where
+ * it is exact (u - q/4 by Sterbenz), so that no Cody-Waite rounds are needed, then the
+ * kernels on 2 pi r, |r| <= 1/8. Error: at most 2 ulp against sin and cos of the exact
+ * 2 pi u (2 pi r's rounding 0.5 ulp, the kernels < 1 ulp); tests/c/test_sim_vmath.c
+ * measures it against a long double reference. */
+OSA_VM_INLINE void osa_vm_sincos_2pi(double u, double *s, double *c)
+{
+    const double toint = 0x1.8p52, two_pi = 0x1.921fb54442d18p+2;
+    const double shifted = 4.0 * u + toint, fq = shifted - toint;
+    const uint64_t q = osa_vm_bits(shifted) & 3u;
+    const double r = u - 0.25 * fq, x = two_pi * r;
+    const double ks = osa_vm_kernel_sin(x, 0.0), kc = osa_vm_kernel_cos(x, 0.0);
+    /* quadrant q: as osa_vm_sincos */
+    const double s0 = (q & 1u) ? kc : ks, c0 = (q & 1u) ? ks : kc;
+    *s = (q & 2u) ? -s0 : s0;
+    *c = ((q + 1u) & 2u) ? -c0 : c0;
+}
+
 /* sin and cos of x[l] for the n lanes: osa_vm_sincos, with the reduction skipped when no
  * lane needs it (every n = rint(x / (pi/2)) is 0, as for a level vehicle's angles). Then
  * osa_vm_sincos's rounds subtract exact zeros and hand the kernels (x, 0): the same bits. */
@@ -149,6 +167,20 @@ OSA_VM_INLINE double osa_vm_asin(double x)
     const double large = ax >= 0.975 ? near_one : middle;
     const double large_signed = osa_vm_double(osa_vm_bits(large) | sign);
     return ax < 0.5 ? small : large_signed;
+}
+
+/* asin of x[l] for the n lanes: osa_vm_asin, its |x| >= 0.5 ranges left out when no lane
+ * is there (a tilt reference's sine below sin 30 deg): the same bits. */
+OSA_VM_INLINE void osa_vm_asin_lanes(const double *x, double *y, int n)
+{
+    double large = 0.0; /* the count of lanes with |x| >= 0.5 or NaN */
+    int l;
+    for (l = 0; l < n; l++) large = large + ((x[l] < 0.5 && x[l] > -0.5) ? 0.0 : 1.0);
+    if (large == 0.0) {
+        for (l = 0; l < n; l++) y[l] = x[l] + x[l] * osa_vm_asin_r(x[l] * x[l]);
+        return;
+    }
+    for (l = 0; l < n; l++) y[l] = osa_vm_asin(x[l]);
 }
 
 /* log(x) for finite normal x > 0 (fdlibm e_log.c without its special cases). */

@@ -81,7 +81,6 @@ OSA_VM_INLINE double uniform_of(uint64_t r)
 OSA_VM_INLINE void normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
                                 double (*z)[OSA_SIM_LANES], int lanes)
 {
-    const double two_pi = 6.283185307179586476925286766559;
     int p, l;
     for (p = 0; p < pairs; p++) {
         double z0[OSA_SIM_LANES], z1[OSA_SIM_LANES];
@@ -91,7 +90,7 @@ OSA_VM_INLINE void normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
             const double u2 = uniform_of(next_words(&s0, &s1, &s2, &s3));
             const double r = sqrt(-2.0 * osa_vm_log(u1));
             double sn, cs;
-            osa_vm_sincos(two_pi * u2, &sn, &cs);
+            osa_vm_sincos_2pi(u2, &sn, &cs);
             z0[l] = r * cs;
             z1[l] = r * sn;
             st[0][l] = s0;

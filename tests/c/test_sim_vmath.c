@@ -1,7 +1,8 @@
 /* The lane code's own sin, cos, arcsin and log (core/src/vmath.h) against libm, over the
  * ranges the simulator and the block of controllers call them on: Euler angles and yaw (any
  * size up to OSA_VM_TRIG_MAX), the Box-Muller angle 2 pi u in (0, 2 pi], log u for
- * u = k 2^-53 in (0, 1], and arcsin on [-1, 1] (the tilt references). The bound is 2 ulp of
+ * u = k 2^-53 in (0, 1], arcsin on [-1, 1] (the tilt references), and sin and cos of 2 pi u
+ * reduced in u (the Box-Muller angle, against a long double reference). The bound is 2 ulp of
  * the libm value (vmath.h); the measured maximum is printed. */
 #include <stdint.h>
 #include <string.h>
@@ -116,6 +117,72 @@ static void sincos_lanes_are_sincos_bit_for_bit(void)
     CHECK(differ == 0, "%ld lanes differ", differ);
 }
 
+/* The lanes' asin leaves out the ranges no lane is in: the same bits as osa_vm_asin. */
+static void asin_lanes_are_asin_bit_for_bit(void)
+{
+    long trial, differ = 0;
+    int l;
+    for (trial = 0; trial < 200000; trial++) {
+        double x[8], y[8];
+        const int n = (int)(1 + trial % 8);
+        for (l = 0; l < 8; l++) {
+            const double u = uniform01();
+            x[l] = (trial % 3 == 0)   ? u - 0.5                                  /* all small */
+                   : (trial % 3 == 1) ? (l % 2 ? -0.5 : 0.5) * (1.0 - u * 1e-15) /* the edge */
+                                      : (l == (int)(trial % 8) ? 0.99 : 0.3) * (2.0 * u - 1.0);
+        }
+        osa_vm_asin_lanes(x, y, n);
+        for (l = 0; l < n; l++) {
+            const double y1 = osa_vm_asin(x[l]);
+            if (memcmp(&y1, &y[l], sizeof y1) != 0) differ++;
+        }
+    }
+    CHECK(differ == 0, "%ld lanes differ", differ);
+}
+
+/* The Box-Muller angle's sincos, reduced in u: within 2 ulp of sin and cos of the exact
+ * 2 pi u (in long double, from the exactly reduced u), over the uniforms of rng.c and u at
+ * the quadrant edges. */
+static void sincos_2pi_within_2_ulp_of_exact(void)
+{
+    const long double two_pi = 6.283185307179586476925286766559005768L;
+    double worst = 0.0;
+    long k;
+    for (k = 0; k < 4000000; k++) {
+        const double u = (k & 1)
+                             ? uniform01()
+                             : 0.25 * (double)(k % 5) + ldexp(uniform01() - 0.5, -(int)(k % 50));
+        double s, c;
+        long double q, r, sr, cr, se, ce;
+        if (!(u >= 0.0 && u <= 1.0)) continue;
+        osa_vm_sincos_2pi(u, &s, &c);
+        /* the exact value: 2 pi u = 2 pi r + q pi/2 with r = u - q/4 exact, |2 pi r| <= pi/4,
+         * where the long double sin and cos are good to ~2^-64 relative */
+        q = rintl(4.0L * (long double)u);
+        r = (long double)u - q / 4.0L;
+        sr = sinl(two_pi * r);
+        cr = cosl(two_pi * r);
+        switch ((int)q % 4) {
+            case 0:
+                se = sr, ce = cr;
+                break;
+            case 1:
+                se = cr, ce = -sr;
+                break;
+            case 2:
+                se = -sr, ce = -cr;
+                break;
+            default:
+                se = -cr, ce = sr;
+                break;
+        }
+        worst = fmax(worst, ulps(s, (double)se));
+        worst = fmax(worst, ulps(c, (double)ce));
+    }
+    printf("  sin/cos(2 pi u) on [0, 1]%-23s max %.3f ulp\n", "", worst);
+    CHECK(worst <= 2.0, "sincos_2pi: %.3f ulp", worst);
+}
+
 static void asin_within_2_ulp_of_libm(void)
 {
     double worst = 0.0;
@@ -141,9 +208,10 @@ static void asin_within_2_ulp_of_libm(void)
 }
 
 static const check_case cases[] = {
-    CASE(sincos_within_2_ulp_of_libm), CASE(sincos_exact_where_libm_is),
-    CASE(log_within_2_ulp_of_libm),    CASE(sincos_lanes_are_sincos_bit_for_bit),
-    CASE(asin_within_2_ulp_of_libm),
+    CASE(sincos_within_2_ulp_of_libm),      CASE(sincos_exact_where_libm_is),
+    CASE(log_within_2_ulp_of_libm),         CASE(sincos_lanes_are_sincos_bit_for_bit),
+    CASE(sincos_2pi_within_2_ulp_of_exact), CASE(asin_within_2_ulp_of_libm),
+    CASE(asin_lanes_are_asin_bit_for_bit),
 };
 
 int main(void) { return check_run("test_sim_vmath", cases, CHECK_NCASES(cases)); }
