@@ -22,13 +22,22 @@ from osampc.osa_reference import ReferenceGains, ReferenceState, osa_tick
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
+# core/CMakeLists.txt: the block of controllers is built with these (they change no value)
+BATCH_FLAGS = ["-fno-math-errno", "-fno-trapping-math"]
+
+
 def c_figures(n_calls: int) -> dict[str, float]:
-    sources = [str(p) for p in sorted((ROOT / "core" / "src").glob("*.c"))]
+    batch = ROOT / "core" / "src" / "osa_batch.c"
+    sources = [str(p) for p in sorted((ROOT / "core" / "src").glob("*.c")) if p != batch]
     with tempfile.TemporaryDirectory() as tmp:
         exe = pathlib.Path(tmp) / "controller_step"
+        flags = ["cc", "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-O3",
+                 "-I", str(ROOT / "core" / "include")]
+        subprocess.run([*flags, *BATCH_FLAGS, "-c", str(batch), "-o", str(pathlib.Path(tmp) / "batch.o")],
+                       check=True)
         subprocess.run(
-            ["cc", "-std=c99", "-D_POSIX_C_SOURCE=199309L", "-O3", "-I", str(ROOT / "core" / "include"),
-             str(ROOT / "bench" / "controller_step.c"), *sources, "-lm", "-o", str(exe)],
+            [*flags, str(ROOT / "bench" / "controller_step.c"), *sources,
+             str(pathlib.Path(tmp) / "batch.o"), "-lm", "-o", str(exe)],
             check=True,
         )
         out = subprocess.run([str(exe), str(n_calls)], check=True, capture_output=True, text=True).stdout
@@ -59,6 +68,9 @@ def main() -> None:
     print(f"  C osa_update_batch, box, a vehicle {c['osa_update_batch_box']:7.1f} ns   "
           f"= {c['osa_update_batch_box'] / floor:6.1f} x mixer floor, "
           f"{c['osa_update_batch_box'] / c['osa_update_box']:.2f} x osa_update")
+    print(f"  C osa_block tick (a resident block), a vehicle {c['osa_block_update_box']:5.1f} ns"
+          f"   = {c['osa_block_update_box'] / floor:6.1f} x mixer floor, "
+          f"{c['osa_block_update_box'] / c['osa_update_box']:.2f} x osa_update")
     print(f"  C osa_update, rotor constraints {c['osa_update_rotor']:10.1f} ns   "
           f"= {c['osa_update_rotor'] / floor:6.1f} x mixer floor")
     print(f"  reference: C inverse mixer+sqrt {floor:10.1f} ns")

@@ -8,10 +8,11 @@ same run (issue 10):
   controller, no noise, a fixed hover command): a lower bound on what the same loop
   costs in numpy;
 - the rigid plant (1 ms step, OSA at 100 Hz, 20 ms motor lag, paper noise), N = 10,000;
-- osa_update alone (box mode) and the OSA tick batched across 8 vehicles (osa_update_batch,
-  ns a vehicle) against the inverse-mixer floor (bench/controller_step.c, targets 5x and
-  2x), and the whole vehicle-step of the vector path (1 / throughput on one thread) against
-  them;
+- osa_update alone (box mode), the OSA tick batched across 8 vehicles (osa_update_batch:
+  load, tick, store; ns a vehicle) and the tick of a resident osa_block (what the vector
+  path runs: the controllers held over the ticks) against the
+  inverse-mixer floor (bench/controller_step.c, targets 5x and 2x), and the whole
+  vehicle-step of the vector path (1 / throughput on one thread) against them;
 - the vector kernels alone (bench/sim_kernels.c): the paper plant's RK4 step and the 12
   normals of a tick for a block of 8 vehicles, beside the scalar step and draws, with their
   flop counts and the fraction of the core's peak they reach.
@@ -110,14 +111,16 @@ def c_steps_per_second(scenario: Path, n: int, ticks: int, path: str, threads: i
 
 
 # Flops per vehicle, counted from the source (docs/benchmarks.md, "Simulator throughput"):
-# one sin/cos pair of vmath.h is 63 (reduction 20, sin kernel 20, cos kernel 23); the paper
-# plant's RK4 step 4 x (3 pairs + 26 of the right-hand side) + 169 of the stage sums = 1030;
-# one normal pair 104 (two uniforms 8, log 29, sqrt and scale 3, 2 pi u 1, a pair 62, 2),
-# 6 pairs a tick = 624.
-FLOPS_PAPER_STEP = 1030
-FLOPS_NOISE_TICK = 624
-# Double-precision flops per cycle of one core without FMA (the build has none): two
-# 512-bit add/multiply ports of 8 doubles (an assumption about this Xeon; with FMA, twice).
+# one sin/cos pair of vmath.h is 63 (reduction 20, sin kernel 20, cos kernel 23), 43 when no
+# lane of the block needs the reduction (a hovering vehicle's angles, osa_vm_sincos_lanes);
+# the paper plant's RK4 step 4 x (3 pairs + 26 of the right-hand side) + 169 of the stage
+# sums = 1030, 790 unreduced (the hover flown here); one normal pair 90 (two uniforms 8,
+# log 29, sqrt and scale 3, sin/cos of 2 pi u reduced in u 48, 2), 6 pairs a tick = 540.
+FLOPS_PAPER_STEP = 790
+FLOPS_NOISE_TICK = 540
+# Double-precision flops per cycle of one core without FMA (the build has none): 16, as two
+# 512-bit add/multiply ports of 8 doubles (AVX-512 Xeon) or two add and two multiply pipes
+# of 4 (AVX2 Zen); an assumption about the core, not measured (with FMA, twice).
 FLOPS_PER_CYCLE = 16
 
 
@@ -129,7 +132,6 @@ def kernel_figures(n_calls: int) -> dict[str, float]:
         exe = Path(tmp) / "sim_kernels"
         subprocess.run(["cc", "-std=c99", "-O3", "-ffp-contract=off", "-fno-math-errno",
                         "-I", str(ROOT / "sim" / "include"), "-I", str(ROOT / "core" / "include"),
-                        "-I", str(ROOT / "core" / "src"),
                         str(ROOT / "bench" / "sim_kernels.c"), *sources, "-lm", "-lpthread",
                         "-o", str(exe)], check=True)
         out = subprocess.run([str(exe), str(n_calls)], check=True, capture_output=True,
@@ -215,14 +217,17 @@ def main() -> None:
     ratios = {"osa_update_over_floor": ctrl["osa_update_box"] / floor,
               "batched_tick_over_floor": ctrl["osa_update_batch_box"] / floor,
               "batched_tick_over_osa_update": ctrl["osa_update_batch_box"] / ctrl["osa_update_box"],
+              "block_tick_over_floor": ctrl["osa_block_update_box"] / floor,
               "vehicle_step_over_floor": step_ns / floor}
     print("  controller (ns of CPU time per vehicle, one thread, bench/controller_step.c at -O3):")
     print(f"    osa_update alone, box        {ctrl['osa_update_box']:8.1f} ns = "
           f"{ratios['osa_update_over_floor']:5.2f} x the inverse-mixer floor ({floor:.1f} ns);"
           " target <= 5")
-    print(f"    batched tick (8 vehicles)    {ctrl['osa_update_batch_box']:8.1f} ns = "
-          f"{ratios['batched_tick_over_floor']:5.2f} x the floor; target <= 2"
+    print(f"    osa_update_batch (8 vehicles, load + tick + store) {ctrl['osa_update_batch_box']:6.1f} ns = "
+          f"{ratios['batched_tick_over_floor']:5.2f} x the floor"
           f" ({ratios['batched_tick_over_osa_update']:.2f} x osa_update alone)")
+    print(f"    resident block tick (what the vector path runs) {ctrl['osa_block_update_box']:6.1f} ns = "
+          f"{ratios['block_tick_over_floor']:5.2f} x the floor; target <= 2")
     print(f"    whole vehicle-step           {step_ns:8.1f} ns = {ratios['vehicle_step_over_floor']:5.2f}"
           " x the floor (vector path, N = 10,000, 1 thread, per CPU second: measurement, noise,"
           " batched OSA tick, plant)")

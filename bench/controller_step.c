@@ -94,7 +94,7 @@ int main(int argc, char **argv)
             osa_block_measurement bmeas;
             osa_block_output bo;
             int j;
-            osa_block_load(&blk, lane, OSA_BATCH_LANES, 1);
+            osa_block_load(&blk, lane, OSA_BATCH_LANES);
             t0 = now();
             for (k = 0; k < calls; k++) {
                 for (i = 0; i < OSA_BATCH_LANES; i++) {

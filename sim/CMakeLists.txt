@@ -13,8 +13,6 @@ add_library(osampc_sim STATIC
   src/sensing.c
 )
 target_include_directories(osampc_sim PUBLIC include)
-# The lane code's sin, cos and log (vmath.h) are the core's, shared with its block of controllers.
-target_include_directories(osampc_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../core/src)
 # No contraction into FMA: the vector kernels (built for several instruction sets, plant.h
 # OSA_SIM_CLONES) then give the same bits on every x86-64, and the scalar path stays as it
 # was (ISO C mode implies it; written out so that it does not hang on CMAKE_C_EXTENSIONS).

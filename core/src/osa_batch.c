@@ -3,8 +3,8 @@
  * A block holds up to OSA_BATCH_LANES vehicles' controllers as a structure of arrays, one
  * lane a vehicle, and the statements of osa_update's separable path (osa_tick.h: the
  * *_terms functions, which osa_update runs for its one vehicle) run over the lanes: the
- * trigonometry and arcsin through libm lane by lane or vmath.h's as vector code
- * (osa_block_load), the rest as loops over the lanes that the compiler turns into vector code (IEEE
+ * trigonometry and arcsin lane by lane through libm, the rest as loops over the lanes that
+ * the compiler turns into vector code (IEEE
  * operations without contraction give the same bits in a vector register as in a scalar one). The
  * loops run over the block's n lanes only (a short block costs its lanes, not OSA_BATCH_LANES). A
  * lane with bad input, whose step 5 fails (osa_update's safe command) or whose reference step
@@ -18,9 +18,6 @@
 #include <string.h>
 #include "osampc/osa_batch.h"
 #include "osa_tick.h"
-#ifndef OSA_SINGLE
-#include "vmath.h"
-#endif
 
 #define NL OSA_BATCH_LANES
 
@@ -115,11 +112,10 @@ static void store_lane(osa_block *b, int k)
     c->e_z0 = b->e_z0[k];
 }
 
-void osa_block_load(osa_block *b, osa_controller *const c[], int n, int vector_trig)
+void osa_block_load(osa_block *b, osa_controller *const c[], int n)
 {
     int k;
     b->n = n;
-    b->vector_trig = vector_trig;
     for (k = 0; k < n; k++) {
         b->c[k] = c[k];
         load_lane(b, k, b->c[k]);
@@ -225,21 +221,11 @@ LANE_STATEMENTS void attitude_errors_of(const osa_block *b, tick_lanes *t, int k
     }
 }
 
-/* The tick's sines, cosines and arcsines: libm's (the bits of osa_update), or vmath.h's,
- * within 2 ulp of them, over the lanes as vector code (double builds). */
+/* The tick's sines, cosines and arcsines, libm's lane by lane (the bits of osa_update). */
 LANE_STATEMENTS void trigonometry(const osa_block *b, tick_lanes *t)
 {
     const int w = b->n;
     int k;
-#ifndef OSA_SINGLE
-    if (b->vector_trig) {
-        double sin_phi[NL], sin_theta[NL];
-        osa_vm_sincos_lanes(t->euler[0], sin_phi, t->cos_phi, w);
-        osa_vm_sincos_lanes(t->euler[1], sin_theta, t->cos_theta, w);
-        osa_vm_sincos_lanes(t->euler[2], t->sin_psi, t->cos_psi, w);
-        return;
-    }
-#endif
     for (k = 0; k < w; k++) {
         t->cos_phi[k] = osa_cos(t->euler[0][k]);
         t->cos_theta[k] = osa_cos(t->euler[1][k]);
@@ -252,13 +238,6 @@ LANE_STATEMENTS void arcsines(const osa_block *b, tick_lanes *t)
 {
     const int w = b->n;
     int k;
-#ifndef OSA_SINGLE
-    if (b->vector_trig) {
-        osa_vm_asin_lanes(t->V[0], t->euler_ref[1], w);
-        osa_vm_asin_lanes(t->V[1], t->euler_ref[0], w);
-        return;
-    }
-#endif
     for (k = 0; k < w; k++) {
         t->euler_ref[1][k] = osa_asin(t->V[0][k]);
         t->euler_ref[0][k] = osa_asin(t->V[1][k]);
@@ -552,7 +531,7 @@ int osa_update_batch(osa_controller *const c[], const osa_measurement *const m[]
                 }
             }
             for (k = 0; k < n_lanes; k++) set_lane_output(&bo, k, out[lane[k]]);
-            osa_block_load(&b, lane_c, n_lanes, 0);
+            osa_block_load(&b, lane_c, n_lanes);
             done += osa_block_update(&b, &bm, lane_sp, dt, &bo);
             osa_block_store(&b);
             for (k = 0; k < n_lanes; k++) lane_output(&bo, k, out[lane[k]]);

@@ -1033,10 +1033,9 @@ static void block_tick(osa_block *block, const osa_measurement *const m[],
 }
 
 /* The measurements and OSA ticks of a block's flying vehicles (fly[l]) ahead of
- * control_vehicle: the covered controllers as one osa_block tick with vmath.h's
- * trigonometry (the group's resident block, or one loaded for this tick: the same
- * arithmetic, so a vehicle's bits do not depend on its neighbours, N, threads or chunks),
- * the others by osa_update. A timed run gives each vehicle its share of the time. */
+ * control_vehicle: the group's resident osa_block, or one osa_update_batch; either gives
+ * each vehicle the bits of its own osa_update (osa_batch.h). A timed run gives each vehicle
+ * its share of the batch's time. */
 static void batched_control(slice *c, size_t i0, int lanes, const int fly[], long tk,
                             const double *sp, const double x[][OSA_SIM_LANES],
                             const double z[][OSA_SIM_LANES], int noisy, osa_controller *ctrl,
@@ -1050,7 +1049,7 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
     osa_output *out[OSA_SIM_LANES];
     osa_setpoint spt;
     double t0 = 0.0;
-    int n_fly = 0, n_covered = 0, l, k;
+    int n_fly = 0, l, k;
     for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
     spt.yaw = (osa_real)sp[3];
     for (l = 0; l < lanes; l++) {
@@ -1061,26 +1060,17 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
         for (k = 0; k < 12; k++) zl[k] = z[k][l];
         measure_vehicle(s, i, xl, noisy ? zl : NULL, &vc[l].meas, vc[l].e, vc[l].er);
         vc[l].est_status = osa_sim_estimate_vehicle(s, i, &vc[l].meas, &vc[l].m);
+        lane_ctrl[n_fly] = &ctrl[i];
+        m[n_fly] = &vc[l].m;
+        lane_sp[n_fly] = &spt;
+        out[n_fly] = &vc[l].out;
         n_fly++;
-        if (!osa_batch_covers(&ctrl[i])) continue; /* ticked below by osa_update */
-        lane_ctrl[n_covered] = &ctrl[i];
-        m[n_covered] = &vc[l].m;
-        lane_sp[n_covered] = &spt;
-        out[n_covered] = &vc[l].out;
-        n_covered++;
     }
     if (c->control_ns) t0 = now_ns();
-    if (block) { /* every lane flies and is covered: lane l is vehicle i0 + l */
+    if (block) /* every lane flies and is covered: lane l is vehicle i0 + l */
         block_tick(block, m, lane_sp, (osa_real)period, out);
-    } else if (n_covered > 0) { /* the same tick, the block loaded for it alone */
-        osa_block once;
-        osa_block_load(&once, lane_ctrl, n_covered, 1);
-        block_tick(&once, m, lane_sp, (osa_real)period, out);
-        osa_block_store(&once);
-    }
-    for (l = 0; l < lanes; l++)
-        if (fly[l] && !osa_batch_covers(&ctrl[i0 + (size_t)l]))
-            osa_update(&ctrl[i0 + (size_t)l], &vc[l].m, &spt, (osa_real)period, &vc[l].out);
+    else
+        osa_update_batch(lane_ctrl, m, lane_sp, (osa_real)period, out, n_fly);
     if (c->control_ns) {
         const double share = (now_ns() - t0) / (double)(n_fly > 0 ? n_fly : 1);
         for (l = 0; l < lanes; l++)
@@ -1237,12 +1227,12 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
         }
         const size_t b_of = (i0 - c->group0) / OSA_SIM_LANES; /* the block within the group */
         osa_block *block = c->blocks && c->resident[b_of] ? &c->blocks[b_of] : NULL;
-        if (block && n_fly < OSA_SIM_LANES) { /* a vehicle stopped: its block lets go */
+        if (block && n_fly < lanes) { /* a vehicle stopped: its block lets go */
             osa_block_store(block);
             c->resident[b_of] = 0;
             block = NULL;
         }
-        if (n_fly > 0)
+        if (n_fly >= OSA_BATCH_MIN_LANES)
             batched_control(c, i0, lanes, fly, tk, sp, (const double (*)[OSA_SIM_LANES])x,
                             (const double (*)[OSA_SIM_LANES])z, noisy, osa, block, vc);
         else
@@ -1366,10 +1356,9 @@ static int callback_controlled(const osa_sim *s)
     return s->control && s->control != osa_sim_control_osa;
 }
 
-/* The vector path with OSA's controllers: each full block of the group [g0, g1) whose
- * vehicles all fly and are covered (osa_batch_covers) holds their controllers as an
- * osa_block for the group's ticks, with vmath.h's trigonometry (the vector path's; the
- * scalar path keeps osa_update's bits). */
+/* The vector path with OSA's controllers: each block of the group [g0, g1) (the last one
+ * maybe short, if it has OSA_BATCH_MIN_LANES lanes) whose vehicles all fly and are covered
+ * (osa_batch_covers) holds their controllers as an osa_block for the group's ticks. */
 static void hold_blocks(slice *c, size_t g0, size_t g1)
 {
     osa_sim *s = c->s;
@@ -1377,17 +1366,19 @@ static void hold_blocks(slice *c, size_t g0, size_t g1)
     size_t b;
     for (b = 0; b < GROUP_BLOCKS; b++) c->resident[b] = 0;
     if (!c->blocks || !osa || s->cfg.path == OSA_SIM_PATH_SCALAR) return;
-    for (b = 0; g0 + (b + 1) * OSA_SIM_LANES <= g1; b++) {
+    for (b = 0; g0 + b * OSA_SIM_LANES < g1; b++) {
+        const size_t first = g0 + b * OSA_SIM_LANES;
+        const int lanes = g1 - first < OSA_SIM_LANES ? (int)(g1 - first) : OSA_SIM_LANES;
         osa_controller *lane[OSA_SIM_LANES];
         int l, ok = 1;
-        for (l = 0; l < OSA_SIM_LANES; l++) {
+        for (l = 0; l < lanes; l++) {
             const size_t i = g0 + b * OSA_SIM_LANES + (size_t)l;
             lane[l] = &osa[i];
             ok &= osa_batch_covers(&osa[i]) &&
                   !(s->faults && s->faults[i].kind != OSA_SIM_FAULT_NONE);
         }
-        if (!ok) continue;
-        osa_block_load(&c->blocks[b], lane, OSA_SIM_LANES, 1);
+        if (!ok || lanes < OSA_BATCH_MIN_LANES) continue; /* fewer: osa_update (osa_batch.h) */
+        osa_block_load(&c->blocks[b], lane, lanes);
         c->resident[b] = 1;
     }
 }

@@ -87,8 +87,7 @@ class Controller(ABC):
 class OsaControl(Controller):
     """OSA with the scenario's [controller] parameters (the default). via_fn=True runs it
     through the function-pointer path (osa_sim_control_osa) instead of control = NULL:
-    on the scalar path the same log bit for bit, which is what tests use to check the
-    interface (the vector path's built-in OSA ticks are osa_blocks, sim.c)."""
+    the same log bit for bit, which is what tests use to check the interface."""
 
     name = "osa"
 

@@ -1,15 +1,15 @@
-/* The vector path ticks a block's OSA controllers as one osa_block with vmath.h's
- * trigonometry (sim.c batched_control): its logs, states and controllers agree with those of
- * the same path with each vehicle's osa_update called on its own (through an installed
- * callback) to the last bits of sin, cos and asin, for a fleet of mixed controllers (the
- * paper's, saturating ones, one outside the block's cover) with noise and wind, over a full
- * block that holds its controllers for the run and a short one loaded at every tick. */
-#include <math.h>
+/* The vector path ticks OSA's controllers as osa_blocks (sim.c batched_control): a group's
+ * block whose vehicles are all covered holds its controllers over the run, a block with one
+ * outside the cover goes through osa_update_batch. Its logs, states and controllers equal,
+ * bit for bit, those of the same path with each vehicle's osa_update called on its own
+ * (through an installed callback), for a fleet of mixed controllers (the paper's,
+ * saturating ones, one outside the cover) with noise and wind, over two full blocks and a
+ * short one. */
 #include <string.h>
 #include "check.h"
 #include "sim_vehicle.h"
 
-#define NV 13
+#define NV 23 /* blocks: 8 held, 8 with one uncovered, a short 7 held */
 #define NT 400
 
 static const double sp_t[3] = { 0.0, 1.0, 2.5 };
@@ -67,46 +67,17 @@ static void make(world *w, osa_sim_vehicle veh[NV])
     CHECK(osa_sim_init(&w->s, &c, NV, veh, w->ctrl, w->state, w->u, w->rng, 7) == 0, "init");
 }
 
-/* max |a - b| over column col of the two logs */
-static double log_gap(int col)
-{
-    double gap = 0.0;
-    size_t r;
-    for (r = 0; r < (size_t)NT * NV; r++) {
-        const double d = fabs(logA[r * OSA_L_NCOLS + col] - logB[r * OSA_L_NCOLS + col]);
-        gap = d > gap ? d : gap;
-    }
-    return gap;
-}
-
-static void block_ticks_agree_with_osa_update_vehicle_by_vehicle(void)
+static void batched_ticks_equal_osa_update_vehicle_by_vehicle(void)
 {
     static osa_sim_vehicle veh[NV];
-    double gap_pos = 0.0, gap_U = 0.0, gap_ez0 = 0.0;
-    int k, i;
     make(&A, veh);
     make(&B, veh);
     osa_sim_set_controller(&B.s, one_by_one, B.ctrl);
     CHECK(osa_sim_run(&A.s, NT, logA) == 0, "batched run");
     CHECK(osa_sim_run(&B.s, NT, logB) == 0, "vehicle-by-vehicle run");
-    for (k = 0; k < 3; k++) gap_pos = fmax(gap_pos, log_gap(OSA_L_X + k));
-    for (k = 0; k < 4; k++) gap_U = fmax(gap_U, log_gap(OSA_L_U1 + k));
-    for (i = 0; i < NV; i++) gap_ez0 = fmax(gap_ez0, fabs(A.ctrl[i].e_z0 - B.ctrl[i].e_z0));
-    printf("  block ticks against osa_update: position %.3g m, U %.3g, e_z0 %.3g m s\n", gap_pos,
-           gap_U, gap_ez0);
-    CHECK(gap_pos <= 1e-9, "positions differ by %g m", gap_pos);
-    CHECK(gap_U <= 1e-6, "commands differ by %g", gap_U);
-    CHECK(gap_ez0 <= 1e-9, "integrals differ by %g", gap_ez0);
-    /* a measurement, not an identity: the block's own trigonometry shows in the last bits */
-    CHECK(memcmp(logA, logB, sizeof logA) != 0, "the logs are the same bits");
-    /* the vehicle outside the cover is osa_update's in both runs: the same status stream */
-    for (k = 0; k < NT; k++) {
-        const size_t r = ((size_t)k * NV + 11) * OSA_L_NCOLS + OSA_L_STATUS;
-        if (logA[r] != logB[r]) {
-            CHECK(0, "tick %d: vehicle 11's status %g vs %g", k, logA[r], logB[r]);
-            break;
-        }
-    }
+    CHECK(memcmp(logA, logB, sizeof logA) == 0, "the logs differ");
+    CHECK(memcmp(A.state, B.state, sizeof A.state) == 0, "the states differ");
+    CHECK(memcmp(A.ctrl, B.ctrl, sizeof A.ctrl) == 0, "the controllers differ");
     /* the run did fly: vehicle 0 went out towards the second set-point, and some saturated */
     {
         double reach = 0.0;
@@ -130,7 +101,7 @@ static void block_ticks_agree_with_osa_update_vehicle_by_vehicle(void)
 int main(void)
 {
     static const check_case cases[] = {
-        CASE(block_ticks_agree_with_osa_update_vehicle_by_vehicle),
+        CASE(batched_ticks_equal_osa_update_vehicle_by_vehicle),
     };
     return check_run("test_sim_batched_control", cases, CHECK_NCASES(cases));
 }

@@ -1,13 +1,12 @@
-/* The lane code's own sin, cos, arcsin and log (core/src/vmath.h) against libm, over the
- * ranges the simulator and the block of controllers call them on: Euler angles and yaw (any
- * size up to OSA_VM_TRIG_MAX), the Box-Muller angle 2 pi u in (0, 2 pi], log u for
- * u = k 2^-53 in (0, 1], arcsin on [-1, 1] (the tilt references), and sin and cos of 2 pi u
- * reduced in u (the Box-Muller angle, against a long double reference). The bound is 2 ulp of
+/* The vector path's own sin, cos and log (sim/src/vmath.h) against libm, over the ranges the
+ * simulator calls them on: Euler angles and yaw (any size up to OSA_VM_TRIG_MAX), the
+ * Box-Muller angle 2 pi u in (0, 2 pi], log u for u = k 2^-53 in (0, 1], and sin and cos of
+ * 2 pi u reduced in u (the noise's, against a long double reference). The bound is 2 ulp of
  * the libm value (vmath.h); the measured maximum is printed. */
 #include <stdint.h>
 #include <string.h>
 #include "check.h"
-#include "../../core/src/vmath.h"
+#include "../../sim/src/vmath.h"
 
 static uint64_t lcg = 0x2545F4914F6CDD1Dull;
 
@@ -117,29 +116,6 @@ static void sincos_lanes_are_sincos_bit_for_bit(void)
     CHECK(differ == 0, "%ld lanes differ", differ);
 }
 
-/* The lanes' asin leaves out the ranges no lane is in: the same bits as osa_vm_asin. */
-static void asin_lanes_are_asin_bit_for_bit(void)
-{
-    long trial, differ = 0;
-    int l;
-    for (trial = 0; trial < 200000; trial++) {
-        double x[8], y[8];
-        const int n = (int)(1 + trial % 8);
-        for (l = 0; l < 8; l++) {
-            const double u = uniform01();
-            x[l] = (trial % 3 == 0)   ? u - 0.5                                  /* all small */
-                   : (trial % 3 == 1) ? (l % 2 ? -0.5 : 0.5) * (1.0 - u * 1e-15) /* the edge */
-                                      : (l == (int)(trial % 8) ? 0.99 : 0.3) * (2.0 * u - 1.0);
-        }
-        osa_vm_asin_lanes(x, y, n);
-        for (l = 0; l < n; l++) {
-            const double y1 = osa_vm_asin(x[l]);
-            if (memcmp(&y1, &y[l], sizeof y1) != 0) differ++;
-        }
-    }
-    CHECK(differ == 0, "%ld lanes differ", differ);
-}
-
 /* The Box-Muller angle's sincos, reduced in u: within 2 ulp of sin and cos of the exact
  * 2 pi u (in long double, from the exactly reduced u), over the uniforms of rng.c and u at
  * the quadrant edges. */
@@ -183,35 +159,11 @@ static void sincos_2pi_within_2_ulp_of_exact(void)
     CHECK(worst <= 2.0, "sincos_2pi: %.3f ulp", worst);
 }
 
-static void asin_within_2_ulp_of_libm(void)
-{
-    double worst = 0.0;
-    long k;
-    for (k = 0; k < 4000000; k++) {
-        /* uniform on [-1, 1], and crowded at the ends of the three ranges (0.5, 0.975, 1) */
-        const double u = uniform01(), sign = (k & 1) ? -1.0 : 1.0;
-        const double ends[3] = { 0.5, 0.975, 1.0 };
-        const double x =
-            (k & 2) ? sign * (2.0 * u - 1.0)
-                    : sign * (ends[k % 3] - ldexp(u, -(int)(k % 40)) * ((k & 4) ? -1.0 : 1.0));
-        double e;
-        if (!(fabs(x) <= 1.0)) continue;
-        e = ulps(osa_vm_asin(x), asin(x));
-        if (e > worst) worst = e;
-    }
-    CHECK(osa_vm_asin(0.0) == 0.0 && !signbit(osa_vm_asin(0.0)), "asin(0)");
-    CHECK(osa_vm_asin(-0.0) == 0.0 && signbit(osa_vm_asin(-0.0)), "asin(-0)");
-    CHECK(osa_vm_asin(1.0) == asin(1.0) && osa_vm_asin(-1.0) == asin(-1.0), "asin(+-1)");
-    CHECK(isnan(osa_vm_asin(1.0000000000000002)) && isnan(osa_vm_asin(NAN)), "asin outside");
-    printf("  asin on [-1, 1]%-33s max %.3f ulp\n", "", worst);
-    CHECK(worst <= 2.0, "asin: %.3f ulp", worst);
-}
-
 static const check_case cases[] = {
     CASE(sincos_within_2_ulp_of_libm),      CASE(sincos_exact_where_libm_is),
     CASE(log_within_2_ulp_of_libm),         CASE(sincos_lanes_are_sincos_bit_for_bit),
-    CASE(sincos_2pi_within_2_ulp_of_exact), CASE(asin_within_2_ulp_of_libm),
-    CASE(asin_lanes_are_asin_bit_for_bit),
+    CASE(sincos_2pi_within_2_ulp_of_exact),
+
 };
 
 int main(void) { return check_run("test_sim_vmath", cases, CHECK_NCASES(cases)); }

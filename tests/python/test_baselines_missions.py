@@ -87,11 +87,9 @@ def test_nonfinite_input_never_gives_nan(make):
 
 
 def test_osa_through_the_function_pointer_is_bit_identical():
-    # the scalar path, where the built-in controller is osa_update too (the vector path's is
-    # its osa_block, with vmath.h's trigonometry: test_sim_vector_path.py)
     sc = load_scenario(FEASIBLE)
-    a = simulate(sc, timed=False, path="scalar")
-    b = simulate(sc, controller=OsaControl(via_fn=True), path="scalar")
+    a = simulate(sc, timed=False)
+    b = simulate(sc, controller=OsaControl(via_fn=True))
     assert np.array_equal(a.log, b.log)
     assert b.control_ns.shape == (sc.n_ticks, 1) and (b.control_ns >= 0).all()
 

@@ -123,10 +123,8 @@ def test_every_controller_gets_the_estimate():
 
     osa_sc, via_fn = controllers.build("osa", sc)
     assert osa_sc.estimator.enabled
-    # on the scalar path, where the built-in controller is osa_update as via_fn's is
-    direct = simulate(osa_sc, timed=False, path="scalar").log
-    np.testing.assert_array_equal(
-        simulate(osa_sc, controller=via_fn, timed=False, path="scalar").log, direct)
+    direct = simulate(osa_sc, timed=False).log
+    np.testing.assert_array_equal(simulate(osa_sc, controller=via_fn, timed=False).log, direct)
 
 
 def fig2_with_noise():

@@ -26,11 +26,11 @@ def test_every_scenario_is_covered():
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: str(p.relative_to(ROOT / "scenarios")))
 def test_vector_path_agrees_with_scalar_path(path):
     """Within 1e-9 m over the whole scenario: the two differ only in the last bits of sin,
-    cos, asin and log (vmath.h) and in the order of a few products; a drift beyond that
-    would be a different model."""
+    cos and log (vmath.h) and in the order of a few products; a drift beyond that would be
+    a different model."""
     sc = load_scenario(path)
     # 9 vehicles: a full block, whose OSA controllers stay in an osa_block over the run, and
-    # a one-vehicle block loaded at every tick (sim.c batched_control)
+    # a one-vehicle block (osa_update)
     scalar = simulate(sc, 9, path="scalar", timed=False).log
     vector = simulate(sc, 9, path="vector", timed=False).log
     assert scalar.shape == vector.shape and scalar.shape[0] == sc.n_ticks

@@ -42,8 +42,7 @@ typedef struct {
 
 typedef struct {
     osa_controller *c[OSA_BATCH_LANES];
-    int n;           /* lanes in use */
-    int vector_trig; /* osa_block_load */
+    int n; /* lanes in use */
     /* parameters, model quotients (model_terms.h), sin(max_tilt), the rotors' spins */
     osa_real hz[OSA_BATCH_LANES], h[3][OSA_BATCH_LANES], Qz[2][2][OSA_BATCH_LANES],
         Qa[3][OSA_BATCH_LANES], R[4][OSA_BATCH_LANES], hp[OSA_BATCH_LANES],
@@ -63,11 +62,8 @@ typedef struct {
     osa_real e_z0[OSA_BATCH_LANES], omega_last[4][OSA_BATCH_LANES], U_last[4][OSA_BATCH_LANES];
 } osa_block;
 
-/* Takes over controllers c[0..n) (1 <= n <= OSA_BATCH_LANES), each covered. vector_trig 0:
- * sin, cos and arcsin are libm's, and a lane's tick has the bits of osa_update; 1 (double
- * builds; ignored in float): the core's own (vmath.h, within 2 ulp of libm's) over the lanes
- * as vector code, and a lane's tick differs from osa_update's by their rounding only. */
-void osa_block_load(osa_block *b, osa_controller *const c[], int n, int vector_trig);
+/* Takes over controllers c[0..n) (1 <= n <= OSA_BATCH_LANES), each covered. */
+void osa_block_load(osa_block *b, osa_controller *const c[], int n);
 /* Gives their state back to the controllers (the block may be loaded again after). */
 void osa_block_store(osa_block *b);
 /* One tick of the block's lanes: measurement lane l and set-point *sp[l] for controller l.

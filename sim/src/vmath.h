@@ -1,22 +1,20 @@
-/* Branch-free sin, cos, arcsin and log for the code that runs over lanes of vehicles: the
- * simulator's vector path and the core's block of controllers (docs/design.md, "The
- * simulator's vector path"). Double precision only; private to the core and the simulator. Each
- * function computes one double with no branch, no call and no table, so that a loop over the lanes
+/* Branch-free sin, cos and log for the vector path of the simulator
+ * (docs/design.md, "The simulator's vector path"). Each function computes one
+ * double with no branch, no call and no table, so that a loop over the lanes
  * of a block calling it is vectorised by the compiler, and every lane (and
  * the scalar tail, if there were one) runs the same IEEE operations.
  *
  * The algorithms and coefficients are those of fdlibm (Sun Microsystems,
  * 1993, freely redistributable; as kept in musl): Cody-Waite reduction by
  * pi/2 in three rounds (__rem_pio2's medium case, all rounds always taken),
- * the minimax kernels __sin/__cos on [-pi/4, pi/4], the asin of e_asin.c (its three
- * ranges all computed, one selected) and the log of e_log.c.
+ * the minimax kernels __sin/__cos on [-pi/4, pi/4], and the log of e_log.c.
  * Error: at most 2 ulp against the correctly rounded result (fdlibm's
  * kernels < 1 ulp, the reduction exact to ~2^-100 relative for |x| below
  * OSA_VM_TRIG_MAX); tests/c/test_sim_vmath.c measures it against libm over
  * the ranges the simulator uses. Needs round-to-nearest and no contraction
  * into FMA (-ffp-contract=off: the same result on every instruction set). */
-#ifndef OSAMPC_VMATH_H
-#define OSAMPC_VMATH_H
+#ifndef OSAMPC_SIM_VMATH_H
+#define OSAMPC_SIM_VMATH_H
 
 #include <stdint.h>
 #include <string.h>
@@ -134,53 +132,6 @@ OSA_VM_INLINE void osa_vm_sincos_lanes(const double *x, double *s, double *c, in
         return;
     }
     for (l = 0; l < n; l++) osa_vm_sincos(x[l], &s[l], &c[l]);
-}
-
-/* fdlibm's rational approximation R(z) of asin: asin(x) = x + x R(x^2) on |x| < 0.5. */
-OSA_VM_INLINE double osa_vm_asin_r(double z)
-{
-    const double pS0 = 0x1.5555555555555p-3, pS1 = -0x1.4d61203eb6f7dp-2,
-                 pS2 = 0x1.9c1550e884455p-3, pS3 = -0x1.48228b5688f3bp-5,
-                 pS4 = 0x1.9efe07501b288p-11, pS5 = 0x1.23de10dfdf709p-15;
-    const double qS1 = -0x1.33a271c8a2d4bp+1, qS2 = 0x1.02ae59c598ac8p+1,
-                 qS3 = -0x1.6066c1b8d0159p-1, qS4 = 0x1.3b8c5b12e9282p-4;
-    double p = z * (pS0 + z * (pS1 + z * (pS2 + z * (pS3 + z * (pS4 + z * pS5)))));
-    double q = 1.0 + z * (qS1 + z * (qS2 + z * (qS3 + z * qS4)));
-    return p / q;
-}
-
-/* asin(x) for any x (NaN outside [-1, 1]). */
-OSA_VM_INLINE double osa_vm_asin(double x)
-{
-    const double pio2_hi = 0x1.921fb54442d18p+0, pio2_lo = 0x1.1a62633145c07p-54;
-    const uint64_t sign = osa_vm_bits(x) & 0x8000000000000000ull;
-    const double ax = osa_vm_double(osa_vm_bits(x) & 0x7fffffffffffffffull);
-    /* |x| < 0.5 */
-    const double small = x + x * osa_vm_asin_r(x * x);
-    /* |x| >= 0.5: asin|x| = pi/2 - 2 asin(sqrt((1 - |x|)/2)) */
-    const double z = (1.0 - ax) * 0.5, s = __builtin_sqrt(z), r = osa_vm_asin_r(z);
-    const double near_one = pio2_hi - (2.0 * (s + s * r) - pio2_lo); /* |x| >= 0.975 */
-    const double f = osa_vm_double(osa_vm_bits(s) & 0xffffffff00000000ull);
-    const double c = (z - f * f) / (s + f);
-    const double middle =
-        0.5 * pio2_hi - (2.0 * s * r - (pio2_lo - 2.0 * c) - (0.5 * pio2_hi - 2.0 * f));
-    const double large = ax >= 0.975 ? near_one : middle;
-    const double large_signed = osa_vm_double(osa_vm_bits(large) | sign);
-    return ax < 0.5 ? small : large_signed;
-}
-
-/* asin of x[l] for the n lanes: osa_vm_asin, its |x| >= 0.5 ranges left out when no lane
- * is there (a tilt reference's sine below sin 30 deg): the same bits. */
-OSA_VM_INLINE void osa_vm_asin_lanes(const double *x, double *y, int n)
-{
-    double large = 0.0; /* the count of lanes with |x| >= 0.5 or NaN */
-    int l;
-    for (l = 0; l < n; l++) large = large + ((x[l] < 0.5 && x[l] > -0.5) ? 0.0 : 1.0);
-    if (large == 0.0) {
-        for (l = 0; l < n; l++) y[l] = x[l] + x[l] * osa_vm_asin_r(x[l] * x[l]);
-        return;
-    }
-    for (l = 0; l < n; l++) y[l] = osa_vm_asin(x[l]);
 }
 
 /* log(x) for finite normal x > 0 (fdlibm e_log.c without its special cases). */
