@@ -38,8 +38,10 @@ def problems(text: str, tmp_path: Path) -> list[str]:
 def test_shipped_campaigns_load():
     for path in sorted((ROOT / "campaigns").glob("*.toml")):
         c = load_campaign(path)
-        assert c.spec.parameter, path
-        scenario_of(c, draw(c, 0))
+        sc = scenario_of(c, draw(c, 0))
+        # every shipped campaign draws something: a parameter, or only the noise seed
+        # (then the base must have noise for the seed to change a run)
+        assert c.spec.parameter or max(sc.noise.sigmas()) > 0, path
 
 
 def test_defaults(tmp_path):
