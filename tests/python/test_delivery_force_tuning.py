@@ -9,7 +9,8 @@ from the continuous model (Van Loan), not taken from the C core:
   simulated train of random-sign steps gives (the steps are not Gaussian: only their second
   moments enter a linear filter's error);
 - over q' in [q/30, 30 q], the filter tuned with q' = q has the smallest error variance;
-- the shipped delivery scenarios carry q_force = S^2 / duration of their own payload and run.
+- the shipped delivery scenarios carry q_force = S^2 / duration of their own payload and run,
+  and the flight paper mission is the feasible mission with the estimator.
 """
 
 from __future__ import annotations
@@ -50,7 +51,8 @@ def steady_gain(q_dist: float) -> np.ndarray:
 
 def error_cov(q_filter: float, q_true: float) -> np.ndarray:
     """Stationary covariance of the posterior error of the q_filter steady filter on a
-    random-walk truth of intensity q_true: e+ = (I - K H)(F e+ - w) - K n ... (Lyapunov)."""
+    random-walk truth of intensity q_true: e_k = (I - K H)(F e_{k-1} - w_k) + K n_k, so
+    P = A P A^T + (I - K H) Qd (I - K H)^T + K R K^T with A = (I - K H) F (Lyapunov)."""
     F, Qt = discrete(q_true)
     K = steady_gain(q_filter)
     A = (np.eye(3) - K @ H) @ F
@@ -80,7 +82,8 @@ def test_random_sign_steps_have_the_random_walks_error_variance():
     err = (est - x)[1000:]
     predicted = np.sqrt(np.diag(error_cov(Q_STEPS, Q_STEPS)))
     measured = err.std(axis=0)
-    # sampling error of a std from ~N/ (correlation length) samples: 20 % covers 100 steps
+    # the force error is a train of ~100 step responses (1000 at full size): 20 % covers their
+    # sampling error; a process of twice the intensity would be 32 % off in the force
     np.testing.assert_allclose(measured, predicted, rtol=0.2)
 
 
@@ -98,3 +101,15 @@ def test_delivery_scenarios_match_their_release(name):
     sc = tomllib.loads((ROOT / "scenarios" / "flight" / f"{name}.toml").read_text())
     q = sc["payload"]["weight_N"] ** 2 / sc["simulation"]["duration"]
     assert sc["estimator"]["q_force"] == pytest.approx(q, rel=1e-12)
+
+
+def test_flight_paper_mission_is_the_feasible_mission_on_the_estimate():
+    """scenarios/flight/paper-mission.toml repeats scenarios/paper-mission-feasible.toml (the
+    campaigns' bases are whole files): nothing but its name, the estimator and its tuning differ."""
+    def table(path):
+        sc = tomllib.loads(path.read_text())
+        return {k: v for k, v in sc.items() if k not in ("name", "description", "estimator")}, sc
+    flight, raw = table(ROOT / "scenarios" / "flight" / "paper-mission.toml")
+    paper, _ = table(ROOT / "scenarios" / "paper-mission-feasible.toml")
+    assert flight == paper
+    assert raw["estimator"]["enabled"] is True
