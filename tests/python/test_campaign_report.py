@@ -67,6 +67,11 @@ def test_summary_numbers_are_the_datasets(built):
             assert d["mean"]["value"] == pytest.approx(v.mean(), rel=1e-13)
             assert d["p99"]["value"] == pytest.approx(np.percentile(v, 99), rel=1e-13)
         sel = cols["controller"] == c
+        size = np.abs(cols["metric.release_error"][sel])
+        size = size[np.isfinite(size)]
+        assert s["delivery"][c]["n"] == size.size
+        assert s["delivery"][c]["p99"]["value"] == pytest.approx(np.percentile(size, 99), rel=1e-13)
+        assert s["delivery"][c]["mean"]["value"] == pytest.approx(size.mean(), rel=1e-13)
         assert s["success"][c]["delivered"] == int(cols["delivered"][sel].sum())
         assert s["success"][c]["n"] == 240       # pid's failed run counts, as not delivered
     assert s["success"]["pid"]["delivered"] <= 239

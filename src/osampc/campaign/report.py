@@ -104,7 +104,7 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
         "controllers": controllers,
         "reference": reference,
         "definitions": stats.__doc__.split("Definitions", 1)[-1].strip(),
-        "metrics": {}, "paired": {}, "success": {}, "worst": {},
+        "metrics": {}, "paired": {}, "success": {}, "delivery": {}, "worst": {},
     }
     # one set of resamples of the runs serves every controller and metric: the
     # bootstrap of a paired difference resamples pairs
@@ -117,6 +117,8 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
         if DELIVERY_ERROR in cols and np.any(np.isfinite(cols[DELIVERY_ERROR].astype(np.float64))):
             # every run counts: one that failed before its release did not deliver
             out["success"][c] = stats.success(_delivered(cols, c, runs))
+            # the delivery error's size |z - z_target|, the quantity the paired rows rank
+            out["delivery"][c] = stats.distribution(np.abs(values[c][DELIVERY_ERROR]), resamples)
     return out
 
 
