@@ -403,9 +403,11 @@ static void update_lane(osa_block *b, int k, const osa_block_measurement *m, con
     set_lane_output(out, k, &o);
 }
 
+/* static: the clones' resolver stays private to this file (a global one clashed with the
+ * float core's copy in the Crazyflie host build, tests/crazyflie) */
 OSA_BATCH_CLONES
-int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_setpoint *const sp[],
-                     osa_real dt, osa_block_output *out)
+static int block_update(osa_block *b, const osa_block_measurement *m,
+                        const osa_setpoint *const sp[], osa_real dt, osa_block_output *out)
 {
     tick_lanes t;
     osa_output before[NL];
@@ -496,6 +498,12 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
             fallback++;
         }
     return fallback;
+}
+
+int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_setpoint *const sp[],
+                     osa_real dt, osa_block_output *out)
+{
+    return block_update(b, m, sp, dt, out);
 }
 
 /* ---------- any number of vehicles, each with its own structs ---------- */
