@@ -63,7 +63,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from osampc.campaign.chunks import plan_chunks
-    from osampc.campaign.draws import draw, scenario_of
+    from osampc.campaign.draws import scenario_of
     from osampc.campaign.runner import run_campaign
     from osampc.campaign.spec import load_campaign
 
@@ -88,7 +88,7 @@ def main(argv=None) -> int:
           f"{peak_main:.0f} MiB, largest worker {peak_worker:.0f} MiB")
 
     chunks = plan_chunks(c)
-    tasks = [[scenario_of(c, draw(c, r)) for r in runs] for runs in chunks]
+    tasks = [[scenario_of(c, d) for d in draws] for draws in chunks]
     cpu0, main0 = children_cpu(), time.process_time()
     start = time.perf_counter()
     with ProcessPoolExecutor(max_workers=args.workers,

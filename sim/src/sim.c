@@ -1078,6 +1078,9 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
     }
 }
 
+/* A simulator block is one osa_block (lean_control reads the block's arrays lane for lane). */
+typedef char osa_sim_lanes_are_osa_batch_lanes[OSA_SIM_LANES == OSA_BATCH_LANES ? 1 : -1];
+
 /* The controller part of a block's tick without a log, sensors or estimator, when its
  * controllers are a resident osa_block and all its vehicles fly: what batched_control and
  * control_vehicle do lane by lane (measure_vehicle, the block tick, the command's checks,
@@ -1156,17 +1159,9 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
             all_finite = 0;
             continue;
         }
-        if (s->metrics) { /* control_vehicle's samples */
-            for (k = 0; k < 3; k++) {
-                sample->pos[k][l] = x[OSA_S_X + k][l];
-                sample->euler[k][l] = e[k][l];
-                sample->ref_pos[k][l] = bo.ref_pos[k][l];
-                sample->ref_euler[k][l] = bo.ref_euler[k][l];
-            }
-            for (k = 0; k < 4; k++) sample->U[k][l] = U[k];
+        if (s->metrics)
             sample->rotor_excess[l] =
                 c->block_excess ? 0.0 : osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
-        }
         for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
         wind[l] = wind_of(s, i);
         if (paper && c->one_mixer && c->one_body && all_finite) continue; /* paper_lanes */
@@ -1174,6 +1169,16 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
             paper_lane(c, b, l, v, U);
         else
             rigid_lane(c, rb, l, v, U, s->cfg.dt_plant);
+    }
+    if (s->metrics) { /* control_vehicle's samples (a stopped lane's are cleared after) */
+        for (k = 0; k < 3; k++)
+            for (l = 0; l < OSA_SIM_LANES; l++) {
+                sample->pos[k][l] = x[OSA_S_X + k][l];
+                sample->euler[k][l] = e[k][l];
+                sample->ref_pos[k][l] = bo.ref_pos[k][l];
+                sample->ref_euler[k][l] = bo.ref_euler[k][l];
+            }
+        memcpy(sample->U, bo.U, sizeof sample->U);
     }
     if (paper && c->one_mixer && c->one_body && all_finite)
         paper_lanes(c, b, &s->veh[i0], (const double (*)[OSA_SIM_LANES])bo.U);

@@ -112,13 +112,13 @@ def test_chunk_size_and_workers_do_not_change_the_dataset(tmp_path):
     a, b = read_dataset(tmp_path / "a"), read_dataset(tmp_path / "b")
     assert same_bits(a, b)
     # and a run alone in its chunk
-    single = run_chunk(c, [7])
+    single = run_chunk(c, [draw(c, 7)])
     assert same_bits(single, a.filter(pc.equal(a.column("run"), 7)))
     # runs of different noise (a config field) cannot share a C call
     noise = {r: draw(c, r).params["noise.variance"] for r in range(c.draws)}
     mixed = [min(r for r in noise if noise[r] == 0.0), min(r for r in noise if noise[r] > 0.0)]
     with pytest.raises(ValueError, match="must share the drawn config"):
-        run_chunk(c, mixed)
+        run_chunk(c, [draw(c, r) for r in mixed])
 
 
 def test_dask_local_cluster_gives_the_pool_dataset(tmp_path):

@@ -127,17 +127,27 @@ def test_a_callback_controller_runs_tick_by_tick_over_the_batch():
 @pytest.mark.parametrize("name", DETERMINISM + ["bench/mission-feasible.toml"])
 def test_a_run_without_a_log_flies_the_same_bits(name):
     """Without a log the vector path ticks a resident block's vehicles in one pass
-    (sim.c lean_control) instead of vehicle by vehicle: the states, held commands, noise
-    streams and controllers after the run are the same bits as with the log."""
+    (sim.c lean_control) instead of vehicle by vehicle: the run metrics, states, held
+    commands, noise streams and controllers after the run are the same bits as with the
+    log."""
     sc = load_scenario(ROOT / "scenarios" / name)
     ticks = min(sc.n_ticks, 700)
     runs = []
     for log in (True, False):
         sim = Simulator(sc, 21, threads=1)  # two full blocks and a short one
+        settings = nat.new("osa_run_metrics_settings")  # the campaign's metrics, too
+        settings.U_min = list(sc.controller.U_min)
+        settings.U_max = list(sc.controller.U_max)
+        settings.recovery_window, settings.recovery_band = 1.0, 0.02
+        settings.rotor_tolerance, settings.takeoff_height = 1e-6, 0.1
+        sim.enable_run_metrics(settings)
         for done in range(0, ticks, 250):
             sim.run(min(250, ticks - done), log=log)
         runs.append(sim)
     logged, bare = runs
+    metrics = bare.run_metrics()
+    assert np.array_equal(logged.run_metrics(), metrics, equal_nan=True)
+    assert np.count_nonzero(np.isfinite(metrics) & (metrics != 0)) > metrics.size // 4
     assert np.array_equal(logged.state, bare.state)
     assert np.array_equal(logged.u_hold, bare.u_hold)
     assert np.array_equal(logged.rng, bare.rng)

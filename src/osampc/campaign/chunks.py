@@ -21,7 +21,7 @@ from ..compare.run import DIVERGED_M
 from ..params import osa_sim_vehicle
 from ..simulate import Simulator
 from .controllers import controller_for
-from .draws import draw, scenario_of
+from .draws import Draw, draw, scenario_of
 from .parameters import is_per_vehicle
 from .spec import Campaign
 
@@ -41,13 +41,15 @@ def _shared_key(campaign: Campaign, d) -> tuple:
     return tuple(d.params[p.path] for p in campaign.spec.parameter if not is_per_vehicle(p.path))
 
 
-def plan_chunks(campaign: Campaign) -> list[list[int]]:
-    """The runs of each chunk, in a fixed order (validates every drawn scenario)."""
-    groups: dict[tuple, list[int]] = {}
+def plan_chunks(campaign: Campaign) -> list[list[Draw]]:
+    """The draws of each chunk, in a fixed order (validates every drawn scenario). The
+    workers get the draws, not run numbers: a draw costs 140 us to redo (the campaign's
+    machinery, bench/bench_campaign.py)."""
+    groups: dict[tuple, list[Draw]] = {}
     for run in range(campaign.draws):
         d = draw(campaign, run)
         scenario_of(campaign, d)
-        groups.setdefault(_shared_key(campaign, d), []).append(run)
+        groups.setdefault(_shared_key(campaign, d), []).append(d)
     size = campaign.spec.chunk
     return [runs[k:k + size] for runs in groups.values() for k in range(0, len(runs), size)]
 
@@ -74,12 +76,14 @@ def _fault(values: np.ndarray, stopped: dict | None = None) -> str:
 
 
 def fly(controller: str, scenarios, seeds, rotor_tolerance: float = ROTOR_TOLERANCE,
-        stopped: dict | None = None) -> np.ndarray:
+        stopped: dict | None = None, vehicles=None) -> np.ndarray:
     """(n, len(METRICS)): each scenario's vehicle flown by controller in one C call, vehicle
     i with noise seed seeds[i]; the config and the controller are scenarios[0]'s. stopped,
-    if given, receives {vehicle: fault} of the vehicles the simulator stopped."""
+    if given, receives {vehicle: fault} of the vehicles the simulator stopped. vehicles:
+    the scenarios' osa_sim_vehicles, if already made (they do not depend on the controller)."""
     sc, ctl = controller_for(controller, scenarios[0])
-    vehicles = [osa_sim_vehicle(s) for s in scenarios]
+    if vehicles is None:
+        vehicles = [osa_sim_vehicle(s) for s in scenarios]
     # one thread: the campaign already runs one chunk per core (runner.py), and a run's
     # result does not depend on the thread count
     sim = Simulator(sc, len(scenarios), controller=ctl, vehicles=vehicles, threads=1)
@@ -99,21 +103,22 @@ def fly(controller: str, scenarios, seeds, rotor_tolerance: float = ROTOR_TOLERA
     return sim.run_metrics()
 
 
-def run_chunk(campaign: Campaign, runs: list[int],
+def run_chunk(campaign: Campaign, draws: list[Draw],
               rotor_tolerance: float = ROTOR_TOLERANCE) -> pa.Table:
     """Rows (run, controller) of one chunk: every controller flies the same draws."""
-    draws = [draw(campaign, r) for r in runs]
     if len({_shared_key(campaign, d) for d in draws}) > 1:
         raise ValueError("runs of one chunk must share the drawn config and controller "
                          "fields (plan_chunks groups them)")
+    runs = [d.run for d in draws]
     scenarios = [scenario_of(campaign, d) for d in draws]
+    vehicles = [osa_sim_vehicle(s) for s in scenarios]
     seeds = [d.seed for d in draws]
     tolerance = np.array([s.payload.delivery_tolerance for s in scenarios])
     cols: dict[str, list] = {f.name: [] for f in schema(campaign)}
     for controller in campaign.spec.controllers:
         try:
             stopped: dict = {}
-            values = fly(controller, scenarios, seeds, rotor_tolerance, stopped)
+            values = fly(controller, scenarios, seeds, rotor_tolerance, stopped, vehicles)
             faults = [_fault(v, stopped.get(i)) for i, v in enumerate(values)]
         except Exception as exc:  # noqa: BLE001 - a failing controller is a fault, not a stop
             values = np.full((len(runs), len(METRICS)), np.nan)

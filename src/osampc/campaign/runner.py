@@ -163,7 +163,7 @@ def _run_pool(campaign, tasks, store, _scheduler, workers, rotor_tolerance) -> b
     # spawn: fresh workers, no fork of a process running the progress bar's thread
     pool = ProcessPoolExecutor(max_workers=min(workers, len(tasks)),
                                mp_context=multiprocessing.get_context("spawn"))
-    pending = {pool.submit(run_chunk, campaign, runs, rotor_tolerance): k for k, runs in tasks}
+    pending = {pool.submit(run_chunk, campaign, draws, rotor_tolerance): k for k, draws in tasks}
     try:
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -191,8 +191,8 @@ def _run_dask(campaign, tasks, store, scheduler, workers, rotor_tolerance) -> bo
         client = Client(scheduler)
     futures = {}
     try:
-        for k, runs in tasks:
-            futures[client.submit(run_chunk, campaign, runs, rotor_tolerance, pure=False)] = k
+        for k, draws in tasks:
+            futures[client.submit(run_chunk, campaign, draws, rotor_tolerance, pure=False)] = k
         for f in as_completed(list(futures)):
             store(futures[f], f.result())
         return False
