@@ -266,6 +266,11 @@ unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m
     return osa_update((osa_controller *)ctx + vehicle, m, sp, dt, out);
 }
 
+void osa_sim_set_osa_controllers(osa_sim *s, osa_controller *ctrl)
+{
+    osa_sim_set_controller(s, osa_sim_control_osa, ctrl);
+}
+
 /* Turbulence streams use indices with the top bit set: never a vehicle's noise stream. */
 #define WIND_STREAM_TAG 0x8000000000000000ull
 

@@ -61,4 +61,4 @@ class OsaTunedControl(Controller):
             nat.lib.osa_init(sim.controllers + i, p)
             nat.lib.osa_reset(sim.controllers + i, list(v.initial_pos), v.initial_yaw)
         self.controllers = sim.controllers
-        sim.set_c_controller(nat.lib.osa_sim_control_osa, sim.controllers)
+        nat.lib.osa_sim_set_osa_controllers(sim.sim, sim.controllers)

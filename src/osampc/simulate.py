@@ -96,7 +96,9 @@ class OsaControl(Controller):
 
     def install(self, sim: "Simulator") -> None:
         if self.via_fn:
-            sim.set_c_controller(nat.lib.osa_sim_control_osa, sim.controllers)
+            # not set_c_controller(lib.osa_sim_control_osa, ...): cffi's pointer is a wrapper,
+            # which the loop would tick vehicle by vehicle as a callback (sim.h)
+            nat.lib.osa_sim_set_osa_controllers(sim.sim, sim.controllers)
 
 
 class PythonController(Controller):

@@ -147,10 +147,25 @@ def test_a_run_without_a_log_flies_the_same_bits(name):
     logged, bare = runs
     metrics = bare.run_metrics()
     assert np.array_equal(logged.run_metrics(), metrics, equal_nan=True)
-    assert np.count_nonzero(np.isfinite(metrics) & (metrics != 0)) > metrics.size // 4
+    assert np.count_nonzero(np.isfinite(metrics) & (metrics != 0)) > 2 * len(metrics)
     assert np.array_equal(logged.state, bare.state)
     assert np.array_equal(logged.u_hold, bare.u_hold)
     assert np.array_equal(logged.rng, bare.rng)
     for i in range(21):
         assert bytes(nat.ffi.buffer(logged.controllers + i)) == \
             bytes(nat.ffi.buffer(bare.controllers + i)), i
+
+
+def test_osa_through_the_function_pointer_is_batched():
+    """OsaControl(via_fn=True), as the registry's OSA variants fly, installs the C library's
+    own osa_sim_control_osa, which the loop batches (sim.c osa_controllers); cffi's pointer
+    to it is a wrapper that the loop would tick vehicle by vehicle as a callback."""
+    import ctypes
+
+    from osampc import _osampc_cffi
+    from osampc.simulate import OsaControl
+
+    sim = Simulator(load_scenario(ROOT / "scenarios" / "bench" / "hover-noise-paper.toml"), 8,
+                    controller=OsaControl(via_fn=True))
+    real = ctypes.cast(ctypes.CDLL(_osampc_cffi.__file__).osa_sim_control_osa, ctypes.c_void_p)
+    assert int(nat.ffi.cast("uintptr_t", sim.sim.control)) == real.value

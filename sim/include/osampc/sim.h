@@ -306,9 +306,14 @@ int osa_sim_init(osa_sim *s, const osa_sim_config *cfg, size_t n, const osa_sim_
 void osa_sim_set_controller(osa_sim *s, osa_sim_control_fn fn, void *ctx);
 
 /* OSA as an osa_sim_control_fn: ctx is an osa_controller[n]. Running with
- * (osa_sim_control_osa, ctrl) gives the same log as control = NULL. */
+ * (osa_sim_control_osa, ctrl) gives the same log as control = NULL, and the loop batches
+ * the controllers as it does OSA's own (sim.c, osa_controllers). */
 unsigned osa_sim_control_osa(void *ctx, size_t vehicle, const osa_measurement *m,
                              const osa_setpoint *sp, osa_real dt, osa_output *out);
+/* osa_sim_set_controller(s, osa_sim_control_osa, ctrl), for a binding whose pointer to a C
+ * function is a wrapper of its own (cffi's lib.osa_sim_control_osa is): the loop would
+ * take the wrapper for a callback and tick the vehicles one by one. */
+void osa_sim_set_osa_controllers(osa_sim *s, osa_controller *ctrl);
 
 /* Turbulence buffers (needed iff cfg.wind == OSA_WIND_TURBULENCE): wires
  * them in, seeds vehicle i's turbulence stream from (s->seed, i) on a
