@@ -102,19 +102,20 @@ static inline double keep_max(double m, double a, double on)
  * loop over the lanes is a vector loop (GCC 12 vectorises it only so): every condition is
  * a double, 1.0 or 0.0, every update a product with one or a select on one comparison.
  * "a > m ? a : m" is the running maximum that a NaN sample leaves alone. */
-OSA_SIM_CLONES void osa_run_metrics_tick(osa_run_metrics *restrict b,
-                                         const osa_run_metrics_sample *restrict x, const int *live,
-                                         int l0, int l1, double t, double dt)
+static inline __attribute__((always_inline)) void
+tick_lanes(osa_run_metrics *restrict b, const osa_run_metrics_sample *restrict x, const int *live,
+           int l0, int l1, double t, double dt)
 {
     double yaw_err[OSA_SIM_LANES], on_lane[OSA_SIM_LANES];
     int l, k;
-    if (l0 < 0) l0 = 0;
-    if (l1 > OSA_SIM_LANES) l1 = OSA_SIM_LANES;
-    /* the yaw reference may leave (-pi, pi]: the one wrap, out of the vector loop */
+    /* the yaw reference may leave (-pi, pi]: the one wrap, where a lane needs it, out of
+     * the vector loops */
     for (l = l0; l < l1; l++) {
-        yaw_err[l] = osa_wrap_angle(x->euler[2][l] - x->ref_euler[2][l]);
+        yaw_err[l] = x->euler[2][l] - x->ref_euler[2][l];
         on_lane[l] = !live || live[l] != 0 ? 1.0 : 0.0;
     }
+    for (l = l0; l < l1; l++)
+        if (yaw_err[l] > OSA_PI || yaw_err[l] <= -OSA_PI) yaw_err[l] = osa_wrap_angle(yaw_err[l]);
     for (l = l0; l < l1; l++) {
         const double on = on_lane[l], z = x->pos[2][l];
         double e[6], pos_err_sq, any = 0.0;
@@ -169,6 +170,18 @@ OSA_SIM_CLONES void osa_run_metrics_tick(osa_run_metrics *restrict b,
         }
         b->ticks[l] += on;
     }
+}
+
+OSA_SIM_CLONES void osa_run_metrics_tick(osa_run_metrics *restrict b,
+                                         const osa_run_metrics_sample *restrict x, const int *live,
+                                         int l0, int l1, double t, double dt)
+{
+    if (l0 < 0) l0 = 0;
+    if (l1 > OSA_SIM_LANES) l1 = OSA_SIM_LANES;
+    if (l0 == 0 && l1 == OSA_SIM_LANES) /* a whole block: loops of a known length */
+        tick_lanes(b, x, live, 0, OSA_SIM_LANES, t, dt);
+    else
+        tick_lanes(b, x, live, l0, l1, t, dt);
 }
 
 void osa_run_metrics_values(const osa_run_metrics *b, int l, double v[OSA_RM_COUNT])
