@@ -79,9 +79,8 @@ def main(argv=None) -> int:
     print(f"{CAMPAIGN.relative_to(ROOT)}: {c.draws} draws x {len(controllers)} controllers "
           f"= {rows} runs, {args.workers} workers, {os.cpu_count()} cores")
 
-    chunks = plan_chunks(c)
-    tasks = [[scenario_of(c, d) for d in draws] for draws in chunks]
     best: dict = {}
+    tasks = None
     for rep in range(args.repeat):  # alternately, the best of each kept (a shared host)
         cpu0, main0 = children_cpu(), time.process_time()
         with tempfile.TemporaryDirectory() as tmp:
@@ -94,6 +93,10 @@ def main(argv=None) -> int:
               f"{outcome.chunks} chunks; CPU {campaign_cpu:.1f} s")
         if campaign_cpu < best.get("campaign_cpu", float("inf")):
             best.update(campaign_cpu=campaign_cpu, campaign_wall=campaign_wall)
+        if tasks is None:  # the campaign's own peak memory, before the bare loop's inputs
+            peak_main = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+            peak_worker = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+            tasks = [[scenario_of(c, d) for d in draws] for draws in plan_chunks(c)]
 
         cpu0, main0 = children_cpu(), time.process_time()
         start = time.perf_counter()
@@ -108,11 +111,9 @@ def main(argv=None) -> int:
             best.update(bare_cpu=bare_cpu, bare_wall=bare_wall, in_c=in_c)
     campaign_cpu, campaign_wall = best["campaign_cpu"], best["campaign_wall"]
     bare_cpu, bare_wall, in_c = best["bare_cpu"], best["bare_wall"], best["in_c"]
-    peak_main = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    peak_worker = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     print(f"best of {args.repeat}: campaign CPU {campaign_cpu:.1f} s, bare loop CPU "
-          f"{bare_cpu:.1f} s; peak RSS main {peak_main:.0f} MiB, largest worker "
-          f"{peak_worker:.0f} MiB")
+          f"{bare_cpu:.1f} s; the campaign's peak RSS: main {peak_main:.0f} MiB, largest "
+          f"worker {peak_worker:.0f} MiB")
     ratio_wall = campaign_wall / bare_wall
     ratio_cpu = campaign_cpu / bare_cpu
     print(f"machinery: campaign / bare loop = {ratio_cpu:.3f} in CPU time (target <= 1.10), "
