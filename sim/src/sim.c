@@ -1140,20 +1140,25 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
     /* measure_vehicle's "paper" measurement */
     for (k = 0; k < 3; k++)
         for (l = 0; l < OSA_SIM_LANES; l++) {
-            bm.pos[k][l] = noisy ? x[OSA_S_X + k][l] + sig[k] * z[k][l] : x[OSA_S_X + k][l];
-            bm.vel[k][l] =
-                noisy ? x[OSA_S_VX + k][l] + sig[3 + k] * z[3 + k][l] : x[OSA_S_VX + k][l];
-            bm.euler[k][l] = noisy ? e[k][l] + sig[6 + k] * z[6 + k][l] : e[k][l];
-            bm.euler_rate[k][l] = noisy ? er[k][l] + sig[9 + k] * z[9 + k][l] : er[k][l];
+            bm.pos[k][l] =
+                (osa_real)(noisy ? x[OSA_S_X + k][l] + sig[k] * z[k][l] : x[OSA_S_X + k][l]);
+            bm.vel[k][l] = (osa_real)(noisy ? x[OSA_S_VX + k][l] + sig[3 + k] * z[3 + k][l]
+                                            : x[OSA_S_VX + k][l]);
+            bm.euler[k][l] = (osa_real)(noisy ? e[k][l] + sig[6 + k] * z[6 + k][l] : e[k][l]);
+            bm.euler_rate[k][l] =
+                (osa_real)(noisy ? er[k][l] + sig[9 + k] * z[9 + k][l] : er[k][l]);
         }
     memset(&bo, 0, sizeof bo); /* what a safe command leaves alone reads 0 */
     osa_block_update(block, &bm, sps, (osa_real)period, &bo);
+    double Ul[4][OSA_SIM_LANES]; /* the commands in double (osa_real may be float) */
     int all_finite = 1;
+    for (k = 0; k < 4; k++)
+        for (l = 0; l < OSA_SIM_LANES; l++) Ul[k][l] = (double)bo.U[k][l];
     for (l = 0; l < OSA_SIM_LANES; l++) {
         const size_t i = i0 + (size_t)l;
         const osa_sim_vehicle *v = &s->veh[i];
         double U[4];
-        for (k = 0; k < 4; k++) U[k] = bo.U[k][l];
+        for (k = 0; k < 4; k++) U[k] = Ul[k][l];
         if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
             if (!s->faults) {
                 *rc = OSA_SIM_E_FAULT;
@@ -1180,13 +1185,13 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
             for (l = 0; l < OSA_SIM_LANES; l++) {
                 sample->pos[k][l] = x[OSA_S_X + k][l];
                 sample->euler[k][l] = e[k][l];
-                sample->ref_pos[k][l] = bo.ref_pos[k][l];
-                sample->ref_euler[k][l] = bo.ref_euler[k][l];
+                sample->ref_pos[k][l] = (double)bo.ref_pos[k][l];
+                sample->ref_euler[k][l] = (double)bo.ref_euler[k][l];
             }
-        memcpy(sample->U, bo.U, sizeof sample->U);
+        memcpy(sample->U, Ul, sizeof sample->U);
     }
     if (paper && c->one_mixer && c->one_body && all_finite)
-        paper_lanes(c, b, &s->veh[i0], (const double (*)[OSA_SIM_LANES])bo.U);
+        paper_lanes(c, b, &s->veh[i0], (const double (*)[OSA_SIM_LANES])Ul);
     return 1;
 }
 
