@@ -17,10 +17,10 @@
 
 /* Vehicles per stage of the batch; osa_update_batch takes any number, in chunks of this. */
 #define OSA_BATCH_LANES 8
-/* A chunk with fewer vehicles in the batch than this ticks them one by one (osa_update):
- * the batch's lane loops always run all OSA_BATCH_LANES lanes, which cost about as much
- * as 6 osa_update calls (measured, AVX-512, bench/bench_controller.py), so a single
- * vehicle would pay 8 lanes. */
+/* A chunk with fewer vehicles in the batch than this ticks them one by one (osa_update): a
+ * block's tick has a fixed cost and computes every arm of its selects, so below about this
+ * many lanes it costs more than osa_update on each (a one-lane block about 1.2 osa_update
+ * calls; measured, AVX2, docs/decisions.md). */
 #define OSA_BATCH_MIN_LANES 6
 
 /* A block: up to OSA_BATCH_LANES covered controllers held as arrays over lanes for many
