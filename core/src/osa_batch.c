@@ -506,6 +506,26 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
     return block_update(b, m, sp, dt, out);
 }
 
+int osa_block_update_structs(osa_block *b, const osa_measurement *const m[],
+                             const osa_setpoint *const sp[], osa_real dt, osa_output *const out[])
+{
+    osa_block_measurement bm;
+    osa_block_output bo;
+    int k, i, done;
+    for (k = 0; k < b->n; k++) {
+        for (i = 0; i < 3; i++) {
+            bm.pos[i][k] = m[k]->pos[i];
+            bm.vel[i][k] = m[k]->vel[i];
+            bm.euler[i][k] = m[k]->euler[i];
+            bm.euler_rate[i][k] = m[k]->euler_rate[i];
+        }
+        set_lane_output(&bo, k, out[k]);
+    }
+    done = osa_block_update(b, &bm, sp, dt, &bo);
+    for (k = 0; k < b->n; k++) lane_output(&bo, k, out[k]);
+    return done;
+}
+
 /* ---------- any number of vehicles, each with its own structs ---------- */
 
 int osa_update_batch(osa_controller *const c[], const osa_measurement *const m[],
@@ -516,7 +536,7 @@ int osa_update_batch(osa_controller *const c[], const osa_measurement *const m[]
         const int chunk = n - l0 < NL ? n - l0 : NL;
         osa_controller *lane_c[NL];
         const osa_setpoint *lane_sp[NL];
-        int lane[NL], n_lanes = 0, k, i, l;
+        int lane[NL], n_lanes = 0, k, l;
         for (l = l0; l < l0 + chunk; l++)
             if (c[l]->separable)
                 lane[n_lanes++] = l;
@@ -526,23 +546,17 @@ int osa_update_batch(osa_controller *const c[], const osa_measurement *const m[]
             }
         if (n_lanes >= OSA_BATCH_MIN_LANES) {
             osa_block b;
-            osa_block_measurement bm;
-            osa_block_output bo;
+            const osa_measurement *lane_m[NL];
+            osa_output *lane_out[NL];
             for (k = 0; k < n_lanes; k++) {
                 lane_c[k] = c[lane[k]];
                 lane_sp[k] = sp[lane[k]];
-                for (i = 0; i < 3; i++) {
-                    bm.pos[i][k] = m[lane[k]]->pos[i];
-                    bm.vel[i][k] = m[lane[k]]->vel[i];
-                    bm.euler[i][k] = m[lane[k]]->euler[i];
-                    bm.euler_rate[i][k] = m[lane[k]]->euler_rate[i];
-                }
+                lane_m[k] = m[lane[k]];
+                lane_out[k] = out[lane[k]];
             }
-            for (k = 0; k < n_lanes; k++) set_lane_output(&bo, k, out[lane[k]]);
             osa_block_load(&b, lane_c, n_lanes);
-            done += osa_block_update(&b, &bm, lane_sp, dt, &bo);
+            done += osa_block_update_structs(&b, lane_m, lane_sp, dt, lane_out);
             osa_block_store(&b);
-            for (k = 0; k < n_lanes; k++) lane_output(&bo, k, out[lane[k]]);
         } else {
             for (k = 0; k < n_lanes; k++) {
                 l = lane[k];

@@ -1002,41 +1002,6 @@ static osa_controller *osa_controllers(const osa_sim *s)
     return s->control == osa_sim_control_osa ? (osa_controller *)s->control_ctx : NULL;
 }
 
-/* One tick of an osa_block (osa_batch.h) on its lanes' measurements m[l], the outputs into
- * out[l]. */
-static void block_tick(osa_block *block, const osa_measurement *const m[],
-                       const osa_setpoint *const sp[], osa_real dt, osa_output *const out[])
-{
-    osa_block_measurement bm;
-    osa_block_output bo;
-    int l, k;
-    for (l = 0; l < block->n; l++)
-        for (k = 0; k < 3; k++) {
-            bm.pos[k][l] = m[l]->pos[k];
-            bm.vel[k][l] = m[l]->vel[k];
-            bm.euler[k][l] = m[l]->euler[k];
-            bm.euler_rate[k][l] = m[l]->euler_rate[k];
-        }
-    memset(&bo, 0, sizeof bo); /* what a safe command leaves alone reads 0 */
-    osa_block_update(block, &bm, sp, dt, &bo);
-    for (l = 0; l < block->n; l++) {
-        osa_output *o = out[l];
-        for (k = 0; k < 4; k++) {
-            o->U[k] = bo.U[k][l];
-            o->U_free[k] = bo.U_free[k][l];
-            o->omega[k] = bo.omega[k][l];
-        }
-        for (k = 0; k < 3; k++) {
-            o->ref_pos[k] = bo.ref_pos[k][l];
-            o->ref_vel[k] = bo.ref_vel[k][l];
-            o->ref_acc[k] = bo.ref_acc[k][l];
-            o->ref_euler[k] = bo.ref_euler[k][l];
-        }
-        o->e_z0 = bo.e_z0[l];
-        o->status = bo.status[l];
-    }
-}
-
 /* The measurements and OSA ticks of a block's flying vehicles (fly[l]) ahead of
  * control_vehicle: the group's resident osa_block, or one osa_update_batch; either gives
  * each vehicle the bits of its own osa_update (osa_batch.h). A timed run gives each vehicle
@@ -1065,6 +1030,7 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
         for (k = 0; k < 12; k++) zl[k] = z[k][l];
         measure_vehicle(s, i, xl, noisy ? zl : NULL, &vc[l].meas, vc[l].e, vc[l].er);
         vc[l].est_status = osa_sim_estimate_vehicle(s, i, &vc[l].meas, &vc[l].m);
+        memset(&vc[l].out, 0, sizeof vc[l].out); /* what a safe command leaves alone reads 0 */
         lane_ctrl[n_fly] = &ctrl[i];
         m[n_fly] = &vc[l].m;
         lane_sp[n_fly] = &spt;
@@ -1073,7 +1039,7 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
     }
     if (c->control_ns) t0 = now_ns();
     if (block) /* every lane flies and is covered: lane l is vehicle i0 + l */
-        block_tick(block, m, lane_sp, (osa_real)period, out);
+        osa_block_update_structs(block, m, lane_sp, (osa_real)period, out);
     else
         osa_update_batch(lane_ctrl, m, lane_sp, (osa_real)period, out, n_fly);
     if (c->control_ns) {

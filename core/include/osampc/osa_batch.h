@@ -72,6 +72,11 @@ void osa_block_store(osa_block *b);
 int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_setpoint *const sp[],
                      osa_real dt, osa_block_output *out);
 
+/* osa_block_update on structs: lane l's measurement *m[l], set-point *sp[l], and *out[l],
+ * which the tick writes as osa_update would (a safe command leaves some fields as they were). */
+int osa_block_update_structs(osa_block *b, const osa_measurement *const m[],
+                             const osa_setpoint *const sp[], osa_real dt, osa_output *const out[]);
+
 /* 1 if the batched statements cover the controller (after osa_init), 0 if its vehicle
  * would go through osa_update. */
 int osa_batch_covers(const osa_controller *c);
