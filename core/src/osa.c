@@ -104,7 +104,7 @@ static int symmetric_psd_diag(const osa_real *m, int n, int pd)
 {
     int i, j;
     for (i = 0; i < n; i++) {
-        if (!all_finite(m + i * n, n)) return 0;
+        if (!osa_all_finite(m + i * n, n)) return 0;
         if (pd ? !(m[i * n + i] > OSA_R(0.0)) : !(m[i * n + i] >= OSA_R(0.0))) return 0;
         for (j = 0; j < i; j++) {
             osa_real a = m[i * n + j], b = m[j * n + i];
@@ -122,7 +122,7 @@ static int symmetric_psd_diag(const osa_real *m, int n, int pd)
 static int rotor_speeds_finite(const osa_mixer *mx, const osa_real lo[4], const osa_real hi[4])
 {
     int i, j;
-    if (!all_finite(lo, 4) || !all_finite(hi, 4)) return 0;
+    if (!osa_all_finite(lo, 4) || !osa_all_finite(hi, 4)) return 0;
     for (i = 0; i < 4; i++) {
         osa_real s = OSA_R(0.0);
         for (j = 0; j < 4; j++) {
@@ -147,7 +147,7 @@ osa_params_fault osa_params_check(const osa_params *p)
     int i;
     if (osa_vehicle_check(v) != OSA_VEHICLE_OK) return OSA_PARAMS_BAD_MODEL;
     osa_mixer_init(&mx, v);
-    if (!osa_isfinite(v->mass * v->gravity) || !all_finite(&mx.A_inv[0][0], 16))
+    if (!osa_isfinite(v->mass * v->gravity) || !osa_all_finite(&mx.A_inv[0][0], 16))
         return OSA_PARAMS_BAD_MODEL;
     for (i = 0; i < 4; i++)
         if (!(p->h[i] > 0) || !osa_isfinite(p->h[i])) return OSA_PARAMS_BAD_HORIZON;
@@ -168,7 +168,7 @@ osa_params_fault osa_params_check(const osa_params *p)
             !osa_isfinite(p->ref_omega[i]))
             return OSA_PARAMS_BAD_REF_FILTER;
     for (i = 0; i < 4; i++)
-        if (!all_finite(&p->U_min[i], 1) || !all_finite(&p->U_max[i], 1) ||
+        if (!osa_all_finite(&p->U_min[i], 1) || !osa_all_finite(&p->U_max[i], 1) ||
             !(p->U_min[i] <= p->U_max[i]))
             return OSA_PARAMS_BAD_U_BOX;
     if (!(p->omega_min >= 0 && p->omega_min < p->omega_max) || !osa_isfinite(p->omega_max))
@@ -306,7 +306,7 @@ static int free_optimum(const osa_real H[4][4], const osa_real g[4], int diagona
         for (i = 0; i < 4; i++) mg[i] = -g[i];
         cholesky_solve(4, L, mg, Ufree);
     }
-    return all_finite(Ufree, 4);
+    return osa_all_finite(Ufree, 4);
 }
 
 /* Step 5, rotor mode (model.md §2e). The rotor limits as the constraints: over
@@ -383,7 +383,7 @@ static int constrained_command(const osa_controller *c, const osa_real H[4][4], 
         ok = rotor_prioritized(c, H, Ufree, U);
     else
         ok = rotor_qp(c, H, g, U);
-    return ok && all_finite(U, 4);
+    return ok && osa_all_finite(U, 4);
 }
 
 /* Steps 1 to 6: the command of this tick, or the safe command. Separable weights (the
@@ -417,7 +417,7 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
         return apply_command(c, m, U, Ufree, dt, status, out);
     }
     quadratic_form(&c->p, &pr, &d, H, g);
-    if (!all_finite(&H[0][0], 16) || !all_finite(g, 4))
+    if (!osa_all_finite(&H[0][0], 16) || !osa_all_finite(g, 4))
         return safe_command(c, out, status | OSA_STATUS_NUMERIC);
     diagonal = is_diagonal(H);
     if (!free_optimum(H, g, diagonal, Ufree) || !constrained_command(c, H, g, diagonal, Ufree, U))

@@ -12,6 +12,7 @@
 #include "osampc/angle.h"
 #include "model_terms.h"
 #include "mixer_terms.h"
+#include "finite.h"
 
 /* Status bits and truth values inside a tick's statements: as wide as osa_real, so that
  * a lane loop over them and the reals is vector code of one width (osa_batch.c); the
@@ -28,14 +29,6 @@ static inline tick_flags finite_flag(osa_real x) { return osa_isfinite(x) ? 1u :
 static inline osa_real clamp(osa_real v, osa_real lo, osa_real hi)
 {
     return v < lo ? lo : (v > hi ? hi : v);
-}
-
-static inline int all_finite(const osa_real *v, int n)
-{
-    int i;
-    for (i = 0; i < n; i++)
-        if (!osa_isfinite(v[i])) return 0;
-    return 1;
 }
 
 /* The set the command lives in. Box mode: [U_min, U_max]. Rotor mode: the
@@ -188,15 +181,15 @@ static inline unsigned disturbance_of(const osa_params *p, const osa_measurement
  * command instead. dt must be positive for the integral and the filters. */
 static inline int setpoint_finite(const osa_setpoint *sp)
 {
-    return all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
+    return osa_all_finite(sp->pos, 3) && osa_isfinite(sp->yaw);
 }
 
 static inline int dt_valid(osa_real dt) { return osa_isfinite(dt) && dt > 0; }
 
 static inline int measurement_and_dt_valid(const osa_measurement *m, osa_real dt)
 {
-    return all_finite(m->pos, 3) && all_finite(m->vel, 3) && all_finite(m->euler, 3) &&
-           all_finite(m->euler_rate, 3) && dt_valid(dt);
+    return osa_all_finite(m->pos, 3) && osa_all_finite(m->vel, 3) && osa_all_finite(m->euler, 3) &&
+           osa_all_finite(m->euler_rate, 3) && dt_valid(dt);
 }
 
 /* Step 2. Altitude rows (eq. 7 and 19): the Taylor expansion in h up to the
@@ -453,7 +446,7 @@ static inline int separable_weights(const osa_params *p)
  * zero entry of B adds nothing, not even a -0), then U_free = -g_i / H_ii and U = U_free
  * clipped to the box. The off-diagonal entries of H are sums of (B_ki q) 0: finite exactly
  * when the diagonal is (a non-finite B_ki q also makes its diagonal term non-finite), so
- * checking the diagonal is quadratic_form's all_finite(H) and H is diagonal whenever it is
+ * checking the diagonal is quadratic_form's osa_all_finite(H) and H is diagonal whenever it is
  * finite. Returns 0 where osa.c's general path takes the safe command (NUMERIC). */
 static inline tick_flags separable_terms(const osa_real R[4], const osa_real Qz[2][2],
                                          const osa_real Qa[3], const osa_real c[5],

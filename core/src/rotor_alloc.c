@@ -11,10 +11,12 @@
  * r < OSA_ALLOC_MAX_ROWS. Its QP min (x - xf)' P (x - xf) (P > 0) has a unique
  * minimiser x*, which is the minimiser over the lines of its active rows:
  * xf itself (none active), the P-projection of xf onto one line, or the
- * intersection of two lines. Every such candidate is evaluated; the feasible
- * one of least cost is x* (every feasible candidate costs at least as much as
- * x*). Then U4 is clamped into [max_i lower_i(x*), min_j upper_j(x*)]. */
+ * intersection of two lines. Of these candidates, those that can be x* are
+ * evaluated (solve_stage2); the feasible one of least cost is x* (every
+ * feasible candidate costs at least as much as x*). Then U4 is clamped into [max_i lower_i(x*),
+ * min_j upper_j(x*)]. */
 #include "osampc/rotor_alloc.h"
+#include "finite.h"
 
 /* Feasibility tolerance of a candidate, relative to the terms of its row. */
 #define FEAS_TOL (OSA_R(64.0) * OSA_REAL_EPS)
@@ -37,14 +39,6 @@ typedef struct {
 static osa_real clampr(osa_real v, osa_real lo, osa_real hi)
 {
     return v < lo ? lo : (v > hi ? hi : v);
-}
-
-static int finite_n(const osa_real *v, int n)
-{
-    int i;
-    for (i = 0; i < n; i++)
-        if (!osa_isfinite(v[i])) return 0;
-    return 1;
 }
 
 /* The U4 bounds of rotor i at thrust T (k_i != 0): w_i = wb at U4 = bound. */
@@ -100,9 +94,10 @@ static osa_real violation(const polygon *pg, const osa_real x[2])
     int r;
     for (r = 0; r < pg->n; r++) {
         osa_real t0 = pg->a[r][0] * x[0], t1 = pg->a[r][1] * x[1];
-        osa_real e = t0 + t1 - pg->b[r];
-        osa_real tol = FEAS_TOL * (osa_fabs(t0) + osa_fabs(t1) + pg->b_terms[r]) + TOL_FLOOR;
-        if (e > OSA_R(0.0) && e / tol > v) v = e / tol;
+        osa_real e = t0 + t1 - pg->b[r], tol;
+        if (!(e > OSA_R(0.0))) continue; /* satisfied: no tolerance needed */
+        tol = FEAS_TOL * (osa_fabs(t0) + osa_fabs(t1) + pg->b_terms[r]) + TOL_FLOOR;
+        if (e / tol > v) v = e / tol;
     }
     return v;
 }
@@ -136,34 +131,56 @@ static void consider(stage2 *s, const polygon *pg, const osa_real x[2], int *wor
 
 /* Stage 2: the exact minimiser over the polygon (see the top of the file).
  * The candidates are taken in three groups, and the first group with a
- * feasible candidate decides: x_f (feasible: the unconstrained optimum); the
- * projections onto the lines of the rows x_f violates (a feasible one is the
- * optimum over a half-plane that holds the polygon; a row x_f satisfies
- * cannot be the only active one, its multiplier would be negative); the
- * vertices. Exactly the full enumeration's answer, usually much sooner. */
+ * feasible candidate decides (model.md (2e.11)):
+ * - x_f (feasible: the unconstrained optimum);
+ * - the projections onto the lines of the rows x_f violates: a feasible one
+ *   is the optimum over a half-plane that holds the polygon (a row x_f
+ *   satisfies cannot be the only active one, its multiplier would be
+ *   negative). If x* is one, its row is the one farthest from x_f in the P
+ *   metric (any other violated row holds x*, so it is no farther), which is
+ *   therefore tried first;
+ * - the vertices of pairs with at least one row x_f violates (at an optimal
+ *   vertex the rows with positive multipliers cannot all hold x_f).
+ * Exactly the full enumeration's answer, usually after one candidate. */
 static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
 {
-    int r, q, decided;
-    osa_real det = s->P[0][0] * s->P[1][1] - s->P[0][1] * s->P[1][0];
-    s->Pinv[0][0] = s->P[1][1] / det;
-    s->Pinv[1][1] = s->P[0][0] / det;
-    s->Pinv[0][1] = s->Pinv[1][0] = -s->P[0][1] / det;
+    osa_real t[OSA_ALLOC_MAX_ROWS], far_d = OSA_R(0.0), det;
+    int violated[OSA_ALLOC_MAX_ROWS], r, q, far = -1, decided;
     s->have_ok = 0;
     s->least_v = OSA_REAL_MAX;
     s->least_x[0] = s->xf[0];
     s->least_x[1] = s->xf[1];
     consider(s, pg, s->xf, work);
-    for (r = 0; r < pg->n && !s->have_ok; r++) {
-        /* min over a . x = b: x = xf - Pinv a (a . xf - b) / (a' Pinv a) */
+    if (s->have_ok) {
+        x[0] = s->xf[0];
+        x[1] = s->xf[1];
+        return;
+    }
+    det = s->P[0][0] * s->P[1][1] - s->P[0][1] * s->P[1][0];
+    s->Pinv[0][0] = s->P[1][1] / det;
+    s->Pinv[1][1] = s->P[0][0] / det;
+    s->Pinv[0][1] = s->Pinv[1][0] = -s->P[0][1] / det;
+    /* min over a . x = b: x = xf - Pinv a t, t = (a . xf - b) / (a' Pinv a) */
+    for (r = 0; r < pg->n; r++) {
         const osa_real *a = pg->a[r];
-        osa_real pa0 = s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1];
-        osa_real pa1 = s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1];
-        osa_real den = a[0] * pa0 + a[1] * pa1, y[2], t;
-        if (!(den > OSA_R(0.0))) continue; /* a = 0: a constant row */
-        t = (a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r]) / den;
-        if (!(t > OSA_R(0.0))) continue; /* x_f satisfies it */
-        y[0] = s->xf[0] - pa0 * t;
-        y[1] = s->xf[1] - pa1 * t;
+        osa_real e = a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r];
+        osa_real den = a[0] * (s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1]) +
+                       a[1] * (s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1]);
+        violated[r] = e > OSA_R(0.0);
+        t[r] = OSA_R(0.0);
+        if (!(den > OSA_R(0.0)) || !violated[r]) continue; /* a = 0, or x_f satisfies it */
+        t[r] = e / den;
+        if (far < 0 || e * t[r] > far_d) { /* P-distance squared: e^2 / den */
+            far = r;
+            far_d = e * t[r];
+        }
+    }
+    for (q = -1; q < pg->n && !s->have_ok; q++) {
+        osa_real y[2];
+        r = q < 0 ? far : q;
+        if (r < 0 || (q >= 0 && r == far) || !(t[r] > OSA_R(0.0))) continue;
+        y[0] = s->xf[0] - (s->Pinv[0][0] * pg->a[r][0] + s->Pinv[0][1] * pg->a[r][1]) * t[r];
+        y[1] = s->xf[1] - (s->Pinv[1][0] * pg->a[r][0] + s->Pinv[1][1] * pg->a[r][1]) * t[r];
         consider(s, pg, y, work);
     }
     decided = s->have_ok; /* decided by x_f or a projection */
@@ -172,6 +189,7 @@ static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
             const osa_real *a = pg->a[r], *c = pg->a[q];
             osa_real dd = a[0] * c[1] - a[1] * c[0], y[2];
             osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
+            if (!violated[r] && !violated[q]) continue;
             if (!(osa_fabs(dd) > OSA_R(16.0) * OSA_REAL_EPS * scale)) continue; /* parallel */
             y[0] = (pg->b[r] * c[1] - a[1] * pg->b[q]) / dd;
             y[1] = (a[0] * pg->b[q] - pg->b[r] * c[0]) / dd;
@@ -215,44 +233,75 @@ static void attitude_zonotope(const osa_real A[4][4], osa_real wl, osa_real wh, 
     }
 }
 
-/* Attitude first, stage 2: the thrust range [lo, hi] at x = (U2, U3), the
- * extremes of U1 over the polygon of (U1, U4) the rotors allow there (rotor
- * i: wl <= Ai[i][0] U1 + Ai[i][3] U4 + Ai[i][1..2] . x <= wh), found at its
- * vertices (pairs of rows). */
-static void thrust_range_at(const osa_real Ai[4][4], osa_real wl, osa_real wh, const osa_real x[2],
-                            osa_real *lo, osa_real *hi, int *work)
+/* U1 = sum_i A[0][i] w_i over the whole box: [lo, hi] (model.md (2e.10), stage 1). */
+static void box_thrust_range(const osa_real A[4][4], osa_real wl, osa_real wh, osa_real *lo,
+                             osa_real *hi)
 {
-    polygon pg;
-    osa_real least_v = OSA_REAL_MAX, least_t = OSA_R(0.0);
-    int i, r, q, have = 0;
-    pg.n = 0;
-    for (i = 0; i < 4; i++) {
-        osa_real t0 = Ai[i][1] * x[0], t1 = Ai[i][2] * x[1], k = t0 + t1;
-        osa_real terms = wh + osa_fabs(t0) + osa_fabs(t1);
-        add_row(&pg, Ai[i][0], Ai[i][3], wh - k, terms);
-        add_row(&pg, -Ai[i][0], -Ai[i][3], k - wl, terms);
-    }
+    int i;
     *lo = *hi = OSA_R(0.0);
-    for (r = 0; r < pg.n; r++)
-        for (q = r + 1; q < pg.n; q++) {
-            const osa_real *a = pg.a[r], *c = pg.a[q];
-            osa_real dd = a[0] * c[1] - a[1] * c[0], y[2], v;
-            osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
-            if (!(osa_fabs(dd) > OSA_R(16.0) * OSA_REAL_EPS * scale)) continue; /* parallel */
+    for (i = 0; i < 4; i++) {
+        osa_real l = A[0][i] * wl, h = A[0][i] * wh;
+        *lo += l < h ? l : h;
+        *hi += l < h ? h : l;
+    }
+}
+
+/* Attitude first, stage 2: the thrust range [lo, hi] at x = (U2, U3). Rotor i
+ * needs wl <= Ai[i][0] U1 + k_i U4 + s_i <= wh, s_i = Ai[i][1..2] . x. As in
+ * polygon_at_thrust with the roles of x and U1 swapped, U4 is eliminated by
+ * Fourier-Motzkin: where k_i != 0 the rotor bounds U4 by affine functions of
+ * U1, lower_i(U1) <= U4 <= upper_i(U1), and a U4 exists iff
+ * lower_i(U1) <= upper_j(U1) for all i != j, one bound on U1 each; where
+ * k_i = 0 the rotor bounds U1 directly. The range is the intersection of
+ * these half-lines (model.md §2e′), one evaluation per pair. */
+static void thrust_range_at(const osa_real A[4][4], const osa_real Ai[4][4], osa_real wl,
+                            osa_real wh, const osa_real x[2], osa_real *lo, osa_real *hi, int *work)
+{
+    /* c + a U1: the U4 bounds of rotor i */
+    osa_real lc[4], la[4], uc[4], ua[4];
+    int has_u4[4], i, j;
+    box_thrust_range(A, wl, wh, lo, hi); /* holds at every x: keeps the range finite */
+    for (i = 0; i < 4; i++) {
+        osa_real t0 = Ai[i][1] * x[0], t1 = Ai[i][2] * x[1], s = t0 + t1, k = Ai[i][3];
+        osa_real wlo = k > OSA_R(0.0) ? wl : wh, whi = k > OSA_R(0.0) ? wh : wl;
+        has_u4[i] = k != OSA_R(0.0);
+        if (has_u4[i]) {
+            lc[i] = (wlo - s) / k;
+            uc[i] = (whi - s) / k;
+            la[i] = ua[i] = -Ai[i][0] / k;
+        } else if (Ai[i][0] != OSA_R(0.0)) { /* wl - s <= Ai[i][0] U1 <= wh - s */
+            osa_real b0 = (wl - s) / Ai[i][0], b1 = (wh - s) / Ai[i][0];
             (*work)++;
-            y[0] = (pg.b[r] * c[1] - a[1] * pg.b[q]) / dd;
-            y[1] = (a[0] * pg.b[q] - pg.b[r] * c[0]) / dd;
-            v = violation(&pg, y);
-            if (v <= OSA_R(1.0)) {
-                if (!have || y[0] < *lo) *lo = y[0];
-                if (!have || y[0] > *hi) *hi = y[0];
-                have = 1;
-            } else if (v < least_v) {
-                least_v = v;
-                least_t = y[0];
+            if (b0 > b1) {
+                osa_real t = b0;
+                b0 = b1;
+                b1 = t;
+            }
+            if (b0 > *lo) *lo = b0;
+            if (b1 < *hi) *hi = b1;
+        }
+    }
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) {
+            osa_real a, c;
+            if (i == j || !has_u4[i] || !has_u4[j]) continue;
+            (*work)++;
+            /* lower_i(U1) <= upper_j(U1):  (la_i - ua_j) U1 <= uc_j - lc_i */
+            a = la[i] - ua[j];
+            c = uc[j] - lc[i];
+            /* equal slopes (rotors turning the same way): a constant condition,
+             * which holds for an achievable x up to rounding */
+            if (!(osa_fabs(a) > OSA_R(16.0) * OSA_REAL_EPS * (osa_fabs(la[i]) + osa_fabs(ua[j]))))
+                continue;
+            if (a > OSA_R(0.0)) {
+                if (c / a < *hi) *hi = c / a;
+            } else if (c / a > *lo) {
+                *lo = c / a;
             }
         }
-    if (!have) *lo = *hi = least_t; /* rounding left no vertex feasible */
+    /* x on the zonotope's boundary: one thrust, which rounding may have
+     * turned into an empty range */
+    if (*lo > *hi) *lo = *hi = OSA_R(0.5) * (*lo + *hi);
 }
 
 /* The orders of allocate(). */
@@ -277,8 +326,8 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
     info->work = 0;
     info->rows = 0;
     info->uf_feasible = 0;
-    if (!finite_n(Uf, 4) || !finite_n(&H[0][0], 16) || !osa_isfinite(wl) || !osa_isfinite(wh) ||
-        !(sigma >= OSA_R(0.0) && sigma <= OSA_R(1.0)))
+    if (!osa_all_finite(Uf, 4) || !osa_all_finite(&H[0][0], 16) || !osa_isfinite(wl) ||
+        !osa_isfinite(wh) || !(sigma >= OSA_R(0.0) && sigma <= OSA_R(1.0)))
         return 0;
     osa_mixer_inverse(mx, Uf, w);
     if (inside_box(w, wl, wh)) { /* every stage at its optimum */
@@ -296,11 +345,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
 
     if (ord == THRUST_FIRST) {
         /* Stage 1: U1 = sum_i A[0][i] w_i ranges over [t_lo, t_hi] on the box. */
-        for (i = 0; i < 4; i++) {
-            osa_real lo = A[0][i] * wl, hi = A[0][i] * wh;
-            t_lo += lo < hi ? lo : hi;
-            t_hi += lo < hi ? hi : lo;
-        }
+        box_thrust_range(A, wl, wh, &t_lo, &t_hi);
         U[0] = clampr(Uf[0], t_lo, t_hi);
         /* Stage 2 at that thrust. */
         polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
@@ -309,7 +354,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
         /* Stage 1: roll and pitch over the zonotope; stage 2: the thrust there. */
         attitude_zonotope(A, wl, wh, &pg);
         solve_stage2(&s, &pg, x, &work);
-        thrust_range_at(Ai, wl, wh, x, &t_lo, &t_hi, &work);
+        thrust_range_at(A, Ai, wl, wh, x, &t_lo, &t_hi, &work);
         U[0] = clampr(Uf[0], t_lo, t_hi);
         {
             polygon unused;
@@ -324,7 +369,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
         s.xf[0] = sigma * Uf[1];
         s.xf[1] = sigma * Uf[2];
         solve_stage2(&s, &pg, x, &work);
-        thrust_range_at(Ai, wl, wh, x, &t_lo, &t_hi, &work);
+        thrust_range_at(A, Ai, wl, wh, x, &t_lo, &t_hi, &work);
         U[0] = clampr(Uf[0], t_lo, t_hi);
         s.xf[0] = Uf[1];
         s.xf[1] = Uf[2];
@@ -351,7 +396,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
     osa_mixer_forward(mx, w, U);
     info->work = work;
     info->rows = pg.n;
-    return finite_n(U, 4) && finite_n(w, 4);
+    return osa_all_finite(U, 4) && osa_all_finite(w, 4);
 }
 
 int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,

@@ -8,9 +8,9 @@
  * with Uf the unconstrained optimum of the tick. Stages 1 and 3 are intervals
  * (closed form); stage 2 is a strictly convex QP in 2 variables over the
  * polygon of achievable (U2, U3) at that thrust (U4 eliminated by
- * Fourier-Motzkin, at most 12 half-planes), solved exactly by evaluating
- * every candidate active set (at most 1 + 12 + 66) and keeping the best
- * feasible one. No allocation, no globals, no data-dependent loop. */
+ * Fourier-Motzkin, at most 12 half-planes), solved exactly over the
+ * candidate active sets (at most 1 + 12 + 66), keeping the best feasible one.
+ * No allocation, no globals, no data-dependent loop. */
 #ifndef OSAMPC_ROTOR_ALLOC_H
 #define OSAMPC_ROTOR_ALLOC_H
 
@@ -41,8 +41,8 @@ int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
 
 /* The same with roll and pitch first, then thrust, then yaw (model.md §2e′):
  * stage 1 over the zonotope of (U2, U3) the whole rotor box reaches (at most 8
- * half-planes), stage 2 the thrust range there (the vertices of a polygon in
- * (U1, U4), at most 28 candidates), stage 3 as above. The order of flight
+ * half-planes), stage 2 the thrust range there (U4 eliminated by
+ * Fourier-Motzkin: at most 12 bounds on U1), stage 3 as above. The order of flight
  * controllers ("attitude before thrust"): a saturated thrust never takes the
  * authority to right the vehicle. */
 int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh,
@@ -65,10 +65,10 @@ int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh
  * most OSA_ALLOC_MAX_WORK_SHARED (two stage-2 solves and the thrust range).
  * Returns 0 also for sigma outside [0, 1]. */
 /* the feasibility test of Uf; stage 1 over the zonotope's at most 8 rows (the
- * free optimum, 8 projections, 28 vertices); the thrust range (28 vertices);
- * stage 3 as stage 2 of the other orders */
+ * free optimum, 8 projections, 28 vertices); the thrust range (one bound per
+ * ordered pair of rotors, 12); stage 3 as stage 2 of the other orders */
 #define OSA_ALLOC_MAX_WORK_SHARED                                                                  \
-    (1 + (1 + 8 + 8 * 7 / 2) + 8 * 7 / 2 +                                                         \
+    (1 + (1 + 8 + 8 * 7 / 2) + 4 * 3 +                                                             \
      (1 + OSA_ALLOC_MAX_ROWS + OSA_ALLOC_MAX_ROWS * (OSA_ALLOC_MAX_ROWS - 1) / 2))
 int osa_rotor_alloc_shared(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
                            const osa_real Uf[4], osa_real share, osa_real U[4], osa_real w[4],
