@@ -10,6 +10,7 @@
  * (Q = int_0^T e^{As} G Qc G' e^{A's} ds, exact for white q_a on v' and
  * white q_d on d'). Measurement z = (p, v) + noise, R = diag(r_p, r_v). */
 #include "osampc/estimator.h"
+#include "finite.h"
 
 /* ---------- one channel ---------- */
 
@@ -42,17 +43,22 @@ void osa_kf_channel_discretise(const osa_kf_channel_model *m, osa_real dt, osa_k
     s->Q[2][1] = s->Q[1][2];
 }
 
-void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_step *s, osa_real accel)
+/* The state part of the time update. */
+static void predict_state(osa_kf_channel *c, const osa_kf_channel_step *s, osa_real accel)
 {
-    const osa_real T = s->dt, F01 = s->F01, F02 = s->F02, F12 = s->F12;
+    const osa_real T = s->dt;
     /* The acceleration held over the tick: the model's plus the disturbance's. */
-    const osa_real acc_T = T * accel + F12 * c->x[2];
-    osa_real FP[3][3];
-    int i, j;
-
+    const osa_real acc_T = T * accel + s->F12 * c->x[2];
     c->x[0] += T * c->x[1] + OSA_R(0.5) * T * acc_T;
     c->x[1] += acc_T;
+}
 
+/* The covariance part: P = F P F' + Q. */
+static void predict_covariance(osa_kf_channel *c, const osa_kf_channel_step *s)
+{
+    const osa_real F01 = s->F01, F02 = s->F02, F12 = s->F12;
+    osa_real FP[3][3];
+    int i, j;
     /* F P, then (F P) F' + Q; F is unit upper triangular. */
     for (j = 0; j < 3; j++) {
         FP[0][j] = c->P[0][j] + F01 * c->P[1][j] + F02 * c->P[2][j];
@@ -70,21 +76,25 @@ void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_step *s, osa
     c->P[2][1] = c->P[1][2];
 }
 
-int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real z_pos,
-                           osa_real z_vel)
+void osa_kf_channel_predict(osa_kf_channel *c, const osa_kf_channel_step *s, osa_real accel)
+{
+    predict_state(c, s, accel);
+    predict_covariance(c, s);
+}
+
+/* The gain K = P H' S^-1 and the covariance of the measurement update.
+ * Returns 1 (P unchanged) if S or the new P is not positive. */
+static int update_covariance(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real K[3][2])
 {
     osa_real S00 = c->P[0][0] + m->r_pos, S01 = c->P[0][1], S11 = c->P[1][1] + m->r_vel;
-    osa_real det = S00 * S11 - S01 * S01, nu[2], Si00, Si01, Si11, K[3][2], Pn[3][3];
+    osa_real det = S00 * S11 - S01 * S01, Si00, Si01, Si11, Pn[3][3];
     int i, j;
     if (!(S00 > OSA_R(0.0)) || !(det > OSA_R(0.0)) || !osa_isfinite(det)) return 1;
-    nu[0] = z_pos - c->x[0];
-    if (m->wrap) nu[0] = osa_wrap_angle(nu[0]);
-    nu[1] = z_vel - c->x[1];
     det = OSA_R(1.0) / det;
     Si00 = S11 * det;
     Si01 = -S01 * det;
     Si11 = S00 * det;
-    /* K = P H' S^-1, H = [I2 0] so P H' is the first two columns of P. */
+    /* H = [I2 0], so P H' is the first two columns of P. */
     for (i = 0; i < 3; i++) {
         K[i][0] = c->P[i][0] * Si00 + c->P[i][1] * Si01;
         K[i][1] = c->P[i][0] * Si01 + c->P[i][1] * Si11;
@@ -95,16 +105,35 @@ int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa
     if (!(Pn[0][0] > OSA_R(0.0)) || !(Pn[1][1] > OSA_R(0.0)) || !(Pn[2][2] > OSA_R(0.0)) ||
         !osa_isfinite(Pn[0][0] + Pn[1][1] + Pn[2][2]))
         return 1;
-    for (i = 0; i < 3; i++) {
-        c->x[i] += K[i][0] * nu[0] + K[i][1] * nu[1];
+    for (i = 0; i < 3; i++)
         for (j = i; j < 3; j++) c->P[i][j] = c->P[j][i] = Pn[i][j];
-    }
-    if (m->wrap) c->x[0] = osa_wrap_angle(c->x[0]);
-    c->innov[0] = nu[0];
-    c->innov[1] = nu[1];
     c->S[0][0] = S00;
     c->S[0][1] = c->S[1][0] = S01;
     c->S[1][1] = S11;
+    return 0;
+}
+
+/* The state part of the measurement update with the gain K. */
+static void correct_state(osa_kf_channel *c, const osa_kf_channel_model *m, const osa_real K[3][2],
+                          osa_real z_pos, osa_real z_vel)
+{
+    osa_real nu[2];
+    int i;
+    nu[0] = z_pos - c->x[0];
+    if (m->wrap) nu[0] = osa_wrap_angle(nu[0]);
+    nu[1] = z_vel - c->x[1];
+    for (i = 0; i < 3; i++) c->x[i] += K[i][0] * nu[0] + K[i][1] * nu[1];
+    if (m->wrap) c->x[0] = osa_wrap_angle(c->x[0]);
+    c->innov[0] = nu[0];
+    c->innov[1] = nu[1];
+}
+
+int osa_kf_channel_correct(osa_kf_channel *c, const osa_kf_channel_model *m, osa_real z_pos,
+                           osa_real z_vel)
+{
+    osa_real K[3][2];
+    if (update_covariance(c, m, K)) return 1;
+    correct_state(c, m, K, z_pos, z_vel);
     return 0;
 }
 
@@ -170,13 +199,7 @@ static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel)
 
 int osa_kf_channel_finite(const osa_kf_channel *c)
 {
-    int i, j;
-    for (i = 0; i < 3; i++) {
-        if (!osa_isfinite(c->x[i])) return 0;
-        for (j = 0; j < 3; j++)
-            if (!osa_isfinite(c->P[i][j])) return 0;
-    }
-    return 1;
+    return osa_all_finite(c->x, 3) && osa_all_finite(&c->P[0][0], 9);
 }
 
 void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
@@ -229,6 +252,7 @@ static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel)
     P0[1] = m->r_vel;
     P0[2] = sd * sd;
     osa_kf_channel_init(&e->ch[c], x0, P0);
+    e->steady[c] = 0;
 }
 
 void osa_estimator_set_landed(osa_estimator *e, int landed) { e->landed = landed != 0; }
@@ -293,6 +317,23 @@ static int inputs_usable(const osa_measurement *m, const osa_real U[4], osa_real
     return osa_isfinite(dt) && dt > OSA_R(0.0) && dt <= OSA_EST_MAX_DT;
 }
 
+static void copy_reals(const osa_real *from, osa_real *to, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) to[i] = from[i];
+}
+
+/* Equal bit for bit (not ==, which takes -0 for +0); no libc call (the
+ * Crazyflie app may call float libm only). */
+static int same_bits(const osa_real *a, const osa_real *b, int n)
+{
+    const unsigned char *x = (const unsigned char *)a, *y = (const unsigned char *)b;
+    int i, bytes = n * (int)sizeof *a;
+    for (i = 0; i < bytes; i++)
+        if (x[i] != y[i]) return 0;
+    return 1;
+}
+
 /* Omega_r of the gyroscopic term from the rotor speeds U needs (as the
  * paper's plant: inverse mixer, w^2 < 0 taken as a stopped rotor). */
 static osa_real net_rotor_speed(const osa_mixer *mx, const osa_rotor rotor[OSA_N_ROTORS],
@@ -327,10 +368,14 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
         osa_model_accel(&e->p.model, U, euler, rate,
                         net_rotor_speed(&e->mixer, e->p.model.rotor, U), acc);
         if (dt != e->step[0].dt)
-            for (c = 0; c < OSA_N_CHANNELS; c++)
+            for (c = 0; c < OSA_N_CHANNELS; c++) {
                 osa_kf_channel_discretise(&e->model[c], dt, &e->step[c]);
+                e->steady[c] = 0;
+            }
         for (c = 0; c < OSA_N_CHANNELS; c++) {
-            osa_real zp, zv;
+            osa_kf_channel *ch = &e->ch[c];
+            osa_real zp, zv, P_before[9];
+            int failed = 0;
             channel_measurement(m, c, &zp, &zv);
             if (e->landed) {
                 /* The resting model: the ground holds the vehicle, neither the
@@ -340,12 +385,21 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                 rest.gain = OSA_R(0.0);
                 osa_kf_channel_discretise(&rest, dt, &rest_step);
                 hold_disturbance(e, c);
-                osa_kf_channel_predict(&e->ch[c], &rest_step, OSA_R(0.0));
+                osa_kf_channel_predict(ch, &rest_step, OSA_R(0.0));
+                failed = osa_kf_channel_correct(ch, &e->model[c], zp, zv);
+                e->steady[c] = 0;
+            } else if (e->steady[c]) {
+                /* P at its fixed point: P^-, K and P+ are the last tick's bits. */
+                predict_state(ch, &e->step[c], acc[c]);
+                correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
             } else {
-                osa_kf_channel_predict(&e->ch[c], &e->step[c], acc[c]);
+                copy_reals(&ch->P[0][0], P_before, 9);
+                osa_kf_channel_predict(ch, &e->step[c], acc[c]);
+                failed = update_covariance(ch, &e->model[c], e->K[c]);
+                if (!failed) correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
+                e->steady[c] = !failed && same_bits(P_before, &ch->P[0][0], 9);
             }
-            if (osa_kf_channel_correct(&e->ch[c], &e->model[c], zp, zv) ||
-                !osa_kf_channel_finite(&e->ch[c])) {
+            if (failed || !osa_kf_channel_finite(ch)) {
                 /* Covariance lost positivity (only reachable through
                  * rounding), or the state or covariance overflowed (a
                  * finite but absurd model: I_x = 1e308 makes a2 = -inf and

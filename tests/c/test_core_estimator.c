@@ -14,7 +14,9 @@
  *     vehicle, the disturbance estimates stay exactly 0 and the rate
  *     estimates near 0; once airborne, a 6 N payload is learned in <= 1 s;
  *  4. robustness: non-finite and extreme inputs never give a non-finite
- *     estimate, and they raise a status bit. */
+ *     estimate, and they raise a status bit;
+ *  5. the covariance's fixed point: reusing the gain there gives the bits of
+ *     the full covariance path. */
 #include <math.h>
 #include <string.h>
 #include "check.h"
@@ -568,10 +570,69 @@ static void test_robust(void)
     }
 }
 
+/* ---------- 5. the covariance's fixed point ---------- */
+
+/* Two estimators on the same inputs, one sent down the full covariance path at
+ * every tick (its steady flags cleared): every bit of the state, covariance,
+ * innovation and S agrees, through the fixed point, a change of dt, landing
+ * and a restart; and the fixed point is reached (the reuse is exercised). */
+static void test_fixed_point_reuse(void)
+{
+    osa_estimator_params p;
+    osa_estimator fast, full;
+    osa_estimate out_fast, out_full;
+    rng r;
+    int tick, c, i, steady_ticks = 0, first_steady = -1, mismatches = 0;
+    osa_estimator_params_default(&p);
+    osa_estimator_init(&fast, &p);
+    osa_estimator_init(&full, &p);
+    rng_seed(&r, 5u);
+    for (tick = 0; tick < 12000; tick++) {
+        osa_measurement m;
+        osa_real U[4], *mv = &m.pos[0];
+        /* dt changes once, the vehicle lands for a while, a reset restarts it */
+        osa_real dt = tick < 6000 ? OSA_R(0.01) : OSA_R(0.002);
+        int landed = tick >= 8000 && tick < 8500;
+        for (i = 0; i < 12; i++) mv[i] = (osa_real)(0.1 * rng_normal(&r));
+        m.pos[2] += OSA_R(4.0);
+        m.euler[2] += OSA_R(3.1); /* yaw near pi: the wrap on both paths */
+        U[0] = (osa_real)(6.4 + 0.3 * rng_normal(&r));
+        for (i = 1; i < 4; i++) U[i] = (osa_real)(0.01 * rng_normal(&r));
+        if (tick == 10000) {
+            osa_estimator_reset(&fast, &m);
+            osa_estimator_reset(&full, &m);
+        }
+        osa_estimator_set_landed(&fast, landed);
+        osa_estimator_set_landed(&full, landed);
+        for (c = 0; c < OSA_N_CHANNELS; c++) full.steady[c] = 0;
+        for (c = 0; c < OSA_N_CHANNELS; c++) steady_ticks += fast.steady[c];
+        if (first_steady < 0 && fast.steady[OSA_CH_Z]) first_steady = tick;
+        osa_estimator_update(&fast, &m, U, dt, &out_fast);
+        osa_estimator_update(&full, &m, U, dt, &out_full);
+        mismatches += memcmp(&out_fast.state, &out_full.state, sizeof out_fast.state) != 0;
+        for (c = 0; c < OSA_N_CHANNELS; c++)
+            mismatches +=
+                memcmp(fast.ch[c].x, full.ch[c].x, sizeof fast.ch[c].x) != 0 ||
+                memcmp(fast.ch[c].P, full.ch[c].P, sizeof fast.ch[c].P) != 0 ||
+                memcmp(fast.ch[c].innov, full.ch[c].innov, sizeof fast.ch[c].innov) != 0 ||
+                memcmp(fast.ch[c].S, full.ch[c].S, sizeof fast.ch[c].S) != 0;
+    }
+    printf("  fixed point of z's covariance from tick %d; %d channel-ticks reused the gain\n",
+           first_steady, steady_ticks);
+    CHECK(mismatches == 0, "%d channel-ticks differ between the reuse and the full path",
+          mismatches);
+    CHECK(first_steady > 0 && first_steady < 6000, "the covariance reached its fixed point");
+    CHECK(steady_ticks > 6 * 4000, "the gain was reused (%d channel-ticks)", steady_ticks);
+}
+
 static const check_case cases[] = {
-    CASE(test_consistency),   CASE(test_model_against_plant),
-    CASE(test_payload_force), CASE(test_yaw_wrap),
-    CASE(test_landed),        CASE(test_robust),
+    CASE(test_consistency),
+    CASE(test_model_against_plant),
+    CASE(test_payload_force),
+    CASE(test_yaw_wrap),
+    CASE(test_landed),
+    CASE(test_robust),
+    CASE(test_fixed_point_reuse),
 };
 
 int main(void) { return check_run("test_core_estimator", cases, CHECK_NCASES(cases)); }

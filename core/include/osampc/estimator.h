@@ -132,6 +132,11 @@ typedef struct {
     osa_kf_channel_model model[OSA_N_CHANNELS];
     osa_kf_channel_step step[OSA_N_CHANNELS]; /* the models discretised for step[0].dt */
     osa_kf_channel ch[OSA_N_CHANNELS];        /* x, y, z, phi, theta, psi (OSA_CH_*) */
+    /* The covariance at its fixed point (docs/model.md §5a): steady[c] = 1 once a tick
+     * left channel c's P unchanged bit for bit; the next ticks then reuse its gain K[c]
+     * and skip the covariance arithmetic, whose result would be the same bits. */
+    osa_real K[OSA_N_CHANNELS][3][2];
+    int steady[OSA_N_CHANNELS];
     unsigned params_bad; /* nonzero: osa_estimator_params_check failed at init */
     int landed;          /* osa_estimator_set_landed: 1 = the resting model */
 } osa_estimator;
