@@ -113,8 +113,10 @@ static void consider(stage2 *s, const polygon *pg, const osa_real x[2], int *wor
     osa_real d0 = x[0] - s->xf[0], d1 = x[1] - s->xf[1], v, cost;
     (*work)++;
     if (!osa_isfinite(x[0]) || !osa_isfinite(x[1])) return;
-    v = violation(pg, x);
     cost = s->P[0][0] * d0 * d0 + OSA_R(2.0) * s->P[0][1] * d0 * d1 + s->P[1][1] * d1 * d1;
+    /* no better than a feasible one already found: it cannot be the answer */
+    if (s->have_ok && !(cost < s->best_cost)) return;
+    v = violation(pg, x);
     if (v <= OSA_R(1.0)) {
         if (!s->have_ok || cost < s->best_cost) {
             s->have_ok = 1;
