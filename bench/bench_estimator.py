@@ -53,9 +53,11 @@ def main() -> None:
     print("osa-flight tick (estimator, then OSA in rotor mode, shared allocation, offset-free), "
           "ns per tick, one at a time (target: median <= 1000 ns, issue 12)")
     for case, what in (("nominal", "U1_max 15 N, omega_max 346.2"),
-                       ("tight", "U1_max 7 N, omega_max 236.5: the allocation binds")):
+                       ("tight", "U1_max 7 N, omega_max 236.5: the allocation binds"),
+                       ("unconverged", "nominal, the estimator's covariance recursion at every "
+                                       "tick: before its fixed point, model.md §5a")):
         f = {q: c[f"osa_flight_tick_{case}_{q}"] for q in ("median", "p99", "max")}
-        print(f"  {case:8s} median {f['median']:7.1f}  p99 {f['p99']:7.1f}  max {f['max']:9.1f}   "
+        print(f"  {case:11s} median {f['median']:7.1f}  p99 {f['p99']:7.1f}  max {f['max']:9.1f}   "
               f"median = {f['median'] / osa:5.2f} x osa_update   ({what})")
 
 

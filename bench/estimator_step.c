@@ -43,10 +43,12 @@ static int by_value(const void *a, const void *b)
 /* The osa-flight tick, one tick at a time: estimator on the measurement, then
  * osa_update in rotor mode (OSA_ALLOC_SHARED, offset_free) on the estimate,
  * which carries the disturbance. U1_max and omega_max as given (per rotor
- * U1_max / 4 at omega_max). Prints "<name>_median|_p99|_max ns" with the
+ * U1_max / 4 at omega_max); full_covariance: the estimator's covariance
+ * recursion at every tick, as in the first seconds of a flight, before its
+ * fixed point. Prints "<name>_median|_p99|_max ns" with the
  * clock's own cost (median of empty intervals) subtracted. */
 static void flight_tick(const char *name, const osa_measurement *meas, osa_real u1_max,
-                        osa_real omega_max)
+                        osa_real omega_max, int full_covariance)
 {
     static double dt_tick[N_TIMED], dt_empty[N_TIMED];
     osa_params p;
@@ -70,6 +72,9 @@ static void flight_tick(const char *name, const osa_measurement *meas, osa_real 
     osa_estimator_reset(&e, &meas[0]);
     osa_update(&c, &meas[0], &sp, OSA_R(0.01), &out);
     for (k = 0; k < N_TIMED; k++) {
+        int ch;
+        if (full_covariance) /* as before the covariance's fixed point (model.md §5a) */
+            for (ch = 0; ch < OSA_N_CHANNELS; ch++) e.steady[ch] = 0;
         t0 = wall();
         osa_estimator_update(&e, &meas[k & (N_INPUTS - 1)], out.U, OSA_R(0.01), &est);
         osa_update(&c, &est.state, &sp, OSA_R(0.01), &out);
@@ -225,8 +230,9 @@ int main(int argc, char **argv)
     printf("position_filter_position_worst %.2f\n", 1e9 * t_pf_pos / (double)n_pos);
     /* nominal: the feasible mission's limits; tight: 10 % above the hover thrust (6.38 N),
      * where the noise's roll/pitch demand makes the allocation bind */
-    flight_tick("osa_flight_tick_nominal", meas, OSA_R(15.0), OSA_R(346.2));
-    flight_tick("osa_flight_tick_tight", meas, OSA_R(7.0), OSA_R(236.5));
+    flight_tick("osa_flight_tick_nominal", meas, OSA_R(15.0), OSA_R(346.2), 0);
+    flight_tick("osa_flight_tick_tight", meas, OSA_R(7.0), OSA_R(236.5), 0);
+    flight_tick("osa_flight_tick_unconverged", meas, OSA_R(15.0), OSA_R(346.2), 1);
     fprintf(stderr, "(checksum %g)\n", (double)sink);
     return 0;
 }

@@ -323,14 +323,12 @@ static void copy_reals(const osa_real *from, osa_real *to, int n)
     for (i = 0; i < n; i++) to[i] = from[i];
 }
 
-/* Equal bit for bit (not ==, which takes -0 for +0); no libc call (the
- * Crazyflie app may call float libm only). */
+/* Equal bit for bit: == but for the sign of zero (a NaN is never equal). */
 static int same_bits(const osa_real *a, const osa_real *b, int n)
 {
-    const unsigned char *x = (const unsigned char *)a, *y = (const unsigned char *)b;
-    int i, bytes = n * (int)sizeof *a;
-    for (i = 0; i < bytes; i++)
-        if (x[i] != y[i]) return 0;
+    int i;
+    for (i = 0; i < n; i++)
+        if (!(a[i] == b[i]) || signbit(a[i]) != signbit(b[i])) return 0;
     return 1;
 }
 
