@@ -132,6 +132,20 @@ test-python: $(STAMP)
 	$(if $(OSAMPC_TEST_SCALE),OSAMPC_TEST_SCALE=$(OSAMPC_TEST_SCALE) )$(PY) -m pytest -q \
 	  -n $(JOBS) --dist loadfile tests/python
 
+# bench/bench_sim.py with RotorPy's BatchedMultirotor beside our simulator (issue 10), in a venv
+# of its own with the bench-rotorpy extra (torch: some GB), so that make test and CI need no
+# torch. RP_VENV=DIR uses (and installs the package into) another venv; BENCH_ARGS are passed on
+# (e.g. BENCH_ARGS="--json results/bench-sim.json").
+RP_VENV ?= .venv-rotorpy
+.PHONY: bench-rotorpy
+bench-rotorpy:
+	test -x $(RP_VENV)/bin/python || $(PYTHON) -m venv $(RP_VENV)
+	$(RP_VENV)/bin/python -m pip install --quiet --disable-pip-version-check "scikit-build-core==1.1.2" \
+	      "cffi==2.1.1" "pycparser==3.12"
+	$(RP_VENV)/bin/python -m pip install --quiet --disable-pip-version-check --no-build-isolation \
+	      --config-settings=build-dir=build-py-rotorpy/{wheel_tag} ".[bench-rotorpy]"
+	$(RP_VENV)/bin/python bench/bench_sim.py $(BENCH_ARGS)
+
 # docs/benchmarks.md: every controller on every scenario of scenarios/bench/ (about 2.5 min).
 bench-table: $(STAMP)
 	$(VENV)/bin/osampc compare --scenarios scenarios/bench/*.toml --controllers all --out results/bench

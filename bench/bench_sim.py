@@ -15,7 +15,11 @@ same run (issue 10):
   vehicle-step of the vector path (1 / throughput on one thread) against them;
 - the vector kernels alone (bench/sim_kernels.c): the paper plant's RK4 step and the 12
   normals of a tick for a block of 8 vehicles, beside the scalar step and draws, with their
-  flop counts and the fraction of the core's peak they reach.
+  flop counts and the fraction of the core's peak they reach;
+- RotorPy's BatchedMultirotor (torch) at N = 1000 and 10,000 against the vector path, when
+  rotorpy, torch, torchdiffeq and roma are importable (the bench-rotorpy extra; `make
+  bench-rotorpy` runs this bench in a venv that has it); otherwise the printout says so and
+  the JSON has no rotorpy case.
 
 Each case is timed `--repeat` times and the best kept (the machine may be shared: the load
 average is printed with the figures). Run: .venv/bin/python bench/bench_sim.py [--json FILE]
@@ -24,12 +28,15 @@ average is printed with the figures). Run: .venv/bin/python bench/bench_sim.py [
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import json
+import math
 import os
 import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -139,6 +146,125 @@ def kernel_figures(n_calls: int) -> dict[str, float]:
     return {name: float(value) for name, value in (line.split() for line in out.splitlines())}
 
 
+# RotorPy's BatchedMultirotor (issue 10), used as its simulate_batch steps it: every step the
+# trajectory, the batched controller and the vehicle, all vehicles running (an index array,
+# as simulate_batch passes it), without its IMU, safety checks and recorded history (our
+# cases run without a log). Its crazyflie quadrotor (crazyflie_params) hovers at 4 m.
+ROTORPY_STEP = ("BatchedHoverTraj + BatchedSE3Control (geometric SE(3), every step) + "
+                "BatchedMultirotor.step: crazyflie_params, a rigid body in quaternions with a "
+                "first-order motor lag (20 states), rotor drag (aero on, its default), torchdiffeq "
+                "RK4 (one step of 10 ms; its default is the adaptive dopri5), motor-speed noise "
+                "drawn (std 0 in crazyflie_params), float64 on the CPU")
+OURS_STEP = ("the paper plant (12 states, Euler angles, model.md §1a) RK4 step of 10 ms + OSA box "
+             "tick + the paper's 12 normals")
+ROTORPY_DT = 0.01               # s: our paper plant's step and OSA's tick (hover-noise-paper.toml)
+ROTORPY_STEPS = {1000: 50, 10_000: 10}   # steps timed at each N (about 1e5 vehicle-steps/s)
+ROTORPY_THREADS = 2             # torch.set_num_threads: the threads of our vector 2T figures
+ROTORPY_MODULES = ("rotorpy", "torch", "torchdiffeq", "roma")   # what its batched path imports
+
+
+def rotorpy_steps_per_second(n: int, steps: int, repeat: int) -> tuple[float, float]:
+    """(per wall-clock second, per CPU second), each the best of repeat, of N RotorPy vehicles
+    on ROTORPY_THREADS torch threads."""
+    import torch
+    from rotorpy.controllers.quadrotor_control import BatchedSE3Control
+    from rotorpy.trajectories.hover_traj import BatchedHoverTraj
+    from rotorpy.vehicles.crazyflie_params import quad_params
+    from rotorpy.vehicles.multirotor import BatchedMultirotor, BatchedMultirotorParams
+
+    torch.set_num_threads(ROTORPY_THREADS)
+    cpu = torch.device("cpu")
+    params = BatchedMultirotorParams([quad_params] * n, n, cpu)
+    position = np.zeros((n, 3))
+    position[:, 2] = 4.0
+    hover = math.sqrt(quad_params["mass"] * params.g
+                      / (quad_params["num_rotors"] * quad_params["k_eta"]))   # rad/s a rotor
+    state = {"x": torch.from_numpy(position), "v": torch.zeros(n, 3, dtype=torch.double),
+             "q": torch.tensor([0.0, 0.0, 0.0, 1.0], dtype=torch.double).repeat(n, 1),
+             "w": torch.zeros(n, 3, dtype=torch.double),
+             "wind": torch.zeros(n, 3, dtype=torch.double),
+             "rotor_speeds": torch.full((n, 4), hover, dtype=torch.double)}
+    vehicle = BatchedMultirotor(params, n, state, cpu, integrator="rk4")
+    controller = BatchedSE3Control(params, n, cpu)
+    trajectory = BatchedHoverTraj(n, x0=position)
+    running = np.arange(n)
+    t = 0.0
+
+    def run(count):
+        nonlocal state, t
+        for _ in range(count):
+            flat = trajectory.update(t)
+            control = controller.update(t, state, flat, idxs=running)
+            state = vehicle.step(state, control, ROTORPY_DT, idxs=running)
+            t += ROTORPY_DT
+
+    run(2)  # first calls (allocations) untimed
+    best = best_cpu = 0.0
+    for _ in range(repeat):
+        start, start_cpu = time.perf_counter(), time.process_time()
+        run(steps)
+        elapsed, used = time.perf_counter() - start, time.process_time() - start_cpu
+        best = max(best, n * steps / elapsed)
+        best_cpu = max(best_cpu, n * steps / max(used, 1e-9))
+    # The rate counts only if the vehicles hovered (wrong parameters would make them fall).
+    drift = float(torch.linalg.norm(state["x"] - trajectory.update(t)["x"].double(), dim=1).max())
+    if not drift < 1e-3:
+        raise RuntimeError(f"RotorPy's hover left its set-point by {drift:.3g} m")
+    return best, best_cpu
+
+
+@dataclass
+class RotorPyFigures:
+    versions: str                            # of ROTORPY_MODULES
+    rates: dict[int, tuple[float, float]]    # N: (per wall-clock second, per CPU second)
+
+
+def rotorpy_figures(repeat: int) -> RotorPyFigures | str:
+    """RotorPy's rates at each N of ROTORPY_STEPS, or why they were not measured."""
+    try:
+        for name in ROTORPY_MODULES:
+            importlib.import_module(name)
+    except ImportError as exc:
+        return (f"not measured ({exc.name or name} is not importable here; the bench-rotorpy "
+                f"extra has {', '.join(ROTORPY_MODULES)}: make bench-rotorpy)")
+    return RotorPyFigures(", ".join(f"{name} {importlib.metadata.version(name)}"
+                                    for name in ROTORPY_MODULES),
+                          {n: rotorpy_steps_per_second(n, steps, repeat)
+                           for n, steps in ROTORPY_STEPS.items()})
+
+
+def rotorpy_report(figures: RotorPyFigures | str, ours: dict[int, float],
+                   ours_rigid: float) -> tuple[list[str], list[dict]]:
+    """The printout and the JSON cases of RotorPy. ours: our paper-plant vector 2T rate at each
+    N of ROTORPY_STEPS; ours_rigid: our rigid plant's, vector 2T, N = 10,000."""
+    if isinstance(figures, str):
+        return [f"  RotorPy BatchedMultirotor: {figures}"], []
+    lines = [f"  RotorPy BatchedMultirotor ({figures.versions}), {ROTORPY_THREADS} torch threads "
+             f"(torch.set_num_threads, as our vector 2T), vehicle-steps/s:",
+             f"    its step: {ROTORPY_STEP}",
+             f"    ours (vector 2T): {OURS_STEP}",
+             f"  {'N':>6} {'rotorpy':>11} {'per CPU s':>11} {'ours 2T':>11} {'ours/rotorpy':>12}"]
+    cases = []
+    for n, (wall, cpu) in figures.rates.items():
+        lines.append(f"  {n:6d} {wall:11.3e} {cpu:11.3e} {ours[n]:11.3e} {ours[n] / wall:12.1f}")
+        cases.append(case_record("rigid", n, "rotorpy", ROTORPY_THREADS, wall, cpu,
+                                 step=ROTORPY_STEP))
+    n = max(figures.rates)
+    lines.append(f"    our rigid plant (the model class of RotorPy's vehicle, cross-validated in "
+                 f"tests/python/test_rotorpy.py), vector 2T, N = {n:,}: {ours_rigid:.3e} "
+                 f"plant-steps/s = {ours_rigid / figures.rates[n][0]:.1f} x RotorPy's rate "
+                 "(our 1 ms step with OSA at 100 Hz against its 10 ms step with its controller "
+                 "every step)")
+    return lines, cases
+
+
+def case_record(plant: str, n: int, path: str, threads: int, wall: float, cpu: float | None,
+                **extra) -> dict:
+    """One case of --json (issue 10's schema; the extra keys describe it further)."""
+    return {"plant": plant, "n": n, "path": path, "threads": threads,
+            "vehicle_steps_per_s": wall, "vehicle_steps_per_cpu_s": cpu, **extra}
+
+
 def core_ghz() -> float:
     """The nominal clock of /proc/cpuinfo (cpu MHz), 0 if unknown."""
     try:
@@ -165,8 +291,7 @@ def main() -> None:
     def case(plant, n, path, threads, rates):
         """rates: (per wall-clock second, per CPU second) or a wall-clock figure alone."""
         wall, cpu = rates if isinstance(rates, tuple) else (rates, None)
-        cases.append({"plant": plant, "n": n, "path": path, "threads": threads,
-                      "vehicle_steps_per_s": wall, "vehicle_steps_per_cpu_s": cpu})
+        cases.append(case_record(plant, n, path, threads, wall, cpu))
         cpu_rates[plant, n, path, threads] = cpu
         return wall
 
@@ -188,6 +313,10 @@ def main() -> None:
                 c_steps_per_second(rigid, 10_000, 10, path, threads, args.repeat))
     ctrl = c_figures(1_000_000)
     kern = kernel_figures(200_000)
+    rotorpy_lines, rotorpy_cases = rotorpy_report(
+        rotorpy_figures(args.repeat), {n: rates[n, "vector", 2] for n in ROTORPY_STEPS},
+        rates["rigid", "vector", 2])
+    cases += rotorpy_cases
     load_after = load()
 
     print("Simulator throughput, vehicle-steps per second (this machine, this run)")
@@ -250,23 +379,13 @@ def main() -> None:
               f"{peak:.1f} GFLOP/s: plant kernel {100 * plant_gflops / peak:.0f} %, noise kernel "
               f"{100 * noise_gflops / peak:.0f} %; the whole vector path (N = 10,000, plant + "
               f"noise flops only) {whole:.1f} GFLOP/s per CPU second = {100 * whole / peak:.0f} %")
-    print("  RotorPy BatchedMultirotor: not measured (rotorpy and torch are not installed here)"
-          if not _rotorpy_available() else "  RotorPy: installed, but no case is wired up yet")
+    print("\n".join(rotorpy_lines))
     if args.json:
         args.json.write_text(json.dumps({"cases": cases, "load_before": load_before,
                                          "load_after": load_after,
                                          "controller_ns": ctrl, "controller_ratios": ratios,
                                          "kernels_ns": kern},
                                         indent=2) + "\n")
-
-
-def _rotorpy_available() -> bool:
-    try:
-        import rotorpy  # noqa: F401
-        import torch  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 if __name__ == "__main__":
