@@ -150,14 +150,14 @@ def kernel_figures(n_calls: int) -> dict[str, float]:
 # trajectory, the batched controller and the vehicle, all vehicles running (an index array,
 # as simulate_batch passes it), without its IMU, safety checks and recorded history (our
 # cases run without a log). Its crazyflie quadrotor (crazyflie_params) hovers at 4 m.
+ROTORPY_DT = load_scenario(HOVER).simulation.plant_dt   # s: our paper plant's step (one a tick)
 ROTORPY_STEP = ("BatchedHoverTraj + BatchedSE3Control (geometric SE(3), every step) + "
                 "BatchedMultirotor.step: crazyflie_params, a rigid body in quaternions with a "
                 "first-order motor lag (20 states), rotor drag (aero on, its default), torchdiffeq "
-                "RK4 (one step of 10 ms; its default is the adaptive dopri5), motor-speed noise "
-                "drawn (std 0 in crazyflie_params), float64 on the CPU")
-OURS_STEP = ("the paper plant (12 states, Euler angles, model.md §1a) RK4 step of 10 ms + OSA box "
-             "tick + the paper's 12 normals")
-ROTORPY_DT = 0.01               # s: our paper plant's step and OSA's tick (hover-noise-paper.toml)
+                f"RK4 (one step of {1000 * ROTORPY_DT:g} ms; its default is the adaptive dopri5), "
+                "motor-speed noise drawn (std 0 in crazyflie_params), float64 on the CPU")
+OURS_STEP = (f"the paper plant (12 states, Euler angles, model.md §1a) RK4 step of "
+             f"{1000 * ROTORPY_DT:g} ms + OSA box tick + the paper's 12 normals")
 ROTORPY_STEPS = {1000: 50, 10_000: 10}   # steps timed at each N (about 1e5 vehicle-steps/s)
 ROTORPY_THREADS = 2             # torch.set_num_threads: the threads of our vector 2T figures
 ROTORPY_MODULES = ("rotorpy", "torch", "torchdiffeq", "roma")   # what its batched path imports
@@ -253,8 +253,8 @@ def rotorpy_report(figures: RotorPyFigures | str, ours: dict[int, float],
     lines.append(f"    our rigid plant (the model class of RotorPy's vehicle, cross-validated in "
                  f"tests/python/test_rotorpy.py), vector 2T, N = {n:,}: {ours_rigid:.3e} "
                  f"plant-steps/s = {ours_rigid / figures.rates[n][0]:.1f} x RotorPy's rate "
-                 "(our 1 ms step with OSA at 100 Hz against its 10 ms step with its controller "
-                 "every step)")
+                 f"(our 1 ms step with OSA at 100 Hz against its {1000 * ROTORPY_DT:g} ms step "
+                 "with its controller every step)")
     return lines, cases
 
 
