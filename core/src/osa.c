@@ -200,6 +200,7 @@ void osa_init(osa_controller *c, const osa_params *p)
     c->p = *p;
     c->params_bad = (unsigned)osa_params_check(p);
     c->separable = !c->params_bad && separable_weights(p);
+    c->sin_max_tilt = osa_sin(p->max_tilt);
     osa_mixer_init(&c->mixer, &p->model);
     osa_reset(c, origin, OSA_R(0.0));
 }
@@ -405,7 +406,7 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
         return safe_command(c, out, OSA_STATUS_NONFINITE_INPUT);
 
     status |= disturbance_of(&c->p, m, &d);
-    trig_of(m, osa_sin(c->p.max_tilt), &tr);
+    trig_of(m, c->sin_max_tilt, &tr);
     status |= altitude_rows(c, m, out, &d, &tr, &pr);
     F = thrust_for_position_loop(c, &pr, &d);
     status |= attitude_references(&c->p, m, &d, &tr, F, out);

@@ -84,7 +84,7 @@ static void load_lane(osa_block *b, int k, const osa_controller *c)
     b->quot[5][k] = q.G1;
     b->quot[6][k] = q.G2;
     b->quot[7][k] = q.G3;
-    b->sin_tilt[k] = osa_sin(p->max_tilt);
+    b->sin_tilt[k] = c->sin_max_tilt;
     for (i = 0; i < 4; i++) {
         b->ref[i][k] = c->ref[i];
         b->ref_value[i][k] = c->ref[i].value;

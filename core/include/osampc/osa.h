@@ -140,6 +140,7 @@ typedef struct {
     unsigned params_bad;    /* nonzero: osa_params_check failed at init */
     unsigned separable;     /* 1: valid params with separable weights (the paper's kind): the
                                tick takes the clipping path that osa_update_batch runs too */
+    osa_real sin_max_tilt;  /* sin(p.max_tilt), the tilt limit's (model.md §2c), at init */
 } osa_controller;
 
 /* The paper's gains and bounds (model.md §3), OS4 model, law 2b (integral on),

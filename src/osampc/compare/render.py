@@ -89,7 +89,9 @@ def plot_scenario(name: str, runs, sc, path: Path) -> None:
     import matplotlib  # noqa: PLC0415
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
-    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    # constrained layout: it makes room for a legend of every controller, where tight_layout
+    # warned that it could not
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True, layout="constrained")
     ref = None
     for r in runs:
         if r.arrays is None:
@@ -108,7 +110,6 @@ def plot_scenario(name: str, runs, sc, path: Path) -> None:
     axes[-1].set_xlabel("time t [s]")
     axes[0].legend(loc="best", fontsize=7, ncol=4)
     axes[0].set_title(f"{name}: {sc.description or ''}", fontsize=9)
-    fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
