@@ -195,6 +195,29 @@ int osa_estimator_params_check(const osa_estimator_params *p)
 
 /* ---------- life cycle ---------- */
 
+static void copy_reals(const osa_real *from, osa_real *to, int n)
+{
+    int i;
+    for (i = 0; i < n; i++) to[i] = from[i];
+}
+
+/* Equal bit for bit: == but for the sign of zero (a NaN is never equal). */
+static int same_bits(const osa_real *a, const osa_real *b, int n)
+{
+    int i;
+    for (i = 0; i < n; i++)
+        if (!(a[i] == b[i]) || signbit(a[i]) != signbit(b[i])) return 0;
+    return 1;
+}
+
+/* The fields the covariance recursion reads (not wrap: the state's only). */
+static int same_covariance_model(const osa_kf_channel_model *a, const osa_kf_channel_model *b)
+{
+    const osa_real x[5] = { a->gain, a->q_accel, a->q_dist, a->r_pos, a->r_vel };
+    const osa_real y[5] = { b->gain, b->q_accel, b->q_dist, b->r_pos, b->r_vel };
+    return same_bits(x, y, 5);
+}
+
 static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel);
 
 int osa_kf_channel_finite(const osa_kf_channel *c)
@@ -219,6 +242,11 @@ void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
         m->r_vel = rot ? p->sigma_euler_rate[k] * p->sigma_euler_rate[k]
                        : p->sigma_vel[k] * p->sigma_vel[k];
         m->wrap = c == OSA_CH_PSI;
+    }
+    for (c = 0; c < OSA_N_CHANNELS; c++) {
+        int t = 0;
+        while (!same_covariance_model(&e->model[t], &e->model[c])) t++;
+        e->twin[c] = t;
     }
     for (c = 0; c < OSA_N_CHANNELS; c++) {
         restart_channel(e, c, OSA_R(0.0), OSA_R(0.0));
@@ -317,21 +345,6 @@ static int inputs_usable(const osa_measurement *m, const osa_real U[4], osa_real
     return osa_isfinite(dt) && dt > OSA_R(0.0) && dt <= OSA_EST_MAX_DT;
 }
 
-static void copy_reals(const osa_real *from, osa_real *to, int n)
-{
-    int i;
-    for (i = 0; i < n; i++) to[i] = from[i];
-}
-
-/* Equal bit for bit: == but for the sign of zero (a NaN is never equal). */
-static int same_bits(const osa_real *a, const osa_real *b, int n)
-{
-    int i;
-    for (i = 0; i < n; i++)
-        if (!(a[i] == b[i]) || signbit(a[i]) != signbit(b[i])) return 0;
-    return 1;
-}
-
 /* Omega_r of the gyroscopic term from the rotor speeds U needs (as the
  * paper's plant: inverse mixer, w^2 < 0 taken as a stopped rotor). */
 static osa_real net_rotor_speed(const osa_mixer *mx, const osa_rotor rotor[OSA_N_ROTORS],
@@ -348,6 +361,9 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                               osa_real dt, osa_estimate *out)
 {
     osa_real euler[3], rate[3], acc[OSA_N_CHANNELS];
+    /* this tick's channels that ran the covariance recursion, and their P before it */
+    osa_real P_before[OSA_N_CHANNELS][9];
+    int full_path[OSA_N_CHANNELS] = { 0 };
     unsigned status = 0;
     int c, i;
 
@@ -372,8 +388,8 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             }
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_kf_channel *ch = &e->ch[c];
-            osa_real zp, zv, P_before[9];
-            int failed = 0;
+            osa_real zp, zv;
+            int failed = 0, t = e->twin[c];
             channel_measurement(m, c, &zp, &zv);
             if (e->landed) {
                 /* The resting model: the ground holds the vehicle, neither the
@@ -390,12 +406,21 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                 /* P at its fixed point: P^-, K and P+ are the last tick's bits. */
                 predict_state(ch, &e->step[c], acc[c]);
                 correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
+            } else if (t < c && full_path[t] && same_bits(P_before[t], &ch->P[0][0], 9)) {
+                /* the twin's recursion from the same P: its bits */
+                copy_reals(&e->ch[t].P[0][0], &ch->P[0][0], 9);
+                copy_reals(&e->ch[t].S[0][0], &ch->S[0][0], 4);
+                copy_reals(&e->K[t][0][0], &e->K[c][0][0], 6);
+                e->steady[c] = e->steady[t];
+                predict_state(ch, &e->step[c], acc[c]);
+                correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
             } else {
-                copy_reals(&ch->P[0][0], P_before, 9);
+                copy_reals(&ch->P[0][0], P_before[c], 9);
                 osa_kf_channel_predict(ch, &e->step[c], acc[c]);
                 failed = update_covariance(ch, &e->model[c], e->K[c]);
                 if (!failed) correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
-                e->steady[c] = !failed && same_bits(P_before, &ch->P[0][0], 9);
+                e->steady[c] = !failed && same_bits(P_before[c], &ch->P[0][0], 9);
+                full_path[c] = !failed;
             }
             if (failed || !osa_kf_channel_finite(ch)) {
                 /* Covariance lost positivity (only reachable through
@@ -404,6 +429,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                  * 0 * inf = NaN, fuzz/fuzz_estimator.c): restart the
                  * channel at the measurement. */
                 restart_channel(e, c, zp, zv);
+                full_path[c] = 0; /* no twin of it this tick */
                 status |= OSA_EST_STATUS_NUMERIC;
             }
             /* Absurd inputs at the acceptance limit can drive the state far

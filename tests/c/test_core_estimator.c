@@ -15,8 +15,8 @@
  *     estimates near 0; once airborne, a 6 N payload is learned in <= 1 s;
  *  4. robustness: non-finite and extreme inputs never give a non-finite
  *     estimate, and they raise a status bit;
- *  5. the covariance's fixed point: reusing the gain there gives the bits of
- *     the full covariance path. */
+ *  5. the covariance's fixed point and twin channels: reusing the gain there,
+ *     and a twin's recursion, gives the bits of the full covariance path. */
 #include <math.h>
 #include <string.h>
 #include "check.h"
@@ -573,9 +573,9 @@ static void test_robust(void)
 /* ---------- 5. the covariance's fixed point ---------- */
 
 /* Two estimators on the same inputs, one sent down the full covariance path at
- * every tick (its steady flags cleared): every bit of the state, covariance,
- * innovation and S agrees, through the fixed point, a change of dt, landing
- * and a restart; and the fixed point is reached (the reuse is exercised). */
+ * every tick for every channel (its steady flags cleared, no twins): every bit of the state,
+ * covariance, innovation and S agrees, through the fixed point, a change of dt, landing and a
+ * restart; and the fixed point is reached (the reuse is exercised). */
 static void test_fixed_point_reuse(void)
 {
     osa_estimator_params p;
@@ -587,6 +587,11 @@ static void test_fixed_point_reuse(void)
     osa_estimator_init(&fast, &p);
     osa_estimator_init(&full, &p);
     rng_seed(&r, 5u);
+    /* the default model's twins: x, y, z one covariance model, phi and theta one (I_x = I_y) */
+    CHECK(fast.twin[0] == 0 && fast.twin[1] == 0 && fast.twin[2] == 0 && fast.twin[3] == 3 &&
+              fast.twin[4] == 3 && fast.twin[5] == 5,
+          "twins %d %d %d %d %d %d", fast.twin[0], fast.twin[1], fast.twin[2], fast.twin[3],
+          fast.twin[4], fast.twin[5]);
     for (tick = 0; tick < 12000; tick++) {
         osa_measurement m;
         osa_real U[4], *mv = &m.pos[0];
@@ -604,7 +609,10 @@ static void test_fixed_point_reuse(void)
         }
         osa_estimator_set_landed(&fast, landed);
         osa_estimator_set_landed(&full, landed);
-        for (c = 0; c < OSA_N_CHANNELS; c++) full.steady[c] = 0;
+        for (c = 0; c < OSA_N_CHANNELS; c++) {
+            full.steady[c] = 0;
+            full.twin[c] = c;
+        }
         for (c = 0; c < OSA_N_CHANNELS; c++) steady_ticks += fast.steady[c];
         if (first_steady < 0 && fast.steady[OSA_CH_Z]) first_steady = tick;
         osa_estimator_update(&fast, &m, U, dt, &out_fast);

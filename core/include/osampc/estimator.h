@@ -137,6 +137,10 @@ typedef struct {
      * and skip the covariance arithmetic, whose result would be the same bits. */
     osa_real K[OSA_N_CHANNELS][3][2];
     int steady[OSA_N_CHANNELS];
+    /* twin[c]: the first channel with the same covariance model as c (x, y, z share one
+     * with equal sigmas, phi and theta with I_x = I_y): where its P was the same bits
+     * before the tick, c takes its P, K and S instead of computing them again. */
+    int twin[OSA_N_CHANNELS];
     unsigned params_bad; /* nonzero: osa_estimator_params_check failed at init */
     int landed;          /* osa_estimator_set_landed: 1 = the resting model */
 } osa_estimator;
