@@ -121,6 +121,18 @@ def seeds():
     yield "fuzz_rotor_qp", "thrust-demand-high", bytes(14) + bytes([1, 200]) + bytes(24)
     # alpha, beta, R (4), coupling, g_U (4), omega_min, omega_max: omega_min = 100.0 as a raw double
     yield "fuzz_rotor_qp", "omega-min-100", bytes(22) + bytes([4]) + struct.pack("<d", 100.0) + bytes(2)
+    # fuzz_rotor_alloc.c: header (order % 3, layout (byte / 3) % 2), then 14 reals: alpha,
+    # beta, H00, H11, H22, H33, coupling, Uf 4, omega_min, omega_max, sigma.
+    def alloc(head, **fields):
+        reals = [bytes(2)] * 14
+        for k, pair in fields.items():
+            reals[int(k[1:])] = bytes(pair)
+        return bytes([head]) + b"".join(reals)
+    for head, order in ((0, "thrust-first"), (1, "attitude-first"), (2, "shared"), (5, "shared-x")):
+        yield "fuzz_rotor_alloc", f"hover-{order}", alloc(head)
+        # thrust beyond the rotors (Uf1 x 2^2), with a roll demand of 1.5 N m
+        yield "fuzz_rotor_alloc", f"saturated-{order}", alloc(head, f7=(1, 144), f8=(3, 152))
+    yield "fuzz_rotor_alloc", "coupled-omega-min", alloc(2, f6=(3, 136), f11=(3, 255), f8=(3, 170))
 
     # Inputs that broke the QP (docs/fuzzing.md, "Findings"; each is also a case of
     # tests/c/test_core_fuzz_findings.c), and two that broke a first version of the
