@@ -244,8 +244,8 @@ void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
         m->wrap = c == OSA_CH_PSI;
     }
     for (c = 0; c < OSA_N_CHANNELS; c++) {
-        int t = 0;
-        while (!same_covariance_model(&e->model[t], &e->model[c])) t++;
+        int t = 0; /* c itself if no earlier one (a NaN model equals none, not even itself) */
+        while (t < c && !same_covariance_model(&e->model[t], &e->model[c])) t++;
         e->twin[c] = t;
     }
     for (c = 0; c < OSA_N_CHANNELS; c++) {

@@ -560,6 +560,9 @@ static void test_robust(void)
         osa_estimator_params_default(&p);
         p.q_force = (osa_real)NAN;
         CHECK(osa_estimator_params_check(&p) == 3, "NaN q_force is group 3");
+        osa_estimator_init(&e, &p); /* a NaN covariance model is nobody's twin */
+        CHECK(e.twin[0] == 0 && e.twin[1] == 1 && e.twin[2] == 2 && e.twin[4] == 3,
+              "twins with a NaN q_force: %d %d %d, %d", e.twin[0], e.twin[1], e.twin[2], e.twin[4]);
         osa_estimator_params_default(&p);
         p.model.mass = OSA_R(-1.0);
         CHECK(osa_estimator_params_check(&p) == 1, "negative mass is group 1");
