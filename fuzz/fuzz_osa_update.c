@@ -1,10 +1,13 @@
 /* libFuzzer harness: osa_update (core/include/osampc/osa.h).
  *
- * Input: constraint mode, law (2a/2b), integral/anti-windup switches, the
+ * Input: constraint mode, law (2a/2b; the same byte's higher bits: the rotor
+ * allocation order and offset_free), integral/anti-windup switches, the
  * number of ticks (1..8) and whether to osa_reset; then every real field of
- * osa_params around osa_params_default (fuzz_input.h); then per tick the
- * measurement (around hover at the origin), the setpoint and dt (around
- * 0.01 s). Invalid values are reachable for every field.
+ * osa_params around osa_params_default (fuzz_input.h), and attitude_share for
+ * the shared allocation; then per tick the measurement (around hover at the
+ * origin; with offset_free also the disturbance estimate, around 0), the
+ * setpoint and dt (around 0.01 s). Invalid values are reachable for every
+ * field. The bytes of an input without the higher law bits read as before.
  *
  * Asserts, after osa_init and at every tick of osa_update, the core's contract:
  *  - status has OSA_STATUS_BAD_PARAMS iff osa_params_check(p) != 0, and then
@@ -42,6 +45,9 @@ static void read_params(fuzz_input *in, osa_params *p)
         p->Qbar[OSA_EBAR_Z][OSA_EBAR_Z] = p->Qbar[OSA_EBAR_ZI][OSA_EBAR_ZI];
         p->Qbar[OSA_EBAR_ZI][OSA_EBAR_ZI] = 0.0;
     }
+    /* law bits 1-2: the allocation order of rotor mode (model.md §2e); bit 3: offset-free */
+    p->allocation = (osa_allocation)((law >> 1) % 4u);
+    p->offset_free = (int)((law >> 3) & 1u);
     p->integral = (int)(sw & 1u);
     p->anti_windup = (int)((sw >> 1) & 1u);
     fuzz_read_vehicle(in, &p->model);
@@ -74,16 +80,22 @@ static void read_params(fuzz_input *in, osa_params *p)
     }
     p->omega_min = fuzz_real(in, p->omega_min);
     p->omega_max = fuzz_real(in, p->omega_max);
+    if (p->allocation == OSA_ALLOC_SHARED) p->attitude_share = fuzz_real(in, p->attitude_share);
 }
 
 /* Hover at the origin, level; the nominal setpoint 1 m up. */
-static void read_tick(fuzz_input *in, osa_measurement *m, osa_setpoint *sp, double *dt)
+static void read_tick(fuzz_input *in, int offset_free, osa_measurement *m, osa_setpoint *sp,
+                      double *dt)
 {
     int k;
     for (k = 0; k < 3; k++) m->pos[k] = fuzz_real(in, k == 2 ? 1.0 : 0.0);
     for (k = 0; k < 3; k++) m->vel[k] = fuzz_real(in, 0.0);
     for (k = 0; k < 3; k++) m->euler[k] = fuzz_real(in, 0.0);
     for (k = 0; k < 3; k++) m->euler_rate[k] = fuzz_real(in, 0.0);
+    for (k = 0; k < 3; k++) {
+        m->force_ext[k] = offset_free ? fuzz_real(in, 0.0) : 0.0;
+        m->torque_ext[k] = offset_free ? fuzz_real(in, 0.0) : 0.0;
+    }
     for (k = 0; k < 3; k++) sp->pos[k] = fuzz_real(in, k == 2 ? 2.0 : 0.0);
     sp->yaw = fuzz_real(in, 0.0);
     *dt = fuzz_real(in, 0.01);
@@ -112,8 +124,11 @@ static void osa_dump(void)
     const osa_params *p = osa_case.p;
     const osa_controller *c = osa_case.c;
     int t, i;
-    fprintf(stderr, "params: check %d, constraints %d, integral %d, anti_windup %d\n",
-            osa_params_check(p), (int)p->constraints, p->integral, p->anti_windup);
+    fprintf(stderr,
+            "params: check %d, constraints %d, allocation %d (share %.17g), offset_free %d, "
+            "integral %d, anti_windup %d\n",
+            osa_params_check(p), (int)p->constraints, (int)p->allocation, p->attitude_share,
+            p->offset_free, p->integral, p->anti_windup);
     print_reals("model", &p->model.mass, 9);
     print_reals("h", p->h, 4);
     print_reals("Qbar", &p->Qbar[0][0], 25);
@@ -131,6 +146,7 @@ static void osa_dump(void)
         fprintf(stderr, "tick %d: dt %.17g\n", t, osa_case.dt[t]);
         print_reals("  pos, vel, euler, euler_rate", osa_case.m[t].pos, 12);
         print_reals("  setpoint", osa_case.sp[t].pos, 4);
+        print_reals("  force_ext, torque_ext", osa_case.m[t].force_ext, 6);
     }
     for (i = 0; i < 4; i++)
         fprintf(stderr, "ref[%d]: value %.17g rate %.17g\n", i, c->ref[i].value, c->ref[i].rate);
@@ -214,7 +230,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         osa_output out;
         double dt;
         unsigned status;
-        read_tick(&in, &m, &sp, &dt);
+        read_tick(&in, p.offset_free, &m, &sp, &dt);
         osa_case.m[t] = m;
         osa_case.sp[t] = sp;
         osa_case.dt[t] = dt;

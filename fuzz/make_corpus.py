@@ -31,8 +31,9 @@ OSA_R01 = 9 + 4 + 15 + 1  # R[0][1], the second entry of R's upper triangle
 
 
 def osa_input(ticks=8, mode=0, law=0, switches=3, params=None, tick0=None):
-    """ticks 1..8; mode 0 box / 1 rotor; law 0 (2b) / 1 (2a); switches bit 0 integral,
-    bit 1 anti-windup; params / tick0: {real index: (op, mag)}."""
+    """ticks 1..8; mode 0 box / 1 rotor; law bit 0: 2b (0) / 2a (1), bits 1-2 the rotor
+    allocation, bit 3 offset-free; switches bit 0 integral, bit 1 anti-windup; params /
+    tick0: {real index: (op, mag)} (tick0's offsets for law < 2 only)."""
     b = bytearray([ticks - 1, mode, law, switches])
     b += bytes(2 * (OSA_PARAM_REALS + ticks * OSA_TICK_REALS))
     for i, (op, mag) in (params or {}).items():
@@ -73,6 +74,13 @@ def seeds():
     yield "fuzz_osa_update", "huge-setpoint", osa_input(tick0={14: DBL_MAX})
     yield "fuzz_osa_update", "bad-params-mass-0", osa_input(params={0: ZERO})
     yield "fuzz_osa_update", "upside-down", osa_input(tick0={6: (3, 128 + 50)})  # phi = 3.1 rad
+    # the law byte's bits 1-2: the rotor allocation order (1 prioritized, 2 attitude first,
+    # 3 shared: attitude_share read after the params), bit 3: offset-free (the disturbance
+    # estimate read with each tick's measurement); reads past the end are nominal
+    for law, name in ((2, "prioritized"), (4, "attitude-first"), (6, "shared"),
+                      (14, "shared-offset-free")):
+        yield "fuzz_osa_update", f"rotor-{name}", osa_input(mode=1, law=law)
+    yield "fuzz_osa_update", "box-offset-free", osa_input(law=8)
 
     # fuzz_estimator.c: byte 0 gives the ticks (1 + b % 8) and, bit 3 clear, a reset; then the
     # params (9 vehicle, 12 sigmas, 4 intensities, 2 initial sigmas), the reset measurement
