@@ -357,6 +357,36 @@ static osa_real net_rotor_speed(const osa_mixer *mx, const osa_rotor rotor[OSA_N
     return osa_mixer_net_rotor_speed(rotor, omega);
 }
 
+/* Channel c in flight: its covariance recursion, or the bits it would give
+ * (model.md §5a: at its fixed point, the last tick's; from a twin with the same
+ * P, the twin's), then its state. P_before and full_path: this tick's channels
+ * that ran the recursion, and their P before it. Returns 1 if the covariance
+ * was not usable (update_covariance). */
+static int flying_channel(osa_estimator *e, int c, osa_real acc, osa_real zp, osa_real zv,
+                          osa_real P_before[OSA_N_CHANNELS][9], int full_path[OSA_N_CHANNELS])
+{
+    osa_kf_channel *ch = &e->ch[c];
+    const int t = e->twin[c];
+    int failed = 0;
+    if (e->steady[c]) {
+        /* P^-, K and P+ are the last tick's */
+    } else if (t < c && full_path[t] && same_bits(P_before[t], &ch->P[0][0], 9)) {
+        copy_reals(&e->ch[t].P[0][0], &ch->P[0][0], 9);
+        copy_reals(&e->ch[t].S[0][0], &ch->S[0][0], 4);
+        copy_reals(&e->K[t][0][0], &e->K[c][0][0], 6);
+        e->steady[c] = e->steady[t];
+    } else {
+        copy_reals(&ch->P[0][0], P_before[c], 9);
+        predict_covariance(ch, &e->step[c]);
+        failed = update_covariance(ch, &e->model[c], e->K[c]);
+        e->steady[c] = !failed && same_bits(P_before[c], &ch->P[0][0], 9);
+        full_path[c] = !failed;
+    }
+    predict_state(ch, &e->step[c], acc);
+    if (!failed) correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
+    return failed;
+}
+
 unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const osa_real U[4],
                               osa_real dt, osa_estimate *out)
 {
@@ -389,7 +419,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_kf_channel *ch = &e->ch[c];
             osa_real zp, zv;
-            int failed = 0, t = e->twin[c];
+            int failed;
             channel_measurement(m, c, &zp, &zv);
             if (e->landed) {
                 /* The resting model: the ground holds the vehicle, neither the
@@ -402,25 +432,8 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                 osa_kf_channel_predict(ch, &rest_step, OSA_R(0.0));
                 failed = osa_kf_channel_correct(ch, &e->model[c], zp, zv);
                 e->steady[c] = 0;
-            } else if (e->steady[c]) {
-                /* P at its fixed point: P^-, K and P+ are the last tick's bits. */
-                predict_state(ch, &e->step[c], acc[c]);
-                correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
-            } else if (t < c && full_path[t] && same_bits(P_before[t], &ch->P[0][0], 9)) {
-                /* the twin's recursion from the same P: its bits */
-                copy_reals(&e->ch[t].P[0][0], &ch->P[0][0], 9);
-                copy_reals(&e->ch[t].S[0][0], &ch->S[0][0], 4);
-                copy_reals(&e->K[t][0][0], &e->K[c][0][0], 6);
-                e->steady[c] = e->steady[t];
-                predict_state(ch, &e->step[c], acc[c]);
-                correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
             } else {
-                copy_reals(&ch->P[0][0], P_before[c], 9);
-                osa_kf_channel_predict(ch, &e->step[c], acc[c]);
-                failed = update_covariance(ch, &e->model[c], e->K[c]);
-                if (!failed) correct_state(ch, &e->model[c], (const osa_real(*)[2])e->K[c], zp, zv);
-                e->steady[c] = !failed && same_bits(P_before[c], &ch->P[0][0], 9);
-                full_path[c] = !failed;
+                failed = flying_channel(e, c, acc[c], zp, zv, P_before, full_path);
             }
             if (failed || !osa_kf_channel_finite(ch)) {
                 /* Covariance lost positivity (only reachable through

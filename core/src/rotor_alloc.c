@@ -23,6 +23,9 @@
 /* ... and an absolute floor far below any command of interest, so that a row
  * of zeros at x = 0 does not divide by zero. */
 #define TOL_FLOOR OSA_R(1e-30)
+/* Two rows (or two slopes) are parallel when their determinant is below this, relative to
+ * their sizes. */
+#define PARALLEL_TOL (OSA_R(16.0) * OSA_REAL_EPS)
 
 /* An affine function c + a . x of x = (U2, U3). */
 typedef struct {
@@ -131,6 +134,15 @@ static void consider(stage2 *s, const polygon *pg, const osa_real x[2], int *wor
     }
 }
 
+/* The candidate x_f - Pinv a t, the P-projection of x_f onto a row's line (pa = Pinv a). */
+static void project(stage2 *s, const polygon *pg, const osa_real pa[2], osa_real t, int *work)
+{
+    osa_real y[2];
+    y[0] = s->xf[0] - pa[0] * t;
+    y[1] = s->xf[1] - pa[1] * t;
+    consider(s, pg, y, work);
+}
+
 /* Stage 2: the exact minimiser over the polygon (see the top of the file).
  * The candidates are taken in three groups, and the first group with a
  * feasible candidate decides (model.md (2e.11)):
@@ -146,7 +158,7 @@ static void consider(stage2 *s, const polygon *pg, const osa_real x[2], int *wor
  * Exactly the full enumeration's answer, usually after one candidate. */
 static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
 {
-    osa_real t[OSA_ALLOC_MAX_ROWS], far_d = OSA_R(0.0), det;
+    osa_real t[OSA_ALLOC_MAX_ROWS], pa[OSA_ALLOC_MAX_ROWS][2], far_d = OSA_R(0.0), det;
     int violated[OSA_ALLOC_MAX_ROWS], r, q, far = -1, decided;
     s->have_ok = 0;
     s->least_v = OSA_REAL_MAX;
@@ -165,9 +177,10 @@ static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
     /* min over a . x = b: x = xf - Pinv a t, t = (a . xf - b) / (a' Pinv a) */
     for (r = 0; r < pg->n; r++) {
         const osa_real *a = pg->a[r];
-        osa_real e = a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r];
-        osa_real den = a[0] * (s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1]) +
-                       a[1] * (s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1]);
+        osa_real e = a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r], den;
+        pa[r][0] = s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1];
+        pa[r][1] = s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1];
+        den = a[0] * pa[r][0] + a[1] * pa[r][1];
         violated[r] = e > OSA_R(0.0);
         t[r] = OSA_R(0.0);
         if (!(den > OSA_R(0.0)) || !violated[r]) continue; /* a = 0, or x_f satisfies it */
@@ -177,14 +190,9 @@ static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
             far_d = e * t[r];
         }
     }
-    for (q = -1; q < pg->n && !s->have_ok; q++) {
-        osa_real y[2];
-        r = q < 0 ? far : q;
-        if (r < 0 || (q >= 0 && r == far) || !(t[r] > OSA_R(0.0))) continue;
-        y[0] = s->xf[0] - (s->Pinv[0][0] * pg->a[r][0] + s->Pinv[0][1] * pg->a[r][1]) * t[r];
-        y[1] = s->xf[1] - (s->Pinv[1][0] * pg->a[r][0] + s->Pinv[1][1] * pg->a[r][1]) * t[r];
-        consider(s, pg, y, work);
-    }
+    if (far >= 0) project(s, pg, pa[far], t[far], work);
+    for (r = 0; r < pg->n && !s->have_ok; r++)
+        if (r != far && t[r] > OSA_R(0.0)) project(s, pg, pa[r], t[r], work);
     decided = s->have_ok; /* decided by x_f or a projection */
     for (r = 0; r < pg->n && !decided; r++)
         for (q = r + 1; q < pg->n; q++) {
@@ -192,7 +200,7 @@ static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
             osa_real dd = a[0] * c[1] - a[1] * c[0], y[2];
             osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
             if (!violated[r] && !violated[q]) continue;
-            if (!(osa_fabs(dd) > OSA_R(16.0) * OSA_REAL_EPS * scale)) continue; /* parallel */
+            if (!(osa_fabs(dd) > PARALLEL_TOL * scale)) continue; /* parallel */
             y[0] = (pg->b[r] * c[1] - a[1] * pg->b[q]) / dd;
             y[1] = (a[0] * pg->b[q] - pg->b[r] * c[0]) / dd;
             consider(s, pg, y, work);
@@ -293,8 +301,7 @@ static void thrust_range_at(const osa_real A[4][4], const osa_real Ai[4][4], osa
             c = uc[j] - lc[i];
             /* equal slopes (rotors turning the same way): a constant condition,
              * which holds for an achievable x up to rounding */
-            if (!(osa_fabs(a) > OSA_R(16.0) * OSA_REAL_EPS * (osa_fabs(la[i]) + osa_fabs(ua[j]))))
-                continue;
+            if (!(osa_fabs(a) > PARALLEL_TOL * (osa_fabs(la[i]) + osa_fabs(ua[j])))) continue;
             if (a > OSA_R(0.0)) {
                 if (c / a < *hi) *hi = c / a;
             } else if (c / a > *lo) {
