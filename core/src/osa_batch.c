@@ -3,8 +3,8 @@
  * A block holds up to OSA_BATCH_LANES vehicles' controllers as a structure of arrays, one
  * lane a vehicle, and the statements of osa_update's separable path (osa_tick.h: the
  * *_terms functions, which osa_update runs for its one vehicle) run over the lanes: the
- * trigonometry and arcsin lane by lane through libm, the rest as loops over the lanes that
- * the compiler turns into vector code (IEEE
+ * trigonometry and arcsin as trig.h's kernels over the lanes where every lane is in their
+ * range, the rest as loops over the lanes that the compiler turns into vector code (IEEE
  * operations without contraction give the same bits in a vector register as in a scalar one). The
  * loops run over the block's n lanes only (a short block costs its lanes, not OSA_BATCH_LANES). A
  * lane with bad input, whose step 5 fails (osa_update's safe command) or whose reference step
@@ -221,27 +221,70 @@ LANE_STATEMENTS void attitude_errors_of(const osa_block *b, tick_lanes *t, int k
     }
 }
 
-/* The tick's sines, cosines and arcsines, libm's lane by lane (the bits of osa_update). */
-LANE_STATEMENTS void trigonometry(const osa_block *b, tick_lanes *t)
+/* Whether every lane of x[0..w) is in a trig.h kernel's range (asin: 1, sin and cos: 0):
+ * then the kernel runs as vector code, else each lane takes trig.h's function (kernel or
+ * libm), the bits of osa_update either way. */
+#ifndef OSA_SINGLE
+LANE_STATEMENTS int lanes_in_kernel_range(const osa_real *x, int asin, const int w)
 {
-    const int w = b->n;
+    osa_real outside = OSA_R(0.0);
     int k;
-    for (k = 0; k < w; k++) {
-        t->cos_phi[k] = osa_cos(t->euler[0][k]);
-        t->cos_theta[k] = osa_cos(t->euler[1][k]);
-        t->sin_psi[k] = osa_sin(t->euler[2][k]);
-        t->cos_psi[k] = osa_cos(t->euler[2][k]);
+    for (k = 0; k < w; k++)
+        outside = outside +
+                  ((asin ? osa_trig_asin_kernel_range(x[k]) : osa_trig_sincos_kernel_range(x[k]))
+                       ? OSA_R(0.0)
+                       : OSA_R(1.0));
+    return outside == OSA_R(0.0);
+}
+#endif
+
+LANE_STATEMENTS void cosines(const osa_real *x, osa_real *c, const int w)
+{
+    int k;
+#ifndef OSA_SINGLE
+    if (lanes_in_kernel_range(x, 0, w)) {
+        for (k = 0; k < w; k++) c[k] = osa_trig_kernel_cos(x[k], 0.0);
+        return;
     }
+#endif
+    for (k = 0; k < w; k++) c[k] = osa_trig_cos(x[k]);
 }
 
-LANE_STATEMENTS void arcsines(const osa_block *b, tick_lanes *t)
+/* The tick's sines and cosines (trig_of of osa_tick.h). */
+LANE_STATEMENTS void trigonometry(tick_lanes *t, const int w)
 {
-    const int w = b->n;
     int k;
-    for (k = 0; k < w; k++) {
-        t->euler_ref[1][k] = osa_asin(t->V[0][k]);
-        t->euler_ref[0][k] = osa_asin(t->V[1][k]);
+    cosines(t->euler[0], t->cos_phi, w);
+    cosines(t->euler[1], t->cos_theta, w);
+#ifndef OSA_SINGLE
+    if (lanes_in_kernel_range(t->euler[2], 0, w)) {
+        for (k = 0; k < w; k++) {
+            t->sin_psi[k] = osa_trig_kernel_sin(t->euler[2][k], 0.0);
+            t->cos_psi[k] = osa_trig_kernel_cos(t->euler[2][k], 0.0);
+        }
+        return;
     }
+#endif
+    for (k = 0; k < w; k++) osa_trig_sincos(t->euler[2][k], &t->sin_psi[k], &t->cos_psi[k]);
+}
+
+LANE_STATEMENTS void arcsines_of(const osa_real *x, osa_real *a, const int w)
+{
+    int k;
+#ifndef OSA_SINGLE
+    if (lanes_in_kernel_range(x, 1, w)) {
+        for (k = 0; k < w; k++) a[k] = osa_trig_kernel_asin(x[k]);
+        return;
+    }
+#endif
+    for (k = 0; k < w; k++) a[k] = osa_trig_asin(x[k]);
+}
+
+/* The attitude references' arcsines (attitude_references of osa_tick.h). */
+LANE_STATEMENTS void arcsines(tick_lanes *t, const int w)
+{
+    arcsines_of(t->V[0], t->euler_ref[1], w);
+    arcsines_of(t->V[1], t->euler_ref[0], w);
 }
 
 /* Steps 4 to 6: attitude rows, the separable command, saturation, rotor speeds. */
@@ -403,16 +446,14 @@ static void update_lane(osa_block *b, int k, const osa_block_measurement *m, con
     set_lane_output(out, k, &o);
 }
 
-/* static: the clones' resolver stays private to this file (a global one clashed with the
- * float core's copy in the Crazyflie host build, tests/crazyflie) */
-OSA_BATCH_CLONES
-static int block_update(osa_block *b, const osa_block_measurement *m,
-                        const osa_setpoint *const sp[], osa_real dt, osa_block_output *out)
+/* The tick of the block's first w lanes (w = b->n). */
+LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
+                               const osa_setpoint *const sp[], osa_real dt, osa_block_output *out,
+                               const int w)
 {
     tick_lanes t;
     osa_output before[NL];
     const tick_flags dt_ok = (tick_flags)dt_valid(dt);
-    const int w = b->n; /* the lanes computed */
     int k, i, l, fallback = 0;
 
     if (dt_ok && dt != b->dt) prepare_references(b, dt);
@@ -439,10 +480,10 @@ static int block_update(osa_block *b, const osa_block_measurement *m,
         t.commit[k] &= probe == OSA_R(0.0);
     }
     for (k = 0; k < w; k++) reference_accelerations(b, &t, k);
-    trigonometry(b, &t);
+    trigonometry(&t, w);
     for (k = 0; k < w; k++) rows_and_position_law(b, &t, k);
     for (k = 0; k < w; k++) tilt_limit(b, &t, k);
-    arcsines(b, &t);
+    arcsines(&t, w);
     for (k = 0; k < w; k++) attitude_errors_of(b, &t, k);
     for (k = 0; k < w; k++)
         if (t.e[2][k] > OSA_PI || t.e[2][k] <= -OSA_PI) t.e[2][k] = osa_wrap_angle(t.e[2][k]);
@@ -498,6 +539,15 @@ static int block_update(osa_block *b, const osa_block_measurement *m,
             fallback++;
         }
     return fallback;
+}
+
+/* static: the clones' resolver stays private to this file (a global one clashed with the
+ * float core's copy in the Crazyflie host build, tests/crazyflie) */
+OSA_BATCH_CLONES
+static int block_update(osa_block *b, const osa_block_measurement *m,
+                        const osa_setpoint *const sp[], osa_real dt, osa_block_output *out)
+{
+    return block_tick(b, m, sp, dt, out, b->n);
 }
 
 int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_setpoint *const sp[],

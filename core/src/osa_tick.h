@@ -13,6 +13,7 @@
 #include "model_terms.h"
 #include "mixer_terms.h"
 #include "finite.h"
+#include "trig.h"
 
 /* Status bits and truth values inside a tick's statements: as wide as osa_real, so that
  * a lane loop over them and the reals is vector code of one width (osa_batch.c); the
@@ -135,7 +136,7 @@ typedef struct {
     osa_real F[3], tau[3], U_ss[4];
 } disturbance;
 
-/* The trigonometry of a tick, each value computed once: the cosines of phi and theta
+/* The trigonometry of a tick (trig.h), each value computed once: the cosines of phi and theta
  * (altitude rows and f_G), sin and cos of psi (position law), sin(max_tilt) (tilt limit). */
 typedef struct {
     osa_real cos_phi, cos_theta, sin_psi, cos_psi, sin_max_tilt;
@@ -145,10 +146,9 @@ typedef struct {
  * with the same max_tilt). */
 static inline void trig_of(const osa_measurement *m, osa_real sin_max_tilt, tick_trig *tr)
 {
-    tr->cos_phi = osa_cos(m->euler[0]);
-    tr->cos_theta = osa_cos(m->euler[1]);
-    tr->sin_psi = osa_sin(m->euler[2]);
-    tr->cos_psi = osa_cos(m->euler[2]);
+    tr->cos_phi = osa_trig_cos(m->euler[0]);
+    tr->cos_theta = osa_trig_cos(m->euler[1]);
+    osa_trig_sincos(m->euler[2], &tr->sin_psi, &tr->cos_psi);
     tr->sin_max_tilt = sin_max_tilt;
 }
 
@@ -350,8 +350,8 @@ static inline unsigned attitude_references(const osa_params *p, const osa_measur
     unsigned status;
     position_law(p, m, out, d, tr, F, V);
     status = (unsigned)tilt_terms(F, tr->sin_max_tilt, tilt_norm(V), V);
-    out->ref_euler[1] = osa_asin(V[0]);
-    out->ref_euler[0] = osa_asin(V[1]);
+    out->ref_euler[1] = osa_trig_asin(V[0]);
+    out->ref_euler[0] = osa_trig_asin(V[1]);
     return status;
 }
 

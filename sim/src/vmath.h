@@ -7,7 +7,8 @@
  * The algorithms and coefficients are those of fdlibm (Sun Microsystems,
  * 1993, freely redistributable; as kept in musl): Cody-Waite reduction by
  * pi/2 in three rounds (__rem_pio2's medium case, all rounds always taken),
- * the minimax kernels __sin/__cos on [-pi/4, pi/4], and the log of e_log.c.
+ * the minimax kernels __sin/__cos on [-pi/4, pi/4] (core/src/trig.h), and the
+ * log of e_log.c.
  * Error: at most 2 ulp against the correctly rounded result (fdlibm's
  * kernels < 1 ulp, the reduction exact to ~2^-100 relative for |x| below
  * OSA_VM_TRIG_MAX); tests/c/test_sim_vmath.c measures it against libm over
@@ -18,6 +19,8 @@
 
 #include <stdint.h>
 #include <string.h>
+/* the kernels on [-pi/4, pi/4], the core's (the OSA tick computes them too) */
+#include "../../core/src/trig.h"
 
 /* Inlined into every caller, so that each instruction-set build of a kernel has its own. */
 #define OSA_VM_INLINE static inline __attribute__((always_inline))
@@ -38,29 +41,6 @@ OSA_VM_INLINE double osa_vm_double(uint64_t u)
     double x;
     memcpy(&x, &u, sizeof x);
     return x;
-}
-
-/* fdlibm __sin(x, y, 1): sin(x + y) for |x| <= pi/4, y the tail of the reduced argument. */
-OSA_VM_INLINE double osa_vm_kernel_sin(double x, double y)
-{
-    const double S1 = -0x1.5555555555549p-3, S2 = 0x1.111111110f8a6p-7, S3 = -0x1.a01a019c161d5p-13,
-                 S4 = 0x1.71de357b1fe7dp-19, S5 = -0x1.ae5e68a2b9cebp-26,
-                 S6 = 0x1.5d93a5acfd57cp-33;
-    double z = x * x, w = z * z, v = z * x;
-    double r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
-    return x - ((z * (0.5 * y - v * r) - y) - v * S1);
-}
-
-/* fdlibm __cos(x, y): cos(x + y) for |x| <= pi/4. */
-OSA_VM_INLINE double osa_vm_kernel_cos(double x, double y)
-{
-    const double C1 = 0x1.555555555554cp-5, C2 = -0x1.6c16c16c15177p-10, C3 = 0x1.a01a019cb1590p-16,
-                 C4 = -0x1.27e4f809c52adp-22, C5 = 0x1.1ee9ebdb4b1c4p-29,
-                 C6 = -0x1.8fae9be8838d4p-37;
-    double z = x * x, w = z * z;
-    double r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    double hz = 0.5 * z, one_minus = 1.0 - hz;
-    return one_minus + (((1.0 - one_minus) - hz) + (z * r - x * y));
 }
 
 /* sin(x) and cos(x) for |x| <= OSA_VM_TRIG_MAX. */
@@ -85,8 +65,8 @@ OSA_VM_INLINE void osa_vm_sincos(double x, double *s, double *c)
     w = fn * pio2_3t - ((t - r) - w);
     y0 = r - w;
     y1 = (r - y0) - w;
-    ks = osa_vm_kernel_sin(y0, y1);
-    kc = osa_vm_kernel_cos(y0, y1);
+    ks = osa_trig_kernel_sin(y0, y1);
+    kc = osa_trig_kernel_cos(y0, y1);
     /* quadrant q: sin = (ks, kc, -ks, -kc)[q], cos = (kc, -ks, -kc, ks)[q] */
     s0 = (q & 1u) ? kc : ks;
     c0 = (q & 1u) ? ks : kc;
@@ -105,7 +85,7 @@ OSA_VM_INLINE void osa_vm_sincos_2pi(double u, double *s, double *c)
     const double shifted = 4.0 * u + toint, fq = shifted - toint;
     const uint64_t q = osa_vm_bits(shifted) & 3u;
     const double r = u - 0.25 * fq, x = two_pi * r;
-    const double ks = osa_vm_kernel_sin(x, 0.0), kc = osa_vm_kernel_cos(x, 0.0);
+    const double ks = osa_trig_kernel_sin(x, 0.0), kc = osa_trig_kernel_cos(x, 0.0);
     /* quadrant q: as osa_vm_sincos */
     const double s0 = (q & 1u) ? kc : ks, c0 = (q & 1u) ? ks : kc;
     *s = (q & 2u) ? -s0 : s0;
@@ -126,8 +106,8 @@ OSA_VM_INLINE void osa_vm_sincos_lanes(const double *x, double *s, double *c, in
     }
     if (turns == 0.0) {
         for (l = 0; l < n; l++) {
-            s[l] = osa_vm_kernel_sin(x[l], 0.0);
-            c[l] = osa_vm_kernel_cos(x[l], 0.0);
+            s[l] = osa_trig_kernel_sin(x[l], 0.0);
+            c[l] = osa_trig_kernel_cos(x[l], 0.0);
         }
         return;
     }

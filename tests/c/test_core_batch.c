@@ -71,14 +71,16 @@ static void random_params(osa_params *p, int kind)
 #define N_VEHICLES 19
 #define N_PAPER    8
 
-static void random_inputs(osa_measurement m[], osa_setpoint sp[])
+/* yaw_typical: 4 rad puts some lane of nearly every block outside trig.h's kernel range,
+ * 0.7 keeps most blocks inside it (both of the block's paths) */
+static void random_inputs(osa_measurement m[], osa_setpoint sp[], double yaw_typical)
 {
     int l, k;
     for (l = 0; l < N_VEHICLES; l++) {
         for (k = 0; k < 3; k++) {
             m[l].pos[k] = flight_value(3.0);
             m[l].vel[k] = flight_value(2.0);
-            m[l].euler[k] = flight_value(k == 2 ? 4.0 : 0.5);
+            m[l].euler[k] = flight_value(k == 2 ? yaw_typical : 0.5);
             m[l].euler_rate[k] = flight_value(2.0);
             m[l].force_ext[k] = flight_value(3.0);
             m[l].torque_ext[k] = flight_value(0.1);
@@ -121,7 +123,7 @@ static void batch_equals_osa_update_bit_for_bit(void)
                                 : u < 0.02 ? OSA_R(0.0)
                                 : u < 0.2  ? between(0.001, 0.1)
                                            : OSA_R(0.01);
-            random_inputs(m, sp);
+            random_inputs(m, sp, tick % 2 ? 0.7 : 4.0);
             memset(out_single, 0, sizeof out_single);
             memset(out_batched, 0, sizeof out_batched);
             for (l = 0; l < N_VEHICLES; l++) {

@@ -32,22 +32,25 @@ OLD_COLUMNS = nat.LOG_INDEX["rotor_excess"] + 1
 STATES = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "phi_dot", "theta_dot",
           "psi_dot")
 
-# sha256 of log[:, :, :OLD_COLUMNS] (2 vehicles, the file's seed), main at 6ced4cd.
+# sha256 of log[:, :, :OLD_COLUMNS] (2 vehicles, the file's seed), main at 6ced4cd; the OSA
+# runs that tilt (fig6, the missions, osa-rotor) recomputed when the tick's sin, cos and asin
+# became the core's own (core/src/trig.h, docs/decisions.md "The tick's own trigonometry":
+# some values 1 ulp from libm's, so those runs' bits moved; the others are 6ced4cd's).
 BEFORE = {
     ("scenarios/paper-fig2-integral.toml", "scenario"):
         "25f99ddf5d4b8b5b7ad76bc02a4072f01c3f35abdd39aa805424f7bca090a302",
     ("scenarios/paper-fig2.toml", "scenario"):
         "c4b9c59cefd9b221a09c7f0cbcbcd13038d0b20eb9e7ac3cb7f15453b4b3d11e",
     ("scenarios/paper-fig6.toml", "scenario"):
-        "68facbef674f49f89e5146213d29d17d0f456c74148c56074690d9da2647ed5c",
+        "3d7ad4223be98cf9ae2ac44d4817247c66803873814c0873d9093d2f0a85f145",
     ("scenarios/paper-mission-feasible.toml", "scenario"):
-        "638cb809d476b02a6679a6576e8f0601d7106d24a552ee5fcff778d2ae061fae",
+        "6d0a6def73607f3e4c783b4a0b52ff41b188d154ff65b99a937b51beec03a0e1",
     ("scenarios/paper-mission.toml", "scenario"):
-        "27e394a807993e26605bf0a618db243114f20f9b97790ccd346cecc3f68ec7a5",
+        "146cc283a69bbe21e4a6ef904b70ae66bab4e99fcb2892673f7f6efd83ab0257",
     (FEASIBLE, "pid"): "c20d03afd1d62f08f598574070d4e17cecc5bb2ab711fa23f84212c2f66a4e31",
     (FEASIBLE, "se3"): "a772a6e1a435317b2a59b401959a9fb2aaa76be603220496266c6ff5faa878f0",
     (FEASIBLE, "lqr"): "7983133de77b234d4cd10d64a16274f7a0c5202f1d6e00a6c189c62bd6e79ce4",
-    (FEASIBLE, "osa-rotor"): "f1ba7cb8e7dda7bf8db80a9c9cbcc2d63b84d108a144c43cbfdc9591c7f1ae46",
+    (FEASIBLE, "osa-rotor"): "43a5468ceb43c28f732139af4bf8dafd0b13e883f7ae09737baabe4d168568e2",
 }
 
 
