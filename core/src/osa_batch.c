@@ -3,12 +3,12 @@
  * A block holds up to OSA_BATCH_LANES vehicles' controllers as a structure of arrays, one
  * lane a vehicle, and the statements of osa_update's separable path (osa_tick.h: the
  * *_terms functions, which osa_update runs for its one vehicle) run over the lanes: the
- * trigonometry and arcsin as trig.h's kernels over the lanes where every lane is in their
- * range, the rest as loops over the lanes that the compiler turns into vector code (IEEE
- * operations without contraction give the same bits in a vector register as in a scalar one). The
- * loops run over the block's n lanes only (a short block costs its lanes, not OSA_BATCH_LANES). A
- * lane with bad input, whose step 5 fails (osa_update's safe command) or whose reference step
- * overflows commits nothing of its tick and goes through osa_update itself. */
+ * trigonometry and arcsin as trig.h's kernels over the lanes (libm's value where a lane is
+ * outside a kernel's range), the rest as loops over the lanes that the compiler turns into vector
+ * code (IEEE operations without contraction give the same bits in a vector register as in a scalar
+ * one). The loops run over the block's n lanes only (a short block costs its lanes, not
+ * OSA_BATCH_LANES). A lane with bad input, whose step 5 fails (osa_update's safe command) or whose
+ * reference step overflows commits nothing of its tick and goes through osa_update itself. */
 /* The lane loops are vector code only if the compiler may evaluate a comparison or a
  * square root of a lane whatever the others do: no trapping math (the core sets no FP
  * exception traps), no errno from sqrt. Neither changes a result's bits (GCC). */
@@ -222,63 +222,57 @@ LANE_STATEMENTS void attitude_errors_of(const osa_block *b, tick_lanes *t, int k
     }
 }
 
-/* Whether every lane of x[0..w) is in a trig.h kernel's range (asin: 1, sin and cos: 0):
- * then the kernel runs as vector code, else each lane takes trig.h's function (kernel or
- * libm), the bits of osa_update either way. */
-#ifndef OSA_SINGLE
-LANE_STATEMENTS int lanes_in_kernel_range(const osa_real *x, int asin, const int w)
-{
-    osa_real outside = OSA_R(0.0);
-    int k;
-    for (k = 0; k < w; k++)
-        outside = outside +
-                  ((asin ? osa_trig_asin_kernel_range(x[k]) : osa_trig_sincos_kernel_range(x[k]))
-                       ? OSA_R(0.0)
-                       : OSA_R(1.0));
-    return outside == OSA_R(0.0);
-}
-#endif
-
+/* trig.h's functions over the lanes: the kernel as vector code on every lane, then libm's
+ * value on the lanes outside the kernel's range, which is what osa_trig_cos, _sincos and
+ * _asin give value by value (osa_update): the same bits. */
 LANE_STATEMENTS void cosines(const osa_real *x, osa_real *c, const int w)
 {
     int k;
-#ifndef OSA_SINGLE
-    if (lanes_in_kernel_range(x, 0, w)) {
-        for (k = 0; k < w; k++) c[k] = osa_trig_kernel_cos(x[k], 0.0);
-        return;
-    }
-#endif
+#ifdef OSA_SINGLE
     for (k = 0; k < w; k++) c[k] = osa_trig_cos(x[k]);
+#else
+    for (k = 0; k < w; k++) c[k] = osa_trig_kernel_cos(x[k], 0.0);
+    for (k = 0; k < w; k++)
+        if (!osa_trig_sincos_kernel_range(x[k])) c[k] = osa_cos(x[k]);
+#endif
 }
 
-/* The tick's sines and cosines (trig_of of osa_tick.h). */
-LANE_STATEMENTS void trigonometry(tick_lanes *t, const int w)
+LANE_STATEMENTS void sines_cosines(const osa_real *x, osa_real *s, osa_real *c, const int w)
 {
     int k;
-    cosines(t->euler[0], t->cos_phi, w);
-    cosines(t->euler[1], t->cos_theta, w);
-#ifndef OSA_SINGLE
-    if (lanes_in_kernel_range(t->euler[2], 0, w)) {
-        for (k = 0; k < w; k++) {
-            t->sin_psi[k] = osa_trig_kernel_sin(t->euler[2][k], 0.0);
-            t->cos_psi[k] = osa_trig_kernel_cos(t->euler[2][k], 0.0);
-        }
-        return;
+#ifdef OSA_SINGLE
+    for (k = 0; k < w; k++) osa_trig_sincos(x[k], &s[k], &c[k]);
+#else
+    for (k = 0; k < w; k++) {
+        s[k] = osa_trig_kernel_sin(x[k], 0.0);
+        c[k] = osa_trig_kernel_cos(x[k], 0.0);
     }
+    for (k = 0; k < w; k++)
+        if (!osa_trig_sincos_kernel_range(x[k])) {
+            s[k] = osa_sin(x[k]);
+            c[k] = osa_cos(x[k]);
+        }
 #endif
-    for (k = 0; k < w; k++) osa_trig_sincos(t->euler[2][k], &t->sin_psi[k], &t->cos_psi[k]);
 }
 
 LANE_STATEMENTS void arcsines_of(const osa_real *x, osa_real *a, const int w)
 {
     int k;
-#ifndef OSA_SINGLE
-    if (lanes_in_kernel_range(x, 1, w)) {
-        for (k = 0; k < w; k++) a[k] = osa_trig_kernel_asin(x[k]);
-        return;
-    }
-#endif
+#ifdef OSA_SINGLE
     for (k = 0; k < w; k++) a[k] = osa_trig_asin(x[k]);
+#else
+    for (k = 0; k < w; k++) a[k] = osa_trig_kernel_asin(x[k]);
+    for (k = 0; k < w; k++)
+        if (!osa_trig_asin_kernel_range(x[k])) a[k] = osa_asin(x[k]);
+#endif
+}
+
+/* The tick's sines and cosines (trig_of of osa_tick.h). */
+LANE_STATEMENTS void trigonometry(tick_lanes *t, const int w)
+{
+    cosines(t->euler[0], t->cos_phi, w);
+    cosines(t->euler[1], t->cos_theta, w);
+    sines_cosines(t->euler[2], t->sin_psi, t->cos_psi, w);
 }
 
 /* The attitude references' arcsines (attitude_references of osa_tick.h). */

@@ -67,12 +67,9 @@ OSA_TRIG_INLINE double osa_trig_kernel_asin(double x)
 }
 
 /* Whether x is in the kernels' range (NaN is not). */
-OSA_TRIG_INLINE int osa_trig_sincos_kernel_range(double x)
-{
-    return (x < 0.0 ? -x : x) <= OSA_TRIG_PIO4;
-}
+OSA_TRIG_INLINE int osa_trig_sincos_kernel_range(double x) { return fabs(x) <= OSA_TRIG_PIO4; }
 
-OSA_TRIG_INLINE int osa_trig_asin_kernel_range(double x) { return (x < 0.0 ? -x : x) < 0.5; }
+OSA_TRIG_INLINE int osa_trig_asin_kernel_range(double x) { return fabs(x) < 0.5; }
 
 #ifdef OSA_SINGLE
 OSA_TRIG_INLINE osa_real osa_trig_cos(osa_real x) { return osa_cos(x); }
