@@ -19,11 +19,12 @@
 
 #define NL OSA_SIM_LANES
 
-/* sin and cos of angle[l] for every lane; libm for the (never flown) |angle| > OSA_VM_TRIG_MAX. */
+/* sin and cos of angle[l] for every lane; libm for the (never flown) |angle| > OSA_VM_TRIG_MAX,
+ * looked for only when some lane was reduced. */
 OSA_VM_INLINE void sincos_lanes(const double *angle, double *s, double *c, int nl)
 {
     int l;
-    osa_vm_sincos_lanes(angle, s, c, nl);
+    if (!osa_vm_sincos_lanes(angle, s, c, nl)) return;
     for (l = 0; l < nl; l++)
         if (!(fabs(angle[l]) <= OSA_VM_TRIG_MAX)) {
             s[l] = sin(angle[l]);

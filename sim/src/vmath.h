@@ -94,8 +94,9 @@ OSA_VM_INLINE void osa_vm_sincos_2pi(double u, double *s, double *c)
 
 /* sin and cos of x[l] for the n lanes: osa_vm_sincos, with the reduction skipped when no
  * lane needs it (every n = rint(x / (pi/2)) is 0, as for a level vehicle's angles). Then
- * osa_vm_sincos's rounds subtract exact zeros and hand the kernels (x, 0): the same bits. */
-OSA_VM_INLINE void osa_vm_sincos_lanes(const double *x, double *s, double *c, int n)
+ * osa_vm_sincos's rounds subtract exact zeros and hand the kernels (x, 0): the same bits.
+ * Returns 0 when the reduction was skipped (then every |x| < 1 <= OSA_VM_TRIG_MAX). */
+OSA_VM_INLINE int osa_vm_sincos_lanes(const double *x, double *s, double *c, int n)
 {
     const double toint = 0x1.8p52, invpio2 = 0x1.45f306dc9c883p-1;
     double turns = 0.0; /* sum of |n|: 0 exactly when no lane is reduced (NaN if one is NaN) */
@@ -109,9 +110,10 @@ OSA_VM_INLINE void osa_vm_sincos_lanes(const double *x, double *s, double *c, in
             s[l] = osa_trig_kernel_sin(x[l], 0.0);
             c[l] = osa_trig_kernel_cos(x[l], 0.0);
         }
-        return;
+        return 0;
     }
     for (l = 0; l < n; l++) osa_vm_sincos(x[l], &s[l], &c[l]);
+    return 1;
 }
 
 /* log(x) for finite normal x > 0 (fdlibm e_log.c without its special cases). */
