@@ -115,14 +115,21 @@ OSA_VM_INLINE void step(const osa_paper_block *b, const double (*F)[3][NL], int 
     for (l = 0; l < nl; l++) /* & rather than &&: no branch in the loop */
         contact[l] = (int64_t)(ground != 0) & (x[OSA_S_Z][l] <= 0.0) & (x[OSA_S_VZ][l] <= 0.0) &
                      (k1[OSA_S_VZ][l] <= 0.0);
-    for (k = 0; k < FLIGHT_SLOTS; k++) {
-        const int zeroed = k == OSA_S_Z || (k >= OSA_S_VX && k <= OSA_S_VZ) || k >= OSA_S_R0;
-        for (l = 0; l < nl; l++) {
-            const double next =
-                x[k][l] + sixth * (k1[k][l] + 2.0 * k2[k][l] + 2.0 * k3[k][l] + k4[k][l]);
-            x[k][l] = contact[l] ? (zeroed ? 0.0 : x[k][l]) : next;
-        }
-    }
+    /* the RK4 sums as vector code over every lane (into xs), then a lane in contact takes the
+     * ground rule's values instead (rare: a select in the same loop made GCC branch lane by
+     * lane), then back into x */
+    for (k = 0; k < FLIGHT_SLOTS; k++)
+        for (l = 0; l < nl; l++)
+            xs[k][l] = x[k][l] + sixth * (k1[k][l] + 2.0 * k2[k][l] + 2.0 * k3[k][l] + k4[k][l]);
+    for (l = 0; l < nl; l++)
+        if (contact[l])
+            for (k = 0; k < FLIGHT_SLOTS; k++) {
+                const int zeroed =
+                    k == OSA_S_Z || (k >= OSA_S_VX && k <= OSA_S_VZ) || k >= OSA_S_R0;
+                xs[k][l] = zeroed ? 0.0 : x[k][l];
+            }
+    for (k = 0; k < FLIGHT_SLOTS; k++)
+        for (l = 0; l < nl; l++) x[k][l] = xs[k][l];
     for (l = 0; l < nl; l++) {
         const int64_t landed = (int64_t)(ground != 0) & !contact[l] & (x[OSA_S_Z][l] < 0.0);
         x[OSA_S_Z][l] = landed ? 0.0 : x[OSA_S_Z][l];
