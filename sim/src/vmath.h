@@ -99,13 +99,13 @@ OSA_VM_INLINE void osa_vm_sincos_2pi(double u, double *s, double *c)
 OSA_VM_INLINE int osa_vm_sincos_lanes(const double *x, double *s, double *c, int n)
 {
     const double toint = 0x1.8p52, invpio2 = 0x1.45f306dc9c883p-1;
-    double turns = 0.0; /* sum of |n|: 0 exactly when no lane is reduced (NaN if one is NaN) */
+    int64_t reduced = 0; /* some lane has n != 0 (or is NaN): an OR, vector code, unlike a sum */
     int l;
     for (l = 0; l < n; l++) {
         const double fn = (x[l] * invpio2 + toint) - toint;
-        turns = turns + (fn < 0.0 ? -fn : fn);
+        reduced |= (int64_t)(fn != 0.0);
     }
-    if (turns == 0.0) {
+    if (!reduced) {
         for (l = 0; l < n; l++) {
             s[l] = osa_trig_kernel_sin(x[l], 0.0);
             c[l] = osa_trig_kernel_cos(x[l], 0.0);
