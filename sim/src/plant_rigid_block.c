@@ -97,6 +97,17 @@ OSA_VM_INLINE double clamp(double om, double lo, double hi)
     return om < lo ? lo : om;
 }
 
+/* Lanes in contact keep their body where it is: x's values over the stage's sums in xs
+ * (rare; a select inside the sums' loops made GCC branch lane by lane, scalar code). */
+OSA_VM_INLINE void hold_contact(double (*xs)[NL], const double (*x)[NL], const int64_t *contact,
+                                int nl)
+{
+    int k, l;
+    for (l = 0; l < nl; l++)
+        if (contact[l])
+            for (k = 0; k < BODY_SLOTS; k++) xs[k][l] = x[k][l];
+}
+
 OSA_VM_INLINE void step(const osa_rigid_block *b, const double (*F)[3][NL], int ground, double t,
                         double dt, double (*x)[NL], int with_wind, int nl)
 {
@@ -129,35 +140,41 @@ OSA_VM_INLINE void step(const osa_rigid_block *b, const double (*F)[3][NL], int 
         for (l = 0; l < nl; l++) x[k][l] = contact[l] && zeroed ? 0.0 : x[k][l];
     }
     for (k = 0; k < BODY_SLOTS; k++)
-        for (l = 0; l < nl; l++) xs[k][l] = contact[l] ? x[k][l] : x[k][l] + half * k1[k][l];
+        for (l = 0; l < nl; l++) xs[k][l] = x[k][l] + half * k1[k][l];
+    hold_contact(xs, (const double (*)[NL])x, contact, nl);
     for (k = 0; k < 4; k++)
         for (l = 0; l < nl; l++) xs[OSA_S_W1 + k][l] = om_half[k][l];
     rhs(b, with_wind ? F[1] : 0, on, (const double (*)[NL])xs, k2, with_wind, nl);
     for (k = 0; k < BODY_SLOTS; k++)
-        for (l = 0; l < nl; l++) xs[k][l] = contact[l] ? x[k][l] : x[k][l] + half * k2[k][l];
+        for (l = 0; l < nl; l++) xs[k][l] = x[k][l] + half * k2[k][l];
+    hold_contact(xs, (const double (*)[NL])x, contact, nl);
     rhs(b, with_wind ? F[1] : 0, on, (const double (*)[NL])xs, k3, with_wind, nl);
     for (k = 0; k < BODY_SLOTS; k++)
-        for (l = 0; l < nl; l++) xs[k][l] = contact[l] ? x[k][l] : x[k][l] + dt * k3[k][l];
+        for (l = 0; l < nl; l++) xs[k][l] = x[k][l] + dt * k3[k][l];
+    hold_contact(xs, (const double (*)[NL])x, contact, nl);
     for (k = 0; k < 4; k++)
         for (l = 0; l < nl; l++) xs[OSA_S_W1 + k][l] = om_end[k][l];
     rhs(b, with_wind ? F[2] : 0, on, (const double (*)[NL])xs, k4, with_wind, nl);
     for (k = 0; k < BODY_SLOTS; k++)
         for (l = 0; l < nl; l++)
-            x[k][l] =
-                contact[l]
-                    ? x[k][l]
-                    : x[k][l] + sixth * (k1[k][l] + 2.0 * k2[k][l] + 2.0 * k3[k][l] + k4[k][l]);
+            xs[k][l] = x[k][l] + sixth * (k1[k][l] + 2.0 * k2[k][l] + 2.0 * k3[k][l] + k4[k][l]);
+    hold_contact(xs, (const double (*)[NL])x, contact, nl);
+    for (k = 0; k < BODY_SLOTS; k++)
+        for (l = 0; l < nl; l++) x[k][l] = xs[k][l];
     for (k = 0; k < 4; k++)
         for (l = 0; l < nl; l++) x[OSA_S_W1 + k][l] = om_end[k][l];
     for (l = 0; l < nl; l++) {
         const double q0 = x[OSA_S_A0][l], q1 = x[OSA_S_A1][l], q2 = x[OSA_S_A2][l],
                      q3 = x[OSA_S_A3][l];
         const double qn = sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3);
+        /* q / qn, or q itself if qn is not positive (q / 1 is q exactly): no division under a
+         * select, which GCC will not make vector code */
+        const double scale = qn > 0.0 ? qn : 1.0;
         const int64_t landed = (int64_t)(ground != 0) & (x[OSA_S_Z][l] < 0.0);
-        x[OSA_S_A0][l] = qn > 0.0 ? q0 / qn : q0;
-        x[OSA_S_A1][l] = qn > 0.0 ? q1 / qn : q1;
-        x[OSA_S_A2][l] = qn > 0.0 ? q2 / qn : q2;
-        x[OSA_S_A3][l] = qn > 0.0 ? q3 / qn : q3;
+        x[OSA_S_A0][l] = q0 / scale;
+        x[OSA_S_A1][l] = q1 / scale;
+        x[OSA_S_A2][l] = q2 / scale;
+        x[OSA_S_A3][l] = q3 / scale;
         x[OSA_S_Z][l] = landed ? 0.0 : x[OSA_S_Z][l]; /* inelastic landing */
         x[OSA_S_VZ][l] = (landed & (x[OSA_S_VZ][l] < 0.0)) ? 0.0 : x[OSA_S_VZ][l];
     }
