@@ -225,6 +225,21 @@ LANE_STATEMENTS void attitude_errors_of(const osa_block *b, tick_lanes *t, int k
 /* trig.h's functions over the lanes: the kernel as vector code on every lane, then libm's
  * value on the lanes outside the kernel's range, which is what osa_trig_cos, _sincos and
  * _asin give value by value (osa_update): the same bits. */
+#ifndef OSA_SINGLE
+/* Whether some lane of x is outside the kernel's range (asin's if asin, else sin and cos's):
+ * an OR of flags over the lanes, vector code, so that the lane-by-lane patch runs only when
+ * it has something to do. */
+LANE_STATEMENTS int lanes_outside(const osa_real *x, int asin, const int w)
+{
+    tick_flags outside = 0;
+    int k;
+    for (k = 0; k < w; k++)
+        outside |= (tick_flags) !(asin ? osa_trig_asin_kernel_range(x[k])
+                                       : osa_trig_sincos_kernel_range(x[k]));
+    return outside != 0;
+}
+#endif
+
 LANE_STATEMENTS void cosines(const osa_real *x, osa_real *c, const int w)
 {
     int k;
@@ -232,8 +247,9 @@ LANE_STATEMENTS void cosines(const osa_real *x, osa_real *c, const int w)
     for (k = 0; k < w; k++) c[k] = osa_trig_cos(x[k]);
 #else
     for (k = 0; k < w; k++) c[k] = osa_trig_kernel_cos(x[k], 0.0);
-    for (k = 0; k < w; k++)
-        if (!osa_trig_sincos_kernel_range(x[k])) c[k] = osa_cos(x[k]);
+    if (lanes_outside(x, 0, w))
+        for (k = 0; k < w; k++)
+            if (!osa_trig_sincos_kernel_range(x[k])) c[k] = osa_cos(x[k]);
 #endif
 }
 
@@ -247,11 +263,12 @@ LANE_STATEMENTS void sines_cosines(const osa_real *x, osa_real *s, osa_real *c, 
         s[k] = osa_trig_kernel_sin(x[k], 0.0);
         c[k] = osa_trig_kernel_cos(x[k], 0.0);
     }
-    for (k = 0; k < w; k++)
-        if (!osa_trig_sincos_kernel_range(x[k])) {
-            s[k] = osa_sin(x[k]);
-            c[k] = osa_cos(x[k]);
-        }
+    if (lanes_outside(x, 0, w))
+        for (k = 0; k < w; k++)
+            if (!osa_trig_sincos_kernel_range(x[k])) {
+                s[k] = osa_sin(x[k]);
+                c[k] = osa_cos(x[k]);
+            }
 #endif
 }
 
@@ -262,8 +279,9 @@ LANE_STATEMENTS void arcsines_of(const osa_real *x, osa_real *a, const int w)
     for (k = 0; k < w; k++) a[k] = osa_trig_asin(x[k]);
 #else
     for (k = 0; k < w; k++) a[k] = osa_trig_kernel_asin(x[k]);
-    for (k = 0; k < w; k++)
-        if (!osa_trig_asin_kernel_range(x[k])) a[k] = osa_asin(x[k]);
+    if (lanes_outside(x, 1, w))
+        for (k = 0; k < w; k++)
+            if (!osa_trig_asin_kernel_range(x[k])) a[k] = osa_asin(x[k]);
 #endif
 }
 
@@ -449,6 +467,7 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
     tick_lanes t;
     osa_output before[NL];
     const tick_flags dt_ok = (tick_flags)dt_valid(dt);
+    tick_flags all_commit = 1, dt_changed = 0;
     int k, i, l, fallback = 0;
 
     if (dt_ok && dt != b->dt) prepare_references(b, dt);
@@ -498,8 +517,13 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
 
     /* The outputs, and the committed lanes' new state; the others through osa_update,
      * over what out held (osa_update's safe command leaves some fields as they were). */
-    for (k = 0; k < w; k++)
-        if (!t.commit[k]) lane_output(out, k, &before[k]);
+    for (k = 0; k < w; k++) { /* ANDs and ORs of flags: vector code */
+        all_commit &= t.commit[k] != 0;
+        dt_changed |= (tick_flags)(b->lane_dt[k] != dt);
+    }
+    if (!all_commit)
+        for (k = 0; k < w; k++)
+            if (!t.commit[k]) lane_output(out, k, &before[k]);
     for (i = 0; i < 3; i++)
         for (k = 0; k < w; k++) {
             out->ref_pos[i][k] = b->ref_value[i][k];
@@ -526,13 +550,15 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
             b->ref_rate[i][k] = keep ? t.ref_rate[i][k] : b->ref_rate[i][k];
             b->U_last[i][k] = keep ? t.U[i][k] : b->U_last[i][k];
         }
-    for (k = 0; k < w; k++)
-        if (t.commit[k] && b->lane_dt[k] != dt) cache_references(b, k, dt);
-    for (l = 0; l < w; l++)
-        if (!t.commit[l]) {
-            update_lane(b, l, m, sp[l], dt, &before[l], out);
-            fallback++;
-        }
+    if (dt_changed)
+        for (k = 0; k < w; k++)
+            if (t.commit[k] && b->lane_dt[k] != dt) cache_references(b, k, dt);
+    if (!all_commit)
+        for (l = 0; l < w; l++)
+            if (!t.commit[l]) {
+                update_lane(b, l, m, sp[l], dt, &before[l], out);
+                fallback++;
+            }
     return fallback;
 }
 
