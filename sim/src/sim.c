@@ -806,13 +806,10 @@ static int same_body(const osa_sim_vehicle *a, const osa_sim_vehicle *b)
                       a->payload_kind == b->payload_kind && a->payload == b->payload);
 }
 
-/* The paper plant's constants and held command of lane l for the block step: the
- * quotients by M and I once per run of vehicles sharing them, then products only. */
-static void paper_lane(slice *c, osa_paper_block *b, int l, const osa_sim_vehicle *v,
-                       const double U[4])
+/* The paper plant's quotients by M and I of v's body into c, once per run of vehicles
+ * sharing them (c->body_of). */
+static void paper_body_constants(slice *c, const osa_sim_vehicle *v)
 {
-    double w[4], om = 0.0, Omega_r = 0.0;
-    int k;
     if (!c->body_of || !same_body(c->body_of, v)) {
         const double M = v->mass, Ix = v->inertia[0], Iy = v->inertia[1], Iz = v->inertia[2];
         c->inv_mass = 1.0 / M;
@@ -830,6 +827,16 @@ static void paper_lane(slice *c, osa_paper_block *b, int l, const osa_sim_vehicl
         c->eps_iy = v->wind_arm / Iy;
         c->body_of = v;
     }
+}
+
+/* The paper plant's constants and held command of lane l for the block step: the
+ * quotients once per body (paper_body_constants), then products only. */
+static void paper_lane(slice *c, osa_paper_block *b, int l, const osa_sim_vehicle *v,
+                       const double U[4])
+{
+    double w[4], om = 0.0, Omega_r = 0.0;
+    int k;
+    paper_body_constants(c, v);
     osa_sim_mixer_apply(mixer_of(c, v), U, w); /* the rotors of osa_plant_paper_step_w */
     for (k = 0; k < 4; k++) {
         om = w[k] > 0.0 ? sqrt(w[k]) : 0.0;
@@ -861,11 +868,7 @@ OSA_SIM_CLONES static void paper_lanes(slice *c, osa_paper_block *restrict b,
     double Ni[4][4], spin[4], tf, df, inv_mass, payload_acc, coupling[3], jr_ix, jr_iy, l_ix, l_iy,
         inv_iz, eps_ix, eps_iy;
     int k, j, l;
-    {
-        double U0[4];
-        for (k = 0; k < 4; k++) U0[k] = U[k][0];
-        paper_lane(c, b, 0, v, U0); /* the body's constants into c (body_of) */
-    }
+    paper_body_constants(c, v);
     for (k = 0; k < 4; k++) {
         spin[k] = (double)v->rotor[k].spin;
         for (j = 0; j < 4; j++) Ni[k][j] = mx->N_inv[k][j];
