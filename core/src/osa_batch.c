@@ -222,9 +222,6 @@ LANE_STATEMENTS void attitude_errors_of(const osa_block *b, tick_lanes *t, int k
     }
 }
 
-/* trig.h's functions over the lanes: the kernel as vector code on every lane, then libm's
- * value on the lanes outside the kernel's range, which is what osa_trig_cos, _sincos and
- * _asin give value by value (osa_update): the same bits. */
 #ifndef OSA_SINGLE
 /* Whether some lane of x is outside the kernel's range (asin's if asin, else sin and cos's):
  * an OR of flags over the lanes, vector code, so that the lane-by-lane patch runs only when
@@ -240,6 +237,9 @@ LANE_STATEMENTS int lanes_outside(const osa_real *x, int asin, const int w)
 }
 #endif
 
+/* trig.h's functions over the lanes: the kernel as vector code on every lane, then libm's
+ * value on the lanes outside the kernel's range, which is what osa_trig_cos, _sincos and
+ * _asin give value by value (osa_update): the same bits. */
 LANE_STATEMENTS void cosines(const osa_real *x, osa_real *c, const int w)
 {
     int k;

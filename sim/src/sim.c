@@ -1076,7 +1076,9 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
     osa_block_output bo;
     const osa_setpoint *sps[OSA_SIM_LANES];
     osa_setpoint spt;
-    double e[3][OSA_SIM_LANES], er[3][OSA_SIM_LANES];
+    double e_of[3][OSA_SIM_LANES], er_of[3][OSA_SIM_LANES];
+    const double (*e)[OSA_SIM_LANES] = e_of, (*er)[OSA_SIM_LANES] = er_of;
+    int64_t some_not_finite = 0;
     int l, k;
     (void)tk;
     if (c->rows || c->control_ns || s->sensors || s->est || !c->blocks || !c->resident[b_of] ||
@@ -1089,20 +1091,17 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
     for (k = 0; k < 3; k++) spt.pos[k] = (osa_real)sp[k];
     spt.yaw = (osa_real)sp[3];
     for (l = 0; l < OSA_SIM_LANES; l++) sps[l] = &spt;
-    if (paper) {
-        for (k = 0; k < 3; k++)
-            for (l = 0; l < OSA_SIM_LANES; l++) {
-                e[k][l] = x[OSA_S_A0 + k][l];
-                er[k][l] = x[OSA_S_R0 + k][l];
-            }
+    if (paper) { /* the paper plant's state holds the angles and their rates */
+        e = &x[OSA_S_A0];
+        er = &x[OSA_S_R0];
     } else {
         for (l = 0; l < OSA_SIM_LANES; l++) {
             double xl[OSA_SIM_NSTATE], el[3], erl[3];
             for (k = 0; k < OSA_SIM_NSTATE; k++) xl[k] = x[k][l];
             osa_plant_euler(s->cfg.plant, xl, el, erl);
             for (k = 0; k < 3; k++) {
-                e[k][l] = el[k];
-                er[k][l] = erl[k];
+                e_of[k][l] = el[k];
+                er_of[k][l] = erl[k];
             }
         }
     }
@@ -1123,12 +1122,16 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
     int all_finite = 1;
     for (k = 0; k < 4; k++)
         for (l = 0; l < OSA_SIM_LANES; l++) Ul[k][l] = (double)bo.U[k][l];
+    for (l = 0; l < OSA_SIM_LANES; l++) { /* U * 0 is 0 exactly when U is finite: vector code */
+        const double probe = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0;
+        some_not_finite |= (int64_t)(probe != 0.0);
+    }
     for (l = 0; l < OSA_SIM_LANES; l++) {
         const size_t i = i0 + (size_t)l;
         const osa_sim_vehicle *v = &s->veh[i];
         double U[4];
         for (k = 0; k < 4; k++) U[k] = Ul[k][l];
-        if (!(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
+        if (some_not_finite && !(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
             if (!s->faults) {
                 *rc = OSA_SIM_E_FAULT;
                 return 1;
@@ -1196,8 +1199,10 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
 
     if (osa && lean_control(c, i0, tk, t, sp, x, z, noisy, wind, &b, &rb, &sample, &rc)) {
         if (rc < 0) return rc;
-        for (l = 0; l < lanes; l++) live[l] = !(s->faults && s->faults[i0 + (size_t)l].kind);
-        for (l = lanes - 1; l >= 0; l--)
+        for (l = 0; l < lanes; l++) live[l] = 1;
+        if (s->faults) /* a lane whose command was not finite stopped */
+            for (l = 0; l < lanes; l++) live[l] = !s->faults[i0 + (size_t)l].kind;
+        for (l = 0; l < lanes && first_live < 0; l++)
             if (live[l]) first_live = l;
         lanes_done = 1;
     }
