@@ -6,25 +6,8 @@
 #include <stdint.h>
 #include <string.h>
 #include "check.h"
+#include "ulp.h"
 #include "../../core/src/trig.h"
-
-static uint64_t lcg = 0x9E3779B97F4A7C15ull;
-
-static double uniform01(void) /* (0, 1], 53 bits */
-{
-    lcg = lcg * 6364136223846793005ull + 1442695040888963407ull;
-    return ((double)(lcg >> 11) + 1.0) * 0x1p-53;
-}
-
-/* |a - b| in units of the last place of b (libm's value). */
-static double ulps(double a, double b)
-{
-    double ulp_b;
-    if (a == b) return 0.0;
-    ulp_b = nextafter(fabs(b), INFINITY) - fabs(b);
-    if (b == 0.0) ulp_b = 0x1p-1074;
-    return fabs(a - b) / ulp_b;
-}
 
 static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 
