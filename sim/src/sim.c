@@ -1078,7 +1078,6 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
     osa_setpoint spt;
     double e_of[3][OSA_SIM_LANES], er_of[3][OSA_SIM_LANES];
     const double (*e)[OSA_SIM_LANES] = e_of, (*er)[OSA_SIM_LANES] = er_of;
-    int64_t some_not_finite = 0;
     int l, k;
     (void)tk;
     if (c->rows || c->control_ns || s->sensors || s->est || !c->blocks || !c->resident[b_of] ||
@@ -1122,16 +1121,15 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
     int all_finite = 1;
     for (k = 0; k < 4; k++)
         for (l = 0; l < OSA_SIM_LANES; l++) Ul[k][l] = (double)bo.U[k][l];
-    for (l = 0; l < OSA_SIM_LANES; l++) { /* U * 0 is 0 exactly when U is finite: vector code */
-        const double probe = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0;
-        some_not_finite |= (int64_t)(probe != 0.0);
-    }
+    double probe[OSA_SIM_LANES]; /* U * 0 is 0 exactly when U is finite: vector code */
+    for (l = 0; l < OSA_SIM_LANES; l++)
+        probe[l] = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0;
     for (l = 0; l < OSA_SIM_LANES; l++) {
         const size_t i = i0 + (size_t)l;
         const osa_sim_vehicle *v = &s->veh[i];
         double U[4];
         for (k = 0; k < 4; k++) U[k] = Ul[k][l];
-        if (some_not_finite && !(is_fin(U[0]) && is_fin(U[1]) && is_fin(U[2]) && is_fin(U[3]))) {
+        if (probe[l] != 0.0) { /* some U_k not finite */
             if (!s->faults) {
                 *rc = OSA_SIM_E_FAULT;
                 return 1;
