@@ -437,14 +437,13 @@ static void set_lane_output(osa_block_output *out, int k, const osa_output *o)
     out->status[k] = o->status;
 }
 
-/* Lane k's tick by osa_update, its outputs into out (over what out held before the block's
- * tick: osa_update's safe command leaves some fields as they were), its state back into
- * the block. */
+/* Lane k's tick by osa_update (which writes every field of its output), its outputs into
+ * out, its state back into the block. */
 static void update_lane(osa_block *b, int k, const osa_block_measurement *m, const osa_setpoint *sp,
-                        osa_real dt, const osa_output *before, osa_block_output *out)
+                        osa_real dt, osa_block_output *out)
 {
     osa_measurement ml;
-    osa_output o = *before;
+    osa_output o;
     int i;
     for (i = 0; i < 3; i++) {
         ml.pos[i] = m->pos[i][k];
@@ -465,7 +464,6 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
                                const int w)
 {
     tick_lanes t;
-    osa_output before[NL];
     const tick_flags dt_ok = (tick_flags)dt_valid(dt);
     tick_flags all_commit = 1, dt_changed = 0;
     int k, i, l, fallback = 0;
@@ -515,15 +513,12 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
     }
     for (k = 0; k < w; k++) reference_steps(b, &t, k);
 
-    /* The outputs, and the committed lanes' new state; the others through osa_update,
-     * over what out held (osa_update's safe command leaves some fields as they were). */
+    /* The outputs (every field of every lane), and the committed lanes' new state; the
+     * others through osa_update. */
     for (k = 0; k < w; k++) { /* ANDs and ORs of flags: vector code */
         all_commit &= t.commit[k] != 0;
         dt_changed |= (tick_flags)(b->lane_dt[k] != dt);
     }
-    if (!all_commit)
-        for (k = 0; k < w; k++)
-            if (!t.commit[k]) lane_output(out, k, &before[k]);
     for (i = 0; i < 3; i++)
         for (k = 0; k < w; k++) {
             out->ref_pos[i][k] = b->ref_value[i][k];
@@ -556,7 +551,7 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
     if (!all_commit)
         for (l = 0; l < w; l++)
             if (!t.commit[l]) {
-                update_lane(b, l, m, sp[l], dt, &before[l], out);
+                update_lane(b, l, m, sp[l], dt, out);
                 fallback++;
             }
     return fallback;
@@ -596,7 +591,6 @@ int osa_block_update_structs(osa_block *b, const osa_measurement *const m[],
             bm.euler[i][k] = m[k]->euler[i];
             bm.euler_rate[i][k] = m[k]->euler_rate[i];
         }
-        set_lane_output(&bo, k, out[k]);
     }
     done = osa_block_update(b, &bm, sp, dt, &bo);
     for (k = 0; k < b->n; k++) lane_output(&bo, k, out[k]);

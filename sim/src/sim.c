@@ -1033,7 +1033,6 @@ static void batched_control(slice *c, size_t i0, int lanes, const int fly[], lon
         for (k = 0; k < 12; k++) zl[k] = z[k][l];
         measure_vehicle(s, i, xl, noisy ? zl : NULL, &vc[l].meas, vc[l].e, vc[l].er);
         vc[l].est_status = osa_sim_estimate_vehicle(s, i, &vc[l].meas, &vc[l].m);
-        memset(&vc[l].out, 0, sizeof vc[l].out); /* what a safe command leaves alone reads 0 */
         lane_ctrl[n_fly] = &ctrl[i];
         m[n_fly] = &vc[l].m;
         lane_sp[n_fly] = &spt;
@@ -1115,41 +1114,51 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
             bm.euler_rate[k][l] =
                 (osa_real)(noisy ? er[k][l] + sig[9 + k] * z[9 + k][l] : er[k][l]);
         }
-    memset(&bo, 0, sizeof bo); /* what a safe command leaves alone reads 0 */
     osa_block_update(block, &bm, sps, (osa_real)period, &bo);
     double Ul[4][OSA_SIM_LANES]; /* the commands in double (osa_real may be float) */
     int all_finite = 1;
     for (k = 0; k < 4; k++)
         for (l = 0; l < OSA_SIM_LANES; l++) Ul[k][l] = (double)bo.U[k][l];
     double probe[OSA_SIM_LANES]; /* U * 0 is 0 exactly when U is finite: vector code */
-    for (l = 0; l < OSA_SIM_LANES; l++)
-        probe[l] = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0;
+    int finite[OSA_SIM_LANES];
     for (l = 0; l < OSA_SIM_LANES; l++) {
-        const size_t i = i0 + (size_t)l;
-        const osa_sim_vehicle *v = &s->veh[i];
-        double U[4];
-        for (k = 0; k < 4; k++) U[k] = Ul[k][l];
-        if (probe[l] != 0.0) { /* some U_k not finite */
-            if (!s->faults) {
-                *rc = OSA_SIM_E_FAULT;
-                return 1;
-            }
-            s->faults[i].kind = OSA_SIM_FAULT_COMMAND;
-            s->faults[i].time = t;
-            all_finite = 0;
-            continue;
-        }
-        if (s->metrics)
-            sample->rotor_excess[l] =
-                c->block_excess ? 0.0 : osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
-        for (k = 0; k < 4; k++) s->u_hold[(size_t)k * n + i] = U[k];
-        wind[l] = wind_of(s, i);
-        if (paper && c->one_mixer && c->one_body && all_finite) continue; /* paper_lanes */
-        if (paper)
-            paper_lane(c, b, l, v, U);
-        else
-            rigid_lane(c, rb, l, v, U, s->cfg.dt_plant);
+        probe[l] = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0;
+        finite[l] = probe[l] == 0.0;
+        all_finite &= finite[l];
     }
+    if (!all_finite) /* a lane whose U_k is not finite stops (control_vehicle) */
+        for (l = 0; l < OSA_SIM_LANES; l++)
+            if (!finite[l]) {
+                if (!s->faults) {
+                    *rc = OSA_SIM_E_FAULT;
+                    return 1;
+                }
+                s->faults[i0 + (size_t)l].kind = OSA_SIM_FAULT_COMMAND;
+                s->faults[i0 + (size_t)l].time = t;
+            }
+    for (k = 0; k < 4; k++) /* the held commands */
+        if (all_finite)
+            memcpy(&s->u_hold[(size_t)k * n + i0], Ul[k], sizeof Ul[k]);
+        else
+            for (l = 0; l < OSA_SIM_LANES; l++)
+                if (finite[l]) s->u_hold[(size_t)k * n + i0 + (size_t)l] = Ul[k][l];
+    if (s->cfg.wind != OSA_WIND_NONE) /* (with none, nothing reads a lane's wind) */
+        for (l = 0; l < OSA_SIM_LANES; l++) wind[l] = wind_of(s, i0 + (size_t)l);
+    const int lanes_as_one = paper && c->one_mixer && c->one_body && all_finite; /* paper_lanes */
+    if (!lanes_as_one || (s->metrics && !c->block_excess))
+        for (l = 0; l < OSA_SIM_LANES; l++) {
+            const osa_sim_vehicle *v = &s->veh[i0 + (size_t)l];
+            double U[4];
+            if (!finite[l]) continue;
+            for (k = 0; k < 4; k++) U[k] = Ul[k][l];
+            if (s->metrics && !c->block_excess)
+                sample->rotor_excess[l] = osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
+            if (lanes_as_one) continue;
+            if (paper)
+                paper_lane(c, b, l, v, U);
+            else
+                rigid_lane(c, rb, l, v, U, s->cfg.dt_plant);
+        }
     if (s->metrics) { /* control_vehicle's samples (a stopped lane's are cleared after) */
         for (k = 0; k < 3; k++)
             for (l = 0; l < OSA_SIM_LANES; l++) {
@@ -1160,8 +1169,7 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
             }
         memcpy(sample->U, Ul, sizeof sample->U);
     }
-    if (paper && c->one_mixer && c->one_body && all_finite)
-        paper_lanes(c, b, &s->veh[i0], (const double (*)[OSA_SIM_LANES])Ul);
+    if (lanes_as_one) paper_lanes(c, b, &s->veh[i0], (const double (*)[OSA_SIM_LANES])Ul);
     return 1;
 }
 
@@ -1185,7 +1193,10 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
     int live[OSA_SIM_LANES], first_live = -1, lanes_done = 0, l, k, j, rc = 0;
 
     for (k = 0; k < OSA_SIM_NSTATE; k++)
-        for (l = 0; l < lanes; l++) x[k][l] = s->state[(size_t)k * n + i0 + (size_t)l];
+        if (lanes == OSA_SIM_LANES) /* a full block: row copies of a constant length */
+            memcpy(x[k], &s->state[(size_t)k * n + i0], sizeof x[k]);
+        else
+            for (l = 0; l < lanes; l++) x[k][l] = s->state[(size_t)k * n + i0 + (size_t)l];
     if (noisy) {
         uint64_t st[4][OSA_SIM_LANES];
         for (l = 0; l < lanes; l++)
@@ -1276,7 +1287,7 @@ static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, 
                 else
                     copy_lane(&rb.inv_mass[0][0], (int)(sizeof rb / sizeof(double) / OSA_SIM_LANES),
                               first_live, l);
-                wind[l] = wind[first_live];
+                if (windy) wind[l] = wind[first_live];
             }
         for (j = 0; j < steps; j++) {
             const double tj = (double)(tick * steps + j) * dtp; /* as integrate_vehicle */

@@ -2,6 +2,7 @@
  * not), measurements, set-points and tick lengths, including non-finite and overflowing
  * inputs, every output and every controller state after osa_update_batch equals, bit for
  * bit, what osa_update gives a copy of the same controllers, tick after tick. */
+#include <stddef.h>
 #include <string.h>
 #include "check.h"
 #include "osampc/osa.h"
@@ -90,6 +91,9 @@ static void random_inputs(osa_measurement m[], osa_setpoint sp[], double yaw_typ
     }
 }
 
+/* An osa_output's bytes up to its last field (the padding after status is nobody's). */
+#define OUTPUT_BYTES (offsetof(osa_output, status) + sizeof(unsigned))
+
 static void batch_equals_osa_update_bit_for_bit(void)
 {
     static osa_controller single[N_VEHICLES], batched[N_VEHICLES];
@@ -124,8 +128,9 @@ static void batch_equals_osa_update_bit_for_bit(void)
                                 : u < 0.2  ? between(0.001, 0.1)
                                            : OSA_R(0.01);
             random_inputs(m, sp, tick % 2 ? 0.7 : 4.0);
-            memset(out_single, 0, sizeof out_single);
-            memset(out_batched, 0, sizeof out_batched);
+            /* two different fillers: equal outputs below mean every field was written */
+            memset(out_single, 0xA5, sizeof out_single);
+            memset(out_batched, 0x5A, sizeof out_batched);
             for (l = 0; l < N_VEHICLES; l++) {
                 osa_update(&single[l], &m[l], &sp[l], dt, &out_single[l]);
                 seen |= out_single[l].status;
@@ -137,7 +142,7 @@ static void batch_equals_osa_update_bit_for_bit(void)
             ticks += N_VEHICLES;
             paper_ticks += N_PAPER;
             for (l = 0; l < N_VEHICLES; l++)
-                if (memcmp(&out_single[l], &out_batched[l], sizeof out_single[l]) != 0 ||
+                if (memcmp(&out_single[l], &out_batched[l], OUTPUT_BYTES) != 0 ||
                     memcmp(&single[l], &batched[l], sizeof single[l]) != 0) {
                     if (differ < 5)
                         CHECK(0, "trial %d tick %d vehicle %d: U1 %.17g vs %.17g, status %u vs %u",

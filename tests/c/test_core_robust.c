@@ -1,8 +1,32 @@
 /* Whatever the controller is fed (NaN, Inf, huge values, angles at +-90 deg,
  * random weights and bounds), it returns a finite U inside its bounds and
- * rotor speeds inside their limits. */
+ * rotor speeds inside their limits, and writes every field of its output. */
+#include <stddef.h>
+#include <string.h>
 #include "check.h"
 #include "osampc/osa.h"
+
+/* An osa_output's bytes up to its last field (the padding after status is nobody's). */
+#define OUTPUT_BYTES (offsetof(osa_output, status) + sizeof(unsigned))
+
+#define OUTPUT_UNWRITTEN 0xFFFFFFFFu
+
+/* osa_update(c, m, sp, 0.01, out), and whether it wrote every field of out: a copy of the
+ * controller ticked into an output filled with other bytes must give the same bytes.
+ * Returns the status, or OUTPUT_UNWRITTEN. */
+static unsigned update_writing_all(osa_controller *c, const osa_measurement *m,
+                                   const osa_setpoint *sp, osa_output *out)
+{
+    osa_controller twin;
+    osa_output twin_out;
+    unsigned st;
+    memcpy(&twin, c, sizeof twin);
+    memset(out, 0xA5, sizeof *out);
+    memset(&twin_out, 0x5A, sizeof twin_out);
+    st = osa_update(c, m, sp, OSA_R(0.01), out);
+    osa_update(&twin, m, sp, OSA_R(0.01), &twin_out);
+    return memcmp(out, &twin_out, OUTPUT_BYTES) == 0 ? st : OUTPUT_UNWRITTEN;
+}
 
 static unsigned long long rng_state = 0x9E3779B97F4A7C15ULL;
 
@@ -72,7 +96,9 @@ static void random_params_and_inputs(void)
                              !isfinite((double)sp.pos[i]);
             }
             sp.yaw = ordinary(-3.0, 3.0);
-            st = osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+            st = update_writing_all(&c, &m, &sp, &out);
+            CHECK(st != OUTPUT_UNWRITTEN, "a field of the output unwritten (trial %d tick %d)",
+                  trial, tick);
             calls++;
             if (bad_input) {
                 CHECK(st & OSA_STATUS_NONFINITE_INPUT, "non-finite input must be flagged");
@@ -115,12 +141,15 @@ static void invalid_params(void)
                           { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
     osa_setpoint sp = { { 0, 0, 1 }, 0 };
     osa_output out;
+    unsigned st;
     int i;
     osa_params_default(&p);
     p.model.mass = (osa_real)NAN;
     CHECK(osa_params_check(&p) == 1, "NaN mass is group 1");
     osa_init(&c, &p);
-    CHECK(osa_update(&c, &m, &sp, OSA_R(0.01), &out) & OSA_STATUS_BAD_PARAMS, "bad params flagged");
+    st = update_writing_all(&c, &m, &sp, &out);
+    CHECK(st != OUTPUT_UNWRITTEN, "a field of the output unwritten with bad params");
+    CHECK(st & OSA_STATUS_BAD_PARAMS, "bad params flagged");
     for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with bad params");
 }
 
@@ -134,12 +163,15 @@ static void singular_rotor_table(void)
                           { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } };
     osa_setpoint sp = { { 0, 0, 1 }, 0 };
     osa_output out;
+    unsigned st;
     int i;
     osa_params_default(&p);
     for (i = 0; i < 4; i++) p.model.rotor[i].spin = 1;
     CHECK(osa_params_check(&p) == 1, "singular rotor table is group 1");
     osa_init(&c, &p);
-    CHECK(osa_update(&c, &m, &sp, OSA_R(0.01), &out) & OSA_STATUS_BAD_PARAMS, "bad table flagged");
+    st = update_writing_all(&c, &m, &sp, &out);
+    CHECK(st != OUTPUT_UNWRITTEN, "a field of the output unwritten with a bad table");
+    CHECK(st & OSA_STATUS_BAD_PARAMS, "bad table flagged");
     for (i = 0; i < 4; i++) CHECK(isfinite((double)out.U[i]), "U finite with a bad table");
 }
 

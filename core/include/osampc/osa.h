@@ -172,7 +172,8 @@ void osa_init(osa_controller *c, const osa_params *p);
 void osa_command_box(const osa_controller *c, osa_real lo[4], osa_real hi[4]);
 /* Integral to zero, reference filters at rest at pos / yaw, hover-level last command. */
 void osa_reset(osa_controller *c, const osa_real pos[3], osa_real yaw);
-/* One controller tick: reference filters are read at time t, then advanced by dt. */
+/* One controller tick: reference filters are read at time t, then advanced by dt. Writes
+ * every field of *out, the safe command's ticks too (tests/c/test_core_robust.c). */
 unsigned osa_update(osa_controller *c, const osa_measurement *m, const osa_setpoint *sp,
                     osa_real dt, osa_output *out);
 

@@ -73,7 +73,7 @@ int osa_block_update(osa_block *b, const osa_block_measurement *m, const osa_set
                      osa_real dt, osa_block_output *out);
 
 /* osa_block_update on structs: lane l's measurement *m[l], set-point *sp[l], and *out[l],
- * which the tick writes as osa_update would (a safe command leaves some fields as they were). */
+ * every field of which the tick writes, as osa_update does. */
 int osa_block_update_structs(osa_block *b, const osa_measurement *const m[],
                              const osa_setpoint *const sp[], osa_real dt, osa_output *const out[]);
 
