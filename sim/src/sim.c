@@ -1059,11 +1059,14 @@ typedef char osa_sim_lanes_are_osa_batch_lanes[OSA_SIM_LANES == OSA_BATCH_LANES 
  * control_vehicle do lane by lane (measure_vehicle, the block tick, the command's checks,
  * the metrics' samples, the held command, the plant's lane), as loops over the lanes, with
  * the same arithmetic. Returns 0 if the block does not qualify (nothing done), else 1 with
- * *rc = 0 or OSA_SIM_E_FAULT; a vehicle whose command is not finite is recorded stopped. */
-static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
-                        const double x[][OSA_SIM_LANES], const double z[][OSA_SIM_LANES], int noisy,
-                        osa_sim_wind_ctx wind[], osa_paper_block *b, osa_rigid_block *rb,
-                        osa_run_metrics_sample *sample, int *rc)
+ * *rc = 0 or OSA_SIM_E_FAULT; a vehicle whose command is not finite is recorded stopped.
+ * Inlined into each instruction-set build of vector_block_tick (a call would run the
+ * baseline build's loops). */
+static inline __attribute__((always_inline)) int
+lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
+             const double x[][OSA_SIM_LANES], const double z[][OSA_SIM_LANES], int noisy,
+             osa_sim_wind_ctx wind[], osa_paper_block *b, osa_rigid_block *rb,
+             osa_run_metrics_sample *sample, int *rc)
 {
     osa_sim *s = c->s;
     const size_t n = s->n, b_of = (i0 - c->group0) / OSA_SIM_LANES;
@@ -1173,9 +1176,10 @@ static int lean_control(slice *c, size_t i0, long tk, double t, const double *sp
     return 1;
 }
 
-/* The vector path for the block of vehicles [i0, i0 + OSA_SIM_LANES) ∩ [0, n). */
-static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t, const double *sp,
-                             int noisy)
+/* The vector path for the block of vehicles [i0, i0 + OSA_SIM_LANES) ∩ [0, n), built for
+ * each instruction set (its row copies and lane loops are vector code too). */
+OSA_SIM_CLONES static int vector_block_tick(slice *c, size_t i0, long tk, long tick, double t,
+                                            const double *sp, int noisy)
 {
     osa_sim *s = c->s;
     const size_t n = s->n;
