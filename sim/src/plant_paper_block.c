@@ -38,10 +38,22 @@ OSA_VM_INLINE void rhs(const osa_paper_block *b, const double (*F)[NL], const do
                        const double (*x)[NL], double (*d)[NL], int with_wind, int nl)
 {
     double sf[NL], cf[NL], st[NL], ct[NL], sp[NL], cp[NL];
+    int64_t reduced = 0; /* one test for the three angles (a level vehicle's: none) */
     int l;
-    sincos_lanes(x[OSA_S_A0], sf, cf, nl);
-    sincos_lanes(x[OSA_S_A1], st, ct, nl);
-    sincos_lanes(x[OSA_S_A2], sp, cp, nl);
+    for (l = 0; l < nl; l++)
+        reduced |= osa_vm_needs_reduction(x[OSA_S_A0][l]) | osa_vm_needs_reduction(x[OSA_S_A1][l]) |
+                   osa_vm_needs_reduction(x[OSA_S_A2][l]);
+    if (!reduced)
+        for (l = 0; l < nl; l++) {
+            osa_vm_sincos_small(x[OSA_S_A0][l], &sf[l], &cf[l]);
+            osa_vm_sincos_small(x[OSA_S_A1][l], &st[l], &ct[l]);
+            osa_vm_sincos_small(x[OSA_S_A2][l], &sp[l], &cp[l]);
+        }
+    else {
+        sincos_lanes(x[OSA_S_A0], sf, cf, nl);
+        sincos_lanes(x[OSA_S_A1], st, ct, nl);
+        sincos_lanes(x[OSA_S_A2], sp, cp, nl);
+    }
     for (l = 0; l < nl; l++) {
         const double dphi = x[OSA_S_R0][l], dth = x[OSA_S_R1][l], dpsi = x[OSA_S_R2][l];
         /* third column of R = Rz(psi) Ry(theta) Rx(phi): the thrust direction */

@@ -17,6 +17,7 @@
 #ifndef OSAMPC_SIM_VMATH_H
 #define OSAMPC_SIM_VMATH_H
 
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 /* the kernels on [-pi/4, pi/4], the core's (the OSA tick computes them too) */
@@ -93,23 +94,26 @@ OSA_VM_INLINE void osa_vm_sincos_2pi(double u, double *s, double *c)
 }
 
 /* sin and cos of x[l] for the n lanes: osa_vm_sincos, with the reduction skipped when no
- * lane needs it (every n = rint(x / (pi/2)) is 0, as for a level vehicle's angles). Then
- * osa_vm_sincos's rounds subtract exact zeros and hand the kernels (x, 0): the same bits.
- * Returns 0 when the reduction was skipped (then every |x| < 1 <= OSA_VM_TRIG_MAX). */
+ * lane needs it (every |x| < 0.785 < pi/4, as for a level vehicle's angles: then
+ * n = rint(x / (pi/2)) is 0, osa_vm_sincos's rounds subtract exact zeros and hand the
+ * kernels (x, 0): the same bits; between 0.785 and pi/4 the reduction runs and gives them
+ * too). Returns 0 when the reduction was skipped (then every |x| <= OSA_VM_TRIG_MAX). */
+OSA_VM_INLINE int64_t osa_vm_needs_reduction(double x) { return (int64_t)!(fabs(x) < 0.785); }
+
+/* osa_vm_sincos of an x that needs no reduction: the kernels alone. */
+OSA_VM_INLINE void osa_vm_sincos_small(double x, double *s, double *c)
+{
+    *s = osa_trig_kernel_sin(x, 0.0);
+    *c = osa_trig_kernel_cos(x, 0.0);
+}
+
 OSA_VM_INLINE int osa_vm_sincos_lanes(const double *x, double *s, double *c, int n)
 {
-    const double toint = 0x1.8p52, invpio2 = 0x1.45f306dc9c883p-1;
-    int64_t reduced = 0; /* some lane has n != 0 (or is NaN): an OR, vector code, unlike a sum */
+    int64_t reduced = 0; /* some lane needs it: an OR, vector code, unlike a sum */
     int l;
-    for (l = 0; l < n; l++) {
-        const double fn = (x[l] * invpio2 + toint) - toint;
-        reduced |= (int64_t)(fn != 0.0);
-    }
+    for (l = 0; l < n; l++) reduced |= osa_vm_needs_reduction(x[l]);
     if (!reduced) {
-        for (l = 0; l < n; l++) {
-            s[l] = osa_trig_kernel_sin(x[l], 0.0);
-            c[l] = osa_trig_kernel_cos(x[l], 0.0);
-        }
+        for (l = 0; l < n; l++) osa_vm_sincos_small(x[l], &s[l], &c[l]);
         return 0;
     }
     for (l = 0; l < n; l++) osa_vm_sincos(x[l], &s[l], &c[l]);
