@@ -465,8 +465,8 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
 {
     tick_lanes t;
     const tick_flags dt_ok = (tick_flags)dt_valid(dt);
-    tick_flags all_commit = 1, dt_changed = 0;
-    int k, i, l, fallback = 0;
+    tick_flags all_commit = 1, dt_changed = 0, turns = 0;
+    int k, i, l, fallback = 0, one_setpoint = 1;
 
     if (dt_ok && dt != b->dt) prepare_references(b, dt);
     /* Step 1: the measurement, its validity, the targets. */
@@ -474,15 +474,30 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
     memcpy(t.vel, m->vel, sizeof t.vel);
     memcpy(t.euler, m->euler, sizeof t.euler);
     memcpy(t.rate, m->euler_rate, sizeof t.rate);
-    for (k = 0; k < w; k++) { /* osa_ref_targets, its yaw wrap lane by lane */
-        const osa_setpoint *spk = sp[k];
-        const osa_real turn = spk->yaw - b->ref_value[3][k];
-        for (i = 0; i < 3; i++) t.target[i][k] = spk->pos[i];
-        t.target[3][k] = (turn > OSA_PI || turn <= -OSA_PI)
-                             ? b->ref_value[3][k] + osa_wrap_angle(turn)
-                             : spk->yaw;
-        t.commit[k] = dt_ok & (tick_flags)setpoint_finite(spk);
+    for (k = 0; k < w; k++) one_setpoint &= sp[k] == sp[0];
+    if (one_setpoint) { /* (a simulator's block): its checks once, the rest vector code */
+        const tick_flags sp_ok = dt_ok & (tick_flags)setpoint_finite(sp[0]);
+        for (k = 0; k < w; k++) {
+            for (i = 0; i < 3; i++) t.target[i][k] = sp[0]->pos[i];
+            t.target[3][k] = sp[0]->yaw;
+            t.commit[k] = sp_ok;
+        }
+    } else
+        for (k = 0; k < w; k++) {
+            for (i = 0; i < 3; i++) t.target[i][k] = sp[k]->pos[i];
+            t.target[3][k] = sp[k]->yaw;
+            t.commit[k] = dt_ok & (tick_flags)setpoint_finite(sp[k]);
+        }
+    for (k = 0; k < w; k++) { /* osa_ref_targets's yaw wrap: the flags, then the lanes */
+        const osa_real turn = t.target[3][k] - b->ref_value[3][k];
+        turns |= (tick_flags)((turn > OSA_PI) | (turn <= -OSA_PI));
     }
+    if (turns)
+        for (k = 0; k < w; k++) {
+            const osa_real turn = t.target[3][k] - b->ref_value[3][k];
+            if (turn > OSA_PI || turn <= -OSA_PI)
+                t.target[3][k] = b->ref_value[3][k] + osa_wrap_angle(turn);
+        }
     for (k = 0; k < w; k++) {
         /* all finite: each times 0 is a signed zero, NaN otherwise (separable_terms) */
         osa_real probe = OSA_R(0.0);

@@ -118,7 +118,6 @@ static void batch_equals_osa_update_bit_for_bit(void)
             memcpy(&batched[l], &single[l], sizeof single[l]);
             lanes[l] = &batched[l];
             m_of[l] = &m[l];
-            sp_of[l] = &sp[l];
             out_of[l] = &out_batched[l];
         }
         for (tick = 0; tick < 60; tick++) {
@@ -128,11 +127,13 @@ static void batch_equals_osa_update_bit_for_bit(void)
                                 : u < 0.2  ? between(0.001, 0.1)
                                            : OSA_R(0.01);
             random_inputs(m, sp, tick % 2 ? 0.7 : 4.0);
+            for (l = 0; l < N_VEHICLES; l++) /* one tick in three: one set-point for all */
+                sp_of[l] = tick % 3 == 2 ? &sp[0] : &sp[l];
             /* two different fillers: equal outputs below mean every field was written */
             memset(out_single, 0xA5, sizeof out_single);
             memset(out_batched, 0x5A, sizeof out_batched);
             for (l = 0; l < N_VEHICLES; l++) {
-                osa_update(&single[l], &m[l], &sp[l], dt, &out_single[l]);
+                osa_update(&single[l], &m[l], sp_of[l], dt, &out_single[l]);
                 seen |= out_single[l].status;
             }
             /* the first chunk on its own, to count its vehicles that went through osa_update */
