@@ -1059,14 +1059,15 @@ typedef char osa_sim_lanes_are_osa_batch_lanes[OSA_SIM_LANES == OSA_BATCH_LANES 
  * control_vehicle do lane by lane (measure_vehicle, the block tick, the command's checks,
  * the metrics' samples, the held command, the plant's lane), as loops over the lanes, with
  * the same arithmetic. Returns 0 if the block does not qualify (nothing done), else 1 with
- * *rc = 0 or OSA_SIM_E_FAULT; a vehicle whose command is not finite is recorded stopped.
+ * *rc = 0 or OSA_SIM_E_FAULT, and live[l] = whether lane l flies on (a vehicle whose
+ * command is not finite is recorded stopped).
  * Inlined into each instruction-set build of vector_block_tick (a call would run the
  * baseline build's loops). */
 static inline __attribute__((always_inline)) int
 lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
              const double x[][OSA_SIM_LANES], const double z[][OSA_SIM_LANES], int noisy,
              osa_sim_wind_ctx wind[], osa_paper_block *b, osa_rigid_block *rb,
-             osa_run_metrics_sample *sample, int *rc)
+             osa_run_metrics_sample *sample, int live[], int *rc)
 {
     osa_sim *s = c->s;
     const size_t n = s->n, b_of = (i0 - c->group0) / OSA_SIM_LANES;
@@ -1126,7 +1127,7 @@ lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
     int finite[OSA_SIM_LANES];
     for (l = 0; l < OSA_SIM_LANES; l++) {
         probe[l] = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0;
-        finite[l] = probe[l] == 0.0;
+        finite[l] = live[l] = probe[l] == 0.0;
         all_finite &= finite[l];
     }
     if (!all_finite) /* a lane whose U_k is not finite stops (control_vehicle) */
@@ -1194,12 +1195,13 @@ OSA_SIM_CLONES static int vector_block_tick(slice *c, size_t i0, long tk, long t
     osa_controller *const osa = osa_controllers(s);
     const vehicle_control *batch = osa ? vc : NULL; /* the block's batched ticks, if any */
     const int lanes = n - i0 < OSA_SIM_LANES ? (int)(n - i0) : OSA_SIM_LANES;
-    int live[OSA_SIM_LANES], first_live = -1, lanes_done = 0, l, k, j, rc = 0;
+    int live[OSA_SIM_LANES], first_live = -1, every_lane_live, lanes_done = 0, l, k, j, rc = 0;
 
-    for (k = 0; k < OSA_SIM_NSTATE; k++)
-        if (lanes == OSA_SIM_LANES) /* a full block: row copies of a constant length */
+    if (lanes == OSA_SIM_LANES) /* a full block: row copies of a constant length */
+        for (k = 0; k < OSA_SIM_NSTATE; k++)
             memcpy(x[k], &s->state[(size_t)k * n + i0], sizeof x[k]);
-        else
+    else
+        for (k = 0; k < OSA_SIM_NSTATE; k++)
             for (l = 0; l < lanes; l++) x[k][l] = s->state[(size_t)k * n + i0 + (size_t)l];
     if (noisy) {
         uint64_t st[4][OSA_SIM_LANES];
@@ -1210,11 +1212,8 @@ OSA_SIM_CLONES static int vector_block_tick(slice *c, size_t i0, long tk, long t
             for (k = 0; k < 4; k++) s->rng[4 * (i0 + (size_t)l) + (size_t)k] = st[k][l];
     }
 
-    if (osa && lean_control(c, i0, tk, t, sp, x, z, noisy, wind, &b, &rb, &sample, &rc)) {
+    if (osa && lean_control(c, i0, tk, t, sp, x, z, noisy, wind, &b, &rb, &sample, live, &rc)) {
         if (rc < 0) return rc;
-        for (l = 0; l < lanes; l++) live[l] = 1;
-        if (s->faults) /* a lane whose command was not finite stopped */
-            for (l = 0; l < lanes; l++) live[l] = !s->faults[i0 + (size_t)l].kind;
         for (l = 0; l < lanes && first_live < 0; l++)
             if (live[l]) first_live = l;
         lanes_done = 1;
@@ -1277,11 +1276,12 @@ OSA_SIM_CLONES static int vector_block_tick(slice *c, size_t i0, long tk, long t
         osa_run_metrics_tick(&s->metrics[i0 / OSA_SIM_LANES], &sample, live, 0, lanes, t, period);
     }
     if (first_live < 0) return 0;
+    every_lane_live = lanes == OSA_SIM_LANES && all_live(live);
 
     {
         const int windy = s->cfg.wind != OSA_WIND_NONE;
         double F[3][3][OSA_SIM_LANES];
-        for (l = 0; l < lanes; l++)
+        for (l = 0; l < lanes && !every_lane_live; l++)
             if (!live[l]) {
                 copy_lane(&x[0][0], OSA_SIM_NSTATE, first_live, l);
                 /* the block structs are arrays of doubles [..][OSA_SIM_LANES] only */
@@ -1329,8 +1329,7 @@ OSA_SIM_CLONES static int vector_block_tick(slice *c, size_t i0, long tk, long t
         }
     }
 
-    if (lanes == OSA_SIM_LANES && all_live(live) &&
-        block_in_envelope((const double (*)[OSA_SIM_LANES])x)) {
+    if (every_lane_live && block_in_envelope((const double (*)[OSA_SIM_LANES])x)) {
         /* finish_vehicle of every lane, as row copies */
         for (k = 0; k < OSA_SIM_NSTATE; k++)
             memcpy(&s->state[(size_t)k * n + i0], x[k], sizeof x[k]);
