@@ -465,7 +465,7 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
 {
     tick_lanes t;
     const tick_flags dt_ok = (tick_flags)dt_valid(dt);
-    tick_flags all_commit = 1, dt_changed = 0, turns = 0;
+    tick_flags all_commit = 1, dt_changed = 0, target_turns = 0, error_turns = 0;
     int k, i, l, fallback = 0, one_setpoint = 1;
 
     if (dt_ok && dt != b->dt) prepare_references(b, dt);
@@ -490,9 +490,9 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
         }
     for (k = 0; k < w; k++) { /* osa_ref_targets's yaw wrap: the flags, then the lanes */
         const osa_real turn = t.target[3][k] - b->ref_value[3][k];
-        turns |= (tick_flags)((turn > OSA_PI) | (turn <= -OSA_PI));
+        target_turns |= (tick_flags)((turn > OSA_PI) | (turn <= -OSA_PI));
     }
-    if (turns)
+    if (target_turns)
         for (k = 0; k < w; k++) {
             const osa_real turn = t.target[3][k] - b->ref_value[3][k];
             if (turn > OSA_PI || turn <= -OSA_PI)
@@ -512,8 +512,11 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
     for (k = 0; k < w; k++) tilt_limit(b, &t, k);
     arcsines(&t, w);
     for (k = 0; k < w; k++) attitude_errors_of(b, &t, k);
-    for (k = 0; k < w; k++)
-        if (t.e[2][k] > OSA_PI || t.e[2][k] <= -OSA_PI) t.e[2][k] = osa_wrap_angle(t.e[2][k]);
+    for (k = 0; k < w; k++) /* the yaw error's wrap: flags, then the lanes beyond pi */
+        error_turns |= (tick_flags)((t.e[2][k] > OSA_PI) | (t.e[2][k] <= -OSA_PI));
+    if (error_turns)
+        for (k = 0; k < w; k++)
+            if (t.e[2][k] > OSA_PI || t.e[2][k] <= -OSA_PI) t.e[2][k] = osa_wrap_angle(t.e[2][k]);
     for (k = 0; k < w; k++) command(b, &t, k);
     for (k = 0; k < w; k++) { /* the integral (integrate_altitude_error) */
         osa_real U[4], Ufree[4], e_z0 = b->e_z0[k];
