@@ -960,6 +960,14 @@ static void rigid_lane(slice *c, osa_rigid_block *b, int l, const osa_sim_vehicl
     b->decay[l] = c->decay;
 }
 
+/* A full block's row of OSA_SIM_LANES doubles, copied as a lane loop: full-width vector
+ * moves (GCC expands a memcpy of 64 bytes as 16-byte moves). */
+static inline void copy_row(double *restrict to, const double *restrict from)
+{
+    int l;
+    for (l = 0; l < OSA_SIM_LANES; l++) to[l] = from[l];
+}
+
 /* Copies lane `from` of every row of a block into lane `to` (a stopped vehicle's lane
  * flies a copy, so that the block holds no garbage; its result is dropped). */
 static void copy_lane(double *rows, int n_rows, int from, int to) /* rows[k][OSA_SIM_LANES] */
@@ -1142,7 +1150,7 @@ lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
             }
     for (k = 0; k < 4; k++) /* the held commands */
         if (all_finite)
-            memcpy(&s->u_hold[(size_t)k * n + i0], Ul[k], sizeof Ul[k]);
+            copy_row(&s->u_hold[(size_t)k * n + i0], Ul[k]);
         else
             for (l = 0; l < OSA_SIM_LANES; l++)
                 if (finite[l]) s->u_hold[(size_t)k * n + i0 + (size_t)l] = Ul[k][l];
@@ -1198,8 +1206,7 @@ OSA_SIM_CLONES static int vector_block_tick(slice *c, size_t i0, long tk, long t
     int live[OSA_SIM_LANES], first_live = -1, every_lane_live, lanes_done = 0, l, k, j, rc = 0;
 
     if (lanes == OSA_SIM_LANES) /* a full block: row copies of a constant length */
-        for (k = 0; k < OSA_SIM_NSTATE; k++)
-            memcpy(x[k], &s->state[(size_t)k * n + i0], sizeof x[k]);
+        for (k = 0; k < OSA_SIM_NSTATE; k++) copy_row(x[k], &s->state[(size_t)k * n + i0]);
     else
         for (k = 0; k < OSA_SIM_NSTATE; k++)
             for (l = 0; l < lanes; l++) x[k][l] = s->state[(size_t)k * n + i0 + (size_t)l];
@@ -1331,8 +1338,7 @@ OSA_SIM_CLONES static int vector_block_tick(slice *c, size_t i0, long tk, long t
 
     if (every_lane_live && block_in_envelope((const double (*)[OSA_SIM_LANES])x)) {
         /* finish_vehicle of every lane, as row copies */
-        for (k = 0; k < OSA_SIM_NSTATE; k++)
-            memcpy(&s->state[(size_t)k * n + i0], x[k], sizeof x[k]);
+        for (k = 0; k < OSA_SIM_NSTATE; k++) copy_row(&s->state[(size_t)k * n + i0], x[k]);
         if (s->cfg.wind == OSA_WIND_TURBULENCE)
             for (l = 0; l < lanes; l++)
                 for (k = 0; k < 3; k++)
