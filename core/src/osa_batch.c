@@ -15,7 +15,6 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC optimize("no-trapping-math", "no-math-errno")
 #endif
-#include <string.h>
 #include "osampc/osa_batch.h"
 #include "osa_tick.h"
 
@@ -470,10 +469,13 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
 
     if (dt_ok && dt != b->dt) prepare_references(b, dt);
     /* Step 1: the measurement, its validity, the targets. */
-    memcpy(t.pos, m->pos, sizeof t.pos);
-    memcpy(t.vel, m->vel, sizeof t.vel);
-    memcpy(t.euler, m->euler, sizeof t.euler);
-    memcpy(t.rate, m->euler_rate, sizeof t.rate);
+    for (i = 0; i < 3; i++) /* lane loops: full-width moves (a memcpy's are 16-byte, GCC) */
+        for (k = 0; k < NL; k++) {
+            t.pos[i][k] = m->pos[i][k];
+            t.vel[i][k] = m->vel[i][k];
+            t.euler[i][k] = m->euler[i][k];
+            t.rate[i][k] = m->euler_rate[i][k];
+        }
     for (k = 0; k < w; k++) one_setpoint &= sp[k] == sp[0];
     if (one_setpoint) { /* (a simulator's block): its checks once, the rest vector code */
         const tick_flags sp_ok = dt_ok & (tick_flags)setpoint_finite(sp[0]);
