@@ -551,19 +551,35 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
         out->ref_euler[2][k] = b->ref_value[3][k];
         out->e_z0[k] = t.e_z0[k];
         out->status[k] = (unsigned)t.status[k];
-        b->e_z0[k] = t.commit[k] ? t.e_z0[k] : b->e_z0[k];
     }
     for (i = 0; i < 4; i++)
         for (k = 0; k < w; k++) {
-            const tick_flags keep = t.commit[k] != 0;
-            const osa_real speed = rotor_speed_of(t.w_box[i][k], b->omega_min[k], b->omega_max[k]);
             out->U[i][k] = t.U[i][k];
             out->U_free[i][k] = t.Ufree[i][k];
-            out->omega[i][k] = speed;
-            b->omega_last[i][k] = keep ? speed : b->omega_last[i][k];
-            b->ref_value[i][k] = keep ? t.ref_value[i][k] : b->ref_value[i][k];
-            b->ref_rate[i][k] = keep ? t.ref_rate[i][k] : b->ref_rate[i][k];
-            b->U_last[i][k] = keep ? t.U[i][k] : b->U_last[i][k];
+            out->omega[i][k] = rotor_speed_of(t.w_box[i][k], b->omega_min[k], b->omega_max[k]);
+        }
+    /* The committed lanes' new state. With every lane committing, plain stores: a select
+     * per lane (keep ? new : old) is a masked load and store, slow on AMD's cores. */
+    if (all_commit)
+        for (k = 0; k < w; k++) {
+            b->e_z0[k] = t.e_z0[k];
+            for (i = 0; i < 4; i++) {
+                b->omega_last[i][k] = out->omega[i][k];
+                b->ref_value[i][k] = t.ref_value[i][k];
+                b->ref_rate[i][k] = t.ref_rate[i][k];
+                b->U_last[i][k] = t.U[i][k];
+            }
+        }
+    else
+        for (k = 0; k < w; k++) {
+            const tick_flags keep = t.commit[k] != 0;
+            b->e_z0[k] = keep ? t.e_z0[k] : b->e_z0[k];
+            for (i = 0; i < 4; i++) {
+                b->omega_last[i][k] = keep ? out->omega[i][k] : b->omega_last[i][k];
+                b->ref_value[i][k] = keep ? t.ref_value[i][k] : b->ref_value[i][k];
+                b->ref_rate[i][k] = keep ? t.ref_rate[i][k] : b->ref_rate[i][k];
+                b->U_last[i][k] = keep ? t.U[i][k] : b->U_last[i][k];
+            }
         }
     if (dt_changed)
         for (k = 0; k < w; k++)
