@@ -153,9 +153,11 @@ typedef struct {
 void osa_plant_rigid_block_step(const osa_rigid_block *b, const double (*F)[3][OSA_SIM_LANES],
                                 int ground, double t, double dt, double (*x)[OSA_SIM_LANES],
                                 int lanes);
-/* 2 x pairs standard normals for lanes [0, lanes) from the lanes' xoshiro256** states
- * st[word][lane]: the stream and order of osa_sim_rng_normal2, values within 2 ulp of it
- * (vmath.h); a lane's values do not depend on `lanes`. */
+/* 2 x pairs standard normals (pairs <= OSA_SIM_NORMAL_PAIRS_MAX) for lanes [0, lanes) from
+ * the lanes' xoshiro256** states st[word][lane]: the stream and order of
+ * osa_sim_rng_normal2, values within 2 ulp of it (vmath.h); a lane's values do not depend
+ * on `lanes`. */
+#define OSA_SIM_NORMAL_PAIRS_MAX 6 /* a tick's 12 measurement normals */
 void osa_sim_rng_normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs, double (*z)[OSA_SIM_LANES],
                               int lanes);
 /* osa_sim_turbulence_step for lanes [0, lanes): states st[word][lane], forces F[k][lane]

@@ -81,28 +81,29 @@ OSA_VM_INLINE double uniform_of(uint64_t r)
 OSA_VM_INLINE void normal_block(uint64_t (*st)[OSA_SIM_LANES], int pairs,
                                 double (*z)[OSA_SIM_LANES], int lanes)
 {
+    /* the uniforms first (the streams' integer chain), then the pairs' arithmetic as
+     * loops with no chain from pair to pair, which the core overlaps (each pair's log,
+     * square root and sin/cos is a long chain of latencies) */
+    double u[2 * OSA_SIM_NORMAL_PAIRS_MAX][OSA_SIM_LANES];
     int p, l;
-    for (p = 0; p < pairs; p++) {
-        double z0[OSA_SIM_LANES], z1[OSA_SIM_LANES];
+    for (p = 0; p < pairs; p++)
         for (l = 0; l < lanes; l++) {
             uint64_t s0 = st[0][l], s1 = st[1][l], s2 = st[2][l], s3 = st[3][l];
-            const double u1 = uniform_of(next_words(&s0, &s1, &s2, &s3));
-            const double u2 = uniform_of(next_words(&s0, &s1, &s2, &s3));
-            const double r = sqrt(-2.0 * osa_vm_log(u1));
-            double sn, cs;
-            osa_vm_sincos_2pi(u2, &sn, &cs);
-            z0[l] = r * cs;
-            z1[l] = r * sn;
+            u[2 * p][l] = uniform_of(next_words(&s0, &s1, &s2, &s3));
+            u[2 * p + 1][l] = uniform_of(next_words(&s0, &s1, &s2, &s3));
             st[0][l] = s0;
             st[1][l] = s1;
             st[2][l] = s2;
             st[3][l] = s3;
         }
+    for (p = 0; p < pairs; p++)
         for (l = 0; l < lanes; l++) {
-            z[2 * p][l] = z0[l];
-            z[2 * p + 1][l] = z1[l];
+            const double r = sqrt(-2.0 * osa_vm_log(u[2 * p][l]));
+            double sn, cs;
+            osa_vm_sincos_2pi(u[2 * p + 1][l], &sn, &cs);
+            z[2 * p][l] = r * cs;
+            z[2 * p + 1][l] = r * sn;
         }
-    }
 }
 
 /* A short block as plain scalar loops (as plant_paper_block.c short_block). */
