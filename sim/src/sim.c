@@ -1131,16 +1131,13 @@ lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
     int all_finite = 1;
     for (k = 0; k < 4; k++)
         for (l = 0; l < OSA_SIM_LANES; l++) Ul[k][l] = (double)bo.U[k][l];
-    double probe[OSA_SIM_LANES]; /* U * 0 is 0 exactly when U is finite: vector code */
-    int finite[OSA_SIM_LANES];
-    for (l = 0; l < OSA_SIM_LANES; l++) {
-        probe[l] = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0;
-        finite[l] = live[l] = probe[l] == 0.0;
-        all_finite &= finite[l];
+    for (l = 0; l < OSA_SIM_LANES; l++) { /* U * 0 is 0 exactly when U is finite: vector code */
+        live[l] = Ul[0][l] * 0.0 + Ul[1][l] * 0.0 + Ul[2][l] * 0.0 + Ul[3][l] * 0.0 == 0.0;
+        all_finite &= live[l];
     }
     if (!all_finite) /* a lane whose U_k is not finite stops (control_vehicle) */
         for (l = 0; l < OSA_SIM_LANES; l++)
-            if (!finite[l]) {
+            if (!live[l]) {
                 if (!s->faults) {
                     *rc = OSA_SIM_E_FAULT;
                     return 1;
@@ -1153,7 +1150,7 @@ lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
             copy_row(&s->u_hold[(size_t)k * n + i0], Ul[k]);
         else
             for (l = 0; l < OSA_SIM_LANES; l++)
-                if (finite[l]) s->u_hold[(size_t)k * n + i0 + (size_t)l] = Ul[k][l];
+                if (live[l]) s->u_hold[(size_t)k * n + i0 + (size_t)l] = Ul[k][l];
     if (s->cfg.wind != OSA_WIND_NONE) /* (with none, nothing reads a lane's wind) */
         for (l = 0; l < OSA_SIM_LANES; l++) wind[l] = wind_of(s, i0 + (size_t)l);
     const int lanes_as_one = paper && c->one_mixer && c->one_body && all_finite; /* paper_lanes */
@@ -1161,7 +1158,7 @@ lean_control(slice *c, size_t i0, long tk, double t, const double *sp,
         for (l = 0; l < OSA_SIM_LANES; l++) {
             const osa_sim_vehicle *v = &s->veh[i0 + (size_t)l];
             double U[4];
-            if (!finite[l]) continue;
+            if (!live[l]) continue;
             for (k = 0; k < 4; k++) U[k] = Ul[k][l];
             if (s->metrics && !c->block_excess)
                 sample->rotor_excess[l] = osa_sim_rotor_excess_m(v, mixer_of(c, v), U);
