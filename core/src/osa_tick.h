@@ -27,9 +27,13 @@ typedef unsigned long long tick_flags;
 
 static inline tick_flags finite_flag(osa_real x) { return osa_isfinite(x) ? 1u : 0u; }
 
+/* v < lo ? lo : (v > hi ? hi : v), with the inner select spelled as x86's min (hi < v ? hi :
+ * v, the same value for every input, NaN and signed zeros too): GCC then makes it one vminpd
+ * and one blend, where the nested selects were nine vector instructions. */
 static inline osa_real clamp(osa_real v, osa_real lo, osa_real hi)
 {
-    return v < lo ? lo : (v > hi ? hi : v);
+    const osa_real below_hi = hi < v ? hi : v;
+    return v < lo ? lo : below_hi;
 }
 
 /* The set the command lives in. Box mode: [U_min, U_max]. Rotor mode: the
