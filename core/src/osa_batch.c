@@ -399,6 +399,13 @@ static void cache_references(osa_block *b, int k, osa_real dt)
     b->lane_dt[k] = dt;
 }
 
+/* 1 when angle a is outside (-pi, pi], where osa_wrap_angle moves it (the test of
+ * osa_ref_targets and of the yaw error's wrap): an OR of comparisons, vector code. */
+static inline tick_flags beyond_pi(osa_real a)
+{
+    return (tick_flags)((a > OSA_PI) | (a <= -OSA_PI));
+}
+
 /* Lane k of out as an osa_output, and back. */
 static void lane_output(const osa_block_output *out, int k, osa_output *o)
 {
@@ -490,15 +497,12 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
             t.target[3][k] = sp[k]->yaw;
             t.commit[k] = dt_ok & (tick_flags)setpoint_finite(sp[k]);
         }
-    for (k = 0; k < w; k++) { /* osa_ref_targets's yaw wrap: the flags, then the lanes */
-        const osa_real turn = t.target[3][k] - b->ref_value[3][k];
-        target_turns |= (tick_flags)((turn > OSA_PI) | (turn <= -OSA_PI));
-    }
+    for (k = 0; k < w; k++) /* osa_ref_targets's yaw wrap: the flags, then the lanes */
+        target_turns |= beyond_pi(t.target[3][k] - b->ref_value[3][k]);
     if (target_turns)
         for (k = 0; k < w; k++) {
             const osa_real turn = t.target[3][k] - b->ref_value[3][k];
-            if (turn > OSA_PI || turn <= -OSA_PI)
-                t.target[3][k] = b->ref_value[3][k] + osa_wrap_angle(turn);
+            if (beyond_pi(turn)) t.target[3][k] = b->ref_value[3][k] + osa_wrap_angle(turn);
         }
     for (k = 0; k < w; k++) {
         /* all finite: each times 0 is a signed zero, NaN otherwise (separable_terms) */
@@ -515,10 +519,10 @@ LANE_STATEMENTS int block_tick(osa_block *b, const osa_block_measurement *m,
     arcsines(&t, w);
     for (k = 0; k < w; k++) attitude_errors_of(b, &t, k);
     for (k = 0; k < w; k++) /* the yaw error's wrap: flags, then the lanes beyond pi */
-        error_turns |= (tick_flags)((t.e[2][k] > OSA_PI) | (t.e[2][k] <= -OSA_PI));
+        error_turns |= beyond_pi(t.e[2][k]);
     if (error_turns)
         for (k = 0; k < w; k++)
-            if (t.e[2][k] > OSA_PI || t.e[2][k] <= -OSA_PI) t.e[2][k] = osa_wrap_angle(t.e[2][k]);
+            if (beyond_pi(t.e[2][k])) t.e[2][k] = osa_wrap_angle(t.e[2][k]);
     for (k = 0; k < w; k++) command(b, &t, k);
     for (k = 0; k < w; k++) { /* the integral (integrate_altitude_error) */
         osa_real U[4], Ufree[4], e_z0 = b->e_z0[k];
