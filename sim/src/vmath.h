@@ -93,11 +93,10 @@ OSA_VM_INLINE void osa_vm_sincos_2pi(double u, double *s, double *c)
     *c = ((q + 1u) & 2u) ? -c0 : c0;
 }
 
-/* sin and cos of x[l] for the n lanes: osa_vm_sincos, with the reduction skipped when no
- * lane needs it (every |x| < 0.785 < pi/4, as for a level vehicle's angles: then
- * n = rint(x / (pi/2)) is 0, osa_vm_sincos's rounds subtract exact zeros and hand the
- * kernels (x, 0): the same bits; between 0.785 and pi/4 the reduction runs and gives them
- * too). Returns 0 when the reduction was skipped (then every |x| <= OSA_VM_TRIG_MAX). */
+/* 1 unless |x| < 0.785 < pi/4 (NaN included): below it n = rint(x / (pi/2)) is 0, so
+ * osa_vm_sincos's rounds subtract exact zeros and hand the kernels (x, 0), and
+ * osa_vm_sincos_small gives the same bits; between 0.785 and pi/4 the reduction runs and
+ * gives them too. */
 OSA_VM_INLINE int64_t osa_vm_needs_reduction(double x) { return (int64_t)!(fabs(x) < 0.785); }
 
 /* osa_vm_sincos of an x that needs no reduction: the kernels alone. */
@@ -107,6 +106,9 @@ OSA_VM_INLINE void osa_vm_sincos_small(double x, double *s, double *c)
     *c = osa_trig_kernel_cos(x, 0.0);
 }
 
+/* sin and cos of x[l] for the n lanes: osa_vm_sincos, with the reduction skipped when no
+ * lane needs it (as for a level vehicle's angles). Returns 0 when it was skipped (then every
+ * |x| <= OSA_VM_TRIG_MAX). */
 OSA_VM_INLINE int osa_vm_sincos_lanes(const double *x, double *s, double *c, int n)
 {
     int64_t reduced = 0; /* some lane needs it: an OR, vector code, unlike a sum */
