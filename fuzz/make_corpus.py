@@ -62,6 +62,26 @@ FINDINGS = (
      "44440300021a00000000300100002c0c00041a00007d7dcccccc44"),
     ("fuzz_rotor_qp", "refinement-ill-conditioned-free-block",  # x_1 at its bound, r_1 ~ 0
      "00000404000000044b1c000000000101ff"),
+    ("fuzz_box_qp", "finding-ill-conditioned-block-bound-multiplier",  # x_2 at 724, r_2 = 1.4e117
+     "0300000000003000ffff071e00ccccccccccccccccccccccccccccccccccccccccccccc4cccccccccccccccc"
+     "343acccccccbcccccccccccccccccccccccccccccccccccccccccc8ccccccccccccccccc0108cccccccccc44"
+     "44440300021a00000000300100002c0c00041a00f87d7de1e1e1e1e1e1e1e1e1e1e1e1e1e1e1e1e1e1cccccc"
+     "44"),
+    ("fuzz_box_qp", "finding-ill-conditioned-block-exhaustive",  # x_1 at its bound, r_1 = -1.1e129
+     "0300000000003000ffffff1e00ccccccffff1e00cccccccccccccccccccccccccccccccccccccccc0108cccc"
+     "cccccc444444034f00021a00000000ccccccc4cccccccccccccccc343acccccccbcccccccccccccccccccccc"
+     "cccccccccccccccccccccccccccccccccccccc0108cccccccccc4444440300021a00000000300100002c0c00"
+     "041a000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
+     "00000000000000000000000000000000007dcccccccccccccccccccccccccccccccccc0108cccccccccc4444"
+     "44034f00021a00000000ccccccc4cccccccccccccccc343acccccccbcccccccccccccccccccccccccccccccc"
+     "cccccccccccccccccccccccccccc0108cccccccccc4444440300021a00000000300100002c0c00041a000000"
+     "0000000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
+     "0000000000000000000000007d7dcccccc44"),
+    ("fuzz_box_qp", "finding-ill-conditioned-block-fallback",  # x_1 at 1 where x = 0 is optimal
+     "030c0c0c0c030c0c0c000220039e60000000000c0c0c0c0c2b8c0c0c0c0c0c0c0c0c0c0c0c0c8cd20c0c0c0c"
+     "0c0c00020c000000f60c0c0c0c0c01000c030c0c0c000220039e60000000000c0c0c0c0c2b8c0c0c0c0c0c0c"
+     "0c0c0c0c0c0c8cd20c0c0c0c0c0c020000000c0c0c0c0c0c0c0c0e0c0c0c0c0c4c0c07000220039e60000700"
+     "0001cc01c80100cccc0000"),
 )
 
 

@@ -43,10 +43,11 @@
  *     sets are enumerated (one Cholesky per free subset, 2^n of them) and the
  *     best by objective among those passing the KKT check is taken; if
  *     rounding made none pass, the one with the smallest KKT violation. So
- *     exactness never depends on the fast path. A set's point whose free
- *     rows fail stationarity gets one step of iterative refinement first
- *     (eval_set), so that rounding in the solve of a badly scaled free block
- *     does not decide the set; that is part of one set's evaluation, not an
+ *     exactness never depends on the fast path. A set's point that fails
+ *     the check gets up to two steps of iterative refinement with residuals
+ *     in twice the working precision first (eval_set), so that rounding in
+ *     the solve of a badly scaled or ill-conditioned free block does not
+ *     decide the set; that is part of one set's evaluation, not an
  *     iteration.
  *
  * Bound (info->iterations counts set evaluations and dual steps): fast path
@@ -98,6 +99,15 @@
 #define STAT_DIV OSA_R(16.0)
 /* Smallest Cholesky pivot accepted on a unit-diagonal matrix. */
 #define PIVOT_TOL (OSA_R(4.0) * OSA_REAL_EPS)
+/* Refinement steps of a set's point with residuals in twice the working
+ * precision (eval_set); each gains a factor ~ cond(Hs_FF) eps. */
+#define REFINE_STEPS 2
+/* Dekker's splitting constant 2^ceil(p/2) + 1 (p: bits of the significand). */
+#ifdef OSA_SINGLE
+#define DEKKER_SPLIT OSA_R(4097.0)
+#else
+#define DEKKER_SPLIT OSA_R(134217729.0)
+#endif
 
 typedef struct {
     int n;
@@ -173,6 +183,46 @@ static void gradient(const scaled_qp *q, const osa_real z[NQ], osa_real r[NQ])
     }
 }
 
+/* a * b = p + *e exactly (Dekker, Numer. Math. 18, 1971), with no FMA:
+ * the volatile stores keep a compiler that contracts (the firmware's GNU
+ * mode) from fusing the split or the product, which would break the
+ * identity. Where a * DEKKER_SPLIT overflows, *e is NaN, and so is the
+ * refined point, which eval_set then does not keep. */
+static osa_real two_product(osa_real a, osa_real b, osa_real *e)
+{
+    volatile osa_real ca = DEKKER_SPLIT * a, cb = DEKKER_SPLIT * b, p = a * b;
+    osa_real ah = ca - (ca - a), al = a - ah, bh = cb - (cb - b), bl = b - bh;
+    *e = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    return p;
+}
+
+/* a + b = s + *e exactly (Knuth's two-sum, no ordering of |a|, |b| needed). */
+static osa_real two_sum(osa_real a, osa_real b, osa_real *e)
+{
+    volatile osa_real s = a + b;
+    osa_real bb = s - a;
+    *e = (a - (s - bb)) + (b - bb);
+    return s;
+}
+
+/* r = Hs z + gs over the problem's n variables, summed in twice the working
+ * precision (a double-word sum of the exact products, Ogita, Rump and Oishi,
+ * SIAM J. Sci. Comput. 26, 2005, Dot2), then rounded: as accurate as if
+ * computed in twice the precision, whatever the cancellation. */
+static void gradient_accurate(const scaled_qp *q, const osa_real z[NQ], osa_real r[NQ])
+{
+    int i, j;
+    for (i = 0; i < q->n; i++) {
+        osa_real s = q->g[i], c = OSA_R(0.0);
+        for (j = 0; j < q->n; j++) {
+            osa_real ep, es, p = two_product(q->H[i][j], z[j], &ep);
+            s = two_sum(s, p, &es);
+            c += ep + es;
+        }
+        r[i] = s + c;
+    }
+}
+
 /* Violation e in units of its tolerance tl (<= 1 passes); NaN is the worst. */
 static osa_real excess(osa_real e, osa_real tl)
 {
@@ -208,27 +258,72 @@ static osa_real kkt_violation(const scaled_qp *q, const int state[NQ], const osa
 /* Point of the set `state` (free variables = f's block: solved with the
  * others at their bounds), its gradient r and KKT violation.
  *
- * The Cholesky solve is backward stable relative to |L||L'|, not to |Hs|: a
- * row whose couplings are tiny next to a free variable of a huge scaled box
- * loses its own terms (Hs_32 = 4.5e-250 beside |z_2| = 1.6e32, but
- * (|L||L'|)_32 = 1.4e-8: z_3 came back 0 with r_3 = -1.06e6 against a
- * tolerance of 3e-8). So a point whose free rows are not stationary gets one
- * step of iterative refinement in working precision, Hs_FF dz = -r_F, which makes
- * the solve componentwise backward stable, |r_i| <= c eps (|gs_i| + sum_j
- * |Hs_ij| |z_j|) (Skeel, Math. Comp. 35, 1980; Higham, Accuracy and
- * Stability, Thm. 12.3), inside the row's tolerance at any feasible z: the
- * right set passes its own test, a wrong one still fails it. The refined
- * point is kept only if it violates less: refinement improves the backward
- * error, not the forward error along an ill-conditioned direction of Hs_FF:
- * a point whose free rows are stationary is not moved (refining it anyway
- * flipped a degenerate multiplier of an ill-conditioned rotor-mode block,
- * fuzz/corpus/fuzz_rotor_qp/refinement-ill-conditioned-free-block), and in
- * exact arithmetic they always are, so well-scaled sets are never refined. */
+ * A point that fails the KKT check by what rounding may explain
+ * (rounding_may_explain) gets up to REFINE_STEPS steps of iterative refinement, Hs_FF dz = -r_F,
+ * with r computed in twice the working precision (gradient_accurate); a step is kept only if the
+ * point then violates less. Two failures of the plain solve make this necessary:
+ *  - it is backward stable relative to |L||L'|, not to |Hs|: a row whose
+ *    couplings are tiny next to a free variable of a huge scaled box loses
+ *    its own terms (Hs_32 = 4.5e-250 beside |z_2| = 1.6e32: z_3 came back 0
+ *    with r_3 = -1.06e6 against a tolerance of 3e-8);
+ *  - its forward error, ~cond(Hs_FF) eps |z|, reaches the bound rows through
+ *    Hs_AF and decides their multipliers' signs: beside a block of condition
+ *    ~1e10 neither bound of x_3 had the right sign, x_3 free left its box, and
+ *    a wrong set was taken (fuzz_box_qp.c: r_2 = 1.44e117 at x_2's upper bound
+ *    against a tolerance of 1e116; x_1 at its upper bound with r_1 = 0.056
+ *    where x = 0 is the optimum).
+ * A step with a working-precision residual mends the first only (Skeel,
+ * Math. Comp. 35, 1980); with the residual in twice the precision each step
+ * also divides the forward error by ~1/(cond eps) (Higham, Accuracy and
+ * Stability, sec. 12.1), so two steps leave the point as accurate as the
+ * rounded data allow while cond < 1/eps. A point that passes is never moved
+ * (moving one flipped a degenerate multiplier of an ill-conditioned
+ * rotor-mode block, fuzz/corpus/fuzz_rotor_qp/refinement-ill-conditioned-free-block),
+ * and a refined one that violates more is dropped, so refinement never makes
+ * a passing set fail. It is part of one set's evaluation, not an iteration. */
+/* Whether the plain solve's rounding may explain the violation of the set's
+ * point z (its gradient r, stat its free rows' stationarity part), so that
+ * refinement may change the verdict. Free rows off stationarity: always (the
+ * solve's backward error is relative to |L||L'|). Otherwise the forward error
+ * of z_F is at most rho max_F |z_j|, rho = 64 m eps kappa with kappa <=
+ * (m a_max / d_min)^m the condition of Hs_FF (lambda_max <= m a_max over its
+ * diagonal, lambda_min >= det / lambda_max^(m-1), det = the product of the
+ * pivots d_j). A free z_i further outside its box, or a bound row's
+ * multiplier wrong by more than that error reaching it through Hs_iF, is
+ * wrong in exact arithmetic too: such sets, most of the enumeration's, are
+ * not refined. */
+static int rounding_may_explain(const scaled_qp *q, const factor *f, const int state[NQ],
+                                const osa_real z[NQ], const osa_real r[NQ], osa_real stat)
+{
+    int i, j, k, m = f->m;
+    osa_real dmin = OSA_REAL_MAX, amax = OSA_R(0.0), zmax = OSA_R(0.0), kappa = OSA_R(1.0), rho;
+    if (stat > OSA_R(1.0)) return 1;
+    for (k = 0; k < m; k++) {
+        dmin = f->L[k][k] * f->L[k][k] < dmin ? f->L[k][k] * f->L[k][k] : dmin;
+        amax = rmax(amax, q->H[f->idx[k]][f->idx[k]]);
+        zmax = rmax(zmax, osa_fabs(z[f->idx[k]]));
+    }
+    for (k = 0; k < m; k++) kappa *= (osa_real)m * amax / dmin;
+    rho = OSA_R(64.0) * (osa_real)m * OSA_REAL_EPS * kappa;
+    if (!(rho < OSA_R(1.0))) return 1;
+    for (i = 0; i < q->n; i++) {
+        if (state[i] == 0) {
+            if (osa_fabs(z[i]) - q->b[i] - q->tolp[i] > rho * zmax) return 0;
+        } else {
+            osa_real reach = OSA_R(0.0);
+            for (j = 0; j < q->n; j++)
+                if (state[j] == 0) reach += osa_fabs(q->H[i][j]);
+            if ((osa_real)state[i] * r[i] - q->told[i] > rho * zmax * reach) return 0;
+        }
+    }
+    return 1;
+}
+
 static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ], osa_real z[NQ],
                          osa_real r[NQ])
 {
-    int i, j, k, n = q->n, m = f->m;
-    osa_real y[NQ], zr[NQ], rr[NQ], v, vr, stat;
+    int i, j, k, step, n = q->n, m = f->m;
+    osa_real y[NQ], zr[NQ], rr[NQ] = { OSA_R(0.0) }, v, vr, stat;
     for (i = 0; i < n; i++) z[i] = (osa_real)state[i] * q->b[i];
     for (k = 0; k < m; k++) {
         int fi = f->idx[k];
@@ -240,18 +335,22 @@ static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ
     block_solve(f, y);
     for (k = 0; k < m; k++) z[f->idx[k]] = y[k];
     v = kkt_violation(q, state, z, r, &stat);
-    if (!(stat > OSA_R(1.0))) return v;
-    for (k = 0; k < m; k++) y[k] = -r[f->idx[k]];
-    block_solve(f, y);
-    for (i = 0; i < NQ; i++) zr[i] = i < n ? z[i] : OSA_R(0.0);
-    for (k = 0; k < m; k++) zr[f->idx[k]] += y[k];
-    vr = kkt_violation(q, state, zr, rr, &stat);
-    if (!(vr < v)) return v;
-    for (i = 0; i < n; i++) {
-        z[i] = zr[i];
-        r[i] = rr[i];
+    if (!(v > OSA_R(1.0)) || m == 0 || !rounding_may_explain(q, f, state, z, r, stat)) return v;
+    for (step = 0; step < REFINE_STEPS; step++) {
+        gradient_accurate(q, z, rr);
+        for (k = 0; k < m; k++) y[k] = -rr[f->idx[k]];
+        block_solve(f, y);
+        for (i = 0; i < NQ; i++) zr[i] = i < n ? z[i] : OSA_R(0.0);
+        for (k = 0; k < m; k++) zr[f->idx[k]] += y[k];
+        vr = kkt_violation(q, state, zr, rr, &stat);
+        if (!(vr < v)) break;
+        for (i = 0; i < n; i++) {
+            z[i] = zr[i];
+            r[i] = rr[i];
+        }
+        v = vr;
     }
-    return vr;
+    return v;
 }
 
 /* Objective of z clamped to the box (the clamped point is what is returned). */

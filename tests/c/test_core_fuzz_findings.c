@@ -349,6 +349,74 @@ static void qp_free_row_stationary(void)
               hi[3]);
     }
 }
+/* Box QP, an ill-conditioned free block decides a bound's multiplier
+ * (fuzz_box_qp, CI 2026-12-16, open until the refinement with residuals in
+ * twice the precision): rows 1 and 2 are nearly parallel (scaled coupling
+ * 1 - 1e-10), and the box centres shift the gradient by ~1e128. Both solvers
+ * returned x_2 at its upper bound 724 with r_2 = 1.44e117 > 0. The optimum
+ * follows without a solver: r_0 = g_0 + ... < -4.1e161 + 1.3e66 < 0 in the
+ * whole box, so x_0 is at its upper bound; then rows 1 and 2, with Schur
+ * complement 2.0e114 and right-hand sides of at most 1.3e61 + 6.2e112 (x_3 in
+ * [0, 1]), put x_1 and x_2 free within 0.04 of 0. */
+static void qp_ill_conditioned_block_bound_multiplier(void)
+{
+    const osa_real H[4][4] = { { 7.0039999999999996, -2.7767889404196718e+62,
+                                 -2.7768171869498697e+62, -8.8271707202219434e+55 },
+                               { -2.7767889404196718e+62, 2.5701856065456679e+124,
+                                 2.5701856061578042e+124, -8.8271734163106755e+55 },
+                               { -2.7768171869498697e+62, 2.5701856061578042e+124,
+                                 2.5701856059694135e+124, 6.2335160815318159e+112 },
+                               { -8.8271707202219434e+55, -8.8271734163106755e+55,
+                                 6.2335160815318159e+112, 1.9479735730985895e+111 } };
+    const osa_real b = 4466.7196729968955;
+    const osa_real g[4] = { -4.146320625576331e+161, b, b, b };
+    const osa_real lo[4] = { -b, -b, -b, 8.7014841545560341e-320 };
+    const osa_real hi[4] = { b, b, 724.07734393502471, 1 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4];
+        osa_qp_info info;
+        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
+                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        CHECK(x[0] == hi[0], "solver %d: x0 = %g, its upper bound is %g", solver, x[0], hi[0]);
+        CHECK(osa_fabs(x[1]) < 0.04 && osa_fabs(x[2]) < 0.04,
+              "solver %d: x1 = %g, x2 = %g (both free within 0.04 of 0 at the optimum)", solver,
+              x[1], x[2]);
+    }
+}
+
+/* Box QP, the same class on the exhaustive solver's fallback (fuzz_box_qp,
+ * 2026-12-24): g ~ 1e-250 and 0 inside every box, so the optimum is x = 0 to
+ * ~1e-248 and the minimum objective 0 to ~1e-497. The block of H has condition
+ * 2e9; no set passed the plain solve's check, and the least violating one put
+ * x_1 at its upper bound 1 (objective 0.027). */
+static void qp_ill_conditioned_block_fallback(void)
+{
+    const osa_real H[4][4] = { { 29360128, 4194304, 15726592, 16777216 },
+                               { 4194304, 4194304, 15728640, 4.1260212082776648e-243 },
+                               { 15726592, 15728640, 58982401, -2048 },
+                               { 16777216, 4.1260212082776648e-243, -2048, 12582912 } };
+    const osa_real g[4] = { 1.2580111973985169e-250, 6.9835075425549943e-251,
+                            1.3114616270346353e-250, 4.7865318204961113e-299 };
+    const osa_real lo[4] = { -1, -1, -724.07734393502471, -1.52587890625e-05 };
+    const osa_real hi[4] = { 1, 1, 512, 1.007893917516143e-321 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4], f = 0;
+        osa_qp_info info;
+        int i, j;
+        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
+                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        for (i = 0; i < 4; i++) {
+            f += g[i] * x[i];
+            for (j = 0; j < 4; j++) f += 0.5 * x[i] * H[i][j] * x[j];
+        }
+        CHECK(f < 1e-9, "solver %d: objective %g at x = (%g, %g, %g, %g), the minimum is 0", solver,
+              f, x[0], x[1], x[2], x[3]);
+    }
+}
 #endif
 
 static const check_case cases[] = {
@@ -367,6 +435,8 @@ static const check_case cases[] = {
     CASE(qp_subnormal_hessian_not_trusted),
     CASE(qp_exhaustive_overflowing_objective_reported),
     CASE(qp_free_row_stationary),
+    CASE(qp_ill_conditioned_block_bound_multiplier),
+    CASE(qp_ill_conditioned_block_fallback),
 #endif
 };
 
