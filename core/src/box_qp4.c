@@ -255,32 +255,6 @@ static osa_real kkt_violation(const scaled_qp *q, const int state[NQ], const osa
     return rmax(v, *stat);
 }
 
-/* Point of the set `state` (free variables = f's block: solved with the
- * others at their bounds), its gradient r and KKT violation.
- *
- * A point that fails the KKT check by what rounding may explain
- * (rounding_may_explain) gets up to REFINE_STEPS steps of iterative refinement, Hs_FF dz = -r_F,
- * with r computed in twice the working precision (gradient_accurate); a step is kept only if the
- * point then violates less. Two failures of the plain solve make this necessary:
- *  - it is backward stable relative to |L||L'|, not to |Hs|: a row whose
- *    couplings are tiny next to a free variable of a huge scaled box loses
- *    its own terms (Hs_32 = 4.5e-250 beside |z_2| = 1.6e32: z_3 came back 0
- *    with r_3 = -1.06e6 against a tolerance of 3e-8);
- *  - its forward error, ~cond(Hs_FF) eps |z|, reaches the bound rows through
- *    Hs_AF and decides their multipliers' signs: beside a block of condition
- *    ~1e10 neither bound of x_3 had the right sign, x_3 free left its box, and
- *    a wrong set was taken (fuzz_box_qp.c: r_2 = 1.44e117 at x_2's upper bound
- *    against a tolerance of 1e116; x_1 at its upper bound with r_1 = 0.056
- *    where x = 0 is the optimum).
- * A step with a working-precision residual mends the first only (Skeel,
- * Math. Comp. 35, 1980); with the residual in twice the precision each step
- * also divides the forward error by ~1/(cond eps) (Higham, Accuracy and
- * Stability, sec. 12.1), so two steps leave the point as accurate as the
- * rounded data allow while cond < 1/eps. A point that passes is never moved
- * (moving one flipped a degenerate multiplier of an ill-conditioned
- * rotor-mode block, fuzz/corpus/fuzz_rotor_qp/refinement-ill-conditioned-free-block),
- * and a refined one that violates more is dropped, so refinement never makes
- * a passing set fail. It is part of one set's evaluation, not an iteration. */
 /* Whether the plain solve's rounding may explain the violation of the set's
  * point z (its gradient r, stat its free rows' stationarity part), so that
  * refinement may change the verdict. Free rows off stationarity: always (the
@@ -319,6 +293,33 @@ static int rounding_may_explain(const scaled_qp *q, const factor *f, const int s
     return 1;
 }
 
+/* Point of the set `state` (free variables = f's block: solved with the
+ * others at their bounds), its gradient r and KKT violation.
+ *
+ * A point that fails the KKT check by what rounding may explain
+ * (rounding_may_explain) gets up to REFINE_STEPS steps of iterative
+ * refinement, Hs_FF dz = -r_F, with r computed in twice the working
+ * precision (gradient_accurate); a step is kept only if the point then
+ * violates less. Two failures of the plain solve make this necessary:
+ *  - it is backward stable relative to |L||L'|, not to |Hs|: a row whose
+ *    couplings are tiny next to a free variable of a huge scaled box loses
+ *    its own terms (Hs_32 = 4.5e-250 beside |z_2| = 1.6e32: z_3 came back 0
+ *    with r_3 = -1.06e6 against a tolerance of 3e-8);
+ *  - its forward error, ~cond(Hs_FF) eps |z|, reaches the bound rows through
+ *    Hs_AF and decides their multipliers' signs: beside a block of condition
+ *    ~1e10 neither bound of x_3 had the right sign, x_3 free left its box, and
+ *    a wrong set was taken (fuzz_box_qp.c: r_2 = 1.44e117 at x_2's upper bound
+ *    against a tolerance of 1e116; x_1 at its upper bound with r_1 = 0.056
+ *    where x = 0 is the optimum).
+ * A step with a working-precision residual mends the first only (Skeel,
+ * Math. Comp. 35, 1980); with the residual in twice the precision each step
+ * also divides the forward error by ~1/(cond eps) (Higham, Accuracy and
+ * Stability, sec. 12.1), so two steps leave the point as accurate as the
+ * rounded data allow while cond < 1/eps. A point that passes is never moved
+ * (moving one flipped a degenerate multiplier of an ill-conditioned
+ * rotor-mode block, fuzz/corpus/fuzz_rotor_qp/refinement-ill-conditioned-free-block),
+ * and a refined one that violates more is dropped, so refinement never makes
+ * a passing set fail. It is part of one set's evaluation, not an iteration. */
 static osa_real eval_set(const scaled_qp *q, const factor *f, const int state[NQ], osa_real z[NQ],
                          osa_real r[NQ])
 {
