@@ -82,6 +82,8 @@ FINDINGS = (
      "0c0c00020c000000f60c0c0c0c0c01000c030c0c0c000220039e60000000000c0c0c0c0c2b8c0c0c0c0c0c0c"
      "0c0c0c0c0c0c8cd20c0c0c0c0c0c020000000c0c0c0c0c0c0c0c0e0c0c0c0c0c4c0c07000220039e60000700"
      "0001cc01c80100cccc0000"),
+    ("fuzz_box_qp", "finding-subnormal-box-spacing",  # x_0 in [0, 1.4e-322], optimum 4.6e-334
+     "0d000000876340401dde1dde1dc01ddec0de1de0d41d"),
 )
 
 

@@ -12,7 +12,9 @@
  *      tol_i = e_i + sum_{j != i} |H_sym,ij| d_j,
  *      e_i = KKT_TOL_EPS eps (|g_i| + sum_j |H_sym,ij| (|c_j| + b_j)),
  *      d_j = min(e_j / H_jj, hi_j - lo_j),
- *    c, b the centre and half-width of the box. e_i is the size of the terms
+ *    c, b the centre and half-width of the box, plus (sum_j |H_sym,ij| + n + 1) 2^-1074,
+ *    the spacing of doubles below which neither x nor r resolves anything
+ *    (subnormal boxes). e_i is the size of the terms
  *    row i is summed from (the solver's own acceptance test is 128 eps of the
  *    same terms in its scaled variables); d_j is how far x_j may be off when
  *    its own row holds it to e_j (never more than its box), which reaches row
@@ -30,6 +32,8 @@
 /* 8 times the solver's 128 eps: margin for the scaling x = c + s z and for
  * clamping a free component by the solver's primal tolerance. */
 #define KKT_TOL_EPS 1024.0
+/* The smallest positive double, 2^-1074 (C11's DBL_TRUE_MIN). */
+#define QP_TRUE_MIN 4.9406564584124654e-324
 
 /* The problem being checked, for the dump of a violation. */
 static struct {
@@ -102,6 +106,11 @@ static void qp_check(const char *solver, int n, const double H[OSA_QP_MAX_N][OSA
                     fabs(hs) * (fabs(0.5 * lo[k] + 0.5 * hi[k]) + (0.5 * hi[k] - 0.5 * lo[k]));
         }
         row_tol[j] *= KKT_TOL_EPS * DBL_EPSILON;
+        /* x and r are doubles: nothing is resolved below their spacing, at least 2^-1074
+         * (a subnormal box [0, 1.4e-322] beside H_00 = 3.6e17: the optimum 4.6e-334 rounds
+         * to 0, where r_0 = -1.7e-316, and the next double gives r_0 = +1.8e-306) */
+        for (k = 0; k < n; k++) row_tol[j] += fabs(0.5 * H[j][k] + 0.5 * H[k][j]) * QP_TRUE_MIN;
+        row_tol[j] += (double)(n + 1) * QP_TRUE_MIN;
         x_err[j] = 0.5 * hi[j] - 0.5 * lo[j] +
                    (0.5 * hi[j] - 0.5 * lo[j]); /* hi - lo, inf if it overflows */
         if (hjj > 0.0 && row_tol[j] / hjj < x_err[j]) x_err[j] = row_tol[j] / hjj;
