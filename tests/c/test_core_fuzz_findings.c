@@ -196,6 +196,15 @@ static void attitude_filter_overflowing_update_undone(void)
     CHECK(st & OSA_ATT_STATUS_NUMERIC, "status 0x%x", st);
 }
 
+/* Box QP cases run both solvers: 0 the fast one, 1 the exhaustive one. */
+static osa_qp_status qp_solve(int solver, const osa_real H[4][4], const osa_real g[4],
+                              const osa_real lo[4], const osa_real hi[4], osa_real x[4],
+                              osa_qp_info *info)
+{
+    return solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, info)
+                  : osa_box_qp4_solve(4, H, g, lo, hi, x, info);
+}
+
 /* Box QP fast path: the unconstrained minimiser passed the "inside" test,
  * but the solve is only normwise backward stable: row 1 (gradient terms
  * ~1e35) was far from stationary next to rows of 1e91. The exhaustive
@@ -300,8 +309,7 @@ static void qp_exhaustive_overflowing_objective_reported(void)
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4];
         osa_qp_info info;
-        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
-                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
         int i, j;
         CHECK(st == OSA_QP_NONFINITE_INPUT || st == OSA_QP_OK, "solver %d: status %d", solver,
               (int)st);
@@ -339,8 +347,7 @@ static void qp_free_row_stationary(void)
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4], r3;
         osa_qp_info info;
-        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
-                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
         CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
         r3 = g[3] + H[3][0] * x[0] + H[3][1] * x[1] + H[3][2] * x[2] + H[3][3] * x[3];
         CHECK(x[0] == lo[0], "solver %d: x0 = %g, its lower bound is %g", solver, x[0], lo[0]);
@@ -376,8 +383,7 @@ static void qp_ill_conditioned_block_bound_multiplier(void)
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4];
         osa_qp_info info;
-        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
-                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
         CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
         CHECK(x[0] == hi[0], "solver %d: x0 = %g, its upper bound is %g", solver, x[0], hi[0]);
         CHECK(osa_fabs(x[1]) < 0.04 && osa_fabs(x[2]) < 0.04,
@@ -406,8 +412,7 @@ static void qp_ill_conditioned_block_fallback(void)
         osa_real x[4], f = 0;
         osa_qp_info info;
         int i, j;
-        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H, g, lo, hi, x, &info)
-                                  : osa_box_qp4_solve(4, H, g, lo, hi, x, &info);
+        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
         CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
         for (i = 0; i < 4; i++) {
             f += g[i] * x[i];
