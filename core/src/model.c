@@ -3,6 +3,12 @@
 #include "model_terms.h"
 #include "trig.h" /* the tick's sin and cos (osa_tick.h) */
 
+void osa_model_quotients_init(const osa_vehicle *v, osa_model_quotients *q)
+{
+    osa_model_quotients_of(v->inertia[0], v->inertia[1], v->inertia[2], v->rotor_inertia,
+                           v->arm_length, q);
+}
+
 void osa_model_f_G(const osa_vehicle *v, const osa_real euler[3], const osa_real euler_rate[3],
                    osa_real Omega_r, osa_real f[4], osa_real G[4])
 {

@@ -6,12 +6,6 @@
 
 #include "osampc/model.h"
 
-/* The quotients of f and G that depend on the model alone (a batch computes them once per
- * vehicle, not per tick: the same bits). */
-typedef struct {
-    osa_real a1, a2, a3, jr_ix, jr_iy, G1, G2, G3;
-} osa_model_quotients;
-
 static inline void osa_model_quotients_of(osa_real Ix, osa_real Iy, osa_real Iz, osa_real J_r,
                                           osa_real arm, osa_model_quotients *q)
 {
@@ -25,7 +19,7 @@ static inline void osa_model_quotients_of(osa_real Ix, osa_real Iy, osa_real Iz,
     q->G3 = OSA_R(1.0) / Iz;
 }
 
-/* f and G from the quotients, the mass, gravity and the cosines of phi and theta, as
+/* f and G from the quotients (model.h), the mass, gravity and the cosines of phi and theta, as
  * scalars (a batch runs this over its vehicles' arrays). */
 static inline void osa_model_f_G_rows(osa_real a1, osa_real a2, osa_real a3, osa_real jr_ix,
                                       osa_real jr_iy, osa_real G1, osa_real G2, osa_real G3,

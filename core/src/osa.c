@@ -201,6 +201,7 @@ void osa_init(osa_controller *c, const osa_params *p)
     c->params_bad = (unsigned)osa_params_check(p);
     c->separable = !c->params_bad && separable_weights(p);
     c->sin_max_tilt = osa_sin(p->max_tilt);
+    osa_model_quotients_init(&p->model, &c->quotients);
     osa_mixer_init(&c->mixer, &p->model);
     osa_reset(c, origin, OSA_R(0.0));
 }

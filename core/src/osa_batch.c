@@ -46,7 +46,7 @@ int osa_batch_covers(const osa_controller *c) { return c->separable != 0; }
 static void load_lane(osa_block *b, int k, const osa_controller *c)
 {
     const osa_params *p = &c->p;
-    osa_model_quotients q;
+    const osa_model_quotients *q = &c->quotients;
     int i, j;
     for (i = 0; i < 3; i++) {
         b->h[i][k] = p->h[1 + i];
@@ -74,16 +74,14 @@ static void load_lane(osa_block *b, int k, const osa_controller *c)
     b->omega_max[k] = p->omega_max;
     b->mass[k] = p->model.mass;
     b->gravity[k] = p->model.gravity;
-    osa_model_quotients_of(p->model.inertia[0], p->model.inertia[1], p->model.inertia[2],
-                           p->model.rotor_inertia, p->model.arm_length, &q);
-    b->quot[0][k] = q.a1;
-    b->quot[1][k] = q.a2;
-    b->quot[2][k] = q.a3;
-    b->quot[3][k] = q.jr_ix;
-    b->quot[4][k] = q.jr_iy;
-    b->quot[5][k] = q.G1;
-    b->quot[6][k] = q.G2;
-    b->quot[7][k] = q.G3;
+    b->quot[0][k] = q->a1;
+    b->quot[1][k] = q->a2;
+    b->quot[2][k] = q->a3;
+    b->quot[3][k] = q->jr_ix;
+    b->quot[4][k] = q->jr_iy;
+    b->quot[5][k] = q->G1;
+    b->quot[6][k] = q->G2;
+    b->quot[7][k] = q->G3;
     b->sin_tilt[k] = c->sin_max_tilt;
     for (i = 0; i < 4; i++) {
         b->ref[i][k] = c->ref[i];

@@ -410,8 +410,11 @@ static inline void attitude_rows(const osa_controller *c, const osa_measurement 
     osa_real Omega_r = osa_mixer_net_rotor_speed(v->rotor, c->omega_last);
     osa_real e[3], de[3], f[4], G[4], ddref[3], cr[3], b[3];
     int i;
+    const osa_model_quotients *q = &c->quotients;
     /* f and G of the model (model.h), rows 1..3 for phi, theta, psi */
-    osa_model_f_G_of(v, tr->cos_phi, tr->cos_theta, m->euler_rate, Omega_r, f, G);
+    osa_model_f_G_rows(q->a1, q->a2, q->a3, q->jr_ix, q->jr_iy, q->G1, q->G2, q->G3, v->mass,
+                       v->gravity, tr->cos_phi, tr->cos_theta, m->euler_rate[0], m->euler_rate[1],
+                       m->euler_rate[2], Omega_r, f, G);
     if (p->offset_free)
         for (i = 0; i < 3; i++) f[1 + i] += d->tau[i] / v->inertia[i]; /* tau / I (§2h) */
     attitude_errors(m->euler, m->euler_rate, out->ref_euler[0], out->ref_euler[1],
@@ -582,11 +585,14 @@ static inline unsigned apply_command(osa_controller *c, const osa_measurement *m
  * (fuzz/fuzz_osa_update.c). */
 static inline void step_reference(osa_ref_filter *f, osa_real target, osa_real dt)
 {
-    /* stepped in place and put back if need be: copying a just-stepped filter out of a
-     * temporary stalled on the stores it had just made */
-    const osa_ref_filter before = *f;
+    /* stepped in place and its state put back if need be (the decay terms it may have
+     * cached for dt are valid whatever the state: they depend on zeta, omega and dt only) */
+    const osa_real value = f->value, rate = f->rate;
     osa_ref_filter_step(f, target, dt);
-    if (!(osa_isfinite(f->value) && osa_isfinite(f->rate))) *f = before;
+    if (!(osa_isfinite(f->value) && osa_isfinite(f->rate))) {
+        f->value = value;
+        f->rate = rate;
+    }
 }
 
 static inline void advance_references(osa_controller *c, const osa_real target[4], osa_real dt)

@@ -15,6 +15,7 @@
 #include "osampc/real.h"
 #include "osampc/vehicle.h"
 #include "osampc/mixer.h"
+#include "osampc/model.h"
 #include "osampc/ref_filter.h"
 
 /* Index of the channels of sub-system Pi1 (Z1 = (z, phi, theta, psi)). */
@@ -133,14 +134,15 @@ typedef struct {
 typedef struct {
     osa_params p;
     osa_mixer mixer;
-    osa_ref_filter ref[4];  /* x, y, z, psi */
-    osa_real e_z0;          /* integral of e_z [m s] */
-    osa_real omega_last[4]; /* rotor speeds of the last command, for Omega_r in f */
-    osa_real U_last[4];     /* last valid command, basis of the safe command */
-    unsigned params_bad;    /* nonzero: osa_params_check failed at init */
-    unsigned separable;     /* 1: valid params with separable weights (the paper's kind): the
-                               tick takes the clipping path that osa_update_batch runs too */
-    osa_real sin_max_tilt;  /* sin(p.max_tilt), the tilt limit's (model.md §2c), at init */
+    osa_ref_filter ref[4];         /* x, y, z, psi */
+    osa_real e_z0;                 /* integral of e_z [m s] */
+    osa_real omega_last[4];        /* rotor speeds of the last command, for Omega_r in f */
+    osa_real U_last[4];            /* last valid command, basis of the safe command */
+    unsigned params_bad;           /* nonzero: osa_params_check failed at init */
+    unsigned separable;            /* 1: valid params with separable weights (the paper's kind): the
+                                      tick takes the clipping path that osa_update_batch runs too */
+    osa_real sin_max_tilt;         /* sin(p.max_tilt), the tilt limit's (model.md §2c), at init */
+    osa_model_quotients quotients; /* of p.model's f and G (model.h), at init */
 } osa_controller;
 
 /* The paper's gains and bounds (model.md §3), OS4 model, law 2b (integral on),
