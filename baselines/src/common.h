@@ -12,11 +12,6 @@
 #define bl_atan2 atan2
 #endif
 
-static inline osa_real bl_clamp(osa_real v, osa_real lo, osa_real hi)
-{
-    return v < lo ? lo : (v > hi ? hi : v);
-}
-
 static inline int bl_fin(osa_real v) { return osa_isfinite(v) ? 1 : 0; }
 
 static inline int bl_inputs_finite(const osa_measurement *m, const osa_setpoint *sp, osa_real dt)
@@ -87,8 +82,8 @@ static inline void bl_safe_command(const osa_real U_last[4], const osa_real lo[4
                                    const osa_real hi[4], osa_output *out)
 {
     int k;
-    out->U[0] = bl_clamp(bl_fin(U_last[0]) ? U_last[0] : lo[0], lo[0], hi[0]);
-    for (k = 1; k < 4; k++) out->U[k] = bl_clamp(OSA_R(0.0), lo[k], hi[k]);
+    out->U[0] = osa_clamp(bl_fin(U_last[0]) ? U_last[0] : lo[0], lo[0], hi[0]);
+    for (k = 1; k < 4; k++) out->U[k] = osa_clamp(OSA_R(0.0), lo[k], hi[k]);
     for (k = 0; k < 4; k++) out->U_free[k] = out->U[k];
 }
 
@@ -111,7 +106,7 @@ static inline void bl_reset_command(osa_real U_last[4], const osa_vehicle *model
     int k;
     U_last[0] = model->mass * model->gravity;
     for (k = 1; k < 4; k++) U_last[k] = OSA_R(0.0);
-    if (params_bad == 0) U_last[0] = bl_clamp(U_last[0], lo[0], hi[0]);
+    if (params_bad == 0) U_last[0] = osa_clamp(U_last[0], lo[0], hi[0]);
 }
 
 /* The early returns of update(): bad parameters give the zero command;

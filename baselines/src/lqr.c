@@ -53,7 +53,7 @@ void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw)
     c->e_zi = OSA_R(0.0);
     for (k = 0; k < 4; k++) c->U_last[k] = p->U_hover[k];
     if (c->params_bad == 0)
-        for (k = 0; k < 4; k++) c->U_last[k] = bl_clamp(c->U_last[k], p->U_min[k], p->U_max[k]);
+        for (k = 0; k < 4; k++) c->U_last[k] = osa_clamp(c->U_last[k], p->U_min[k], p->U_max[k]);
 }
 
 /* The feed-forward of the disturbance estimate (lqr.h): F, tau zero unless
@@ -133,7 +133,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
         for (j = 0; j < OSA_LQR_NX; j++) ke += p->K[i][j] * e[j];
         Uf[i] = (i == 0 ? p->U_hover[0] + mv->mass * ra[2] : p->U_hover[i]) - ke;
         if (p->disturbance_ff) Uf[i] += Uff[i];
-        U[i] = bl_clamp(Uf[i], p->U_min[i], p->U_max[i]);
+        U[i] = osa_clamp(Uf[i], p->U_min[i], p->U_max[i]);
     }
     for (i = 0; i < 4; i++) {
         if (!bl_fin(Uf[i]) || !bl_fin(U[i])) {
@@ -155,7 +155,7 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     if (held)
         status |= OSA_STATUS_INTEGRAL_HELD;
     else
-        c->e_zi = bl_clamp(c->e_zi + ez * dt, -p->i_limit, p->i_limit);
+        c->e_zi = osa_clamp(c->e_zi + ez * dt, -p->i_limit, p->i_limit);
 
     bl_write_output(U, Uf, r, rv, ra, out);
     out->ref_euler[0] = phi_ff;

@@ -86,7 +86,7 @@ static void integrate(osa_real *i, osa_real e, osa_real dt, int at_hi, int at_lo
         *status |= OSA_STATUS_INTEGRAL_HELD;
         return;
     }
-    *i = bl_clamp(*i + e * dt, -limit, limit);
+    *i = osa_clamp(*i + e * dt, -limit, limit);
 }
 
 unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const osa_setpoint *sp,
@@ -116,7 +116,7 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
         cc = OSA_R(0.2);
     }
     Uf[0] = mv->mass * (mv->gravity + a[2]) / cc;
-    U[0] = bl_clamp(Uf[0], p->U_min[0], p->U_max[0]);
+    U[0] = osa_clamp(Uf[0], p->U_min[0], p->U_max[0]);
     F = U[0];
 
     /* Position PD(+I) -> attitude references (exact inversion of model.md §1a with F). */
@@ -144,9 +144,9 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
         Vy *= smax / nV;
         status |= OSA_STATUS_TILT_LIMITED;
     }
-    phi_ref = osa_asin(bl_clamp(Vy, -OSA_R(1.0), OSA_R(1.0)));
+    phi_ref = osa_asin(osa_clamp(Vy, -OSA_R(1.0), OSA_R(1.0)));
     cf = osa_cos(phi_ref);
-    theta_ref = osa_asin(bl_clamp(Vx / cf, -OSA_R(1.0), OSA_R(1.0)));
+    theta_ref = osa_asin(osa_clamp(Vx / cf, -OSA_R(1.0), OSA_R(1.0)));
     ang_ref[0] = phi_ref;
     ang_ref[1] = theta_ref;
     ang_ref[2] = r[3];
@@ -170,7 +170,7 @@ unsigned osa_pid_update(osa_pid_controller *c, const osa_measurement *m, const o
                 Uf[3] = mv->inertia[2] * acc;
         }
     }
-    for (k = 1; k < 4; k++) U[k] = bl_clamp(Uf[k], p->U_min[k], p->U_max[k]);
+    for (k = 1; k < 4; k++) U[k] = osa_clamp(Uf[k], p->U_min[k], p->U_max[k]);
     for (k = 0; k < 4; k++) {
         if (!bl_fin(Uf[k]) || !bl_fin(U[k])) {
             bl_safe_command(c->U_last, p->U_min, p->U_max, out);

@@ -178,7 +178,7 @@ unsigned osa_se3_update(osa_se3_controller *c, const osa_measurement *m, const o
     Uf[2] = tau[1] / mv->arm_length;
     Uf[3] = tau[2];
     for (k = 0; k < 4; k++) {
-        U[k] = bl_clamp(Uf[k], p->U_min[k], p->U_max[k]);
+        U[k] = osa_clamp(Uf[k], p->U_min[k], p->U_max[k]);
         if (!bl_fin(Uf[k]) || !bl_fin(U[k])) {
             bl_safe_command(c->U_last, p->U_min, p->U_max, out);
             out->status = OSA_STATUS_NUMERIC;
@@ -198,14 +198,14 @@ unsigned osa_se3_update(osa_se3_controller *c, const osa_measurement *m, const o
         if (held)
             status |= OSA_STATUS_INTEGRAL_HELD;
         else
-            c->i_pos[k] = bl_clamp(c->i_pos[k] + ex[k] * dt, -p->i_limit, p->i_limit);
+            c->i_pos[k] = osa_clamp(c->i_pos[k] + ex[k] * dt, -p->i_limit, p->i_limit);
     }
 
     bl_write_output(U, Uf, r, rv, ra, out);
     for (k = 0; k < 4; k++) c->U_last[k] = U[k];
     /* ZYX angles of Rd, for the log. */
     out->ref_euler[0] = bl_atan2(Rd[2][1], Rd[2][2]);
-    out->ref_euler[1] = osa_asin(bl_clamp(-Rd[2][0], -OSA_R(1.0), OSA_R(1.0)));
+    out->ref_euler[1] = osa_asin(osa_clamp(-Rd[2][0], -OSA_R(1.0), OSA_R(1.0)));
     out->ref_euler[2] = bl_atan2(Rd[1][0], Rd[0][0]);
     out->e_z0 = c->i_pos[2];
     out->status = status;

@@ -127,13 +127,6 @@ typedef struct {
 
 static osa_real rmax(osa_real a, osa_real b) { return a > b ? a : b; }
 
-static osa_real clampr(osa_real v, osa_real lo, osa_real hi)
-{
-    if (v < lo) v = lo;
-    if (v > hi) v = hi;
-    return v;
-}
-
 /* Cholesky of the principal block given by mask; 0 if a pivot is <= piv. */
 static int factor_block(const scaled_qp *q, int mask, factor *f)
 {
@@ -359,7 +352,7 @@ static osa_real objective_clamped(const scaled_qp *q, const osa_real z[NQ])
 {
     int i, j;
     osa_real zc[NQ], f = OSA_R(0.0);
-    for (i = 0; i < q->n; i++) zc[i] = clampr(z[i], -q->b[i], q->b[i]);
+    for (i = 0; i < q->n; i++) zc[i] = osa_clamp(z[i], -q->b[i], q->b[i]);
     for (i = 0; i < q->n; i++) {
         osa_real s = OSA_R(0.5) * q->H[i][i] * zc[i];
         for (j = 0; j < i; j++) s += q->H[i][j] * zc[j];
@@ -686,7 +679,7 @@ static void safe_point(int n, const osa_real lo[NQ], const osa_real hi[NQ], osa_
         int flo = osa_isfinite(lo[i]), fhi = osa_isfinite(hi[i]);
         osa_real v = OSA_R(0.0);
         if (flo && fhi)
-            v = clampr(OSA_R(0.5) * lo[i] + OSA_R(0.5) * hi[i], lo[i], hi[i]); /* halving a
+            v = osa_clamp(OSA_R(0.5) * lo[i] + OSA_R(0.5) * hi[i], lo[i], hi[i]); /* halving a
                                               denormal rounds it to 0: clamp (fuzz_box_qp.c) */
         else if (flo && v < lo[i])
             v = lo[i];
@@ -774,7 +767,7 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
 
     if (diagonal && convex) {
         /* Separable: each component is a 1-D problem, exact clipping. */
-        for (i = 0; i < n; i++) x[i] = clampr(-g[i] / Hs[i][i], lo[i], hi[i]);
+        for (i = 0; i < n; i++) x[i] = osa_clamp(-g[i] / Hs[i][i], lo[i], hi[i]);
         fill_info(info, n, lo, hi, x, 1);
         return OSA_QP_OK;
     }
@@ -853,7 +846,7 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
         else if (state[i] > 0)
             x[i] = hi[i];
         else
-            x[i] = clampr(c[i] + s[i] * z[i], lo[i], hi[i]);
+            x[i] = osa_clamp(c[i] + s[i] * z[i], lo[i], hi[i]);
         /* finite data whose solution overflows in the scaled variables (|g| ~ 1e303
          * with H ~ 1e-9, fuzz_rotor_qp.c): reported like scaled data that overflow */
         if (!osa_isfinite(x[i])) {

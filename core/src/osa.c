@@ -220,9 +220,9 @@ void osa_reset(osa_controller *c, const osa_real pos[3], osa_real yaw)
     osa_real lo[4], hi[4];
     command_box(c, lo, hi);
     c->U_last[0] =
-        c->params_bad ? OSA_R(0.0) : clamp(p->model.mass * p->model.gravity, lo[0], hi[0]);
+        c->params_bad ? OSA_R(0.0) : osa_clamp(p->model.mass * p->model.gravity, lo[0], hi[0]);
     for (i = 1; i < 4; i++)
-        c->U_last[i] = c->params_bad ? OSA_R(0.0) : clamp(OSA_R(0.0), lo[i], hi[i]);
+        c->U_last[i] = c->params_bad ? OSA_R(0.0) : osa_clamp(OSA_R(0.0), lo[i], hi[i]);
     osa_mixer_inverse(&c->mixer, c->U_last, w_sq);
     for (i = 0; i < 4; i++)
         c->omega_last[i] = w_sq[i] > OSA_R(0.0) ? osa_sqrt(w_sq[i]) : OSA_R(0.0);
@@ -242,7 +242,7 @@ static unsigned safe_command(osa_controller *c, osa_output *out, unsigned status
         if (c->params_bad)
             u = OSA_R(0.0);
         else
-            u = clamp(u, lo[i], hi[i]);
+            u = osa_clamp(u, lo[i], hi[i]);
         out->U[i] = u;
         out->U_free[i] = u;
         out->omega[i] = c->omega_last[i];
@@ -367,7 +367,7 @@ static int box_command(const osa_params *p, const osa_real H[4][4], const osa_re
     int i;
     osa_qp_info info;
     if (diagonal) {
-        for (i = 0; i < 4; i++) U[i] = clamp(Ufree[i], p->U_min[i], p->U_max[i]);
+        for (i = 0; i < 4; i++) U[i] = osa_clamp(Ufree[i], p->U_min[i], p->U_max[i]);
         return 1;
     }
     return osa_box_qp4_solve(4, H, g, p->U_min, p->U_max, U, &info) == OSA_QP_OK;

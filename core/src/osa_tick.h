@@ -27,15 +27,6 @@ typedef unsigned long long tick_flags;
 
 static inline tick_flags finite_flag(osa_real x) { return osa_isfinite(x) ? 1u : 0u; }
 
-/* v < lo ? lo : (v > hi ? hi : v), with the inner select spelled as x86's min (hi < v ? hi :
- * v, the same value for every input, NaN and signed zeros too): GCC then makes it one vminpd
- * and one blend, where the nested selects were nine vector instructions. */
-static inline osa_real clamp(osa_real v, osa_real lo, osa_real hi)
-{
-    const osa_real below_hi = hi < v ? hi : v;
-    return v < lo ? lo : below_hi;
-}
-
 /* The set the command lives in. Box mode: [U_min, U_max]. Rotor mode: the
  * rotor limits are the constraints and U = A w with w in its box, whose
  * per-component range is this (U_min/U_max are not used: clipping U after the
@@ -84,7 +75,7 @@ static inline tick_flags rotor_square_terms(const osa_real A_inv[4][4], const os
     osa_mixer_inverse_of(A_inv, U, w_sq);
     for (i = 0; i < 4; i++) {
         status |= ((w_sq[i] < lo - tol) | (w_sq[i] > hi + tol)) ? OSA_STATUS_ROTOR_LIMITED : 0u;
-        w_box[i] = clamp(w_sq[i], lo, hi);
+        w_box[i] = osa_clamp(w_sq[i], lo, hi);
     }
     return status;
 }
@@ -93,7 +84,7 @@ static inline tick_flags rotor_square_terms(const osa_real A_inv[4][4], const os
  * lies below omega_min (fuzz_osa_update.c) */
 static inline osa_real rotor_speed_of(osa_real w_box, osa_real omega_min, osa_real omega_max)
 {
-    return clamp(osa_sqrt(w_box), omega_min, omega_max);
+    return osa_clamp(osa_sqrt(w_box), omega_min, omega_max);
 }
 
 static inline tick_flags rotor_speed_terms(const osa_real A_inv[4][4], const osa_real U[4],
@@ -250,7 +241,7 @@ static inline osa_real thrust_terms(osa_real R00, int offset_free, osa_real U_ss
             Hz += b[i] * Qz[i][j] * b[j];
             gz += b[i] * Qz[i][j] * cz[j];
         }
-    return clamp(-gz / Hz, lo0, hi0);
+    return osa_clamp(-gz / Hz, lo0, hi0);
 }
 
 static inline osa_real thrust_for_position_loop(const osa_controller *c, const prediction *pr,
@@ -486,7 +477,7 @@ static inline tick_flags separable_terms(const osa_real R[4], const osa_real Qz[
      * values: the lane loop stays vector code) */
     for (i = 0; i < 4; i++) {
         Ufree[i] = -g[i] / H[i];
-        U[i] = clamp(Ufree[i], U_min[i], U_max[i]);
+        U[i] = osa_clamp(Ufree[i], U_min[i], U_max[i]);
         positive = positive & (H[i] > OSA_R(0.0));
         probe = probe + H[i] * OSA_R(0.0) + g[i] * OSA_R(0.0) + Ufree[i] * OSA_R(0.0) +
                 U[i] * OSA_R(0.0);
@@ -536,7 +527,7 @@ static inline tick_flags integral_terms(tick_flags integral, tick_flags anti_win
     const tick_flags held =
         (anti_windup != 0) & ((status & OSA_STATUS_SAT_U1) != 0) &
         (((U[0] < Ufree[0]) & (e_z < OSA_R(0.0))) | ((U[0] > Ufree[0]) & (e_z > OSA_R(0.0))));
-    const osa_real next = clamp(*e_z0 + e_z * dt, -limit, limit);
+    const osa_real next = osa_clamp(*e_z0 + e_z * dt, -limit, limit);
     *e_z0 = ((integral != 0) & !held) ? next : *e_z0;
     return ((integral != 0) & held) ? OSA_STATUS_INTEGRAL_HELD : 0u;
 }

@@ -39,11 +39,6 @@ typedef struct {
     osa_real b_terms[OSA_ALLOC_MAX_ROWS]; /* |terms| of b: b cancels (float: 1e5 - 1e5) */
 } polygon;
 
-static osa_real clampr(osa_real v, osa_real lo, osa_real hi)
-{
-    return v < lo ? lo : (v > hi ? hi : v);
-}
-
 /* The U4 bounds of rotor i at thrust T (k_i != 0): w_i = wb at U4 = bound. */
 static affine u4_bound(const osa_real Ai[4][4], int i, osa_real T, osa_real wb)
 {
@@ -355,7 +350,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
     if (ord == THRUST_FIRST) {
         /* Stage 1: U1 = sum_i A[0][i] w_i ranges over [t_lo, t_hi] on the box. */
         box_thrust_range(A, wl, wh, &t_lo, &t_hi);
-        U[0] = clampr(Uf[0], t_lo, t_hi);
+        U[0] = osa_clamp(Uf[0], t_lo, t_hi);
         /* Stage 2 at that thrust. */
         polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
         solve_stage2(&s, &pg, x, &work);
@@ -364,7 +359,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
         attitude_zonotope(A, wl, wh, &pg);
         solve_stage2(&s, &pg, x, &work);
         thrust_range_at(A, Ai, wl, wh, x, &t_lo, &t_hi, &work);
-        U[0] = clampr(Uf[0], t_lo, t_hi);
+        U[0] = osa_clamp(Uf[0], t_lo, t_hi);
         {
             polygon unused;
             polygon_at_thrust(Ai, wl, wh, U[0], &unused, lower, upper, has_u4);
@@ -379,7 +374,7 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
         s.xf[1] = sigma * Uf[2];
         solve_stage2(&s, &pg, x, &work);
         thrust_range_at(A, Ai, wl, wh, x, &t_lo, &t_hi, &work);
-        U[0] = clampr(Uf[0], t_lo, t_hi);
+        U[0] = osa_clamp(Uf[0], t_lo, t_hi);
         s.xf[0] = Uf[1];
         s.xf[1] = Uf[2];
         polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
@@ -397,11 +392,11 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
             if (u < u4_hi) u4_hi = u;
         }
     /* an interval emptied by rounding (x* on a vertex): its midpoint */
-    U[3] = u4_lo <= u4_hi ? clampr(Uf[3], u4_lo, u4_hi) : OSA_R(0.5) * (u4_lo + u4_hi);
+    U[3] = u4_lo <= u4_hi ? osa_clamp(Uf[3], u4_lo, u4_hi) : OSA_R(0.5) * (u4_lo + u4_hi);
 
     /* w inside the box exactly (the last rounding of A^-1 U removed), U = A w. */
     osa_mixer_inverse(mx, U, w);
-    for (i = 0; i < 4; i++) w[i] = clampr(w[i], wl, wh);
+    for (i = 0; i < 4; i++) w[i] = osa_clamp(w[i], wl, wh);
     osa_mixer_forward(mx, w, U);
     info->work = work;
     info->rows = pg.n;

@@ -40,4 +40,14 @@ typedef double osa_real;
 #define OSA_REAL_EPS    2.220446049250313e-16
 #endif
 
+/* v held to [lo, hi] (lo <= hi): lo below it, hi above, v between, and NaN stays NaN. The
+ * inner select is spelled as x86's min (hi < v ? hi : v, the same value for every input, NaN
+ * and signed zeros too): in a lane loop GCC makes it one vminpd and one blend. The one clamp
+ * of the core, the baselines and the simulator. */
+static inline osa_real osa_clamp(osa_real v, osa_real lo, osa_real hi)
+{
+    const osa_real below_hi = hi < v ? hi : v;
+    return v < lo ? lo : below_hi;
+}
+
 #endif
