@@ -1,6 +1,7 @@
 """ns per estimator step in C (osa_estimator_update, sensing model "paper"), as a
 ratio to osa_update measured in the same run, and the whole tick (estimator,
-then OSA on the estimate), the osa-flight tick's median/p99/max one tick at a time,
+then OSA on the estimate), the osa-flight tick's median/p99/max one tick at a time (its
+three cases ticking in turn, so that the host's load falls on all three alike),
 one IMU sample of the attitude filter, and of the
 translational filter one IMU sample and the worst-case position call. Run: .venv/bin/python bench/bench_estimator.py
 (double build; pass --float for the float build of the core). Built at -O3, the level of

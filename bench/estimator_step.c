@@ -45,49 +45,76 @@ static int by_value(const void *a, const void *b)
  * which carries the disturbance. U1_max and omega_max as given (per rotor
  * U1_max / 4 at omega_max); full_covariance: the estimator's covariance
  * recursion at every tick, as in the first seconds of a flight, before its
- * fixed point. Prints "<name>_median|_p99|_max ns" with the
- * clock's own cost (median of empty intervals) subtracted. */
-static void flight_tick(const char *name, const osa_measurement *meas, osa_real u1_max,
-                        osa_real omega_max, int full_covariance)
-{
-    static double dt_tick[N_TIMED], dt_empty[N_TIMED];
-    osa_params p;
+ * fixed point. */
+typedef struct {
+    const char *name;
+    int full_covariance;
     osa_controller c;
-    osa_estimator_params ep;
     osa_estimator e;
-    osa_estimate est;
     osa_output out;
+    double dt[N_TIMED];
+} flight_case;
+
+static void flight_case_init(flight_case *f, const char *name, const osa_measurement *meas,
+                             osa_real u1_max, osa_real omega_max, int full_covariance)
+{
     const osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
-    double t0, clock_cost;
-    long k;
+    osa_params p;
+    osa_estimator_params ep;
+    f->name = name;
+    f->full_covariance = full_covariance;
     osa_params_default(&p);
     p.constraints = OSA_CONSTRAINTS_ROTOR;
     p.allocation = OSA_ALLOC_SHARED;
     p.offset_free = 1;
     p.U_max[0] = u1_max;
     p.omega_max = omega_max;
-    osa_init(&c, &p);
+    osa_init(&f->c, &p);
     osa_estimator_params_default(&ep);
-    osa_estimator_init(&e, &ep);
-    osa_estimator_reset(&e, &meas[0]);
-    osa_update(&c, &meas[0], &sp, OSA_R(0.01), &out);
+    osa_estimator_init(&f->e, &ep);
+    osa_estimator_reset(&f->e, &meas[0]);
+    osa_update(&f->c, &meas[0], &sp, OSA_R(0.01), &f->out);
+}
+
+/* Tick k of case f, timed. */
+static void flight_case_tick(flight_case *f, const osa_measurement *m, long k)
+{
+    const osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
+    osa_estimate est;
+    double t0;
+    int ch;
+    if (f->full_covariance) /* as before the covariance's fixed point (model.md §5a) */
+        for (ch = 0; ch < OSA_N_CHANNELS; ch++) f->e.steady[ch] = 0;
+    t0 = wall();
+    osa_estimator_update(&f->e, m, f->out.U, OSA_R(0.01), &est);
+    osa_update(&f->c, &est.state, &sp, OSA_R(0.01), &f->out);
+    f->dt[k] = wall() - t0;
+}
+
+/* The cases tick in turn, tick by tick, so that a change of the host's load
+ * falls on all of them alike (run one after the other, the last case took
+ * what the host did last). Prints "<name>_median|_p99|_max ns" for each, with
+ * the clock's own cost (median of empty intervals) subtracted. */
+static void flight_ticks(flight_case *cases, int n_cases, const osa_measurement *meas)
+{
+    static double dt_empty[N_TIMED];
+    double t0, clock_cost;
+    long k;
+    int i;
     for (k = 0; k < N_TIMED; k++) {
-        int ch;
-        if (full_covariance) /* as before the covariance's fixed point (model.md §5a) */
-            for (ch = 0; ch < OSA_N_CHANNELS; ch++) e.steady[ch] = 0;
-        t0 = wall();
-        osa_estimator_update(&e, &meas[k & (N_INPUTS - 1)], out.U, OSA_R(0.01), &est);
-        osa_update(&c, &est.state, &sp, OSA_R(0.01), &out);
-        dt_tick[k] = wall() - t0;
+        for (i = 0; i < n_cases; i++) flight_case_tick(&cases[i], &meas[k & (N_INPUTS - 1)], k);
         t0 = wall();
         dt_empty[k] = wall() - t0;
     }
-    qsort(dt_tick, N_TIMED, sizeof dt_tick[0], by_value);
     qsort(dt_empty, N_TIMED, sizeof dt_empty[0], by_value);
     clock_cost = dt_empty[N_TIMED / 2];
-    printf("%s_median %.2f\n", name, 1e9 * (dt_tick[N_TIMED / 2] - clock_cost));
-    printf("%s_p99 %.2f\n", name, 1e9 * (dt_tick[N_TIMED - N_TIMED / 100] - clock_cost));
-    printf("%s_max %.2f\n", name, 1e9 * (dt_tick[N_TIMED - 1] - clock_cost));
+    for (i = 0; i < n_cases; i++) {
+        double *dt = cases[i].dt;
+        qsort(dt, N_TIMED, sizeof dt[0], by_value);
+        printf("%s_median %.2f\n", cases[i].name, 1e9 * (dt[N_TIMED / 2] - clock_cost));
+        printf("%s_p99 %.2f\n", cases[i].name, 1e9 * (dt[N_TIMED - N_TIMED / 100] - clock_cost));
+        printf("%s_max %.2f\n", cases[i].name, 1e9 * (dt[N_TIMED - 1] - clock_cost));
+    }
 }
 
 /* A stream of noisy hover measurements (slow sinusoids plus a fixed
@@ -121,6 +148,7 @@ int main(int argc, char **argv)
 {
     long n = argc > 1 ? atol(argv[1]) : 400000, k;
     static osa_measurement meas[N_INPUTS];
+    static flight_case flight[3];
     osa_params p;
     osa_controller c;
     osa_estimator_params ep;
@@ -230,9 +258,10 @@ int main(int argc, char **argv)
     printf("position_filter_position_worst %.2f\n", 1e9 * t_pf_pos / (double)n_pos);
     /* nominal: the feasible mission's limits; tight: 10 % above the hover thrust (6.38 N),
      * where the noise's roll/pitch demand makes the allocation bind */
-    flight_tick("osa_flight_tick_nominal", meas, OSA_R(15.0), OSA_R(346.2), 0);
-    flight_tick("osa_flight_tick_tight", meas, OSA_R(7.0), OSA_R(236.5), 0);
-    flight_tick("osa_flight_tick_unconverged", meas, OSA_R(15.0), OSA_R(346.2), 1);
+    flight_case_init(&flight[0], "osa_flight_tick_nominal", meas, OSA_R(15.0), OSA_R(346.2), 0);
+    flight_case_init(&flight[1], "osa_flight_tick_tight", meas, OSA_R(7.0), OSA_R(236.5), 0);
+    flight_case_init(&flight[2], "osa_flight_tick_unconverged", meas, OSA_R(15.0), OSA_R(346.2), 1);
+    flight_ticks(flight, 3, meas);
     fprintf(stderr, "(checksum %g)\n", (double)sink);
     return 0;
 }
