@@ -24,7 +24,10 @@ static double now(void)
 }
 
 #define N_INPUTS 1024
-#define N_TIMED  100000 /* osa-flight ticks timed one by one */
+
+/* Every case flies toward the same set-point, near the inputs' hover point. */
+static const osa_setpoint SETPOINT = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
+#define N_TIMED 100000 /* osa-flight ticks timed one by one */
 
 /* Wall clock for one tick (the CPU-time clock is a system call, ~10x a tick). */
 static double wall(void)
@@ -58,7 +61,6 @@ typedef struct {
 static void flight_case_init(flight_case *f, const char *name, const osa_measurement *meas,
                              osa_real u1_max, osa_real omega_max, int full_covariance)
 {
-    const osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
     osa_params p;
     osa_estimator_params ep;
     f->name = name;
@@ -73,13 +75,12 @@ static void flight_case_init(flight_case *f, const char *name, const osa_measure
     osa_estimator_params_default(&ep);
     osa_estimator_init(&f->e, &ep);
     osa_estimator_reset(&f->e, &meas[0]);
-    osa_update(&f->c, &meas[0], &sp, OSA_R(0.01), &f->out);
+    osa_update(&f->c, &meas[0], &SETPOINT, OSA_R(0.01), &f->out);
 }
 
 /* Tick k of case f, timed. */
 static void flight_case_tick(flight_case *f, const osa_measurement *m, long k)
 {
-    const osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
     osa_estimate est;
     double t0;
     int ch;
@@ -87,7 +88,7 @@ static void flight_case_tick(flight_case *f, const osa_measurement *m, long k)
         for (ch = 0; ch < OSA_N_CHANNELS; ch++) f->e.steady[ch] = 0;
     t0 = wall();
     osa_estimator_update(&f->e, m, f->out.U, OSA_R(0.01), &est);
-    osa_update(&f->c, &est.state, &sp, OSA_R(0.01), &f->out);
+    osa_update(&f->c, &est.state, &SETPOINT, OSA_R(0.01), &f->out);
     f->dt[k] = wall() - t0;
 }
 
@@ -154,7 +155,6 @@ int main(int argc, char **argv)
     osa_estimator_params ep;
     osa_estimator e;
     osa_estimate est;
-    osa_setpoint sp = { { OSA_R(-1.0), OSA_R(-1.0), OSA_R(4.0) }, OSA_R(0.0) };
     osa_output out;
     osa_real sink = 0, U[4] = { OSA_R(6.4), OSA_R(0.0), OSA_R(0.0), OSA_R(0.0) };
     double t0, t, t_osa, t_est, t_tick, t_att, t_pf_imu, t_pf_pos;
@@ -187,7 +187,7 @@ int main(int argc, char **argv)
     for (round = 0; round < 5; round++) {
         t0 = now();
         for (k = 0; k < n; k++) {
-            osa_update(&c, &meas[k & (N_INPUTS - 1)], &sp, OSA_R(0.01), &out);
+            osa_update(&c, &meas[k & (N_INPUTS - 1)], &SETPOINT, OSA_R(0.01), &out);
             sink += out.U[1];
         }
         t = now() - t0;
@@ -206,7 +206,7 @@ int main(int argc, char **argv)
         t0 = now();
         for (k = 0; k < n; k++) {
             osa_estimator_update(&e, &meas[k & (N_INPUTS - 1)], out.U, OSA_R(0.01), &est);
-            osa_update(&c, &est.state, &sp, OSA_R(0.01), &out);
+            osa_update(&c, &est.state, &SETPOINT, OSA_R(0.01), &out);
             sink += out.U[1];
         }
         t = now() - t0;

@@ -43,7 +43,7 @@ typedef double osa_real;
 /* v held to [lo, hi] (lo <= hi): lo below it, hi above, v between, and NaN stays NaN. The
  * inner select is spelled as x86's min (hi < v ? hi : v, the same value for every input, NaN
  * and signed zeros too): in a lane loop GCC makes it one vminpd and one blend. The one clamp
- * of the core, the baselines and the simulator. */
+ * of the core and the baselines (the simulator's plant, double in every build, has its own). */
 static inline osa_real osa_clamp(osa_real v, osa_real lo, osa_real hi)
 {
     const osa_real below_hi = hi < v ? hi : v;
