@@ -84,6 +84,11 @@ FINDINGS = (
      "0001cc01c80100cccc0000"),
     ("fuzz_box_qp", "finding-subnormal-box-spacing",  # x_0 in [0, 1.4e-322], optimum 4.6e-334
      "0d000000876340401dde1dde1dc01ddec0de1de0d41d"),
+    ("fuzz_box_qp", "finding-subnormal-scaled-box",  # x_1 at 1.4e-322, r_1 = +2.6e-309
+     "0d00000087632b401dde1dc01ddec0de1dc01ddec0de1de0d41d"),
+    ("fuzz_box_qp", "finding-coupling-scaled-to-zero",  # x_0 at its upper bound, r_0 = +4.5e-233
+     "0d000000876340401dde1dde1dc01ddec0de1de0d40c0c0c0c2b8c0c0c0c0c0c0c0c0c0c0cd20c0c8c0c0c0c"
+     "0c0c0c1d"),
 )
 
 

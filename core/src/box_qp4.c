@@ -58,6 +58,13 @@
  * tolerances are 128 eps per component: primal relative to the variable's
  * own scaled box, dual relative to the size of the terms of its gradient.
  *
+ * Scaling that loses bits. Where a scaled datum lands below the normal range
+ * (a box of width 1e-322, a coupling that scales to 0 beside a box of 1e87),
+ * the scaled residual keeps too few bits for the sign of a multiplier: such a
+ * problem skips the fast path, and the enumeration checks every set in the
+ * data's own units (kkt_violation_data). Three tests decide it, the cheapest
+ * first, so that a well-scaled problem pays only the first (in solve).
+ *
  * Diagonal H (box mode with diagonal weights) is separable: x = clip(-g/H),
  * computed directly and bit-exactly.
  *
@@ -73,6 +80,7 @@
  * > OSA_REAL_MAX / 16), or whose solution does in the scaled variables, is also
  * reported as OSA_QP_NONFINITE_INPUT, with the same safe point. */
 #include <float.h>
+#include <stddef.h>
 #include "osampc/box_qp4.h"
 
 /* Every hot loop here has a fixed trip count of 4: let GCC unroll them at
@@ -109,14 +117,23 @@
 #define DEKKER_SPLIT OSA_R(134217729.0)
 #endif
 
+/* The problem in its own units, for the KKT check of a problem whose
+ * scaling lost bits (see kkt_violation_data). */
+typedef struct {
+    const osa_real (*H)[NQ];             /* symmetric part of H, padded */
+    const osa_real *g, *lo, *hi, *c, *s; /* gradient, bounds, box centre, scale */
+    osa_real tol[NQ];                    /* dual tolerance per row */
+} data_units;
+
 typedef struct {
     int n;
-    osa_real H[NQ][NQ]; /* scaled Hessian */
-    osa_real g[NQ];     /* scaled gradient at the box centre */
-    osa_real b[NQ];     /* scaled box half-widths: |z_i| <= b_i */
-    osa_real tolp[NQ];  /* primal tolerance per component, scaled units */
-    osa_real told[NQ];  /* dual (multiplier sign) tolerance per component */
-    osa_real piv;       /* pivot threshold for the Cholesky of free blocks */
+    const data_units *u; /* non-NULL: check KKT in the data's units */
+    osa_real H[NQ][NQ];  /* scaled Hessian */
+    osa_real g[NQ];      /* scaled gradient at the box centre */
+    osa_real b[NQ];      /* scaled box half-widths: |z_i| <= b_i */
+    osa_real tolp[NQ];   /* primal tolerance per component, scaled units */
+    osa_real told[NQ];   /* dual (multiplier sign) tolerance per component */
+    osa_real piv;        /* pivot threshold for the Cholesky of free blocks */
 } scaled_qp;
 
 typedef struct {
@@ -126,6 +143,7 @@ typedef struct {
 } factor;
 
 static osa_real rmax(osa_real a, osa_real b) { return a > b ? a : b; }
+static osa_real rmin(osa_real a, osa_real b) { return a < b ? a : b; }
 
 /* Cholesky of the principal block given by mask; 0 if a pivot is <= piv. */
 static int factor_block(const scaled_qp *q, int mask, factor *f)
@@ -223,6 +241,74 @@ static osa_real excess(osa_real e, osa_real tl)
     return e < tl * OSA_REAL_MAX ? e / tl : OSA_REAL_MAX; /* also catches NaN */
 }
 
+/* The smallest positive osa_real, 2^-1074 (2^-149 in float): C99 has no
+ * DBL_TRUE_MIN. */
+#define REAL_TRUE_MIN (REAL_MIN_NORMAL * OSA_REAL_EPS)
+
+/* KKT violation of the set `state` at z, checked in the data's own units, for
+ * a problem whose scaling lost bits (a scaled entry or tolerance below the
+ * normal range): there the scaled residual can have the wrong sign (x_1 at
+ * the upper bound of [0, 1.4e-322] beside H_11 = 1.8e13, r_1 = +2.6e-309,
+ * where the scaled coupling 3.8e-323 held 3 bits; x_0 at its upper bound
+ * beside a coupling 1.7e-316 that scaled to 0, r_0 = +4.5e-233;
+ * fuzz/fuzz_box_qp.c). The point is the one solve returns: bounds copied,
+ * free components clamped into the box; r = H x + g in twice the working
+ * precision (where the split allows), rounded. A free variable the clamp moved is held to
+ * stationarity at the clamped point, which is then a KKT point whichever
+ * bound it sits on, so no primal term is needed. r returns s.*r, the scaled
+ * gradient. Tolerance: 128 eps of row i's terms over the box, plus what the
+ * spacing of x and one rounding of r leave, (sum_j |H_ij| + 1) 2^-1074. */
+static osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
+                                   osa_real r[NQ], osa_real *stat)
+{
+    const data_units *u = q->u;
+    osa_real x[NQ], v = OSA_R(0.0);
+    int i, j;
+    *stat = OSA_R(0.0);
+    for (i = 0; i < q->n; i++) {
+        if (state[i] < 0)
+            x[i] = u->lo[i];
+        else if (state[i] > 0)
+            x[i] = u->hi[i];
+        else
+            x[i] = osa_clamp(u->c[i] + u->s[i] * z[i], u->lo[i], u->hi[i]);
+    }
+    for (i = 0; i < q->n; i++) {
+        osa_real sum = u->g[i], err = OSA_R(0.0), ri;
+        for (j = 0; j < q->n; j++) {
+            osa_real ep, es, p = two_product(u->H[i][j], x[j], &ep), e;
+            sum = two_sum(sum, p, &es);
+            /* NaN where the split overflows (an entry above OSA_REAL_MAX / DEKKER_SPLIT,
+             * which the data's units allow): that term in working precision */
+            e = ep + es;
+            err += e == e ? e : OSA_R(0.0);
+        }
+        ri = sum + err;
+        r[i] = ri * u->s[i];
+        if (state[i] == 0)
+            *stat = rmax(*stat, excess(osa_fabs(ri), u->tol[i]));
+        else
+            v = rmax(v, excess((osa_real)state[i] * ri, u->tol[i]));
+    }
+    return rmax(v, *stat);
+}
+
+/* Dual tolerances of kkt_violation_data (max(|lo_j|, |hi_j|) is |c_j| + b_j,
+ * with no rounding). */
+static void data_tolerances(data_units *u, int n)
+{
+    int i, j;
+    for (i = 0; i < n; i++) {
+        osa_real terms = osa_fabs(u->g[i]), spacing = OSA_R(1.0);
+        for (j = 0; j < n; j++) {
+            osa_real h = osa_fabs(u->H[i][j]);
+            terms += h * rmax(osa_fabs(u->lo[j]), osa_fabs(u->hi[j]));
+            spacing += h;
+        }
+        u->tol[i] = KKT_TOL * terms + spacing * REAL_TRUE_MIN;
+    }
+}
+
 /* KKT violation of the set `state` at z, with its gradient r: primal excess
  * of free variables, their stationarity, and wrong-signed multipliers, each
  * in units of the tolerance every other acceptance uses (128 eps of its own
@@ -235,6 +321,7 @@ static osa_real kkt_violation(const scaled_qp *q, const int state[NQ], const osa
 {
     int i;
     osa_real v = OSA_R(0.0);
+    if (q->u) return kkt_violation_data(q, state, z, r, stat);
     *stat = OSA_R(0.0);
     gradient(q, z, r);
     for (i = 0; i < q->n; i++) {
@@ -264,7 +351,7 @@ static int rounding_may_explain(const scaled_qp *q, const factor *f, const int s
 {
     int i, j, k, m = f->m;
     osa_real dmin = OSA_REAL_MAX, amax = OSA_R(0.0), zmax = OSA_R(0.0), kappa = OSA_R(1.0), rho;
-    if (stat > OSA_R(1.0)) return 1;
+    if (stat > OSA_R(1.0) || q->u) return 1; /* the scaled bounds below lost bits */
     for (k = 0; k < m; k++) {
         dmin = f->L[k][k] * f->L[k][k] < dmin ? f->L[k][k] * f->L[k][k] : dmin;
         amax = rmax(amax, q->H[f->idx[k]][f->idx[k]]);
@@ -653,19 +740,100 @@ static int fast_path(scaled_qp *q, int st[NQ], osa_real z[NQ], int *work)
     return 0;
 }
 
+/* Data whose scaled problem cannot leave the normal range: every nonzero
+ * |H_ij|, |g_i|, |lo_i|, |hi_i| in [2^-k, 2^k]. Then s_i is in [2^-k/2, 2^k/2],
+ * a nonzero half-width or centre is at least 2^-(k+p) (p: bits of the
+ * significand), and the least nonzero scaled datum, a dual tolerance
+ * 128 eps |Hs_ij| b_j, is at least 2^-(3.5k+2p-8): normal for k = 256 in
+ * double, 24 in float. The second of solve's three tests of lost bits. */
+#ifdef OSA_SINGLE
+#define SAFE_MIN  OSA_R(5.9604644775390625e-8) /* 2^-24 */
+#define SAFE_MAX  OSA_R(16777216.0)            /* 2^24 */
+#define TINY_LIFT OSA_R(1.2676506002282294e30) /* 2^100 */
+#else
+#define SAFE_MIN  8.6361685550944446e-78  /* 2^-256 */
+#define SAFE_MAX  1.157920892373162e+77   /* 2^256 */
+#define TINY_LIFT 4.1495155688809929e+180 /* 2^600 */
+#endif
+/* Whether 0 < |x| < SAFE_MIN or |x| > SAFE_MAX, as the sign of
+ * (|x| TINY_LIFT)(SAFE_MIN - |x|)(SAFE_MAX - |x|): > 0 exactly then. 0 gives 0;
+ * the lift keeps the least subnormal's product clear of underflow; a product
+ * that overflows is +-inf with the right sign. No compare per entry. */
+static osa_real out_of_range(osa_real x)
+{
+    osa_real a = osa_fabs(x);
+    return ((a * TINY_LIFT) * (SAFE_MIN - a)) * (SAFE_MAX - a);
+}
+
+static int safe_range(const osa_real H[NQ][NQ], const osa_real g[NQ], const osa_real lo[NQ],
+                      const osa_real hi[NQ])
+{
+    osa_real worst = OSA_R(0.0);
+    int i, j;
+    for (i = 0; i < NQ; i++) {
+        worst = rmax(worst, out_of_range(g[i]));
+        worst = rmax(worst, out_of_range(lo[i]));
+        worst = rmax(worst, out_of_range(hi[i]));
+        for (j = i; j < NQ; j++) worst = rmax(worst, out_of_range(H[i][j])); /* symmetric */
+    }
+    return !(worst > OSA_R(0.0));
+}
+
+/* The least of m and |v|, where v is the product of a and b; 0 * b and a * 0
+ * do not count (they are exact). */
+static osa_real least_product(osa_real m, osa_real a, osa_real b, osa_real v)
+{
+    osa_real av = a != OSA_R(0.0) && b != OSA_R(0.0) ? osa_fabs(v) : OSA_REAL_MAX;
+    return av < m ? av : m;
+}
+
+/* The least nonzero datum of the scaled problem q, with the products that
+ * made it, recomputed as solve computes them (H, g, lo, hi: the padded data,
+ * symmetric H; q's diagonal is already the unit one, as it is by
+ * construction). Below the normal range iff the scaling lost bits: a
+ * subnormal datum, or a nonzero product rounded to 0 (then the scaled KKT
+ * check can take a wrong set, kkt_violation_data). The last of solve's three
+ * tests. */
+static osa_real least_scaled_datum(const scaled_qp *q, const osa_real H[NQ][NQ],
+                                   const osa_real g[NQ], const osa_real lo[NQ],
+                                   const osa_real hi[NQ], const osa_real c[NQ],
+                                   const osa_real s[NQ])
+{
+    osa_real m = OSA_REAL_MAX;
+    int i, j;
+    for (i = 0; i < NQ; i++) {
+        osa_real half = OSA_R(0.5) * hi[i] - OSA_R(0.5) * lo[i], gc = g[i], sc = osa_fabs(q->g[i]);
+        m = least_product(m, OSA_R(0.5), hi[i] - lo[i], half);
+        m = least_product(m, half, OSA_R(1.0), q->b[i]);
+        m = least_product(m, KKT_TOL, q->b[i], q->tolp[i]);
+        for (j = 0; j < NQ; j++) {
+            osa_real hsi = H[i][j] * s[i], hc = H[i][j] * c[j];
+            gc += hc;
+            m = least_product(m, H[i][j], s[i], hsi);
+            m = least_product(m, hsi, s[j], q->H[i][j]);
+            m = least_product(m, H[i][j], c[j], hc);
+            sc += osa_fabs(q->H[i][j]) * q->b[j];
+        }
+        m = least_product(m, gc, s[i], q->g[i]);
+        m = least_product(m, KKT_TOL, sc, KKT_TOL * sc); /* dual tolerance */
+    }
+    return m;
+}
+
 /* Every gradient and objective term over the scaled box is finite:
  * b_i (|g_i| + sum_j |H_ij| b_j) <= OSA_REAL_MAX / 16 for every i. Beyond that
  * the dual tolerances and the objective of the enumeration overflow to inf,
  * every set "passes" and the first is taken (H ~ 5.6e-13 beside g ~ 1.35e302
  * on a box of 4.5e307 returned OK with multipliers of the wrong sign,
  * fuzz/fuzz_rotor_qp.c): such data are reported as data that overflow. */
-static int objective_representable(const scaled_qp *q)
+static int objective_representable(const scaled_qp *q, osa_real *least)
 {
     int i, j, ok = 1;
     for (i = 0; i < NQ; i++) {
         osa_real sc = osa_fabs(q->g[i]);
         for (j = 0; j < NQ; j++) sc += osa_fabs(q->H[i][j]) * q->b[j];
         ok &= sc * q->b[i] <= OSA_REAL_MAX / OSA_R(16.0);
+        *least = rmin(*least, KKT_TOL * sc); /* the dual tolerance (dual_tolerances) */
     }
     return ok;
 }
@@ -713,7 +881,10 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
                            osa_qp_info *info, int exhaustive)
 {
     scaled_qp q;
+    data_units u;
     osa_real Hs[NQ][NQ], gp[NQ], lp[NQ], hp[NQ], s[NQ], c[NQ], z[NQ], f4[NQ], fin;
+    osa_real row_least[NQ], least; /* the least |scaled datum|, zeros included */
+    osa_real centre_zero[NQ];      /* MIN_NORMAL where c_j = 0 */
     int state[NQ], i, j, work = 0, diagonal = 1, convex = 1, bad = 0;
 
     if (n < 1 || n > NQ) {
@@ -775,6 +946,7 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
     /* Scaling: Jacobi when the diagonal allows it, else the box half-width
      * (non-convex case only; it just keeps numbers O(1)). */
     q.n = n;
+    q.u = NULL;
     for (i = 0; i < NQ; i++) {
         osa_real half = OSA_R(0.5) * hp[i] - OSA_R(0.5) * lp[i];
         c[i] = OSA_R(0.5) * lp[i] + OSA_R(0.5) * hp[i];
@@ -786,13 +958,19 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
             s[i] = half > OSA_R(0.0) ? half : OSA_R(1.0);
             q.b[i] = half / s[i];
         }
+        row_least[i] = rmin(osa_fabs(half), osa_fabs(q.b[i]));
+        /* H_ij c_j of a centre 0 (a symmetric box) is exact: not a loss */
+        centre_zero[i] = c[i] == OSA_R(0.0) ? REAL_MIN_NORMAL : OSA_R(0.0);
         z[i] = OSA_R(0.0);
     }
     for (i = 0; i < NQ; i++) {
         osa_real gc = gp[i];
         for (j = 0; j < NQ; j++) {
-            q.H[i][j] = (Hs[i][j] * s[i]) * s[j];
-            gc += Hs[i][j] * c[j];
+            osa_real hsi = Hs[i][j] * s[i], hc = Hs[i][j] * c[j];
+            q.H[i][j] = hsi * s[j];
+            gc += hc;
+            row_least[i] = rmin(row_least[i], rmin(rmin(osa_fabs(hsi), osa_fabs(q.H[i][j])),
+                                                   osa_fabs(hc) + centre_zero[j]));
         }
         q.g[i] = gc * s[i];
         f4[i] = q.g[i] * OSA_R(0.0) + q.b[i] * OSA_R(0.0);
@@ -800,13 +978,15 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
          * clamping an accepted point moves it by no more than that (a looser
          * one lets clamping break stationarity of the others). */
         q.tolp[i] = KKT_TOL * q.b[i];
+        row_least[i] = rmin(row_least[i], rmin(osa_fabs(q.g[i]), q.tolp[i]));
     }
+    least = rmin(rmin(row_least[0], row_least[1]), rmin(row_least[2], row_least[3]));
     for (i = 0; i < NQ; i++) {
         for (j = 0; j < NQ; j++) f4[j] += q.H[i][j] * OSA_R(0.0);
         if (convex) q.H[i][i] = OSA_R(1.0);
     }
     fin = (f4[0] + f4[1]) + (f4[2] + f4[3]);
-    if (fin != OSA_R(0.0) || !objective_representable(&q)) {
+    if (fin != OSA_R(0.0) || !objective_representable(&q, &least)) {
         safe_point(n, lo, hi, x);
         fill_info(info, n, lo, hi, x, 0);
         return OSA_QP_NONFINITE_INPUT;
@@ -815,7 +995,25 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
     if (convex) {
         int done = 0;
         q.piv = PIVOT_TOL;
-        if (!exhaustive) {
+        /* Whether the scaling lost bits, in three tests from the cheapest: no
+         * scaled datum below the normal range, zeros included (most problems,
+         * and every rotor-mode problem of the controller); data in the safe
+         * range (safe_range); the exact test (least_scaled_datum). */
+        if (least < REAL_MIN_NORMAL && !safe_range((const osa_real(*)[NQ])Hs, gp, lp, hp) &&
+            least_scaled_datum(&q, (const osa_real(*)[NQ])Hs, gp, lp, hp, c, s) < REAL_MIN_NORMAL) {
+            /* Scaled data below the normal range: the scaled KKT check may take
+             * a wrong set, so the enumeration decides, with the check in the
+             * data's units (kkt_violation_data). */
+            u.H = (const osa_real(*)[NQ])Hs;
+            u.g = gp;
+            u.lo = lp;
+            u.hi = hp;
+            u.c = c;
+            u.s = s;
+            data_tolerances(&u, n);
+            q.u = &u;
+        }
+        if (!exhaustive && !q.u) {
             done = fast_path(&q, state, z, &work);
             if (done < 0) convex = 0; /* H not (numerically) PD */
         } else {

@@ -575,10 +575,56 @@ static void test_bad_inputs(void)
 #undef SOLVE
 }
 
+#ifndef OSA_SINGLE
+/* Problems whose scaling loses bits (a subnormal box, an entry of DBL_MAX)
+ * are decided by the KKT check in the data's units (box_qp4.c,
+ * kkt_violation_data), whose sums in twice the precision overflow their split
+ * on entries above ~1e300: there that term is summed in working precision.
+ * (A first version let the NaN of the split fail every set, and the least
+ * violating set, the first, was taken: r = -5 at a lower bound.) Both
+ * problems have an analytic optimum. */
+static void test_lost_bits(void)
+{
+    const osa_real big = DBL_MAX;
+    /* x_2 in [0, 8e-315] beside H_22 = DBL_MAX: r_2 = 1 + (x_0 + x_1) / 2 > 0,
+     * so x_2 = 0; then [[2, .5], [.5, 2]] (x_0, x_1) = -(1, 2^-16) */
+    const osa_real H3[NMAX][NMAX] = {
+        { 2, 0.5, 0.5, 0 }, { 0.5, 2, 0.5, 0 }, { 0.5, 0.5, big, 0 }, { 0, 0, 0, 1 }
+    };
+    const osa_real g3[NMAX] = { 1, 1.52587890625e-05, 1, 0 }, lo3[NMAX] = { -1, -8, 0, -1 },
+                   hi3[NMAX] = { 1, 1, 7.9575651638351858e-315, 1 };
+    /* x_0 in [0, 6e-308] beside H_00 = DBL_MAX: r_0 = 1 + x_1 / 4 > 0, so x_0 = 0;
+     * then x_1 = -1/2 (H's symmetric part couples them by 1/4) */
+    const osa_real H2[NMAX][NMAX] = { { big, 0.5 }, { 4.9406564584124654e-324, 2 } };
+    const osa_real g2[NMAX] = { 1, 1 }, lo2[NMAX] = { 0, -1 },
+                   hi2[NMAX] = { 6.1222636240459605e-308, 0 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[NMAX];
+        osa_qp_info info;
+        osa_qp_status st = solver ? osa_box_qp4_solve_exhaustive(4, H3, g3, lo3, hi3, x, &info)
+                                  : osa_box_qp4_solve(4, H3, g3, lo3, hi3, x, &info);
+        CHECK(st == OSA_QP_OK, "n = 4, solver %d: status %d", solver, (int)st);
+        CHECK(fabs(x[0] - (-2.0 + 0.5 * 1.52587890625e-05) / 3.75) < 1e-15 &&
+                  fabs(x[1] - (0.5 - 2.0 * 1.52587890625e-05) / 3.75) < 1e-15 && x[2] == 0 &&
+                  x[3] == 0,
+              "n = 4, solver %d: x = (%.17g, %.17g, %g, %g)", solver, x[0], x[1], x[2], x[3]);
+        st = solver ? osa_box_qp4_solve_exhaustive(2, H2, g2, lo2, hi2, x, &info)
+                    : osa_box_qp4_solve(2, H2, g2, lo2, hi2, x, &info);
+        CHECK(st == OSA_QP_OK, "n = 2, solver %d: status %d", solver, (int)st);
+        CHECK(x[0] == 0 && fabs(x[1] + 0.5) < 1e-15, "n = 2, solver %d: x = (%g, %.17g)", solver,
+              x[0], x[1]);
+    }
+}
+#endif
+
 /* In this order: the random cases share one generator. */
 static const check_case cases[] = {
     CASE(test_interior),           CASE(test_diagonal_exact), CASE(test_random_convex),
     CASE(test_fast_vs_exhaustive), CASE(test_bad_inputs),
+#ifndef OSA_SINGLE
+    CASE(test_lost_bits),
+#endif
 };
 
 int main(void) { return check_run("test_core_box_qp4", cases, CHECK_NCASES(cases)); }

@@ -422,6 +422,67 @@ static void qp_ill_conditioned_block_fallback(void)
               f, x[0], x[1], x[2], x[3]);
     }
 }
+
+/* Box QP, scaled entries below the normal range (fuzz_box_qp, 2026-12-24,
+ * open until the KKT check in the data's units, box_qp4.c
+ * kkt_violation_data). x_1 in [0, 1.4e-322] beside H_11 = 1.8e13: its scaled
+ * box (3e-316), its scaled gradient and the scaled coupling (3.8e-323, 3
+ * bits) are subnormal, and both solvers put x_1 at its upper bound with r_1 =
+ * +2.6e-309. The optimum follows without a solver: r_0 = 1 + H_00 x_0 +
+ * H_01 x_1 > 0 on the box, so x_0 = lo_0; then r_1 = H_11 x_1 + H_10 lo_0 with
+ * H_10 lo_0 = 1.8e-630 > 0, so x_1 = 0, its lower bound. Variables 2 and 3
+ * are the solver's own padding (H = 1, g = 0, [-1, 1]). */
+static void qp_subnormal_scaled_box(void)
+{
+    const osa_real h01 = 3.5601181736115222e-307;
+    const osa_real H[4][4] = { { 4.9002046249552517e+18, h01, 0, 0 },
+                               { h01, 18014398509481.984, 0, 0 },
+                               { 0, 0, 1, 0 },
+                               { 0, 0, 0, 1 } };
+    const osa_real g[4] = { 1, 0, 0, 0 }, lo[4] = { 4.9406564584124654e-324, 0, -1, -1 },
+                   hi[4] = { 1, 1.432790372939615e-322, 1, 1 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4];
+        osa_qp_info info;
+        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
+        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        CHECK(x[0] == lo[0] && x[1] == lo[1],
+              "solver %d: x = (%g, %g), the optimum is lo = (%g, 0)", solver, x[0], x[1], lo[0]);
+        CHECK(x[2] == 0 && x[3] == 0, "solver %d: padding (%g, %g)", solver, x[2], x[3]);
+    }
+}
+
+/* Box QP, a coupling that scales to 0 (fuzz_box_qp, CI's seeded pass of
+ * 2026-12-24, the same fix): H_01 = 1.66e-316 (the symmetric part) times
+ * s_0 s_1 = 4.2e-7 underflows, while the scaled gradient keeps H_01 c_1 =
+ * -1.4e-229 from x_1's centre -8.7e86; both solvers put x_0 at its upper
+ * bound 1.25e-250 with r_0 = +4.5e-233. The optimum: x_1 free at -g_1/H_11 =
+ * -64000 (its row does not see x_0: H_10 x_0 < 1e-560; to 128 eps of its
+ * box, 1.7e87, any point of it up to hi_1 is as good), and then r_0 =
+ * H_00 x_0 - 1.1e-311, whose zero 2.9e-329 is below the spacing of doubles:
+ * x_0 = 0, its lower bound. */
+static void qp_coupling_scaled_to_zero(void)
+{
+    const osa_real H[4][4] = { { 3.6057620056579136e+17, 3.315618423383238e-316, 0, 0 },
+                               { 0, 1.5625e-05, 0, 0 },
+                               { 0, 0, 1, 0 },
+                               { 0, 0, 0, 1 } };
+    const osa_real g[4] = { 4.9406564584124654e-324, 1, 0, 0 },
+                   lo[4] = { 0, -1.7435567582366637e+87, -1, -1 },
+                   hi[4] = { 1.2460118902968181e-250, 1.2241677834234721e-250, 1, 1 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4];
+        osa_qp_info info;
+        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
+        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        CHECK(x[0] == lo[0], "solver %d: x0 = %g, the optimum is its lower bound 0", solver, x[0]);
+        /* 128 eps of x_1's box (1.7e87) cannot tell -64000 from hi_1 */
+        CHECK(x[1] >= lo[1] && x[1] <= hi[1] && osa_fabs(x[1] + 64000) <= 1e-13 * -lo[1],
+              "solver %d: x1 = %g, the optimum is -64000 (to 128 eps of its box)", solver, x[1]);
+    }
+}
 #endif
 
 static const check_case cases[] = {
@@ -442,6 +503,8 @@ static const check_case cases[] = {
     CASE(qp_free_row_stationary),
     CASE(qp_ill_conditioned_block_bound_multiplier),
     CASE(qp_ill_conditioned_block_fallback),
+    CASE(qp_subnormal_scaled_box),
+    CASE(qp_coupling_scaled_to_zero),
 #endif
 };
 
