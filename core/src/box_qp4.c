@@ -90,6 +90,17 @@
 #endif
 
 #define NQ OSA_QP_MAX_N
+
+/* The paths of a problem whose scaling lost bits stay out of line: no flight
+ * problem takes them, and inlined and unrolled they added 3.5 kB to the M4F
+ * build's solve. */
+#if defined(__GNUC__)
+#define OUT_OF_LINE static __attribute__((noinline))
+#define COLD_PATH   static __attribute__((noinline, cold))
+#else
+#define OUT_OF_LINE static
+#define COLD_PATH   static
+#endif
 /* A subnormal diagonal entry has too few bits to scale by: H with one is
  * treated as not positive definite (an exactly singular H of subnormal
  * entries looked definite after scaling, fuzz/fuzz_rotor_qp.c). */
@@ -258,8 +269,8 @@ static osa_real excess(osa_real e, osa_real tl)
  * bound it sits on, so no primal term is needed. r returns s.*r, the scaled
  * gradient. Tolerance: 128 eps of row i's terms over the box, plus what the
  * spacing of x and one rounding of r leave, (sum_j |H_ij| + 1) 2^-1074. */
-static osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
-                                   osa_real r[NQ], osa_real *stat)
+COLD_PATH osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
+                                      osa_real r[NQ], osa_real *stat)
 {
     const data_units *u = q->u;
     osa_real x[NQ], v = OSA_R(0.0);
@@ -295,7 +306,7 @@ static osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], cons
 
 /* Dual tolerances of kkt_violation_data (max(|lo_j|, |hi_j|) is |c_j| + b_j,
  * with no rounding). */
-static void data_tolerances(data_units *u, int n)
+COLD_PATH void data_tolerances(data_units *u, int n)
 {
     int i, j;
     for (i = 0; i < n; i++) {
@@ -765,8 +776,8 @@ static osa_real out_of_range(osa_real x)
     return ((a * TINY_LIFT) * (SAFE_MIN - a)) * (SAFE_MAX - a);
 }
 
-static int safe_range(const osa_real H[NQ][NQ], const osa_real g[NQ], const osa_real lo[NQ],
-                      const osa_real hi[NQ])
+OUT_OF_LINE int safe_range(const osa_real H[NQ][NQ], const osa_real g[NQ], const osa_real lo[NQ],
+                           const osa_real hi[NQ])
 {
     osa_real worst = OSA_R(0.0);
     int i, j;
@@ -794,10 +805,10 @@ static osa_real least_product(osa_real m, osa_real a, osa_real b, osa_real v)
  * subnormal datum, or a nonzero product rounded to 0 (then the scaled KKT
  * check can take a wrong set, kkt_violation_data). The last of solve's three
  * tests. */
-static osa_real least_scaled_datum(const scaled_qp *q, const osa_real H[NQ][NQ],
-                                   const osa_real g[NQ], const osa_real lo[NQ],
-                                   const osa_real hi[NQ], const osa_real c[NQ],
-                                   const osa_real s[NQ])
+COLD_PATH osa_real least_scaled_datum(const scaled_qp *q, const osa_real H[NQ][NQ],
+                                      const osa_real g[NQ], const osa_real lo[NQ],
+                                      const osa_real hi[NQ], const osa_real c[NQ],
+                                      const osa_real s[NQ])
 {
     osa_real m = OSA_REAL_MAX;
     int i, j;
