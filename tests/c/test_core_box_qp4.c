@@ -616,14 +616,66 @@ static void test_lost_bits(void)
               x[0], x[1]);
     }
 }
+
+/* Units do not matter: x = D y with D = diag(2^k_i), and the objective times
+ * 2^m (m even), map the problem to H' = 2^m D H D, g' = 2^m D g, box / D, with
+ * the same scaled problem bit for bit (Jacobi scaling: s'_i = s_i / (2^(m/2)
+ * D_i), exact). Wherever the new data are exact and normal, the solver must
+ * return y = x / D bit for bit, by the same path (status, iterations): no
+ * test of lost bits may fire on units alone, and none of its work may change
+ * the answer. k_i in [-500, 500], m in [-600, 600]. */
+static void test_units_invariance(void)
+{
+    int t, tested = 0, same_path = 0;
+    for (t = 0; t < 20000; t++) {
+        problem p, q;
+        osa_real x[NMAX], y[NMAX];
+        osa_qp_info ix, iy;
+        osa_qp_status sx, sy;
+        int i, j, k[NMAX] = { 0 }, m, exact = 1;
+        memset(&p, 0, sizeof p);
+        p.n = 1 + t % 4;
+        rand_spd(&p, t % 2);
+        rand_box(&p, logu(1e-3, 1e5));
+        set_g_from_target(&p, 3.0);
+        q = p;
+        m = 2 * (int)floor(uni(-300, 301));
+        for (i = 0; i < p.n; i++) k[i] = (int)floor(uni(-500, 501));
+#define EXACT_AS(v, e, orig)                                                                       \
+    (isfinite(v) && ((v) == 0 || fabs(v) >= DBL_MIN) && ldexp((v), -(e)) == (orig))
+        for (i = 0; i < p.n; i++) {
+            for (j = 0; j < p.n; j++) {
+                q.H[i][j] = ldexp(p.H[i][j], m + k[i] + k[j]);
+                exact &= EXACT_AS(q.H[i][j], m + k[i] + k[j], p.H[i][j]);
+            }
+            q.g[i] = ldexp(p.g[i], m + k[i]);
+            q.lo[i] = ldexp(p.lo[i], -k[i]);
+            q.hi[i] = ldexp(p.hi[i], -k[i]);
+            exact &= EXACT_AS(q.g[i], m + k[i], p.g[i]) && EXACT_AS(q.lo[i], -k[i], p.lo[i]) &&
+                     EXACT_AS(q.hi[i], -k[i], p.hi[i]);
+        }
+#undef EXACT_AS
+        if (!exact) continue;
+        tested++;
+        sx = osa_box_qp4_solve(p.n, (const osa_real(*)[NMAX])p.H, p.g, p.lo, p.hi, x, &ix);
+        sy = osa_box_qp4_solve(q.n, (const osa_real(*)[NMAX])q.H, q.g, q.lo, q.hi, y, &iy);
+        same_path += sx == sy && ix.iterations == iy.iterations;
+        for (i = 0; i < p.n; i++)
+            CHECK(ldexp(y[i], k[i]) == x[i], "#%d (n = %d), x[%d] = %.17g, 2^%d y = %.17g", t, p.n,
+                  i, x[i], k[i], ldexp(y[i], k[i]));
+    }
+    CHECK(tested >= 10000, "only %d of 20000 problems stayed exact", tested);
+    CHECK(same_path == tested, "%d of %d problems took another path", tested - same_path, tested);
+    printf("units: %d problems scaled by 2^k, the same answer bit for bit\n", tested);
+}
 #endif
 
 /* In this order: the random cases share one generator. */
 static const check_case cases[] = {
-    CASE(test_interior),           CASE(test_diagonal_exact), CASE(test_random_convex),
+    CASE(test_interior),           CASE(test_diagonal_exact),   CASE(test_random_convex),
     CASE(test_fast_vs_exhaustive), CASE(test_bad_inputs),
 #ifndef OSA_SINGLE
-    CASE(test_lost_bits),
+    CASE(test_lost_bits),          CASE(test_units_invariance),
 #endif
 };
 
