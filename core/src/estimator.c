@@ -232,6 +232,7 @@ void osa_estimator_init(osa_estimator *e, const osa_estimator_params *p)
     e->params_bad = (unsigned)osa_estimator_params_check(p);
     e->landed = 0;
     osa_mixer_init(&e->mixer, &p->model);
+    osa_model_quotients_init(&p->model, &e->quotients);
     for (c = 0; c < OSA_N_CHANNELS; c++) {
         osa_kf_channel_model *m = &e->model[c];
         int rot = c >= OSA_CH_PHI, k = rot ? c - OSA_CH_PHI : c;
@@ -409,7 +410,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             euler[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_POS];
             rate[i] = e->ch[OSA_CH_PHI + i].x[OSA_KF_VEL];
         }
-        osa_model_accel(&e->p.model, U, euler, rate,
+        osa_model_accel(&e->p.model, &e->quotients, U, euler, rate,
                         net_rotor_speed(&e->mixer, e->p.model.rotor, U), acc);
         if (dt != e->step[0].dt)
             for (c = 0; c < OSA_N_CHANNELS; c++) {

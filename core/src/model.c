@@ -12,11 +12,16 @@ void osa_model_quotients_init(const osa_vehicle *v, osa_model_quotients *q)
 void osa_model_f_G(const osa_vehicle *v, const osa_real euler[3], const osa_real euler_rate[3],
                    osa_real Omega_r, osa_real f[4], osa_real G[4])
 {
-    osa_model_f_G_of(v, osa_trig_cos(euler[0]), osa_trig_cos(euler[1]), euler_rate, Omega_r, f, G);
+    osa_model_quotients q;
+    osa_model_quotients_init(v, &q);
+    osa_model_f_G_rows(q.a1, q.a2, q.a3, q.jr_ix, q.jr_iy, q.G1, q.G2, q.G3, v->mass, v->gravity,
+                       osa_trig_cos(euler[0]), osa_trig_cos(euler[1]), euler_rate[0], euler_rate[1],
+                       euler_rate[2], Omega_r, f, G);
 }
 
-void osa_model_accel(const osa_vehicle *v, const osa_real U[4], const osa_real euler[3],
-                     const osa_real euler_rate[3], osa_real Omega_r, osa_real acc[OSA_N_CHANNELS])
+void osa_model_accel(const osa_vehicle *v, const osa_model_quotients *q, const osa_real U[4],
+                     const osa_real euler[3], const osa_real euler_rate[3], osa_real Omega_r,
+                     osa_real acc[OSA_N_CHANNELS])
 {
     const osa_real thrust_acc = U[0] / v->mass;
     osa_real cf, sf, ct, st, cp, sp, f[4], G[4];
@@ -24,7 +29,9 @@ void osa_model_accel(const osa_vehicle *v, const osa_real U[4], const osa_real e
     osa_trig_sincos(euler[0], &sf, &cf);
     osa_trig_sincos(euler[1], &st, &ct);
     osa_trig_sincos(euler[2], &sp, &cp);
-    osa_model_f_G_of(v, cf, ct, euler_rate, Omega_r, f, G);
+    osa_model_f_G_rows(q->a1, q->a2, q->a3, q->jr_ix, q->jr_iy, q->G1, q->G2, q->G3, v->mass,
+                       v->gravity, cf, ct, euler_rate[0], euler_rate[1], euler_rate[2], Omega_r, f,
+                       G);
     acc[OSA_CH_X] = (cf * st * cp + sf * sp) * thrust_acc;
     acc[OSA_CH_Y] = (cf * st * sp - sf * cp) * thrust_acc;
     for (i = 0; i < 4; i++) acc[OSA_CH_Z + i] = f[i] + G[i] * U[i];

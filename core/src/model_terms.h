@@ -37,27 +37,4 @@ static inline void osa_model_f_G_rows(osa_real a1, osa_real a2, osa_real a3, osa
     G[3] = G3;
 }
 
-/* f and G from the model's constants and the cosines of phi and theta. */
-static inline void osa_model_f_G_terms(osa_real Ix, osa_real Iy, osa_real Iz, osa_real J_r,
-                                       osa_real arm, osa_real mass, osa_real gravity,
-                                       osa_real cos_phi, osa_real cos_theta, osa_real dphi,
-                                       osa_real dtheta, osa_real dpsi, osa_real Omega_r,
-                                       osa_real f[4], osa_real G[4])
-{
-    osa_model_quotients q;
-    osa_model_quotients_of(Ix, Iy, Iz, J_r, arm, &q);
-    osa_model_f_G_rows(q.a1, q.a2, q.a3, q.jr_ix, q.jr_iy, q.G1, q.G2, q.G3, mass, gravity, cos_phi,
-                       cos_theta, dphi, dtheta, dpsi, Omega_r, f, G);
-}
-
-/* f and G from the cosines of phi and theta (the trig is computed once per call). */
-static inline void osa_model_f_G_of(const osa_vehicle *v, osa_real cos_phi, osa_real cos_theta,
-                                    const osa_real euler_rate[3], osa_real Omega_r, osa_real f[4],
-                                    osa_real G[4])
-{
-    osa_model_f_G_terms(v->inertia[0], v->inertia[1], v->inertia[2], v->rotor_inertia,
-                        v->arm_length, v->mass, v->gravity, cos_phi, cos_theta, euler_rate[0],
-                        euler_rate[1], euler_rate[2], Omega_r, f, G);
-}
-
 #endif

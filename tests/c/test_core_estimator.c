@@ -152,10 +152,12 @@ static void plant_rhs(const osa_vehicle *v, double L, const double U[4], const t
 static void test_model_against_plant(void)
 {
     osa_vehicle v;
+    osa_model_quotients q;
     rng r;
     int trial, i;
     double worst = 0.0;
     osa_vehicle_default(&v);
+    osa_model_quotients_init(&v, &q);
     rng_seed(&r, 11u);
     for (trial = 0; trial < 1000; trial++) {
         truth x, dx;
@@ -183,7 +185,7 @@ static void test_model_against_plant(void)
         w[3] = 0.25 * (S + D) + 0.5 * U[1] / a;
         for (i = 0; i < 4; i++) Or += (i % 2 ? -1.0 : 1.0) * (w[i] > 0.0 ? sqrt(w[i]) : 0.0);
         plant_rhs(&v, 0.0, U, &x, &dx);
-        osa_model_accel(&v, Ur, eu, er, (osa_real)Or, acc);
+        osa_model_accel(&v, &q, Ur, eu, er, (osa_real)Or, acc);
         for (i = 0; i < 3; i++) {
             worst =
                 fmax(worst, fabs((double)acc[OSA_CH_X + i] - dx.vel[i]) / (1.0 + fabs(dx.vel[i])));

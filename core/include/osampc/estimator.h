@@ -128,7 +128,8 @@ typedef struct {
 
 typedef struct {
     osa_estimator_params p;
-    osa_mixer mixer; /* rotor speeds of U for Omega_r */
+    osa_mixer mixer;               /* rotor speeds of U for Omega_r */
+    osa_model_quotients quotients; /* of p.model's f and G (model.h), at init */
     osa_kf_channel_model model[OSA_N_CHANNELS];
     osa_kf_channel_step step[OSA_N_CHANNELS]; /* the models discretised for step[0].dt */
     osa_kf_channel ch[OSA_N_CHANNELS];        /* x, y, z, phi, theta, psi (OSA_CH_*) */

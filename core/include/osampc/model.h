@@ -30,8 +30,9 @@ void osa_model_f_G(const osa_vehicle *v, const osa_real euler[3], const osa_real
 
 /* Acceleration of the six channels (x, y, z, phi, theta, psi), world frame
  * and Euler angles: x'' = (cf st cp + sf sp) U1/M, y'' = (cf st sp - sf cp) U1/M,
- * and f + G U for z and the angles. */
-void osa_model_accel(const osa_vehicle *v, const osa_real U[4], const osa_real euler[3],
-                     const osa_real euler_rate[3], osa_real Omega_r, osa_real acc[OSA_N_CHANNELS]);
+ * and f + G U for z and the angles; q: v's quotients (osa_model_quotients_init). */
+void osa_model_accel(const osa_vehicle *v, const osa_model_quotients *q, const osa_real U[4],
+                     const osa_real euler[3], const osa_real euler_rate[3], osa_real Omega_r,
+                     osa_real acc[OSA_N_CHANNELS]);
 
 #endif
