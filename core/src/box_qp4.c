@@ -1007,9 +1007,10 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
         int done = 0;
         q.piv = PIVOT_TOL;
         /* Whether the scaling lost bits, in three tests from the cheapest: no
-         * scaled datum below the normal range, zeros included (most problems,
-         * and every rotor-mode problem of the controller); data in the safe
-         * range (safe_range); the exact test (least_scaled_datum). */
+         * scaled datum below the normal range, zeros included (all the coupled
+         * and rotor problems of bench/bench_qp.c pass it); data in the safe
+         * range (safe_range: exact zeros allowed); the exact test
+         * (least_scaled_datum). */
         if (least < REAL_MIN_NORMAL && !safe_range((const osa_real(*)[NQ])Hs, gp, lp, hp) &&
             least_scaled_datum(&q, (const osa_real(*)[NQ])Hs, gp, lp, hp, c, s) < REAL_MIN_NORMAL) {
             /* Scaled data below the normal range: the scaled KKT check may take
