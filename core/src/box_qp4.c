@@ -227,22 +227,31 @@ static osa_real two_sum(osa_real a, osa_real b, osa_real *e)
     return s;
 }
 
-/* r = Hs z + gs over the problem's n variables, summed in twice the working
- * precision (a double-word sum of the exact products, Ogita, Rump and Oishi,
- * SIAM J. Sci. Comput. 26, 2005, Dot2), then rounded: as accurate as if
- * computed in twice the precision, whatever the cancellation. */
+/* s + a'v over n terms, summed in twice the working precision (a double-word
+ * sum of the exact products, Ogita, Rump and Oishi, SIAM J. Sci. Comput. 26,
+ * 2005, Dot2), then rounded: as accurate as if computed in twice the
+ * precision, whatever the cancellation. A term whose split overflows has a
+ * NaN error: it makes the sum NaN, or with finite_terms that term is summed
+ * in working precision. */
+static osa_real dot2(osa_real s, const osa_real a[NQ], const osa_real v[NQ], int n,
+                     int finite_terms)
+{
+    osa_real c = OSA_R(0.0);
+    int j;
+    for (j = 0; j < n; j++) {
+        osa_real ep, es, p = two_product(a[j], v[j], &ep), e;
+        s = two_sum(s, p, &es);
+        e = ep + es;
+        c += finite_terms && e != e ? OSA_R(0.0) : e;
+    }
+    return s + c;
+}
+
+/* r = Hs z + gs over the problem's n variables, by dot2. */
 static void gradient_accurate(const scaled_qp *q, const osa_real z[NQ], osa_real r[NQ])
 {
-    int i, j;
-    for (i = 0; i < q->n; i++) {
-        osa_real s = q->g[i], c = OSA_R(0.0);
-        for (j = 0; j < q->n; j++) {
-            osa_real ep, es, p = two_product(q->H[i][j], z[j], &ep);
-            s = two_sum(s, p, &es);
-            c += ep + es;
-        }
-        r[i] = s + c;
-    }
+    int i;
+    for (i = 0; i < q->n; i++) r[i] = dot2(q->g[i], q->H[i], z, q->n, 0);
 }
 
 /* Violation e in units of its tolerance tl (<= 1 passes); NaN is the worst. */
@@ -274,7 +283,7 @@ COLD_PATH osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], c
 {
     const data_units *u = q->u;
     osa_real x[NQ], v = OSA_R(0.0);
-    int i, j;
+    int i;
     *stat = OSA_R(0.0);
     for (i = 0; i < q->n; i++) {
         if (state[i] < 0)
@@ -285,16 +294,8 @@ COLD_PATH osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], c
             x[i] = osa_clamp(u->c[i] + u->s[i] * z[i], u->lo[i], u->hi[i]);
     }
     for (i = 0; i < q->n; i++) {
-        osa_real sum = u->g[i], err = OSA_R(0.0), ri;
-        for (j = 0; j < q->n; j++) {
-            osa_real ep, es, p = two_product(u->H[i][j], x[j], &ep), e;
-            sum = two_sum(sum, p, &es);
-            /* NaN where the split overflows (an entry above OSA_REAL_MAX / DEKKER_SPLIT,
-             * which the data's units allow): that term in working precision */
-            e = ep + es;
-            err += e == e ? e : OSA_R(0.0);
-        }
-        ri = sum + err;
+        /* finite terms: the data's units allow entries above OSA_REAL_MAX / DEKKER_SPLIT */
+        const osa_real ri = dot2(u->g[i], u->H[i], x, q->n, 1);
         r[i] = ri * u->s[i];
         if (state[i] == 0)
             *stat = rmax(*stat, excess(osa_fabs(ri), u->tol[i]));
@@ -794,8 +795,7 @@ OUT_OF_LINE int safe_range(const osa_real H[NQ][NQ], const osa_real g[NQ], const
  * do not count (they are exact). */
 static osa_real least_product(osa_real m, osa_real a, osa_real b, osa_real v)
 {
-    osa_real av = a != OSA_R(0.0) && b != OSA_R(0.0) ? osa_fabs(v) : OSA_REAL_MAX;
-    return av < m ? av : m;
+    return rmin(m, a != OSA_R(0.0) && b != OSA_R(0.0) ? osa_fabs(v) : OSA_REAL_MAX);
 }
 
 /* The least nonzero datum of the scaled problem q, with the products that

@@ -14,9 +14,8 @@ void osa_model_f_G(const osa_vehicle *v, const osa_real euler[3], const osa_real
 {
     osa_model_quotients q;
     osa_model_quotients_init(v, &q);
-    osa_model_f_G_rows(q.a1, q.a2, q.a3, q.jr_ix, q.jr_iy, q.G1, q.G2, q.G3, v->mass, v->gravity,
-                       osa_trig_cos(euler[0]), osa_trig_cos(euler[1]), euler_rate[0], euler_rate[1],
-                       euler_rate[2], Omega_r, f, G);
+    osa_model_f_G_q(&q, v, osa_trig_cos(euler[0]), osa_trig_cos(euler[1]), euler_rate, Omega_r, f,
+                    G);
 }
 
 void osa_model_accel(const osa_vehicle *v, const osa_model_quotients *q, const osa_real U[4],
@@ -29,9 +28,7 @@ void osa_model_accel(const osa_vehicle *v, const osa_model_quotients *q, const o
     osa_trig_sincos(euler[0], &sf, &cf);
     osa_trig_sincos(euler[1], &st, &ct);
     osa_trig_sincos(euler[2], &sp, &cp);
-    osa_model_f_G_rows(q->a1, q->a2, q->a3, q->jr_ix, q->jr_iy, q->G1, q->G2, q->G3, v->mass,
-                       v->gravity, cf, ct, euler_rate[0], euler_rate[1], euler_rate[2], Omega_r, f,
-                       G);
+    osa_model_f_G_q(q, v, cf, ct, euler_rate, Omega_r, f, G);
     acc[OSA_CH_X] = (cf * st * cp + sf * sp) * thrust_acc;
     acc[OSA_CH_Y] = (cf * st * sp - sf * cp) * thrust_acc;
     for (i = 0; i < 4; i++) acc[OSA_CH_Z + i] = f[i] + G[i] * U[i];

@@ -37,4 +37,15 @@ static inline void osa_model_f_G_rows(osa_real a1, osa_real a2, osa_real a3, osa
     G[3] = G3;
 }
 
+/* The same from a vehicle and its quotients (model.h), for one vehicle's tick. */
+static inline void osa_model_f_G_q(const osa_model_quotients *q, const osa_vehicle *v,
+                                   osa_real cos_phi, osa_real cos_theta,
+                                   const osa_real euler_rate[3], osa_real Omega_r, osa_real f[4],
+                                   osa_real G[4])
+{
+    osa_model_f_G_rows(q->a1, q->a2, q->a3, q->jr_ix, q->jr_iy, q->G1, q->G2, q->G3, v->mass,
+                       v->gravity, cos_phi, cos_theta, euler_rate[0], euler_rate[1], euler_rate[2],
+                       Omega_r, f, G);
+}
+
 #endif

@@ -403,9 +403,7 @@ static inline void attitude_rows(const osa_controller *c, const osa_measurement 
     int i;
     const osa_model_quotients *q = &c->quotients;
     /* f and G of the model (model.h), rows 1..3 for phi, theta, psi */
-    osa_model_f_G_rows(q->a1, q->a2, q->a3, q->jr_ix, q->jr_iy, q->G1, q->G2, q->G3, v->mass,
-                       v->gravity, tr->cos_phi, tr->cos_theta, m->euler_rate[0], m->euler_rate[1],
-                       m->euler_rate[2], Omega_r, f, G);
+    osa_model_f_G_q(q, v, tr->cos_phi, tr->cos_theta, m->euler_rate, Omega_r, f, G);
     if (p->offset_free)
         for (i = 0; i < 3; i++) f[1 + i] += d->tau[i] / v->inertia[i]; /* tau / I (§2h) */
     attitude_errors(m->euler, m->euler_rate, out->ref_euler[0], out->ref_euler[1],
