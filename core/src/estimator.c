@@ -420,6 +420,8 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_kf_channel *ch = &e->ch[c];
             osa_real zp, zv;
+            /* at its fixed point P is last tick's, which passed the check below */
+            const int P_checked = e->steady[c] && !e->landed;
             int failed;
             channel_measurement(m, c, &zp, &zv);
             if (e->landed) {
@@ -436,7 +438,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             } else {
                 failed = flying_channel(e, c, acc[c], zp, zv, P_before, full_path);
             }
-            if (failed || !osa_kf_channel_finite(ch)) {
+            if (failed || !(P_checked ? osa_all_finite(ch->x, 3) : osa_kf_channel_finite(ch))) {
                 /* Covariance lost positivity (only reachable through
                  * rounding), or the state or covariance overflowed (a
                  * finite but absurd model: I_x = 1e308 makes a2 = -inf and

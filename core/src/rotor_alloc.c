@@ -39,15 +39,16 @@ typedef struct {
     osa_real b_terms[OSA_ALLOC_MAX_ROWS]; /* |terms| of b: b cancels (float: 1e5 - 1e5) */
 } polygon;
 
-/* The U4 bounds of rotor i at thrust T (k_i != 0): w_i = wb at U4 = bound. */
-static affine u4_bound(const osa_real Ai[4][4], int i, osa_real T, osa_real wb)
+/* The U4 bounds of rotor i at thrust T (k_i != 0): w_i = wb at U4 = bound,
+ * of slope a (the same for both bounds of a rotor). */
+static affine u4_bound(const osa_real Ai[4][4], int i, osa_real T, osa_real wb, const osa_real a[2])
 {
     affine f;
     osa_real k = Ai[i][3];
     f.c = (wb - Ai[i][0] * T) / k;
     f.c_terms = (osa_fabs(wb) + osa_fabs(Ai[i][0] * T)) / osa_fabs(k);
-    f.a[0] = -Ai[i][1] / k;
-    f.a[1] = -Ai[i][2] / k;
+    f.a[0] = a[0];
+    f.a[1] = a[1];
     return f;
 }
 
@@ -70,8 +71,9 @@ static void polygon_at_thrust(const osa_real Ai[4][4], osa_real wl, osa_real wh,
         has_u4[i] = Ai[i][3] != OSA_R(0.0);
         if (has_u4[i]) {
             int pos = Ai[i][3] > OSA_R(0.0);
-            lower[i] = u4_bound(Ai, i, T, pos ? wl : wh);
-            upper[i] = u4_bound(Ai, i, T, pos ? wh : wl);
+            const osa_real a[2] = { -Ai[i][1] / Ai[i][3], -Ai[i][2] / Ai[i][3] };
+            lower[i] = u4_bound(Ai, i, T, pos ? wl : wh, a);
+            upper[i] = u4_bound(Ai, i, T, pos ? wh : wl, a);
         } else { /* wl <= Ai[i][0] T + Ai[i][1..2] . x <= wh */
             osa_real t = osa_fabs(Ai[i][0] * T);
             add_row(pg, Ai[i][1], Ai[i][2], wh - Ai[i][0] * T, wh + t);
@@ -192,9 +194,10 @@ static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
     for (r = 0; r < pg->n && !decided; r++)
         for (q = r + 1; q < pg->n; q++) {
             const osa_real *a = pg->a[r], *c = pg->a[q];
-            osa_real dd = a[0] * c[1] - a[1] * c[0], y[2];
-            osa_real scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
+            osa_real dd, scale, y[2];
             if (!violated[r] && !violated[q]) continue;
+            dd = a[0] * c[1] - a[1] * c[0];
+            scale = (osa_fabs(a[0]) + osa_fabs(a[1])) * (osa_fabs(c[0]) + osa_fabs(c[1]));
             if (!(osa_fabs(dd) > PARALLEL_TOL * scale)) continue; /* parallel */
             y[0] = (pg->b[r] * c[1] - a[1] * pg->b[q]) / dd;
             y[1] = (a[0] * pg->b[q] - pg->b[r] * c[0]) / dd;
