@@ -1,7 +1,8 @@
 /* Records the replay vectors of the Cortex-M4F test from the HOST float build
- * of the core: the float controller flies the simulator's plant in the two
+ * of the core: the float controller flies the simulator's plant in the three
  * cases of replay.c, and every tick's measurement, setpoint, dt, U and status
- * is written to a C source file (hex float literals, exact) that the M4F test
+ * (and for the flight case the land detector's output and the estimator's
+ * status) is written to a C source file (hex float literals, exact) that the M4F test
  * binary is built with. Linked with reference_math.c it records the reference
  * vector set, without it the native one.   usage: record_vectors OUT.c */
 #include <math.h>
@@ -13,10 +14,21 @@
 #define MAX_TICKS 4000
 
 typedef struct {
+    int which;
     osa_controller ctrl;
+    osa_estimator est;       /* REPLAY_FLIGHT */
+    osa_real U_held[4];      /* REPLAY_FLIGHT: the command of the tick before */
+    const double *state;     /* the simulator's state (one vehicle): the land detector's */
     replay_tick *ticks;
     long n;
 } recorder;
+
+/* The simulator's land detector (sim/src/estimation.c): in ground contact, z at the ground
+ * and not rising. */
+static unsigned on_ground(const recorder *r)
+{
+    return r->state[OSA_S_Z] <= 0.0 && r->state[OSA_S_VZ] <= 0.0;
+}
 
 /* osa_sim_control_fn: run the float core and keep what went in and came out. */
 static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
@@ -31,8 +43,17 @@ static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
         fprintf(stderr, "record_vectors: more than %d ticks\n", MAX_TICKS);
         exit(1);
     }
-    t = &r->ticks[r->n++];
-    status = osa_update(&r->ctrl, m, sp, dt, out);
+    t = &r->ticks[r->n];
+    t->landed = t->est_status = 0;
+    if (r->which == REPLAY_FLIGHT) {
+        t->landed = on_ground(r);
+        status = replay_flight_tick(&r->est, &r->ctrl, r->n, m, t->landed, sp, dt, r->U_held, out,
+                                    &t->est_status);
+        for (k = 0; k < 4; k++) r->U_held[k] = out->U[k];
+    } else {
+        status = osa_update(&r->ctrl, m, sp, dt, out);
+    }
+    r->n++;
     for (k = 0; k < 3; k++) {
         t->pos[k] = m->pos[k];
         t->vel[k] = m->vel[k];
@@ -64,7 +85,7 @@ static void fly(int which, recorder *r)
     long n_ticks;
     int k;
 
-    if (which == REPLAY_BOX) { /* scenarios/paper-mission-feasible.toml */
+    if (which != REPLAY_ROTOR) { /* scenarios/paper-mission-feasible.toml */
         os4_vehicle(&v, 0.0, 346.2);
         v.payload = 6.0;
         v.payload_release_time = 20.0;
@@ -76,7 +97,7 @@ static void fly(int which, recorder *r)
         cfg.n_setpoints = 3;
         cfg.setpoint_time = mission_t;
         cfg.setpoint_value = &mission_sp[0][0];
-        n_ticks = 4000; /* 40 s */
+        n_ticks = which == REPLAY_BOX ? 4000 : 3000; /* 40 s; the flight to 30 s (flash) */
     } else {            /* scenarios/heavy-lateral-rotor.toml */
         os4_vehicle(&v, 0.02, 346.2);
         v.payload = 6.5;
@@ -96,7 +117,14 @@ static void fly(int which, recorder *r)
     replay_params(which, &p);
     osa_init(&r->ctrl, &p);
     osa_reset(&r->ctrl, replay_start_pos, replay_start_yaw);
+    if (which == REPLAY_FLIGHT) {
+        osa_estimator_params ep;
+        replay_estimator_params(&ep);
+        osa_estimator_init(&r->est, &ep);
+    }
+    r->which = which;
     r->n = 0;
+    r->state = state;
     if (osa_sim_init(&s, &cfg, 1, &v, NULL, state, u_hold, rng, 1) != 0) {
         fprintf(stderr, "record_vectors: osa_sim_init failed\n");
         exit(1);
@@ -128,7 +156,7 @@ static void put_reals(FILE *f, const osa_real *x, int n)
 
 int main(int argc, char **argv)
 {
-    static const char *names[REPLAY_N_CASES] = { "box", "rotor" };
+    static const char *names[REPLAY_N_CASES] = { "box", "rotor", "flight" };
     static replay_tick ticks[MAX_TICKS];
     long n_ticks[REPLAY_N_CASES];
     recorder r;
@@ -165,7 +193,7 @@ int main(int argc, char **argv)
             put_real(f, t->sp_yaw);
             put_real(f, t->dt);
             put_reals(f, t->U, 4);
-            fprintf(f, "%uu},\n", t->status);
+            fprintf(f, "%uu,%uu,%uu},\n", t->status, t->landed, t->est_status);
         }
         fprintf(f, "};\n");
         n_ticks[which] = r.n;

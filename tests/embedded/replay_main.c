@@ -1,6 +1,7 @@
 /* The core on the emulated Cortex-M4F: replays the vectors recorded from the
  * host float build (vectors_*.c), tick by tick from the same reset, and
- * compares U and the status word with the host's.
+ * compares U and the status word with the host's (the flight case: the
+ * estimator, then osa_update on its estimate, and the estimator's status too).
  *
  * Built twice (qemu_test.sh):
  *  - reference (REPLAY_REFERENCE_MATH): both sides link reference_math.c, so
@@ -10,10 +11,11 @@
  *    the real firmware. Their sinf/cosf/asinf differ by about 1 ulp, which the
  *    core amplifies in ulp where a U component is a small difference (e_phi =
  *    phi - phi_ref), so this build is held to |dU| <= REPLAY_MAX_REL of the
- *    component's bound range, and its status words may differ only in the
- *    saturation bits (U at a bound on one side, within rounding of it on the
- *    other). It prints the instructions per osa_update (insn_counter.h) and
- *    the time they take at 168 MHz at one cycle per instruction, a lower bound.
+ *    component's bound range (the flight case: REPLAY_MAX_REL_PPB_FLIGHT), and
+ *    its status words may differ only in the saturation bits (U at a bound on
+ *    one side, within rounding of it on the other), the estimator's not at all.
+ *    It prints the instructions per tick (insn_counter.h) and the time they
+ *    take at 168 MHz at one cycle per instruction, a lower bound.
  * Exit code 0 = pass. */
 #include <math.h>
 #include <string.h>
@@ -23,6 +25,11 @@
 
 #define REPLAY_MAX_ULP     4u
 #define REPLAY_MAX_REL_PPB 1000u /* 1e-6 of U_max - U_min, in 1e-9 */
+/* The flight case's estimator is a recursion that predicts with the tick's own command:
+ * each tick's libm difference stays in its state and reaches the next ticks' U (measured
+ * 2.1e-6 of U2's range at most, where the controller state of the other two cases, fed
+ * only by the recorded inputs, keeps it below 1.3e-7). */
+#define REPLAY_MAX_REL_PPB_FLIGHT 10000u /* 1e-5 */
 #define REPLAY_SAT_BITS                                                                            \
     (OSA_STATUS_SAT_U1 | OSA_STATUS_SAT_U2 | OSA_STATUS_SAT_U3 | OSA_STATUS_SAT_U4)
 #ifdef REPLAY_REFERENCE_MATH
@@ -71,6 +78,7 @@ typedef struct {
     uint32_t max_rel_ppb[4]; /* max |dU_k| / (U_max_k - U_min_k), in 1e-9 */
     long status_mismatches;
     unsigned status_bits_differ; /* OR of status ^ recorded status */
+    int est_status_differs;      /* REPLAY_FLIGHT: some estimator status differed */
     long saturated;              /* ticks with some U at a bound (as recorded) */
     uint32_t insn_min, insn_max;
     uint64_t insn_sum;
@@ -80,6 +88,8 @@ static void replay(const replay_case *rc, int which, replay_stats *st)
 {
     osa_params p;
     osa_controller c;
+    osa_estimator e;
+    osa_real U_held[4] = { 0 };
     long i;
     int k;
 
@@ -88,13 +98,18 @@ static void replay(const replay_case *rc, int which, replay_stats *st)
     replay_params(which, &p);
     osa_init(&c, &p);
     osa_reset(&c, replay_start_pos, replay_start_yaw);
+    if (which == REPLAY_FLIGHT) {
+        osa_estimator_params ep;
+        replay_estimator_params(&ep);
+        osa_estimator_init(&e, &ep);
+    }
     for (i = 0; i < rc->n_ticks; i++) {
         const replay_tick *t = &rc->ticks[i];
         osa_measurement m;
         osa_setpoint sp;
         osa_output out;
         uint32_t start, end, n;
-        unsigned status;
+        unsigned status, est_status = 0;
         for (k = 0; k < 3; k++) {
             m.pos[k] = t->pos[k];
             m.vel[k] = t->vel[k];
@@ -105,9 +120,17 @@ static void replay(const replay_case *rc, int which, replay_stats *st)
         }
         sp.yaw = t->sp_yaw;
 
-        start = insn_counter_now();
-        status = osa_update(&c, &m, &sp, t->dt, &out);
-        end = insn_counter_now();
+        if (which == REPLAY_FLIGHT) { /* (no branch between the counter's reads) */
+            start = insn_counter_now();
+            status = replay_flight_tick(&e, &c, i, &m, t->landed, &sp, t->dt, U_held, &out,
+                                        &est_status);
+            end = insn_counter_now();
+        } else {
+            start = insn_counter_now();
+            status = osa_update(&c, &m, &sp, t->dt, &out);
+            end = insn_counter_now();
+        }
+        for (k = 0; k < 4; k++) U_held[k] = out.U[k];
 
         n = insn_count(start, end);
         st->insn_sum += n;
@@ -120,26 +143,31 @@ static void replay(const replay_case *rc, int which, replay_stats *st)
             if (d > st->max_ulp[k]) st->max_ulp[k] = d;
             if (ppb > st->max_rel_ppb[k]) st->max_rel_ppb[k] = ppb;
         }
-        st->status_mismatches += status != t->status;
+        /* the estimator's status must be equal in both builds (it has no saturation bits) */
+        st->status_mismatches += status != t->status || est_status != t->est_status;
         st->status_bits_differ |= status ^ t->status;
+        st->est_status_differs |= est_status != t->est_status;
         st->saturated += (t->status & REPLAY_SAT_BITS) != 0;
     }
 }
 
-static int passed(const replay_stats *st)
+static int passed(const replay_stats *st, int which)
 {
     int k, ok = 1;
+    (void)which;
     for (k = 0; k < 4; k++) {
 #ifdef REPLAY_REFERENCE_MATH
         ok = ok && st->max_ulp[k] <= REPLAY_MAX_ULP;
 #else
-        ok = ok && st->max_rel_ppb[k] <= REPLAY_MAX_REL_PPB;
+        ok = ok && st->max_rel_ppb[k] <= (which == REPLAY_FLIGHT ? REPLAY_MAX_REL_PPB_FLIGHT
+                                                                 : REPLAY_MAX_REL_PPB);
 #endif
     }
 #ifdef REPLAY_REFERENCE_MATH
     return ok && st->status_mismatches == 0;
 #else
-    return ok && (st->status_bits_differ & ~(unsigned)REPLAY_SAT_BITS) == 0;
+    return ok && (st->status_bits_differ & ~(unsigned)REPLAY_SAT_BITS) == 0 &&
+           !st->est_status_differs;
 #endif
 }
 
@@ -170,7 +198,9 @@ static void report(const replay_case *rc, const replay_stats *st)
 #ifndef REPLAY_REFERENCE_MATH
     semihost_write("replay " REPLAY_LIBM " ");
     semihost_write(rc->name);
-    semihost_write(": instructions per osa_update min ");
+    semihost_write(rc == &replay_cases[REPLAY_FLIGHT]
+                       ? ": instructions per tick (estimator + osa_update) min "
+                       : ": instructions per osa_update min ");
     semihost_write_uint(st->insn_min);
     semihost_write(" mean ");
     semihost_write_uint(
@@ -198,16 +228,16 @@ int main(void)
         replay_stats st;
         replay(&replay_cases[which], which, &st);
         report(&replay_cases[which], &st);
-        failed |= !passed(&st);
+        failed |= !passed(&st, which);
     }
 #ifdef REPLAY_REFERENCE_MATH
     semihost_write(failed ? "replay " REPLAY_LIBM ": FAILED (U within 4 ulp, equal status)\n"
                           : "replay " REPLAY_LIBM ": OK (U within 4 ulp, equal status)\n");
 #else
     semihost_write(failed ? "replay " REPLAY_LIBM ": FAILED (|dU| <= 1e-6 of the bound range,"
-                            " status equal but for saturation bits)\n"
+                            " 1e-5 in the flight case, status equal but for saturation bits)\n"
                           : "replay " REPLAY_LIBM ": OK (|dU| <= 1e-6 of the bound range,"
-                            " status equal but for saturation bits)\n");
+                            " 1e-5 in the flight case, status equal but for saturation bits)\n");
 #endif
     return failed;
 }
