@@ -16,9 +16,9 @@
 typedef struct {
     int which;
     osa_controller ctrl;
-    osa_estimator est;       /* REPLAY_FLIGHT */
-    osa_real U_held[4];      /* REPLAY_FLIGHT: the command of the tick before */
-    const double *state;     /* the simulator's state (one vehicle): the land detector's */
+    osa_estimator est;   /* REPLAY_FLIGHT */
+    osa_real U_held[4];  /* REPLAY_FLIGHT: the command of the tick before */
+    const double *state; /* the simulator's state (one vehicle): the land detector's */
     replay_tick *ticks;
     long n;
 } recorder;
@@ -98,7 +98,7 @@ static void fly(int which, recorder *r)
         cfg.setpoint_time = mission_t;
         cfg.setpoint_value = &mission_sp[0][0];
         n_ticks = which == REPLAY_BOX ? 4000 : 3000; /* 40 s; the flight to 30 s (flash) */
-    } else {            /* scenarios/heavy-lateral-rotor.toml */
+    } else {                                         /* scenarios/heavy-lateral-rotor.toml */
         os4_vehicle(&v, 0.02, 346.2);
         v.payload = 6.5;
         cfg.plant = OSA_PLANT_RIGID;

@@ -122,8 +122,8 @@ static void replay(const replay_case *rc, int which, replay_stats *st)
 
         if (which == REPLAY_FLIGHT) { /* (no branch between the counter's reads) */
             start = insn_counter_now();
-            status = replay_flight_tick(&e, &c, i, &m, t->landed, &sp, t->dt, U_held, &out,
-                                        &est_status);
+            status =
+                replay_flight_tick(&e, &c, i, &m, t->landed, &sp, t->dt, U_held, &out, &est_status);
             end = insn_counter_now();
         } else {
             start = insn_counter_now();
@@ -159,8 +159,8 @@ static int passed(const replay_stats *st, int which)
 #ifdef REPLAY_REFERENCE_MATH
         ok = ok && st->max_ulp[k] <= REPLAY_MAX_ULP;
 #else
-        ok = ok && st->max_rel_ppb[k] <= (which == REPLAY_FLIGHT ? REPLAY_MAX_REL_PPB_FLIGHT
-                                                                 : REPLAY_MAX_REL_PPB);
+        ok = ok && st->max_rel_ppb[k] <=
+                       (which == REPLAY_FLIGHT ? REPLAY_MAX_REL_PPB_FLIGHT : REPLAY_MAX_REL_PPB);
 #endif
     }
 #ifdef REPLAY_REFERENCE_MATH
