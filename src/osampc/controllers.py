@@ -93,11 +93,14 @@ def _lqr_flight(sc):
 
 
 def _nmpc(sc):
-    try:
+    try:  # nmpc.py imports both where it uses them: ask for them here, before the run
+        import casadi  # noqa: F401, PLC0415 (the optimiser)
+        import control  # noqa: F401, PLC0415 (its terminal cost: python-control's LQR)
+
         from .baselines.nmpc import NmpcController  # noqa: PLC0415
     except ImportError as exc:
-        raise ControllerUnavailableError(f"nmpc needs CasADi ({exc}); pip install "
-                                         "'osampc[test]'") from exc
+        raise ControllerUnavailableError(f"nmpc needs CasADi and python-control ({exc}); "
+                                         "pip install 'osampc[test]'") from exc
     from .simulate import PythonController  # noqa: PLC0415
     return sc, python_callback(NmpcController(), sc, PythonController)
 

@@ -261,14 +261,25 @@ def gains_c_header(d: dict) -> str:
             f"#define BL_LQR_K {{ \\\n{rows.replace(chr(10), ' ' + chr(92) + chr(10))} \\\n}}\n\n#endif\n/* clang-format on */\n")
 
 
+def library_gains() -> dict:
+    """The K the C library was built with (osa_lqr_params_default: baselines/src/lqr_gains.h,
+    generated from the gains file, which tests/python/test_lqr_design.py keeps equal to the
+    procedure), shaped like the gains file's [gains] table."""
+    p = nat.ffi.new("osa_lqr_params *")
+    nat.lib.osa_lqr_params_default(p)
+    return {"gains": {"K": [[float(p.K[i][j]) for j in range(nat.lib.OSA_LQR_NX)]
+                            for i in range(nat.lib.OSA_LQR_NU)]}}
+
+
 def load_gains(path: Path | None = None) -> dict:
     """The gains file; where there is none (an installed package run outside the source
-    tree), the procedure's output itself, which the tests keep identical to the file."""
+    tree), the C library's K (library_gains): the same numbers, without the design's
+    pole-placement fits (seconds) or python-control (a test dependency)."""
     path = GAINS_PATH if path is None else path
     if path.exists():
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     else:
-        data = tomllib.loads(gains_toml(design()))
+        data = library_gains()
     data["K"] = np.array(data["gains"]["K"], dtype=np.float64)
     return data
 
