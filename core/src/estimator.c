@@ -361,14 +361,17 @@ static osa_real net_rotor_speed(const osa_mixer *mx, const osa_rotor rotor[OSA_N
 /* Channel c in flight: its covariance recursion, or the bits it would give
  * (model.md §5a: at its fixed point, the last tick's; from a twin with the same
  * P, the twin's), then its state. P_before and full_path: this tick's channels
- * that ran the recursion, and their P before it. Returns 1 if the covariance
- * was not usable (update_covariance). */
+ * that ran the recursion, and their P before it. *P_checked = 1 where P is one
+ * that passed the finite check already (the last tick's, or the twin's of this
+ * tick). Returns 1 if the covariance was not usable (update_covariance). */
 static int flying_channel(osa_estimator *e, int c, osa_real acc, osa_real zp, osa_real zv,
-                          osa_real P_before[OSA_N_CHANNELS][9], int full_path[OSA_N_CHANNELS])
+                          osa_real P_before[OSA_N_CHANNELS][9], int full_path[OSA_N_CHANNELS],
+                          int *P_checked)
 {
     osa_kf_channel *ch = &e->ch[c];
     const int t = e->twin[c];
     int failed = 0;
+    *P_checked = 1;
     if (e->steady[c]) {
         /* P^-, K and P+ are the last tick's */
     } else if (t < c && full_path[t] && same_bits(P_before[t], &ch->P[0][0], 9)) {
@@ -377,6 +380,7 @@ static int flying_channel(osa_estimator *e, int c, osa_real acc, osa_real zp, os
         copy_reals(&e->K[t][0][0], &e->K[c][0][0], 6);
         e->steady[c] = e->steady[t];
     } else {
+        *P_checked = 0;
         copy_reals(&ch->P[0][0], P_before[c], 9);
         predict_covariance(ch, &e->step[c]);
         failed = update_covariance(ch, &e->model[c], e->K[c]);
@@ -420,9 +424,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_kf_channel *ch = &e->ch[c];
             osa_real zp, zv;
-            /* at its fixed point P is last tick's, which passed the check below */
-            const int P_checked = e->steady[c] && !e->landed;
-            int failed;
+            int failed, P_checked = 0;
             channel_measurement(m, c, &zp, &zv);
             if (e->landed) {
                 /* The resting model: the ground holds the vehicle, neither the
@@ -436,7 +438,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                 failed = osa_kf_channel_correct(ch, &e->model[c], zp, zv);
                 e->steady[c] = 0;
             } else {
-                failed = flying_channel(e, c, acc[c], zp, zv, P_before, full_path);
+                failed = flying_channel(e, c, acc[c], zp, zv, P_before, full_path, &P_checked);
             }
             if (failed || !(P_checked ? osa_all_finite(ch->x, 3) : osa_kf_channel_finite(ch))) {
                 /* Covariance lost positivity (only reachable through
