@@ -23,6 +23,22 @@ class ControllerUnavailableError(OsampcError):
     """A controller of the registry that cannot run here (e.g. an optional package missing)."""
 
 
+class MissingExtraError(OsampcError, ImportError):
+    """A command that needs an optional extra of the package that is not installed."""
+
+
+def require_extra(what: str, extra: str, *modules: str) -> None:
+    """Imports modules; MissingExtraError naming them and the extra that brings them."""
+    import importlib  # noqa: PLC0415
+
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ImportError as exc:
+            raise MissingExtraError(f"{what} needs {', '.join(modules)} ({exc}): "
+                                    f"pip install 'osampc[{extra}]'") from exc
+
+
 class NativeLibraryError(OsampcError, RuntimeError):
     """The C library (libosampc_c) cannot be loaded or does not match the binding."""
 

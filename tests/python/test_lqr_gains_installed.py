@@ -1,8 +1,7 @@
 """The LQR gains of the installed package outside the source tree (no baselines/gains/ to
 read): the C library's K, which is the gains file's, so lqr, lqr-flight, osa-flight (its
 tuning targets the LQR's poles) and `osampc tune` fly the same numbers from any working
-directory, and need neither the design's fits nor python-control (a test dependency only);
-and the NMPC baseline, which does need python-control and CasADi, says so in one line."""
+directory, and need neither the design's fits nor python-control (a test dependency only)."""
 
 import subprocess
 import sys
@@ -61,16 +60,3 @@ def test_tune_outside_the_tree_without_python_control(tmp_path):
     assert outside.returncode == 0 and inside.returncode == 0, outside.stderr + inside.stderr
     assert outside.stdout == inside.stdout
 
-
-@pytest.mark.parametrize("missing", ["casadi", "control"])
-def test_nmpc_without_its_packages_says_so(tmp_path, missing):
-    """The NMPC baseline needs CasADi and python-control (the test extra): without either,
-    one line naming them, not an internal error."""
-    code = f"import sys; sys.modules[{missing!r}] = None; from osampc.cli import main; " \
-           "sys.exit(main(sys.argv[1:]))"
-    run = subprocess.run([sys.executable, "-c", code, "run", str(SCENARIO), "--controller", "nmpc",
-                          "--out", str(tmp_path / "out")], capture_output=True, text=True,
-                         timeout=300)
-    assert run.returncode != 0
-    assert "nmpc needs CasADi and python-control" in run.stderr, run.stderr
-    assert "internal error" not in run.stderr

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import time
 
+from ..errors import require_extra
+
 EXIT_OK, EXIT_INVALID, EXIT_INTERRUPTED = 0, 2, 130
 
 
@@ -36,6 +38,7 @@ def add_commands(subparsers) -> None:
 
 
 def cmd_campaign_report(args, console) -> int:
+    require_extra("osampc campaign-report", "campaign", "pyarrow")
     from .report import CampaignReportError, write_report  # noqa: PLC0415 (pyarrow on demand)
     try:
         path = write_report(args.out)
@@ -62,6 +65,9 @@ def _progress(console):
 
 
 def cmd_campaign(args, console) -> int:
+    # the Parquet dataset always; Dask only on a Dask scheduler (the default is a process pool)
+    require_extra("osampc campaign", "campaign",
+                  *(("pyarrow", "distributed") if args.scheduler else ("pyarrow",)))
     from .runner import ResumeError, run_campaign  # noqa: PLC0415 (pyarrow on demand)
     from .spec import CampaignError, load_campaign  # noqa: PLC0415
     # a CampaignError goes to cli.main's one error path (one line on stderr, exit 2)

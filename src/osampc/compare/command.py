@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from rich.markup import escape
 
 from .. import controllers
 from .render import DOC_PATH, markdown_table, plot_scenario, rows_of, write_csv, write_doc
@@ -50,7 +51,9 @@ def compare(scenarios: list[str], controller_names: list[str], out: Path,
                 sc = load_scenario(s)
             except Exception:  # noqa: BLE001 - its runs are already recorded as failed
                 continue
-            plot_scenario(name, [r for r in runs if r.scenario == name], sc, out / f"{name}.png")
+            flown = [r for r in runs if r.scenario == name]
+            if any(r.arrays is not None for r in flown):  # else nothing to draw
+                plot_scenario(name, flown, sc, out / f"{name}.png")
     return runs
 
 
@@ -95,8 +98,8 @@ def cmd_compare(args, console=None) -> int:
     bad = [r for r in runs if r.status != "ok"]
     console.print(f"{len(runs)} runs in {wall:.1f} s ({len(bad)} not ok); "
                   f"{args.out}/table.md, table.csv, *.png")
-    for r in bad:
-        console.print(f"  {r.scenario} / {r.controller}: {r.status}")
+    for r in bad:  # a status is text, not markup ("pip install 'osampc[test]'")
+        console.print(f"  {r.scenario} / {r.controller}: {escape(r.status)}")
     return 1 if bad else 0
 
 
