@@ -1,7 +1,8 @@
 """What needs an optional part of the package says so in one line, naming the packages and
 the extra that brings them, without an internal error: the NMPC baseline (CasADi and
-python-control, the test extra), `osampc campaign` and `campaign-report` (pyarrow; Dask with a
-Dask scheduler: the campaign extra). Each run blocks the package as if it were not installed."""
+python-control, the test extra), `osampc campaign` and `campaign-report` (pyarrow and tomli-w;
+Dask with a Dask scheduler: the campaign extra). Each run blocks the package as if it were not
+installed."""
 
 import subprocess
 import sys
@@ -45,6 +46,7 @@ def test_compare_prints_the_unavailable_controller_as_text(tmp_path):
 
 @pytest.mark.parametrize("missing, args", [
     ("pyarrow", ()),
+    ("tomli_w", ()),  # the report's worst runs: it failed after the whole campaign had run
     ("distributed", ("--scheduler", "local")),
 ])
 def test_campaign_without_the_campaign_extra_says_so(tmp_path, missing, args):
@@ -58,8 +60,10 @@ def test_campaign_without_the_campaign_extra_says_so(tmp_path, missing, args):
     assert not out.exists()  # nothing started
 
 
-def test_campaign_report_without_pyarrow_says_so(tmp_path):
-    run = _osampc_without("pyarrow", tmp_path, "campaign-report", str(tmp_path))
+@pytest.mark.parametrize("missing", ["pyarrow", "tomli_w"])
+def test_campaign_report_without_the_campaign_extra_says_so(tmp_path, missing):
+    run = _osampc_without(missing, tmp_path, "campaign-report", str(tmp_path))
     assert run.returncode == 1
-    assert "osampc campaign-report needs pyarrow" in run.stderr, run.stderr
+    assert "osampc campaign-report needs" in run.stderr and missing in run.stderr, run.stderr
+    assert "pip install 'osampc[campaign]'" in run.stderr
     assert "internal error" not in run.stderr

@@ -38,7 +38,7 @@ def add_commands(subparsers) -> None:
 
 
 def cmd_campaign_report(args, console) -> int:
-    require_extra("osampc campaign-report", "campaign", "pyarrow")
+    require_extra("osampc campaign-report", "campaign", "pyarrow", "tomli_w")
     from .report import CampaignReportError, write_report  # noqa: PLC0415 (pyarrow on demand)
     try:
         path = write_report(args.out)
@@ -65,9 +65,10 @@ def _progress(console):
 
 
 def cmd_campaign(args, console) -> int:
-    # the Parquet dataset always; Dask only on a Dask scheduler (the default is a process pool)
-    require_extra("osampc campaign", "campaign",
-                  *(("pyarrow", "distributed") if args.scheduler else ("pyarrow",)))
+    # the Parquet dataset and the report's worst runs always; Dask only on a Dask scheduler
+    # (the default is a process pool)
+    require_extra("osampc campaign", "campaign", "pyarrow", "tomli_w",
+                  *(("distributed",) if args.scheduler else ()))
     from .runner import ResumeError, run_campaign  # noqa: PLC0415 (pyarrow on demand)
     from .spec import CampaignError, load_campaign  # noqa: PLC0415
     # a CampaignError goes to cli.main's one error path (one line on stderr, exit 2)
