@@ -175,12 +175,13 @@ static void solve_stage2(stage2 *s, const polygon *pg, osa_real x[2], int *work)
     for (r = 0; r < pg->n; r++) {
         const osa_real *a = pg->a[r];
         osa_real e = a[0] * s->xf[0] + a[1] * s->xf[1] - pg->b[r], den;
+        violated[r] = e > OSA_R(0.0);
+        t[r] = OSA_R(0.0);
+        if (!violated[r]) continue; /* x_f satisfies it: no projection onto it */
         pa[r][0] = s->Pinv[0][0] * a[0] + s->Pinv[0][1] * a[1];
         pa[r][1] = s->Pinv[1][0] * a[0] + s->Pinv[1][1] * a[1];
         den = a[0] * pa[r][0] + a[1] * pa[r][1];
-        violated[r] = e > OSA_R(0.0);
-        t[r] = OSA_R(0.0);
-        if (!(den > OSA_R(0.0)) || !violated[r]) continue; /* a = 0, or x_f satisfies it */
+        if (!(den > OSA_R(0.0))) continue; /* a = 0 */
         t[r] = e / den;
         if (far < 0 || e * t[r] > far_d) { /* P-distance squared: e^2 / den */
             far = r;
