@@ -424,7 +424,7 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
         for (c = 0; c < OSA_N_CHANNELS; c++) {
             osa_kf_channel *ch = &e->ch[c];
             osa_real zp, zv;
-            int failed, P_checked = 0;
+            int failed, P_checked = 0, x_in_box;
             channel_measurement(m, c, &zp, &zv);
             if (e->landed) {
                 /* The resting model: the ground holds the vehicle, neither the
@@ -440,7 +440,12 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
             } else {
                 failed = flying_channel(e, c, acc[c], zp, zv, P_before, full_path, &P_checked);
             }
-            if (failed || !(P_checked ? osa_all_finite(ch->x, 3) : osa_kf_channel_finite(ch))) {
+            /* the usual case: the state inside the box below, so finite */
+            x_in_box = osa_fabs(ch->x[0]) <= OSA_EST_MAX_STATE &&
+                       osa_fabs(ch->x[1]) <= OSA_EST_MAX_STATE &&
+                       osa_fabs(ch->x[2]) <= OSA_EST_MAX_STATE;
+            if (failed || !(x_in_box || osa_all_finite(ch->x, 3)) ||
+                !(P_checked || osa_all_finite(&ch->P[0][0], 9))) {
                 /* Covariance lost positivity (only reachable through
                  * rounding), or the state or covariance overflowed (a
                  * finite but absurd model: I_x = 1e308 makes a2 = -inf and
@@ -449,10 +454,11 @@ unsigned osa_estimator_update(osa_estimator *e, const osa_measurement *m, const 
                 restart_channel(e, c, zp, zv);
                 full_path[c] = 0; /* no twin of it this tick */
                 status |= OSA_EST_STATUS_NUMERIC;
+                x_in_box = 0; /* the restarted state goes through the box below */
             }
             /* Absurd inputs at the acceptance limit can drive the state far
              * (the gyroscopic terms square the rates): hold it in the box. */
-            for (i = 0; i < 3; i++) {
+            for (i = 0; i < 3 && !x_in_box; i++) {
                 osa_real *xi = &e->ch[c].x[i];
                 if (osa_fabs(*xi) > OSA_EST_MAX_STATE) {
                     *xi = *xi > OSA_R(0.0) ? OSA_EST_MAX_STATE : -OSA_EST_MAX_STATE;
