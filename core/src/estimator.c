@@ -267,7 +267,8 @@ static void channel_measurement(const osa_measurement *m, int c, osa_real *z_pos
     }
 }
 
-static int usable(osa_real v) { return osa_isfinite(v) && osa_fabs(v) <= OSA_EST_MAX_ABS_INPUT; }
+/* (finite too: NaN and inf fail the comparison) */
+static int usable(osa_real v) { return osa_fabs(v) <= OSA_EST_MAX_ABS_INPUT; }
 
 static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel)
 {

@@ -244,7 +244,8 @@ void osa_posfilter_init(osa_posfilter *f, const osa_posfilter_params *p)
     osa_posfilter_reset(f, zero);
 }
 
-static int usable(osa_real v) { return osa_isfinite(v) && osa_fabs(v) <= OSA_PF_MAX_ABS_INPUT; }
+/* (finite too: NaN and inf fail the comparison) */
+static int usable(osa_real v) { return osa_fabs(v) <= OSA_PF_MAX_ABS_INPUT; }
 
 unsigned osa_posfilter_reset(osa_posfilter *f, const osa_real pos0[3])
 {
