@@ -123,14 +123,14 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
     ControllerSpec("se3-integral", C_LOOP, "SE(3) with an altitude integral",
                    "`baselines/gains/se3.toml`", _se3("se3_integral", "se3-integral")),
     ControllerSpec("lqr", C_LOOP, "LQR with altitude integral on the hover linearisation",
-                   "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py`",
-                   _lqr),
+                   "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py`; "
+                   "K scaled to the scenario's vehicle (the same poles)", _lqr),
     ControllerSpec("osa-flight", C_LOOP, "OSA law 2b, rotor mode with prioritized allocation "
                    "(a share of roll/pitch > thrust > roll/pitch > yaw), offset-free prediction "
                    "from the disturbance estimate", "`osampc tune` weights for the LQR's poles (model.md §2i)",
                    _osa_flight),
     ControllerSpec("lqr-flight", C_LOOP, "the LQR with the disturbance estimate as "
-                   "feed-forward", "`baselines/gains/lqr.toml`", _lqr_flight),
+                   "feed-forward", "`baselines/gains/lqr.toml`, scaled as lqr's", _lqr_flight),
     ControllerSpec("nmpc", PYTHON_LOOP, "CasADi multiple shooting, N = 20 × 0.05 s, RK4, "
                    "IPOPT warm-started, rotor limits as constraints, disturbance observer on "
                    "altitude", "CasADi; LQR weights, `src/osampc/baselines/nmpc.py`", _nmpc),

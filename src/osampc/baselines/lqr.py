@@ -40,6 +40,10 @@ clamped to the scenario's U box [U_min, U_max]. Anti-windup as OSA's
 (docs/decisions.md): e_zi is not integrated on a tick where U1 sits at a
 bound and the error would push it further in.
 
+Another vehicle (a scenario whose controller model is not the design's): K is scaled to it
+(gains_for), row j by b_j / b'_j and the x, y position and velocity gains by g / g', which
+keeps A - B K and so the poles; the design's fits are not run again.
+
 Where it runs: the benchmark ("lqr" of osampc.controllers) runs this law in C, in
 the simulator's loop: baselines/src/lqr.c, installed by lqr_c.LqrControl with
 this module's gains. LqrController below is the same law in Python, the
@@ -104,6 +108,12 @@ class Nominal:
     inertia: tuple[float, float, float] = tuple(_OSA.model.inertia)
     arm_length: float = _OSA.model.arm_length
     gravity: float = _OSA.model.gravity
+
+
+def nominal(sc) -> Nominal:
+    """The scenario's controller model ([model], else [vehicle]) as a Nominal."""
+    return Nominal(mass=sc.model_value("mass"), inertia=tuple(sc.model_value("inertia")),
+                   arm_length=sc.model_value("arm_length"), gravity=sc.model_value("gravity"))
 
 
 def linear_model(m: Nominal = Nominal()) -> tuple[np.ndarray, np.ndarray]:
@@ -264,11 +274,37 @@ def gains_c_header(d: dict) -> str:
 def library_gains() -> dict:
     """The K the C library was built with (osa_lqr_params_default: baselines/src/lqr_gains.h,
     generated from the gains file, which tests/python/test_lqr_design.py keeps equal to the
-    procedure), shaped like the gains file's [gains] table."""
+    procedure) and the model it was designed for, shaped like the gains file's tables."""
     p = nat.ffi.new("osa_lqr_params *")
     nat.lib.osa_lqr_params_default(p)
-    return {"gains": {"K": [[float(p.K[i][j]) for j in range(nat.lib.OSA_LQR_NX)]
+    m = p.model
+    return {"model": {"mass": float(m.mass), "inertia": [float(v) for v in m.inertia],
+                      "arm_length": float(m.arm_length), "gravity": float(m.gravity)},
+            "gains": {"K": [[float(p.K[i][j]) for j in range(nat.lib.OSA_LQR_NX)]
                             for i in range(nat.lib.OSA_LQR_NU)]}}
+
+
+def _input_gains(m: Nominal) -> np.ndarray:
+    """b_j of the linear model: dU_j enters its block as b_j dU_j (1/M, l/Ix, l/Iy, 1/Iz)."""
+    _, B = linear_model(m)
+    return B[(8, 9, 10, 11), (0, 1, 2, 3)]
+
+
+def gains_for(gains: dict, m: Nominal) -> np.ndarray:
+    """K of the gains (designed for their [model]) for the controller model m, with the same
+    closed loop A - B K. Each block has one input, entering as b_j dU_j, and x'' = g theta,
+    y'' = -g phi couple x, y to the angles: row j times b_j / b'_j, and in the x-theta and
+    y-phi rows the position and velocity columns also times g / g', leave every block's
+    characteristic polynomial, so its poles, as designed. The OS4's own K comes back bit for
+    bit (every factor is exactly 1)."""
+    d = gains["model"]
+    design = Nominal(mass=d["mass"], inertia=tuple(d["inertia"]), arm_length=d["arm_length"],
+                     gravity=d["gravity"])
+    K = np.array(gains["K"], dtype=np.float64) * (_input_gains(design) / _input_gains(m))[:, None]
+    g = design.gravity / m.gravity
+    for row, cols in ((2, (0, 6)), (1, (1, 7))):  # dU3: x, x'; dU2: y, y' (STATES)
+        K[row, list(cols)] *= g
+    return K
 
 
 def load_gains(path: Path | None = None) -> dict:
@@ -294,10 +330,10 @@ class LqrController:
 
     def __init__(self, gains: dict | None = None):
         self.gains = gains if gains is not None else load_gains()
-        self.K = self.gains["K"]
 
     def reset(self, sc) -> None:
         self.sc = sc
+        self.K = gains_for(self.gains, nominal(sc))
         self.M = sc.model_value("mass")
         self.g = sc.model_value("gravity")
         self.U_min = np.array(sc.controller.U_min)

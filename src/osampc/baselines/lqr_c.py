@@ -6,7 +6,7 @@ as the readable reference that tests/python/test_lqr_c.py checks this one agains
 from __future__ import annotations
 
 from ._common import CBaseline
-from .lqr import load_gains
+from .lqr import gains_for, load_gains, nominal
 
 
 class LqrControl(CBaseline):
@@ -33,6 +33,7 @@ class LqrControl(CBaseline):
         K = self.gains["K"]
         if len(K) != 4 or any(len(row) != 13 for row in K):
             raise ValueError(f"{self.name}: K must be 4 x 13")
+        K = gains_for(self.gains, nominal(sim.scenario))  # the scenario's vehicle (lqr.py)
         for i in range(4):
             p.K[i] = [float(v) for v in K[i]]
         m = sim.params.model
