@@ -46,11 +46,7 @@ int osa_sim_set_estimation(osa_sim *s, osa_sim_estimation *est, osa_posfilter *p
     return 0;
 }
 
-/* The simulator's land detector: the true state in ground contact, z at the
- * ground and not rising (the plants' contact rule, plant_paper.c and
- * plant_rigid.c; the state is the one after the interval that ends now). A
- * perfect detector: a real vehicle needs its own (docs/decisions.md). */
-static int on_ground(const osa_sim *s, double z, double vz)
+int osa_sim_on_ground(const osa_sim *s, double z, double vz)
 {
     return s->cfg.ground && z <= 0.0 && vz <= 0.0;
 }
@@ -72,8 +68,9 @@ static unsigned estimate_paper(osa_sim *s, size_t i, const osa_measurement *meas
     } else {
         /* The command held over the tick that ends now (u_hold is this vehicle's last). */
         for (k = 0; k < 4; k++) U[k] = (osa_real)s->u_hold[(size_t)k * s->n + i];
-        osa_estimator_set_landed(&e->paper, on_ground(s, s->state[(size_t)OSA_S_Z * s->n + i],
-                                                      s->state[(size_t)OSA_S_VZ * s->n + i]));
+        osa_estimator_set_landed(&e->paper,
+                                 osa_sim_on_ground(s, s->state[(size_t)OSA_S_Z * s->n + i],
+                                                   s->state[(size_t)OSA_S_VZ * s->n + i]));
         status = osa_estimator_update(
             &e->paper, meas, U, (osa_real)((double)s->cfg.plant_steps_per_tick * s->cfg.dt_plant),
             &est);
@@ -164,7 +161,7 @@ void osa_sim_sense_vehicle(osa_sim *s, size_t i, long k, const double x[OSA_SIM_
         s->est[i].has_pending = 1;
     }
     if (ev.imu) {
-        osa_posfilter_set_landed(s->est[i].position, on_ground(s, x[OSA_S_Z], x[OSA_S_VZ]));
+        osa_posfilter_set_landed(s->est[i].position, osa_sim_on_ground(s, x[OSA_S_Z], x[OSA_S_VZ]));
         filter_imu(s, i, (double)k * s->cfg.dt_plant, &s->sensors[i], ev.imu_dt);
     }
 }

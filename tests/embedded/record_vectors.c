@@ -10,25 +10,19 @@
 #include <stdlib.h>
 #include "../c/sim_vehicle.h"
 #include "replay.h"
+#include "osampc/estimation.h"
 
 #define MAX_TICKS 4000
 
 typedef struct {
     int which;
     osa_controller ctrl;
-    osa_estimator est;   /* REPLAY_FLIGHT */
-    osa_real U_held[4];  /* REPLAY_FLIGHT: the command of the tick before */
-    const double *state; /* the simulator's state (one vehicle): the land detector's */
+    osa_estimator est;  /* REPLAY_FLIGHT */
+    osa_real U_held[4]; /* REPLAY_FLIGHT: the command of the tick before */
+    const osa_sim *sim; /* the flight (one vehicle): its land detector's state */
     replay_tick *ticks;
     long n;
 } recorder;
-
-/* The simulator's land detector (sim/src/estimation.c): in ground contact, z at the ground
- * and not rising. */
-static unsigned on_ground(const recorder *r)
-{
-    return r->state[OSA_S_Z] <= 0.0 && r->state[OSA_S_VZ] <= 0.0;
-}
 
 /* osa_sim_control_fn: run the float core and keep what went in and came out. */
 static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
@@ -46,7 +40,8 @@ static unsigned record_tick(void *ctx, size_t vehicle, const osa_measurement *m,
     t = &r->ticks[r->n];
     t->landed = t->est_status = 0;
     if (r->which == REPLAY_FLIGHT) {
-        t->landed = on_ground(r);
+        t->landed =
+            (unsigned)osa_sim_on_ground(r->sim, r->sim->state[OSA_S_Z], r->sim->state[OSA_S_VZ]);
         status = replay_flight_tick(&r->est, &r->ctrl, r->n, m, t->landed, sp, dt, r->U_held, out,
                                     &t->est_status);
         for (k = 0; k < 4; k++) r->U_held[k] = out->U[k];
@@ -124,7 +119,7 @@ static void fly(int which, recorder *r)
     }
     r->which = which;
     r->n = 0;
-    r->state = state;
+    r->sim = &s;
     if (osa_sim_init(&s, &cfg, 1, &v, NULL, state, u_hold, rng, 1) != 0) {
         fprintf(stderr, "record_vectors: osa_sim_init failed\n");
         exit(1);

@@ -60,6 +60,12 @@ typedef struct osa_sim_estimation {
 int osa_sim_set_estimation(osa_sim *s, osa_sim_estimation *est, osa_posfilter *position,
                            const osa_sim_estimator_params *p);
 
+/* The simulator's land detector, the estimators' landed input: a vehicle whose true
+ * height z and vertical speed vz put it in ground contact, at the ground and not rising
+ * (the plants' contact rule, plant_paper.c and plant_rigid.c; the state after the interval
+ * that ends now). A perfect detector: a real vehicle needs its own (docs/decisions.md). */
+int osa_sim_on_ground(const osa_sim *s, double z, double vz);
+
 /* What vehicle i's controller gets this tick: the estimate (the estimator on) or meas
  * itself (off). Returns the estimator's status bits (0 when off). The one call of the
  * controller tick (sim.c). */

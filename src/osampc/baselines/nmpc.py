@@ -55,6 +55,7 @@ import numpy as np
 
 from .. import _native as nat
 from ..reference_filters import RefFilter, References
+from . import lqr
 
 # NMPC state index i is lqr.py's state index TO_LQR_ORDER[i]
 TO_LQR_ORDER = (0, 1, 2, 6, 7, 8, 3, 4, 5, 9, 10, 11)
@@ -77,16 +78,9 @@ GROUND_Z = 0.1       # m: below this measured altitude the observer knows of the
 STATUS_NOT_CONVERGED = nat.lib.OSA_STATUS_NUMERIC
 
 
-def _nominal(sc):
-    from .lqr import Nominal  # noqa: PLC0415
-    return Nominal(mass=sc.model_value("mass"), inertia=tuple(sc.model_value("inertia")),
-                   arm_length=sc.model_value("arm_length"), gravity=sc.model_value("gravity"))
-
-
 def weights(m) -> dict:
     """Q (12), R (4, on U), P (12 x 12) of the LQR procedure without the integral state."""
     import control  # noqa: PLC0415
-    from . import lqr  # noqa: PLC0415
     A13, B13 = lqr.linear_model(m)
     A, B = A13[:12, :12], B13[:12, :]
     q0, r0 = lqr.bryson(m)
@@ -202,7 +196,7 @@ class NmpcController:
         self._cache = _SOLVERS
 
     def reset(self, sc) -> None:
-        m = _nominal(sc)
+        m = lqr.nominal(sc)
         self.m = m
         coef, Nrows = _mixer(sc)
         alpha = self.alpha = float(coef[0])
