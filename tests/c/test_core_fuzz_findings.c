@@ -205,6 +205,16 @@ static osa_qp_status qp_solve(int solver, const osa_real H[4][4], const osa_real
                   : osa_box_qp4_solve(4, H, g, lo, hi, x, info);
 }
 
+/* qp_solve, which must return OSA_QP_OK; info may be NULL. */
+static void qp_solve_ok(int solver, const osa_real H[4][4], const osa_real g[4],
+                        const osa_real lo[4], const osa_real hi[4], osa_real x[4],
+                        osa_qp_info *info)
+{
+    osa_qp_info own;
+    osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, info ? info : &own);
+    CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+}
+
 /* Box QP fast path: the unconstrained minimiser passed the "inside" test,
  * but the solve is only normwise backward stable: row 1 (gradient terms
  * ~1e35) was far from stationary next to rows of 1e91. The exhaustive
@@ -347,8 +357,7 @@ static void qp_free_row_stationary(void)
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4], r3;
         osa_qp_info info;
-        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
-        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        qp_solve_ok(solver, H, g, lo, hi, x, &info);
         r3 = g[3] + H[3][0] * x[0] + H[3][1] * x[1] + H[3][2] * x[2] + H[3][3] * x[3];
         CHECK(x[0] == lo[0], "solver %d: x0 = %g, its lower bound is %g", solver, x[0], lo[0]);
         CHECK(x[3] == hi[3] && info.active[3] == 1,
@@ -382,9 +391,7 @@ static void qp_ill_conditioned_block_bound_multiplier(void)
     int solver;
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4];
-        osa_qp_info info;
-        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
-        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        qp_solve_ok(solver, H, g, lo, hi, x, NULL);
         CHECK(x[0] == hi[0], "solver %d: x0 = %g, its upper bound is %g", solver, x[0], hi[0]);
         CHECK(osa_fabs(x[1]) < 0.04 && osa_fabs(x[2]) < 0.04,
               "solver %d: x1 = %g, x2 = %g (both free within 0.04 of 0 at the optimum)", solver,
@@ -410,10 +417,8 @@ static void qp_ill_conditioned_block_fallback(void)
     int solver;
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4], f = 0;
-        osa_qp_info info;
         int i, j;
-        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
-        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        qp_solve_ok(solver, H, g, lo, hi, x, NULL);
         for (i = 0; i < 4; i++) {
             f += g[i] * x[i];
             for (j = 0; j < 4; j++) f += 0.5 * x[i] * H[i][j] * x[j];
@@ -444,9 +449,7 @@ static void qp_subnormal_scaled_box(void)
     int solver;
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4];
-        osa_qp_info info;
-        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
-        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        qp_solve_ok(solver, H, g, lo, hi, x, NULL);
         CHECK(x[0] == lo[0] && x[1] == lo[1],
               "solver %d: x = (%g, %g), the optimum is lo = (%g, 0)", solver, x[0], x[1], lo[0]);
         CHECK(x[2] == 0 && x[3] == 0, "solver %d: padding (%g, %g)", solver, x[2], x[3]);
@@ -474,9 +477,7 @@ static void qp_coupling_scaled_to_zero(void)
     int solver;
     for (solver = 0; solver < 2; solver++) {
         osa_real x[4];
-        osa_qp_info info;
-        osa_qp_status st = qp_solve(solver, H, g, lo, hi, x, &info);
-        CHECK(st == OSA_QP_OK, "solver %d: status %d", solver, (int)st);
+        qp_solve_ok(solver, H, g, lo, hi, x, NULL);
         CHECK(x[0] == lo[0], "solver %d: x0 = %g, the optimum is its lower bound 0", solver, x[0]);
         /* 128 eps of x_1's box (1.7e87) cannot tell -64000 from hi_1 */
         CHECK(x[1] >= lo[1] && x[1] <= hi[1] && osa_fabs(x[1] + 64000) <= 1e-13 * -lo[1],
