@@ -1,6 +1,7 @@
 /* Streaming per-run metrics (definitions in run_metrics.h): a handful of
  * sums, maxima and counters per vehicle, updated once per controller tick. */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 #include "osampc/run_metrics.h"
 #include "osampc/angle.h"
@@ -42,6 +43,7 @@ static const char *const names[OSA_RM_COUNT] = {
     "ground_after_takeoff",
     "max_pos_err",
     "non_finite",
+    "rolled_over_at",
     "ticks",
 };
 
@@ -69,7 +71,7 @@ int osa_run_metrics_init(osa_run_metrics *b, int l, const osa_run_metrics_settin
     b->at_bound_any[l] = b->rotor_viol[l] = b->max_rotor_excess[l] = b->max_pos_err_sq[l] = 0.0;
     b->min_z[l] = INFINITY;
     b->ground_ticks[l] = b->ground_after_takeoff[l] = b->airborne[l] = b->released[l] = 0.0;
-    b->release_error[l] = b->drop_dev[l] = b->recovered_at[l] = NAN;
+    b->release_error[l] = b->drop_dev[l] = b->recovered_at[l] = b->rolled_over_at[l] = NAN;
     b->window_ticks[l] = b->window_last_inside[l] = b->ever_outside[l] = 0.0;
     b->rotor_excess_tol[l] = s->rotor_tolerance * omega_max;
     b->takeoff_height[l] = s->takeoff_height;
@@ -106,16 +108,28 @@ static inline __attribute__((always_inline)) void
 tick_lanes(osa_run_metrics *restrict b, const osa_run_metrics_sample *restrict x, const int *live,
            int l0, int l1, double t, double dt)
 {
-    double yaw_err[OSA_SIM_LANES], on_lane[OSA_SIM_LANES];
+    double yaw_err[OSA_SIM_LANES], on_lane[OSA_SIM_LANES], wrapped[2][OSA_SIM_LANES];
+    const double (*tilt)[OSA_SIM_LANES] = x->euler; /* roll and pitch, in (-pi, pi] or -pi */
+    int64_t out_of_range = 0;
     int l, k;
     /* the yaw reference may leave (-pi, pi]: the one wrap, where a lane needs it, out of
      * the vector loops */
     for (l = l0; l < l1; l++) {
         yaw_err[l] = x->euler[2][l] - x->ref_euler[2][l];
         on_lane[l] = !live || live[l] != 0 ? 1.0 : 0.0;
+        out_of_range |=
+            (int64_t)!(fabs(x->euler[0][l]) <= OSA_PI) | (int64_t)!(fabs(x->euler[1][l]) <= OSA_PI);
     }
     for (l = l0; l < l1; l++)
         if (yaw_err[l] > OSA_PI || yaw_err[l] <= -OSA_PI) yaw_err[l] = osa_wrap_angle(yaw_err[l]);
+    if (out_of_range) { /* so may the paper plant's roll and pitch (-pi itself can stay) */
+        for (k = 0; k < 2; k++)
+            for (l = l0; l < l1; l++) {
+                const double a = x->euler[k][l];
+                wrapped[k][l] = (a > OSA_PI || a <= -OSA_PI) ? osa_wrap_angle(a) : a;
+            }
+        tilt = (const double (*)[OSA_SIM_LANES])wrapped;
+    }
     for (l = l0; l < l1; l++) {
         const double on = on_lane[l], z = x->pos[2][l];
         double e[6], pos_err_sq, any = 0.0;
@@ -147,6 +161,15 @@ tick_lanes(osa_run_metrics *restrict b, const osa_run_metrics_sample *restrict x
         b->ground_ticks[l] += (z <= 0.0 ? 1.0 : 0.0) * on;
         b->ground_after_takeoff[l] += (z <= 0.0 ? b->airborne[l] : 0.0) * on;
         b->airborne[l] = (z > b->takeoff_height[l] ? on : 0.0) != 0.0 ? 1.0 : b->airborne[l];
+        {
+            /* cos(phi) cos(theta) < 0 without the cosines: exactly one of the wrapped angles
+             * beyond pi/2 (the double nearest pi/2 is below it, and its cosine positive) */
+            const double over_phi = fabs(tilt[0][l]) > OSA_PI / 2.0 ? 1.0 : 0.0;
+            const double over_theta = fabs(tilt[1][l]) > OSA_PI / 2.0 ? 1.0 : 0.0;
+            const double down = over_phi != over_theta ? on : 0.0;
+            const double first = b->rolled_over_at[l] != b->rolled_over_at[l] ? down : 0.0;
+            b->rolled_over_at[l] = first != 0.0 ? t : b->rolled_over_at[l];
+        }
 
         {
             /* the release: its first tick, and the drop window's ticks */
@@ -203,6 +226,7 @@ void osa_run_metrics_values(const osa_run_metrics *b, int l, double v[OSA_RM_COU
     }
     for (k = 0; k < 4; k++) v[OSA_RM_EFFORT_U1 + k] = b->effort[k][l];
     v[OSA_RM_RELEASE_ERROR] = b->release_error[l];
+    v[OSA_RM_ROLLED_OVER_AT] = b->rolled_over_at[l];
     if (b->window_ticks[l] > 0.0) {
         v[OSA_RM_DROP_DEV] = b->drop_dev[l];
         /* recovered: the window ends inside the band; 0 if it never left it */

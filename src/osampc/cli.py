@@ -154,6 +154,10 @@ def _print_summary(console: Console, s: dict) -> None:
         console.print(f"Payload release at t = {r['time_s']:g} s: z = {r['z']:.3f} m, "
                       f"target {r['z_target']:g} m, error {r['error_to_target_m']:+.3f} m: "
                       f"{verdict} (tolerance {r['tolerance_m']:g} m)")
+    if s.get("rolled_over_at_s") is not None:
+        console.print(f"[bold red]Rolled over[/bold red] at t = {s['rolled_over_at_s']:.2f} s: "
+                      "the thrust axis pointed below the horizon (the vehicle is lost)",
+                      highlight=False)
     ts = s["z_settling_time_s"]
     settling = "not settled" if ts is None else f"{ts:.2f} s"
     console.print(f"z 2 % settling time (last leg): {settling}; "

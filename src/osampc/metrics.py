@@ -7,6 +7,9 @@ Conventions:
 - The command U is held over each tick (zero-order hold), so
   integral U_i^2 dt = sum_k U_i[k]^2 * dt_control exactly.
 - "At a bound": within 1e-9 * max(1, |bound|) of U_min_i or U_max_i.
+- Rolled over (rolled_over_at): the first tick whose attitude points the thrust axis below
+  the horizon, cos(phi) cos(theta) < 0 (a tilt beyond 90 degrees): the vehicle is lost,
+  whatever its other metrics say. The C run metrics (run_metrics.h) count the same.
 - A rotor-limit violation (rotor_limit_violations): a tick whose command needs some rotor
   speed more than ROTOR_LIMIT_TOLERANCE * omega_max outside [omega_min, omega_max] of the
   true vehicle; the distance is the simulator's log column rotor_excess [rad/s]. The one
@@ -127,6 +130,17 @@ def z_settling(t, z, setpoints, z0, duration) -> list[dict]:
     return out
 
 
+def rolled_over_at(cols: dict[str, np.ndarray]) -> float | None:
+    """The time of the first tick with cos(phi) cos(theta) < 0 (see the module docstring),
+    None if the vehicle never rolled over."""
+    # exactly one of roll and pitch, wrapped to (-pi, pi], beyond 90 degrees: the arithmetic
+    # of run_metrics.c (without the cosines), the same ticks bit for bit
+    over_phi = np.abs(wrap_angle(cols["phi"])) > math.pi / 2
+    over_theta = np.abs(wrap_angle(cols["theta"])) > math.pi / 2
+    down = np.flatnonzero(over_phi != over_theta)
+    return float(cols["t"][down[0]]) if down.size else None
+
+
 def _finite_or_none(x):
     if x is None:
         return None
@@ -204,6 +218,7 @@ def summarize(cols: dict[str, np.ndarray], sc, feasibility: dict | None = None) 
                           "per_rotor_min": [float(x) for x in w.min(axis=1)],
                           "per_rotor_max": [float(x) for x in w.max(axis=1)]}
     out["min_altitude_m"] = float(cols["z"].min())
+    out["rolled_over_at_s"] = rolled_over_at(cols)
     out["final_position"] = [float(cols[a][-1]) for a in ("x", "y", "z")]
     if feasibility is not None:
         out["feasibility"] = feasibility

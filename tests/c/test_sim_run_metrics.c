@@ -190,7 +190,50 @@ static void lanes_are_independent(void)
           "a lane past the block");
 }
 
+/* rolled_over_at is the first tick with cos(phi) cos(theta) < 0, computed from the angles
+ * alone: against libm's cosines on a grid of roll and pitch that leaves (-pi, pi] (the
+ * paper plant's angles are not wrapped), with pi/2 and its neighbours (an angle that the wrap
+ * brings within rounding of +-pi/2, as 3 pi/2 is, is decided by the wrap); a later
+ * roll-over does not move the time, and coming back upright does not clear it. */
+static void a_roll_over_is_the_thrust_axis_below_the_horizon(void)
+{
+    const double half = OSA_PI / 2.0;
+    double grid[64], v[OSA_RM_COUNT];
+    int n = 0, i, j, k;
+    osa_run_metrics_settings s = settings();
+    osa_output out;
+    memset(&out, 0, sizeof out);
+    for (k = -40; k <= 40; k += 3) grid[n++] = 0.25 * k; /* -10 .. 10 rad */
+    grid[n++] = half;
+    grid[n++] = nextafter(half, 4.0);
+    grid[n++] = -nextafter(half, 4.0);
+    grid[n++] = OSA_PI;
+    grid[n++] = -OSA_PI;
+    grid[n++] = 3.0 * half - 1e-9;
+    grid[n++] = 3.0 * half + 1e-9;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) {
+            osa_run_metrics m;
+            const double pos[3] = { 0.0, 0.0, 4.0 }, upright[3] = { 0.0, 0.0, 0.0 };
+            const double tilted[3] = { grid[i], grid[j], 0.3 }, U[4] = { 6.0, 0.0, 0.0, 0.0 };
+            const int down = cos(grid[i]) * cos(grid[j]) < 0.0;
+            CHECK(osa_run_metrics_init(&m, 0, &s, 2, sp_t, sp_v, 0.0, release, 300.0) == 0, "init");
+            one_tick(&m, 0.0, pos, upright, &out, U, 0.0);
+            one_tick(&m, DT, pos, tilted, &out, U, 0.0);
+            one_tick(&m, 2.0 * DT, pos, tilted, &out, U, 0.0);
+            one_tick(&m, 3.0 * DT, pos, upright, &out, U, 0.0);
+            osa_run_metrics_values(&m, 0, v);
+            if (down)
+                CHECK(v[OSA_RM_ROLLED_OVER_AT] == DT, "phi %.17g, theta %.17g: rolled over at %g",
+                      grid[i], grid[j], v[OSA_RM_ROLLED_OVER_AT]);
+            else
+                CHECK(isnan(v[OSA_RM_ROLLED_OVER_AT]), "phi %.17g, theta %.17g: upright", grid[i],
+                      grid[j]);
+        }
+}
+
 static const check_case cases[] = {
+    CASE(a_roll_over_is_the_thrust_axis_below_the_horizon),
     CASE(lanes_are_independent),
     CASE(metrics_of_a_synthetic_drop),
     CASE(no_payload_and_a_nan_state),

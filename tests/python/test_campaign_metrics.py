@@ -31,6 +31,7 @@ CASES = [
     ("scenarios/bench/gust.toml", "se3"),
     ("scenarios/paper-mission-feasible.toml", "osa"),
     ("landing", "osa-integral"),
+    ("scenarios/heavy-lateral-box.toml", "lqr"),   # rolls over in the 6 m step
 ]
 SEED = 987654321
 
@@ -80,6 +81,8 @@ def expected(sc, cols) -> dict:
     err = np.stack([cols[a] - cols[f"{a}_ref"] for a in ("x", "y", "z")])
     out["max_pos_err"] = float(np.max(np.sqrt(np.sum(err * err, axis=0))))
     out["non_finite"] = 0.0
+    rolled = s["rolled_over_at_s"]
+    out["rolled_over_at"] = math.nan if rolled is None else rolled
     out["ticks"] = float(t.size)
     return out
 
@@ -107,7 +110,8 @@ def test_c_metrics_equal_the_log_metrics(path, controller):
 
 
 def test_cases_exercise_every_metric():
-    """The cases above see a release, a recovery, bounds, rotor-limit violations and ground."""
+    """The cases above see a release, a recovery, bounds, rotor-limit violations, ground
+    and a roll-over."""
     seen = {}
     for path, controller in CASES:
         sc, ctl = controller_for(controller, load_case(path))

@@ -28,6 +28,9 @@
  *    of a noisy lift-off are not landings).
  *  - max_pos_err: max |(x, y, z) - ref_pos| [m] (compare's divergence test).
  *  - non_finite: 1 if some state or reference sample was not finite.
+ *  - rolled_over_at: t_k of the first tick whose attitude points the thrust axis below the
+ *    horizon, cos(phi) cos(theta) < 0 (a tilt beyond 90 deg: the vehicle is lost); NaN if
+ *    none.
  * Values come out in the order of the OSA_RM_* enum; osa_run_metrics_name
  * gives each its name (the Python side takes the names from there). */
 #ifndef OSAMPC_RUN_METRICS_H
@@ -77,6 +80,7 @@ enum {
     OSA_RM_GROUND_AFTER_TAKEOFF,
     OSA_RM_MAX_POS_ERR,
     OSA_RM_NON_FINITE,
+    OSA_RM_ROLLED_OVER_AT,
     OSA_RM_TICKS,
     OSA_RM_COUNT
 };
@@ -103,6 +107,7 @@ typedef struct {
     double ground_ticks[OSA_SIM_LANES], ground_after_takeoff[OSA_SIM_LANES];
     double airborne[OSA_SIM_LANES];
     double released[OSA_SIM_LANES]; /* the release tick has been seen */
+    double rolled_over_at[OSA_SIM_LANES];
     double release_error[OSA_SIM_LANES], drop_dev[OSA_SIM_LANES];
     double window_ticks[OSA_SIM_LANES];
     double window_last_inside[OSA_SIM_LANES]; /* the window's latest tick was inside the band */

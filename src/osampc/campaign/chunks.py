@@ -65,11 +65,13 @@ def schema(campaign: Campaign) -> pa.Schema:
 
 def _fault(values: np.ndarray, stopped: dict | None = None) -> str:
     """The run's fault: the simulator stopped it (sim.h's envelope), a non-finite
-    error, or a divergence; "" for none."""
+    error, a roll-over (metrics.rolled_over_at) or a divergence; "" for none."""
     if stopped is not None:
         return f"stopped at t = {stopped['time_s']:.3f} s: {stopped['kind']}"
     if values[_INDEX["non_finite"]] != 0:
         return "non-finite state"
+    if not np.isnan(values[_INDEX["rolled_over_at"]]):
+        return f"rolled over at t = {values[_INDEX['rolled_over_at']]:.3f} s"
     if values[_INDEX["max_pos_err"]] > DIVERGED_M:
         return f"diverged (position error {values[_INDEX['max_pos_err']]:.3g} m)"
     return ""

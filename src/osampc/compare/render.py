@@ -101,8 +101,11 @@ def plot_scenario(name: str, runs, sc, path: Path) -> None:
             ref = reference(sc, a["t"])
             for ax, k in zip(axes[:3], range(3)):
                 ax.plot(a["t"], ref[:, k], "k--", lw=1, label="reference")
+        # a failed run (rolled over, diverged) dotted, its reason in the legend
+        ok = r.status == "ok"
+        label = r.controller if ok else f"{r.controller}: {r.status.removeprefix('failed: ')}"
         for ax, key in zip(axes, ("x", "y", "z", "U1")):
-            ax.plot(a["t"], a[key], lw=1, label=r.controller)
+            ax.plot(a["t"], a[key], lw=1, ls="-" if ok else ":", label=label)
     for ax, lab in zip(axes, ("x [m]", "y [m]", "z [m]", "U1 thrust [N]")):
         ax.set_ylabel(lab)
         ax.grid(True, alpha=0.3)

@@ -1,8 +1,9 @@
 """Running the benchmark: one controller of the registry on one scenario, and the batch.
 
 Each (scenario, controller) run uses the scenario's seed, so every controller sees the same
-noise sequence. A controller that fails a scenario (exception, non-finite state, or a
-position error above DIVERGED_M) is recorded as such and the rest goes on.
+noise sequence. A controller that fails a scenario (exception, non-finite state, a roll-over
+(metrics.rolled_over_at) or a position error above DIVERGED_M) is recorded as such and the
+rest goes on.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 
 from .. import controllers
 from ..errors import ControllerUnavailableError
+from ..metrics import rolled_over_at
 from .metrics import compute_metrics, reference
 
 DIVERGED_M = 20.0          # a position error above this is a failed run
@@ -65,7 +67,10 @@ def run_scenario(sc, controller: str, seed: int | None = None, name: str | None 
             ref = reference(sc, arrays["t"])
             err = np.max(np.hypot(np.hypot(arrays["x"] - ref[:, 0], arrays["y"] - ref[:, 1]),
                                   arrays["z"] - ref[:, 2]))
-            if err > DIVERGED_M:
+            rolled = rolled_over_at(arrays)
+            if rolled is not None:
+                status = f"failed: rolled over at t = {rolled:.2f} s"
+            elif err > DIVERGED_M:
                 status = f"failed: diverged (position error {err:.3g} m)"
         return Run(name, controller, status, metrics, arrays, time.perf_counter() - start)
     except ControllerUnavailableError as exc:
