@@ -14,11 +14,14 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-from osampc.campaign import report
+from osampc.campaign import chunks, report
 from osampc.scenario import load_scenario
 
 BASE = Path(__file__).resolve().parents[2] / "scenarios" / "bench" / "payload-drop.toml"
 CONTROLLERS = ("osa-integral", "lqr", "pid")
+# chunks._fault's formats
+FAULTS = {("pid", 5): "rolled over at t = 3.140 s", ("lqr", 7): "stopped at t = 1.250 s: speed",
+          ("lqr", 8): "diverged (position error 25.3 m)", ("lqr", 9): "rolled over at t = 2.000 s"}
 
 
 def _dataset(out: Path, n_runs: int = 240, chunk: int = 80) -> dict:
@@ -34,7 +37,8 @@ def _dataset(out: Path, n_runs: int = 240, chunk: int = 80) -> dict:
                      "seed": seeds, "param.payload.weight_N": weight,
                      "metric.release_error": err, "metric.rmse_z": np.abs(err) + rng.uniform(0, 0.05, n_runs),
                      "metric.drop_dev": 0.3 + 0.05 * weight + rng.normal(0, 0.01, n_runs),
-                     "delivered": np.abs(err) <= 0.05, "fault": np.array([""] * n_runs)})
+                     "delivered": np.abs(err) <= 0.05, "fault": np.array([FAULTS.get((c, k), "")
+                                                                          for k in range(n_runs)])})
     cols = {k: np.concatenate([r[k] for r in rows]) for k in rows[0]}
     (out / "runs").mkdir(parents=True)
     for start in range(0, n_runs, chunk):
@@ -83,6 +87,17 @@ def test_summary_numbers_are_the_datasets(built):
     assert s["paired"]["pid"]["metric.release_error"]["median_difference"]["value"] == pytest.approx(
         np.nanmedian(d), rel=1e-13)
     assert "osa-integral" not in s["paired"]
+
+
+def test_faults_are_counted_by_kind(built):
+    out, _, s = built
+    assert s["faults"] == {"lqr": {"stopped: speed": 1, "diverged": 1, "rolled over": 1},
+                           "pid": {"rolled over": 1}}
+    html = (out / "report.html").read_text()
+    assert "<h2>Faults</h2>" in html and "stopped: speed: 1; diverged: 1; rolled over: 1" in html
+    assert chunks.fault_kind("non-finite state") == "non-finite state"
+    assert chunks.fault_kind("error: ValueError: bad: thing") == "error: ValueError"
+    assert chunks.fault_kind("") == ""
 
 
 def test_worst_runs_are_replayable_scenarios(built):

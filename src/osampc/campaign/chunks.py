@@ -77,6 +77,17 @@ def _fault(values: np.ndarray, stopped: dict | None = None) -> str:
     return ""
 
 
+def fault_kind(fault: str) -> str:
+    """A fault of _fault without its numbers: "stopped: speed", "non-finite state",
+    "rolled over", "diverged", "error: ValueError"; "" for none."""
+    if fault.startswith("stopped at"):
+        return "stopped: " + fault.rsplit(": ", 1)[-1]
+    for kind in ("non-finite state", "rolled over", "diverged"):
+        if fault.startswith(kind):
+            return kind
+    return ": ".join(fault.split(": ")[:2])
+
+
 def fly(controller: str, scenarios, seeds, rotor_tolerance: float = ROTOR_TOLERANCE,
         stopped: dict | None = None, vehicles=None) -> np.ndarray:
     """(n, len(METRICS)): each scenario's vehicle flown by controller in one C call, vehicle

@@ -105,6 +105,7 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
         "reference": reference,
         "definitions": stats.__doc__.split("Definitions", 1)[-1].strip(),
         "metrics": {}, "paired": {}, "success": {}, "delivery": {}, "worst": {},
+        "faults": _faults(cols, controllers),
     }
     # one set of resamples of the runs serves every controller and metric: the
     # bootstrap of a paired difference resamples pairs
@@ -120,6 +121,20 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
             # the delivery error's size |z - z_target|, the quantity the paired rows rank
             out["delivery"][c] = stats.distribution(np.abs(values[c][DELIVERY_ERROR]), resamples)
     return out
+
+
+def _faults(cols: dict, controllers: list[str]) -> dict:
+    """{controller: {fault kind: runs}} of the controllers with a faulted run."""
+    from .chunks import fault_kind  # noqa: PLC0415 (the formats of chunks._fault)
+    if "fault" not in cols:
+        return {}
+    out: dict = {}
+    for c, fault in zip(cols["controller"].astype(str), cols["fault"].astype(str)):
+        if fault and c in controllers:
+            kinds = out.setdefault(c, {})
+            kind = fault_kind(fault)
+            kinds[kind] = kinds.get(kind, 0) + 1
+    return {c: out[c] for c in controllers if c in out}
 
 
 def _delivered(cols: dict, controller: str, runs: np.ndarray) -> np.ndarray:
