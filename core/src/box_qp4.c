@@ -265,15 +265,44 @@ static osa_real excess(osa_real e, osa_real tl)
  * DBL_TRUE_MIN. */
 #define REAL_TRUE_MIN (REAL_MIN_NORMAL * OSA_REAL_EPS)
 
+/* The point of the set `state` at z in the data's own units, for a problem whose scaling
+ * lost bits, as solve returns it: bounds copied, free components c + s z clamped into the
+ * box, then one Newton step each in the data's units, x_i - r_i / H_ii with r = H x + g in
+ * twice the working precision (where the split allows), clamped again. The step is needed:
+ * where s_i z_i falls below the normal range, c + s z resolves x_i only in steps of several
+ * 2^-1074 (x_1 in [0, 1.4e-322] beside H_11 = 1.8e13 came out 5 units of 2^-1074 where
+ * stationarity needs 3: r_1 = 1.6e-310 against the tolerance 8.9e-311, fuzz/fuzz_box_qp.c).
+ * Every free component steps from the same r (a Jacobi step): the check below measures the
+ * point after it, so a set is accepted only if its stepped point is a KKT point. */
+COLD_PATH void data_point(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
+                          osa_real x[NQ])
+{
+    const data_units *u = q->u;
+    osa_real step[NQ];
+    int i;
+    for (i = 0; i < q->n; i++) {
+        if (state[i] < 0)
+            x[i] = u->lo[i];
+        else if (state[i] > 0)
+            x[i] = u->hi[i];
+        else
+            x[i] = osa_clamp(u->c[i] + u->s[i] * z[i], u->lo[i], u->hi[i]);
+    }
+    for (i = 0; i < q->n; i++)
+        step[i] = state[i] == 0 ? dot2(u->g[i], u->H[i], x, q->n, 1) / u->H[i][i] : OSA_R(0.0);
+    for (i = 0; i < q->n; i++)
+        if (state[i] == 0 && osa_isfinite(step[i]))
+            x[i] = osa_clamp(x[i] - step[i], u->lo[i], u->hi[i]);
+}
+
 /* KKT violation of the set `state` at z, checked in the data's own units, for
  * a problem whose scaling lost bits (a scaled entry or tolerance below the
  * normal range): there the scaled residual can have the wrong sign (x_1 at
  * the upper bound of [0, 1.4e-322] beside H_11 = 1.8e13, r_1 = +2.6e-309,
  * where the scaled coupling 3.8e-323 held 3 bits; x_0 at its upper bound
  * beside a coupling 1.7e-316 that scaled to 0, r_0 = +4.5e-233;
- * fuzz/fuzz_box_qp.c). The point is the one solve returns: bounds copied,
- * free components clamped into the box; r = H x + g in twice the working
- * precision (where the split allows), rounded. A free variable the clamp moved is held to
+ * fuzz/fuzz_box_qp.c). The point is data_point's, the one solve returns; r = H x + g
+ * in twice the working precision, rounded. A free variable the clamp moved is held to
  * stationarity at the clamped point, which is then a KKT point whichever
  * bound it sits on, so no primal term is needed. r returns s.*r, the scaled
  * gradient. Tolerance: 128 eps of row i's terms over the box, plus what the
@@ -285,14 +314,7 @@ COLD_PATH osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], c
     osa_real x[NQ], v = OSA_R(0.0);
     int i;
     *stat = OSA_R(0.0);
-    for (i = 0; i < q->n; i++) {
-        if (state[i] < 0)
-            x[i] = u->lo[i];
-        else if (state[i] > 0)
-            x[i] = u->hi[i];
-        else
-            x[i] = osa_clamp(u->c[i] + u->s[i] * z[i], u->lo[i], u->hi[i]);
-    }
+    data_point(q, state, z, x);
     for (i = 0; i < q->n; i++) {
         /* finite terms: the data's units allow entries above OSA_REAL_MAX / DEKKER_SPLIT */
         const osa_real ri = dot2(u->g[i], u->H[i], x, q->n, 1);
@@ -1065,6 +1087,8 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
             return OSA_QP_NONFINITE_INPUT;
         }
     }
+    /* a problem whose scaling lost bits: the point its check accepted, from the same x */
+    if (q.u) data_point(&q, state, z, x);
     fill_info(info, n, lo, hi, x, work);
     return convex ? OSA_QP_OK : OSA_QP_NOT_CONVEX;
 }

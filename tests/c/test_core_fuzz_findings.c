@@ -456,6 +456,35 @@ static void qp_subnormal_scaled_box(void)
     }
 }
 
+/* Box QP, a free component that c + s z cannot resolve (fuzz_box_qp, the fresh-clone CI
+ * pass of 2026-12-24 13:30, open until data_point's Newton step in the data's units,
+ * box_qp4.c). The box of qp_subnormal_scaled_box with lo_0 = 2.7e-4 and H_01 < 0: the
+ * optimum has x_0 = lo_0 (r_0 = 1 + H_00 x_0 + H_01 x_1 > 0 on the box) and x_1 free
+ * where r_1 = H_10 lo_0 + H_11 x_1 = -2.84e-310 + 1.8e13 x_1 vanishes, at 3.19 units of
+ * 2^-1074; both solvers returned 5 units (r_1 = +1.6e-310 against the stationarity
+ * tolerance (|H_10| + |H_11| + 1) 2^-1074 = 8.9e-311). The nearest double is 3 units. */
+static void qp_subnormal_free_component(void)
+{
+    const osa_real h01 = -1.0680354520834567e-306, unit = 4.9406564584124654e-324;
+    const osa_real H[4][4] = { { 4.9002046249552517e+18, h01, 0, 0 },
+                               { h01, 18014398509481.984, 0, 0 },
+                               { 0, 0, 1, 0 },
+                               { 0, 0, 0, 1 } };
+    const osa_real g[4] = { 1, 0, 0, 0 }, lo[4] = { 0.00026623723942022893, 0, -1, -1 },
+                   hi[4] = { 1, 1.432790372939615e-322, 1, 1 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4], r1;
+        qp_solve_ok(solver, H, g, lo, hi, x, NULL);
+        r1 = h01 * x[0] + H[1][1] * x[1];
+        CHECK(x[0] == lo[0] && x[1] == 3 * unit,
+              "solver %d: x = (%.17g, %.17g), the optimum is (lo_0, 3 units = %.17g)", solver, x[0],
+              x[1], 3 * unit);
+        CHECK(osa_fabs(r1) <= (osa_fabs(h01) + H[1][1] + 1) * unit, "solver %d: r_1 = %g", solver,
+              r1);
+    }
+}
+
 /* Box QP, a coupling that scales to 0 (fuzz_box_qp, CI's seeded pass of
  * 2026-12-24, the same fix): H_01 = 1.66e-316 (the symmetric part) times
  * s_0 s_1 = 4.2e-7 underflows, while the scaled gradient keeps H_01 c_1 =
@@ -498,6 +527,7 @@ static const check_case cases[] = {
     CASE(attitude_filter_overflowing_update_undone),
     CASE(qp_fast_path_checks_every_row),
     CASE(qp_safe_point_inside_a_subnormal_box),
+    CASE(qp_subnormal_free_component),
     CASE(qp_overflowing_solution_reported),
     CASE(qp_subnormal_hessian_not_trusted),
     CASE(qp_exhaustive_overflowing_objective_reported),
