@@ -100,6 +100,19 @@ def test_faults_are_counted_by_kind(built):
     assert chunks.fault_kind("") == ""
 
 
+def test_a_roll_over_time_is_not_ranked(tmp_path):
+    """An earlier roll-over is no win: rolled_over_at (and the tick count, the non-finite
+    flag) get their distribution but no paired comparison."""
+    cols = _dataset(tmp_path)
+    cols["metric.rolled_over_at"] = np.where(cols["controller"] == "pid", 3.0, np.nan)
+    cols["metric.rolled_over_at"][cols["controller"] == "osa-integral"] = 5.0
+    s = report.summarize(cols, {"controllers": list(CONTROLLERS), "reference": "osa-integral"},
+                         n_resamples=50)
+    assert s["metrics"]["pid"]["metric.rolled_over_at"]["mean"]["value"] == 3.0
+    assert "metric.rolled_over_at" not in s["paired"]["pid"]
+    assert "metric.release_error" in s["paired"]["pid"]
+
+
 def test_worst_runs_are_replayable_scenarios(built):
     out, cols, s = built
     for c in CONTROLLERS:

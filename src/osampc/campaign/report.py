@@ -34,6 +34,9 @@ from . import stats
 DELIVERY_ERROR = "metric.release_error"
 RANK_FALLBACK = "metric.rmse_z"
 N_WORST = 10
+# Metrics with no "smaller is better": a count of ticks, a flag, the time of a roll-over
+# (an earlier one is no win). Their distributions are shown, not paired comparisons.
+NOT_RANKED = ("metric.ticks", "metric.non_finite", "metric.rolled_over_at")
 # the metrics plotted (those of them present in the dataset)
 PLOTTED = ("metric.release_error", "metric.rmse_z", "metric.drop_dev", "metric.rotor_viol")
 
@@ -114,7 +117,7 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
         out["metrics"][c] = {m: stats.distribution(values[c][m], resamples) for m in names}
         if c != reference:
             out["paired"][c] = {m: stats.paired(values[c][m], values[reference][m], resamples)
-                                for m in names}
+                                for m in names if m not in NOT_RANKED}
         if DELIVERY_ERROR in cols and np.any(np.isfinite(cols[DELIVERY_ERROR].astype(np.float64))):
             # every run counts: one that failed before its release did not deliver
             out["success"][c] = stats.success(_delivered(cols, c, runs))
