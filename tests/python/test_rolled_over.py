@@ -63,3 +63,13 @@ def test_an_upright_flight_is_not_a_roll_over():
     values = chunks.fly("osa-rotor", [load_scenario(HEAVY_LATERAL)], [1])[0]
     assert np.isnan(values[nat.RUN_METRICS.index("rolled_over_at")])
     assert chunks._fault(values) == ""
+
+
+def test_the_plot_legend_names_what_failed():
+    """compare's overlay plot labels a failed run with the status's words, not its numbers
+    (a legend of full statuses squeezed the axes off the figure)."""
+    from osampc.compare.render import _failure
+    assert _failure("failed: rolled over at t = 8.27 s") == "rolled over"
+    assert _failure("failed: diverged (position error 30.5 m)") == "diverged"
+    assert _failure("failed: non-finite state") == "non-finite state"
+    assert _failure("failed: ValueError: bad thing") == "ValueError"

@@ -85,6 +85,14 @@ def markdown_table(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
+def _failure(status: str) -> str:
+    """"rolled over", "diverged", "non-finite state", "ValueError" of a run's status."""
+    words = status.removeprefix("failed: ")
+    for cut in (" at ", " (", ":"):
+        words = words.split(cut)[0]
+    return words
+
+
 def plot_scenario(name: str, runs, sc, path: Path) -> None:
     import matplotlib  # noqa: PLC0415
     matplotlib.use("Agg")
@@ -101,9 +109,10 @@ def plot_scenario(name: str, runs, sc, path: Path) -> None:
             ref = reference(sc, a["t"])
             for ax, k in zip(axes[:3], range(3)):
                 ax.plot(a["t"], ref[:, k], "k--", lw=1, label="reference")
-        # a failed run (rolled over, diverged) dotted, its reason in the legend
+        # a failed run (rolled over, diverged) dotted, what failed in the legend (the
+        # status's words before its numbers: the table has them)
         ok = r.status == "ok"
-        label = r.controller if ok else f"{r.controller}: {r.status.removeprefix('failed: ')}"
+        label = r.controller if ok else f"{r.controller} ({_failure(r.status)})"
         for ax, key in zip(axes, ("x", "y", "z", "U1")):
             ax.plot(a["t"], a[key], lw=1, ls="-" if ok else ":", label=label)
     for ax, lab in zip(axes, ("x [m]", "y [m]", "z [m]", "U1 thrust [N]")):
