@@ -122,9 +122,12 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
                    "`baselines/gains/se3.toml`", _se3("se3", "se3")),
     ControllerSpec("se3-integral", C_LOOP, "SE(3) with an altitude integral",
                    "`baselines/gains/se3.toml`", _se3("se3_integral", "se3-integral")),
-    ControllerSpec("lqr", C_LOOP, "LQR with altitude integral on the hover linearisation",
+    ControllerSpec("lqr", C_LOOP, "LQR with altitude integral on the hover linearisation "
+                   "(no tilt limit)",
                    "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py`; "
-                   "K scaled to the scenario's vehicle (the same poles)", _lqr),
+                   "K scaled to the scenario's vehicle (the same poles); the integral's "
+                   "anti-windup switch and clamp from the scenario's [controller.altitude], "
+                   "as OSA's", _lqr),
     ControllerSpec("osa-flight", C_LOOP, "OSA law 2b, rotor mode with prioritized allocation "
                    "(a share of roll/pitch > thrust > roll/pitch > yaw), offset-free prediction "
                    "from the disturbance estimate", "`osampc tune` weights for the LQR's poles (model.md §2i)",
