@@ -265,21 +265,47 @@ static osa_real excess(osa_real e, osa_real tl)
  * DBL_TRUE_MIN. */
 #define REAL_TRUE_MIN (REAL_MIN_NORMAL * OSA_REAL_EPS)
 
+/* KKT violation of the point x of the set `state` in the data's own units (a problem whose
+ * scaling lost bits), with its gradient r = H x + g in twice the working precision (where
+ * the split allows), rounded, and stat the free rows' stationarity part: a free variable is
+ * held to stationarity (also one the clamp moved, which is then a KKT point whichever bound
+ * it sits on, so no primal term is needed), a bound one to the sign of its multiplier.
+ * Tolerance: 128 eps of row i's terms over the box, plus what the spacing of x and one
+ * rounding of r leave, (sum_j |H_ij| + 1) 2^-1074 (data_tolerances). */
+COLD_PATH osa_real data_violation(const scaled_qp *q, const int state[NQ], const osa_real x[NQ],
+                                  osa_real r[NQ], osa_real *stat)
+{
+    const data_units *u = q->u;
+    osa_real v = OSA_R(0.0);
+    int i;
+    *stat = OSA_R(0.0);
+    for (i = 0; i < q->n; i++) {
+        /* finite terms: the data's units allow entries above OSA_REAL_MAX / DEKKER_SPLIT */
+        r[i] = dot2(u->g[i], u->H[i], x, q->n, 1);
+        if (state[i] == 0)
+            *stat = rmax(*stat, excess(osa_fabs(r[i]), u->tol[i]));
+        else
+            v = rmax(v, excess((osa_real)state[i] * r[i], u->tol[i]));
+    }
+    return rmax(v, *stat);
+}
+
 /* The point of the set `state` at z in the data's own units, for a problem whose scaling
  * lost bits, as solve returns it: bounds copied, free components c + s z clamped into the
- * box, then one Newton step each in the data's units, x_i - r_i / H_ii with r = H x + g in
- * twice the working precision (where the split allows), clamped again. The step is needed:
- * where s_i z_i falls below the normal range, c + s z resolves x_i only in steps of several
- * 2^-1074 (x_1 in [0, 1.4e-322] beside H_11 = 1.8e13 came out 5 units of 2^-1074 where
- * stationarity needs 3: r_1 = 1.6e-310 against the tolerance 8.9e-311, fuzz/fuzz_box_qp.c).
- * Every free component steps from the same r (a Jacobi step): the check below measures the
- * point after it, so a set is accepted only if its stepped point is a KKT point. */
+ * box; then, if that violates less, the point after one Newton step of each free component
+ * in the data's units, x_i - r_i / H_ii (from the same r: a Jacobi step), clamped again.
+ * The step is needed where s_i z_i falls below the normal range: c + s z then resolves x_i
+ * only in steps of several 2^-1074 (x_1 in [0, 1.4e-322] beside H_11 = 1.8e13 came out 5
+ * units where stationarity needs 3: r_1 = 1.6e-310 against the tolerance 8.9e-311,
+ * fuzz/fuzz_box_qp.c). It is kept only if it helps: between strongly coupled free
+ * components (H_01 = -4 beside H_00 = 0.5) a Jacobi step multiplies the residual, and the
+ * right set failed its check (fuzz_box_qp, the next CI pass). */
 COLD_PATH void data_point(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
                           osa_real x[NQ])
 {
     const data_units *u = q->u;
-    osa_real step[NQ];
-    int i;
+    osa_real r[NQ], stepped[NQ], stat, v;
+    int i, any_free = 0;
     for (i = 0; i < q->n; i++) {
         if (state[i] < 0)
             x[i] = u->lo[i];
@@ -287,12 +313,17 @@ COLD_PATH void data_point(const scaled_qp *q, const int state[NQ], const osa_rea
             x[i] = u->hi[i];
         else
             x[i] = osa_clamp(u->c[i] + u->s[i] * z[i], u->lo[i], u->hi[i]);
+        any_free |= state[i] == 0;
     }
-    for (i = 0; i < q->n; i++)
-        step[i] = state[i] == 0 ? dot2(u->g[i], u->H[i], x, q->n, 1) / u->H[i][i] : OSA_R(0.0);
-    for (i = 0; i < q->n; i++)
-        if (state[i] == 0 && osa_isfinite(step[i]))
-            x[i] = osa_clamp(x[i] - step[i], u->lo[i], u->hi[i]);
+    if (!any_free) return;
+    v = data_violation(q, state, x, r, &stat);
+    if (v == OSA_R(0.0)) return;
+    for (i = 0; i < q->n; i++) {
+        const osa_real step = state[i] == 0 ? r[i] / u->H[i][i] : OSA_R(0.0);
+        stepped[i] = osa_isfinite(step) ? osa_clamp(x[i] - step, u->lo[i], u->hi[i]) : x[i];
+    }
+    if (data_violation(q, state, stepped, r, &stat) < v)
+        for (i = 0; i < q->n; i++) x[i] = stepped[i];
 }
 
 /* KKT violation of the set `state` at z, checked in the data's own units, for
@@ -301,30 +332,17 @@ COLD_PATH void data_point(const scaled_qp *q, const int state[NQ], const osa_rea
  * the upper bound of [0, 1.4e-322] beside H_11 = 1.8e13, r_1 = +2.6e-309,
  * where the scaled coupling 3.8e-323 held 3 bits; x_0 at its upper bound
  * beside a coupling 1.7e-316 that scaled to 0, r_0 = +4.5e-233;
- * fuzz/fuzz_box_qp.c). The point is data_point's, the one solve returns; r = H x + g
- * in twice the working precision, rounded. A free variable the clamp moved is held to
- * stationarity at the clamped point, which is then a KKT point whichever
- * bound it sits on, so no primal term is needed. r returns s.*r, the scaled
- * gradient. Tolerance: 128 eps of row i's terms over the box, plus what the
- * spacing of x and one rounding of r leave, (sum_j |H_ij| + 1) 2^-1074. */
+ * fuzz/fuzz_box_qp.c). The point is data_point's, the one solve returns. r returns
+ * s.*r, the scaled gradient. */
 COLD_PATH osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
                                       osa_real r[NQ], osa_real *stat)
 {
-    const data_units *u = q->u;
-    osa_real x[NQ], v = OSA_R(0.0);
+    osa_real x[NQ], v;
     int i;
-    *stat = OSA_R(0.0);
     data_point(q, state, z, x);
-    for (i = 0; i < q->n; i++) {
-        /* finite terms: the data's units allow entries above OSA_REAL_MAX / DEKKER_SPLIT */
-        const osa_real ri = dot2(u->g[i], u->H[i], x, q->n, 1);
-        r[i] = ri * u->s[i];
-        if (state[i] == 0)
-            *stat = rmax(*stat, excess(osa_fabs(ri), u->tol[i]));
-        else
-            v = rmax(v, excess((osa_real)state[i] * ri, u->tol[i]));
-    }
-    return rmax(v, *stat);
+    v = data_violation(q, state, x, r, stat);
+    for (i = 0; i < q->n; i++) r[i] *= q->u->s[i];
+    return v;
 }
 
 /* Dual tolerances of kkt_violation_data (max(|lo_j|, |hi_j|) is |c_j| + b_j,

@@ -485,6 +485,43 @@ static void qp_subnormal_free_component(void)
     }
 }
 
+/* Box QP, the step of qp_subnormal_free_component where it does harm (fuzz_box_qp, the
+ * fresh-clone CI pass after that fix, 2026-12-24 14:19): a subnormal coupling H_12 =
+ * 2.1e-314 sends the problem to the check in the data's units, and x_0, x_1 are free and
+ * strongly coupled (H_01 = -4 beside H_00 = 0.5, H_11 = 64). A Jacobi step from the right
+ * set's point multiplied its residual (r_1 = 8 r_0), the set failed its check, and both
+ * solvers returned x_0 at its upper bound with r_0 = +0.064. The optimum, a KKT point:
+ * x_2 at its upper bound (r_2 = -5.3e8 < 0), x_0 = -0.249, x_1 = -0.031 stationary. */
+static void qp_coupled_free_components(void)
+{
+    const osa_real H[4][4] = { { 0.50100000032927228, -4.0000000004270131, 2147483648, 0 },
+                               { -4.0000000004270131, 64.001000000553773, 2.1219957909652723e-314,
+                                 0 },
+                               { 2147483648, 2.1219957909652723e-314, 1.8465190817783259e+19, 0 },
+                               { 0, 0, 0, 1 } };
+    const osa_real g[4] = { 1.52587890625e-05, 1, 1, 0 }, lo[4] = { -1, -1, -1, -1 },
+                   hi[4] = { 1, 1, 8.171642175704143e-165, 1 };
+    int solver;
+    for (solver = 0; solver < 2; solver++) {
+        osa_real x[4], r[3];
+        int i, j;
+        qp_solve_ok(solver, H, g, lo, hi, x, NULL);
+        for (i = 0; i < 3; i++) {
+            r[i] = g[i];
+            for (j = 0; j < 3; j++) r[i] += H[i][j] * x[j];
+        }
+        CHECK(x[2] == hi[2] && r[2] < 0, "solver %d: x_2 = %g (r_2 = %g), at its upper bound",
+              solver, x[2], r[2]);
+        CHECK(osa_fabs(x[0] + 0.24905672732172324) < 1e-9 &&
+                  osa_fabs(x[1] + 0.031190558106529126) < 1e-9,
+              "solver %d: x = (%.17g, %.17g), the optimum is (-0.249, -0.0312)", solver, x[0],
+              x[1]);
+        /* 128 eps of row 0's terms (2.1e9) is 6e-5; row 1's (69) is 2e-12 */
+        CHECK(osa_fabs(r[0]) < 6e-5 && osa_fabs(r[1]) < 2e-12, "solver %d: r = (%g, %g)", solver,
+              r[0], r[1]);
+    }
+}
+
 /* Box QP, a coupling that scales to 0 (fuzz_box_qp, CI's seeded pass of
  * 2026-12-24, the same fix): H_01 = 1.66e-316 (the symmetric part) times
  * s_0 s_1 = 4.2e-7 underflows, while the scaled gradient keeps H_01 c_1 =
@@ -528,6 +565,7 @@ static const check_case cases[] = {
     CASE(qp_fast_path_checks_every_row),
     CASE(qp_safe_point_inside_a_subnormal_box),
     CASE(qp_subnormal_free_component),
+    CASE(qp_coupled_free_components),
     CASE(qp_overflowing_solution_reported),
     CASE(qp_subnormal_hessian_not_trusted),
     CASE(qp_exhaustive_overflowing_objective_reported),
