@@ -291,20 +291,21 @@ COLD_PATH osa_real data_violation(const scaled_qp *q, const int state[NQ], const
 }
 
 /* The point of the set `state` at z in the data's own units, for a problem whose scaling
- * lost bits, as solve returns it: bounds copied, free components c + s z clamped into the
- * box; then, if that violates less, the point after one Newton step of each free component
- * in the data's units, x_i - r_i / H_ii (from the same r: a Jacobi step), clamped again.
- * The step is needed where s_i z_i falls below the normal range: c + s z then resolves x_i
- * only in steps of several 2^-1074 (x_1 in [0, 1.4e-322] beside H_11 = 1.8e13 came out 5
- * units where stationarity needs 3: r_1 = 1.6e-310 against the tolerance 8.9e-311,
- * fuzz/fuzz_box_qp.c). It is kept only if it helps: between strongly coupled free
- * components (H_01 = -4 beside H_00 = 0.5) a Jacobi step multiplies the residual, and the
- * right set failed its check (fuzz_box_qp, the next CI pass). */
-COLD_PATH void data_point(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
-                          osa_real x[NQ])
+ * lost bits, as solve returns it, with its violation, r and stat (data_violation): bounds
+ * copied, free components c + s z clamped into the box; then, if that violates less, the
+ * point after one Newton step of each free component in the data's units, x_i - r_i / H_ii
+ * (from the same r: a Jacobi step), clamped again. The step is needed where s_i z_i falls
+ * below the normal range: c + s z then resolves x_i only in steps of several 2^-1074 (x_1 in
+ * [0, 1.4e-322] beside H_11 = 1.8e13 came out 5 units where stationarity needs 3: r_1 =
+ * 1.6e-310 against the tolerance 8.9e-311, fuzz/fuzz_box_qp.c). It is kept only if it
+ * helps: between strongly coupled free components (H_01 = -4 beside H_00 = 0.5) a Jacobi
+ * step multiplies the residual, and the right set failed its check (fuzz_box_qp, the next
+ * CI pass). */
+COLD_PATH osa_real data_point(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
+                              osa_real x[NQ], osa_real r[NQ], osa_real *stat)
 {
     const data_units *u = q->u;
-    osa_real r[NQ], stepped[NQ], stat, v;
+    osa_real stepped[NQ], r_stepped[NQ], stat_stepped, v, v_stepped;
     int i, any_free = 0;
     for (i = 0; i < q->n; i++) {
         if (state[i] < 0)
@@ -315,15 +316,20 @@ COLD_PATH void data_point(const scaled_qp *q, const int state[NQ], const osa_rea
             x[i] = osa_clamp(u->c[i] + u->s[i] * z[i], u->lo[i], u->hi[i]);
         any_free |= state[i] == 0;
     }
-    if (!any_free) return;
-    v = data_violation(q, state, x, r, &stat);
-    if (v == OSA_R(0.0)) return;
+    v = data_violation(q, state, x, r, stat);
+    if (!any_free || v == OSA_R(0.0)) return v;
     for (i = 0; i < q->n; i++) {
         const osa_real step = state[i] == 0 ? r[i] / u->H[i][i] : OSA_R(0.0);
         stepped[i] = osa_isfinite(step) ? osa_clamp(x[i] - step, u->lo[i], u->hi[i]) : x[i];
     }
-    if (data_violation(q, state, stepped, r, &stat) < v)
-        for (i = 0; i < q->n; i++) x[i] = stepped[i];
+    v_stepped = data_violation(q, state, stepped, r_stepped, &stat_stepped);
+    if (!(v_stepped < v)) return v;
+    for (i = 0; i < q->n; i++) {
+        x[i] = stepped[i];
+        r[i] = r_stepped[i];
+    }
+    *stat = stat_stepped;
+    return v_stepped;
 }
 
 /* KKT violation of the set `state` at z, checked in the data's own units, for
@@ -337,10 +343,9 @@ COLD_PATH void data_point(const scaled_qp *q, const int state[NQ], const osa_rea
 COLD_PATH osa_real kkt_violation_data(const scaled_qp *q, const int state[NQ], const osa_real z[NQ],
                                       osa_real r[NQ], osa_real *stat)
 {
-    osa_real x[NQ], v;
+    osa_real x[NQ];
+    const osa_real v = data_point(q, state, z, x, r, stat);
     int i;
-    data_point(q, state, z, x);
-    v = data_violation(q, state, x, r, stat);
     for (i = 0; i < q->n; i++) r[i] *= q->u->s[i];
     return v;
 }
@@ -1106,7 +1111,10 @@ static osa_qp_status solve(int n, const osa_real H[OSA_QP_MAX_N][OSA_QP_MAX_N],
         }
     }
     /* a problem whose scaling lost bits: the point its check accepted, from the same x */
-    if (q.u) data_point(&q, state, z, x);
+    if (q.u) {
+        osa_real r[NQ], stat;
+        data_point(&q, state, z, x, r, &stat);
+    }
     fill_info(info, n, lo, hi, x, work);
     return convex ? OSA_QP_OK : OSA_QP_NOT_CONVEX;
 }
