@@ -125,10 +125,10 @@ def c_steps_per_second(scenario: Path, n: int, ticks: int, path: str, threads: i
 # log 29, sqrt and scale 3, sin/cos of 2 pi u reduced in u 48, 2), 6 pairs a tick = 540.
 FLOPS_PAPER_STEP = 790
 FLOPS_NOISE_TICK = 540
-# Double-precision flops per cycle of one core without FMA (the build has none): 16, as two
-# 512-bit add/multiply ports of 8 doubles (AVX-512 Xeon) or two add and two multiply pipes
-# of 4 (AVX2 Zen); an assumption about the core, not measured (with FMA, twice).
-FLOPS_PER_CYCLE = 16
+# One core's peak without FMA (the build has none) is measured by bench/sim_kernels.c in the
+# same run (independent vector adds and multiplies at the width the kernels dispatch to), as
+# is its clock: an assumed 16 flops a cycle at the nominal clock put the noise kernel at
+# "120 %" of an EPYC that boosts to 4.5 GHz and has four 512-bit pipes (32 a cycle).
 
 
 def kernel_figures(n_calls: int) -> dict[str, float]:
@@ -265,15 +265,11 @@ def case_record(plant: str, n: int, path: str, threads: int, wall: float, cpu: f
             "vehicle_steps_per_s": wall, "vehicle_steps_per_cpu_s": cpu, **extra}
 
 
-def core_ghz() -> float:
-    """The nominal clock of /proc/cpuinfo (cpu MHz), 0 if unknown."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("cpu MHz"):
-                return float(line.split(":")[1]) / 1000.0
-    except OSError:
-        pass
-    return 0.0
+def core_peak(kern: dict[str, float]) -> tuple[float, float, int]:
+    """(GFLOP/s of one core without FMA, GHz, lanes of the width), measured by
+    bench/sim_kernels.c in this run; zeros where it could not measure them (not x86-64)."""
+    return (kern.get("core_peak_flops", 0.0) / 1e9, kern.get("core_clock_hz", 0.0) / 1e9,
+            int(kern.get("peak_lanes", 0)))
 
 
 def load() -> str:
@@ -360,8 +356,7 @@ def main() -> None:
     print(f"    whole vehicle-step           {step_ns:8.1f} ns = {ratios['vehicle_step_over_floor']:5.2f}"
           " x the floor (vector path, N = 10,000, 1 thread, per CPU second: measurement, noise,"
           " batched OSA tick, plant)")
-    lanes, ghz = kern["lanes"], core_ghz()
-    peak = FLOPS_PER_CYCLE * ghz  # GFLOP/s of one core
+    lanes, (peak, ghz, peak_lanes) = kern["lanes"], core_peak(kern)
     plant_gflops = FLOPS_PAPER_STEP * lanes / kern["paper_block_step"]
     noise_gflops = FLOPS_NOISE_TICK * lanes / kern["noise_block_12"]
     print(f"  vector kernels (ns of CPU time per call, {int(lanes)} vehicles per block):")
@@ -375,10 +370,14 @@ def main() -> None:
           f" ({kern['noise_scalar_12']:.1f} ns); {noise_gflops:5.1f} GFLOP/s")
     whole = (FLOPS_PAPER_STEP + FLOPS_NOISE_TICK) * cpu_rates["paper", 10_000, "vector", 1] / 1e9
     if peak > 0:
-        print(f"    peak of one core, no FMA: {FLOPS_PER_CYCLE} flops/cycle x {ghz:.2f} GHz = "
-              f"{peak:.1f} GFLOP/s: plant kernel {100 * plant_gflops / peak:.0f} %, noise kernel "
-              f"{100 * noise_gflops / peak:.0f} %; the whole vector path (N = 10,000, plant + "
-              f"noise flops only) {whole:.1f} GFLOP/s per CPU second = {100 * whole / peak:.0f} %")
+        print(f"    peak of one core, no FMA, measured in this run: {peak:.1f} GFLOP/s "
+              f"({peak_lanes}-lane adds and multiplies, {peak / ghz:.1f} flops/cycle at the "
+              f"{ghz:.2f} GHz measured): plant kernel {100 * plant_gflops / peak:.0f} %, noise "
+              f"kernel {100 * noise_gflops / peak:.0f} %; the whole vector path (N = 10,000, "
+              f"plant + noise flops only) {whole:.1f} GFLOP/s per CPU second = "
+              f"{100 * whole / peak:.0f} %")
+    else:
+        print("    peak of one core: not measured on this machine (the bench measures it on x86-64)")
     print("\n".join(rotorpy_lines))
     if args.json:
         args.json.write_text(json.dumps({"cases": cases, "load_before": load_before,
