@@ -95,9 +95,6 @@ def test_faults_are_counted_by_kind(built):
                            "pid": {"rolled over": 1}}
     html = (out / "report.html").read_text()
     assert "<h2>Faults</h2>" in html and "stopped: speed: 1; diverged: 1; rolled over: 1" in html
-    assert chunks.fault_kind("non-finite state") == "non-finite state"
-    assert chunks.fault_kind("error: ValueError: bad: thing") == "error: ValueError"
-    assert chunks.fault_kind("") == ""
 
 
 def test_a_roll_over_time_is_not_ranked(tmp_path):

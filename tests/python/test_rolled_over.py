@@ -47,10 +47,10 @@ def test_compare_and_campaign_name_the_roll_over(lqr_log):
     sc, cols = lqr_log
     t_down = first_down_by_cosines(cols)
     run = run_scenario(load_scenario(HEAVY_LATERAL), "lqr", name="heavy-lateral-box")
-    assert run.status == f"failed: rolled over at t = {t_down:.2f} s"
+    assert run.status == f"failed: rolled over at t = {t_down:.3f} s"
     values = chunks.fly("lqr", [load_scenario(HEAVY_LATERAL)], [sc.simulation.seed])[0]
     assert values[nat.RUN_METRICS.index("rolled_over_at")] == t_down
-    assert chunks._fault(values) == f"rolled over at t = {t_down:.3f} s"
+    assert chunks._fault(values) == run.status.removeprefix("failed: ")  # one text for both
 
 
 def test_an_upright_flight_is_not_a_roll_over():
@@ -72,4 +72,4 @@ def test_the_plot_legend_names_what_failed():
     assert _failure("failed: rolled over at t = 8.27 s") == "rolled over"
     assert _failure("failed: diverged (position error 30.5 m)") == "diverged"
     assert _failure("failed: non-finite state") == "non-finite state"
-    assert _failure("failed: ValueError: bad thing") == "ValueError"
+    assert _failure("failed: ValueError: bad thing") == "error: ValueError"

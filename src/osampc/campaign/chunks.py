@@ -17,7 +17,7 @@ import pyarrow as pa
 
 from .. import _native as nat
 from ..compare.metrics import RECOVERY_WINDOW
-from ..compare.run import DIVERGED_M
+from ..faults import error_fault, flight_fault
 from ..params import osa_sim_vehicle
 from ..simulate import Simulator
 from .controllers import controller_for
@@ -64,28 +64,11 @@ def schema(campaign: Campaign) -> pa.Schema:
 
 
 def _fault(values: np.ndarray, stopped: dict | None = None) -> str:
-    """The run's fault: the simulator stopped it (sim.h's envelope), a non-finite
-    error, a roll-over (metrics.rolled_over_at) or a divergence; "" for none."""
-    if stopped is not None:
-        return f"stopped at t = {stopped['time_s']:.3f} s: {stopped['kind']}"
-    if values[_INDEX["non_finite"]] != 0:
-        return "non-finite state"
-    if not np.isnan(values[_INDEX["rolled_over_at"]]):
-        return f"rolled over at t = {values[_INDEX['rolled_over_at']]:.3f} s"
-    if values[_INDEX["max_pos_err"]] > DIVERGED_M:
-        return f"diverged (position error {values[_INDEX['max_pos_err']]:.3g} m)"
-    return ""
-
-
-def fault_kind(fault: str) -> str:
-    """A fault of _fault without its numbers: "stopped: speed", "non-finite state",
-    "rolled over", "diverged", "error: ValueError"; "" for none."""
-    if fault.startswith("stopped at"):
-        return "stopped: " + fault.rsplit(": ", 1)[-1]
-    for kind in ("non-finite state", "rolled over", "diverged"):
-        if fault.startswith(kind):
-            return kind
-    return ": ".join(fault.split(": ")[:2])
+    """The text of the run's fault (faults.flight_fault) from its metrics; "" for none."""
+    fault = flight_fault(non_finite=values[_INDEX["non_finite"]] != 0,
+                         rolled_over_at=float(values[_INDEX["rolled_over_at"]]),
+                         max_pos_err=float(values[_INDEX["max_pos_err"]]), stopped=stopped)
+    return "" if fault is None else fault.text
 
 
 def fly(controller: str, scenarios, seeds, rotor_tolerance: float = ROTOR_TOLERANCE,
@@ -135,7 +118,7 @@ def run_chunk(campaign: Campaign, draws: list[Draw],
             faults = [_fault(v, stopped.get(i)) for i, v in enumerate(values)]
         except Exception as exc:  # noqa: BLE001 - a failing controller is a fault, not a stop
             values = np.full((len(runs), len(METRICS)), np.nan)
-            faults = [f"error: {type(exc).__name__}: {exc}".splitlines()[0][:200]] * len(runs)
+            faults = [error_fault(exc).text] * len(runs)
         err = values[:, _INDEX["release_error"]]
         delivered = np.abs(err) <= tolerance          # NaN (no release) compares False
         cols["run"] += runs

@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..faults import label_of
 from . import stats
 
 # The metric that decides delivery (|z - z_target| at the release) and ranks the
@@ -128,14 +129,13 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
 
 def _faults(cols: dict, controllers: list[str]) -> dict:
     """{controller: {fault kind: runs}} of the controllers with a faulted run."""
-    from .chunks import fault_kind  # noqa: PLC0415 (the formats of chunks._fault)
     if "fault" not in cols:
         return {}
     out: dict = {}
     for c, fault in zip(cols["controller"].astype(str), cols["fault"].astype(str)):
         if fault and c in controllers:
             kinds = out.setdefault(c, {})
-            kind = fault_kind(fault)
+            kind = label_of(fault)
             kinds[kind] = kinds.get(kind, 0) + 1
     return {c: out[c] for c in controllers if c in out}
 

@@ -12,8 +12,10 @@ import math
 from pathlib import Path
 
 from .. import controllers
+from ..faults import label_of
 from ..prose import render
 from .metrics import COLUMNS, METRIC_KEYS, TIE_RELATIVE, findings, reference, verdicts
+from .run import FAILED
 
 DOC_PATH = Path("docs/benchmarks.md")
 TEXT_KEYS = ("scenario", "controller", "status")
@@ -86,11 +88,8 @@ def markdown_table(rows: list[dict]) -> str:
 
 
 def _failure(status: str) -> str:
-    """"rolled over", "diverged", "non-finite state", "ValueError" of a run's status."""
-    words = status.removeprefix("failed: ")
-    for cut in (" at ", " (", ":"):
-        words = words.split(cut)[0]
-    return words
+    """The label of a failed run's fault ("rolled over", "error: ValueError", faults.py)."""
+    return label_of(status.removeprefix(FAILED))
 
 
 def plot_scenario(name: str, runs, sc, path: Path) -> None:

@@ -2,7 +2,7 @@
 
 Each (scenario, controller) run uses the scenario's seed, so every controller sees the same
 noise sequence. A controller that fails a scenario (exception, non-finite state, a roll-over
-(metrics.rolled_over_at) or a position error above DIVERGED_M) is recorded as such and the
+or a divergence: faults.py) is recorded as such ("failed: " + the fault's text) and the
 rest goes on.
 """
 
@@ -18,10 +18,10 @@ import numpy as np
 
 from .. import controllers
 from ..errors import ControllerUnavailableError
+from ..faults import error_fault, flight_fault
 from ..metrics import rolled_over_at
 from .metrics import compute_metrics, reference
 
-DIVERGED_M = 20.0          # a position error above this is a failed run
 PLOT_COLUMNS = ("t", "x", "y", "z", "phi", "theta", "psi", "U1", "U2", "U3", "U4")
 
 
@@ -35,8 +35,11 @@ class Run:
     wall_s: float
 
 
+FAILED = "failed: "  # a failed run's status: this, then its fault's text
+
+
 def _failed(exc: Exception) -> str:
-    return f"failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
+    return FAILED + error_fault(exc).text
 
 
 def run_one(path: str, controller: str, seed: int | None = None) -> Run:
@@ -60,18 +63,15 @@ def run_scenario(sc, controller: str, seed: int | None = None, name: str | None 
         arrays["compute_s"] = np.asarray(compute_s if compute_s is not None else [])
         finite = all(np.all(np.isfinite(arrays[k])) for k in PLOT_COLUMNS)
         metrics = compute_metrics(sc, cols, compute_s) if finite else {}
-        status = "ok"
-        if not finite:
-            status = "failed: non-finite state"
-        else:
+        if finite:
             ref = reference(sc, arrays["t"])
             err = np.max(np.hypot(np.hypot(arrays["x"] - ref[:, 0], arrays["y"] - ref[:, 1]),
                                   arrays["z"] - ref[:, 2]))
-            rolled = rolled_over_at(arrays)
-            if rolled is not None:
-                status = f"failed: rolled over at t = {rolled:.2f} s"
-            elif err > DIVERGED_M:
-                status = f"failed: diverged (position error {err:.3g} m)"
+            fault = flight_fault(non_finite=False, rolled_over_at=rolled_over_at(arrays),
+                                 max_pos_err=float(err))
+        else:
+            fault = flight_fault(non_finite=True, rolled_over_at=None, max_pos_err=0.0)
+        status = "ok" if fault is None else FAILED + fault.text
         return Run(name, controller, status, metrics, arrays, time.perf_counter() - start)
     except ControllerUnavailableError as exc:
         return Run(name, controller, f"n/a: {exc}", {}, None, time.perf_counter() - start)
