@@ -11,43 +11,55 @@
 #define T_EPS        1e-9
 #define SETPOINT_EPS 1e-12
 
-static const char *const names[OSA_RM_COUNT] = {
-    "rmse_x",
-    "rmse_y",
-    "rmse_z",
-    "rmse_phi",
-    "rmse_theta",
-    "rmse_psi",
-    "max_x",
-    "max_y",
-    "max_z",
-    "max_phi",
-    "max_theta",
-    "max_psi",
-    "release_error",
-    "drop_dev",
-    "recovery_s",
-    "effort_U1",
-    "effort_U2",
-    "effort_U3",
-    "effort_U4",
-    "at_bound_U1",
-    "at_bound_U2",
-    "at_bound_U3",
-    "at_bound_U4",
-    "at_bound_any",
-    "rotor_viol",
-    "max_rotor_excess",
-    "min_altitude",
-    "ground_ticks",
-    "ground_after_takeoff",
-    "max_pos_err",
-    "non_finite",
-    "rolled_over_at",
-    "ticks",
+/* Each value's name and unit (UTF-8; "" for the flag non_finite and the count ticks), in the
+ * order of the OSA_RM_* enum: one table, so that neither can be missing or shifted. */
+static const struct {
+    const char *name, *unit;
+} metrics[OSA_RM_COUNT] = {
+    { "rmse_x", "m" },
+    { "rmse_y", "m" },
+    { "rmse_z", "m" },
+    { "rmse_phi", "rad" },
+    { "rmse_theta", "rad" },
+    { "rmse_psi", "rad" },
+    { "max_x", "m" },
+    { "max_y", "m" },
+    { "max_z", "m" },
+    { "max_phi", "rad" },
+    { "max_theta", "rad" },
+    { "max_psi", "rad" },
+    { "release_error", "m" },
+    { "drop_dev", "m" },
+    { "recovery_s", "s" },
+    { "effort_U1", "N\xc2\xb2 s" },
+    { "effort_U2", "N\xc2\xb2 s" },
+    { "effort_U3", "N\xc2\xb2 s" },
+    { "effort_U4", "N\xc2\xb2 m\xc2\xb2 s" },
+    { "at_bound_U1", "fraction of ticks" },
+    { "at_bound_U2", "fraction of ticks" },
+    { "at_bound_U3", "fraction of ticks" },
+    { "at_bound_U4", "fraction of ticks" },
+    { "at_bound_any", "fraction of ticks" },
+    { "rotor_viol", "fraction of ticks" },
+    { "max_rotor_excess", "rad/s" },
+    { "min_altitude", "m" },
+    { "ground_ticks", "ticks" },
+    { "ground_after_takeoff", "ticks" },
+    { "max_pos_err", "m" },
+    { "non_finite", "" },
+    { "rolled_over_at", "s" },
+    { "ticks", "" },
 };
 
-const char *osa_run_metrics_name(int k) { return (k >= 0 && k < OSA_RM_COUNT) ? names[k] : 0; }
+const char *osa_run_metrics_name(int k)
+{
+    return (k >= 0 && k < OSA_RM_COUNT) ? metrics[k].name : 0;
+}
+
+const char *osa_run_metrics_unit(int k)
+{
+    return (k >= 0 && k < OSA_RM_COUNT) ? metrics[k].unit : 0;
+}
 
 size_t osa_run_metrics_size(void) { return sizeof(osa_run_metrics); }
 

@@ -12,6 +12,7 @@ names from them and adds a few thin helpers:
   STATUS_BITS     the OSA_STATUS_* bits of osa.h, by name without the prefix
   LAYOUTS         the rotor layouts of vehicle.h (osa_layout), by lower-case name
   RUN_METRICS     the per-run metrics of run_metrics.h, by the names C gives them
+  RUN_METRIC_UNITS  their units, name -> unit ("" for a flag or a count), from C's table
   SIM_FAULTS      the simulator's fault kinds (osa_sim_fault_kind), value -> name
 """
 
@@ -63,6 +64,8 @@ LOG_INDEX = {name: k for k, name in enumerate(LOG_COLUMNS)}
 STATUS_BITS = {n.removeprefix("OSA_STATUS_"): v for n, v in constants("OSA_STATUS_").items()}
 LAYOUTS = {name.removeprefix("OSA_LAYOUT_").lower(): v for v, name in enum_names("osa_layout").items()}
 RUN_METRICS = tuple(ffi.string(lib.osa_run_metrics_name(k)).decode() for k in range(lib.OSA_RM_COUNT))
+RUN_METRIC_UNITS = {name: ffi.string(lib.osa_run_metrics_unit(k)).decode("utf-8")
+                    for k, name in enumerate(RUN_METRICS)}
 SIM_FAULTS = {v: name.removeprefix("OSA_SIM_FAULT_").lower()
               for v, name in enum_names("osa_sim_fault_kind").items()}
 

@@ -125,6 +125,9 @@ static void no_payload_and_a_nan_state(void)
     CHECK(osa_run_metrics_init(0, 0, &s, 2, sp_t, sp_v, 0.0, release, 300.0) == -1, "NULL");
     CHECK(strcmp(osa_run_metrics_name(OSA_RM_RECOVERY_S), "recovery_s") == 0, "names");
     CHECK(osa_run_metrics_name(OSA_RM_COUNT) == 0, "no name past the end");
+    CHECK(strcmp(osa_run_metrics_unit(OSA_RM_RECOVERY_S), "s") == 0, "units");
+    CHECK(osa_run_metrics_unit(OSA_RM_COUNT) == 0 && osa_run_metrics_unit(-1) == 0,
+          "no unit outside the table");
 }
 
 /* A block's lanes are separate runs: each of 8 lanes, fed its own signal (dead every few

@@ -19,7 +19,7 @@ from osampc.scenario import load_scenario
 
 BASE = Path(__file__).resolve().parents[2] / "scenarios" / "bench" / "payload-drop.toml"
 CONTROLLERS = ("osa-integral", "lqr", "pid")
-# chunks._fault's formats
+# faults.flight_fault's texts
 FAULTS = {("pid", 5): "rolled over at t = 3.140 s", ("lqr", 7): "stopped at t = 1.250 s: speed",
           ("lqr", 8): "diverged (position error 25.3 m)", ("lqr", 9): "rolled over at t = 2.000 s"}
 
@@ -138,6 +138,23 @@ def test_report_html_and_rebuild(built):
     assert html.count("data:image/png;base64,") >= 3
     report.write_report(out, n_resamples=300)
     assert json.loads((out / "summary.json").read_text()) == s
+
+
+def test_metrics_are_labelled_with_their_units(built):
+    """Each metric's heading and axis says its unit, from C's table (run_metrics.c): a
+    reader of "drop_dev" cannot know metres from centimetres."""
+    from osampc import _native as nat
+    out, _, _ = built
+    html = (out / "report.html").read_text()
+    for heading in ("release_error [m]", "rmse_z [m]", "drop_dev [m]"):
+        assert f"<h3>{heading}</h3>" in html
+    assert "Ranked by |release_error| [m];" in html
+    assert set(nat.RUN_METRIC_UNITS) == set(nat.RUN_METRICS)
+    assert nat.RUN_METRIC_UNITS["effort_U4"] == "N² m² s"
+    assert nat.RUN_METRIC_UNITS["max_rotor_excess"] == "rad/s"
+    assert [m for m, u in nat.RUN_METRIC_UNITS.items() if not u] == ["non_finite", "ticks"]
+    assert report._metric_label("metric.rolled_over_at") == "rolled_over_at [s]"
+    assert report._metric_label("metric.non_finite") == "non_finite"
 
 
 def test_not_a_campaign_directory(tmp_path):

@@ -146,6 +146,9 @@ void osa_run_metrics_values_n(const osa_run_metrics *m, size_t n, double *out);
 
 /* Name of value k ("rmse_x", ...), NULL outside [0, OSA_RM_COUNT). */
 const char *osa_run_metrics_name(int k);
+/* Unit of value k in UTF-8 ("m", "rad/s", "N\xc2\xb2 s", "fraction of ticks"; "" for the
+ * flag non_finite and the count ticks), NULL outside [0, OSA_RM_COUNT). */
+const char *osa_run_metrics_unit(int k);
 
 /* sizeof(osa_run_metrics), so that a binding can hold an array of them as bytes. */
 size_t osa_run_metrics_size(void);

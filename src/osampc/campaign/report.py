@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _native as nat
 from ..faults import label_of
 from . import stats
 
@@ -213,7 +214,7 @@ def figures(cols: dict, controllers: list[str]) -> list[dict]:
         data = [d[np.isfinite(d)] for d in data]
         if not any(d.size for d in data):
             continue
-        label = m[len("metric."):] + (" (absolute)" if m == DELIVERY_ERROR else "")
+        label = _metric_label(m, absolute=m == DELIVERY_ERROR)
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
         for c, d in zip(controllers, data):
             if d.size:
@@ -281,8 +282,13 @@ def write_report(out: Path, n_resamples: int = stats.N_RESAMPLES) -> Path:
     return out / "report.html"
 
 
-def _metric_label(name: str) -> str:
-    return name[len("metric."):] if name.startswith("metric.") else name
+def _metric_label(name: str, absolute: bool = False) -> str:
+    """"drop_dev [m]" of "metric.drop_dev": the name C gives the metric and its unit
+    (run_metrics.c's table); "|release_error| [m]" with absolute."""
+    bare = name.removeprefix("metric.")
+    unit = nat.RUN_METRIC_UNITS.get(bare, "")
+    shown = f"|{bare}|" if absolute else bare
+    return f"{shown} [{unit}]" if unit else shown
 
 
 def _num(x, digits: int = 4) -> str:
