@@ -5,8 +5,9 @@
  * then the vehicle (alpha, beta around the OS4's), the roll/pitch weights
  * (H[1][1], H[2][2] around 1, a coupling around 0; the rest of H around the
  * paper's), the demand Uf (around hover: m g, 0, 0, 0, scaled to the
- * vehicle's thrust factor), omega_min, omega_max (around 0 and 309.6) and
- * the share sigma (around 0.5).
+ * vehicle's thrust factor), omega_min, omega_max (around 0 and 309.6), the
+ * share sigma (around 0.5) and, where the input goes on, the yaw share rho
+ * (around 0.5; an input that ends before it has none, rho = 0, as before rho).
  * Asserts, for every input: the work is within its bound
  * (OSA_ALLOC_MAX_WORK, OSA_ALLOC_MAX_WORK_SHARED) and the rows within
  * OSA_ALLOC_MAX_ROWS. When it returns 1 with omega_min <= omega_max: U and w
@@ -22,7 +23,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     osa_vehicle v;
     osa_mixer mx;
     osa_alloc_info info;
-    double H[4][4], Uf[4], U[4], w[4], Uw[4], omin, omax, wl, wh, sigma, coupling;
+    double H[4][4], Uf[4], U[4], w[4], Uw[4], omin, omax, wl, wh, sigma, rho, coupling;
     int i, j, ok, bound;
 
     osa_vehicle_default(&v);
@@ -45,6 +46,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     omin = fuzz_real(&in, 0.0);
     omax = fuzz_real(&in, 309.6);
     sigma = fuzz_real(&in, 0.5);
+    rho = in.pos < in.size ? fuzz_real(&in, 0.5) : 0.0;
     wl = omin * omin;
     wh = omax * omax;
 
@@ -55,7 +57,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         ok = osa_rotor_alloc_attitude_first(&mx, wl, wh, H, Uf, U, w, &info);
         bound = OSA_ALLOC_MAX_WORK;
     } else {
-        ok = osa_rotor_alloc_shared(&mx, wl, wh, H, Uf, sigma, U, w, &info);
+        ok = osa_rotor_alloc_shared(&mx, wl, wh, H, Uf, sigma, rho, U, w, &info);
         bound = OSA_ALLOC_MAX_WORK_SHARED;
     }
     FUZZ_ASSERT(info.work >= 0 && info.work <= bound, "order %u: work %d beyond its bound %d",

@@ -89,6 +89,11 @@ FINDINGS = (
     ("fuzz_box_qp", "finding-coupling-scaled-to-zero",  # x_0 at its upper bound, r_0 = +4.5e-233
      "0d000000876340401dde1dde1dc01ddec0de1de0d40c0c0c0c2b8c0c0c0c0c0c0c0c0c0c0cd20c0c8c0c0c0c"
      "0c0c0c1d"),
+    ("fuzz_box_qp", "finding-subnormal-free-component",  # x_1 at 5 units of 2^-1074, r_1 > 0
+     "0d00000087632b401dde1d9e1ddec0de1dc01a21c0de1de0d41d"),
+    ("fuzz_box_qp", "finding-coupled-free-step",  # x_0 at its upper bound, r_0 = +0.064
+     "0200000b020200000000010dbb001dde1dde1d00ff0b000061310000655e5e5e0500000000ffff00799cbfbb"
+     "001dde1dde1d009c00c0001dde1d"),
 )
 
 
@@ -103,9 +108,10 @@ def seeds():
     yield "fuzz_osa_update", "upside-down", osa_input(tick0={6: (3, 128 + 50)})  # phi = 3.1 rad
     # the law byte's bits 1-2: the rotor allocation order (1 prioritized, 2 attitude first,
     # 3 shared: attitude_share read after the params), bit 3: offset-free (the disturbance
-    # estimate read with each tick's measurement); reads past the end are nominal
+    # estimate read with each tick's measurement), bit 4: a yaw share read after
+    # attitude_share; reads past the end are nominal
     for law, name in ((2, "prioritized"), (4, "attitude-first"), (6, "shared"),
-                      (14, "shared-offset-free")):
+                      (14, "shared-offset-free"), (30, "shared-offset-free-yaw-share")):
         yield "fuzz_osa_update", f"rotor-{name}", osa_input(mode=1, law=law)
     yield "fuzz_osa_update", "box-offset-free", osa_input(law=8)
 

@@ -97,6 +97,7 @@ void osa_params_default(osa_params *p)
     p->omega_max = osa_sqrt(OSA_R(3.0) / p->model.thrust_factor);
     p->allocation = OSA_ALLOC_WEIGHTED;
     p->attitude_share = OSA_R(0.3); /* docs/decisions.md, "osa-flight shares the attitude" */
+    p->yaw_share = OSA_R(0.0);      /* docs/decisions.md, "Yaw where the rotors saturate" */
     p->offset_free = 0;
 }
 
@@ -178,7 +179,8 @@ osa_params_fault osa_params_check(const osa_params *p)
     if (p->allocation != OSA_ALLOC_WEIGHTED && p->allocation != OSA_ALLOC_PRIORITIZED &&
         p->allocation != OSA_ALLOC_ATTITUDE_FIRST && p->allocation != OSA_ALLOC_SHARED)
         return OSA_PARAMS_BAD_CONSTRAINTS;
-    if (!(p->attitude_share >= OSA_R(0.0) && p->attitude_share <= OSA_R(1.0)))
+    if (!(p->attitude_share >= OSA_R(0.0) && p->attitude_share <= OSA_R(1.0)) ||
+        !(p->yaw_share >= OSA_R(0.0) && p->yaw_share <= OSA_R(1.0)))
         return OSA_PARAMS_BAD_CONSTRAINTS;
     command_box_of(p, &mx, lo, hi);
     if (!rotor_speeds_finite(&mx, lo, hi))
@@ -352,7 +354,8 @@ static int rotor_prioritized(const osa_controller *c, const osa_real H[4][4],
     osa_alloc_info info;
     osa_real wl = p->omega_min * p->omega_min, wh = p->omega_max * p->omega_max;
     if (p->allocation == OSA_ALLOC_SHARED)
-        return osa_rotor_alloc_shared(&c->mixer, wl, wh, H, Ufree, p->attitude_share, U, w, &info);
+        return osa_rotor_alloc_shared(&c->mixer, wl, wh, H, Ufree, p->attitude_share, p->yaw_share,
+                                      U, w, &info);
     return p->allocation == OSA_ALLOC_ATTITUDE_FIRST
                ? osa_rotor_alloc_attitude_first(&c->mixer, wl, wh, H, Ufree, U, w, &info)
                : osa_rotor_alloc_prioritized(&c->mixer, wl, wh, H, Ufree, U, w, &info);

@@ -312,6 +312,117 @@ static void thrust_range_at(const osa_real A[4][4], const osa_real Ai[4][4], osa
     if (*lo > *hi) *lo = *hi = OSA_R(0.5) * (*lo + *hi);
 }
 
+/* Rotor i at x = (U2, U3): lo_i <= Ai[i][0] U1 + Ai[i][3] U4 <= hi_i, the box less the roll
+ * and pitch terms Ai[i][1..2] . x. */
+typedef struct {
+    osa_real lo[4], hi[4];
+} rotor_rest;
+
+static void rotor_rest_at(const osa_real Ai[4][4], osa_real wl, osa_real wh, const osa_real x[2],
+                          rotor_rest *rr)
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        osa_real si = Ai[i][1] * x[0] + Ai[i][2] * x[1];
+        rr->lo[i] = wl - si;
+        rr->hi[i] = wh - si;
+    }
+}
+
+/* Shared with a yaw share, stage 2 (model.md §2e′, "A yaw share"): the yaw range
+ * [lo, hi] at x over every thrust. U1 is eliminated by Fourier-Motzkin as U4 is in
+ * thrust_range_at: where Ai[i][0] != 0 rotor i bounds U1 by affine functions of U4,
+ * and a U1 exists iff every such lower bound is below every upper bound (one bound on
+ * U4 each); where Ai[i][0] = 0 it bounds U4 directly. */
+static void yaw_range_at(const osa_real Ai[4][4], const rotor_rest *rr, osa_real *lo, osa_real *hi,
+                         int *work)
+{
+    /* U1 >= lc + la U4 (from rotor i's lower side if Ai[i][0] > 0, upper side if < 0) */
+    osa_real lc[4], la[4], uc[4], ua[4];
+    int has_u1[4], i, j;
+    *lo = -OSA_REAL_MAX;
+    *hi = OSA_REAL_MAX;
+    for (i = 0; i < 4; i++) {
+        osa_real a = Ai[i][0], k = Ai[i][3];
+        has_u1[i] = a != OSA_R(0.0);
+        if (has_u1[i]) {
+            osa_real b_lo = a > OSA_R(0.0) ? rr->lo[i] : rr->hi[i];
+            osa_real b_hi = a > OSA_R(0.0) ? rr->hi[i] : rr->lo[i];
+            lc[i] = b_lo / a;
+            uc[i] = b_hi / a;
+            la[i] = ua[i] = -k / a;
+        } else if (k != OSA_R(0.0)) { /* lo_i <= k U4 <= hi_i */
+            osa_real b0 = rr->lo[i] / k, b1 = rr->hi[i] / k;
+            (*work)++;
+            if (b0 > b1) {
+                osa_real t = b0;
+                b0 = b1;
+                b1 = t;
+            }
+            if (b0 > *lo) *lo = b0;
+            if (b1 < *hi) *hi = b1;
+        }
+    }
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) {
+            osa_real a, c;
+            if (i == j || !has_u1[i] || !has_u1[j]) continue;
+            (*work)++;
+            /* lc_i + la_i U4 <= uc_j + ua_j U4:  (la_i - ua_j) U4 <= uc_j - lc_i */
+            a = la[i] - ua[j];
+            c = uc[j] - lc[i];
+            /* equal slopes: a condition on x alone, which x holds up to rounding */
+            if (!(osa_fabs(a) > PARALLEL_TOL * (osa_fabs(la[i]) + osa_fabs(ua[j])))) continue;
+            if (a > OSA_R(0.0)) {
+                if (c / a < *hi) *hi = c / a;
+            } else if (c / a > *lo) {
+                *lo = c / a;
+            }
+        }
+    if (*lo > *hi) *lo = *hi = OSA_R(0.5) * (*lo + *hi); /* emptied by rounding */
+}
+
+/* Stage 3 with a yaw share: the thrust range [lo, hi] at (x, u4), the intersection of
+ * the four rotors' intervals (the whole box's range bounds it: finite). */
+static void thrust_range_at_yaw(const osa_real A[4][4], const osa_real Ai[4][4], osa_real wl,
+                                osa_real wh, const rotor_rest *rr, osa_real u4, osa_real *lo,
+                                osa_real *hi, int *work)
+{
+    int i;
+    box_thrust_range(A, wl, wh, lo, hi);
+    for (i = 0; i < 4; i++) {
+        osa_real a = Ai[i][0], k = Ai[i][3], b0, b1;
+        if (a == OSA_R(0.0)) continue; /* lo_i <= k u4 <= hi_i held by u4's range */
+        (*work)++;
+        b0 = (rr->lo[i] - k * u4) / a;
+        b1 = (rr->hi[i] - k * u4) / a;
+        if (b0 > b1) {
+            osa_real t = b0;
+            b0 = b1;
+            b1 = t;
+        }
+        if (b0 > *lo) *lo = b0;
+        if (b1 < *hi) *hi = b1;
+    }
+    if (*lo > *hi) *lo = *hi = OSA_R(0.5) * (*lo + *hi);
+}
+
+/* Stage 4 with a yaw share: the polygon of x = (U2, U3) at thrust T and yaw u4, two
+ * half-planes per rotor: wl <= Ai[i][0] T + Ai[i][1..2] . x + Ai[i][3] u4 <= wh. */
+static void polygon_at_thrust_yaw(const osa_real Ai[4][4], osa_real wl, osa_real wh, osa_real T,
+                                  osa_real u4, polygon *pg)
+{
+    int i;
+    pg->n = 0;
+    for (i = 0; i < 4; i++) {
+        osa_real t0 = Ai[i][0] * T, t3 = Ai[i][3] * u4, rest = t0 + t3;
+        osa_real terms = osa_fabs(t0) + osa_fabs(t3);
+        if (Ai[i][1] == OSA_R(0.0) && Ai[i][2] == OSA_R(0.0)) continue; /* held by T, u4 */
+        add_row(pg, Ai[i][1], Ai[i][2], wh - rest, osa_fabs(wh) + terms);
+        add_row(pg, -Ai[i][1], -Ai[i][2], rest - wl, osa_fabs(wl) + terms);
+    }
+}
+
 /* The orders of allocate(). */
 typedef enum { THRUST_FIRST, ATTITUDE_FIRST, SHARED } order;
 
@@ -319,8 +430,8 @@ typedef enum { THRUST_FIRST, ATTITUDE_FIRST, SHARED } order;
  * yaw; or (shared) the share sigma of the roll/pitch demand, thrust, roll/pitch,
  * yaw. */
 static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
-                    const osa_real Uf[4], order ord, osa_real sigma, osa_real U[4], osa_real w[4],
-                    osa_alloc_info *info)
+                    const osa_real Uf[4], order ord, osa_real sigma, osa_real rho, osa_real U[4],
+                    osa_real w[4], osa_alloc_info *info)
 {
     const osa_real(*A)[4] = mx->A;
     const osa_real(*Ai)[4] = mx->A_inv;
@@ -335,7 +446,8 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
     info->rows = 0;
     info->uf_feasible = 0;
     if (!osa_all_finite(Uf, 4) || !osa_all_finite(&H[0][0], 16) || !osa_isfinite(wl) ||
-        !osa_isfinite(wh) || !(sigma >= OSA_R(0.0) && sigma <= OSA_R(1.0)))
+        !osa_isfinite(wh) || !(sigma >= OSA_R(0.0) && sigma <= OSA_R(1.0)) ||
+        !(rho >= OSA_R(0.0) && rho <= OSA_R(1.0)))
         return 0;
     osa_mixer_inverse(mx, Uf, w);
     if (inside_box(w, wl, wh)) { /* every stage at its optimum */
@@ -377,12 +489,32 @@ static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_rea
         s.xf[0] = sigma * Uf[1];
         s.xf[1] = sigma * Uf[2];
         solve_stage2(&s, &pg, x, &work);
-        thrust_range_at(A, Ai, wl, wh, x, &t_lo, &t_hi, &work);
-        U[0] = osa_clamp(Uf[0], t_lo, t_hi);
-        s.xf[0] = Uf[1];
-        s.xf[1] = Uf[2];
-        polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
-        solve_stage2(&s, &pg, x, &work);
+        if (rho > OSA_R(0.0)) {
+            /* with a yaw share: stage 2 the yaw y_s closest to rho Uf4 at x_s; stage 3 the
+             * thrust closest to Uf1 at (x_s, y_s); stage 4 roll and pitch towards xf over the
+             * polygon at (U1, y_s), which holds x_s; stage 5 below, whose interval holds y_s
+             * (model.md §2e′, "A yaw share") */
+            rotor_rest rr;
+            polygon unused;
+            osa_real y_lo, y_hi, y_s;
+            rotor_rest_at(Ai, wl, wh, x, &rr);
+            yaw_range_at(Ai, &rr, &y_lo, &y_hi, &work);
+            y_s = osa_clamp(rho * Uf[3], y_lo, y_hi);
+            thrust_range_at_yaw(A, Ai, wl, wh, &rr, y_s, &t_lo, &t_hi, &work);
+            U[0] = osa_clamp(Uf[0], t_lo, t_hi);
+            s.xf[0] = Uf[1];
+            s.xf[1] = Uf[2];
+            polygon_at_thrust_yaw(Ai, wl, wh, U[0], y_s, &pg);
+            solve_stage2(&s, &pg, x, &work);
+            polygon_at_thrust(Ai, wl, wh, U[0], &unused, lower, upper, has_u4);
+        } else {
+            thrust_range_at(A, Ai, wl, wh, x, &t_lo, &t_hi, &work);
+            U[0] = osa_clamp(Uf[0], t_lo, t_hi);
+            s.xf[0] = Uf[1];
+            s.xf[1] = Uf[2];
+            polygon_at_thrust(Ai, wl, wh, U[0], &pg, lower, upper, has_u4);
+            solve_stage2(&s, &pg, x, &work);
+        }
     }
     U[1] = x[0];
     U[2] = x[1];
@@ -411,19 +543,19 @@ int osa_rotor_alloc_prioritized(const osa_mixer *mx, osa_real wl, osa_real wh,
                                 const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
                                 osa_real w[4], osa_alloc_info *info)
 {
-    return allocate(mx, wl, wh, H, Uf, THRUST_FIRST, OSA_R(0.0), U, w, info);
+    return allocate(mx, wl, wh, H, Uf, THRUST_FIRST, OSA_R(0.0), OSA_R(0.0), U, w, info);
 }
 
 int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh,
                                    const osa_real H[4][4], const osa_real Uf[4], osa_real U[4],
                                    osa_real w[4], osa_alloc_info *info)
 {
-    return allocate(mx, wl, wh, H, Uf, ATTITUDE_FIRST, OSA_R(0.0), U, w, info);
+    return allocate(mx, wl, wh, H, Uf, ATTITUDE_FIRST, OSA_R(0.0), OSA_R(0.0), U, w, info);
 }
 
 int osa_rotor_alloc_shared(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
-                           const osa_real Uf[4], osa_real share, osa_real U[4], osa_real w[4],
-                           osa_alloc_info *info)
+                           const osa_real Uf[4], osa_real share, osa_real yaw_share, osa_real U[4],
+                           osa_real w[4], osa_alloc_info *info)
 {
-    return allocate(mx, wl, wh, H, Uf, SHARED, share, U, w, info);
+    return allocate(mx, wl, wh, H, Uf, SHARED, share, yaw_share, U, w, info);
 }

@@ -192,7 +192,7 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
                                                                                  u4hi = -1e300;
     int shared = attitude_first == 2;
     int ok = shared           ? osa_rotor_alloc_shared(mx, (osa_real)r->wl, (osa_real)r->wh, H, Uf,
-                                                       (osa_real)sigma, U, w, &info)
+                                                       (osa_real)sigma, OSA_R(0.0), U, w, &info)
              : attitude_first ? osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl, (osa_real)r->wh,
                                                                H, Uf, U, w, &info)
                               : osa_rotor_alloc_prioritized(mx, (osa_real)r->wl, (osa_real)r->wh, H,
@@ -428,8 +428,8 @@ static void shared_demands(osa_layout layout, double omega_min_frac, int coupled
         check_one(&mx, &r, H, Uf, 2, sigma, &t);
         if (n % 8 > 1) continue;
         /* the ends of the share: the two lexicographic orders' commands */
-        CHECK(osa_rotor_alloc_shared(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Uf, (osa_real)sigma, U,
-                                     w, &info),
+        CHECK(osa_rotor_alloc_shared(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Uf, (osa_real)sigma,
+                                     OSA_R(0.0), U, w, &info),
               "shared failed");
         CHECK(n % 8 == 1 ? osa_rotor_alloc_attitude_first(&mx, (osa_real)r.wl, (osa_real)r.wh, H,
                                                           Uf, Ue, we, &info)
@@ -449,6 +449,194 @@ static void shared_demands(osa_layout layout, double omega_min_frac, int coupled
            OSA_ALLOC_MAX_WORK_SHARED, same_as_ends, end_err);
     CHECK(t.infeasible > 5000, "only %d infeasible demands", t.infeasible);
     CHECK(end_err <= 1e3 * TOL, "share 0 or 1 differs from its order by %g", end_err);
+}
+
+/* With a yaw share rho (rotor_alloc.h, model.md §2e′ "A yaw share"): every stage
+ * against the vertices of its slice of the rotor box, computed here:
+ *   y_s:   rho Uf4 clamped to the yaw range at x_s (images of {A_1,2 w = x_s});
+ *   U1:    Uf1 clamped to the thrust range at (x_s, y_s) ({A_1,2,3 w = x_s, y_s});
+ *   U2,3:  first-order optimal over the polygon at (U1, y_s) ({A_0,3 w = U1, y_s}),
+ *          and never further from xf than x_s;
+ *   U4:    Uf4 clamped to its range at (U1, U2, U3), never further from Uf4 than y_s. */
+static void yaw_share_demands(osa_layout layout, double omega_min_frac, int coupled)
+{
+    static const int rp_rows[3] = { 1, 2 }, rpy_rows[3] = { 1, 2, 3 }, ty_rows[3] = { 0, 3 },
+                     three_rows[3] = { 0, 1, 2 };
+    static const int yaw_img[2] = { 3, -1 }, thrust_img[2] = { 0, -1 }, rp_img[2] = { 1, 2 };
+    osa_params p;
+    osa_mixer mx;
+    rotor_set r;
+    rng g;
+    int n, i, cases = 0, infeasible = 0, yaw_held = 0, max_work = 0;
+    osa_params_default(&p);
+    osa_rotor_layout(layout, p.model.arm_length, p.model.rotor);
+    osa_mixer_init(&mx, &p.model);
+    {
+        double wh = (double)(p.omega_max * p.omega_max);
+        r = set_of(&mx, (double)(osa_real)(omega_min_frac * omega_min_frac * wh),
+                   (double)(osa_real)wh);
+    }
+    g.s = 4242u + (unsigned)layout * 7u + (unsigned)coupled * 13u;
+    for (n = 0; n < 20000; n++) {
+        osa_real H[4][4], Uf[4], U[4], w[4], Us[4], Ua[4], wa[4];
+        osa_alloc_info info, ia;
+        double spread = n % 4 == 0 ? 0.3 : (n % 4 == 1 ? 1.0 : 3.0);
+        double sigma = n % 8 == 0 ? 0.0 : rng_uniform(&g), rho = n % 8 == 1 ? 1.0 : rng_uniform(&g);
+        double Ud[4], xs[2], Q[4] = { 0 }, verts[64][2], lo, hi, ys, want, scale, tl, th, P[2][2],
+                             grad[2], yaw_scale = 2.0 * fabs(r.A[3][0]) * r.wh;
+        int nv, ok;
+        random_demand(&g, spread, coupled, H, Uf);
+        if (!(rho > 0.0)) rho = 0.5;
+        ok = osa_rotor_alloc_shared(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Uf, (osa_real)sigma,
+                                    (osa_real)rho, U, w, &info);
+        CHECK(ok, "allocation failed");
+        if (!ok) continue;
+        cases++;
+        if (info.work > max_work) max_work = info.work;
+        CHECK(info.work <= OSA_ALLOC_MAX_WORK_SHARED && info.rows <= OSA_ALLOC_MAX_ROWS,
+              "work %d rows %d", info.work, info.rows);
+        for (i = 0; i < 4; i++) {
+            Ud[i] = (double)U[i];
+            CHECK(w[i] >= (osa_real)r.wl && w[i] <= (osa_real)r.wh, "w%d outside", i);
+        }
+        if (info.uf_feasible) continue;
+        infeasible++;
+        /* x_s: attitude first's roll/pitch for sigma times the roll/pitch demand */
+        Us[0] = Uf[0];
+        Us[1] = (osa_real)(sigma * (double)Uf[1]);
+        Us[2] = (osa_real)(sigma * (double)Uf[2]);
+        Us[3] = Uf[3];
+        CHECK(
+            osa_rotor_alloc_attitude_first(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Us, Ua, wa, &ia),
+            "attitude first failed");
+        xs[0] = (double)Ua[1];
+        xs[1] = (double)Ua[2];
+        /* y_s */
+        Q[1] = xs[0];
+        Q[2] = xs[1];
+        lo = 1e300;
+        hi = -1e300;
+        nv = slice_images(&r, 2, rp_rows, Q, yaw_img, verts);
+        CHECK(nv > 0, "no yaw range at x_s");
+        if (nv == 0) continue;
+        first_image_span(verts, nv, &lo, &hi);
+        want = rho * (double)Uf[3];
+        ys = want < lo ? lo : (want > hi ? hi : want);
+        /* U1 */
+        Q[3] = ys;
+        tl = 1e300;
+        th = -1e300;
+        thrust_range(&r, &lo, &scale);
+        nv = slice_images(&r, 3, rpy_rows, Q, thrust_img, verts);
+        CHECK(nv > 0, "no thrust at (x_s, y_s)");
+        if (nv == 0) continue;
+        first_image_span(verts, nv, &tl, &th);
+        want = (double)Uf[0] < tl ? tl : ((double)Uf[0] > th ? th : (double)Uf[0]);
+        CHECK(fabs(Ud[0] - want) <= 10.0 * TOL * (scale + fabs((double)Uf[0])),
+              "thrust %.9g, best %.9g in [%.9g, %.9g]", Ud[0], want, tl, th);
+        /* U2, U3: first-order optimality over the polygon at (U1, y_s) */
+        P[0][0] = (double)H[1][1];
+        P[1][1] = (double)H[2][2];
+        P[0][1] = P[1][0] = 0.5 * ((double)H[1][2] + (double)H[2][1]);
+        grad[0] = P[0][0] * (Ud[1] - (double)Uf[1]) + P[0][1] * (Ud[2] - (double)Uf[2]);
+        grad[1] = P[1][0] * (Ud[1] - (double)Uf[1]) + P[1][1] * (Ud[2] - (double)Uf[2]);
+        Q[0] = Ud[0];
+        nv = slice_images(&r, 2, ty_rows, Q, rp_img, verts);
+        CHECK(nv > 0, "no roll/pitch at (U1, y_s)");
+        for (i = 0; i < nv; i++) {
+            double d0 = verts[i][0] - Ud[1], d1 = verts[i][1] - Ud[2];
+            double gd = grad[0] * d0 + grad[1] * d1, dist = fabs(d0) + fabs(d1);
+            double pnorm = fabs(P[0][0]) + fabs(P[0][1]) + fabs(P[1][1]);
+            double xsz =
+                fabs(Ud[1]) + fabs(Ud[2]) + fabs((double)Uf[1]) + fabs((double)Uf[2]) + 1.0;
+            double allowed = 10.0 * TOL * (fabs(grad[0]) + fabs(grad[1]) + pnorm * xsz) * dist +
+                             TOL * (fabs(grad[0]) + fabs(grad[1])) * (scale + yaw_scale);
+            CHECK(gd >= -allowed, "roll/pitch not optimal: grad.(v-x) = %g (allowed %g)", gd,
+                  allowed);
+        }
+        {
+            double d0 = Ud[1] - (double)Uf[1], d1 = Ud[2] - (double)Uf[2];
+            double e0 = xs[0] - (double)Uf[1], e1 = xs[1] - (double)Uf[2];
+            double cx = P[0][0] * d0 * d0 + 2.0 * P[0][1] * d0 * d1 + P[1][1] * d1 * d1;
+            double cs = P[0][0] * e0 * e0 + 2.0 * P[0][1] * e0 * e1 + P[1][1] * e1 * e1;
+            CHECK(cx <= cs + 1e3 * TOL * (cs + (fabs(P[0][0]) + fabs(P[1][1])) * scale * scale),
+                  "roll/pitch cost %.9g above the share's %.9g", cx, cs);
+        }
+        /* (U1, U2, U3, y_s) needs no rotor outside the box: stage 4 kept the yaw share */
+        {
+            double Uy[4] = { Ud[0], Ud[1], Ud[2], ys };
+            for (i = 0; i < 4; i++) {
+                double wi = 0.0;
+                int j;
+                for (j = 0; j < 4; j++) wi += (double)mx.A_inv[i][j] * Uy[j];
+                CHECK(wi >= r.wl - 1e2 * TOL * r.wh && wi <= r.wh + 1e2 * TOL * r.wh,
+                      "rotor %d needs %.9g outside [%.9g, %.9g] at the yaw share", i, wi, r.wl,
+                      r.wh);
+            }
+        }
+        /* U4: clamped to its range at (U1, U2, U3), never further from Uf4 than y_s */
+        lo = 1e300;
+        hi = -1e300;
+        nv = slice_images(&r, 3, three_rows, Ud, yaw_img, verts);
+        CHECK(nv > 0, "no yaw end point");
+        if (nv == 0) continue;
+        first_image_span(verts, nv, &lo, &hi);
+        want = (double)Uf[3] < lo ? lo : ((double)Uf[3] > hi ? hi : (double)Uf[3]);
+        CHECK(fabs(Ud[3] - want) <=
+                  1e3 * TOL * (fabs(hi) + fabs(lo) + fabs(want)) + 10.0 * TOL * yaw_scale,
+              "yaw %.9g, best %.9g in [%.9g, %.9g]", Ud[3], want, lo, hi);
+        CHECK(fabs(Ud[3] - (double)Uf[3]) <= fabs(ys - (double)Uf[3]) + 10.0 * TOL * yaw_scale,
+              "yaw %.9g further from %.9g than its share %.9g", Ud[3], (double)Uf[3], ys);
+        yaw_held += fabs(ys) > 0.0;
+    }
+    printf("  yaw share, layout %d, omega_min %.2f omega_max, coupled %d: %d demands, %d "
+           "infeasible, %d with a nonzero yaw share; work max %d (bound %d)\n",
+           (int)layout, omega_min_frac, coupled, cases, infeasible, yaw_held, max_work,
+           OSA_ALLOC_MAX_WORK_SHARED);
+    CHECK(infeasible > 5000 && yaw_held > 5000, "only %d infeasible demands, %d yaw shares",
+          infeasible, yaw_held);
+}
+
+static void yaw_share_plus(void) { yaw_share_demands(OSA_LAYOUT_PLUS, 0.0, 0); }
+static void yaw_share_x_coupled_omega_min(void) { yaw_share_demands(OSA_LAYOUT_X, 0.2, 1); }
+
+/* Full thrust with a roll demand: thrust first (yaw share 0) leaves the yaw torque the
+ * roll's side effect, the whole yaw authority gone; a yaw share of a zero yaw demand holds
+ * U4 = 0 by giving up thrust (model.md §2e′, "A yaw share"). */
+static void yaw_share_holds_the_heading(void)
+{
+    osa_params p;
+    osa_mixer mx;
+    osa_real H[4][4] = { { 0 } }, Uf[4] = { OSA_R(70.0), OSA_R(0.6), OSA_R(0.0), OSA_R(0.0) };
+    osa_real U0[4], U1[4], w[4], wh;
+    osa_alloc_info info;
+    int i;
+    osa_params_default(&p);
+    osa_mixer_init(&mx, &p.model);
+    wh = p.omega_max * p.omega_max;
+    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
+    CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(0.0), U0, w, &info),
+          "failed");
+    CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(0.1), U1, w, &info),
+          "failed");
+    printf("  U4: yaw share 0 %.5f N m (U1 %.4f N), 0.1 %.3g N m (U1 %.4f N)\n", (double)U0[3],
+           (double)U0[0], (double)U1[3], (double)U1[0]);
+    CHECK(fabs((double)U0[3]) > 1e-3, "thrust first gave no yaw torque: %g", (double)U0[3]);
+    CHECK(fabs((double)U1[3]) <= 1e3 * TOL * fabs((double)U0[3]), "yaw share left %g",
+          (double)U1[3]);
+    CHECK(U1[0] < U0[0], "the yaw share cost no thrust");
+    CHECK_NEAR(U1[1], U0[1], 1e3 * TOL, "the roll changed");
+    CHECK(!osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(1.5), U1, w, &info),
+          "yaw share 1.5 accepted");
+    /* a roll demand beyond the rotors: the rest of the roll (stage 4) must not take the yaw
+     * share back, U4 = 0 still */
+    Uf[1] = OSA_R(3.0);
+    CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(0.1), U1, w, &info),
+          "failed");
+    printf("  roll demand 3 N: U2 %.4f N, U4 %.3g N m, U1 %.4f N\n", (double)U1[1], (double)U1[3],
+           (double)U1[0]);
+    CHECK(fabs((double)U1[3]) <= 1e3 * TOL * fabs((double)U0[3]), "yaw share left %g",
+          (double)U1[3]);
 }
 
 static void shared_plus(void) { shared_demands(OSA_LAYOUT_PLUS, 0.0, 0); }
@@ -471,7 +659,8 @@ static void shared_small_roll_keeps_thrust(void)
     tmax = OSA_R(4.0) * p.model.thrust_factor * wh;
     for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
     CHECK(osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, Ua, w, &info), "failed");
-    CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), U, w, &info), "failed");
+    CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(0.0), U, w, &info),
+          "failed");
     printf("  U1: attitude first %.4f N, shared 0.3 %.4f N (max %.4f N); U2 %.4f / %.4f N\n",
            (double)Ua[0], (double)U[0], (double)tmax, (double)Ua[1], (double)U[1]);
     CHECK_NEAR(Ua[1], 0.6, 1e-4, "attitude first serves the roll");
@@ -491,6 +680,13 @@ static void params_reject_bad_share(void)
           osa_params_check(&p));
     p.attitude_share = (osa_real)NAN;
     CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "share NaN: group %d",
+          osa_params_check(&p));
+    p.attitude_share = OSA_R(0.3);
+    p.yaw_share = OSA_R(-0.1);
+    CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "yaw share -0.1: group %d",
+          osa_params_check(&p));
+    p.yaw_share = (osa_real)NAN;
+    CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_CONSTRAINTS, "yaw share NaN: group %d",
           osa_params_check(&p));
 }
 
@@ -583,8 +779,8 @@ static void extreme_demands_stay_in_the_box(void)
             for (sgn = 0; sgn < 16; sgn++) {
                 int ok;
                 for (i = 0; i < 4; i++) Uf[i] = (sgn >> i) & 1 ? -big[b] : big[b] / OSA_R(3.0);
-                ok = order == 2 ? osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), U,
-                                                         w, &info)
+                ok = order == 2 ? osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3),
+                                                         OSA_R(0.3), U, w, &info)
                      : order
                          ? osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info)
                          : osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info);
@@ -612,6 +808,9 @@ static const check_case cases[] = {
     CASE(shared_plus),
     CASE(shared_x_coupled_omega_min),
     CASE(shared_small_roll_keeps_thrust),
+    CASE(yaw_share_plus),
+    CASE(yaw_share_x_coupled_omega_min),
+    CASE(yaw_share_holds_the_heading),
     CASE(params_reject_bad_share),
     CASE(full_thrust_wins_over_roll),
     CASE(extreme_demands_stay_in_the_box),

@@ -34,8 +34,9 @@ typedef enum {
     OSA_ALLOC_WEIGHTED = 0,       /* the QP (2e.6): every axis traded by the weights H */
     OSA_ALLOC_PRIORITIZED = 1,    /* lexicographic: thrust, then roll and pitch, then yaw */
     OSA_ALLOC_ATTITUDE_FIRST = 2, /* lexicographic: roll and pitch, then thrust, then yaw */
-    OSA_ALLOC_SHARED = 3          /* attitude_share of the roll/pitch demand, thrust, the rest of
-                                     roll/pitch, yaw (osa_rotor_alloc_shared) */
+    OSA_ALLOC_SHARED = 3          /* attitude_share of the roll/pitch demand (and yaw_share of the
+                                     yaw demand), thrust, the rest of roll/pitch, yaw
+                                     (osa_rotor_alloc_shared) */
 } osa_allocation;
 
 typedef struct {
@@ -70,6 +71,9 @@ typedef struct {
     osa_allocation allocation;     /* rotor mode only (rotor_alloc.h); box mode ignores it */
     osa_real attitude_share;       /* OSA_ALLOC_SHARED: the share in [0, 1] of the roll/pitch
                                       demand served before the thrust (model.md §2e') */
+    osa_real yaw_share;            /* OSA_ALLOC_SHARED: the share in [0, 1] of the yaw demand
+                                      served before the thrust, after attitude_share's (model.md
+                                      §2e', "A yaw share"); 0, the default: yaw last */
 
     /* Offset-free prediction (model.md §2h): 1 = the disturbance estimate of the
      * measurement (force_ext, torque_ext) enters the predicted dynamics f, and R
@@ -162,7 +166,7 @@ typedef enum {
     OSA_PARAMS_BAD_REF_FILTER = 8,     /* ref_zeta, ref_omega */
     OSA_PARAMS_BAD_U_BOX = 9,          /* U_min, U_max */
     OSA_PARAMS_BAD_ROTOR_LIMITS = 10,  /* omega_min, omega_max */
-    OSA_PARAMS_BAD_CONSTRAINTS = 11    /* constraints, allocation, attitude_share */
+    OSA_PARAMS_BAD_CONSTRAINTS = 11    /* constraints, allocation, attitude_share, yaw_share */
 } osa_params_fault;
 
 osa_params_fault osa_params_check(const osa_params *p);

@@ -51,7 +51,7 @@ int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh
 
 /* Shared (model.md §2e′, osa-flight's order): roll and pitch first only for
  * the share sigma in [0, 1] of their demand, then thrust, then the rest of
- * roll and pitch, then yaw:
+ * roll and pitch, then yaw (yaw_share = 0):
  *   1. x_s = argmin over the zonotope Z of (x - sigma xf)' P (x - sigma xf)
  *   2. U1 = Uf1 clamped to the thrust range at x_s (as attitude first's stage 2)
  *   3. (U2, U3) = argmin (x - xf)' P (x - xf) over the polygon at U1, which
@@ -64,14 +64,27 @@ int osa_rotor_alloc_attitude_first(const osa_mixer *mx, osa_real wl, osa_real wh
  * (righting the vehicle) still gets its sigma share before any thrust. Work at
  * most OSA_ALLOC_MAX_WORK_SHARED (two stage-2 solves and the thrust range).
  * Returns 0 also for sigma outside [0, 1]. */
+/* With a yaw share rho = yaw_share in (0, 1] (model.md §2e′, "A yaw share"), the
+ * share rho of the yaw demand comes second, before the thrust:
+ *   2. y_s = the achievable U4 at x_s (over every thrust) closest to rho Uf4
+ *   3. U1 = Uf1 clamped to the thrust range at (x_s, y_s)
+ *   4. (U2, U3) = argmin (x - xf)' P (x - xf) over the polygon at (U1, y_s), which
+ *      holds x_s
+ *   5. U4 = Uf4 clamped to the yaw interval at (U1, U2, U3), which holds y_s:
+ *      yaw is never further from Uf4 than y_s.
+ * A saturated thrust then no longer takes the whole yaw authority (a vehicle whose
+ * thrust-first allocation leaves it no yaw torque turns under any disturbance
+ * torque). Returns 0 also for yaw_share outside [0, 1]. */
 /* the feasibility test of Uf; stage 1 over the zonotope's at most 8 rows (the
  * free optimum, 8 projections, 28 vertices); the thrust range (one bound per
- * ordered pair of rotors, 12); stage 3 as stage 2 of the other orders */
+ * ordered pair of rotors, 12); stage 3 as stage 2 of the other orders. With a
+ * yaw share: the yaw range (12 pairs and 4 rotors at most), the thrust range (4)
+ * and stage 4 over at most 8 rows (37 candidates), within the same bound */
 #define OSA_ALLOC_MAX_WORK_SHARED                                                                  \
     (1 + (1 + 8 + 8 * 7 / 2) + 4 * 3 +                                                             \
      (1 + OSA_ALLOC_MAX_ROWS + OSA_ALLOC_MAX_ROWS * (OSA_ALLOC_MAX_ROWS - 1) / 2))
 int osa_rotor_alloc_shared(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
-                           const osa_real Uf[4], osa_real share, osa_real U[4], osa_real w[4],
-                           osa_alloc_info *info);
+                           const osa_real Uf[4], osa_real share, osa_real yaw_share, osa_real U[4],
+                           osa_real w[4], osa_alloc_info *info);
 
 #endif
