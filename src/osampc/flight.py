@@ -38,7 +38,9 @@ def flight_params(p, sc) -> None:
     """osa_params p (the scenario's, rotor mode) made osa-flight's, in place."""
     flight_tuning(sc).apply(p)
     p.offset_free = 1
-    # attitude_share: the core's default (docs/decisions.md, "osa-flight shares the attitude")
+    # attitude_share: the core's default (docs/decisions.md, "osa-flight shares the attitude");
+    # yaw_share: the scenario's [controller] yaw_share (0 by default: yaw last; docs/decisions.md,
+    # "Yaw where the rotors saturate")
     p.allocation = nat.lib.OSA_ALLOC_SHARED
 
 

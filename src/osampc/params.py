@@ -38,7 +38,7 @@ SCENARIO_FIELDS = {
     "OSA_PARAMS_BAD_REF_FILTER": "controller.reference",
     "OSA_PARAMS_BAD_U_BOX": "controller.U_min, controller.U_max",
     "OSA_PARAMS_BAD_ROTOR_LIMITS": "controller.omega_min, controller.omega_max",
-    "OSA_PARAMS_BAD_CONSTRAINTS": "controller.constraints",
+    "OSA_PARAMS_BAD_CONSTRAINTS": "controller.constraints, controller.yaw_share",
 }
 
 
@@ -91,6 +91,7 @@ def osa_params(sc: Scenario):
     p.U_max = list(ctl.U_max)
     p.omega_min = sc.vehicle.omega_min if ctl.omega_min is None else ctl.omega_min
     p.omega_max = sc.vehicle.omega_max if ctl.omega_max is None else ctl.omega_max
+    p.yaw_share = ctl.yaw_share
 
     fault = nat.params_check(p)
     if fault is not None:

@@ -382,6 +382,10 @@ class Controller(_Table):
     # Rotor limits the controller assumes; default = [vehicle] omega_min/max.
     omega_min: NonNegative | None = None
     omega_max: Annotated[float, Field(gt=0, le=1e5)] | None = None
+    # osa-flight's shared rotor allocation: the share of the yaw demand served before the
+    # thrust (model.md §2e′, "A yaw share"); 0, the default, is yaw last. Ignored by the
+    # controllers without it.
+    yaw_share: Annotated[float, Field(ge=0, le=1)] = _C.yaw_share
     attitude: Attitude = Attitude()
     altitude: Altitude = Altitude()
     position: Position = Position()
