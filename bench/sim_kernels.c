@@ -51,16 +51,16 @@ static double core_clock_hz(long n)
  * through its latency (on a 2026 EPYC, 7 of each gave 26 flops a cycle, 12 of each 32), as
  * many as the registers hold (32 with AVX-512, 16 without). Whatever the core's ports, this
  * is what it gives the kind of arithmetic the kernels do. */
-#define PEAK_CHAINS(V, NC)                                                                 \
-    const V zero = { 0 }, d = zero + *tiny, c = zero + *one; /* unknown: nothing folds */   \
-    V a[NC], m[NC], s = zero;                                                              \
-    long i;                                                                                \
-    int k;                                                                                 \
-    for (k = 0; k < NC; k++) a[k] = zero + k, m[k] = zero + k + 1;                         \
-    for (i = 0; i < n; i++)                                                                \
-        for (k = 0; k < NC; k++) a[k] += d, m[k] *= c;                                     \
-    for (k = 0; k < NC; k++) s += a[k] + m[k];                                             \
-    *sink += s[0];                                                                         \
+#define PEAK_CHAINS(V, NC)                                                                         \
+    const V zero = { 0 }, d = zero + *tiny, c = zero + *one; /* unknown: nothing folds */          \
+    V a[NC], m[NC], s = zero;                                                                      \
+    long i;                                                                                        \
+    int k;                                                                                         \
+    for (k = 0; k < NC; k++) a[k] = zero + k, m[k] = zero + k + 1;                                 \
+    for (i = 0; i < n; i++)                                                                        \
+        for (k = 0; k < NC; k++) a[k] += d, m[k] *= c;                                             \
+    for (k = 0; k < NC; k++) s += a[k] + m[k];                                                     \
+    *sink += s[0];                                                                                 \
     return 2 * NC
 
 #if defined(__x86_64__) && defined(__GNUC__)
@@ -68,9 +68,8 @@ typedef double v8d __attribute__((vector_size(64)));
 typedef double v4d __attribute__((vector_size(32)));
 typedef double v2d __attribute__((vector_size(16)));
 /* each returns the vector operations of one iteration */
-__attribute__((target("avx512f"))) static int peak_chains_8(long n, const volatile double *tiny,
-                                                            const volatile double *one,
-                                                            double *sink)
+__attribute__((target("avx512f"))) static int
+peak_chains_8(long n, const volatile double *tiny, const volatile double *one, double *sink)
 {
     PEAK_CHAINS(v8d, 12);
 }
