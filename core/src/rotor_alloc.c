@@ -427,8 +427,8 @@ static void polygon_at_thrust_yaw(const osa_real Ai[4][4], osa_real wl, osa_real
 typedef enum { THRUST_FIRST, ATTITUDE_FIRST, SHARED } order;
 
 /* The stages in the given order: thrust, roll/pitch, yaw; roll/pitch, thrust,
- * yaw; or (shared) the share sigma of the roll/pitch demand, thrust, roll/pitch,
- * yaw. */
+ * yaw; or (shared) the share sigma of the roll/pitch demand, with rho > 0 the share
+ * rho of the yaw demand, thrust, roll/pitch, yaw. */
 static int allocate(const osa_mixer *mx, osa_real wl, osa_real wh, const osa_real H[4][4],
                     const osa_real Uf[4], order ord, osa_real sigma, osa_real rho, osa_real U[4],
                     osa_real w[4], osa_alloc_info *info)
