@@ -255,6 +255,45 @@ static void box_thrust_range(const osa_real A[4][4], osa_real wl, osa_real wh, o
     }
 }
 
+/* [lo, hi] narrowed to the interval between b0 and b1 (in either order). */
+static void narrow(osa_real b0, osa_real b1, osa_real *lo, osa_real *hi)
+{
+    if (b0 > b1) {
+        osa_real t = b0;
+        b0 = b1;
+        b1 = t;
+    }
+    if (b0 > *lo) *lo = b0;
+    if (b1 < *hi) *hi = b1;
+}
+
+/* [lo, hi] narrowed by Fourier-Motzkin: a variable v eliminated between the rotors'
+ * bounds lc_i + la_i u <= v <= uc_i + ua_i u (for the rotors with has[i]) leaves, for every
+ * ordered pair i != j, lc_i + la_i u <= uc_j + ua_j u, one bound on u each. Equal slopes
+ * (rotors turning the same way) give a condition without u, which an achievable point
+ * holds up to rounding. */
+static void narrow_by_pairs(const osa_real lc[4], const osa_real la[4], const osa_real uc[4],
+                            const osa_real ua[4], const int has[4], osa_real *lo, osa_real *hi,
+                            int *work)
+{
+    int i, j;
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) {
+            osa_real a, c;
+            if (i == j || !has[i] || !has[j]) continue;
+            (*work)++;
+            /* (la_i - ua_j) u <= uc_j - lc_i */
+            a = la[i] - ua[j];
+            c = uc[j] - lc[i];
+            if (!(osa_fabs(a) > PARALLEL_TOL * (osa_fabs(la[i]) + osa_fabs(ua[j])))) continue;
+            if (a > OSA_R(0.0)) {
+                if (c / a < *hi) *hi = c / a;
+            } else if (c / a > *lo) {
+                *lo = c / a;
+            }
+        }
+}
+
 /* Attitude first, stage 2: the thrust range [lo, hi] at x = (U2, U3). Rotor i
  * needs wl <= Ai[i][0] U1 + k_i U4 + s_i <= wh, s_i = Ai[i][1..2] . x. As in
  * polygon_at_thrust with the roles of x and U1 swapped, U4 is eliminated by
@@ -268,7 +307,7 @@ static void thrust_range_at(const osa_real A[4][4], const osa_real Ai[4][4], osa
 {
     /* c + a U1: the U4 bounds of rotor i */
     osa_real lc[4], la[4], uc[4], ua[4];
-    int has_u4[4], i, j;
+    int has_u4[4], i;
     box_thrust_range(A, wl, wh, lo, hi); /* holds at every x: keeps the range finite */
     for (i = 0; i < 4; i++) {
         osa_real t0 = Ai[i][1] * x[0], t1 = Ai[i][2] * x[1], s = t0 + t1, k = Ai[i][3];
@@ -279,34 +318,11 @@ static void thrust_range_at(const osa_real A[4][4], const osa_real Ai[4][4], osa
             uc[i] = (whi - s) / k;
             la[i] = ua[i] = -Ai[i][0] / k;
         } else if (Ai[i][0] != OSA_R(0.0)) { /* wl - s <= Ai[i][0] U1 <= wh - s */
-            osa_real b0 = (wl - s) / Ai[i][0], b1 = (wh - s) / Ai[i][0];
             (*work)++;
-            if (b0 > b1) {
-                osa_real t = b0;
-                b0 = b1;
-                b1 = t;
-            }
-            if (b0 > *lo) *lo = b0;
-            if (b1 < *hi) *hi = b1;
+            narrow((wl - s) / Ai[i][0], (wh - s) / Ai[i][0], lo, hi);
         }
     }
-    for (i = 0; i < 4; i++)
-        for (j = 0; j < 4; j++) {
-            osa_real a, c;
-            if (i == j || !has_u4[i] || !has_u4[j]) continue;
-            (*work)++;
-            /* lower_i(U1) <= upper_j(U1):  (la_i - ua_j) U1 <= uc_j - lc_i */
-            a = la[i] - ua[j];
-            c = uc[j] - lc[i];
-            /* equal slopes (rotors turning the same way): a constant condition,
-             * which holds for an achievable x up to rounding */
-            if (!(osa_fabs(a) > PARALLEL_TOL * (osa_fabs(la[i]) + osa_fabs(ua[j])))) continue;
-            if (a > OSA_R(0.0)) {
-                if (c / a < *hi) *hi = c / a;
-            } else if (c / a > *lo) {
-                *lo = c / a;
-            }
-        }
+    narrow_by_pairs(lc, la, uc, ua, has_u4, lo, hi, work);
     /* x on the zonotope's boundary: one thrust, which rounding may have
      * turned into an empty range */
     if (*lo > *hi) *lo = *hi = OSA_R(0.5) * (*lo + *hi);
@@ -339,7 +355,7 @@ static void yaw_range_at(const osa_real Ai[4][4], const rotor_rest *rr, osa_real
 {
     /* U1 >= lc + la U4 (from rotor i's lower side if Ai[i][0] > 0, upper side if < 0) */
     osa_real lc[4], la[4], uc[4], ua[4];
-    int has_u1[4], i, j;
+    int has_u1[4], i;
     *lo = -OSA_REAL_MAX;
     *hi = OSA_REAL_MAX;
     for (i = 0; i < 4; i++) {
@@ -352,33 +368,11 @@ static void yaw_range_at(const osa_real Ai[4][4], const rotor_rest *rr, osa_real
             uc[i] = b_hi / a;
             la[i] = ua[i] = -k / a;
         } else if (k != OSA_R(0.0)) { /* lo_i <= k U4 <= hi_i */
-            osa_real b0 = rr->lo[i] / k, b1 = rr->hi[i] / k;
             (*work)++;
-            if (b0 > b1) {
-                osa_real t = b0;
-                b0 = b1;
-                b1 = t;
-            }
-            if (b0 > *lo) *lo = b0;
-            if (b1 < *hi) *hi = b1;
+            narrow(rr->lo[i] / k, rr->hi[i] / k, lo, hi);
         }
     }
-    for (i = 0; i < 4; i++)
-        for (j = 0; j < 4; j++) {
-            osa_real a, c;
-            if (i == j || !has_u1[i] || !has_u1[j]) continue;
-            (*work)++;
-            /* lc_i + la_i U4 <= uc_j + ua_j U4:  (la_i - ua_j) U4 <= uc_j - lc_i */
-            a = la[i] - ua[j];
-            c = uc[j] - lc[i];
-            /* equal slopes: a condition on x alone, which x holds up to rounding */
-            if (!(osa_fabs(a) > PARALLEL_TOL * (osa_fabs(la[i]) + osa_fabs(ua[j])))) continue;
-            if (a > OSA_R(0.0)) {
-                if (c / a < *hi) *hi = c / a;
-            } else if (c / a > *lo) {
-                *lo = c / a;
-            }
-        }
+    narrow_by_pairs(lc, la, uc, ua, has_u1, lo, hi, work);
     if (*lo > *hi) *lo = *hi = OSA_R(0.5) * (*lo + *hi); /* emptied by rounding */
 }
 
@@ -391,18 +385,10 @@ static void thrust_range_at_yaw(const osa_real A[4][4], const osa_real Ai[4][4],
     int i;
     box_thrust_range(A, wl, wh, lo, hi);
     for (i = 0; i < 4; i++) {
-        osa_real a = Ai[i][0], k = Ai[i][3], b0, b1;
+        osa_real a = Ai[i][0], k = Ai[i][3];
         if (a == OSA_R(0.0)) continue; /* lo_i <= k u4 <= hi_i held by u4's range */
         (*work)++;
-        b0 = (rr->lo[i] - k * u4) / a;
-        b1 = (rr->hi[i] - k * u4) / a;
-        if (b0 > b1) {
-            osa_real t = b0;
-            b0 = b1;
-            b1 = t;
-        }
-        if (b0 > *lo) *lo = b0;
-        if (b1 < *hi) *hi = b1;
+        narrow((rr->lo[i] - k * u4) / a, (rr->hi[i] - k * u4) / a, lo, hi);
     }
     if (*lo > *hi) *lo = *hi = OSA_R(0.5) * (*lo + *hi);
 }

@@ -180,6 +180,77 @@ static void random_demand(rng *g, double spread, int coupled, osa_real H[4][4], 
     Uf[2] = (osa_real)(spread * 3.0 * (2.0 * rng_uniform(g) - 1.0));
     Uf[3] = (osa_real)(spread * 0.15 * (2.0 * rng_uniform(g) - 1.0));
 }
+/* x_s, the shared order's stage 1: attitude first's roll/pitch for the demand with sigma
+ * times its roll and pitch (its stage 1 is the same problem; checked by the attitude-first
+ * cases). */
+static void share_target(const osa_mixer *mx, const rotor_set *r, const osa_real H[4][4],
+                         const osa_real Uf[4], double sigma, double xs[2])
+{
+    osa_real Us[4], Ua[4], wa[4];
+    osa_alloc_info ia;
+    Us[0] = Uf[0];
+    Us[1] = (osa_real)(sigma * (double)Uf[1]);
+    Us[2] = (osa_real)(sigma * (double)Uf[2]);
+    Us[3] = Uf[3];
+    CHECK(osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl, (osa_real)r->wh, H, Us, Ua, wa, &ia),
+          "attitude first failed");
+    xs[0] = (double)Ua[1];
+    xs[1] = (double)Ua[2];
+}
+
+/* P = H[1..2][1..2], symmetrised: the roll/pitch stage's weight. */
+static void roll_pitch_weight(const osa_real H[4][4], double P[2][2])
+{
+    P[0][0] = (double)H[1][1];
+    P[1][1] = (double)H[2][2];
+    P[0][1] = P[1][0] = 0.5 * ((double)H[1][2] + (double)H[2][1]);
+}
+
+/* (U2, U3) = Ud[1..2] first-order optimal for (x - xf)' P (x - xf) over the hull of the nv
+ * vertices: grad . (v - x) >= 0 at each, allowed the rounding of x (TOL |x| moves the
+ * gradient by |P| TOL |x|) and of the vertices (TOL times the command scale). */
+static void check_roll_pitch_optimal(const double P[2][2], const double Ud[4], const osa_real Uf[4],
+                                     const double verts[64][2], int nv, double scale)
+{
+    double grad[2];
+    int i;
+    grad[0] = P[0][0] * (Ud[1] - (double)Uf[1]) + P[0][1] * (Ud[2] - (double)Uf[2]);
+    grad[1] = P[1][0] * (Ud[1] - (double)Uf[1]) + P[1][1] * (Ud[2] - (double)Uf[2]);
+    for (i = 0; i < nv; i++) {
+        double d0 = verts[i][0] - Ud[1], d1 = verts[i][1] - Ud[2];
+        double gd = grad[0] * d0 + grad[1] * d1, dist = fabs(d0) + fabs(d1);
+        double pnorm = fabs(P[0][0]) + fabs(P[0][1]) + fabs(P[1][1]);
+        double xs = fabs(Ud[1]) + fabs(Ud[2]) + fabs((double)Uf[1]) + fabs((double)Uf[2]) + 1.0;
+        double allowed = 10.0 * TOL * (fabs(grad[0]) + fabs(grad[1]) + pnorm * xs) * dist +
+                         TOL * (fabs(grad[0]) + fabs(grad[1])) * scale;
+        CHECK(gd >= -allowed, "roll/pitch not optimal: grad.(v-x) = %g (allowed %g)", gd, allowed);
+    }
+}
+
+/* The shared order: roll/pitch never further from xf than x_s (x_s is achievable there). */
+static void check_no_worse_than_share(const double P[2][2], const double Ud[4],
+                                      const osa_real Uf[4], const double xs[2], double scale)
+{
+    double d0 = Ud[1] - (double)Uf[1], d1 = Ud[2] - (double)Uf[2];
+    double e0 = xs[0] - (double)Uf[1], e1 = xs[1] - (double)Uf[2];
+    double cx = P[0][0] * d0 * d0 + 2.0 * P[0][1] * d0 * d1 + P[1][1] * d1 * d1;
+    double cs = P[0][0] * e0 * e0 + 2.0 * P[0][1] * e0 * e1 + P[1][1] * e1 * e1;
+    CHECK(cx <= cs + 1e3 * TOL * (cs + (fabs(P[0][0]) + fabs(P[1][1])) * scale * scale),
+          "roll/pitch cost %.9g above the share's %.9g", cx, cs);
+}
+
+/* U4 = Uf4 clamped to its range [lo, hi] at (U1, U2, U3); absolute slack: the rounding of
+ * U4 = A_3 w, terms of 2 beta wh. */
+static void check_yaw_clamped(const rotor_set *r, const double Ud[4], const osa_real Uf[4],
+                              double lo, double hi)
+{
+    double want = (double)Uf[3] < lo ? lo : ((double)Uf[3] > hi ? hi : (double)Uf[3]);
+    double yaw_scale = 2.0 * fabs(r->A[3][0]) * r->wh;
+    CHECK(fabs(Ud[3] - want) <=
+              1e3 * TOL * (fabs(hi) + fabs(lo) + fabs(want)) + 10.0 * TOL * yaw_scale,
+          "yaw %.9g, best %.9g in [%.9g, %.9g]", Ud[3], want, lo, hi);
+}
+
 /* attitude_first: 0 thrust first, 1 attitude first, 2 shared with share sigma. */
 static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[4][4],
                       const osa_real Uf[4], int attitude_first, double sigma, tally *t)
@@ -188,8 +259,7 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
     static const int roll_pitch[2] = { 1, 2 }, thrust_img[2] = { 0, -1 }, yaw_img[2] = { 3, -1 };
     osa_real U[4], w[4];
     osa_alloc_info info;
-    double Ud[4], t_lo, t_hi, scale, terr, tmin, P[2][2], grad[2], verts[64][2], u4lo = 1e300,
-                                                                                 u4hi = -1e300;
+    double Ud[4], t_lo, t_hi, scale, terr, tmin, P[2][2], verts[64][2], u4lo = 1e300, u4hi = -1e300;
     int shared = attitude_first == 2;
     int ok = shared           ? osa_rotor_alloc_shared(mx, (osa_real)r->wl, (osa_real)r->wh, H, Uf,
                                                        (osa_real)sigma, OSA_R(0.0), U, w, &info)
@@ -217,22 +287,8 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
         return;
     }
 
-    /* shared: x_s, stage 1, is attitude first's roll/pitch for the demand with
-     * sigma times its roll and pitch (its stage 1 is the same problem; checked
-     * by the attitude-first cases) */
-    if (shared) {
-        osa_real Us[4], Ua[4], wa[4];
-        osa_alloc_info ia;
-        Us[0] = Uf[0];
-        Us[1] = (osa_real)(sigma * (double)Uf[1]);
-        Us[2] = (osa_real)(sigma * (double)Uf[2]);
-        Us[3] = Uf[3];
-        CHECK(osa_rotor_alloc_attitude_first(mx, (osa_real)r->wl, (osa_real)r->wh, H, Us, Ua, wa,
-                                             &ia),
-              "attitude first failed");
-        xs[0] = (double)Ua[1];
-        xs[1] = (double)Ua[2];
-    }
+    /* shared: x_s, stage 1 */
+    if (shared) share_target(mx, r, H, Uf, sigma, xs);
 
     /* thrust: the distance to the thrust range (attitude first: at the roll/pitch
      * chosen; shared: at x_s) */
@@ -259,11 +315,7 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
           terr, tmin);
 
     /* roll/pitch: first-order optimality over the polygon at this thrust */
-    P[0][0] = (double)H[1][1];
-    P[1][1] = (double)H[2][2];
-    P[0][1] = P[1][0] = 0.5 * ((double)H[1][2] + (double)H[2][1]);
-    grad[0] = P[0][0] * (Ud[1] - (double)Uf[1]) + P[0][1] * (Ud[2] - (double)Uf[2]);
-    grad[1] = P[1][0] * (Ud[1] - (double)Uf[1]) + P[1][1] * (Ud[2] - (double)Uf[2]);
+    roll_pitch_weight(H, P);
     if (attitude_first == 1) { /* the whole box: its 16 vertices */
         for (nv = 0; nv < 16; nv++) {
             double wv[4];
@@ -275,39 +327,17 @@ static void check_one(const osa_mixer *mx, const rotor_set *r, const osa_real H[
         nv = slice_images(r, 1, thrust_row, Ud, roll_pitch, verts);
     }
     CHECK(nv > 0, "no vertex at thrust %g", Ud[0]);
-    /* allowed: the rounding of x (TOL |x| moves the gradient by |P| TOL |x|) and of
-     * the vertices (TOL times the command scale t_hi) */
-    for (i = 0; i < nv; i++) {
-        double d0 = verts[i][0] - Ud[1], d1 = verts[i][1] - Ud[2];
-        double gd = grad[0] * d0 + grad[1] * d1, dist = fabs(d0) + fabs(d1);
-        double pnorm = fabs(P[0][0]) + fabs(P[0][1]) + fabs(P[1][1]);
-        double xs = fabs(Ud[1]) + fabs(Ud[2]) + fabs((double)Uf[1]) + fabs((double)Uf[2]) + 1.0;
-        double allowed = 10.0 * TOL * (fabs(grad[0]) + fabs(grad[1]) + pnorm * xs) * dist +
-                         TOL * (fabs(grad[0]) + fabs(grad[1])) * scale;
-        CHECK(gd >= -allowed, "roll/pitch not optimal: grad.(v-x) = %g (allowed %g)", gd, allowed);
-    }
+    check_roll_pitch_optimal(P, Ud, Uf, verts, nv, scale);
 
     /* yaw: Uf4 clamped to its range at (U1, U2, U3) */
     nv = slice_images(r, 3, three_rows, Ud, yaw_img, verts);
     CHECK(nv > 0, "no yaw end point");
     first_image_span(verts, nv, &u4lo, &u4hi);
-    if (nv > 0) {
-        double want = (double)Uf[3] < u4lo ? u4lo : ((double)Uf[3] > u4hi ? u4hi : (double)Uf[3]);
-        /* absolute: the rounding of U4 = A_3 w, terms of 2 beta wh */
-        double yaw_scale = 2.0 * fabs(r->A[3][0]) * r->wh;
-        CHECK(fabs(Ud[3] - want) <=
-                  1e3 * TOL * (fabs(u4hi) + fabs(u4lo) + fabs(want)) + 10.0 * TOL * yaw_scale,
-              "yaw %.9g, best %.9g in [%.9g, %.9g]", Ud[3], want, u4lo, u4hi);
-    }
+    if (nv > 0) check_yaw_clamped(r, Ud, Uf, u4lo, u4hi);
 
     /* shared: roll/pitch never further from xf than x_s (x_s is achievable at U1) */
     if (shared) {
-        double d0 = Ud[1] - (double)Uf[1], d1 = Ud[2] - (double)Uf[2];
-        double e0 = xs[0] - (double)Uf[1], e1 = xs[1] - (double)Uf[2];
-        double cx = P[0][0] * d0 * d0 + 2.0 * P[0][1] * d0 * d1 + P[1][1] * d1 * d1;
-        double cs = P[0][0] * e0 * e0 + 2.0 * P[0][1] * e0 * e1 + P[1][1] * e1 * e1;
-        CHECK(cx <= cs + 1e3 * TOL * (cs + (fabs(P[0][0]) + fabs(P[1][1])) * scale * scale),
-              "roll/pitch cost %.9g above the share's %.9g", cx, cs);
+        check_no_worse_than_share(P, Ud, Uf, xs, scale);
         return;
     }
 
@@ -478,12 +508,12 @@ static void yaw_share_demands(osa_layout layout, double omega_min_frac, int coup
     }
     g.s = 4242u + (unsigned)layout * 7u + (unsigned)coupled * 13u;
     for (n = 0; n < 20000; n++) {
-        osa_real H[4][4], Uf[4], U[4], w[4], Us[4], Ua[4], wa[4];
-        osa_alloc_info info, ia;
+        osa_real H[4][4], Uf[4], U[4], w[4];
+        osa_alloc_info info;
         double spread = n % 4 == 0 ? 0.3 : (n % 4 == 1 ? 1.0 : 3.0);
         double sigma = n % 8 == 0 ? 0.0 : rng_uniform(&g), rho = n % 8 == 1 ? 1.0 : rng_uniform(&g);
         double Ud[4], xs[2], Q[4] = { 0 }, verts[64][2], lo, hi, ys, want, scale, tl, th, P[2][2],
-                             grad[2], yaw_scale = 2.0 * fabs(r.A[3][0]) * r.wh;
+                             yaw_scale = 2.0 * fabs(r.A[3][0]) * r.wh;
         int nv, ok;
         random_demand(&g, spread, coupled, H, Uf);
         if (!(rho > 0.0)) rho = 0.5;
@@ -501,16 +531,7 @@ static void yaw_share_demands(osa_layout layout, double omega_min_frac, int coup
         }
         if (info.uf_feasible) continue;
         infeasible++;
-        /* x_s: attitude first's roll/pitch for sigma times the roll/pitch demand */
-        Us[0] = Uf[0];
-        Us[1] = (osa_real)(sigma * (double)Uf[1]);
-        Us[2] = (osa_real)(sigma * (double)Uf[2]);
-        Us[3] = Uf[3];
-        CHECK(
-            osa_rotor_alloc_attitude_first(&mx, (osa_real)r.wl, (osa_real)r.wh, H, Us, Ua, wa, &ia),
-            "attitude first failed");
-        xs[0] = (double)Ua[1];
-        xs[1] = (double)Ua[2];
+        share_target(&mx, &r, H, Uf, sigma, xs);
         /* y_s */
         Q[1] = xs[0];
         Q[2] = xs[1];
@@ -534,34 +555,13 @@ static void yaw_share_demands(osa_layout layout, double omega_min_frac, int coup
         want = (double)Uf[0] < tl ? tl : ((double)Uf[0] > th ? th : (double)Uf[0]);
         CHECK(fabs(Ud[0] - want) <= 10.0 * TOL * (scale + fabs((double)Uf[0])),
               "thrust %.9g, best %.9g in [%.9g, %.9g]", Ud[0], want, tl, th);
-        /* U2, U3: first-order optimality over the polygon at (U1, y_s) */
-        P[0][0] = (double)H[1][1];
-        P[1][1] = (double)H[2][2];
-        P[0][1] = P[1][0] = 0.5 * ((double)H[1][2] + (double)H[2][1]);
-        grad[0] = P[0][0] * (Ud[1] - (double)Uf[1]) + P[0][1] * (Ud[2] - (double)Uf[2]);
-        grad[1] = P[1][0] * (Ud[1] - (double)Uf[1]) + P[1][1] * (Ud[2] - (double)Uf[2]);
+        /* U2, U3: first-order optimal over the polygon at (U1, y_s), no worse than x_s */
+        roll_pitch_weight(H, P);
         Q[0] = Ud[0];
         nv = slice_images(&r, 2, ty_rows, Q, rp_img, verts);
         CHECK(nv > 0, "no roll/pitch at (U1, y_s)");
-        for (i = 0; i < nv; i++) {
-            double d0 = verts[i][0] - Ud[1], d1 = verts[i][1] - Ud[2];
-            double gd = grad[0] * d0 + grad[1] * d1, dist = fabs(d0) + fabs(d1);
-            double pnorm = fabs(P[0][0]) + fabs(P[0][1]) + fabs(P[1][1]);
-            double xsz =
-                fabs(Ud[1]) + fabs(Ud[2]) + fabs((double)Uf[1]) + fabs((double)Uf[2]) + 1.0;
-            double allowed = 10.0 * TOL * (fabs(grad[0]) + fabs(grad[1]) + pnorm * xsz) * dist +
-                             TOL * (fabs(grad[0]) + fabs(grad[1])) * (scale + yaw_scale);
-            CHECK(gd >= -allowed, "roll/pitch not optimal: grad.(v-x) = %g (allowed %g)", gd,
-                  allowed);
-        }
-        {
-            double d0 = Ud[1] - (double)Uf[1], d1 = Ud[2] - (double)Uf[2];
-            double e0 = xs[0] - (double)Uf[1], e1 = xs[1] - (double)Uf[2];
-            double cx = P[0][0] * d0 * d0 + 2.0 * P[0][1] * d0 * d1 + P[1][1] * d1 * d1;
-            double cs = P[0][0] * e0 * e0 + 2.0 * P[0][1] * e0 * e1 + P[1][1] * e1 * e1;
-            CHECK(cx <= cs + 1e3 * TOL * (cs + (fabs(P[0][0]) + fabs(P[1][1])) * scale * scale),
-                  "roll/pitch cost %.9g above the share's %.9g", cx, cs);
-        }
+        check_roll_pitch_optimal(P, Ud, Uf, verts, nv, scale + yaw_scale);
+        check_no_worse_than_share(P, Ud, Uf, xs, scale);
         /* (U1, U2, U3, y_s) needs no rotor outside the box: stage 4 kept the yaw share */
         {
             double Uy[4] = { Ud[0], Ud[1], Ud[2], ys };
@@ -581,10 +581,7 @@ static void yaw_share_demands(osa_layout layout, double omega_min_frac, int coup
         CHECK(nv > 0, "no yaw end point");
         if (nv == 0) continue;
         first_image_span(verts, nv, &lo, &hi);
-        want = (double)Uf[3] < lo ? lo : ((double)Uf[3] > hi ? hi : (double)Uf[3]);
-        CHECK(fabs(Ud[3] - want) <=
-                  1e3 * TOL * (fabs(hi) + fabs(lo) + fabs(want)) + 10.0 * TOL * yaw_scale,
-              "yaw %.9g, best %.9g in [%.9g, %.9g]", Ud[3], want, lo, hi);
+        check_yaw_clamped(&r, Ud, Uf, lo, hi);
         CHECK(fabs(Ud[3] - (double)Uf[3]) <= fabs(ys - (double)Uf[3]) + 10.0 * TOL * yaw_scale,
               "yaw %.9g further from %.9g than its share %.9g", Ud[3], (double)Uf[3], ys);
         yaw_held += fabs(ys) > 0.0;
