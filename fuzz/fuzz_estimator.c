@@ -35,7 +35,7 @@ static void read_params(fuzz_input *in, osa_estimator_params *p)
     p->q_accel_rot = fuzz_real(in, p->q_accel_rot);
     p->q_force = fuzz_real(in, p->q_force);
     p->q_torque = fuzz_real(in, p->q_torque);
-    p->sigma0_force = fuzz_real(in, p->sigma0_force);
+    for (k = 0; k < 3; k++) p->sigma0_force[k] = fuzz_real(in, p->sigma0_force[k]);
     p->sigma0_torque = fuzz_real(in, p->sigma0_torque);
 }
 

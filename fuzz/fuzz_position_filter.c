@@ -18,7 +18,7 @@
 #include "fuzz_input.h"
 #include "osampc/position_filter.h"
 
-#define N_PARAMS 10
+#define N_PARAMS 12
 #define N_OPS    24
 
 static double pf_params[N_PARAMS], pf_pos0[3];
@@ -95,7 +95,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fields[6] = &p.q_accel;
     fields[7] = &p.q_force;
     fields[8] = &p.sigma0_vel;
-    fields[9] = &p.sigma0_force;
+    for (i = 0; i < 3; i++) fields[9 + i] = &p.sigma0_force[i];
     for (i = 0; i < N_PARAMS; i++) pf_params[i] = *fields[i] = fuzz_real(&in, *fields[i]);
     pf_check = osa_posfilter_params_check(&p);
     bad = pf_check != 0;

@@ -116,9 +116,9 @@ def seeds():
     yield "fuzz_osa_update", "box-offset-free", osa_input(law=8)
 
     # fuzz_estimator.c: byte 0 gives the ticks (1 + b % 8) and, bit 3 clear, a reset; then the
-    # params (9 vehicle, 12 sigmas, 4 intensities, 2 initial sigmas), the reset measurement
+    # params (9 vehicle, 12 sigmas, 4 intensities, 4 initial sigmas), the reset measurement
     # (12), per tick measurement (12), U (4), dt.
-    est_params = 9 + 12 + 4 + 2
+    est_params = 9 + 12 + 4 + 4
     yield "fuzz_estimator", "hover", bytes([7]) + bytes(2 * (est_params + 12 + 8 * 17))
     yield "fuzz_estimator", "no-reset", bytes([7 | 8]) + bytes(2 * (est_params + 8 * 17))
     tick0 = 1 + 2 * (est_params + 12)
@@ -138,10 +138,10 @@ def seeds():
     yield "fuzz_attitude_filter", "spinning", att_head + b"".join(
         bytes([0, 3, 160, 0, 0, 0, 0, 0, 0]) for _ in range(16))  # 2 rad/s about x
 
-    # fuzz_position_filter.c: 10 params and the reset position (3) as pairs, then up to 24
+    # fuzz_position_filter.c: 12 params and the reset position (3) as pairs, then up to 24
     # operations: a byte (even: IMU q 4 + f_m 3 + U1 + dt; odd: position 3 + latency), then its
     # inputs as pairs. All nominal: hovering, positions 10 ms late.
-    pf_head = bytes(2 * (10 + 3))
+    pf_head = bytes(2 * (12 + 3))
     pf_imu, pf_pos = bytes([0]) + bytes(2 * 9), bytes([1]) + bytes(2 * 4)
     yield "fuzz_position_filter", "hover-mocap", pf_head + (4 * pf_imu + pf_pos) * 4 + 4 * pf_imu
     yield "fuzz_position_filter", "nan-accelerometer", (pf_head + 6 * pf_imu + bytes([0]) + bytes(2 * 4)

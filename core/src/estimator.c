@@ -162,7 +162,10 @@ void osa_estimator_params_default(osa_estimator_params *p)
     p->q_accel_rot = OSA_R(1e-3);
     p->q_force = OSA_R(1e-2);
     p->q_torque = OSA_R(1e-6);
-    p->sigma0_force = OSA_R(10.0);
+    /* docs/model.md §5a: z covers a payload of the vehicle's own weight at the
+     * first tick; x and y a wind of 1 N (the paper's lateral step is 0.5 N). */
+    p->sigma0_force[0] = p->sigma0_force[1] = OSA_R(1.0);
+    p->sigma0_force[2] = OSA_R(10.0);
     p->sigma0_torque = OSA_R(0.1);
 }
 
@@ -189,7 +192,7 @@ int osa_estimator_params_check(const osa_estimator_params *p)
         !(p->q_accel_rot >= OSA_R(0.0)) || !osa_isfinite(p->q_accel_rot) ||
         !positive_finite(&p->q_force, 1) || !positive_finite(&p->q_torque, 1))
         return 3;
-    if (!positive_finite(&p->sigma0_force, 1) || !positive_finite(&p->sigma0_torque, 1)) return 4;
+    if (!positive_finite(p->sigma0_force, 3) || !positive_finite(&p->sigma0_torque, 1)) return 4;
     return 0;
 }
 
@@ -273,7 +276,7 @@ static int usable(osa_real v) { return osa_fabs(v) <= OSA_EST_MAX_ABS_INPUT; }
 static void restart_channel(osa_estimator *e, int c, osa_real pos, osa_real vel)
 {
     const osa_kf_channel_model *m = &e->model[c];
-    osa_real sd = c < OSA_CH_PHI ? e->p.sigma0_force : e->p.sigma0_torque;
+    osa_real sd = c < OSA_CH_PHI ? e->p.sigma0_force[c] : e->p.sigma0_torque;
     osa_real x0[3], P0[3];
     x0[0] = m->wrap ? osa_wrap_angle(pos) : pos;
     x0[1] = vel;
@@ -292,7 +295,7 @@ void osa_estimator_set_landed(osa_estimator *e, int landed) { e->landed = landed
  * uncorrelated, so the correction's gain on d is exactly 0. */
 static void hold_disturbance(osa_estimator *e, int c)
 {
-    osa_real sd = c < OSA_CH_PHI ? e->p.sigma0_force : e->p.sigma0_torque;
+    osa_real sd = c < OSA_CH_PHI ? e->p.sigma0_force[c] : e->p.sigma0_torque;
     osa_kf_channel *ch = &e->ch[c];
     ch->x[OSA_KF_DIST] = OSA_R(0.0);
     ch->P[0][2] = ch->P[2][0] = ch->P[1][2] = ch->P[2][1] = OSA_R(0.0);

@@ -22,21 +22,22 @@
 
 void osa_posfilter_params_default(osa_posfilter_params *p)
 {
-    osa_vehicle v;
-    osa_vehicle_default(&v);
-    p->mass = v.mass;
-    p->gravity = v.gravity;
+    osa_estimator_params paper; /* the paper estimator's defaults, for the force state */
+    int i;
+    osa_estimator_params_default(&paper);
+    p->mass = paper.model.mass;
+    p->gravity = paper.model.gravity;
     /* MPU-6000 accelerometer: 400 ug/sqrt(Hz) (docs/model.md §5c). */
-    p->accel_noise_density = OSA_R(400e-6) * v.gravity;
+    p->accel_noise_density = OSA_R(400e-6) * paper.model.gravity;
     osa_posfilter_params_sensor(p, OSA_PF_SENSOR_MOCAP);
     /* The attitude estimate's error dtheta tilts the thrust the model uses:
      * g dtheta, 0.1 m/s^2 for 0.01 rad, correlated over ~1 s: intensity
      * 2 (g dtheta)^2 tau = 0.02 m^2/s^3 (docs/model.md §5c). */
     p->q_accel = OSA_R(2e-2);
-    /* The disturbance assumption of the paper estimator: 0.1 N of random walk in 1 s. */
-    p->q_force = OSA_R(1e-2);
+    /* The force assumptions of the paper estimator: its random walk and prior. */
+    p->q_force = paper.q_force;
     p->sigma0_vel = OSA_R(0.5);
-    p->sigma0_force = OSA_R(10.0);
+    for (i = 0; i < 3; i++) p->sigma0_force[i] = paper.sigma0_force[i];
 }
 
 void osa_posfilter_params_sensor(osa_posfilter_params *p, int sensor)
@@ -70,7 +71,9 @@ int osa_posfilter_params_check(const osa_posfilter_params *p)
     if (!in_range(p->q_accel, 1)) return 5;
     if (!in_range(p->q_force, 0)) return 6;
     if (!in_range(p->sigma0_vel, 0)) return 7;
-    if (!in_range(p->sigma0_force, 0)) return 8;
+    if (!in_range(p->sigma0_force[0], 0) || !in_range(p->sigma0_force[1], 0) ||
+        !in_range(p->sigma0_force[2], 0))
+        return 8;
     return 0;
 }
 
@@ -154,14 +157,14 @@ static unsigned limit_axis(osa_kf_channel *c)
     return status;
 }
 
-/* Landed: d = 0 at its prior sigma0_force^2, uncorrelated with (p, v); the
+/* Landed: d = 0 at its prior sigma0_force[i]^2, uncorrelated with (p, v); the
  * resting model (gain 0) keeps it so, and the position update's gain on d
  * is then exactly 0. */
-static void hold_force(const osa_posfilter *f, osa_kf_channel *c)
+static void hold_force(const osa_posfilter *f, int i, osa_kf_channel *c)
 {
     c->x[OSA_KF_DIST] = OSA_R(0.0);
     c->P[0][2] = c->P[2][0] = c->P[1][2] = c->P[2][1] = OSA_R(0.0);
-    c->P[2][2] = f->p.sigma0_force * f->p.sigma0_force;
+    c->P[2][2] = f->p.sigma0_force[i] * f->p.sigma0_force[i];
 }
 
 /* The IMU step of sample s on the three axes c (from the previous
@@ -182,10 +185,10 @@ static unsigned imu_step(osa_posfilter *f, const osa_posfilter_sample *s, osa_kf
         rest.gain = OSA_R(0.0);
         osa_kf_channel_discretise(&rest, s->dt, &rest_step);
         for (i = 0; i < 3; i++) {
-            hold_force(f, &c[i]);
+            hold_force(f, i, &c[i]);
             osa_kf_channel_predict(&c[i], &rest_step, s->acc_model[i]);
             status |= limit_axis(&c[i]);
-            hold_force(f, &c[i]); /* P_dd grew by q_F dt: the prior again */
+            hold_force(f, i, &c[i]); /* P_dd grew by q_F dt: the prior again */
             if (!osa_kf_channel_finite(&c[i])) status |= OSA_PF_STATUS_NUMERIC;
         }
         return status;
@@ -262,7 +265,7 @@ unsigned osa_posfilter_reset(osa_posfilter *f, const osa_real pos0[3])
         x0[1] = x0[2] = OSA_R(0.0);
         P0[0] = sp * sp;
         P0[1] = f->p.sigma0_vel * f->p.sigma0_vel;
-        P0[2] = f->p.sigma0_force * f->p.sigma0_force;
+        P0[2] = f->p.sigma0_force[i] * f->p.sigma0_force[i];
         osa_kf_channel_init(&f->axis[i], x0, P0);
         store_axis(s, i, &f->axis[i]);
         s->acc_model[i] = s->acc_resid[i] = s->pos[i] = OSA_R(0.0);

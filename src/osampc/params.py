@@ -133,7 +133,7 @@ def osa_estimator_params(sc: Scenario):
     pf.mass, pf.gravity = model.mass, model.gravity
     pf.accel_noise_density = sens.accel_noise_density
     pf.sigma_pos = [pos_sigma] * 3
-    pf.q_force, pf.sigma0_force = est.q_force, est.sigma0_force
+    pf.q_force, pf.sigma0_force = est.q_force, list(est.sigma0_force)
     return bundle
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
@@ -44,6 +44,7 @@ NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Weight = Annotated[float, Field(ge=0, le=1e12, allow_inf_nan=False)]
 PositiveWeight = Annotated[float, Field(gt=0, le=1e12, allow_inf_nan=False)]
 Coordinate = Annotated[float, Field(ge=-1e6, le=1e6, allow_inf_nan=False)]
+ForcePrior = Annotated[float, Field(gt=0, le=1e6)]  # an estimator's initial force std [N]
 
 
 # A run whose in-memory log (n_ticks x LOG_NCOLS doubles per vehicle) exceeds this is
@@ -317,7 +318,8 @@ class Estimator(_Table):
     q_accel_rot: Annotated[float, Field(ge=0, le=1e6)] = _EST.q_accel_rot      # [rad^2/s^3]
     q_force: Annotated[float, Field(gt=0, le=1e6)] = _EST.q_force              # [N^2/s]
     q_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.q_torque            # [N^2 m^2/s]
-    sigma0_force: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_force    # [N]
+    # x y z [N]: a payload hangs on z, only wind pushes x and y (model.md §5a)
+    sigma0_force: tuple[ForcePrior, ForcePrior, ForcePrior] = tuple(_EST.sigma0_force)
     sigma0_torque: Annotated[float, Field(gt=0, le=1e6)] = _EST.sigma0_torque  # [N m]
     # Sensing "paper": the filter's sigma of a signal whose [noise] sigma is below this
     # (SI units of each signal); a noise-free signal is then trusted to 1 mm, 1 mm/s ...
@@ -652,6 +654,10 @@ def _format_errors(exc: ValidationError) -> list[str]:
             continue
         rng = _range_text(_element_meta(info)) if info is not None else None
         got = err.get("input")
+        if kind == "tuple_type" and info is not None:
+            items = get_args(info.annotation)  # tuple[X, X, X]: TOML writes [x, y, z]
+            msg = (f"must be an array of {len(items)} numbers" if items and ... not in items
+                   else "must be an array")
         text = f"{path}: {msg}"
         if rng:
             text += f"; allowed range {rng}"

@@ -105,7 +105,8 @@ static void test_consistency(void)
     CHECK_NEAR(chi2_quantile(0.975, 300.0), 349.87446883, 1e-5, "chi2 97.5 % quantile, 300 dof");
     CHECK_NEAR(chi2_quantile(0.025, 200.0), 162.7279825, 1e-5, "chi2 2.5 % quantile, 200 dof");
     CHECK_NEAR(chi2_quantile(0.975, 200.0), 241.05789551, 1e-5, "chi2 97.5 % quantile, 200 dof");
-    consistency("channel z (force)", &e.model[OSA_CH_Z], (double)p.sigma0_force, 1000u);
+    consistency("channel z (force)", &e.model[OSA_CH_Z], (double)p.sigma0_force[OSA_CH_Z], 1000u);
+    consistency("channel x (force)", &e.model[OSA_CH_X], (double)p.sigma0_force[OSA_CH_X], 3000u);
     consistency("channel phi (torque)", &e.model[OSA_CH_PHI], (double)p.sigma0_torque, 2000u);
 }
 
@@ -559,6 +560,12 @@ static void test_robust(void)
         CHECK(osa_estimator_params_check(&p) == 0, "defaults are valid");
         p.sigma_vel[1] = OSA_R(0.0);
         CHECK(osa_estimator_params_check(&p) == 2, "zero sensor sigma is group 2");
+        osa_estimator_params_default(&p);
+        p.sigma0_force[1] = OSA_R(0.0);
+        CHECK(osa_estimator_params_check(&p) == 4, "zero lateral force prior is group 4");
+        p.sigma0_force[1] = OSA_R(1.0);
+        p.sigma0_force[2] = (osa_real)NAN;
+        CHECK(osa_estimator_params_check(&p) == 4, "NaN vertical force prior is group 4");
         osa_estimator_params_default(&p);
         p.q_force = (osa_real)NAN;
         CHECK(osa_estimator_params_check(&p) == 3, "NaN q_force is group 3");

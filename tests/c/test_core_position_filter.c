@@ -162,7 +162,7 @@ static void model_run(const osa_posfilter_params *p, const scenario *sc, unsigne
     for (a = 0; a < 3; a++) {
         x[a][0] = (double)p->sigma_pos[a] * rng_normal(&r);
         x[a][1] = (double)p->sigma0_vel * rng_normal(&r);
-        x[a][2] = (double)p->sigma0_force * rng_normal(&r);
+        x[a][2] = (double)p->sigma0_force[a] * rng_normal(&r);
     }
     for (k = 1; k <= sc->n_steps; k++) {
         double tk = k * dt, acc[3], q[4], U1, res[3], f_m[3];
@@ -321,9 +321,9 @@ static void test_latency_gnss(void)
     memset(&naive, 0, sizeof naive);
     osa_posfilter_params_default(&p);
     osa_posfilter_params_sensor(&p, OSA_PF_SENSOR_GNSS);
-    /* A prior force of the filter's default 10 N would, as the truth's
-     * initial force, fly the truth at 100 m/s: 0.5 N for both. */
-    p.sigma0_force = OSA_R(0.5);
+    /* A prior force of the filter's default 10 N on z would, as the truth's
+     * initial force, fly the truth at 100 m/s: 0.5 N for both, every axis. */
+    p.sigma0_force[0] = p.sigma0_force[1] = p.sigma0_force[2] = OSA_R(0.5);
     for (run = 0; run < N_RUNS; run++) model_run(&p, &sc, 5000u + run, &comp);
     sc.told_latency = 0;
     for (run = 0; run < N_RUNS; run++) model_run(&p, &sc, 5000u + run, &naive);
@@ -635,8 +635,10 @@ static void test_rejects_bad_input(void)
     /* Bad parameters, field by field: flagged, frozen, finite. */
     for (i = 1; i <= 8; i++) {
         osa_posfilter_params q = p;
-        osa_real *fields[8] = { &q.mass,    &q.gravity, &q.accel_noise_density, &q.sigma_pos[1],
-                                &q.q_accel, &q.q_force, &q.sigma0_vel,          &q.sigma0_force };
+        osa_real *fields[8] = {
+            &q.mass,    &q.gravity, &q.accel_noise_density, &q.sigma_pos[1],
+            &q.q_accel, &q.q_force, &q.sigma0_vel,          &q.sigma0_force[2]
+        };
         *fields[i - 1] = i == 2 || i == 5 ? OSA_R(-1.0) : OSA_R(0.0);
         CHECK(osa_posfilter_params_check(&q) == i, "params field %d: check gives %d", i,
               osa_posfilter_params_check(&q));
@@ -649,6 +651,12 @@ static void test_rejects_bad_input(void)
         CHECK(osa_posfilter_position(&f, z0, OSA_R(0.0)) == OSA_PF_STATUS_BAD_PARAMS,
               "bad params not flagged (position)");
         CHECK(filter_finite(&f), "bad params: estimate not finite");
+    }
+    for (i = 0; i < 2; i++) { /* the lateral priors too */
+        osa_posfilter_params q = p;
+        q.sigma0_force[i] = OSA_R(0.0);
+        CHECK(osa_posfilter_params_check(&q) == 8, "sigma0_force[%d] = 0: check gives %d", i,
+              osa_posfilter_params_check(&q));
     }
     CHECK(osa_posfilter_params_check(&p) == 0, "the defaults are usable");
 }

@@ -54,7 +54,7 @@ def periodic_steady(p, every, max_cycles=100000):
     Phi, Qd = discretise(b, p.q_accel, p.q_force, IMU_DT)
     h_acc, r_acc = np.array([0.0, 0.0, b]), p.accel_noise_density**2 / IMU_DT
     h_pos, r_pos = np.array([1.0, 0.0, 0.0]), p.sigma_pos[0] ** 2
-    P = np.diag([p.sigma_pos[0] ** 2, p.sigma0_vel**2, p.sigma0_force**2])
+    P = np.diag([p.sigma_pos[0] ** 2, p.sigma0_vel**2, p.sigma0_force[0] ** 2])
     for _ in range(max_cycles):
         P_last, updates = P, []
         for _ in range(every):

@@ -88,6 +88,13 @@ def test_out_of_range_tuple_element():
     assert "(0, inf)" in line
 
 
+def test_a_number_where_an_array_belongs_says_how_many():
+    data = mission()
+    data["controller"]["U_min"] = 0.0
+    (line,) = problems(data)
+    assert line.startswith("controller.U_min: must be an array of 4 numbers") and "(got 0.0)" in line
+
+
 def test_several_errors_are_all_reported():
     data = mission()
     data["simulation"]["duration"] = 0

@@ -277,6 +277,9 @@ BAD = {
                        'latency = "10 ms"\n', "sensing.position.latency"),
     "enabled_int": ("[estimator]\nenabled = 1\n", "estimator.enabled"),
     "q_force_zero": ("[estimator]\nq_force = 0\n", "estimator.q_force"),
+    "force_prior_scalar": ("[estimator]\nsigma0_force = 10.0\n", "estimator.sigma0_force"),
+    "force_prior_zero_y": ("[estimator]\nsigma0_force = [1.0, 0.0, 10.0]\n",
+                           "estimator.sigma0_force[1]"),
     "sigma_floor_zero": ("[estimator]\nenabled = true\nsigma_floor = 0\n",
                          "estimator.sigma_floor"),
     "estimator_unknown": ("[estimator]\ngain = 1\n", "estimator.gain"),
@@ -317,7 +320,8 @@ def test_table_defaults_come_from_c():
     att = nat.new("osa_att_params")
     nat.lib.osa_att_params_default(att)
     assert sc.sensing.model == "paper" and sc.estimator.enabled is False
-    assert sc.estimator.q_force == est.q_force and sc.estimator.sigma0_force == est.sigma0_force
+    assert sc.estimator.q_force == est.q_force
+    assert list(sc.estimator.sigma0_force) == list(est.sigma0_force) == [1.0, 1.0, 10.0]
     assert sc.sensing.imu_rate == sens.imu_rate == 500.0
     assert sc.sensing.gyro_noise_density == pytest.approx(att.sigma_gyro)
     # the attitude filter's per-sample accelerometer sigma at the IMU rate

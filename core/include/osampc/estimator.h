@@ -95,9 +95,9 @@ typedef struct {
     osa_real q_force;       /* random walk of the disturbance force [N^2/s] */
     osa_real q_torque;      /* random walk of the disturbance torque [N^2 m^2/s] */
     /* Initial uncertainty of the disturbance (position and velocity start at
-     * the sensors' sigma). */
-    osa_real sigma0_force;  /* [N] */
-    osa_real sigma0_torque; /* [N m] */
+     * the sensors' sigma), per axis: a payload is vertical, so z is wider. */
+    osa_real sigma0_force[3]; /* x y z [N] */
+    osa_real sigma0_torque;   /* [N m] */
 } osa_estimator_params;
 
 /* Status bits returned by osa_estimator_update (0 = nominal). */

@@ -37,7 +37,7 @@
  * accelerometer sees the ground's reaction, an external force the filter
  * would learn and a controller would compensate. A landed sample predicts
  * with the resting model (a = 0, d without effect), skips the accelerometer
- * update and holds d = 0 at its prior sigma0_force^2; the position
+ * update and holds d = 0 at its prior sigma0_force[axis]^2; the position
  * measurements still correct position and velocity.
  *
  * Caller-owned struct, no allocation; bad input raises a status bit and
@@ -68,7 +68,7 @@ typedef struct {
     osa_real q_accel;             /* intensity of the unseen acceleration w_a [m^2/s^3] */
     osa_real q_force;             /* intensity of the force random walk w_d [N^2/s] */
     osa_real sigma0_vel;          /* initial velocity std [m/s] (position: sigma_pos) */
-    osa_real sigma0_force;        /* initial force std [N] */
+    osa_real sigma0_force[3];     /* initial force std per world axis [N] */
 } osa_posfilter_params;
 
 /* Status bits (0 = nominal). */
@@ -127,7 +127,7 @@ int osa_posfilter_params_check(const osa_posfilter_params *p);
 
 void osa_posfilter_init(osa_posfilter *f, const osa_posfilter_params *p);
 /* Position pos0 (components not usable start at 0: BAD_INPUT), zero velocity
- * and force, P0 = diag(sigma_pos^2, sigma0_vel^2, sigma0_force^2); empties the
+ * and force, P0 = diag(sigma_pos^2, sigma0_vel^2, sigma0_force^2) per axis; empties the
  * ring buffer. */
 unsigned osa_posfilter_reset(osa_posfilter *f, const osa_real pos0[3]);
 /* landed != 0: the vehicle rests on the ground over the intervals of the
