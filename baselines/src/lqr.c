@@ -20,6 +20,7 @@ void osa_lqr_params_default(osa_lqr_params *p)
     p->anti_windup = 1;
     p->i_limit = osa.integral_limit;
     p->disturbance_ff = 0;
+    p->max_tilt = osa.max_tilt;
 }
 
 int osa_lqr_params_check(const osa_lqr_params *p)
@@ -34,6 +35,7 @@ int osa_lqr_params_check(const osa_lqr_params *p)
     if (!(p->i_limit >= OSA_R(0.0)) || !bl_fin(p->i_limit)) return 3;
     if (!bl_filters_ok(p->ref_zeta, p->ref_omega)) return 4;
     if (!bl_box_ok(p->U_min, p->U_max)) return 5;
+    if (!(p->max_tilt > OSA_R(0.0)) || !(p->max_tilt < OSA_R(1.5707963))) return 6;
     return 0;
 }
 
@@ -76,13 +78,50 @@ static unsigned disturbance_estimate(const osa_lqr_params *p, const osa_measurem
     return 0u;
 }
 
+/* The tilt limit (lqr.h). e is the law's error, ff = (phi_ff, theta_ff); e_lat
+ * becomes the roll and pitch rows' own error: e unless the limit binds, then
+ * with its position and velocity terms 0 and its attitude terms att - des,
+ * des limited. tilt: des (limited), the attitude the rows fly to (ff if Kt is
+ * not invertible). Returns OSA_STATUS_TILT_LIMITED if it binds. */
+static unsigned limit_tilt(const osa_lqr_params *p, const osa_real e[OSA_LQR_NX],
+                           const osa_real ff[2], osa_real e_lat[OSA_LQR_NX], osa_real tilt[2])
+{
+    static const int outer[4] = { 0, 1, 6, 7 }; /* x, y, x', y' (yaw frame) */
+    const osa_real k11 = p->K[1][3], k12 = p->K[1][4], k21 = p->K[2][3], k22 = p->K[2][4];
+    const osa_real det = k11 * k22 - k12 * k21;
+    osa_real o[2] = { OSA_R(0.0), OSA_R(0.0) }, des[2], norm, scale;
+    int j;
+    for (j = 0; j < OSA_LQR_NX; j++) e_lat[j] = e[j];
+    tilt[0] = ff[0];
+    tilt[1] = ff[1];
+    if (!(det > OSA_R(0.0))) return 0u;
+    for (j = 0; j < 4; j++) {
+        o[0] += p->K[1][outer[j]] * e[outer[j]];
+        o[1] += p->K[2][outer[j]] * e[outer[j]];
+    }
+    des[0] = ff[0] - (k22 * o[0] - k12 * o[1]) / det; /* des = ff - Kt^-1 o */
+    des[1] = ff[1] - (-k21 * o[0] + k11 * o[1]) / det;
+    norm = osa_sqrt(des[0] * des[0] + des[1] * des[1]);
+    tilt[0] = des[0];
+    tilt[1] = des[1];
+    if (!(norm > p->max_tilt)) return 0u; /* (a NaN is caught with U) */
+    scale = p->max_tilt / norm;
+    tilt[0] = scale * des[0];
+    tilt[1] = scale * des[1];
+    for (j = 0; j < 4; j++) e_lat[outer[j]] = OSA_R(0.0);
+    e_lat[3] = e[3] + ff[0] - tilt[0]; /* phi - des_phi: e[3] = phi - phi_ff */
+    e_lat[4] = e[4] + ff[1] - tilt[1];
+    return OSA_STATUS_TILT_LIMITED;
+}
+
 unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const osa_setpoint *sp,
                         osa_real dt, osa_output *out)
 {
     const osa_lqr_params *p = &c->p;
     const osa_vehicle *mv = &p->model;
     unsigned status = 0;
-    osa_real r[4], rv[4], ra[4], target[4], e[OSA_LQR_NX], U[4], Uf[4];
+    osa_real r[4], rv[4], ra[4], target[4], e[OSA_LQR_NX], e_lat[OSA_LQR_NX], U[4], Uf[4];
+    osa_real tilt[2];
     osa_real cp, sp_, ax_b, ay_b, theta_ff, phi_ff, ex, ey, evx, evy, ez, F[3], tau[3], Uff[4];
     int i, j, held = 0;
 
@@ -122,15 +161,20 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
     e[11] = m->euler_rate[2] - rv[3];
     e[12] = c->e_zi;
     ez = e[2];
+    {
+        const osa_real ff[2] = { phi_ff, theta_ff };
+        status |= limit_tilt(p, e, ff, e_lat, tilt);
+    }
 
-    /* U = U_hover + (M z''_r, 0, 0, 0) + U_ff - K e, clamped to the box. */
+    /* U = U_hover + (M z''_r, 0, 0, 0) + U_ff - K e (roll, pitch: e_lat), clamped to the box. */
     Uff[0] = -F[2];
     Uff[1] = -tau[0] / mv->arm_length;
     Uff[2] = -tau[1] / mv->arm_length;
     Uff[3] = -tau[2];
     for (i = 0; i < OSA_LQR_NU; i++) {
         osa_real ke = OSA_R(0.0);
-        for (j = 0; j < OSA_LQR_NX; j++) ke += p->K[i][j] * e[j];
+        const osa_real *ei = i == 1 || i == 2 ? e_lat : e;
+        for (j = 0; j < OSA_LQR_NX; j++) ke += p->K[i][j] * ei[j];
         Uf[i] = (i == 0 ? p->U_hover[0] + mv->mass * ra[2] : p->U_hover[i]) - ke;
         if (p->disturbance_ff) Uf[i] += Uff[i];
         U[i] = osa_clamp(Uf[i], p->U_min[i], p->U_max[i]);
@@ -158,8 +202,8 @@ unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const o
         c->e_zi = osa_clamp(c->e_zi + ez * dt, -p->i_limit, p->i_limit);
 
     bl_write_output(U, Uf, r, rv, ra, out);
-    out->ref_euler[0] = phi_ff;
-    out->ref_euler[1] = theta_ff;
+    out->ref_euler[0] = tilt[0];
+    out->ref_euler[1] = tilt[1];
     out->ref_euler[2] = r[3];
     out->e_z0 = c->e_zi;
     out->status = status;

@@ -123,7 +123,7 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
     ControllerSpec("se3-integral", C_LOOP, "SE(3) with an altitude integral",
                    "`baselines/gains/se3.toml`", _se3("se3_integral", "se3-integral")),
     ControllerSpec("lqr", C_LOOP, "LQR with altitude integral on the hover linearisation "
-                   "(no tilt limit)",
+                   "(tilt-limited as OSA: [controller.position] max_tilt)",
                    "`baselines/gains/lqr.toml`, procedure in `src/osampc/baselines/lqr.py`; "
                    "K scaled to the scenario's vehicle (the same poles); the integral's "
                    "anti-windup switch and clamp from the scenario's [controller.altitude], "

@@ -2,7 +2,7 @@
  * one tick of the law by hand (x error in a yawed frame), anti-windup holds the
  * altitude integral while U1 is clamped, hover from 0.77 m off settles in both
  * plants, NaN/inf/huge inputs never give a NaN or out-of-box U, bad params give
- * the safe command. */
+ * the safe command, the tilt limit by hand below and beyond it. */
 #include "osampc/lqr.h"
 #include "test_baseline_common.h"
 
@@ -120,6 +120,74 @@ static void bad_params_give_the_safe_command(void)
     osa_lqr_init(&ctl, &bad);
     CHECK(ctl.params_bad == 5, "empty box is group 5");
     bt_bad_params(osa_lqr_sim_control, &ctl);
+    {
+        const osa_real tilts[3] = { (osa_real)0.0, (osa_real)1.6, (osa_real)NAN };
+        int k;
+        for (k = 0; k < 3; k++) {
+            bad = p;
+            bad.max_tilt = tilts[k];
+            CHECK(osa_lqr_params_check(&bad) == 6, "max_tilt %g is group 6", (double)tilts[k]);
+        }
+    }
+}
+
+/* At rest and level, yaw psi, away from the reference by (dx, dy): the roll and pitch rows
+ * ask for the tilt des = -Kt^-1 o (no reference acceleration, so ff = 0), o = (K[1], K[2])
+ * on the position error in the yaw frame. A small offset is flown as the law is (no
+ * limit); a large one is scaled back to |des| = max_tilt along the same direction, and
+ * the rows then read -Kt (att - des) with no position term (status bit). */
+static void tilt_limit(void)
+{
+    static osa_lqr_controller c;
+    const osa_real pos[3] = { 0.0, 0.0, 2.0 };
+    const double offsets[2] = { 0.2, 8.0 }, psi = 0.7;
+    osa_measurement m;
+    osa_setpoint sp;
+    osa_output out;
+    int i, k;
+    osa_lqr_params_default(&p);
+    for (i = 0; i < 2; i++) {
+        double ex = offsets[i] * cos(psi) + -0.5 * offsets[i] * sin(psi); /* yaw frame */
+        double ey = -offsets[i] * sin(psi) + -0.5 * offsets[i] * cos(psi);
+        double o1 = (double)p.K[1][0] * ex + (double)p.K[1][1] * ey;
+        double o2 = (double)p.K[2][0] * ex + (double)p.K[2][1] * ey;
+        double k11 = (double)p.K[1][3], k12 = (double)p.K[1][4];
+        double k21 = (double)p.K[2][3], k22 = (double)p.K[2][4], det = k11 * k22 - k12 * k21;
+        double des[2], norm, scale;
+        unsigned st;
+        des[0] = -(k22 * o1 - k12 * o2) / det;
+        des[1] = -(-k21 * o1 + k11 * o2) / det;
+        norm = hypot(des[0], des[1]);
+        scale = norm > (double)p.max_tilt ? (double)p.max_tilt / norm : 1.0;
+        CHECK(i == 0 ? scale == 1.0 : scale < 0.5, "offset %g: scale %g", offsets[i], scale);
+        osa_lqr_init(&c, &p);
+        osa_lqr_reset(&c, pos, (osa_real)psi);
+        memset(&m, 0, sizeof m);
+        memset(&sp, 0, sizeof sp);
+        for (k = 0; k < 3; k++) m.pos[k] = sp.pos[k] = pos[k];
+        m.pos[0] += (osa_real)offsets[i];
+        m.pos[1] += (osa_real)(-0.5 * offsets[i]);
+        m.euler[2] = sp.yaw = (osa_real)psi;
+        st = osa_lqr_update(&c, &m, &sp, (osa_real)0.01, &out);
+        CHECK(i == 0 ? !(st & OSA_STATUS_TILT_LIMITED) : (st & OSA_STATUS_TILT_LIMITED) != 0,
+              "offset %g: status %x", offsets[i], st);
+        for (k = 0; k < 2; k++)
+            CHECK(fabs((double)out.ref_euler[k] - scale * des[k]) < 1e-9,
+                  "offset %g: tilt reference %d = %g, want %g", offsets[i], k,
+                  (double)out.ref_euler[k], scale * des[k]);
+        if (i == 1) {
+            CHECK_NEAR(hypot((double)out.ref_euler[0], (double)out.ref_euler[1]), p.max_tilt, 1e-12,
+                       "|des| = max_tilt");
+            /* rows 1, 2: -Kt (0 - des), nothing from the position error */
+            CHECK_NEAR(out.U_free[1], k11 * scale * des[0] + k12 * scale * des[1], 1e-9,
+                       "roll row at the limit");
+            CHECK_NEAR(out.U_free[2], k21 * scale * des[0] + k22 * scale * des[1], 1e-9,
+                       "pitch row at the limit");
+        } else {
+            CHECK_NEAR(out.U_free[1], -o1, 1e-9, "roll row below the limit: -K e");
+            CHECK_NEAR(out.U_free[2], -o2, 1e-9, "pitch row below the limit: -K e");
+        }
+    }
 }
 
 /* disturbance_ff (lqr-flight): at rest on the reference, an estimate F = (0.6, 0, -6) N,
@@ -177,7 +245,7 @@ static const check_case cases[] = {
     CASE(defaults_are_the_gains_file),        CASE(one_tick_by_hand),
     CASE(anti_windup_holds_the_integral),     CASE(hover_settles_in_both_plants),
     CASE(fuzzed_inputs_give_finite_in_box_U), CASE(bad_params_give_the_safe_command),
-    CASE(disturbance_feed_forward),
+    CASE(disturbance_feed_forward),           CASE(tilt_limit),
 };
 
 int main(void) { return check_run("test_baseline_lqr", cases, CHECK_NCASES(cases)); }

@@ -31,14 +31,20 @@ CASES = [
     ("scenarios/bench/gust.toml", "se3"),
     ("scenarios/paper-mission-feasible.toml", "osa"),
     ("landing", "osa-integral"),
-    ("scenarios/heavy-lateral-box.toml", "lqr"),   # rolls over in the 6 m step
+    ("overturning", "lqr"),   # rolls over in the 6 m step
 ]
 SEED = 987654321
 
 
 def load_case(path):
     """A shipped scenario; "landing": payload-drop, 40 s, with a last setpoint 0.5 m below
-    the ground from t = 18 s (the vehicle sets down after the drop: ground after take-off)."""
+    the ground from t = 18 s (the vehicle sets down after the drop: ground after take-off);
+    "overturning": heavy-lateral-box with a tilt limit of 1.55 rad, where the LQR's roll
+    passes 90 degrees."""
+    if path == "overturning":
+        sc = load_scenario(ROOT / "scenarios/heavy-lateral-box.toml")
+        pos = sc.controller.position.model_copy(update={"max_tilt": 1.55})
+        return sc.model_copy(update={"controller": sc.controller.model_copy(update={"position": pos})})
     if path != "landing":
         return load_scenario(ROOT / path)
     sc = load_scenario(ROOT / "scenarios/bench/payload-drop.toml")

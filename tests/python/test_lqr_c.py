@@ -87,3 +87,19 @@ def test_bad_gains_are_refused():
     sc = load_scenario(BENCH / "hover-noise-0.toml")
     with pytest.raises(ValueError, match="osa_lqr_params_check"):
         simulate(sc, controller=LqrControl(bad))
+
+
+def test_tilt_limit_agrees_and_keeps_heavy_lateral_upright():
+    """heavy-lateral's 6 m step asks the LQR for more than max_tilt: the limit binds, in C
+    and in the Python law alike, and the vehicle stays upright (without the
+    limit it turned over at the step, tests/python/test_rolled_over.py)."""
+    sc = load_scenario(ROOT / "scenarios" / "heavy-lateral-box.toml")
+    c, py = _both(sc)
+    status = c.column("status").astype(int)
+    assert np.count_nonzero(status & nat.lib.OSA_STATUS_TILT_LIMITED) > 10
+    assert np.array_equal(status, py.column("status").astype(int))
+    assert np.abs(c.log - py.log)[:, 0, :].max() < 1e-9
+    tilt = np.hypot(c.column("phi_ref"), c.column("theta_ref"))
+    assert tilt.max() <= sc.controller.position.max_tilt * (1 + 1e-12)
+    cols = c.columns(0)
+    assert np.all(np.cos(cols["phi"]) * np.cos(cols["theta"]) > 0.5)   # never beyond 60 deg

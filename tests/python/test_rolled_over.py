@@ -1,8 +1,9 @@
 """A vehicle whose thrust axis points below the horizon is lost, and every output says so.
 
-In heavy-lateral (6.5 N payload, a 6 m step in y on the rigid plant) the LQR, which has no
-tilt limit, turns the vehicle over at the step and it comes down on the ground; before
-this, `osampc compare` listed the run as "ok" and a campaign row had no fault. The
+In heavy-lateral (6.5 N payload, a 6 m step in y on the rigid plant) the LQR with its tilt
+limit near 90 degrees (max_tilt = 1.55 rad) turns the vehicle over at the step and it comes
+down on the ground; before the roll-over was a fault (stop 27; the LQR had no tilt limit
+until stop 29), `osampc compare` listed the run as "ok" and a campaign row had no fault. The
 reference here is the definition with cosines, cos(phi) cos(theta) < 0, on the log."""
 
 from pathlib import Path
@@ -22,6 +23,13 @@ ROOT = Path(__file__).resolve().parents[2]
 HEAVY_LATERAL = ROOT / "scenarios/heavy-lateral-box.toml"
 
 
+def overturning():
+    """heavy-lateral-box with a tilt limit of 1.55 rad: the LQR's roll passes 90 degrees."""
+    sc = load_scenario(HEAVY_LATERAL)
+    pos = sc.controller.position.model_copy(update={"max_tilt": 1.55})
+    return sc.model_copy(update={"controller": sc.controller.model_copy(update={"position": pos})})
+
+
 def first_down_by_cosines(cols) -> float | None:
     down = np.flatnonzero(np.cos(cols["phi"]) * np.cos(cols["theta"]) < 0.0)
     return float(cols["t"][down[0]]) if down.size else None
@@ -29,7 +37,7 @@ def first_down_by_cosines(cols) -> float | None:
 
 @pytest.fixture(scope="module")
 def lqr_log():
-    sc, ctl = build("lqr", load_scenario(HEAVY_LATERAL))
+    sc, ctl = build("lqr", overturning())
     return sc, simulate(sc, 1, None, controller=ctl, timed=False).columns(0)
 
 
@@ -46,9 +54,9 @@ def test_the_lqr_rolls_over_in_heavy_lateral(lqr_log):
 def test_compare_and_campaign_name_the_roll_over(lqr_log):
     sc, cols = lqr_log
     t_down = first_down_by_cosines(cols)
-    run = run_scenario(load_scenario(HEAVY_LATERAL), "lqr", name="heavy-lateral-box")
+    run = run_scenario(overturning(), "lqr", name="heavy-lateral-box")
     assert run.status == f"failed: rolled over at t = {t_down:.3f} s"
-    values = chunks.fly("lqr", [load_scenario(HEAVY_LATERAL)], [sc.simulation.seed])[0]
+    values = chunks.fly("lqr", [overturning()], [sc.simulation.seed])[0]
     assert values[nat.RUN_METRICS.index("rolled_over_at")] == t_down
     assert chunks._fault(values) == run.status.removeprefix("failed: ")  # one text for both
 

@@ -49,7 +49,8 @@ BEFORE = {
         "146cc283a69bbe21e4a6ef904b70ae66bab4e99fcb2892673f7f6efd83ab0257",
     (FEASIBLE, "pid"): "c20d03afd1d62f08f598574070d4e17cecc5bb2ab711fa23f84212c2f66a4e31",
     (FEASIBLE, "se3"): "a772a6e1a435317b2a59b401959a9fb2aaa76be603220496266c6ff5faa878f0",
-    (FEASIBLE, "lqr"): "7983133de77b234d4cd10d64a16274f7a0c5202f1d6e00a6c189c62bd6e79ce4",
+    # stop 29: the LQR's tilt limit (binding for 18 ticks at lift-off) and its tilt reference
+    (FEASIBLE, "lqr"): "5ce6ae3b608f2503df2d64af1fd7a9b93b18060e4d41c09b4a62c85a967e0a7b",
     (FEASIBLE, "osa-rotor"): "43a5468ceb43c28f732139af4bf8dafd0b13e883f7ae09737baabe4d168568e2",
 }
 

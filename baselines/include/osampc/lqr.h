@@ -10,6 +10,13 @@
  *                  wrap(psi - psi_r), R(psi)^T (x' - x'_r, y' - y'_r), z' - z'_r,
  *                  phi', theta', psi' - psi'_r, e_zi),   e_zi = int (z - z_r) dt
  *   U_free = U_hover + (M z''_r, 0, 0, 0) - K e,  U = clamp(U_free, U_min, U_max)
+ *   tilt limit (as OSA's and the other baselines'; docs/decisions.md, "A tilt limit for
+ *   the LQR"): with Kt the roll and pitch rows' attitude block (their gains on phi, theta)
+ *   and o their position and velocity terms, those rows read
+ *     -Kt (att - ff) - o - rest = -Kt (att - des) - rest,  des = ff - Kt^-1 o,
+ *   the tilt they fly to. If |des| > max_tilt, des is scaled to max_tilt (its direction
+ *   kept) and the two rows use it (OSA_STATUS_TILT_LIMITED); otherwise the law is the
+ *   one above, bit for bit. Kt not invertible (det <= 0): no limit.
  *   anti-windup (anti_windup = 1, as OSA's): e_zi is not advanced on a tick where
  *   U1 is clamped and the integral's push -K[0][12] e_z points further out of the
  *   box; otherwise e_zi <- clamp(e_zi + e_z dt, +-i_limit).
@@ -49,6 +56,7 @@ typedef struct {
     osa_real U_min[4], U_max[4];        /* output box (as OSA) */
     int disturbance_ff;                 /* 1 (lqr-flight): the disturbance estimate of the
                                            measurement as feed-forward (below) */
+    osa_real max_tilt;                  /* |des| <= max_tilt [rad], 0 < max_tilt < pi/2 */
 } osa_lqr_params;
 
 typedef struct {
@@ -60,16 +68,17 @@ typedef struct {
 } osa_lqr_controller;
 
 /* OS4 model, paper U box and reference filters, K of baselines/gains/lqr.toml,
- * U_hover = (M g, 0, 0, 0), anti-windup on, i_limit = 1e3 (OSA's integral_limit). */
+ * U_hover = (M g, 0, 0, 0), anti-windup on, i_limit = 1e3 and max_tilt (OSA's). */
 void osa_lqr_params_default(osa_lqr_params *p);
 /* 0 if usable, else the 1-based index of the first bad group
- * (1 model, 2 K or U_hover, 3 i_limit, 4 filters, 5 box). */
+ * (1 model, 2 K or U_hover, 3 i_limit, 4 filters, 5 box, 6 max_tilt). */
 int osa_lqr_params_check(const osa_lqr_params *p);
 void osa_lqr_init(osa_lqr_controller *c, const osa_lqr_params *p);
 void osa_lqr_reset(osa_lqr_controller *c, const osa_real pos[3], osa_real yaw);
-/* One tick: fills out (U, U_free, omega = 0, ref_pos/vel/acc, ref_euler = (phi_ff,
- * theta_ff, psi_r), e_z0 = e_zi after the tick, status); returns OSA_STATUS_* bits
- * (SAT_U1..U4 at a bound, INTEGRAL_HELD, NONFINITE_INPUT, NUMERIC, BAD_PARAMS). */
+/* One tick: fills out (U, U_free, omega = 0, ref_pos/vel/acc, ref_euler = (des, psi_r):
+ * the tilt the roll and pitch rows fly to, limited, e_z0 = e_zi after the tick, status); returns
+ * OSA_STATUS_* bits (SAT_U1..U4 at a bound, TILT_LIMITED, INTEGRAL_HELD, NONFINITE_INPUT, NUMERIC,
+ * BAD_PARAMS). */
 unsigned osa_lqr_update(osa_lqr_controller *c, const osa_measurement *m, const osa_setpoint *sp,
                         osa_real dt, osa_output *out);
 /* osa_sim_control_fn: ctx is an osa_lqr_controller[n]. */

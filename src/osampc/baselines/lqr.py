@@ -38,7 +38,10 @@ acceleration (x''_ref = g theta_ff, y''_ref = -g phi_ff, rotated by psi);
 the x/y errors are rotated into the yaw frame. U = U_h + M z''_ref e_3 - K e,
 clamped to the scenario's U box [U_min, U_max]. Anti-windup as OSA's
 (docs/decisions.md): e_zi is not integrated on a tick where U1 sits at a
-bound and the error would push it further in.
+bound and the error would push it further in. Tilt limit as OSA's ([controller.position]
+max_tilt; docs/decisions.md, "A tilt limit for the LQR"): the roll and pitch rows
+fly to the tilt des = ff - Kt^-1 o (LqrController._limit_tilt); beyond max_tilt it
+is scaled back, and the attitude references are des.
 
 Another vehicle (a scenario whose controller model is not the design's): K is scaled to it
 (gains_for), row j by b_j / b'_j and the x, y position and velocity gains by g / g', which
@@ -88,6 +91,7 @@ H_ATT, H_ALT, H_POS = _OSA.h[nat.lib.OSA_PHI], _OSA.h[nat.lib.OSA_Z], _OSA.h_pos
 # OSA_STATUS_* bits of core/include/osampc/osa.h that the law reports (SAT_U1..U4 consecutive).
 STATUS_SAT_U1 = nat.lib.OSA_STATUS_SAT_U1
 STATUS_INTEGRAL_HELD = nat.lib.OSA_STATUS_INTEGRAL_HELD
+STATUS_TILT_LIMITED = nat.lib.OSA_STATUS_TILT_LIMITED
 
 # A fitted weight below SNAP times Bryson's is set to exactly 0.
 SNAP = 1e-8
@@ -342,6 +346,7 @@ class LqrController:
         self.e_zi = 0.0
         self.anti_windup = sc.controller.altitude.anti_windup
         self.limit = sc.controller.altitude.integral_limit
+        self.max_tilt = sc.controller.position.max_tilt
 
     def update(self, t, m, sp, dt):
         p, v, a = self.refs.read(sp)
@@ -360,7 +365,9 @@ class LqrController:
             m[9], m[10], m[11] - v[3],
             self.e_zi,
         ])
+        tilt, e_lat, limited = self._limit_tilt(e, (phi_ff, theta_ff))
         U_free = np.array([self.M * self.g + self.M * a[2], 0.0, 0.0, 0.0]) - self.K @ e
+        U_free[1:3] = -self.K[1:3] @ e_lat
         U = np.clip(U_free, self.U_min, self.U_max)
         ez = e[2]
         held = False
@@ -371,14 +378,36 @@ class LqrController:
         if not held:
             self.e_zi = float(np.clip(self.e_zi + ez * dt, -self.limit, self.limit))
         self.refs.step(sp, dt)
-        ref = (p[0], p[1], p[2], phi_ff, theta_ff, p[3])
-        # OSA_STATUS_* bits: SAT_U1 << k at a bound, INTEGRAL_HELD
-        status = STATUS_INTEGRAL_HELD if held else 0
+        ref = (p[0], p[1], p[2], tilt[0], tilt[1], p[3])
+        # OSA_STATUS_* bits: SAT_U1 << k at a bound, TILT_LIMITED, INTEGRAL_HELD
+        status = (STATUS_INTEGRAL_HELD if held else 0) | (STATUS_TILT_LIMITED if limited else 0)
         for k in range(4):
             if ((U[k] >= self.U_max[k] and U_free[k] >= self.U_max[k])
                     or (U[k] <= self.U_min[k] and U_free[k] <= self.U_min[k])):
                 status |= STATUS_SAT_U1 << k
         return U, ref, {"U_free": U_free, "e_z0": self.e_zi, "status": status}
+
+
+    def _limit_tilt(self, e, ff):
+        """The roll and pitch rows read -Kt (att - ff) - o - rest = -Kt (att - des) - rest,
+        des = ff - Kt^-1 o (Kt their attitude block, o their x, y, x', y' terms): the tilt
+        they fly to. Beyond max_tilt des is scaled back to it and those rows fly to it.
+        Returns (des limited, the rows' error, whether it bound)."""
+        K = self.K
+        Kt = K[1:3, 3:5]
+        if not np.linalg.det(Kt) > 0.0:
+            return np.array(ff), e, False
+        outer = [0, 1, 6, 7]
+        o = K[1:3, outer] @ e[outer]
+        des = np.array(ff) - np.linalg.solve(Kt, o)
+        norm = math.hypot(des[0], des[1])
+        if not norm > self.max_tilt:
+            return des, e, False
+        des = des * (self.max_tilt / norm)
+        e_lat = e.copy()
+        e_lat[outer] = 0.0
+        e_lat[3:5] = e[3:5] + np.array(ff) - des
+        return des, e_lat, True
 
 
 def _wrap(a: float) -> float:
