@@ -148,6 +148,16 @@ def seeds():
                                                         + bytes([5, 2]) + bytes(2 * 4) + pf_pos)
     yield "fuzz_position_filter", "late-gnss", pf_head + 12 * pf_imu + bytes([1]) + bytes(6) + bytes([3, 130])
 
+    # fuzz_lqr.c: byte 0 gives the ticks (1 + b % 8), bit 3 a reset, bit 4 anti-windup, bit 5
+    # disturbance_ff; then the params as pairs (9 vehicle, 52 K, 4 U_hover, i_limit, 4 + 4
+    # filters, 4 + 4 box, max_tilt) and per tick 23 pairs (pos, vel, euler, rate, force_ext,
+    # torque_ext, set-point 4, dt).
+    lqr_params, lqr_tick = 9 + 52 + 4 + 1 + 8 + 8 + 1, 23
+    yield "fuzz_lqr", "hover", bytes([7 | 16]) + bytes(2 * (lqr_params + 8 * lqr_tick))
+    # y 7.9 m off the set-point ((3, 255): (255 - 128) / 16): the roll row asks beyond max_tilt
+    yield "fuzz_lqr", "tilt-limited", (bytes([7 | 16 | 32]) + bytes(2 * lqr_params + 2)
+                                       + bytes([3, 255]) + bytes(2 * (lqr_tick - 2) + 2 * 7 * lqr_tick))
+
     # fuzz_box_qp.c: byte 0 gives n = 1 + b % 4 (b % 32 == 31: an invalid n), byte 1 the form of H.
     for n in range(1, 5):
         for form, name in enumerate(("gram", "symmetric", "general", "diagonal")):

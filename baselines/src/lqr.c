@@ -78,6 +78,16 @@ static unsigned disturbance_estimate(const osa_lqr_params *p, const osa_measurem
     return 0u;
 }
 
+/* |(a, b)| without overflow or underflow of the squares (des can be anything finite). */
+static osa_real norm2(osa_real a, osa_real b)
+{
+    const osa_real m = osa_fabs(a) > osa_fabs(b) ? osa_fabs(a) : osa_fabs(b);
+    if (!(m > OSA_R(0.0)) || !bl_fin(m)) return m;
+    a /= m;
+    b /= m;
+    return m * osa_sqrt(a * a + b * b);
+}
+
 /* The tilt limit (lqr.h). e is the law's error, ff = (phi_ff, theta_ff); e_lat
  * becomes the roll and pitch rows' own error: e unless the limit binds, then
  * with its position and velocity terms 0 and its attitude terms att - des,
@@ -89,7 +99,7 @@ static unsigned limit_tilt(const osa_lqr_params *p, const osa_real e[OSA_LQR_NX]
     static const int outer[4] = { 0, 1, 6, 7 }; /* x, y, x', y' (yaw frame) */
     const osa_real k11 = p->K[1][3], k12 = p->K[1][4], k21 = p->K[2][3], k22 = p->K[2][4];
     const osa_real det = k11 * k22 - k12 * k21;
-    osa_real o[2] = { OSA_R(0.0), OSA_R(0.0) }, des[2], norm, scale;
+    osa_real o[2] = { OSA_R(0.0), OSA_R(0.0) }, des[2], norm;
     int j;
     for (j = 0; j < OSA_LQR_NX; j++) e_lat[j] = e[j];
     tilt[0] = ff[0];
@@ -101,13 +111,12 @@ static unsigned limit_tilt(const osa_lqr_params *p, const osa_real e[OSA_LQR_NX]
     }
     des[0] = ff[0] - (k22 * o[0] - k12 * o[1]) / det; /* des = ff - Kt^-1 o */
     des[1] = ff[1] - (-k21 * o[0] + k11 * o[1]) / det;
-    norm = osa_sqrt(des[0] * des[0] + des[1] * des[1]);
+    norm = norm2(des[0], des[1]);
     tilt[0] = des[0];
     tilt[1] = des[1];
-    if (!(norm > p->max_tilt)) return 0u; /* (a NaN is caught with U) */
-    scale = p->max_tilt / norm;
-    tilt[0] = scale * des[0];
-    tilt[1] = scale * des[1];
+    if (!(norm > p->max_tilt)) return 0u;  /* (a NaN is caught with U) */
+    tilt[0] = des[0] / norm * p->max_tilt; /* the unit vector first: no underflow of a ratio */
+    tilt[1] = des[1] / norm * p->max_tilt;
     for (j = 0; j < 4; j++) e_lat[outer[j]] = OSA_R(0.0);
     e_lat[3] = e[3] + ff[0] - tilt[0]; /* phi - des_phi: e[3] = phi - phi_ff */
     e_lat[4] = e[4] + ff[1] - tilt[1];

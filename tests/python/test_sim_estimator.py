@@ -50,7 +50,7 @@ BEFORE = {
     (FEASIBLE, "pid"): "c20d03afd1d62f08f598574070d4e17cecc5bb2ab711fa23f84212c2f66a4e31",
     (FEASIBLE, "se3"): "a772a6e1a435317b2a59b401959a9fb2aaa76be603220496266c6ff5faa878f0",
     # stop 29: the LQR's tilt limit (binding for 18 ticks at lift-off) and its tilt reference
-    (FEASIBLE, "lqr"): "5ce6ae3b608f2503df2d64af1fd7a9b93b18060e4d41c09b4a62c85a967e0a7b",
+    (FEASIBLE, "lqr"): "0adb480415bac4c6e2842c374220acd76e57e6c4abd8c6cae284a4cd01c766de",
     (FEASIBLE, "osa-rotor"): "43a5468ceb43c28f732139af4bf8dafd0b13e883f7ae09737baabe4d168568e2",
 }
 

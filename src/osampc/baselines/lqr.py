@@ -403,7 +403,7 @@ class LqrController:
         norm = math.hypot(des[0], des[1])
         if not norm > self.max_tilt:
             return des, e, False
-        des = des * (self.max_tilt / norm)
+        des = des / norm * self.max_tilt
         e_lat = e.copy()
         e_lat[outer] = 0.0
         e_lat[3:5] = e[3:5] + np.array(ff) - des
