@@ -4,7 +4,8 @@
  * allocation order and offset_free), integral/anti-windup switches, the
  * number of ticks (1..8) and whether to osa_reset; then every real field of
  * osa_params around osa_params_default (fuzz_input.h), and attitude_share for
- * the shared allocation (with law bit 4 also yaw_share, around 0.05); then per
+ * the shared allocation (with law bit 4 also yaw_share, around 0.05; with bit 5
+ * altitude first and, last, its lateral_margin); then per
  * tick the measurement (around hover at the origin; with offset_free also the
  * disturbance estimate, around 0), the setpoint and dt (around 0.01 s). Invalid values are
  * reachable for every field. The bytes of an input without the higher law bits read as before.
@@ -37,7 +38,7 @@
 static void read_params(fuzz_input *in, osa_params *p)
 {
     unsigned mode = fuzz_byte(in), law = fuzz_byte(in), sw = fuzz_byte(in);
-    int i, j, yaw_share_read;
+    int i, j, yaw_share_read, margin_read;
     osa_params_default(p);
     /* mode: 0 box, 1 rotor, anything else kept raw 1 in 16 times (must be rejected) */
     p->constraints = (osa_constraint_mode)(mode % 16u == 15u ? (int)mode - 13 : (int)(mode % 2u));
@@ -46,10 +47,14 @@ static void read_params(fuzz_input *in, osa_params *p)
         p->Qbar[OSA_EBAR_ZI][OSA_EBAR_ZI] = 0.0;
     }
     /* law bits 1-2: the allocation order of rotor mode (model.md §2e); bit 3: offset-free;
-     * bit 4: a yaw share read after attitude_share (shared order) */
+     * bit 4: a yaw share read after attitude_share (shared order); bit 5: altitude first,
+     * its lateral_margin read last; bit 6: altitude_priority kept raw (the law byte, which
+     * the check must reject unless 0 or 1) */
     p->allocation = (osa_allocation)((law >> 1) % 4u);
     p->offset_free = (int)((law >> 3) & 1u);
     yaw_share_read = (int)((law >> 4) & 1u);
+    margin_read = (int)((law >> 5) & 1u);
+    p->altitude_priority = (law >> 6) & 1u ? (int)law : margin_read;
     p->integral = (int)(sw & 1u);
     p->anti_windup = (int)((sw >> 1) & 1u);
     fuzz_read_vehicle(in, &p->model);
@@ -86,6 +91,7 @@ static void read_params(fuzz_input *in, osa_params *p)
         p->attitude_share = fuzz_real(in, p->attitude_share);
         if (yaw_share_read) p->yaw_share = fuzz_real(in, 0.05);
     }
+    if (margin_read) p->lateral_margin = fuzz_real(in, p->lateral_margin);
 }
 
 /* Hover at the origin, level; the nominal setpoint 1 m up. */

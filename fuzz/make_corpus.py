@@ -109,9 +109,11 @@ def seeds():
     # the law byte's bits 1-2: the rotor allocation order (1 prioritized, 2 attitude first,
     # 3 shared: attitude_share read after the params), bit 3: offset-free (the disturbance
     # estimate read with each tick's measurement), bit 4: a yaw share read after
-    # attitude_share; reads past the end are nominal
+    # attitude_share, bit 5: altitude first (its lateral_margin read last), bit 6: the raw
+    # law byte as altitude_priority (rejected); reads past the end are nominal
     for law, name in ((2, "prioritized"), (4, "attitude-first"), (6, "shared"),
-                      (14, "shared-offset-free"), (30, "shared-offset-free-yaw-share")):
+                      (14, "shared-offset-free"), (30, "shared-offset-free-yaw-share"),
+                      (46, "shared-offset-free-altitude-first")):
         yield "fuzz_osa_update", f"rotor-{name}", osa_input(mode=1, law=law)
     yield "fuzz_osa_update", "box-offset-free", osa_input(law=8)
 

@@ -77,6 +77,8 @@ void osa_params_default(osa_params *p)
     p->R_pos[0][0] = p->R_pos[1][1] = OSA_R(1e-2);
     p->R_pos[0][1] = p->R_pos[1][0] = OSA_R(0.0);
     p->max_tilt = OSA_R(0.6108652381980153); /* 35 deg: ours, the paper has none */
+    p->altitude_priority = 0;
+    p->lateral_margin = OSA_R(0.2); /* 11.5 deg of tilt left to x-y at full thrust */
 
     for (i = 0; i < 4; i++) p->ref_zeta[i] = OSA_R(1.0);
     p->ref_omega[0] = p->ref_omega[1] = OSA_R(2.0); /* omega_p */
@@ -164,6 +166,9 @@ osa_params_fault osa_params_check(const osa_params *p)
         !(p->R_pos[0][0] * p->R_pos[1][1] > p->R_pos[0][1] * p->R_pos[1][0]))
         return OSA_PARAMS_BAD_POSITION;
     if (!(p->max_tilt > 0 && p->max_tilt < OSA_PI / 2)) return OSA_PARAMS_BAD_MAX_TILT;
+    if ((p->altitude_priority != 0 && p->altitude_priority != 1) ||
+        !(p->lateral_margin >= 0 && p->lateral_margin <= 1))
+        return OSA_PARAMS_BAD_MAX_TILT;
     for (i = 0; i < 4; i++)
         if (!(p->ref_zeta[i] > 0) || !osa_isfinite(p->ref_zeta[i]) ||
             !osa_isfinite(p->ref_omega[i]))
@@ -400,7 +405,7 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
     prediction pr = { { OSA_R(0.0) }, { { OSA_R(0.0) } } };
     disturbance d;
     tick_trig tr;
-    osa_real H[4][4], g[4], Ufree[4], U[4], F;
+    osa_real H[4][4], g[4], Ufree[4], U[4], F, F_free, F_max;
     int diagonal;
     unsigned status = 0;
 
@@ -412,7 +417,10 @@ static unsigned command_of_tick(osa_controller *c, const osa_measurement *m,
     status |= disturbance_of(&c->p, m, &d);
     trig_of(m, c->sin_max_tilt, &tr);
     status |= altitude_rows(c, m, out, &d, &tr, &pr);
-    F = thrust_for_position_loop(c, &pr, &d);
+    F = thrust_for_position_loop(c, &pr, &d, &F_free, &F_max);
+    if (c->p.altitude_priority)
+        tr.sin_max_tilt = altitude_first_tilt(tr.sin_max_tilt, c->p.lateral_margin,
+                                              F_free * tr.cos_phi * tr.cos_theta, F_max);
     status |= attitude_references(&c->p, m, &d, &tr, F, out);
     attitude_rows(c, m, target, sp_ok, out, &d, &tr, &pr);
 

@@ -230,9 +230,9 @@ static inline unsigned altitude_rows(const osa_controller *c, const osa_measurem
  * (b, c_z the first column of B and the altitude rows of c), exact when Qbar
  * and R do not couple z with the angles, clamped to what the constraints
  * allow. */
-static inline osa_real thrust_terms(osa_real R00, int offset_free, osa_real U_ss0,
-                                    const osa_real Qz[2][2], const osa_real b[2],
-                                    const osa_real cz[2], osa_real lo0, osa_real hi0)
+static inline osa_real thrust_free_terms(osa_real R00, int offset_free, osa_real U_ss0,
+                                         const osa_real Qz[2][2], const osa_real b[2],
+                                         const osa_real cz[2])
 {
     osa_real Hz = R00, gz = offset_free ? -R00 * U_ss0 : OSA_R(0.0);
     int i, j;
@@ -241,11 +241,21 @@ static inline osa_real thrust_terms(osa_real R00, int offset_free, osa_real U_ss
             Hz += b[i] * Qz[i][j] * b[j];
             gz += b[i] * Qz[i][j] * cz[j];
         }
-    return osa_clamp(-gz / Hz, lo0, hi0);
+    return -gz / Hz;
 }
 
+static inline osa_real thrust_terms(osa_real R00, int offset_free, osa_real U_ss0,
+                                    const osa_real Qz[2][2], const osa_real b[2],
+                                    const osa_real cz[2], osa_real lo0, osa_real hi0)
+{
+    return osa_clamp(thrust_free_terms(R00, offset_free, U_ss0, Qz, b, cz), lo0, hi0);
+}
+
+/* F, and the thrust before the clamp (F_free) and the clamp's upper end (F_max) for the
+ * altitude priority below. */
 static inline osa_real thrust_for_position_loop(const osa_controller *c, const prediction *pr,
-                                                const disturbance *d)
+                                                const disturbance *d, osa_real *F_free,
+                                                osa_real *F_max)
 {
     const osa_params *p = &c->p;
     const osa_real Qz[2][2] = { { p->Qbar[0][0], p->Qbar[0][1] },
@@ -253,7 +263,26 @@ static inline osa_real thrust_for_position_loop(const osa_controller *c, const p
     const osa_real b[2] = { pr->B[0][0], pr->B[1][0] };
     osa_real lo[4], hi[4];
     command_box(c, lo, hi);
-    return thrust_terms(p->R[0][0], p->offset_free, d->U_ss[0], Qz, b, pr->c, lo[0], hi[0]);
+    *F_free = thrust_free_terms(p->R[0][0], p->offset_free, d->U_ss[0], Qz, b, pr->c);
+    *F_max = hi[0];
+    return osa_clamp(*F_free, lo[0], hi[0]);
+}
+
+/* Step 3's altitude priority (altitude_priority, model.md §2c "Altitude first", (2c.3a)):
+ * the vertical force the altitude rows ask for, F_v = F_free cos(phi) cos(theta), still
+ * fits under the thrust bound F_max when the tilt obeys F_max cos(tilt) >= F_v, that is
+ *     sin(tilt) <= sqrt(1 - (F_v / F_max)^2),
+ * but the x-y loop keeps at least lateral_margin (as PX4's MPC_THR_XY_MARG) and never
+ * more than smax = sin(max_tilt). Returns the tilt limit's sine. */
+static inline osa_real altitude_first_tilt(osa_real smax, osa_real margin, osa_real F_v,
+                                           osa_real F_max)
+{
+    const osa_real r = F_v / F_max;
+    osa_real s = r >= OSA_R(1.0)   ? OSA_R(0.0)
+                 : r <= OSA_R(0.0) ? OSA_R(1.0)
+                                   : osa_sqrt((OSA_R(1.0) - r) * (OSA_R(1.0) + r));
+    s = s > margin ? s : margin; /* (a NaN s gives the margin) */
+    return s < smax ? s : smax;
 }
 
 /* Step 3. Position law (eq. 15-17 with the h^2/2 on Z3_ref, model.md §2c): with
@@ -418,15 +447,15 @@ static inline void attitude_rows(const osa_controller *c, const osa_measurement 
 }
 
 /* The weights whose cost is separable in U, as the paper's: box mode, no offset-free
- * terms, R diagonal, and Qbar coupling no rows but the two altitude ones (e_z0 and e_z,
- * which both weigh U1 only). H = B' Qbar B + R is then diagonal whatever the measurement,
- * the QP is clipping, and separable_command is the tick's step 4-5 (quadratic_form,
- * free_optimum, box_command of osa.c give the same bits). The batched tick covers these
- * (osa_batch.h); osa_init keeps the answer in osa_controller.separable. */
+ * terms, no altitude priority (the batched tick has no such step), R diagonal, and Qbar coupling no
+ * rows but the two altitude ones (e_z0 and e_z, which both weigh U1 only). H = B' Qbar B + R is
+ * then diagonal whatever the measurement, the QP is clipping, and separable_command is the tick's
+ * step 4-5 (quadratic_form, free_optimum, box_command of osa.c give the same bits). The batched
+ * tick covers these (osa_batch.h); osa_init keeps the answer in osa_controller.separable. */
 static inline int separable_weights(const osa_params *p)
 {
     int i, j;
-    if (p->constraints != OSA_CONSTRAINTS_BOX || p->offset_free) return 0;
+    if (p->constraints != OSA_CONSTRAINTS_BOX || p->offset_free || p->altitude_priority) return 0;
     for (i = 0; i < 4; i++)
         for (j = 0; j < 4; j++)
             if (i != j && p->R[i][j] != OSA_R(0.0)) return 0;

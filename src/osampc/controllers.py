@@ -131,7 +131,8 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
     ControllerSpec("osa-flight", C_LOOP, "OSA law 2b, rotor mode with prioritized allocation "
                    "(a share of roll/pitch > thrust > roll/pitch > yaw; [controller] yaw_share puts a "
                    "share of yaw before the thrust), offset-free prediction "
-                   "from the disturbance estimate", "`osampc tune` weights for the LQR's poles (model.md §2i)",
+                   "from the disturbance estimate, altitude before the lateral tilt "
+                   "([controller.position] lateral_margin)", "`osampc tune` weights for the LQR's poles (model.md §2i)",
                    _osa_flight),
     ControllerSpec("lqr-flight", C_LOOP, "the LQR with the disturbance estimate as "
                    "feed-forward", "`baselines/gains/lqr.toml`, scaled as lqr's", _lqr_flight),

@@ -42,6 +42,9 @@ def flight_params(p, sc) -> None:
     # yaw_share: the scenario's [controller] yaw_share (0 by default: yaw last; docs/decisions.md,
     # "Yaw where the rotors saturate")
     p.allocation = nat.lib.OSA_ALLOC_SHARED
+    # altitude before the lateral tilt, with the scenario's [controller.position] lateral_margin
+    # (docs/decisions.md, "Altitude first")
+    p.altitude_priority = 1
 
 
 class OsaTunedControl(Controller):

@@ -34,7 +34,7 @@ SCENARIO_FIELDS = {
     "OSA_PARAMS_BAD_R": "controller.altitude.r, controller.attitude.R",
     "OSA_PARAMS_BAD_INTEGRAL_LIMIT": "controller.altitude.integral_limit",
     "OSA_PARAMS_BAD_POSITION": "controller.position.h, .Q, .R",
-    "OSA_PARAMS_BAD_MAX_TILT": "controller.position.max_tilt",
+    "OSA_PARAMS_BAD_MAX_TILT": "controller.position.max_tilt, .altitude_priority, .lateral_margin",
     "OSA_PARAMS_BAD_REF_FILTER": "controller.reference",
     "OSA_PARAMS_BAD_U_BOX": "controller.U_min, controller.U_max",
     "OSA_PARAMS_BAD_ROTOR_LIMITS": "controller.omega_min, controller.omega_max",
@@ -81,6 +81,8 @@ def osa_params(sc: Scenario):
             p.Q_pos[i][j] = pos.Q[i] if i == j else 0.0
             p.R_pos[i][j] = pos.R[i] if i == j else 0.0
     p.max_tilt = pos.max_tilt
+    p.altitude_priority = int(pos.altitude_priority)
+    p.lateral_margin = pos.lateral_margin
 
     # Filter order in osa_params: x, y, z, psi.
     p.ref_zeta = [ref.zeta_xy, ref.zeta_xy, ref.zeta_z, ref.zeta_yaw]

@@ -351,6 +351,11 @@ class Position(_Table):
     R: tuple[Positive, Positive] = _diag(_C.R_pos, 0, 2)
     # The paper gives none; the core's 35 deg keeps arcsin defined and the thrust useful.
     max_tilt: Annotated[float, Field(gt=0, lt=math.pi / 2)] = _C.max_tilt
+    # Altitude first (model.md §2c): the tilt limited so that the thrust bound still holds
+    # the vertical force, but never below lateral_margin (a sine). Off for the paper's OSA;
+    # osa-flight always has it.
+    altitude_priority: bool = bool(_C.altitude_priority)
+    lateral_margin: Annotated[float, Field(ge=0, le=1)] = _C.lateral_margin
 
 
 class Reference(_Table):

@@ -1,6 +1,7 @@
 /* One controller tick against the closed forms of model.md §2: law 2a (eq. 8),
  * law 2b (eq. 19), the position law (eq. 17 with the h^2/2 fixed), the
  * saturation of §2e, and the reference filter's analytic step response. */
+#include <string.h>
 #include "check.h"
 #include "osampc/osa.h"
 
@@ -198,6 +199,71 @@ static void tilt_limit_keeps_direction(void)
     }
 }
 
+/* Altitude first (model.md §2c): 5 m off in x-y, U1_max = 8 N, at three heights below,
+ * near and above the reference. The tilt's sine is limited to
+ *     s = max(lateral_margin, sqrt(1 - (F_v / U1_max)^2)),  F_v = U_free,1 cos(phi) cos(theta)
+ * (level here), if that is below sin(max_tilt); the same ticks without the priority are
+ * limited by max_tilt alone. dz: saturated thrust (s = the margin), thrust near the bound
+ * (the margin < s < sin(max_tilt)), thrust low (sin(max_tilt)). */
+static void altitude_first(void)
+{
+    const double dz[3] = { -1.0, -0.1, 0.5 }, smax = sin(0.6108652381980153), margin = 0.2;
+    int i, prio;
+    for (i = 0; i < 3; i++)
+        for (prio = 0; prio < 2; prio++) {
+            osa_controller c;
+            osa_params p;
+            osa_measurement m;
+            osa_setpoint sp;
+            osa_output out;
+            osa_real pos0[3] = { 0, 0, (osa_real)z_ref };
+            double s0, s1, want, r;
+            law_2a_params(&p);
+            p.U_max[0] = OSA_R(8.0);
+            p.altitude_priority = prio;
+            CHECK(osa_params_check(&p) == 0, "valid");
+            osa_init(&c, &p);
+            osa_reset(&c, pos0, 0);
+            memset(&m, 0, sizeof m);
+            memset(&sp, 0, sizeof sp);
+            m.pos[0] = OSA_R(5.0);
+            m.pos[1] = OSA_R(-5.0);
+            m.pos[2] = (osa_real)(z_ref + dz[i]);
+            sp.pos[2] = (osa_real)z_ref;
+            osa_update(&c, &m, &sp, OSA_R(0.01), &out);
+            s0 = sin((double)out.ref_euler[1]);
+            s1 = sin((double)out.ref_euler[0]);
+            r = (double)out.U_free[0] / 8.0;
+            want = r >= 1.0 ? 0.0 : sqrt(1.0 - r * r);
+            want = want > margin ? want : margin;
+            want = !prio || want > smax ? smax : want;
+            CHECK(i != 0 || r >= 1.0, "dz %g: U_free %g below the bound", dz[i],
+                  (double)out.U_free[0]);
+            CHECK(i != 1 || (want > margin && want < smax) || !prio, "dz %g: s %g not between",
+                  dz[i], want);
+            CHECK(i != 2 || want == smax, "dz %g: s %g below sin(max_tilt)", dz[i], want);
+            CHECK(out.status & OSA_STATUS_TILT_LIMITED, "dz %g, priority %d: not limited", dz[i],
+                  prio);
+            CHECK(fabs(sqrt(s0 * s0 + s1 * s1) - want) < REL * 10,
+                  "dz %g, priority %d: |V| %.12g, want %.12g", dz[i], prio, sqrt(s0 * s0 + s1 * s1),
+                  want);
+            CHECK(fabs(s0 - s1) < REL * fabs(s0), "dz %g: direction kept", dz[i]);
+        }
+    {
+        osa_params p;
+        const osa_real margins[3] = { OSA_R(-0.1), OSA_R(1.1), (osa_real)NAN };
+        for (i = 0; i < 3; i++) {
+            osa_params_default(&p);
+            p.lateral_margin = margins[i];
+            CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_MAX_TILT, "margin %g accepted",
+                  (double)margins[i]);
+        }
+        osa_params_default(&p);
+        p.altitude_priority = 2;
+        CHECK(osa_params_check(&p) == OSA_PARAMS_BAD_MAX_TILT, "altitude_priority 2 accepted");
+    }
+}
+
 /* Box constraint: diagonal weights => clipping, flagged. */
 static void box_clips_and_flags(void)
 {
@@ -248,9 +314,13 @@ static void reference_filter_step_response(void)
 }
 
 static const check_case cases[] = {
-    CASE(law_2a_altitude_and_roll), CASE(law_2b_altitude_with_integral),
-    CASE(position_law_with_yaw),    CASE(tilt_limit_keeps_direction),
-    CASE(box_clips_and_flags),      CASE(reference_filter_step_response),
+    CASE(law_2a_altitude_and_roll),
+    CASE(law_2b_altitude_with_integral),
+    CASE(position_law_with_yaw),
+    CASE(tilt_limit_keeps_direction),
+    CASE(altitude_first),
+    CASE(box_clips_and_flags),
+    CASE(reference_filter_step_response),
 };
 
 int main(void) { return check_run("test_core_laws", cases, CHECK_NCASES(cases)); }

@@ -57,6 +57,12 @@ typedef struct {
     osa_real Q_pos[2][2]; /* symmetric >= 0 */
     osa_real R_pos[2][2]; /* symmetric > 0 */
     osa_real max_tilt;    /* |V_i| <= sin(max_tilt) [rad], 0 < max_tilt < pi/2 */
+    /* Altitude first (model.md §2c): 1 = the tilt is limited further, so that the
+     * thrust bound still holds the vertical force the altitude rows ask for, but
+     * |V| never below lateral_margin (in [0, 1], a sine). 0, the default (the paper):
+     * max_tilt only. */
+    int altitude_priority;
+    osa_real lateral_margin;
 
     /* Reference filters, model.md §2d, for x, y, z, psi. */
     osa_real ref_zeta[4];
@@ -162,7 +168,7 @@ typedef enum {
     OSA_PARAMS_BAD_R = 4,              /* R: symmetric > 0 */
     OSA_PARAMS_BAD_INTEGRAL_LIMIT = 5, /* integral_limit */
     OSA_PARAMS_BAD_POSITION = 6,       /* h_pos, Q_pos, R_pos */
-    OSA_PARAMS_BAD_MAX_TILT = 7,       /* max_tilt */
+    OSA_PARAMS_BAD_MAX_TILT = 7,       /* max_tilt, altitude_priority, lateral_margin */
     OSA_PARAMS_BAD_REF_FILTER = 8,     /* ref_zeta, ref_omega */
     OSA_PARAMS_BAD_U_BOX = 9,          /* U_min, U_max */
     OSA_PARAMS_BAD_ROTOR_LIMITS = 10,  /* omega_min, omega_max */
