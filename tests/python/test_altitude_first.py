@@ -56,7 +56,7 @@ def test_the_vector_path_leaves_it_to_osa_update():
     osa_update, and agrees with the scalar path within the 1e-9 m of every scenario (the
     plants round differently), while the flight without the priority is centimetres away."""
     sc = _scenario(altitude_priority=True)
-    n = 2 * nat.lib.OSA_BATCH_MIN_LANES  # enough vehicles for the batched tick
+    n = 16  # enough vehicles for the batched tick (osa_batch.h: OSA_BATCH_MIN_LANES, 6)
     vec = simulate(sc, n, 7, timed=False, path="vector")
     sca = simulate(sc, n, 7, timed=False, path="scalar")
     pos = [nat.LOG_COLUMNS.index(k) for k in ("x", "y", "z")]
