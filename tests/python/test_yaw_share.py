@@ -54,7 +54,9 @@ def test_a_bad_yaw_share_is_refused_by_name(value, words):
 def test_the_yaw_share_holds_the_heading_through_the_lateral_dash():
     """heavy-lateral: a 6.5 N payload, a 6 m step in y on a rigid plant whose ESCs saturate.
     Yaw last, the roll at full thrust leaves a yaw torque the yaw loop cannot answer and the
-    heading goes beyond 1 rad; with a share of 0.05 it stays within a milliradian, the
+    heading goes beyond 0.3 rad (0.61 rad; beyond 1 rad before osa-flight put its altitude
+    before its tilt, docs/decisions.md "Altitude first"); with a share of 0.05 it stays
+    within a milliradian, the
     rotors still within their limits and the payload still delivered, for less altitude
     tracking (the thrust the share takes)."""
     flown = {}
@@ -68,6 +70,6 @@ def test_the_yaw_share_holds_the_heading_through_the_lateral_dash():
         assert abs(z[release] - z_target) <= sc.payload.delivery_tolerance
         flown[share] = (np.max(np.abs(r.column("psi"))),
                         np.sqrt(np.mean((z - r.column("z_ref")) ** 2)))
-    assert flown[0.0][0] > 1.0
+    assert flown[0.0][0] > 0.3
     assert flown[0.05][0] < 1e-3
     assert flown[0.05][1] > flown[0.0][1]
