@@ -172,3 +172,30 @@ def test_reproduce_and_compare_stopped_by_a_signal_leave_the_previous_results(tm
         assert len(err) == 1 and f"interrupted by {signal.Signals(signum).name}" in err[0], err
         assert sorted(p.name for p in out.iterdir()) == ["report.md", "table.md"]
         assert (out / "table.md").read_text() == (out / "report.md").read_text() == "previous\n"
+
+
+def test_a_signal_during_an_import_is_raised_after_it():
+    """A signal that arrives while a module initialises would leave it half made (an
+    ImportError in place of the signal, and a C extension that can abort the interpreter at
+    exit: seen once in `make test`). The guard tries it again every RETRY_S until the
+    import system's frames are gone, then raises it."""
+    from types import SimpleNamespace  # noqa: PLC0415
+
+    from osampc.interrupt import Interrupted, SignalGuard  # noqa: PLC0415
+
+    def frames(*names):
+        frame = None
+        for name in names:
+            frame = SimpleNamespace(f_code=SimpleNamespace(co_filename=name), f_back=frame)
+        return frame
+
+    in_import = frames("cli.py", "<frozen importlib._bootstrap>", "pyplot.py")
+    outside = frames("cli.py", "reproduce.py")
+    with SignalGuard() as guard:
+        assert guard._handle(signal.SIGINT, in_import) is None      # not raised inside
+        assert signal.getitimer(signal.ITIMER_REAL)[0] > 0            # but asked again soon
+        assert guard._again(signal.SIGALRM, in_import) is None
+        with pytest.raises(Interrupted) as stopped:
+            guard._again(signal.SIGALRM, outside)
+        assert stopped.value.exit_code == 130
+    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0              # disarmed on exit
