@@ -13,7 +13,8 @@ const osa_real replay_start_yaw = OSA_R(0.0);
  *                max_tilt = 0.6 rad (rigid plant, motor lag, 6.5 N payload, 6 m lateral step);
  *   REPLAY_FLIGHT the osa-flight tick (src/osampc/flight.py) on REPLAY_BOX's flight
  *                (scenarios/flight/paper-mission.toml): rotor mode with the shared
- *                allocation and the offset-free prediction, on the estimator's estimate,
+ *                allocation, the offset-free prediction and altitude first (model.md
+ *                (2c.3a)), on the estimator's estimate,
  *                with the paper's weights (osa-flight's own come from osampc tune, in
  *                Python: they change the values of the tick, not the code it runs). */
 void replay_params(int which, osa_params *p)
@@ -25,6 +26,7 @@ void replay_params(int which, osa_params *p)
         p->constraints = OSA_CONSTRAINTS_ROTOR;
         p->allocation = OSA_ALLOC_SHARED;
         p->offset_free = 1;
+        p->altitude_priority = 1;
         p->max_tilt = OSA_R(0.5);
     } else if (which == REPLAY_BOX) {
         p->constraints = OSA_CONSTRAINTS_BOX;
