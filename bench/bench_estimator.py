@@ -51,7 +51,8 @@ def main() -> None:
           f"= {c['position_filter_position_worst'] / osa:5.2f} x osa_update "
           f"(the whole ring re-propagated)")
     print(f"  reference: C osa_update (box)   {osa:10.1f} ns")
-    print("osa-flight tick (estimator, then OSA in rotor mode, shared allocation, offset-free), "
+    print("osa-flight tick (estimator, then OSA in rotor mode, shared allocation, offset-free, "
+          "altitude first), "
           "ns per tick, one at a time (target: median <= 1000 ns, issue 12)")
     for case, what in (("nominal", "U1_max 15 N, omega_max 346.2"),
                        ("tight", "U1_max 7 N, omega_max 236.5: the allocation binds"),

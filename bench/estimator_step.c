@@ -44,7 +44,7 @@ static int by_value(const void *a, const void *b)
 }
 
 /* The osa-flight tick, one tick at a time: estimator on the measurement, then
- * osa_update in rotor mode (OSA_ALLOC_SHARED, offset_free) on the estimate,
+ * osa_update in rotor mode (OSA_ALLOC_SHARED, offset_free, altitude first) on the estimate,
  * which carries the disturbance. U1_max and omega_max as given (per rotor
  * U1_max / 4 at omega_max); full_covariance: the estimator's covariance
  * recursion at every tick, as in the first seconds of a flight, before its
@@ -69,6 +69,7 @@ static void flight_case_init(flight_case *f, const char *name, const osa_measure
     p.constraints = OSA_CONSTRAINTS_ROTOR;
     p.allocation = OSA_ALLOC_SHARED;
     p.offset_free = 1;
+    p.altitude_priority = 1;
     p.U_max[0] = u1_max;
     p.omega_max = omega_max;
     osa_init(&f->c, &p);
