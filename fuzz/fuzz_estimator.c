@@ -56,27 +56,20 @@ static struct {
     int reset, ticks;
 } est_case;
 
-static void print_reals(const char *name, const double *v, int n)
-{
-    int i;
-    fprintf(stderr, "%s =", name);
-    for (i = 0; i < n; i++) fprintf(stderr, " %.17g", v[i]);
-    fprintf(stderr, "\n");
-}
-
 static void est_dump(void)
 {
     const osa_estimator_params *p = est_case.p;
     int t;
     fprintf(stderr, "params: check %d\n", osa_estimator_params_check(p));
-    print_reals("model", &p->model.mass, 9);
-    print_reals("sigma pos, vel, euler, rate", p->sigma_pos, 12);
-    print_reals("q accel trans, rot, force, torque; sigma0 force, torque", &p->q_accel_trans, 6);
-    if (est_case.reset) print_reals("reset at", est_case.m0.pos, 12);
+    fuzz_print_reals("model", &p->model.mass, 9);
+    fuzz_print_reals("sigma pos, vel, euler, rate", p->sigma_pos, 12);
+    fuzz_print_reals("q accel trans, rot, force, torque; sigma0 force x y z, torque",
+                     &p->q_accel_trans, 8);
+    if (est_case.reset) fuzz_print_reals("reset at", est_case.m0.pos, 12);
     for (t = 0; t < est_case.ticks; t++) {
         fprintf(stderr, "tick %d: dt %.17g\n", t, est_case.dt[t]);
-        print_reals("  measurement", est_case.m[t].pos, 12);
-        print_reals("  U", est_case.U[t], 4);
+        fuzz_print_reals("  measurement", est_case.m[t].pos, 12);
+        fuzz_print_reals("  U", est_case.U[t], 4);
     }
 }
 

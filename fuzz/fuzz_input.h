@@ -56,6 +56,23 @@ static double fuzz_real(fuzz_input *in, double nominal)
     }
 }
 
+/* A reset's pose: position (3) then yaw, each around 0. */
+static inline void fuzz_read_pose(fuzz_input *in, double pos[3], double *yaw)
+{
+    int k;
+    for (k = 0; k < 3; k++) pos[k] = fuzz_real(in, 0.0);
+    *yaw = fuzz_real(in, 0.0);
+}
+
+/* One line of a dumped case: "name = v0 v1 ..." with every bit of each value. */
+static inline void fuzz_print_reals(const char *name, const double *v, int n)
+{
+    int i;
+    fprintf(stderr, "%s =", name);
+    for (i = 0; i < n; i++) fprintf(stderr, " %.17g", v[i]);
+    fprintf(stderr, "\n");
+}
+
 /* A harness may set this to print the case (the problem it built) when a
  * contract is violated. */
 static void (*fuzz_dump)(void);

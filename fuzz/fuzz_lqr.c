@@ -29,32 +29,24 @@ static struct {
     double dt[N_TICKS];
 } lqr_case;
 
-static void print_reals(const char *name, const double *v, int n)
-{
-    int k;
-    fprintf(stderr, "  %s", name);
-    for (k = 0; k < n; k++) fprintf(stderr, " %.17g", v[k]);
-    fprintf(stderr, "\n");
-}
-
 static void lqr_dump(void)
 {
     const osa_lqr_params *p = lqr_case.p;
     int t, i;
     fprintf(stderr, "case: anti_windup %d, disturbance_ff %d, max_tilt %.17g, params_check %d\n",
             p->anti_windup, p->disturbance_ff, p->max_tilt, osa_lqr_params_check(p));
-    for (i = 0; i < OSA_LQR_NU; i++) print_reals("K", p->K[i], OSA_LQR_NX);
-    print_reals("U_min", p->U_min, 4);
-    print_reals("U_max", p->U_max, 4);
+    for (i = 0; i < OSA_LQR_NU; i++) fuzz_print_reals("K", p->K[i], OSA_LQR_NX);
+    fuzz_print_reals("U_min", p->U_min, 4);
+    fuzz_print_reals("U_max", p->U_max, 4);
     for (t = 0; t < lqr_case.ticks; t++) {
         const osa_measurement *m = &lqr_case.m[t];
         fprintf(stderr, " tick %d, dt %.17g\n", t, lqr_case.dt[t]);
-        print_reals("pos", m->pos, 3);
-        print_reals("vel", m->vel, 3);
-        print_reals("euler", m->euler, 3);
-        print_reals("rate", m->euler_rate, 3);
-        print_reals("force_ext", m->force_ext, 3);
-        print_reals("sp", lqr_case.sp[t].pos, 3);
+        fuzz_print_reals("pos", m->pos, 3);
+        fuzz_print_reals("vel", m->vel, 3);
+        fuzz_print_reals("euler", m->euler, 3);
+        fuzz_print_reals("rate", m->euler_rate, 3);
+        fuzz_print_reals("force_ext", m->force_ext, 3);
+        fuzz_print_reals("sp", lqr_case.sp[t].pos, 3);
     }
 }
 
@@ -129,9 +121,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     params_bad = osa_lqr_params_check(&p) != 0;
     if (reset) {
         double pos[3], yaw;
-        int k;
-        for (k = 0; k < 3; k++) pos[k] = fuzz_real(&in, 0.0);
-        yaw = fuzz_real(&in, 0.0);
+        fuzz_read_pose(&in, pos, &yaw);
         osa_lqr_reset(&c, pos, yaw);
     }
     for (t = 0; t < ticks; t++) {

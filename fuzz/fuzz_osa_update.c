@@ -230,9 +230,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     params_bad = osa_params_check(&p) != 0;
     if (reset) {
         double pos[3], yaw;
-        int k;
-        for (k = 0; k < 3; k++) pos[k] = fuzz_real(&in, 0.0);
-        yaw = fuzz_real(&in, 0.0);
+        fuzz_read_pose(&in, pos, &yaw);
         osa_reset(&c, pos, yaw);
     }
     for (t = 0; t < ticks; t++) {

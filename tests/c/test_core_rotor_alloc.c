@@ -594,6 +594,18 @@ static void yaw_share_demands(osa_layout layout, double omega_min_frac, int coup
           infeasible, yaw_held);
 }
 
+/* The defaults' rotors: p = osa_params_default, its mixer, unit weights H = I; returns the
+ * rotor bound omega_max^2. */
+static osa_real default_rotors(osa_params *p, osa_mixer *mx, osa_real H[4][4])
+{
+    int i, j;
+    osa_params_default(p);
+    osa_mixer_init(mx, &p->model);
+    for (i = 0; i < 4; i++)
+        for (j = 0; j < 4; j++) H[i][j] = i == j ? OSA_R(1.0) : OSA_R(0.0);
+    return p->omega_max * p->omega_max;
+}
+
 static void yaw_share_plus(void) { yaw_share_demands(OSA_LAYOUT_PLUS, 0.0, 0); }
 static void yaw_share_x_coupled_omega_min(void) { yaw_share_demands(OSA_LAYOUT_X, 0.2, 1); }
 
@@ -607,11 +619,7 @@ static void yaw_share_holds_the_heading(void)
     osa_real H[4][4] = { { 0 } }, Uf[4] = { OSA_R(70.0), OSA_R(0.6), OSA_R(0.0), OSA_R(0.0) };
     osa_real U0[4], U1[4], w[4], wh;
     osa_alloc_info info;
-    int i;
-    osa_params_default(&p);
-    osa_mixer_init(&mx, &p.model);
-    wh = p.omega_max * p.omega_max;
-    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
+    wh = default_rotors(&p, &mx, H);
     CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(0.0), U0, w, &info),
           "failed");
     CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(0.1), U1, w, &info),
@@ -649,12 +657,8 @@ static void shared_small_roll_keeps_thrust(void)
     osa_real H[4][4] = { { 0 } }, Uf[4] = { OSA_R(70.0), OSA_R(0.6), OSA_R(0.0), OSA_R(0.0) };
     osa_real U[4], Ua[4], w[4], wh, tmax;
     osa_alloc_info info;
-    int i;
-    osa_params_default(&p);
-    osa_mixer_init(&mx, &p.model);
-    wh = p.omega_max * p.omega_max;
+    wh = default_rotors(&p, &mx, H);
     tmax = OSA_R(4.0) * p.model.thrust_factor * wh;
-    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
     CHECK(osa_rotor_alloc_attitude_first(&mx, OSA_R(0.0), wh, H, Uf, Ua, w, &info), "failed");
     CHECK(osa_rotor_alloc_shared(&mx, OSA_R(0.0), wh, H, Uf, OSA_R(0.3), OSA_R(0.0), U, w, &info),
           "failed");
@@ -702,11 +706,7 @@ static void full_thrust_wins_over_roll(void)
     osa_real H[4][4] = { { 0 } }, Uf[4] = { OSA_R(20.0), OSA_R(1.0), OSA_R(0.0), OSA_R(0.05) };
     osa_real U[4], w[4], wh;
     osa_alloc_info info;
-    int i;
-    osa_params_default(&p);
-    osa_mixer_init(&mx, &p.model);
-    wh = p.omega_max * p.omega_max;
-    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
+    wh = default_rotors(&p, &mx, H);
     CHECK(osa_rotor_alloc_prioritized(&mx, OSA_R(0.0), wh, H, Uf, U, w, &info), "failed");
     CHECK_NEAR(U[0], 4.0 * (double)(p.model.thrust_factor * wh), 1e-4, "thrust at its maximum");
     CHECK_NEAR(U[1], 0.0, 1e-4, "no roll left");
@@ -767,10 +767,7 @@ static void extreme_demands_stay_in_the_box(void)
     osa_real H[4][4] = { { 0 } }, Uf[4], U[4], w[4], wh;
     osa_alloc_info info;
     int b, sgn, order, i, refused = 0;
-    osa_params_default(&p);
-    osa_mixer_init(&mx, &p.model);
-    wh = p.omega_max * p.omega_max;
-    for (i = 0; i < 4; i++) H[i][i] = OSA_R(1.0);
+    wh = default_rotors(&p, &mx, H);
     for (order = 0; order < 3; order++)
         for (b = 0; b < 4; b++)
             for (sgn = 0; sgn < 16; sgn++) {
