@@ -74,3 +74,24 @@ def test_cli_command(tmp_path):
                           "--out", str(tmp_path), "--jobs", "1"])
     assert args.func(args) == 0
     assert len(_rows(tmp_path)) == 2
+
+
+def test_every_benchmarked_controller_is_drawn_apart_and_alike_in_every_figure():
+    from osampc.compare.render import line_style
+    styles = [line_style(name, i) for i, name in enumerate(controllers.BENCHMARK)]
+    assert len({(s["color"], s["ls"]) for s in styles}) == len(controllers.BENCHMARK)
+    # a controller's colour is its own, not its place among those flown in one comparison
+    assert line_style("osa-flight", 0) == line_style("osa-flight", 5)
+    assert {n for n, s in zip(controllers.BENCHMARK, styles) if s["ls"] == "-"} == \
+        set(controllers.OSA_FAMILY)
+
+
+def test_the_thrust_panel_mean_is_a_centred_moving_average():
+    from osampc.compare.render import moving_mean
+    rng = np.random.default_rng(3)
+    u = rng.normal(size=200)
+    m = moving_mean(u, 5)
+    assert np.allclose(m[2:-2], np.convolve(u, np.ones(5) / 5, mode="valid"))
+    assert np.array_equal(moving_mean(u, 1), u)
+    # a plateau (saturation) stays at its level
+    assert np.allclose(moving_mean(np.full(50, 15.0), 9), 15.0)

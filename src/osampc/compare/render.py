@@ -92,35 +92,77 @@ def _failure(status: str) -> str:
     return label_of(status.removeprefix(FAILED))
 
 
+# The thrust panel shows U1 averaged over this window: under the paper's noise U1 moves by
+# several newtons from tick to tick and ten such traces hide one another; the mean keeps
+# the saturation plateaus and the drop. The table has the tick-level figures.
+THRUST_MEAN_WINDOW = 0.2  # [s]
+
+
+# tab10 with red and grey swapped, so that osa-flight (the registry's eighth) is red
+PALETTE = ("C0", "C1", "C2", "C7", "C4", "C5", "C6", "C3", "C9", "C8")
+
+
+def line_style(name: str, index: int) -> dict:
+    """How a controller is drawn in the overlays: the same colour in every figure (tab10, by
+    its place in the registry; `index`, its place among those flown, for one outside it),
+    solid for the OSA family and dashed for the baselines, and the pair the flight benchmark
+    compares (osa-flight, lqr-flight) thicker."""
+    flight = name.endswith("-flight")
+    place = controllers.BENCHMARK.index(name) if name in controllers.BENCHMARK else index
+    return {"color": PALETTE[place % len(PALETTE)], "ls": "-" if name in controllers.OSA_FAMILY else "--",
+            "lw": 1.8 if flight else 1.0, "zorder": 3 if flight else 2}
+
+
+def moving_mean(values, window: int):
+    """values averaged over `window` samples centred on each one (shorter at the ends)."""
+    import numpy as np  # noqa: PLC0415
+    from scipy.ndimage import uniform_filter1d  # noqa: PLC0415
+    values = np.asarray(values, dtype=float)
+    return values if window <= 1 else uniform_filter1d(values, window, mode="nearest")
+
+
 def plot_scenario(name: str, runs, sc, path: Path) -> None:
     import matplotlib  # noqa: PLC0415
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # noqa: PLC0415
-    # constrained layout: it makes room for a legend of every controller, where tight_layout
-    # warned that it could not
-    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True, layout="constrained")
+    fig, axes = plt.subplots(4, 1, figsize=(11, 10), sharex=True, layout="constrained")
     ref = None
-    for r in runs:
+    window = 1
+    for index, r in enumerate(runs):
         if r.arrays is None:
             continue
         a = r.arrays
         if ref is None:
             ref = reference(sc, a["t"])
             for ax, k in zip(axes[:3], range(3)):
-                ax.plot(a["t"], ref[:, k], "k--", lw=1, label="reference")
+                ax.plot(a["t"], ref[:, k], color="0.35", ls=(0, (1, 1.5)), lw=1.6,
+                        label="reference", zorder=4)
+            if len(a["t"]) > 1:
+                window = max(1, round(THRUST_MEAN_WINDOW / float(a["t"][1] - a["t"][0])))
         # a failed run (rolled over, diverged) dotted, what failed in the legend (the
         # status's words before its numbers: the table has them)
         ok = r.status == "ok"
         label = r.controller if ok else f"{r.controller} ({_failure(r.status)})"
-        for ax, key in zip(axes, ("x", "y", "z", "U1")):
-            ax.plot(a["t"], a[key], lw=1, ls="-" if ok else ":", label=label)
-    for ax, lab in zip(axes, ("x [m]", "y [m]", "z [m]", "U1 thrust [N]")):
+        style = line_style(r.controller, index)
+        if not ok:
+            style["ls"] = ":"
+        for ax, key in zip(axes[:3], ("x", "y", "z")):
+            ax.plot(a["t"], a[key], label=label, **style)
+        axes[3].plot(a["t"], moving_mean(a["U1"], window), label=label, **style)
+    thrust = (f"U1 thrust [N], {THRUST_MEAN_WINDOW:g} s mean" if window > 1 else "U1 thrust [N]")
+    for ax, lab in zip(axes, ("x [m]", "y [m]", "z [m]", thrust)):
         ax.set_ylabel(lab)
         ax.grid(True, alpha=0.3)
     axes[3].axhline(sc.controller.U_max[0], color="gray", lw=0.8, ls=":")
+    axes[3].annotate("U1_max", (1.0, sc.controller.U_max[0]), xycoords=("axes fraction", "data"),
+                     ha="right", va="top", fontsize=7, color="gray")
     axes[-1].set_xlabel("time t [s]")
-    axes[0].legend(loc="best", fontsize=7, ncol=4)
-    axes[0].set_title(f"{name}: {sc.description or ''}", fontsize=9)
+    # one legend for the four panels, outside them: inside, it covered the x trace
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right upper", fontsize=8, frameon=False,
+               handlelength=3, title="solid: OSA family\ndashed: baselines",
+               title_fontsize=7, alignment="left")
+    fig.suptitle(f"{name}: {sc.description or ''}", fontsize=10)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
