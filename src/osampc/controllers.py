@@ -82,14 +82,30 @@ def _lqr(sc):
     return sc, LqrControl()
 
 
+def on_estimate(sc):
+    """sc with its [estimator] turned on (its tuning as the file gives it, else the core's
+    defaults), for a controller whose law reads the disturbance estimate; a scenario that
+    turns it on itself is returned as it is. Without it the estimate is zero and
+    lqr-flight would fly as lqr (docs/decisions.md, "The flight controllers bring their
+    estimator")."""
+    if sc.estimator.enabled:
+        return sc
+    from .scenario import parse_scenario  # noqa: PLC0415
+    data = sc.model_dump()
+    data["estimator"] = {**data["estimator"], "enabled": True}
+    # the checks an estimator adds (the IMU's noise, the position latency), by field name
+    return parse_scenario(data, f"{sc.name or 'the scenario'} with [estimator] enabled = true "
+                                "(osa-flight and lqr-flight fly on the estimate)")
+
+
 def _osa_flight(sc):
     from .flight import OsaTunedControl  # noqa: PLC0415
-    return osa_scenario(sc, True, rotor=True), OsaTunedControl()
+    return osa_scenario(on_estimate(sc), True, rotor=True), OsaTunedControl()
 
 
 def _lqr_flight(sc):
     from .baselines.lqr_c import LqrControl  # noqa: PLC0415
-    return sc, LqrControl(name="lqr-flight", disturbance_ff=True)
+    return on_estimate(sc), LqrControl(name="lqr-flight", disturbance_ff=True)
 
 
 def _nmpc(sc):
@@ -131,11 +147,12 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
     ControllerSpec("osa-flight", C_LOOP, "OSA law 2b, rotor mode with prioritized allocation "
                    "(a share of roll/pitch > thrust > roll/pitch > yaw; [controller] yaw_share puts a "
                    "share of yaw before the thrust), offset-free prediction "
-                   "from the disturbance estimate, altitude before the lateral tilt "
+                   "from the disturbance estimate (the scenario's [estimator], turned on if the file "
+                   "leaves it off), altitude before the lateral tilt "
                    "([controller.position] lateral_margin)", "`osampc tune` weights for the LQR's poles (model.md §2i)",
                    _osa_flight),
     ControllerSpec("lqr-flight", C_LOOP, "the LQR with the disturbance estimate as "
-                   "feed-forward", "`baselines/gains/lqr.toml`, scaled as lqr's", _lqr_flight),
+                   "feed-forward (the [estimator] turned on as for osa-flight)", "`baselines/gains/lqr.toml`, scaled as lqr's", _lqr_flight),
     ControllerSpec("nmpc", PYTHON_LOOP, "CasADi multiple shooting, N = 20 × 0.05 s, RK4, "
                    "IPOPT warm-started, rotor limits as constraints, disturbance observer on "
                    "altitude", "CasADi; LQR weights, `src/osampc/baselines/nmpc.py`", _nmpc),

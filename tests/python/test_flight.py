@@ -1,9 +1,7 @@
-"""osa-flight and lqr-flight (issue 12) in the registry and the C loop.
-
-Without the estimator (not in the simulator yet) the measurement's force_ext/torque_ext are
-zero: lqr-flight then flies exactly as lqr, and osa-flight's offset-free prediction sees no
-disturbance (its integral does the work). What holds already: osa-flight flies rotor mode
-with prioritized allocation, so no tick needs a rotor speed the true vehicle lacks."""
+"""osa-flight and lqr-flight (issue 12) in the registry and the C loop: their parameters,
+the estimator they fly on (turned on where the scenario leaves it off), and osa-flight's
+rotor mode with prioritized allocation, so that no tick needs a rotor speed the true
+vehicle lacks."""
 
 from __future__ import annotations
 
@@ -51,11 +49,44 @@ def test_osa_flight_installs_its_parameters():
     assert p.Qbar[0][1] != 0.0 and p.Qbar[0][1] == p.Qbar[1][0]   # tune's cross term
 
 
-def test_lqr_flight_is_lqr_without_an_estimate():
-    path = ROOT / "scenarios" / "bench" / "mission-feasible.toml"
-    _, a = _run("lqr", path)
-    _, b = _run("lqr-flight", path)
+def test_the_flight_controllers_bring_their_estimator(tmp_path):
+    """Without an estimate the measurement's force is zero and lqr-flight would fly as lqr
+    (docs/decisions.md, "The flight controllers bring their estimator"): on a scenario that
+    leaves [estimator] off, both turn it on, as if the file had said so, and nothing else."""
+    path = ROOT / "scenarios" / "bench" / "payload-drop.toml"
+    base = load_scenario(path)
+    assert not base.estimator.enabled
+    for name in ("osa-flight", "lqr-flight"):
+        sc, _ = controllers.build(name, base)
+        assert sc.estimator.enabled
+        assert sc.estimator.model_dump(exclude={"enabled"}) == base.estimator.model_dump(
+            exclude={"enabled"})
+        assert sc.model_dump(exclude={"estimator", "controller"}) == base.model_dump(
+            exclude={"estimator", "controller"})
+    written = tmp_path / "payload-drop-estimated.toml"
+    written.write_text(path.read_text(encoding="utf-8") + "\n[estimator]\nenabled = true\n",
+                       encoding="utf-8")
+    _, a = _run("lqr-flight", path)
+    _, b = _run("lqr-flight", written)
     assert np.array_equal(a.log, b.log)
+    # and the estimate is there to be fed forward: before the release the filter holds the
+    # 6 N payload (its force on the vehicle, -6 N along z up), after it nothing
+    t, fz = a.column("t"), a.column("Fz_hat")
+    W = base.payload.weight_N
+    assert np.median(fz[(t > 10.0) & (t < base.payload.release_time)]) == pytest.approx(-W, rel=0.05)
+    assert abs(np.median(fz[t > base.payload.release_time + 5.0])) < 0.05 * W
+    _, plain = _run("lqr", path)
+    assert not np.array_equal(plain.log, a.log)
+
+
+def test_a_flight_controller_on_a_scenario_its_estimator_cannot_take_is_refused():
+    from osampc.scenario import ScenarioError, parse_scenario
+    data = load_scenario(ROOT / "scenarios" / "bench" / "payload-drop.toml").model_dump()
+    data["sensing"] = {**data["sensing"], "model": "imu+position", "imu_rate": 100.0,
+                       "gyro_noise_density": 0.0}
+    sc = parse_scenario(data)   # valid without an estimator
+    with pytest.raises(ScenarioError, match=r"sensing\.gyro_noise_density > 0"):
+        controllers.build("lqr-flight", sc)
 
 
 def test_flight_altitude_poles_no_slower_than_the_lqr():
