@@ -155,3 +155,13 @@ def test_uniform_and_normal_statistics(tmp_path):
     assert u.min() >= 4.0 and u.max() < 8.0 and u.mean() == pytest.approx(6.0, abs=0.06)
     assert n.mean() == pytest.approx(0.65, abs=0.003) and n.std() == pytest.approx(0.05, rel=0.05)
     assert not any(math.isnan(x) for x in u)
+
+
+def test_readme_lists_the_shipped_campaigns_as_they_are():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    begin, end = "<!-- campaigns: begin -->", "<!-- campaigns: end -->"
+    block = readme[readme.index(begin) + len(begin):readme.index(end)].strip()
+    from osampc.campaign.catalogue import markdown_table
+    table = markdown_table(ROOT / "campaigns")
+    assert block == table
+    assert table.count("\n| `campaigns/") == len(list((ROOT / "campaigns").glob("*.toml")))

@@ -9,4 +9,5 @@ every controller flying the same draws, per-run metrics accumulated in C
   chunks.py      grouping runs into C calls, one chunk's rows
   runner.py      schedulers, atomic Parquet files, campaign.json, resume
   cli.py         `osampc campaign`
+  catalogue.py   the shipped campaigns as a table (README.md)
 """
