@@ -160,3 +160,37 @@ def test_metrics_are_labelled_with_their_units(built):
 def test_not_a_campaign_directory(tmp_path):
     with pytest.raises(report.CampaignReportError, match="no dataset"):
         report.write_report(tmp_path)
+
+
+def test_the_report_says_who_flies_on_the_estimate(tmp_path):
+    """A campaign whose controllers see different things (the flight pair on its estimator,
+    the rest on the measured state: docs/decisions.md, "The flight controllers bring their
+    estimator") says so above its tables; one from before the manifest recorded it says
+    nothing rather than guess."""
+    from osampc.campaign import runner
+    from osampc.campaign.spec import load_campaign
+    shipped = runner.manifest(load_campaign(BASE.parents[2] / "campaigns" / "payload-drop.toml"), 1)
+    assert shipped["flown_on"] == {"osa-flight": "estimate", "lqr-flight": "estimate",
+                                   "osa-integral": "measurement", "osa-rotor": "measurement",
+                                   "pid": "measurement", "se3-integral": "measurement",
+                                   "lqr": "measurement"}
+    flight = runner.manifest(load_campaign(BASE.parents[2] / "campaigns" / "flight-gust.toml"), 1)
+    assert set(flight["flown_on"].values()) == {"estimate"}
+    texts = {}
+    for name, flown in (("mixed", {"osa-integral": "measurement", "lqr": "estimate",
+                                   "pid": "measurement"}),
+                        ("old", None)):
+        out = tmp_path / name
+        out.mkdir()
+        _dataset(out, n_runs=40, chunk=40)
+        manifest = json.loads((out / "campaign.json").read_text())
+        if flown is not None:
+            manifest["flown_on"] = flown
+        (out / "campaign.json").write_text(json.dumps(manifest))
+        report.write_report(out, n_resamples=50)
+        texts[name] = (out / "report.html").read_text(), json.loads((out / "summary.json").read_text())
+    html, summary = texts["mixed"]
+    assert summary["on_estimate"] == ["lqr"]
+    assert "Sensing differs: lqr fly on the estimator" in " ".join(html.split())
+    html, summary = texts["old"]
+    assert summary["on_estimate"] is None and "Sensing differs" not in html

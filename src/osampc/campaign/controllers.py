@@ -23,3 +23,11 @@ def controller_for(name: str, scenario: Scenario) -> tuple[Scenario, Controller]
                          f"{', '.join(CAMPAIGN_CONTROLLERS)}")
     sc, ctl = registry.build(name, scenario)
     return sc, ctl if ctl is not None else OsaControl()
+
+
+def flown_on(names: list[str], base: Scenario) -> dict[str, str]:
+    """What each controller flies on in a campaign of base: "estimate" (the estimator's, the
+    base's [estimator] on, or turned on by the controller: controllers.on_estimate) or
+    "measurement" (the sensors' readings as the scenario makes them)."""
+    return {n: "estimate" if controller_for(n, base)[0].estimator.enabled else "measurement"
+            for n in names}

@@ -111,6 +111,10 @@ def summarize(cols: dict, campaign: dict, n_resamples: int = stats.N_RESAMPLES) 
         "definitions": stats.__doc__.split("Definitions", 1)[-1].strip(),
         "metrics": {}, "paired": {}, "success": {}, "delivery": {}, "worst": {},
         "faults": _faults(cols, controllers),
+        # who flies on the estimate; None: a campaign.json before stop 30, or one that draws
+        # estimator.enabled (runner.manifest)
+        "on_estimate": (None if campaign.get("flown_on") is None else
+                        [c for c in controllers if campaign["flown_on"].get(c) == "estimate"]),
     }
     # one set of resamples of the runs serves every controller and metric: the
     # bootstrap of a paired difference resamples pairs

@@ -27,7 +27,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from .. import __version__
+from ..scenario import parse_scenario
 from .chunks import ROTOR_TOLERANCE, plan_chunks, run_chunk
+from .controllers import flown_on
 from .spec import Campaign
 
 RUNS_DIR = "runs"
@@ -68,6 +70,10 @@ def manifest(campaign: Campaign, n_chunks: int) -> dict:
         "chunk": s.chunk,
         "chunks": n_chunks,
         "parameters": [p.path for p in s.parameter],
+        # a campaign that draws estimator.enabled flies either, run by run
+        "flown_on": (None if any(p.path == "estimator.enabled" for p in s.parameter)
+                     else flown_on(list(s.controllers), parse_scenario(campaign.base,
+                                                                       campaign.base_path))),
     }
 
 
