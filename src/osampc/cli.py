@@ -84,6 +84,10 @@ def cmd_run(args, console: Console) -> int:
     out_dir = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
     check_out_dir(out_dir)
     sc_run, controller = registry.build(args.controller, sc)
+    if sc_run.estimator.enabled and not sc.estimator.enabled:
+        console.print(escape(f"{args.controller} flies on the estimate: [estimator] turned on "
+                             "for it (docs/decisions.md, \"The flight controllers bring their "
+                             "estimator\")"), highlight=False)
     with SignalGuard(defer=True) as signals, RunOutputs(out_dir) as outputs:
         start = time.perf_counter()
         result, _ = run_to_csv(sc_run, outputs.tmp, args.seed, controller=controller,
@@ -93,6 +97,8 @@ def cmd_run(args, console: Console) -> int:
             "scenario": str(args.scenario),
             "name": sc.name,
             "controller": args.controller,
+            # what the controller saw: the estimator's estimate or the sensors' readings
+            "flown_on": "estimate" if sc_run.estimator.enabled else "measurement",
             "osampc_version": __version__,
             "seed": result.seed,
             "wall_time_s": wall,

@@ -167,3 +167,16 @@ def test_controllers_lists_the_registry(capsys):
     out = capsys.readouterr().out
     for name, c in controllers.REGISTRY.items():
         assert f"| {name} | {c.loop} |" in out
+
+
+def test_a_flight_controller_says_it_turned_the_estimator_on(tmp_path, capsys):
+    scenario = str(SCENARIOS / "bench" / "payload-drop.toml")   # no [estimator]
+    for name in ("lqr-flight", "lqr"):
+        assert main(["run", scenario, "--controller", name, "--out", str(tmp_path / name)]) == 0
+        out = " ".join(capsys.readouterr().out.split())
+        s = json.loads((tmp_path / name / "summary.json").read_text())
+        if name == "lqr-flight":
+            assert "lqr-flight flies on the estimate: [estimator] turned on for it" in out
+            assert s["flown_on"] == "estimate"
+        else:
+            assert "turned on" not in out and s["flown_on"] == "measurement"
