@@ -145,14 +145,15 @@ REGISTRY: dict[str, ControllerSpec] = {s.name: s for s in (
                    "anti-windup switch and clamp from the scenario's [controller.altitude], "
                    "as OSA's", _lqr),
     ControllerSpec("osa-flight", C_LOOP, "OSA law 2b, rotor mode with prioritized allocation "
-                   "(a share of roll/pitch > thrust > roll/pitch > yaw; [controller] yaw_share puts a "
-                   "share of yaw before the thrust), offset-free prediction "
-                   "from the disturbance estimate (the scenario's [estimator], turned on if the file "
-                   "leaves it off), altitude before the lateral tilt "
-                   "([controller.position] lateral_margin)", "`osampc tune` weights for the LQR's poles (model.md §2i)",
-                   _osa_flight),
+                   "(a share of roll/pitch > thrust > roll/pitch > yaw; [controller] yaw_share "
+                   "puts a share of yaw before the thrust), offset-free prediction "
+                   "from the disturbance estimate (the scenario's [estimator], turned on if "
+                   "the file leaves it off), altitude before the lateral tilt "
+                   "([controller.position] lateral_margin)",
+                   "`osampc tune` weights for the LQR's poles (model.md §2i)", _osa_flight),
     ControllerSpec("lqr-flight", C_LOOP, "the LQR with the disturbance estimate as "
-                   "feed-forward (the [estimator] turned on as for osa-flight)", "`baselines/gains/lqr.toml`, scaled as lqr's", _lqr_flight),
+                   "feed-forward (the [estimator] turned on as for osa-flight)",
+                   "`baselines/gains/lqr.toml`, scaled as lqr's", _lqr_flight),
     ControllerSpec("nmpc", PYTHON_LOOP, "CasADi multiple shooting, N = 20 × 0.05 s, RK4, "
                    "IPOPT warm-started, rotor limits as constraints, disturbance observer on "
                    "altitude", "CasADi; LQR weights, `src/osampc/baselines/nmpc.py`", _nmpc),

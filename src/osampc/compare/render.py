@@ -109,7 +109,8 @@ def line_style(name: str, index: int) -> dict:
     compares (osa-flight, lqr-flight) thicker."""
     flight = name.endswith("-flight")
     place = controllers.BENCHMARK.index(name) if name in controllers.BENCHMARK else index
-    return {"color": PALETTE[place % len(PALETTE)], "ls": "-" if name in controllers.OSA_FAMILY else "--",
+    return {"color": PALETTE[place % len(PALETTE)],
+            "ls": "-" if name in controllers.OSA_FAMILY else "--",
             "lw": 1.8 if flight else 1.0, "zorder": 3 if flight else 2}
 
 
