@@ -67,3 +67,47 @@ class OsaTunedControl(Controller):
             nat.lib.osa_reset(sim.controllers + i, list(v.initial_pos), v.initial_yaw)
         self.controllers = sim.controllers
         nat.lib.osa_sim_set_osa_controllers(sim.sim, sim.controllers)
+
+
+def flight_structs(sc):
+    """osa-flight's parameters and its estimator's, as `osampc run --controller osa-flight`
+    flies sc (the registry's build: law 2b, rotor mode, the [estimator] on), for the C header
+    of `osampc tune --flight --header` (c_export)."""
+    from . import controllers  # noqa: PLC0415 (the registry imports this module)
+    from .c_export import Struct  # noqa: PLC0415
+    from .params import osa_estimator_params, osa_params  # noqa: PLC0415
+    flown, ctl = controllers.build("osa-flight", sc)
+    p = osa_params(flown)
+    ctl.adjust(p, flown)
+    est = osa_estimator_params(flown)
+    out = [Struct("osa_params", "osampc_flight_params", "osa_params_default", p,
+                  "osa-flight's osa_params (docs/model.md §2e', §2h, §2i, (2c.3a))")]
+    if flown.sensing.model == "paper":
+        out.append(Struct("osa_estimator_params", "osampc_flight_estimator_params",
+                          "osa_estimator_params_default", est.paper,
+                          "its estimator (docs/model.md §5a)",
+                          "osampc/estimator.h"))
+    else:
+        out += [Struct("osa_att_params", "osampc_flight_attitude_filter_params",
+                       "osa_att_params_default", est.att,
+                       "its attitude filter (docs/model.md §5b)", "osampc/attitude_filter.h"),
+                Struct("osa_posfilter_params", "osampc_flight_position_filter_params",
+                       "osa_posfilter_params_default", est.position,
+                       "its position filter (docs/model.md §5c)", "osampc/position_filter.h")]
+    return out
+
+
+# How firmware flies the header of flight_structs on the sensing "paper" (a state measurement
+# each tick, as a flight controller's own estimator gives it): its comment says so.
+FLIGHT_USAGE = (
+    "osa-flight as `osampc run --controller osa-flight` flies this scenario:",
+    "  osa_params p; osa_controller c; osa_estimator_params ep; osa_estimator e;",
+    "  osa_estimate est; osa_output out;  (out.U zeroed before the first tick)",
+    "  osampc_flight_params(&p); osa_init(&c, &p); osa_reset(&c, pos0, yaw0);",
+    "  osampc_flight_estimator_params(&ep); osa_estimator_init(&e, &ep);",
+    "  osa_estimator_reset(&e, &first_measurement);",
+    "  each tick: osa_estimator_update(&e, &meas, out.U, dt, &est);",
+    "             osa_update(&c, &est.state, &setpoint, dt, &out);  (out.U: the command)",
+    "The estimate's force_ext and torque_ext are the disturbance the offset-free",
+    "prediction reads (docs/model.md §2h).",
+)

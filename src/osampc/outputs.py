@@ -83,3 +83,17 @@ class RunOutputs:
     def __exit__(self, *exc) -> None:
         if not self._done:
             self.discard()
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """data to path through a temporary file in the same directory, then a rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,4 +1,6 @@
-"""Weights from poles: `osampc tune SCENARIO [--poles CHANNEL=p1,p2,...]` (model.md §2i).
+"""Weights from poles: `osampc tune SCENARIO [--poles CHANNEL=p1,p2,...] [--flight]
+[--header FILE]` (model.md §2i). --flight gives osa-flight's weights (flight.flight_tuning);
+--header writes the parameters as a C header for firmware (c_export).
 
 OSA's unconstrained step is linear in the error, so each channel's closed loop about hover is
 a linear ODE whose characteristic polynomial follows from the weights (model.md §2a-2c, §2i):
@@ -263,11 +265,50 @@ def parse_poles(items: list[str] | None) -> dict[str, np.ndarray]:
     return out
 
 
+def _header(args, sc: Scenario, t: Tuning) -> str:
+    """The C header of --header: osa-flight's parameters and its estimator's with --flight,
+    else the scenario's osa_params with t's weights."""
+    import hashlib  # noqa: PLC0415
+    from pathlib import Path  # noqa: PLC0415
+
+    from . import __version__  # noqa: PLC0415
+    from .c_export import Struct, guard_of, header  # noqa: PLC0415
+    from .params import osa_params  # noqa: PLC0415
+    usage: tuple[str, ...] = ()
+    if args.flight:
+        from .flight import FLIGHT_USAGE, flight_structs  # noqa: PLC0415
+        structs = flight_structs(sc)
+        usage = FLIGHT_USAGE if sc.sensing.model == "paper" else ()
+    else:
+        p = osa_params(sc)
+        t.apply(p)
+        structs = [Struct("osa_params", "osampc_tuned_params", "osa_params_default", p,
+                          "the scenario's osa_params with the weights of `osampc tune`")]
+    source = Path(args.scenario)
+    command = " ".join(["osampc tune", str(source), *(f"--poles {p}" for p in args.poles or []),
+                        *(["--flight"] if args.flight else []),
+                        "--header", Path(args.header).name])
+    digest = hashlib.sha256(source.read_bytes()).hexdigest()
+    return header(structs, guard_of(Path(args.header).name),
+                  [command, f"osampc {__version__}; {source.name} sha256 {digest[:16]}"], usage)
+
+
 def cmd_tune(args, console) -> int:
     from rich.table import Table  # noqa: PLC0415
     sc = load_scenario(args.scenario)
-    t = tune(sc, parse_poles(args.poles), sc.name)
-    table = Table(title=f"OSA weights from poles: {t.scenario}")
+    if args.flight and args.poles:
+        raise InputError("--flight: osa-flight's poles are the LQR baseline's (flight.py, "
+                         "flight_tuning); give --poles without --flight for others")
+    if args.flight:
+        from .flight import flight_tuning  # noqa: PLC0415
+        t = flight_tuning(sc)
+    else:
+        t = tune(sc, parse_poles(args.poles), sc.name)
+    if args.header:
+        from .outputs import write_atomic  # noqa: PLC0415
+        text = _header(args, sc, t)     # before any output: a failure writes nothing
+    table = Table(title=f"OSA weights from poles: {t.scenario}"
+                        + (" (osa-flight)" if args.flight else ""))
     for col in ("channel", "target poles", "achieved poles (model.md §2i)", "rel. error", "note"):
         table.add_column(col)
     for ch in t.channels.values():
@@ -288,6 +329,9 @@ def cmd_tune(args, console) -> int:
                   f"R = diag({z['r']:.6g}, {xy['r_att'][0]:.6g}, {xy['r_att'][1]:.6g}, "
                   f"{yaw['r']:.6g}), R_pos = diag({xy['r_pos'][0]:.6g}, {xy['r_pos'][1]:.6g}) "
                   "(the scenario's)", highlight=False)
+    if args.header:
+        write_atomic(args.header, text.encode())
+        console.print(f"C header: {args.header}", highlight=False)
     return 0
 
 
@@ -297,4 +341,10 @@ def add_commands(sub) -> None:
     p.add_argument("--poles", action="append", metavar="CHANNEL=P1,P2,...",
                    help="target poles of a channel: z (3, law 2b), xy (4, position–attitude "
                         "cascade), yaw (2); default the LQR baseline's")
+    p.add_argument("--flight", action="store_true",
+                   help="osa-flight's weights (the LQR's poles, its altitude no slower than "
+                        "the LQR's) and, with --header, its whole controller and estimator")
+    p.add_argument("--header", metavar="FILE",
+                   help="write the parameters as a C header (static inline functions that "
+                        "fill osa_params, and with --flight the estimator's parameters)")
     p.set_defaults(func=cmd_tune)

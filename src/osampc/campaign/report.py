@@ -20,15 +20,14 @@ import hashlib
 import io
 import json
 import math
-import os
 import shlex
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .. import _native as nat
 from ..faults import label_of
+from ..outputs import write_atomic
 from . import stats
 
 # The metric that decides delivery (|z - z_target| at the release) and ranks the
@@ -241,20 +240,6 @@ def figures(cols: dict, controllers: list[str]) -> list[dict]:
 
 
 # --- writing -------------------------------------------------------------------------
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """data to path through a temporary file in the same directory, then a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
 
 def _json_safe(obj):
     if isinstance(obj, dict):
