@@ -102,14 +102,16 @@ def test_on_imu_and_position_the_header_carries_both_filters(tmp_path):
     base = ROOT / "scenarios" / "bench" / "payload-drop.toml"
     path = tmp_path / "imu.toml"
     # the plant steps at 1 ms here so that the IMU's 500 Hz default is a whole multiple
-    text = base.read_text(encoding="utf-8").replace("[simulation]", "[simulation]\ndt_plant = 0.001", 1)
+    text = base.read_text(encoding="utf-8")
+    text = text.replace("[simulation]", "[simulation]\ndt_plant = 0.001", 1)
     path.write_text(text + '\n[sensing]\nmodel = "imu+position"\n', encoding="utf-8")
     header = tmp_path / "imu_flight.h"
     assert main(["tune", str(path), "--flight", "--header", str(header)]) == 0
     text = header.read_text(encoding="utf-8")
     assert "osampc_flight_estimator_params" not in text
     got = _dump(header, [("osa_att_params", "osampc_flight_attitude_filter_params"),
-                         ("osa_posfilter_params", "osampc_flight_position_filter_params")], tmp_path)
+                         ("osa_posfilter_params", "osampc_flight_position_filter_params")],
+                tmp_path)
     flown, _ = controllers.build("osa-flight", load_scenario(path))
     est = osa_estimator_params(flown)
     assert got == (nat.ffi.buffer(nat.ffi.addressof(est, "att"))[:]
