@@ -3,7 +3,7 @@
 #  1. src/core/ holds one wrapper per core source (core/src/*.c), each listed in its Kbuild;
 #  2. the app's sources compile for the Crazyflie 2.x (STM32F405) with arm-none-eabi-gcc, the
 #     firmware's flags (-std=gnu11, -Os, -Wall -Wmissing-braces -Wdouble-promotion) plus
-#     -Wextra -Werror, in both output modes, against the firmware's interface headers at
+#     -Wextra -Werror, in the three modes (box, rotor QP, osa-flight), against the firmware's interface headers at
 #     CRAZYFLIE_BASE; no soft double calls, no malloc;
 #  3. the host flight (tests/crazyflie/): the same sources fly the simulator.
 # usage: check.sh [CRAZYFLIE_BASE] [BUILD_DIR]
@@ -55,7 +55,7 @@ if command -v arm-none-eabi-gcc >/dev/null; then
     { echo "crazyflie check FAILED: src/Kbuild does not build core/" >&2; exit 1; }
   mapfile -t srcs < <(sed -n "s|^obj-y += \(.*\)\.o\$|$here/src/\1.c|p" "$here/src/Kbuild";
                       sed -n "s|^obj-y += \(.*\)\.o\$|$here/src/core/\1.c|p" "$here/src/core/Kbuild")
-  for mode in OSA_CF_FORCE OSA_CF_FORCE_TORQUE; do
+  for mode in OSA_CF_FORCE OSA_CF_FORCE_TORQUE OSA_CF_FLIGHT; do
     mkdir -p "$out/$mode"
     for src in "${srcs[@]}"; do
       arm-none-eabi-gcc "${flags[@]}" -DOSA_CF_OUTPUT=$mode -c "$src" \
@@ -80,3 +80,4 @@ cmake -S "$root/tests/crazyflie" -B "$build" -DCRAZYFLIE_BASE="$base" >/dev/null
 cmake --build "$build" -j "${JOBS:-2}" >/dev/null
 "$build/test_crazyflie_force"
 "$build/test_crazyflie_force_torque"
+"$build/test_crazyflie_flight"

@@ -33,8 +33,13 @@ set(firmware_includes ${app} ${CRAZYFLIE_BASE}/src/modules/interface
   ${CRAZYFLIE_BASE}/src/utils/interface/lighthouse)
 file(GLOB app_core CONFIGURE_DEPENDS ${app}/core/*.c)
 
-foreach(mode FORCE FORCE_TORQUE)
+foreach(mode FORCE FORCE_TORQUE FLIGHT)
   string(TOLOWER ${mode} name)
+  if(mode STREQUAL FORCE_TORQUE)   # osa-flight (FLIGHT) commands motor forces, as FORCE
+    set(force_mode 0)
+  else()
+    set(force_mode 1)
+  endif()
   add_library(app_${name} OBJECT ${app}/controller_osa.c ${app}/osa_crazyflie.c ${app_core})
   set_target_properties(app_${name} PROPERTIES C_STANDARD 11 C_EXTENSIONS ON)
   target_compile_options(app_${name} PRIVATE -Wdouble-promotion)
@@ -56,7 +61,7 @@ foreach(mode FORCE FORCE_TORQUE)
   add_executable(test_crazyflie_${name} test_crazyflie_flight.c ${hidden})
   set_target_properties(test_crazyflie_${name} PROPERTIES C_STANDARD 11 C_EXTENSIONS ON)
   target_compile_definitions(test_crazyflie_${name} PRIVATE CONFIG_CONTROLLER_OOT=1
-    FORCE_MODE=$<STREQUAL:${mode},FORCE>)
+    FORCE_MODE=${force_mode} FLIGHT_LAW=$<STREQUAL:${mode},FLIGHT>)
   target_include_directories(test_crazyflie_${name} PRIVATE ${firmware_includes})
   target_link_libraries(test_crazyflie_${name} PRIVATE osampc_sim osampc_core m)
 endforeach()

@@ -8,7 +8,8 @@
  * sensorData_t with the gyro's body rates in deg/s, setpoint_t in modeAbs),
  * calls controllerOutOfTree with the stabilizer step, and turns the control_t
  * back into U (normalizedForces through the rotor table, or thrust and
- * torques). Built twice, once per output mode (FORCE_MODE 1: controlModeForce).
+ * torques). Built three times: per output mode (FORCE_MODE 1: controlModeForce), and for
+ * osa-flight (FLIGHT_LAW 1: its estimator and parameters, controlModeForce).
  *
  * The simulator is double by design and links the double core; the app runs
  * the float core. Both are osa_* symbols, so CMakeLists.txt links the app and
@@ -302,6 +303,38 @@ static void payload_drop(void)
     if (FORCE_MODE) CHECK(f.f_min >= 0.0 && f.f_max <= 1.0, "normalized force outside [0, 1]");
 }
 
+/* Held on the ground for 3 s by a target 10 cm below it (as a landing command may ask),
+ * then up to 1 m: the vehicle lifts off as its reference does (the reference filter's step
+ * from -0.1 m, docs/model.md §2d), within 0.5 s of the reference's passing 1 cm, and
+ * settles on it without overshooting 1 m by more than 10 cm. */
+static void takeoff(void)
+{
+    static flight f;
+    const double t_sp[2] = { 0.0, 3.0 }, sp[8] = { 0.0, 0.0, -0.1, 0.0, 0.0, 0.0, 1.0, 0.0 };
+    const long n = 20000; /* 20 s */
+    osa_sim_vehicle v;
+    double z_max = 0.0, lift_off = -1.0, ref_at = -1.0, z_ref;
+    long k;
+
+    crazyflie(&v, 0.0, INFINITY);
+    v.initial_pos[2] = 0.0;
+    CHECK(fly(&f, &v, 2, t_sp, sp, n, log_buf) == 0, "simulation failed");
+    for (k = 0; k < n; k++) {
+        double t = LOG(k, OSA_L_T);
+        z_max = fmax(z_max, LOG(k, OSA_L_Z));
+        if (lift_off < 0.0 && LOG(k, OSA_L_Z) > 0.01) lift_off = t;
+        if (ref_at < 0.0 && t > 3.0 && -0.1 + step_reference(1.1, 0.5, 3.0, t) > 0.01) ref_at = t;
+    }
+    z_ref = -0.1 + step_reference(1.1, 0.5, 3.0, LOG(n - 1, OSA_L_T));
+    printf("take-off: lift-off (z > 1 cm) at %.3f s, the reference's at %.3f s; peak z %.4f m, "
+           "final z %.6f m against the reference's %.6f m\n",
+           lift_off, ref_at, z_max, LOG(n - 1, OSA_L_Z), z_ref);
+    CHECK(lift_off >= ref_at && lift_off < ref_at + 0.5, "lift-off at %.3g s", lift_off);
+    CHECK(z_max < 1.1, "overshoot to %.4g m", z_max);
+    CHECK(fabs(LOG(n - 1, OSA_L_Z) - z_ref) < 1e-3, "final z %.6g m", LOG(n - 1, OSA_L_Z));
+    if (FORCE_MODE) CHECK(f.f_min >= 0.0 && f.f_max <= 1.0, "normalized force outside [0, 1]");
+}
+
 /* Not flying (mode.z disabled): zero command, whatever the state. */
 static void disabled_is_zero(void)
 {
@@ -323,15 +356,19 @@ static void disabled_is_zero(void)
 
 int main(void)
 {
-    static const check_case cases[] = { CASE(hover), CASE(step), CASE(payload_drop),
+    static const check_case cases[] = { CASE(hover), CASE(step), CASE(payload_drop), CASE(takeoff),
                                         CASE(disabled_is_zero) };
     int rc;
     log_buf = malloc(sizeof(double) * OSA_L_NCOLS * MAX_TICKS);
     if (!log_buf) return 2;
-    printf("Crazyflie out-of-tree controller, output %s\n",
-           FORCE_MODE ? "controlModeForce (rotor QP)" : "controlModeForceTorque (box)");
-    rc = check_run(FORCE_MODE ? "test_crazyflie_force" : "test_crazyflie_force_torque", cases,
-                   CHECK_NCASES(cases));
+    printf("Crazyflie out-of-tree controller, %s\n",
+           FLIGHT_LAW   ? "osa-flight on its estimator, controlModeForce"
+           : FORCE_MODE ? "output controlModeForce (rotor QP)"
+                        : "output controlModeForceTorque (box)");
+    rc = check_run(FLIGHT_LAW   ? "test_crazyflie_flight"
+                   : FORCE_MODE ? "test_crazyflie_force"
+                                : "test_crazyflie_force_torque",
+                   cases, CHECK_NCASES(cases));
     free(log_buf);
     return rc;
 }

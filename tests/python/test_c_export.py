@@ -116,3 +116,15 @@ def test_on_imu_and_position_the_header_carries_both_filters(tmp_path):
     est = osa_estimator_params(flown)
     assert got == (nat.ffi.buffer(nat.ffi.addressof(est, "att"))[:]
                    + nat.ffi.buffer(nat.ffi.addressof(est, "position"))[:])
+
+
+def test_the_crazyflie_header_is_current(tmp_path, monkeypatch):
+    """firmware/crazyflie/src/osa_flight_params.h is committed (the firmware builds without
+    Python) and is what `osampc tune --flight --header` makes of the scenario that states the
+    Crazyflie: regenerate it when this fails (the command is in its first lines)."""
+    committed = ROOT / "firmware" / "crazyflie" / "src" / "osa_flight_params.h"
+    monkeypatch.chdir(ROOT)
+    fresh = tmp_path / committed.name
+    assert main(["tune", "scenarios/crazyflie-payload.toml", "--flight", "--header",
+                 str(fresh)]) == 0
+    assert fresh.read_text(encoding="utf-8") == committed.read_text(encoding="utf-8")

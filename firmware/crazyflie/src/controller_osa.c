@@ -12,7 +12,8 @@
 #define OSA_CF_RATE_HZ RATE_500_HZ /* the firmware's attitude rate */
 #endif
 #ifndef OSA_CF_OUTPUT
-#define OSA_CF_OUTPUT OSA_CF_FORCE /* rotor-space QP, normalized motor forces */
+/* rotor-space QP, normalized motor forces; OSA_CF_FLIGHT: osa-flight on its estimator */
+#define OSA_CF_OUTPUT OSA_CF_FORCE
 #endif
 
 static osa_cf osa_controller_instance;

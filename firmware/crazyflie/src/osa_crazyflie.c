@@ -3,6 +3,7 @@
 #include <math.h>
 #include <string.h>
 #include "osa_crazyflie.h"
+#include "osa_flight_params.h"
 
 #define OSA_CF_PI 3.14159265358979f
 #define DEG2RAD   (OSA_CF_PI / 180.0f)
@@ -13,6 +14,10 @@ void osa_cf_params(osa_params *p, osa_cf_output output)
     float w_max_sq, n[4][4];
     int i, k;
 
+    if (output == OSA_CF_FLIGHT) { /* generated from the scenario that states this vehicle */
+        osampc_flight_params(p);
+        return;
+    }
     osa_params_default(p); /* the paper's gains, law 2b with anti-windup */
     v->mass = OSA_CF_MASS;
     v->inertia[0] = OSA_CF_IXX;
@@ -56,18 +61,29 @@ int osa_cf_init(osa_cf *cf, osa_cf_output output, float rate_hz)
     bad = osa_params_check(&p);
     osa_init(&cf->ctrl, &p);
     if (bad) return bad;
+    if (output == OSA_CF_FLIGHT) {
+        osa_estimator_params ep;
+        osampc_flight_estimator_params(&ep);
+        osa_estimator_init(&cf->est, &ep);
+        if (cf->est.params_bad) return -2;
+    }
     if (!(rate_hz > 0.0f && rate_hz <= 1000.0f)) return -1;
     cf->dt = 1.0f / rate_hz;
     return 0;
 }
 
-bool osa_cf_test(const osa_cf *cf) { return cf->ctrl.params_bad == 0 && cf->dt > 0.0f; }
+bool osa_cf_test(const osa_cf *cf)
+{
+    return cf->ctrl.params_bad == 0 && cf->dt > 0.0f &&
+           (cf->output != OSA_CF_FLIGHT || cf->est.params_bad == 0);
+}
 
 /* Zero thrust and torque in the mode of this controller. */
 static void command_zero(const osa_cf *cf, control_t *control)
 {
     memset(control, 0, sizeof *control);
-    control->controlMode = cf->output == OSA_CF_FORCE ? controlModeForce : controlModeForceTorque;
+    control->controlMode =
+        cf->output == OSA_CF_FORCE_TORQUE ? controlModeForceTorque : controlModeForce;
 }
 
 /* The core's measurement from the Crazyflie state: Euler angles from the legacy attitude
@@ -127,7 +143,21 @@ unsigned osa_cf_update(osa_cf *cf, control_t *control, const setpoint_t *setpoin
         for (k = 0; k < 3; k++) cf->target[k] = m.pos[k];
         cf->target_yaw = m.euler[2];
         osa_reset(&cf->ctrl, m.pos, m.euler[2]);
+        if (cf->output == OSA_CF_FLIGHT) {
+            /* the estimate starts at this measurement, no disturbance known; the first
+             * prediction waits for a command to predict with (the next tick) */
+            cf->est_status = osa_estimator_reset(&cf->est, &m);
+            cf->airborne = m.pos[2] > OSA_CF_AIRBORNE_Z;
+        }
         cf->running = true;
+    } else if (cf->output == OSA_CF_FLIGHT) {
+        /* The estimator predicts with the command held since the last tick, and learns the
+         * ground's reaction as no disturbance while landed (docs/model.md §5a). */
+        osa_estimate est;
+        if (m.pos[2] > OSA_CF_AIRBORNE_Z) cf->airborne = true;
+        osa_estimator_set_landed(&cf->est, !cf->airborne);
+        cf->est_status = osa_estimator_update(&cf->est, &m, cf->last.U, cf->dt, &est);
+        m = est.state;
     }
     take_setpoint(cf, setpoint);
     for (k = 0; k < 3; k++) sp.pos[k] = cf->target[k];
@@ -135,7 +165,7 @@ unsigned osa_cf_update(osa_cf *cf, control_t *control, const setpoint_t *setpoin
 
     cf->status = osa_update(&cf->ctrl, &m, &sp, cf->dt, &cf->last);
     command_zero(cf, control);
-    if (cf->output == OSA_CF_FORCE) {
+    if (cf->output != OSA_CF_FORCE_TORQUE) {
         /* Per-motor force f_i = alpha w_i of U = A w, as a fraction of THRUST_MAX. */
         float w[4];
         osa_mixer_inverse(&cf->ctrl.mixer, cf->last.U, w);
