@@ -28,6 +28,8 @@ class Struct:
     value: object        # the cdata, filled as the simulator flies it
     what: str            # one line for the function's comment
     include: str = "osampc/osa.h"
+    owner: object = None  # the cdata value is a field of, if any: a field does not keep
+                          # its owner's memory alive (cffi)
 
 
 def _leaves(ctype, prefix: str):

@@ -86,14 +86,16 @@ def flight_structs(sc):
         out.append(Struct("osa_estimator_params", "osampc_flight_estimator_params",
                           "osa_estimator_params_default", est.paper,
                           "its estimator (docs/model.md §5a)",
-                          "osampc/estimator.h"))
+                          "osampc/estimator.h", owner=est))
     else:
         out += [Struct("osa_att_params", "osampc_flight_attitude_filter_params",
                        "osa_att_params_default", est.att,
-                       "its attitude filter (docs/model.md §5b)", "osampc/attitude_filter.h"),
+                       "its attitude filter (docs/model.md §5b)", "osampc/attitude_filter.h",
+                       owner=est),
                 Struct("osa_posfilter_params", "osampc_flight_position_filter_params",
                        "osa_posfilter_params_default", est.position,
-                       "its position filter (docs/model.md §5c)", "osampc/position_filter.h")]
+                       "its position filter (docs/model.md §5c)", "osampc/position_filter.h",
+                       owner=est)]
     return out
 
 

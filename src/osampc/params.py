@@ -108,7 +108,8 @@ def osa_estimator_params(sc: Scenario):
     "imu+position" the [sensing] sensors' noise, the attitude and translational filters'
     defaults otherwise, [estimator] q_force and sigma0_force for the force state."""
     bundle = nat.new("osa_sim_estimator_params")
-    model = osa_params(sc).model
+    controller = osa_params(sc)  # held: a field of a cdata does not keep its owner alive
+    model = controller.model
     est = sc.estimator
     p = bundle.paper
     nat.lib.osa_estimator_params_default(nat.ffi.addressof(p))

@@ -44,7 +44,8 @@ def wind_force(sc: Scenario, t) -> np.ndarray:
     F = np.zeros((t.size, 3))
     if sc.wind.model == "none" or sc.wind.scale == 0:
         return F
-    cfg = osa_sim_config(sc).cfg
+    config = osa_sim_config(sc)  # held: the arrays cfg points to are its own
+    cfg = config.cfg
     out = nat.new("double", 3)
     for k, tk in enumerate(t):
         if sc.wind.model == "gust":

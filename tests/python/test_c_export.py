@@ -65,8 +65,8 @@ def test_the_flight_header_is_what_the_simulator_flies(tmp_path, scenario):
     sim = Simulator(flown, 1, controller=ctl)
     ctl.install(sim)
     p = nat.ffi.buffer(nat.ffi.addressof(sim.controllers[0], "p"))[:]
-    est = osa_estimator_params(flown).paper
-    e = nat.ffi.buffer(nat.ffi.addressof(est))[:]
+    bundle = osa_estimator_params(flown)  # held: its field .paper does not keep it alive
+    e = nat.ffi.buffer(nat.ffi.addressof(bundle.paper))[:]
     assert got == p + e
     # and the float build takes it as it is
     _dump(header, [("osa_params", "osampc_flight_params")], tmp_path, single=True)

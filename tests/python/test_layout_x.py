@@ -63,7 +63,8 @@ def rotor_wrench(sc: Scenario, omega: np.ndarray) -> np.ndarray:
 
 def test_scenario_layout_gives_the_x_table_to_plant_and_controller():
     sc = step_scenario("rigid")
-    for rotors in (osa_sim_vehicle(sc).rotor, osa_params(sc).model.rotor):
+    plant, controller = osa_sim_vehicle(sc), osa_params(sc)  # held: fields do not keep them
+    for rotors in (plant.rotor, controller.model.rotor):
         got = [(r.x, r.y, r.spin) for r in rotors]
         for (x, y, s), (gx, gy, gs) in zip(x_table(sc.vehicle.arm_length), got):
             assert gx == pytest.approx(x, rel=1e-15) and gy == pytest.approx(y, rel=1e-15)
@@ -145,7 +146,8 @@ def test_x_rotor_mode_keeps_every_rotor_inside_its_limits():
 def test_feasible_mission_in_x_delivers_the_payload():
     plus = load_scenario(SCENARIOS / "paper-mission-feasible.toml")
     sc = plus.model_copy(update={"vehicle": plus.vehicle.model_copy(update={"layout": "x"})})
-    assert osa_params(sc).model.rotor[0].y < 0  # the controller's model is X too
+    controller = osa_params(sc)  # held: its field .model does not keep it alive
+    assert controller.model.rotor[0].y < 0  # the controller's model is X too
     c = simulate(sc).columns(0)
     rt = sc.payload.release_time
     k = int(np.searchsorted(c["t"], rt - 1e-9))

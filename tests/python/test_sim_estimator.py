@@ -307,7 +307,8 @@ def test_noise_free_signals_are_trusted_to_the_floor():
     sc = parse_scenario({"setpoints": [{"t": 0}], "estimator": {"enabled": True,
                                                                  "sigma_floor": 2e-3},
                          "noise": {"sigma": 0.0, "position": 0.05}})
-    p = osa_estimator_params(sc).paper
+    bundle = osa_estimator_params(sc)  # held: its field .paper does not keep it alive
+    p = bundle.paper
     assert list(p.sigma_pos) == [0.05] * 3
     assert list(p.sigma_vel) == list(p.sigma_euler) == list(p.sigma_euler_rate) == [2e-3] * 3
 

@@ -112,9 +112,9 @@ def _mixer(sc) -> tuple[np.ndarray, np.ndarray]:
     table: U = diag(coefficients) N w, from the C core (mixer.h)."""
     from .. import _native as nat  # noqa: PLC0415
     from ..params import osa_params  # noqa: PLC0415
-    model = osa_params(sc).model
+    params = osa_params(sc)  # held: a field of a cdata does not keep its owner alive
     alpha, beta = sc.model_value("thrust_factor"), sc.model_value("drag_factor")
-    return np.array([alpha, alpha, alpha, beta]), nat.mixer_unit_rows(model)
+    return np.array([alpha, alpha, alpha, beta]), nat.mixer_unit_rows(params.model)
 
 
 def _build(m, coef, Nrows, Q, Rw, P, w_hover, N, dt0, dt):

@@ -66,7 +66,8 @@ def rotorpy_params(sc: Scenario) -> dict:
         warnings.warn(f"vehicle.rotor_inertia = {v.rotor_inertia}: RotorPy models no rotor "
                       "inertia, its vehicle omits the gyroscopic torque of the rotors",
                       stacklevel=2)
-    table = osa_sim_vehicle(sc).rotor
+    vehicle = osa_sim_vehicle(sc)  # held: a field of a cdata does not keep its owner alive
+    table = vehicle.rotor
     return {
         "mass": v.mass,
         "Ixx": v.inertia[0], "Iyy": v.inertia[1], "Izz": v.inertia[2],
