@@ -30,6 +30,9 @@ class Struct:
     include: str = "osampc/osa.h"
     owner: object = None  # the cdata value is a field of, if any: a field does not keep
                           # its owner's memory alive (cffi)
+    # (field, function): a member struct filled by another function of the header (the
+    # vehicle that the controller and its estimator share), written there once
+    filled_by: tuple[tuple[str, str], ...] = ()
 
 
 def _leaves(ctype, prefix: str):
@@ -63,12 +66,15 @@ def _literal(value, ctype, path: str) -> str:
 
 
 def assignments(s: Struct) -> list[str]:
-    """`p->field = literal;` for every field of s.value that its default does not give."""
+    """`p->field = literal;` for every field of s.value that its default does not give (a
+    member in s.filled_by: the call of its function instead)."""
     ctype = nat.ffi.typeof(s.ctype)
     default = nat.ffi.new(f"{s.ctype} *")
     getattr(nat.lib, s.default)(default)
-    out = []
+    out = [f"    {function}(&p->{field});" for field, function in s.filled_by]
     for path, leaf in _leaves(ctype, ""):
+        if any(re.match(rf"{field}\b", path) for field, _ in s.filled_by):
+            continue
         value, base = _get(s.value, path), _get(default, path)
         if value != base:
             out.append(f"    p->{path} = {_literal(value, leaf, path)};")

@@ -80,13 +80,20 @@ def flight_structs(sc):
     p = osa_params(flown)
     ctl.adjust(p, flown)
     est = osa_estimator_params(flown)
-    out = [Struct("osa_params", "osampc_flight_params", "osa_params_default", p,
-                  "osa-flight's osa_params (docs/model.md §2e', §2h, §2i, (2c.3a))")]
+    vehicle = Struct("osa_vehicle", "osampc_flight_vehicle", "osa_vehicle_default", p.model,
+                     "the vehicle, the controller's model (docs/model.md §1)", owner=p)
+    shared = (("model", vehicle.function),)
+    out = [vehicle,
+           Struct("osa_params", "osampc_flight_params", "osa_params_default", p,
+                  "osa-flight's osa_params (docs/model.md §2e', §2h, §2i, (2c.3a))",
+                  filled_by=shared)]
     if flown.sensing.model == "paper":
+        same = bytes(nat.ffi.buffer(nat.ffi.addressof(est.paper, "model"))) == bytes(
+            nat.ffi.buffer(nat.ffi.addressof(p, "model")))
         out.append(Struct("osa_estimator_params", "osampc_flight_estimator_params",
                           "osa_estimator_params_default", est.paper,
-                          "its estimator (docs/model.md §5a)",
-                          "osampc/estimator.h", owner=est))
+                          "its estimator (docs/model.md §5a), on the same model",
+                          "osampc/estimator.h", owner=est, filled_by=shared if same else ()))
     else:
         out += [Struct("osa_att_params", "osampc_flight_attitude_filter_params",
                        "osa_att_params_default", est.att,

@@ -21,26 +21,33 @@
 #include "osampc/osa.h"
 #include "osampc/estimator.h"
 
+/* the vehicle, the controller's model (docs/model.md §1) */
+static inline void osampc_flight_vehicle(osa_vehicle *p)
+{
+    osa_vehicle_default(p);
+    p->mass = OSA_R(0.027);
+    p->inertia[0] = OSA_R(1.657171e-05);
+    p->inertia[1] = OSA_R(1.6655602e-05);
+    p->inertia[2] = OSA_R(2.9261652e-05);
+    p->thrust_factor = OSA_R(2.3e-08);
+    p->drag_factor = OSA_R(1.37184696e-10);
+    p->rotor_inertia = OSA_R(0.0);
+    p->arm_length = OSA_R(0.046);
+    p->rotor[0].x = OSA_R(0.03252691193458119);
+    p->rotor[0].y = OSA_R(-0.03252691193458119);
+    p->rotor[1].x = OSA_R(-0.03252691193458119);
+    p->rotor[1].y = OSA_R(-0.03252691193458119);
+    p->rotor[2].x = OSA_R(-0.03252691193458119);
+    p->rotor[2].y = OSA_R(0.03252691193458119);
+    p->rotor[3].x = OSA_R(0.03252691193458119);
+    p->rotor[3].y = OSA_R(0.03252691193458119);
+}
+
 /* osa-flight's osa_params (docs/model.md §2e', §2h, §2i, (2c.3a)) */
 static inline void osampc_flight_params(osa_params *p)
 {
     osa_params_default(p);
-    p->model.mass = OSA_R(0.027);
-    p->model.inertia[0] = OSA_R(1.657171e-05);
-    p->model.inertia[1] = OSA_R(1.6655602e-05);
-    p->model.inertia[2] = OSA_R(2.9261652e-05);
-    p->model.thrust_factor = OSA_R(2.3e-08);
-    p->model.drag_factor = OSA_R(1.37184696e-10);
-    p->model.rotor_inertia = OSA_R(0.0);
-    p->model.arm_length = OSA_R(0.046);
-    p->model.rotor[0].x = OSA_R(0.03252691193458119);
-    p->model.rotor[0].y = OSA_R(-0.03252691193458119);
-    p->model.rotor[1].x = OSA_R(-0.03252691193458119);
-    p->model.rotor[1].y = OSA_R(-0.03252691193458119);
-    p->model.rotor[2].x = OSA_R(-0.03252691193458119);
-    p->model.rotor[2].y = OSA_R(0.03252691193458119);
-    p->model.rotor[3].x = OSA_R(0.03252691193458119);
-    p->model.rotor[3].y = OSA_R(0.03252691193458119);
+    osampc_flight_vehicle(&p->model);
     p->h[0] = OSA_R(0.28214873536400625);
     p->h[1] = OSA_R(0.09090909090102675);
     p->h[2] = OSA_R(0.09090909090102675);
@@ -69,26 +76,11 @@ static inline void osampc_flight_params(osa_params *p)
     p->offset_free = 1;
 }
 
-/* its estimator (docs/model.md §5a) */
+/* its estimator (docs/model.md §5a), on the same model */
 static inline void osampc_flight_estimator_params(osa_estimator_params *p)
 {
     osa_estimator_params_default(p);
-    p->model.mass = OSA_R(0.027);
-    p->model.inertia[0] = OSA_R(1.657171e-05);
-    p->model.inertia[1] = OSA_R(1.6655602e-05);
-    p->model.inertia[2] = OSA_R(2.9261652e-05);
-    p->model.thrust_factor = OSA_R(2.3e-08);
-    p->model.drag_factor = OSA_R(1.37184696e-10);
-    p->model.rotor_inertia = OSA_R(0.0);
-    p->model.arm_length = OSA_R(0.046);
-    p->model.rotor[0].x = OSA_R(0.03252691193458119);
-    p->model.rotor[0].y = OSA_R(-0.03252691193458119);
-    p->model.rotor[1].x = OSA_R(-0.03252691193458119);
-    p->model.rotor[1].y = OSA_R(-0.03252691193458119);
-    p->model.rotor[2].x = OSA_R(-0.03252691193458119);
-    p->model.rotor[2].y = OSA_R(0.03252691193458119);
-    p->model.rotor[3].x = OSA_R(0.03252691193458119);
-    p->model.rotor[3].y = OSA_R(0.03252691193458119);
+    osampc_flight_vehicle(&p->model);
     p->sigma_pos[0] = OSA_R(0.001);
     p->sigma_pos[1] = OSA_R(0.001);
     p->sigma_pos[2] = OSA_R(0.001);
