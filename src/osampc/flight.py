@@ -72,7 +72,8 @@ class OsaTunedControl(Controller):
 def flight_structs(sc):
     """osa-flight's parameters and its estimator's, as `osampc run --controller osa-flight`
     flies sc (the registry's build: law 2b, rotor mode, the [estimator] on), for the C header
-    of `osampc tune --flight --header` (c_export)."""
+    of `osampc tune --flight --header` (c_export); and the header's usage lines
+    (FLIGHT_USAGE on the sensing "paper", none for the filters of "imu+position")."""
     from . import controllers  # noqa: PLC0415 (the registry imports this module)
     from .c_export import Struct  # noqa: PLC0415
     from .params import osa_estimator_params, osa_params  # noqa: PLC0415
@@ -103,7 +104,7 @@ def flight_structs(sc):
                        "osa_posfilter_params_default", est.position,
                        "its position filter (docs/model.md §5c)", "osampc/position_filter.h",
                        owner=est)]
-    return out
+    return out, FLIGHT_USAGE if flown.sensing.model == "paper" else ()
 
 
 # How firmware flies the header of flight_structs on the sensing "paper" (a state measurement

@@ -276,9 +276,8 @@ def _header(args, sc: Scenario, t: Tuning) -> str:
     from .params import osa_params  # noqa: PLC0415
     usage: tuple[str, ...] = ()
     if args.flight:
-        from .flight import FLIGHT_USAGE, flight_structs  # noqa: PLC0415
-        structs = flight_structs(sc)
-        usage = FLIGHT_USAGE if sc.sensing.model == "paper" else ()
+        from .flight import flight_structs  # noqa: PLC0415
+        structs, usage = flight_structs(sc)
     else:
         p = osa_params(sc)
         t.apply(p)
